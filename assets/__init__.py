@@ -1,0 +1,1 @@
+"""Robot description files (URDF) shipped with the testbed."""

@@ -1,0 +1,260 @@
+"""Disks and the tangent, bitangent and intersection queries the planners are built from.
+
+Obstacles are closed disks. Two disks that touch or overlap form a wall: no path passes
+between them. A path may graze a disk it is tangent to; every other disk must be kept at
+least `CONTACT_TOL` away, so that a line through the touching point of two disks is blocked.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.errors import InvalidProblemError
+
+__all__ = [
+    "CONTACT_TOL",
+    "Disk",
+    "DiskSet",
+    "arc_min_distances",
+    "blocked_intervals",
+    "free_sweep",
+    "point_in_intervals",
+    "segment_distances",
+    "tangent_segment",
+    "wrap_angle",
+]
+
+#: Distance [m] under which a point is taken to touch a disk.
+CONTACT_TOL = 1e-7
+TAU = 2.0 * math.pi
+
+
+def wrap_angle(angle):
+    """Wrap angles [rad] to [-pi, pi); works on floats and arrays."""
+    return (np.asarray(angle) + math.pi) % TAU - math.pi
+
+
+@dataclass(frozen=True, slots=True)
+class Disk:
+    """A disk with `center` [m] and `radius` [m].
+
+    Examples
+    --------
+    >>> Disk((0, 0), 1.0).inflated(0.5)
+    Disk(center=(0.0, 0.0), radius=1.5)
+    """
+
+    center: tuple[float, float]
+    radius: float
+
+    def __post_init__(self) -> None:
+        try:
+            x, y = (float(v) for v in self.center)
+            radius = float(self.radius)
+        except (TypeError, ValueError) as err:
+            raise InvalidProblemError(f"expected ([x, y], r), got {self!r}", "disk") from err
+        if not all(math.isfinite(v) for v in (x, y, radius)):
+            raise InvalidProblemError(f"must be finite, got center {self.center}", "disk")
+        if radius <= 0:
+            raise InvalidProblemError(f"must be > 0, got {radius}", "disk.radius")
+        object.__setattr__(self, "center", (x, y))
+        object.__setattr__(self, "radius", radius)
+
+    def inflated(self, margin: float) -> Disk:
+        """The disk grown by `margin` [m] (the robot radius plus clearance)."""
+        return Disk(self.center, self.radius + margin)
+
+    def signed_distance(self, point: tuple[float, float]) -> float:
+        """Distance [m] from `point` to the boundary: negative inside."""
+        return math.dist(point, self.center) - self.radius
+
+
+class DiskSet:
+    """Disks as arrays, for vectorised queries: `centers` (n, 2) and `radii` (n,) [m]."""
+
+    __slots__ = ("_pair_tree", "centers", "radii")
+
+    def __init__(self, disks: tuple[Disk, ...] | list[Disk]) -> None:
+        self.centers = np.array([d.center for d in disks], dtype=float).reshape(-1, 2)
+        self.radii = np.array([d.radius for d in disks], dtype=float)
+        self.centers.setflags(write=False)
+        self.radii.setflags(write=False)
+
+    def __len__(self) -> int:
+        return len(self.radii)
+
+    def __repr__(self) -> str:
+        return f"DiskSet(<{len(self)} disks>)"
+
+    def signed_distances(self, point) -> np.ndarray:
+        """Distance [m] from `point` to each disk's boundary, negative inside."""
+        return np.hypot(*(self.centers - np.asarray(point, float)).T) - self.radii
+
+    def overlapping_pairs(self, tol: float = CONTACT_TOL) -> np.ndarray:
+        """Index pairs ``(i, j)``, i < j, of disks that touch or overlap, shape (m, 2)."""
+        if len(self) < 2:
+            return np.empty((0, 2), dtype=int)
+        from scipy.spatial import cKDTree
+
+        tree = cKDTree(self.centers)
+        pairs = tree.query_pairs(2.0 * float(self.radii.max()) + tol, output_type="ndarray")
+        if len(pairs) == 0:
+            return np.empty((0, 2), dtype=int)
+        i, j = pairs[:, 0], pairs[:, 1]
+        d = np.hypot(*(self.centers[i] - self.centers[j]).T)
+        keep = d <= self.radii[i] + self.radii[j] + tol
+        return np.sort(pairs[keep], axis=1)
+
+
+def tangent_segment(c1, r1, s1, c2, r2, s2):
+    """Directed common tangents from circle 1 to circle 2, vectorised over any argument.
+
+    `s` is the side of travel: +1 when the circle lies to the left of the direction of
+    motion (counter-clockwise around it), -1 when it lies to the right. A radius of zero makes
+    the circle a point, where `s` does not matter. For each combination there is at most one
+    tangent that leaves circle 1 on side `s1` and reaches circle 2 on side `s2`; the outer
+    tangents have ``s1 == s2``, the inner ones ``s1 != s2``.
+
+    Returns
+    -------
+    p1, p2 : ndarray, shape (..., 2)
+        Tangent points on circle 1 and circle 2 [m].
+    valid : ndarray of bool
+        False where that tangent does not exist (one circle inside the other, or the inner
+        tangent of circles that touch or overlap).
+
+    Examples
+    --------
+    >>> p1, p2, ok = tangent_segment((0, 0), 1, 1, (4, 0), 1, 1)
+    >>> p1.round(6).tolist(), p2.round(6).tolist(), bool(ok)
+    ([0.0, -1.0], [4.0, -1.0], True)
+    """
+    c1 = np.asarray(c1, dtype=float)
+    c2 = np.asarray(c2, dtype=float)
+    r1 = np.asarray(r1, dtype=float)
+    r2 = np.asarray(r2, dtype=float)
+    s1 = np.asarray(s1, dtype=float)
+    s2 = np.asarray(s2, dtype=float)
+    delta = c2 - c1
+    dist = np.hypot(delta[..., 0], delta[..., 1])
+    offset = s2 * r2 - s1 * r1
+    safe = np.where(dist > 0, dist, 1.0)
+    k = offset / safe
+    valid = (dist > 0) & (np.abs(k) < 1.0)
+    # Inner tangents of touching disks degenerate to the touching point: treat as a wall.
+    inner = (s1 != s2) & (r1 > 0) & (r2 > 0)
+    valid &= ~(inner & (dist <= r1 + r2 + CONTACT_TOL))
+    k = np.clip(k, -1.0, 1.0)
+    m = np.sqrt(1.0 - k * k)
+    ux, uy = delta[..., 0] / safe, delta[..., 1] / safe
+    # n is the left normal of the travel direction: n = k*u + m*perp(u).
+    nx = k * ux - m * uy
+    ny = k * uy + m * ux
+    normal = np.stack([nx, ny], axis=-1)
+    p1 = c1 - (s1 * r1)[..., None] * normal
+    p2 = c2 - (s2 * r2)[..., None] * normal
+    return p1, p2, valid
+
+
+def segment_distances(p, q, centers) -> np.ndarray:
+    """Distance [m] from each center to the segment p-q; broadcasts over segments and centers.
+
+    Examples
+    --------
+    >>> segment_distances((0, 0), (2, 0), [[1, 1], [3, 0], [-1, 0]]).tolist()
+    [1.0, 1.0, 1.0]
+    """
+    p = np.asarray(p, dtype=float)
+    q = np.asarray(q, dtype=float)
+    centers = np.asarray(centers, dtype=float)
+    d = q - p
+    w = centers - p
+    dd = (d * d).sum(axis=-1)
+    t = np.where(dd > 0, (w * d).sum(axis=-1) / np.where(dd > 0, dd, 1.0), 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    closest = p + t[..., None] * d
+    diff = centers - closest
+    return np.hypot(diff[..., 0], diff[..., 1])
+
+
+def segment_entry(p, q, centers, radii) -> np.ndarray:
+    """Fraction along p-q at which the segment first enters each disk (inf if never)."""
+    p = np.asarray(p, dtype=float)
+    d = np.asarray(q, dtype=float) - p
+    w = np.asarray(centers, dtype=float) - p
+    a = float(d @ d)
+    if a == 0.0:
+        return np.full(len(radii), np.inf)
+    b = w @ d
+    c = (w * w).sum(axis=-1) - np.asarray(radii) ** 2
+    disc = b * b - a * c
+    root = np.sqrt(np.maximum(disc, 0.0))
+    t_in = (b - root) / a
+    t_out = (b + root) / a
+    hit = (disc > 0) & (t_out > 0) & (t_in < 1)
+    return np.where(hit, np.maximum(t_in, 0.0), np.inf)
+
+
+def arc_min_distances(center, radius, start_angle, sweep, centers) -> np.ndarray:
+    """Smallest distance [m] from each of `centers` to the arc (exact, not sampled).
+
+    The distance from a point to the circle's points grows with the angular distance from
+    the point's own direction, so the nearest arc point is either that direction (when the
+    arc covers it) or one of the two ends.
+    """
+    center = np.asarray(center, dtype=float)
+    rel = np.asarray(centers, dtype=float) - center
+    dist = np.hypot(rel[:, 0], rel[:, 1])
+    phi = np.arctan2(rel[:, 1], rel[:, 0])
+    lo = start_angle if sweep >= 0 else start_angle + sweep
+    covered = (phi - lo) % TAU <= abs(sweep)
+    ends = np.array([start_angle, start_angle + sweep])
+    end_points = center + radius * np.stack([np.cos(ends), np.sin(ends)], axis=-1)
+    to_ends = np.hypot(
+        *(np.asarray(centers)[:, None, :] - end_points[None, :, :]).transpose(2, 0, 1)
+    )
+    return np.where(covered, np.abs(dist - radius), to_ends.min(axis=1))
+
+
+def blocked_intervals(center, radius, centers, radii, tol: float = CONTACT_TOL):
+    """Angular intervals of the circle (`center`, `radius`) that lie inside the given disks.
+
+    Returns
+    -------
+    mid, half_width : ndarray
+        One interval ``[mid - half_width, mid + half_width]`` [rad] per disk that covers part
+        of the circle. A half width of pi or more means the whole circle is covered.
+    """
+    rel = np.asarray(centers, dtype=float).reshape(-1, 2) - np.asarray(center, dtype=float)
+    d = np.hypot(rel[:, 0], rel[:, 1])
+    reach = np.asarray(radii, dtype=float) + tol
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kappa = (d * d + radius * radius - reach * reach) / (2.0 * d * radius)
+    kappa = np.where(d > 0, kappa, np.where(reach > radius, -2.0, 2.0))
+    covers = kappa < 1.0
+    half = np.arccos(np.clip(kappa[covers], -1.0, 1.0))
+    half = np.where(kappa[covers] <= -1.0, math.pi, half)
+    mid = np.arctan2(rel[covers, 1], rel[covers, 0])
+    return mid, half
+
+
+def point_in_intervals(angle, mid, half) -> np.ndarray:
+    """True where `angle` [rad] lies inside any interval; broadcasts over `angle`."""
+    angle = np.asarray(angle, dtype=float)
+    if len(mid) == 0:
+        return np.zeros(angle.shape, dtype=bool)
+    gap = np.abs(wrap_angle(angle[..., None] - mid))
+    return (gap <= half).any(axis=-1)
+
+
+def free_sweep(angle: float, side: int, mid, half) -> float:
+    """How far [rad] one can travel along the circle from `angle` on `side` before a blocked
+    interval begins (2*pi if none does). `side` +1 is counter-clockwise."""
+    if len(mid) == 0:
+        return TAU
+    edge = mid - side * half
+    reach = (side * (edge - angle)) % TAU
+    return float(reach.min())
