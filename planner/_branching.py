@@ -1,0 +1,225 @@
+"""The paper's tree of paths (§IV.A), shared by `tangent-graph` and `shortest-distance`.
+
+From the start, and from every point where a branch lands on an obstacle, the robot heads for
+the goal: straight from the start, or along the obstacle's boundary until a tangent line
+leaves it toward the goal. When that line is blocked, the method's `avoid` step replaces it by
+ways around the first obstacle hit, one on each side. States reached twice are merged (the
+same tangent point, reached the same way) and Dijkstra picks the shortest path (§IV.C).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections import deque
+from collections.abc import Callable, Hashable
+from dataclasses import dataclass
+
+import networkx as nx
+import numpy as np
+
+from planner.obstacles import ObstacleField
+from planner.problem import Problem, SearchTree
+from planner.trajectory import Line, Segment, Trajectory
+
+__all__ = [
+    "GOAL",
+    "START",
+    "Origin",
+    "TreeBuilder",
+    "grow_tree",
+    "notch_blocker",
+    "tangent_branch",
+]
+
+START = "start"
+GOAL = "goal"
+SIDES = (1, -1)
+
+
+@dataclass(frozen=True, slots=True)
+class Origin:
+    """Where a branch continues from: the start point, or a point on circle `circle`
+    reached while travelling on `side` (+1 counter-clockwise) at `angle` [rad]."""
+
+    key: Hashable
+    point: np.ndarray
+    circle: int = -1
+    side: int = 0
+    angle: float = 0.0
+
+    @property
+    def on_circle(self) -> bool:
+        return self.circle >= 0
+
+    @property
+    def node_id(self) -> Hashable:
+        """What fixes the point a branch from here lands on: the circle and side, or start."""
+        return (self.circle, self.side) if self.on_circle else START
+
+
+class TreeBuilder:
+    """The growing tree of paths as a networkx graph, with a queue of states to expand."""
+
+    def __init__(self, field: ObstacleField, problem: Problem, max_nodes: int) -> None:
+        self.field = field
+        self.goal = np.asarray(problem.goal, dtype=float)
+        self.max_nodes = max_nodes
+        self.graph = nx.DiGraph()
+        self.graph.add_node(START, pos=tuple(problem.start), kind="start")
+        self.graph.add_node(GOAL, pos=tuple(problem.goal), kind="goal")
+        self.queue: deque[Origin] = deque([Origin(START, np.asarray(problem.start, float))])
+        self.truncated = False
+
+    def add_edge(self, origin: Origin, key: Hashable, segments: list[Segment], state=None):
+        """Add the branch `origin` -> `key`; `state` (circle, side, angle) for a new node."""
+        segments = [seg for seg in segments if seg.length > 1e-12]
+        length = float(sum(seg.length for seg in segments))
+        if key not in self.graph:
+            if self.graph.number_of_nodes() >= self.max_nodes:
+                self.truncated = True
+                return
+            circle, side, angle = state
+            point = self.field.point_on(circle, angle)
+            self.graph.add_node(key, pos=tuple(point), kind="tangent")
+            self.queue.append(Origin(key, point, circle, side, angle))
+        old = self.graph.get_edge_data(origin.key, key)
+        if old is None or length < old["length"]:
+            self.graph.add_edge(origin.key, key, segments=tuple(segments), length=length)
+
+    def count_paths(self) -> int:
+        """Start-to-goal paths; cycles (rare) are broken by discovery order."""
+        graph = self.graph
+        if not nx.is_directed_acyclic_graph(graph):
+            order = {node: i for i, node in enumerate(graph.nodes)}
+            order[GOAL] = len(order)
+            graph = nx.DiGraph((u, v) for u, v in graph.edges if order[u] < order[v])
+            graph.add_nodes_from([START, GOAL])
+        ways = dict.fromkeys(graph.nodes, 0)
+        ways[START] = 1
+        for node in nx.topological_sort(graph):
+            for succ in graph.successors(node):
+                ways[succ] += ways[node]
+        return ways[GOAL]
+
+    def result(self) -> tuple[Trajectory | None, SearchTree]:
+        tree = SearchTree(graph=self.graph, paths=self.count_paths())
+        try:
+            nodes = nx.dijkstra_path(self.graph, START, GOAL, weight="length")
+        except nx.NetworkXNoPath:
+            return None, tree
+        segments = [
+            seg for u, v in itertools.pairwise(nodes) for seg in self.graph[u][v]["segments"]
+        ]
+        return Trajectory.from_segments(segments), tree
+
+
+# avoid(builder, origin, prefix, line_start, obstacle, side): add ways around `obstacle`.
+Avoid = Callable[[TreeBuilder, Origin, list[Segment], np.ndarray, int, int], None]
+
+
+def _expand(builder: TreeBuilder, origin: Origin, avoid: Avoid) -> None:
+    field, goal = builder.field, builder.goal
+    if origin.on_circle:
+        leave = field.leave_toward(origin.circle, origin.angle, origin.side, goal)
+        if leave is None:
+            return
+        if not field.walk_clear(leave):
+            # The boundary runs into an overlapping neighbour: hop onto it by their outer
+            # tangent, as a wall of overlapping disks is walked around its outside.
+            blocker = field.first_blocker_of_walk(origin.circle, origin.angle, origin.side)
+            tangent_branch(builder, origin, blocker, origin.side)
+            return
+        prefix = leave.segments(field)[:-1]
+        line_start = leave.point
+    else:
+        prefix, line_start = [], origin.point
+    if field.segment_clear(line_start, goal):
+        builder.add_edge(origin, GOAL, [*prefix, Line(line_start, goal)])
+        return
+    blocker = field.first_hit(line_start, goal)
+    for side in SIDES:
+        avoid(builder, origin, prefix, line_start, blocker, side)
+
+
+def grow_tree(
+    problem: Problem, avoid: Avoid, max_nodes: int
+) -> tuple[Trajectory | None, SearchTree]:
+    """Grow the tree of paths breadth-first with `avoid` and pick its shortest path."""
+    builder = TreeBuilder(ObstacleField(problem), problem, max_nodes)
+    while builder.queue:
+        _expand(builder, builder.queue.popleft(), avoid)
+    return builder.result()
+
+
+def notch_blocker(field: ObstacleField, circle: int, side: int, angle: float, goal) -> int:
+    """-1 if a branch landing on `circle` at `angle` can walk on; else the neighbour that
+    traps it in the notch between two overlapping disks, where the branch should aim instead.
+
+    A branch can walk on if its walk reaches the tangent toward the goal, or reaches the
+    outer tangent that hops onto the neighbour it runs into.
+    """
+    leave = field.leave_toward(circle, angle, side, goal)
+    if leave is None or field.walk_clear(leave):
+        return -1
+    blocker = field.first_blocker_of_walk(circle, angle, side)
+    p1, _, ok = field.bitangent(circle, side, blocker, side)
+    if ok:
+        departure = field.angle_of(circle, p1)
+        sweep = float(field.sweep_between(angle, departure, side))
+        if sweep <= field.free_sweep(circle, angle, side) + 1e-12:
+            return -1
+    return blocker
+
+
+def _containing_neighbour(field: ObstacleField, circle: int, point) -> int:
+    distances = field.disks.signed_distances(point)
+    distances[circle] = np.inf
+    return int(np.argmin(distances))
+
+
+def tangent_branch(
+    builder: TreeBuilder, origin: Origin, obstacle: int, side: int, depth: int = 0, tried=None
+) -> None:
+    """Branch from `origin` by the tangent to `obstacle` that arrives on `side`.
+
+    A tangent blocked by another obstacle branches again, to both sides of that obstacle
+    (paper §IV.A, step 3); a tangent point inside an overlapping neighbour moves to it.
+    """
+    tried = set() if tried is None else tried
+    if (obstacle, side) in tried or depth > len(builder.field):
+        return
+    tried.add((obstacle, side))
+    field = builder.field
+    if origin.on_circle:
+        p1, p2, ok = field.bitangent(origin.circle, origin.side, obstacle, side)
+        if not ok:
+            return
+        departure = field.angle_of(origin.circle, p1)
+        sweep = float(field.sweep_between(origin.angle, departure, origin.side))
+        if sweep > field.free_sweep(origin.circle, origin.angle, origin.side) + 1e-12:
+            return
+        if field.boundary_blocked([origin.circle], [departure])[0]:
+            return
+        prefix = [field.arc(origin.circle, origin.angle, origin.side * sweep)]
+    else:
+        p1 = origin.point
+        p2, ok = field.tangent_from_point(p1, obstacle, side)
+        if not ok:
+            return
+        prefix = []
+    arrival = field.angle_of(obstacle, p2)
+    if field.boundary_blocked([obstacle], [arrival])[0]:
+        neighbour = _containing_neighbour(field, obstacle, p2)
+        tangent_branch(builder, origin, neighbour, side, depth + 1, tried)
+        return
+    if not field.segment_clear(p1, p2):
+        blocker = field.first_hit(p1, p2)
+        for blocker_side in SIDES:
+            tangent_branch(builder, origin, blocker, blocker_side, depth + 1, tried)
+        return
+    notch = notch_blocker(field, obstacle, side, arrival, builder.goal)
+    if notch >= 0:
+        tangent_branch(builder, origin, notch, side, depth + 1, tried)
+        return
+    key = ("tangent", origin.node_id, obstacle, side)
+    builder.add_edge(origin, key, [*prefix, Line(p1, p2)], state=(obstacle, side, arrival))

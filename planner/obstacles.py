@@ -1,0 +1,240 @@
+"""Inflated obstacles prepared for fast validity queries on segments, arcs and boundary walks."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.geometry import (
+    CONTACT_TOL,
+    TAU,
+    DiskSet,
+    arc_min_distances,
+    blocked_intervals,
+    segment_distances,
+    segment_entry,
+    tangent_segment,
+    wrap_angle,
+)
+from planner.problem import Problem
+from planner.trajectory import Arc, Line
+
+__all__ = ["Leave", "ObstacleField"]
+
+
+@dataclass(frozen=True, slots=True)
+class Leave:
+    """A tangent leaving circle `circle` on `side` after an arc of `sweep` [rad] from `angle`."""
+
+    circle: int
+    side: int
+    angle: float
+    sweep: float
+    point: np.ndarray
+    end: np.ndarray
+
+    def segments(self, field: ObstacleField) -> list[Arc | Line]:
+        """The arc on the circle, then the tangent line."""
+        out: list[Arc | Line] = []
+        if self.sweep > 0:
+            out.append(field.arc(self.circle, self.angle, self.side * self.sweep))
+        out.append(Line(self.point, self.end))
+        return out
+
+
+class ObstacleField:
+    """The problem's inflated disks with their overlaps precomputed.
+
+    Disks that touch or overlap form walls: the part of a circle inside a neighbour is
+    blocked for boundary walks, and the touching points ("pinches") block any segment or
+    arc that would slip through them.
+    """
+
+    __slots__ = ("_padded_half", "_padded_mid", "alive", "disks", "half", "mid", "pinches")
+
+    def __init__(self, problem: Problem) -> None:
+        self.disks = DiskSet(problem.inflated_obstacles)
+        n = len(self.disks)
+        centers, radii = self.disks.centers, self.disks.radii
+        neighbours: list[list[int]] = [[] for _ in range(n)]
+        pinches = []
+        for i, j in self.disks.overlapping_pairs():
+            neighbours[i].append(j)
+            neighbours[j].append(i)
+            d = math.dist(centers[i], centers[j])
+            if d >= radii[i] + radii[j] - CONTACT_TOL:
+                pinches.append(centers[i] + (centers[j] - centers[i]) * radii[i] / d)
+        self.pinches = np.array(pinches, dtype=float).reshape(-1, 2)
+        self.mid: list[np.ndarray] = []
+        self.half: list[np.ndarray] = []
+        for i in range(n):
+            idx = np.array(neighbours[i], dtype=int)
+            mid, half = blocked_intervals(centers[i], radii[i], centers[idx], radii[idx])
+            self.mid.append(mid)
+            self.half.append(half)
+        self.alive = np.array([not (h >= math.pi).any() for h in self.half], dtype=bool)
+        width = max((len(m) for m in self.mid), default=0)
+        self._padded_mid = np.zeros((n, max(width, 1)))
+        self._padded_half = np.full((n, max(width, 1)), -1.0)
+        for i in range(n):
+            self._padded_mid[i, : len(self.mid[i])] = self.mid[i]
+            self._padded_half[i, : len(self.half[i])] = self.half[i]
+
+    def __len__(self) -> int:
+        return len(self.disks)
+
+    # ---- point and circle queries -------------------------------------------------------
+
+    def center(self, i: int) -> np.ndarray:
+        return self.disks.centers[i]
+
+    def radius(self, i: int) -> float:
+        return float(self.disks.radii[i])
+
+    def point_on(self, i: int, angle) -> np.ndarray:
+        angle = np.asarray(angle, dtype=float)
+        offset = np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+        return self.disks.centers[i] + self.disks.radii[i] * offset
+
+    def angle_of(self, i: int, point) -> float:
+        rel = np.asarray(point, dtype=float) - self.disks.centers[i]
+        return float(math.atan2(rel[1], rel[0]))
+
+    def angles_of(self, circles: np.ndarray, points: np.ndarray) -> np.ndarray:
+        rel = points - self.disks.centers[circles]
+        return np.arctan2(rel[..., 1], rel[..., 0])
+
+    def boundary_blocked(self, circles, angles) -> np.ndarray:
+        """True where the point at `angles` on circle `circles` lies in a neighbour disk."""
+        circles = np.asarray(circles, dtype=int)
+        gap = np.abs(wrap_angle(np.asarray(angles)[..., None] - self._padded_mid[circles]))
+        return (gap <= self._padded_half[circles]).any(axis=-1)
+
+    def free_sweep(self, i: int, angle: float, side: int) -> float:
+        """How far [rad] one can walk along circle `i` from `angle` on `side`."""
+        if len(self.mid[i]) == 0:
+            return TAU
+        edge = self.mid[i] - side * self.half[i]
+        return float(((side * (edge - angle)) % TAU).min())
+
+    def first_blocker_of_walk(self, i: int, angle: float, side: int) -> int:
+        """The neighbour disk a walk along circle `i` from `angle` on `side` runs into."""
+        edge = self.mid[i] - side * self.half[i]
+        k = int(np.argmin((side * (edge - angle)) % TAU))
+        rel = self.disks.centers - self.point_on(i, edge[k])
+        dist = np.hypot(rel[:, 0], rel[:, 1]) - self.disks.radii
+        dist[i] = np.inf
+        return int(np.argmin(dist))
+
+    @staticmethod
+    def sweep_between(from_angle, to_angle, side: int):
+        """Sweep [rad, in 0..2pi) walking on `side` from `from_angle` to `to_angle`."""
+        sweep = (side * (np.asarray(to_angle) - from_angle)) % TAU
+        return np.where(sweep > TAU - 1e-9, 0.0, sweep)
+
+    def arc(self, i: int, start_angle: float, signed_sweep: float) -> Arc:
+        return Arc(tuple(self.disks.centers[i]), self.radius(i), start_angle, signed_sweep)
+
+    # ---- segment and arc queries --------------------------------------------------------
+
+    def _pinch_hit(self, distances: np.ndarray) -> bool:
+        return bool(len(distances) and distances.min() < CONTACT_TOL * 10)
+
+    def segment_clear(self, p, q) -> bool:
+        """True if the segment p-q enters no disk and slips through no pinch."""
+        d = segment_distances(p, q, self.disks.centers)
+        if (d < self.disks.radii - CONTACT_TOL).any():
+            return False
+        return not self._pinch_hit(segment_distances(p, q, self.pinches))
+
+    def segments_clear(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """`segment_clear` for many segments at once: p, q of shape (m, 2)."""
+        out = np.ones(len(p), dtype=bool)
+        for start in range(0, len(p), 256):
+            sl = slice(start, start + 256)
+            d = segment_distances(p[sl, None, :], q[sl, None, :], self.disks.centers[None])
+            out[sl] = ~(d < self.disks.radii - CONTACT_TOL).any(axis=1)
+            if len(self.pinches):
+                dp = segment_distances(p[sl, None, :], q[sl, None, :], self.pinches[None])
+                out[sl] &= ~(dp < CONTACT_TOL * 10).any(axis=1)
+        return out
+
+    def first_hit(self, p, q) -> int:
+        """Index of the first disk the segment p-q enters (or slips past at a pinch), or -1."""
+        entry = segment_entry(p, q, self.disks.centers, self.disks.radii - CONTACT_TOL)
+        best = int(np.argmin(entry)) if len(entry) else -1
+        best_t = entry[best] if best >= 0 else np.inf
+        if len(self.pinches):
+            d = segment_distances(p, q, self.pinches)
+            close = np.flatnonzero(d < CONTACT_TOL * 10)
+            if len(close):
+                direction = np.asarray(q, float) - np.asarray(p, float)
+                t = (self.pinches[close] - p) @ direction / max(direction @ direction, 1e-300)
+                k = int(np.argmin(t))
+                if t[k] < best_t:
+                    rel = self.disks.centers - self.pinches[close[k]]
+                    gap = np.abs(np.hypot(rel[:, 0], rel[:, 1]) - self.disks.radii)
+                    return int(np.argmin(gap))
+        return best if np.isfinite(best_t) else -1
+
+    def arc_clear(self, arc: Arc, touching: int = -1) -> bool:
+        """True if `arc` (not on an obstacle circle) enters no disk and no pinch.
+
+        The disk `touching` may be touched at the arc's end, where the arc joins it.
+        """
+        d = arc_min_distances(
+            arc.center, arc.radius, arc.start_angle, arc.sweep, self.disks.centers
+        )
+        if (d < self.disks.radii - CONTACT_TOL).any():
+            return False
+        if len(self.pinches):
+            dp = arc_min_distances(arc.center, arc.radius, arc.start_angle, arc.sweep, self.pinches)
+            near = dp < CONTACT_TOL * 10
+            if touching >= 0 and near.any():
+                rel = self.pinches[near] - arc.end
+                near_end = np.hypot(rel[:, 0], rel[:, 1]) < 1e-6
+                return bool(near_end.all())
+            return not near.any()
+        return True
+
+    def arc_blocker(self, arc: Arc, touching: int = -1) -> int:
+        """The disk `arc` enters most deeply (other than `touching`, which it may graze)."""
+        d = arc_min_distances(
+            arc.center, arc.radius, arc.start_angle, arc.sweep, self.disks.centers
+        )
+        depth = d - self.disks.radii
+        if touching >= 0:
+            depth[touching] = max(depth[touching], 0.0)
+        return int(np.argmin(depth))
+
+    # ---- tangents -----------------------------------------------------------------------
+
+    def leave_toward(self, i: int, angle: float, side: int, target) -> Leave | None:
+        """The tangent from circle `i` (walked on `side` from `angle`) to point `target`.
+
+        None when the tangent does not exist (target inside the circle).
+        """
+        p1, _, ok = tangent_segment(self.center(i), self.radius(i), side, target, 0.0, 1)
+        if not ok:
+            return None
+        departure = self.angle_of(i, p1)
+        sweep = float(self.sweep_between(angle, departure, side))
+        return Leave(i, side, angle, sweep, p1, np.asarray(target, dtype=float))
+
+    def walk_clear(self, leave: Leave) -> bool:
+        """True if the arc of `leave` stays on free boundary."""
+        return leave.sweep <= self.free_sweep(leave.circle, leave.angle, leave.side) + 1e-12
+
+    def tangent_from_point(self, point, j: int, side: int):
+        """Tangent from `point` to circle `j`, arriving on `side`: (arrival point, ok)."""
+        _, p2, ok = tangent_segment(point, 0.0, 1, self.center(j), self.radius(j), side)
+        return p2, bool(ok)
+
+    def bitangent(self, i: int, side_i: int, j: int, side_j: int):
+        """Tangent leaving circle `i` on `side_i` and reaching `j` on `side_j`."""
+        p1, p2, ok = tangent_segment(
+            self.center(i), self.radius(i), side_i, self.center(j), self.radius(j), side_j
+        )
+        return p1, p2, bool(ok)

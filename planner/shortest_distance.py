@@ -1,0 +1,144 @@
+"""The `shortest-distance` method: the paper's modification of the tangent graph (§IV.B).
+
+The robot keeps to the line toward the goal and changes direction only near the obstacle
+that blocks it: a turning arc of radius `turn_radius`, tangent to the line and to the
+obstacle's inflated circle, the walk around the obstacle, and the tangent that leaves it
+toward the goal. The approach runs along a line already known to be free up to the obstacle,
+so only the leaving lines branch, and the tree is smaller than the tangent graph's.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import partial
+
+import numpy as np
+
+from planner._branching import Origin, TreeBuilder, grow_tree, notch_blocker
+from planner._options import count_at_least, positive_float
+from planner.problem import Problem, SearchTree
+from planner.trajectory import Arc, Line, Trajectory
+
+__all__ = ["Options", "solve"]
+
+#: Turning arcs tighter than this [m] are treated as impossible rather than as corners.
+MIN_TURN_RADIUS = 1e-4
+
+
+@dataclass(frozen=True, slots=True)
+class Options:
+    """Parameters of `shortest-distance`.
+
+    Attributes
+    ----------
+    turn_radius : float
+        Radius [m] of the arc that turns off the line onto an obstacle; tighter where the
+        obstacle is too close for it.
+    max_nodes : int
+        Size bound of the tree of paths; branches beyond it are dropped.
+    """
+
+    turn_radius: float = 0.3
+    max_nodes: int = 20_000
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "turn_radius", positive_float(self.turn_radius, "turn_radius"))
+        count_at_least(self.max_nodes, 2, "max_nodes")
+
+
+def turn_onto(field, line_start, goal, obstacle: int, side: int, turn_radius: float):
+    """Approach line and turning arc from the line `line_start` -> `goal` onto `obstacle`.
+
+    Returns ``(approach, turn)`` or None when no turn of positive radius fits. Travelling on
+    `side` around the obstacle (+1 counter-clockwise) means turning the other way first.
+    """
+    p = np.asarray(line_start, dtype=float)
+    direction = np.asarray(goal, dtype=float) - p
+    u = direction / np.hypot(*direction)
+    normal = np.array([-u[1], u[0]])
+    rel = field.center(obstacle) - p
+    cx, cy = float(rel @ u), float(rel @ normal)
+    radius = field.radius(obstacle)
+    denominator = 2.0 * (radius - side * cy)
+    if denominator <= 0:
+        return None
+    rho = min(turn_radius, (cx * cx + cy * cy - radius * radius) / denominator)
+    if rho < MIN_TURN_RADIUS:
+        return None
+    offset = -side * rho
+    along = cx - math.sqrt(max((radius + rho) ** 2 - (offset - cy) ** 2, 0.0))
+    turn_start = p + max(along, 0.0) * u
+    turn_center = turn_start + offset * normal
+    contact = field.center(obstacle) + radius * (turn_center - field.center(obstacle)) / (
+        radius + rho
+    )
+    start_angle = math.atan2(*(turn_start - turn_center)[::-1])
+    end_angle = math.atan2(*(contact - turn_center)[::-1])
+    sweep = float(field.sweep_between(start_angle, end_angle, -side))
+    turn = Arc(tuple(turn_center), rho, start_angle, -side * sweep)
+    return Line(p, turn_start), turn
+
+
+def _avoid(
+    builder: TreeBuilder,
+    origin: Origin,
+    prefix,
+    line_start,
+    obstacle: int,
+    side: int,
+    *,
+    turn_radius: float,
+    depth: int = 0,
+    tried=None,
+):
+    tried = set() if tried is None else tried
+    if (obstacle, side) in tried or depth > len(builder.field):
+        return
+    tried.add((obstacle, side))
+    field = builder.field
+    pieces = turn_onto(field, line_start, builder.goal, obstacle, side, turn_radius)
+    if pieces is None:
+        return
+    approach, turn = pieces
+    if not field.segment_clear(approach.start, approach.end):
+        return
+    if not field.arc_clear(turn, touching=obstacle):
+        blocker = field.arc_blocker(turn, touching=obstacle)
+        for blocker_side in (1, -1):
+            _avoid(
+                builder,
+                origin,
+                prefix,
+                line_start,
+                blocker,
+                blocker_side,
+                turn_radius=turn_radius,
+                depth=depth + 1,
+                tried=tried,
+            )
+        return
+    arrival = field.angle_of(obstacle, turn.end)
+    if field.boundary_blocked([obstacle], [arrival])[0]:
+        return
+    notch = notch_blocker(field, obstacle, side, arrival, builder.goal)
+    if notch >= 0:
+        _avoid(
+            builder,
+            origin,
+            prefix,
+            line_start,
+            notch,
+            side,
+            turn_radius=turn_radius,
+            depth=depth + 1,
+            tried=tried,
+        )
+        return
+    key = ("turn", origin.node_id, obstacle, side)
+    builder.add_edge(origin, key, [*prefix, approach, turn], state=(obstacle, side, arrival))
+
+
+def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, SearchTree]:
+    """Shortest path in the shortest-distance tree of paths; None when no branch arrives."""
+    return grow_tree(problem, partial(_avoid, turn_radius=options.turn_radius), options.max_nodes)

@@ -1,0 +1,104 @@
+"""Exact checks of the geometric primitives: tangents, bitangents, distances, arcs."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from planner.geometry import (
+    Disk,
+    arc_min_distances,
+    blocked_intervals,
+    point_in_intervals,
+    segment_distances,
+    tangent_segment,
+)
+from planner.trajectory import Arc
+
+
+def bitangents(a: Disk, b: Disk):
+    found = []
+    for s1 in (1, -1):
+        for s2 in (1, -1):
+            p1, p2, ok = tangent_segment(a.center, a.radius, s1, b.center, b.radius, s2)
+            if ok:
+                found.append((p1, p2, s1, s2))
+    return found
+
+
+@pytest.mark.parametrize(
+    ("b", "count"),
+    [
+        (Disk((5, 0), 1), 4),  # apart
+        (Disk((1.5, 0), 1), 2),  # overlapping
+        (Disk((2, 0), 1), 2),  # touching: the inner tangents degenerate into a wall
+        (Disk((0.2, 0), 0.5), 0),  # inside
+        (Disk((0, 0), 1), 0),  # identical
+    ],
+)
+def test_bitangent_counts(b, count):
+    assert len(bitangents(Disk((0, 0), 1), b)) == count
+
+
+def _side_of(p1, p2, center):
+    """+1 if `center` is to the left of the direction p1 -> p2, -1 if to the right."""
+    d, w = np.subtract(p2, p1), np.subtract(center, p1)
+    return int(np.sign(d[0] * w[1] - d[1] * w[0]))
+
+
+circle = st.builds(Disk, st.tuples(st.floats(-5, 5), st.floats(-5, 5)), st.floats(0.05, 3))
+
+
+@given(circle, circle)
+def test_bitangents_touch_both_circles_on_the_requested_side(a, b):
+    for p1, p2, s1, s2 in bitangents(a, b):
+        assert math.dist(p1, a.center) == pytest.approx(a.radius, abs=1e-9)
+        assert math.dist(p2, b.center) == pytest.approx(b.radius, abs=1e-9)
+        if math.dist(p1, p2) < 1e-6:
+            continue
+        # Tangent: the radius is perpendicular to the line at both ends.
+        d = np.subtract(p2, p1) / math.dist(p1, p2)
+        assert abs(np.dot(np.subtract(p1, a.center), d)) < 1e-6 * max(1, a.radius)
+        assert abs(np.dot(np.subtract(p2, b.center), d)) < 1e-6 * max(1, b.radius)
+        assert _side_of(p1, p2, a.center) == s1
+        assert _side_of(p1, p2, b.center) == s2
+
+
+def test_point_tangent_length_is_pythagorean():
+    _, p2, ok = tangent_segment((3, 0), 0.0, 1, (0, 0), 1.0, 1)
+    assert ok
+    assert math.dist((3, 0), p2) == pytest.approx(math.sqrt(8))
+
+
+def test_segment_distance_cases():
+    d = segment_distances((0, 0), (4, 0), [[2, 3], [-3, 4], [7, -4], [1, 0]])
+    assert d.tolist() == pytest.approx([3, 5, 5, 0])
+
+
+@given(
+    st.floats(-math.pi, math.pi),
+    st.floats(-2 * math.pi, 2 * math.pi).filter(lambda s: abs(s) > 1e-3),
+    st.lists(st.tuples(st.floats(-4, 4), st.floats(-4, 4)), min_size=1, max_size=5),
+)
+def test_arc_min_distance_matches_dense_sampling(start, sweep, points):
+    arc = Arc((0.5, -0.25), 1.5, start, sweep)
+    exact = arc_min_distances(arc.center, arc.radius, start, sweep, np.array(points))
+    samples = arc.poses(np.linspace(0, arc.length, 20001))[:, :2]
+    sampled = np.hypot(*(np.array(points)[:, None, :] - samples[None]).transpose(2, 0, 1))
+    assert (exact <= sampled.min(axis=1) + 1e-9).all()
+    assert exact == pytest.approx(sampled.min(axis=1), abs=arc.length / 20000 + 1e-9)
+
+
+def test_blocked_interval_of_two_overlapping_unit_circles():
+    mid, half = blocked_intervals((0, 0), 1.0, [[1.0, 0.0]], [1.0], tol=0.0)
+    assert mid.tolist() == pytest.approx([0.0])
+    assert half.tolist() == pytest.approx([math.pi / 3])  # intersection points at +-60 deg
+    assert point_in_intervals(0.5, mid, half)
+    assert not point_in_intervals(1.2, mid, half)
+
+
+def test_blocked_intervals_of_contained_and_containing_disks():
+    mid, half = blocked_intervals((0, 0), 1.0, [[0.1, 0.0], [0.2, 0.0]], [5.0, 0.1])
+    assert len(mid) == 1 and half[0] >= math.pi  # the big disk covers the whole circle

@@ -1,0 +1,208 @@
+"""The three planning methods: analytic cases, property tests on random worlds, and an
+independent check of `exact` against polygon visibility graphs built with shapely."""
+
+import math
+
+import networkx as nx
+import numpy as np
+import pytest
+import shapely
+from hypothesis import HealthCheck, given, settings
+from shapely.geometry import LineString, Point, Polygon
+from worlds import problems
+
+from planner import (
+    METHODS,
+    Disk,
+    InvalidProblemError,
+    PlannerError,
+    PlanStatus,
+    Problem,
+    UnknownMethodError,
+    plan,
+)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_clear_line_is_the_straight_distance(method):
+    result = plan(Problem((0, 0), (3, 4), (Disk((5, 5), 0.5),), inflation=0.1), method)
+    assert result.status is PlanStatus.FOUND
+    assert result.length == pytest.approx(5.0, abs=1e-12)
+    assert len(result.trajectory.segments) == 1
+
+
+@pytest.mark.parametrize("method", ["tangent-graph", "exact"])
+@pytest.mark.parametrize(("d", "radius"), [(3.0, 1.0), (2.0, 1.9), (10.0, 0.1)])
+def test_one_disk_midway_gives_the_closed_form_length(method, d, radius):
+    # The inflated disk of radius R sits midway between start and goal, each d away.
+    problem = Problem((-d, 0), (d, 0), (Disk((0, 0), radius - 0.05),), inflation=0.05)
+    expected = 2 * math.sqrt(d * d - radius**2) + radius * (math.pi - 2 * math.acos(radius / d))
+    assert plan(problem, method).length == pytest.approx(expected, rel=1e-12)
+
+
+def test_shortest_distance_pays_for_its_turning_arcs():
+    problem = Problem((-3, 0), (3, 0), (Disk((0, 0), 0.8),), inflation=0.2)
+    tangent = plan(problem, "tangent-graph")
+    turning = plan(problem, "shortest-distance", turn_radius=0.3)
+    assert turning.length > tangent.length
+    radii = sorted({round(s.radius, 9) for s in turning.trajectory.segments if hasattr(s, "sweep")})
+    assert radii == [0.3, 1.0]
+
+
+def ring(center, radius, count, disk_radius):
+    return tuple(
+        Disk((center[0] + radius * math.cos(a), center[1] + radius * math.sin(a)), disk_radius)
+        for a in np.linspace(0, 2 * math.pi, count, endpoint=False)
+    )
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_goal_walled_in_by_overlapping_disks_has_no_path(method):
+    problem = Problem((-5, 0), (0, 0), ring((0, 0), 2.0, 12, 0.5), inflation=0.1)
+    result = plan(problem, method)
+    assert result.status is PlanStatus.NO_PATH
+    assert result.trajectory is None and result.length == math.inf
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_line_through_the_touching_point_of_two_disks_is_blocked(method):
+    wall = (Disk((0, -1), 1.0), Disk((0, 1), 1.0), Disk((0, 3), 1.0), Disk((0, -3), 1.0))
+    result = plan(Problem((-3, 0), (3, 0), wall), method)
+    assert result.found
+    assert result.length > 6.0 + 1.0  # it goes around the wall, not through the pinch
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_gap_in_a_wall_of_overlapping_disks_is_found(method):
+    wall = tuple(Disk((0, y), 0.3) for y in np.arange(-3, 3.01, 0.4) if abs(y) > 0.5)
+    result = plan(Problem((-2, 0.2), (2, -0.2), wall, inflation=0.05), method)
+    assert result.found
+    assert result.length < 4.5  # through the gap, not around a 6 m wall
+
+
+def test_start_inside_an_inflated_obstacle_names_it():
+    with pytest.raises(InvalidProblemError, match=r"start: lies .* inside obstacles\[1\]"):
+        Problem((1, 0), (5, 0), (Disk((9, 9), 1), Disk((1.2, 0), 0.3)), inflation=0.1)
+
+
+def test_unknown_method_and_option_are_refused_with_the_choices():
+    problem = Problem((0, 0), (1, 0))
+    with pytest.raises(UnknownMethodError, match="choose one of tangent-graph, shortest-distance"):
+        plan(problem, "a-star")
+    with pytest.raises(PlannerError, match="unknown option 'turning'"):
+        plan(problem, "exact", turning=0.3)
+    with pytest.raises(PlannerError, match="turn_radius: must be finite and > 0"):
+        plan(problem, "shortest-distance", turn_radius=-1)
+
+
+def test_plan_does_not_mutate_the_problem_and_is_deterministic():
+    problem = Problem((-4, 0.1), (4, -0.2), ring((0, 0), 1.5, 7, 0.6), inflation=0.15)
+    before = repr(problem)
+    first = [plan(problem, m).to_json() for m in METHODS]
+    second = [plan(problem, m).to_json() for m in METHODS]
+    for a, b in zip(first, second, strict=True):
+        a.pop("plan_time_s"), b.pop("plan_time_s")
+        assert a == b
+    assert repr(problem) == before
+
+
+def _clearance(problem, trajectory):
+    poses = trajectory.sample(0.002)[:, :2]
+    disks = problem.inflated_obstacles
+    if not disks:
+        return math.inf
+    centers = np.array([d.center for d in disks])
+    radii = np.array([d.radius for d in disks])
+    gaps = np.hypot(*(poses[:, None, :] - centers[None]).transpose(2, 0, 1)) - radii
+    return gaps.min()
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(problems())
+def test_every_method_returns_a_g1_collision_free_path_and_exact_is_shortest(problem):
+    results = {m: plan(problem, m) for m in METHODS}
+    exact = results["exact"]
+    for method, result in results.items():
+        if not result.found:
+            continue
+        assert exact.found, f"{method} found a path that exact missed"
+        trajectory = result.trajectory
+        assert trajectory.start == pytest.approx(problem.start, abs=1e-9)
+        assert trajectory.end == pytest.approx(problem.goal, abs=1e-9)
+        assert trajectory.is_g1(), (method, trajectory.g1_gaps())
+        assert _clearance(problem, trajectory) >= -1e-6, method
+        assert exact.length <= result.length + 1e-9, method
+        assert result.length == pytest.approx(trajectory.length)
+
+
+# ---- exact against an independent computation ------------------------------------------
+
+
+def _polygon_shortest_path(problem, sides: int, circumscribed: bool) -> float:
+    """Shortest path around the disks drawn as regular polygons, by a visibility graph."""
+    scale = 1 / math.cos(math.pi / sides) if circumscribed else 1.0
+    polygons = [
+        Polygon(
+            [
+                (
+                    d.center[0] + scale * d.radius * math.cos(a),
+                    d.center[1] + scale * d.radius * math.sin(a),
+                )
+                for a in np.linspace(0, 2 * math.pi, sides, endpoint=False)
+            ]
+        )
+        for d in problem.inflated_obstacles
+    ]
+    union = shapely.unary_union(polygons)
+    start, goal = Point(problem.start), Point(problem.goal)
+    if union.contains(start) or union.contains(goal):
+        return math.inf
+    corners = [problem.start, problem.goal]
+    for geom in getattr(union, "geoms", [union]):
+        if geom.is_empty:
+            continue
+        corners += list(geom.exterior.coords)[:-1]
+        for ring_ in geom.interiors:
+            corners += list(ring_.coords)[:-1]
+    points = np.array(corners)
+    i, j = np.triu_indices(len(points), k=1)
+    lines = shapely.linestrings(np.stack([points[i], points[j]], axis=1))
+    if union.is_empty:
+        visible = np.ones(len(i), dtype=bool)
+    else:
+        visible = ~shapely.relate_pattern(lines, union, "T********")
+    graph = nx.Graph()
+    lengths = np.hypot(*(points[i] - points[j]).T)
+    for a, b, length in zip(i[visible], j[visible], lengths[visible], strict=True):
+        graph.add_edge(int(a), int(b), weight=float(length))
+    try:
+        return nx.dijkstra_path_length(graph, 0, 1)
+    except (nx.NetworkXNoPath, nx.NodeNotFound):
+        return math.inf
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(problems(max_disks=4))
+def test_exact_lies_between_inscribed_and_circumscribed_polygon_paths(problem):
+    sides = 48
+    lower = _polygon_shortest_path(problem, sides, circumscribed=False)
+    upper = _polygon_shortest_path(problem, sides, circumscribed=True)
+    exact = plan(problem, "exact")
+    if exact.found:
+        assert lower <= exact.length + 1e-7
+        assert exact.length <= upper + 1e-7
+    else:
+        assert upper == math.inf
+
+
+def test_exact_matches_polygon_bounds_on_a_hand_made_maze():
+    problem = Problem(
+        (-4, -3),
+        (4, 3),
+        (*ring((0, 0), 2.2, 9, 0.55)[1:], Disk((-2, 2), 0.8), Disk((2.5, -2), 1.0)),
+        inflation=0.1,
+    )
+    exact = plan(problem, "exact").length
+    assert _polygon_shortest_path(problem, 64, False) <= exact + 1e-9
+    assert exact <= _polygon_shortest_path(problem, 64, True) + 1e-9
+    assert LineString([problem.start, problem.goal]).length < exact

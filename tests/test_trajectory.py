@@ -1,0 +1,85 @@
+"""Trajectory values: lengths, poses, G1 check, JSON round trip and the DDA."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from planner import Arc, InvalidTrajectoryError, Line, Trajectory
+from planner.dda import dda, dda_arc, dda_line
+
+QUARTER = Trajectory([Line((0, 0), (1, 0)), Arc((1, 1), 1.0, -math.pi / 2, math.pi / 2)])
+
+
+def test_length_and_poses_of_a_line_then_a_quarter_turn():
+    assert QUARTER.length == pytest.approx(1 + math.pi / 2)
+    assert QUARTER.pose_at(0.5) == pytest.approx((0.5, 0.0, 0.0))
+    assert QUARTER.pose_at(QUARTER.length) == pytest.approx((2.0, 1.0, math.pi / 2))
+    assert QUARTER.curvatures([0.5, 1.5]).tolist() == [0.0, 1.0]
+
+
+def test_g1_check_catches_a_corner_and_a_gap():
+    assert QUARTER.is_g1()
+    assert not Trajectory([Line((0, 0), (1, 0)), Line((1, 0), (1, 1))]).is_g1()
+    assert not Trajectory([Line((0, 0), (1, 0)), Line((1.1, 0), (2, 0))]).is_g1()
+
+
+def test_json_round_trip_is_exact():
+    text = json.dumps(QUARTER.to_json())
+    assert Trajectory.from_json(json.loads(text)) == QUARTER
+
+
+@pytest.mark.parametrize(
+    ("data", "message"),
+    [
+        ({"type": "spline"}, "segment.type: must be 'line' or 'arc'"),
+        (
+            {"type": "arc", "center": [0, 0], "radius": -1, "start_angle": 0, "sweep": 1},
+            "radius: must be > 0",
+        ),
+        ({"type": "line", "start": [0, "x"], "end": [1, 1]}, "start: expected a point"),
+        ({"type": "line", "start": [0, math.nan], "end": [1, 1]}, "start: must be finite"),
+        ({"type": "arc", "center": [0, 0], "radius": 1}, "arc is missing 'start_angle'"),
+    ],
+)
+def test_bad_segments_are_refused_naming_the_field(data, message):
+    with pytest.raises(InvalidTrajectoryError, match=message.replace("(", r"\(")):
+        Trajectory.from_json([data])
+
+
+def test_sample_includes_both_ends_at_the_requested_spacing():
+    poses = QUARTER.sample(0.01)
+    assert poses[0] == pytest.approx([0, 0, 0])
+    assert poses[-1] == pytest.approx([2, 1, math.pi / 2])
+    steps = np.hypot(*np.diff(poses[:, :2], axis=0).T)
+    assert steps.max() <= 0.01 + 1e-12
+
+
+def test_dda_line_follows_the_papers_increments():
+    points = dda_line(Line((0, 0), (0.05, -0.02)), resolution=0.01)
+    assert len(points) == 6  # steps = max(|dx|, |dy|) / resolution = 5
+    assert np.diff(points, axis=0) == pytest.approx(np.tile([0.01, -0.004], (5, 1)))
+
+
+@given(st.floats(0.05, 5.0), st.floats(-2 * math.pi, 2 * math.pi).filter(lambda s: abs(s) > 0.01))
+def test_dda_arc_stays_within_half_a_step_of_the_circle(radius, sweep):
+    resolution = 0.005
+    points = dda_arc(Arc((0.3, -0.2), radius, 0.4, sweep), resolution)
+    radial_error = np.abs(np.hypot(*(points - (0.3, -0.2)).T) - radius)
+    step = abs(sweep) * radius / (len(points) - 1)
+    # Eqs. (8)-(9) conserve x² + y² - dθ·x·y about the centre: an ellipse that departs from
+    # the circle by at most r·dθ/2 = step/2.
+    assert radial_error.max() <= step / 2 + 1e-12
+    # The last point is snapped to the true end, so the last step may be half a step longer.
+    assert np.hypot(*np.diff(points, axis=0).T).max() <= 1.5 * step + 1e-12
+
+
+def test_dda_of_a_trajectory_is_continuous_and_keeps_the_length():
+    path = dda(QUARTER, resolution=0.005)
+    assert path.points[0] == pytest.approx([0, 0])
+    assert path.points[-1] == pytest.approx([2, 1])
+    assert path.arc_length[-1] == pytest.approx(QUARTER.length, rel=1e-3)
+    assert set(path.segment_index.tolist()) == {0, 1}
