@@ -1,0 +1,73 @@
+"""The ``testbed`` command line: one subcommand per module of this package.
+
+Each command module exposes ``register(subparsers)``, which adds its parser and sets
+``handler``; heavy imports (pybullet, matplotlib) wait inside the handlers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+from collections.abc import Sequence
+
+from sim.cli._common import EXIT_CODE_MEANINGS, ExitCode, exit_code_for
+
+__all__ = ["COMMANDS", "build_parser", "main"]
+
+#: The command modules, in the order ``--help`` lists them.
+COMMANDS: tuple[str, ...] = ("plan", "plot", "schema")
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line on stderr, with exit code 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(ExitCode.BAD_INPUT, f"{self.prog}: {message} (see '{self.prog} --help')\n")
+
+
+def _epilog() -> str:
+    codes = "\n".join(f"  {int(code)}  {meaning}" for code, meaning in EXIT_CODE_MEANINGS.items())
+    return f"exit codes:\n{codes}\n\n'testbed COMMAND --help' explains each command."
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``testbed`` parser with every command in `COMMANDS` registered."""
+    parser = _Parser(
+        prog="testbed",
+        description="Plan line/arc paths among circular obstacles and drive a simulated "
+        "differential-drive robot along them.",
+        epilog=_epilog(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    subparsers = parser.add_subparsers(title="commands", metavar="COMMAND", required=True)
+    for name in COMMANDS:
+        importlib.import_module(f"sim.cli.{name}").register(subparsers)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``testbed`` with `argv` (default: ``sys.argv[1:]``) and return its exit code.
+
+    Expected errors (a bad scenario, no path, an output that cannot be written) print one
+    line ``testbed: <message>`` on stderr; anything else is a bug and keeps its traceback.
+    """
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as stop:
+        return stop.code if isinstance(stop.code, int) else ExitCode.BAD_INPUT
+    try:
+        return int(args.handler(args))
+    except BrokenPipeError:
+        # The reader went away (``testbed schema | head``); silence the flush at exit too.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return ExitCode.FAILURE
+    except Exception as error:
+        code = exit_code_for(error)
+        if code is None:
+            raise
+        message = " ".join(str(error).splitlines())
+        print(f"testbed: {message}", file=sys.stderr)
+        return code

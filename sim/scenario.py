@@ -1,0 +1,756 @@
+"""Scenario files (TOML): one schema table drives their validation, the README table and
+``testbed schema``.
+
+A scenario is a disk robot and its goal, the planner's settings, circular obstacles and the
+simulation's settings, all in SI units (metres, seconds, radians).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import importlib
+import math
+import os
+import re
+import tomllib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import planner
+from planner.dda import DEFAULT_RESOLUTION
+
+__all__ = [
+    "FIELDS",
+    "SECTIONS",
+    "CompareSpec",
+    "Field",
+    "GoalSpec",
+    "ObstacleSpec",
+    "PlannerSpec",
+    "RobotSpec",
+    "Scenario",
+    "ScenarioError",
+    "Section",
+    "SimSpec",
+    "json_schema",
+    "load_scenario",
+    "parse_scenario",
+    "schema_markdown",
+]
+
+Point = tuple[float, float]
+
+
+class ScenarioError(ValueError):
+    """A scenario file that cannot be used; ``str()`` is one line ``FILE: FIELD: what is wrong``.
+
+    Attributes
+    ----------
+    file : str
+        The scenario path as the caller gave it.
+    field : str or None
+        The offending key, such as ``"obstacles[3].radius"``; None for the file as a whole.
+    reason : str
+        What is wrong.
+    """
+
+    def __init__(self, file: str, field: str | None, reason: str) -> None:
+        where = f"{file}: {field}" if field else file
+        super().__init__(f"{where}: {reason}")
+        self.file = file
+        self.field = field
+        self.reason = reason
+
+
+class _Invalid(Exception):
+    """Raised inside parsing, before the file name is attached."""
+
+    def __init__(self, field: str, reason: str) -> None:
+        super().__init__(field, reason)
+        self.field = field
+        self.reason = reason
+
+
+# --- the value types a scenario is made of -----------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class RobotSpec:
+    """The robot: start pose [m, rad], cruise speed [m/s], acceleration limit [m/s²],
+    its URDF and an optional footprint radius [m] that overrides the URDF's."""
+
+    start: Point
+    heading: float
+    speed: float
+    accel: float
+    urdf: Path
+    radius: float | None
+
+
+@dataclass(frozen=True, slots=True)
+class GoalSpec:
+    """The goal `position` [m] and the distance [m] within which the robot has arrived."""
+
+    position: Point
+    tolerance: float
+
+
+@dataclass(frozen=True, slots=True)
+class PlannerSpec:
+    """Planning method, clearance [m], turning radius [m] and DDA step [m]."""
+
+    method: str
+    clearance: float
+    turn_radius: float
+    resolution: float
+
+    @property
+    def options(self) -> dict[str, float]:
+        """Keyword options for `planner.plan` (each method ignores those it does not take)."""
+        return {"turn_radius": self.turn_radius}
+
+
+@dataclass(frozen=True, slots=True)
+class ObstacleSpec:
+    """A fixed cylinder: `center` [m], `radius` [m] and `height` [m]."""
+
+    center: Point
+    radius: float
+    height: float
+
+
+@dataclass(frozen=True, slots=True)
+class SimSpec:
+    """Physics time step [s] and the simulated time [s] after which a run times out."""
+
+    timestep: float
+    max_time: float
+
+
+@dataclass(frozen=True, slots=True)
+class CompareSpec:
+    """Target positions [m] and methods for the comparison of planners (the paper's Fig. 8)."""
+
+    targets: tuple[Point, ...]
+    methods: tuple[str, ...]
+
+
+# --- the schema table ----------------------------------------------------------------------
+
+
+class _Required:
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return "REQUIRED"
+
+
+#: Default of a key that must be given.
+REQUIRED: Any = _Required()
+
+
+@dataclass(frozen=True, slots=True)
+class _Derived:
+    """A default computed at load time from the scenario's path; `text` documents it."""
+
+    text: str
+    compute: Callable[[str], Any]
+
+
+def _bundled_urdf(source: str) -> Path:
+    return _robot_module(source).DEFAULT_URDF
+
+
+@dataclass(frozen=True, slots=True)
+class Field:
+    """One key of a scenario file.
+
+    Attributes
+    ----------
+    section : str
+        Its table, such as ``"robot"``; ``""`` for a top-level key.
+    key : str
+        Its name inside the table.
+    kind : str
+        One of ``number``, ``point``, ``points``, ``string``, ``path``, ``method``,
+        ``methods``.
+    default : object
+        Its value when absent: a literal, `REQUIRED`, or a default derived at load time.
+        A `Fraction` is documented as one (``1/240``) and read as a float.
+    unit : str
+        SI unit of the value, ``""`` when it has none.
+    bound : str
+        Lower bound of a number, ``"> 0"`` or ``">= 0"``; ``""`` for none.
+    doc : str
+        One line saying what the key is.
+    """
+
+    section: str
+    key: str
+    kind: str
+    default: Any
+    unit: str = ""
+    bound: str = ""
+    doc: str = ""
+
+    @property
+    def name(self) -> str:
+        """Dotted name as in error messages, ``obstacles[].radius`` for an array's keys."""
+        if not self.section:
+            return self.key
+        brackets = "[]" if _SECTION_BY_NAME[self.section].array else ""
+        return f"{self.section}{brackets}.{self.key}"
+
+    @property
+    def required(self) -> bool:
+        return self.default is REQUIRED
+
+    @property
+    def range_text(self) -> str:
+        """The allowed values in words: ``> 0``, ``>= 0`` or the valid choices."""
+        if self.bound:
+            return self.bound
+        if self.kind in ("method", "methods"):
+            return "one of " + ", ".join(f"`{m}`" for m in planner.METHODS)
+        return ""
+
+    @property
+    def default_text(self) -> str:
+        if self.required:
+            return "required"
+        if isinstance(self.default, _Derived):
+            return self.default.text
+        return f"`{_show(self.default)}`"
+
+    @property
+    def default_value(self) -> Any:
+        """The literal default as parsing fills it in (a `Fraction` becomes a float)."""
+        return float(self.default) if isinstance(self.default, Fraction) else self.default
+
+
+@dataclass(frozen=True, slots=True)
+class Section:
+    """A table of the scenario file and the value type its keys build.
+
+    `array` marks an array of tables (``[[obstacles]]``); an `optional` section may be
+    absent, and is then None, even though it has required keys.
+    """
+
+    name: str
+    spec: type
+    array: bool = False
+    optional: bool = False
+    doc: str = ""
+
+
+SECTIONS: tuple[Section, ...] = (
+    Section("robot", RobotSpec, doc="The robot and its start pose."),
+    Section("goal", GoalSpec, doc="Where the robot must arrive."),
+    Section("planner", PlannerSpec, doc="How the path is planned."),
+    Section("obstacles", ObstacleSpec, array=True, doc="Fixed cylinders, one table each."),
+    Section("sim", SimSpec, doc="The physics simulation."),
+    Section("compare", CompareSpec, optional=True, doc="Planners compared over targets (Fig. 8)."),
+)
+_SECTION_BY_NAME = {section.name: section for section in SECTIONS}
+
+_TURN_RADIUS = planner.method_options("shortest-distance")["turn_radius"]
+
+#: Every key of a scenario file: the one table validation, the README and the schema use.
+FIELDS: tuple[Field, ...] = (
+    # section, key, kind, default, unit, bound, doc
+    Field("", "name", "string", _Derived("file stem", lambda source: Path(source).stem),
+          "", "", "Scenario name, used in reports."),
+    Field("robot", "start", "point", REQUIRED, "m", "", "Start position [x, y]."),
+    Field("robot", "heading", "number", 0.0, "rad", "",
+          "Start heading, counter-clockwise from +x."),
+    Field("robot", "speed", "number", 0.5, "m/s", "> 0", "Cruise speed."),
+    Field("robot", "accel", "number", 1.0, "m/s²", "> 0", "Acceleration limit."),
+    Field("robot", "urdf", "path", _Derived("bundled `diffbot.urdf`", _bundled_urdf),
+          "", "", "Robot description, relative to the scenario file."),
+    Field("robot", "radius", "number", _Derived("URDF footprint", lambda source: None),
+          "m", "> 0", "Footprint radius, overriding the URDF's."),
+    Field("goal", "position", "point", REQUIRED, "m", "", "Goal position [x, y]."),
+    Field("goal", "tolerance", "number", 0.05, "m", "> 0",
+          "Distance to the goal within which the robot has arrived."),
+    Field("planner", "method", "method", "exact", "", "", "Planning method."),
+    Field("planner", "clearance", "number", 0.02, "m", ">= 0",
+          "Margin kept beyond the robot radius: obstacles grow by radius + clearance."),
+    Field("planner", "turn_radius", "number", _TURN_RADIUS, "m", "> 0",
+          "Turning radius of `shortest-distance`'s avoidance arcs."),
+    Field("planner", "resolution", "number", DEFAULT_RESOLUTION, "m", "> 0",
+          "DDA step of the controller's reference."),
+    Field("obstacles", "center", "point", REQUIRED, "m", "", "Cylinder axis position [x, y]."),
+    Field("obstacles", "radius", "number", REQUIRED, "m", "> 0", "Cylinder radius."),
+    Field("obstacles", "height", "number", 0.3, "m", "> 0", "Cylinder height."),
+    Field("sim", "timestep", "number", Fraction(1, 240), "s", "> 0", "Fixed physics time step."),
+    Field("sim", "max_time", "number", 60.0, "s", "> 0",
+          "Simulated time after which a run times out."),
+    Field("compare", "targets", "points", REQUIRED, "m", "",
+          "Goal positions to compare the methods at."),
+    Field("compare", "methods", "methods", _Derived("all", lambda source: planner.METHODS),
+          "", "", "Methods to compare."),
+)  # fmt: skip
+
+
+def _fields_of(section: str) -> tuple[Field, ...]:
+    return tuple(f for f in FIELDS if f.section == section)
+
+
+# --- validation of one value by its kind -----------------------------------------------------
+
+
+def _show(value: Any) -> str:
+    """A value as it would be written in TOML, for messages."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, Fraction):
+        return f"{value.numerator}/{value.denominator}"
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_show(v) for v in value) + "]"
+    if isinstance(value, Mapping):
+        return "a table"
+    return str(value)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _check_number(field: Field, value: Any, where: str, base: Path) -> float:
+    if not _is_number(value):
+        raise _Invalid(where, f"must be a number, got {_show(value)}")
+    number = float(value)
+    if not math.isfinite(number):
+        raise _Invalid(where, f"must be finite, got {_show(value)}")
+    if field.bound:
+        operator, limit = field.bound.split()
+        if not _BOUND_OPERATORS[operator][0](number, float(limit)):
+            raise _Invalid(where, f"must be {field.bound}, got {_show(value)}")
+    return number
+
+
+def _as_point(value: Any, where: str) -> Point:
+    if not isinstance(value, list | tuple) or len(value) != 2:
+        raise _Invalid(where, f"must be a point [x, y] of 2 numbers, got {_show(value)}")
+    coordinates = []
+    for index, item in enumerate(value):
+        if not _is_number(item):
+            raise _Invalid(f"{where}[{index}]", f"must be a number, got {_show(item)}")
+        if not math.isfinite(item):
+            raise _Invalid(f"{where}[{index}]", f"must be finite, got {_show(item)}")
+        coordinates.append(float(item))
+    return (coordinates[0], coordinates[1])
+
+
+def _check_point(field: Field, value: Any, where: str, base: Path) -> Point:
+    return _as_point(value, where)
+
+
+def _non_empty_list(value: Any, where: str, what: str) -> list:
+    if not isinstance(value, list) or not value:
+        raise _Invalid(where, f"must be a non-empty list of {what}, got {_show(value)}")
+    return value
+
+
+def _check_points(field: Field, value: Any, where: str, base: Path) -> tuple[Point, ...]:
+    items = _non_empty_list(value, where, "points [x, y]")
+    return tuple(_as_point(item, f"{where}[{index}]") for index, item in enumerate(items))
+
+
+def _check_string(field: Field, value: Any, where: str, base: Path) -> str:
+    if not isinstance(value, str) or not value.strip():
+        raise _Invalid(where, f"must be a non-empty string, got {_show(value)}")
+    return value
+
+
+def _check_path(field: Field, value: Any, where: str, base: Path) -> Path:
+    path = base / _check_string(field, value, where, base)
+    if not path.is_file():
+        raise _Invalid(where, f"file not found: {_show(value)}")
+    return path
+
+
+def _as_method(value: Any, where: str) -> str:
+    if isinstance(value, str) and value in planner.METHODS:
+        return value
+    choices = ", ".join(_show(m) for m in planner.METHODS)
+    close = difflib.get_close_matches(value, planner.METHODS, n=1) if isinstance(value, str) else []
+    hint = f" (did you mean {_show(close[0])}?)" if close else ""
+    raise _Invalid(where, f"unknown method {_show(value)}{hint}; choose one of {choices}")
+
+
+def _check_method(field: Field, value: Any, where: str, base: Path) -> str:
+    return _as_method(value, where)
+
+
+def _check_methods(field: Field, value: Any, where: str, base: Path) -> tuple[str, ...]:
+    items = _non_empty_list(value, where, "method names")
+    methods = tuple(_as_method(item, f"{where}[{index}]") for index, item in enumerate(items))
+    for index, method in enumerate(methods):
+        if method in methods[:index]:
+            raise _Invalid(f"{where}[{index}]", f"{_show(method)} is listed twice")
+    return methods
+
+
+_Check = Callable[[Field, Any, str, Path], Any]
+
+# kind -> (type as documented, check and convert, JSON Schema of the value)
+_KINDS: dict[str, tuple[str, _Check, Callable[[Field], dict[str, Any]]]] = {
+    "number": ("number", _check_number, lambda f: _json_number(f)),
+    "point": ("[x, y]", _check_point, lambda f: _JSON_POINT),
+    "points": ("list of [x, y]", _check_points,
+               lambda f: {"type": "array", "items": _JSON_POINT, "minItems": 1}),
+    "string": ("string", _check_string, lambda f: {"type": "string", "minLength": 1}),
+    "path": ("path", _check_path, lambda f: {"type": "string", "minLength": 1}),
+    "method": ("string", _check_method, lambda f: {"enum": list(planner.METHODS)}),
+    "methods": ("list of strings", _check_methods, lambda f: {
+        "type": "array", "items": {"enum": list(planner.METHODS)}, "minItems": 1,
+        "uniqueItems": True}),
+}  # fmt: skip
+
+# bound operator -> (test, JSON Schema keyword)
+_BOUND_OPERATORS: dict[str, tuple[Callable[[float, float], bool], str]] = {
+    ">": (lambda value, limit: value > limit, "exclusiveMinimum"),
+    ">=": (lambda value, limit: value >= limit, "minimum"),
+}
+
+_JSON_POINT: dict[str, Any] = {
+    "type": "array",
+    "items": {"type": "number"},
+    "minItems": 2,
+    "maxItems": 2,
+}
+
+
+def _json_number(field: Field) -> dict[str, Any]:
+    schema: dict[str, Any] = {"type": "number"}
+    if field.bound:
+        operator, limit = field.bound.split()
+        schema[_BOUND_OPERATORS[operator][1]] = float(limit)
+    return schema
+
+
+# --- parsing a whole file ----------------------------------------------------------------------
+
+
+def _refuse_unknown_keys(table: Mapping[str, Any], known: list[str], prefix: str) -> None:
+    for key in table:
+        if key in known:
+            continue
+        where = f"{prefix}{key}"
+        close = difflib.get_close_matches(key, known, n=1)
+        if close:
+            raise _Invalid(where, f"unknown key (did you mean {_show(close[0])}?)")
+        raise _Invalid(where, f"unknown key; known keys: {', '.join(known)}")
+
+
+def _read_fields(
+    table: Mapping[str, Any], section: str, prefix: str, source: str, base: Path
+) -> dict[str, Any]:
+    """Check the keys of one table against the schema; returns the values with defaults."""
+    fields = _fields_of(section)
+    known = [f.key for f in fields]
+    if not section:
+        known += [s.name for s in SECTIONS]
+    _refuse_unknown_keys(table, known, prefix)
+    values = {}
+    for field in fields:
+        where = f"{prefix}{field.key}"
+        if field.key in table:
+            check = _KINDS[field.kind][1]
+            values[field.key] = check(field, table[field.key], where, base)
+        elif field.required:
+            raise _Invalid(where, "missing required key")
+        elif isinstance(field.default, _Derived):
+            values[field.key] = field.default.compute(source)
+        else:
+            values[field.key] = field.default_value
+    return values
+
+
+def _table(value: Any, where: str) -> Mapping[str, Any]:
+    if not isinstance(value, Mapping):
+        raise _Invalid(where, f"must be a table, got {_show(value)}")
+    return value
+
+
+def _read_section(data: Mapping[str, Any], section: Section, source: str, base: Path) -> Any:
+    name = section.name
+    if name not in data and section.optional:
+        return None
+    raw = data.get(name, [] if section.array else {})
+    if section.array:
+        if not isinstance(raw, list):
+            raise _Invalid(name, f"must be an array of tables [[{name}]], got {_show(raw)}")
+        specs = []
+        for index, item in enumerate(raw):
+            where = f"{name}[{index}]"
+            table = _table(item, where)
+            specs.append(section.spec(**_read_fields(table, name, f"{where}.", source, base)))
+        return tuple(specs)
+    table = _table(raw, name)
+    return section.spec(**_read_fields(table, name, f"{name}.", source, base))
+
+
+def parse_scenario(data: Mapping[str, Any], path: str | os.PathLike[str]) -> Scenario:
+    """Validate the parsed TOML `data` of the scenario file at `path`.
+
+    Parameters
+    ----------
+    data : mapping
+        The TOML document as `tomllib` returns it.
+    path : str or path-like
+        Where it came from: relative paths in it (``robot.urdf``) are resolved from its
+        folder, its stem is the default name, and error messages name it as given.
+
+    Returns
+    -------
+    Scenario
+        With every default filled in.
+
+    Raises
+    ------
+    ScenarioError
+        On the first key that is unknown, missing, of the wrong type, out of range, or on a
+        start, goal or comparison target inside an inflated obstacle.
+
+    Examples
+    --------
+    >>> data = {"robot": {"start": [0, 0], "radius": 0.2}, "goal": {"position": [4, 0]},
+    ...         "obstacles": [{"center": [2, 0], "radius": -0.2}]}
+    >>> parse_scenario(data, "world.toml")
+    Traceback (most recent call last):
+    ...
+    sim.scenario.ScenarioError: world.toml: obstacles[0].radius: must be > 0, got -0.2
+    """
+    source = os.fspath(path)
+    base = Path(source).parent
+    try:
+        values = _read_fields(_table(data, ""), "", "", source, base)
+        sections = {s.name: _read_section(data, s, source, base) for s in SECTIONS}
+    except _Invalid as err:
+        raise ScenarioError(source, err.field, err.reason) from err.__cause__
+    scenario = Scenario(path=Path(source), **values, **sections)
+    _check_reachable(scenario, source)
+    return scenario
+
+
+# tomllib (3.11) puts the position only in its message: "Reason (at line 3, column 9)".
+_TOML_POSITION = re.compile(
+    r"^(?P<reason>.*?)\s*\(at (?:line (?P<line>\d+), column (?P<column>\d+)|end of document)\)$"
+)
+
+
+def load_scenario(path: str | os.PathLike[str]) -> Scenario:
+    """Read and validate the scenario file at `path`.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A TOML scenario file; error messages name it as given here.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ScenarioError
+        If the file cannot be read, is not valid TOML (with its line and column), or
+        fails validation (see `parse_scenario`).
+    """
+    source = os.fspath(path)
+    try:
+        with open(source, "rb") as handle:
+            data = tomllib.load(handle)
+    except FileNotFoundError as err:
+        raise ScenarioError(source, None, "file not found") from err
+    except IsADirectoryError as err:
+        raise ScenarioError(source, None, "is a directory, not a scenario file") from err
+    except OSError as err:
+        raise ScenarioError(source, None, f"cannot read: {err.strerror}") from err
+    except UnicodeDecodeError as err:
+        raise ScenarioError(source, None, f"not UTF-8 text: {err.reason}") from err
+    except tomllib.TOMLDecodeError as err:
+        match = _TOML_POSITION.match(str(err))
+        if match is None:
+            raise ScenarioError(source, None, f"invalid TOML: {err}") from err
+        where = (
+            f"line {match['line']}, column {match['column']}" if match["line"] else "end of file"
+        )
+        raise ScenarioError(source, where, f"invalid TOML: {match['reason']}") from err
+    return parse_scenario(data, source)
+
+
+# --- the scenario --------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Scenario:
+    """A validated scenario file.
+
+    Attributes
+    ----------
+    name : str
+        Name used in reports.
+    path : pathlib.Path
+        The file it was read from.
+    robot, goal, planner, sim : RobotSpec, GoalSpec, PlannerSpec, SimSpec
+        Its tables.
+    obstacles : tuple of ObstacleSpec
+        Its ``[[obstacles]]``, in file order.
+    compare : CompareSpec or None
+        Its ``[compare]`` table, if it has one.
+    """
+
+    name: str
+    path: Path
+    robot: RobotSpec
+    goal: GoalSpec
+    planner: PlannerSpec
+    obstacles: tuple[ObstacleSpec, ...]
+    sim: SimSpec
+    compare: CompareSpec | None
+
+    def robot_radius(self) -> float:
+        """Footprint radius [m]: ``robot.radius`` if given, else read from the URDF.
+
+        Raises
+        ------
+        ScenarioError
+            If the URDF cannot be read.
+        """
+        return _robot_radius(self, str(self.path))
+
+    def problem(self, robot_radius: float) -> planner.Problem:
+        """The planning problem for a robot of footprint `robot_radius` [m].
+
+        Obstacles are inflated by ``robot_radius + planner.clearance``.
+
+        Raises
+        ------
+        ScenarioError
+            If the start or the goal lies inside an inflated obstacle.
+        """
+        return _problem(self, robot_radius, str(self.path), "goal.position")
+
+    def with_goal(self, position: Point) -> Scenario:
+        """The same scenario with the goal moved to `position` [m], as a comparison does."""
+        try:
+            point = _as_point(list(position), "goal.position")
+        except _Invalid as err:
+            raise ScenarioError(str(self.path), err.field, err.reason) from None
+        return dataclasses.replace(self, goal=dataclasses.replace(self.goal, position=point))
+
+
+def _problem(scenario: Scenario, robot_radius: float, source: str, goal_field: str):
+    disks = tuple(planner.Disk(o.center, o.radius) for o in scenario.obstacles)
+    try:
+        return planner.Problem(
+            start=scenario.robot.start,
+            goal=scenario.goal.position,
+            obstacles=disks,
+            inflation=robot_radius + scenario.planner.clearance,
+        )
+    except planner.InvalidProblemError as err:
+        field = {"start": "robot.start", "goal": goal_field}.get(err.field, err.field)
+        raise ScenarioError(source, field, err.reason) from err
+
+
+def _check_reachable(scenario: Scenario, source: str) -> None:
+    """Refuse a start, goal or comparison target inside an inflated obstacle."""
+    radius = _robot_radius(scenario, source)
+    _problem(scenario, radius, source, "goal.position")
+    if scenario.compare is not None:
+        for index, target in enumerate(scenario.compare.targets):
+            _problem(scenario.with_goal(target), radius, source, f"compare.targets[{index}]")
+
+
+def _robot_module(source: str):
+    try:
+        return importlib.import_module("sim.robot")
+    except ModuleNotFoundError as err:
+        if err.name != "sim.robot":
+            raise
+        raise ScenarioError(
+            source, "robot.urdf", "the URDF reader sim.robot is not installed"
+        ) from err
+
+
+def _robot_radius(scenario: Scenario, source: str) -> float:
+    if scenario.robot.radius is not None:
+        return scenario.robot.radius
+    robot = _robot_module(source)
+    try:
+        return float(robot.load_robot_geometry(scenario.robot.urdf).footprint_radius)
+    except (OSError, ValueError, SyntaxError) as err:
+        # xml.etree's ParseError is a SyntaxError.
+        raise ScenarioError(source, "robot.urdf", f"cannot read the footprint: {err}") from err
+
+
+# --- documentation and JSON Schema from the same table -----------------------------------------
+
+
+def schema_markdown() -> str:
+    """The scenario keys as a Markdown table, as in the README and ``testbed schema``."""
+    lines = [
+        "| Key | Type | Default | Unit | Range | Description |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for field in FIELDS:
+        cells = (
+            f"`{field.name}`",
+            _KINDS[field.kind][0],
+            field.default_text,
+            field.unit or "–",
+            field.range_text or "–",
+            field.doc,
+        )
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _json_object(section: str) -> dict[str, Any]:
+    properties = {}
+    for field in _fields_of(section):
+        described = f"{field.doc} [{field.unit}]" if field.unit else field.doc
+        prop = {**_KINDS[field.kind][2](field), "description": described}
+        if not field.required and not isinstance(field.default, _Derived):
+            prop["default"] = field.default_value
+        properties[field.key] = prop
+    required = [f.key for f in _fields_of(section) if f.required]
+    schema: dict[str, Any] = {
+        "type": "object",
+        "properties": properties,
+        "additionalProperties": False,
+    }
+    if required:
+        schema["required"] = required
+    return schema
+
+
+def json_schema() -> dict[str, Any]:
+    """A JSON Schema (draft 2020-12) of the scenario file, built from `FIELDS`."""
+    schema = _json_object("")
+    schema = {
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": "testbed scenario",
+        **schema,
+    }
+    for section in SECTIONS:
+        table = {**_json_object(section.name), "description": section.doc}
+        if section.array:
+            table = {"type": "array", "items": table, "description": section.doc}
+        schema["properties"][section.name] = table
+    schema["required"] = [
+        s.name
+        for s in SECTIONS
+        if not (s.optional or s.array) and any(f.required for f in _fields_of(s.name))
+    ]
+    return schema
