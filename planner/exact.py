@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import networkx as nx
 import numpy as np
 
-from planner.geometry import tangent_segment
+from planner.geometry import segments_enter_disks, tangent_segment
 from planner.obstacles import ObstacleField
 from planner.problem import Problem, SearchTree
 from planner.trajectory import Line, Trajectory
@@ -35,7 +35,8 @@ class Options:
 
 @dataclass(slots=True)
 class _Fan:
-    """Every tangent leaving one circle on one side (or leaving the start), unchecked."""
+    """Every tangent leaving one circle on one side (or leaving the start), not yet checked
+    against distant disks. Row k is the tangent to node ``node_ids[k]``."""
 
     node_ids: np.ndarray
     circles: np.ndarray
@@ -46,6 +47,14 @@ class _Fan:
     ends: np.ndarray
     lengths: np.ndarray
     to_goal: np.ndarray
+
+    def take(self, rows: np.ndarray) -> _Fan:
+        return _Fan(*(getattr(self, name)[rows] for name in self.__slots__))
+
+
+#: Tangents are checked at once against the disks nearest both their ends; most blocked
+#: tangents are blocked there, and the rest are checked lazily when popped.
+LOCAL_DISKS = 12
 
 
 class _Search:
@@ -61,10 +70,27 @@ class _Search:
         size = self.start_id + 1
         self.g_best = np.full(size, np.inf)
         self.closed = np.zeros(size, dtype=bool)
-        self.parent: dict[int, tuple[int, float]] = {}
-        self.where: dict[int, tuple[_Fan, int]] = {}
-        self.fans: dict[tuple[int, int], _Fan] = {}
+        # Per node, the best edge found so far: the node it comes from, the sweep of its arc
+        # [rad], and the fan row that holds its tangent. Only entries with a finite g_best
+        # are meaningful, so the arrays are left uninitialised.
+        self.parent = np.empty(size, dtype=np.int64)
+        self.parent_sweep = np.empty(size)
+        self.fan_of = np.empty(size, dtype=np.int32)
+        self.row_of = np.empty(size, dtype=np.int32)
+        self.fans: list[_Fan] = []
+        self.fan_index: dict[tuple[int, int], int] = {}
         self.expanded = 0
+        self.neighbours = self._nearest_disks()
+
+    def _nearest_disks(self) -> np.ndarray:
+        if self.n == 0:
+            return np.empty((0, 0), dtype=int)
+        from scipy.spatial import cKDTree
+
+        self.kdtree = cKDTree(self.field.disks.centers)
+        k = min(LOCAL_DISKS, self.n)
+        _, idx = self.kdtree.query(self.field.disks.centers, k=k)
+        return np.asarray(idx).reshape(self.n, k)
 
     # Node ids: an arrival on circle k side sk by the tangent from circle i side si is
     # ((i*2 + si)*n + k)*2 + sk; from the start, base + 2k + sk; the goal reached from
@@ -73,87 +99,109 @@ class _Search:
     def is_goal(self, node: int) -> bool:
         return self.base + 2 * self.n <= node <= self.goal_direct
 
-    def _fan(self, origin: int, side: int) -> _Fan:
+    def _locally_clear(self, starts, ends, near_start, near_end) -> np.ndarray:
+        """False for tangents that enter one of the disks nearest either end."""
+        if self.n == 0 or len(starts) == 0:
+            return np.ones(len(starts), dtype=bool)
+        local = np.concatenate([near_start, near_end], axis=1)
+        disks = self.field.disks
+        return ~segments_enter_disks(starts, ends, disks.centers[local], disks.radii[local])
+
+    def _fan(self, origin: int, side: int) -> int:
         key = (origin, side)
-        fan = self.fans.get(key)
-        if fan is not None:
-            return fan
+        if key in self.fan_index:
+            return self.fan_index[key]
         field, n = self.field, self.n
         others = np.flatnonzero(field.alive)
         if origin >= 0:
             others = others[others != origin]
         circles = np.repeat(others, 2)
         sides = np.tile(np.array(SIDES), len(others))
-        side_index = (sides == -1).astype(int)
+        side_index = (sides == -1).astype(np.int64)
         if origin >= 0:
             c1, r1 = field.center(origin), field.radius(origin)
-            ids = (((origin * 2 + (side == -1)) * n + circles) * 2 + side_index).astype(np.int64)
+            ids = ((origin * 2 + (side == -1)) * n + circles) * 2 + side_index
+            goal_id = self.base + 2 * n + origin * 2 + (side == -1)
+            near_origin = self.neighbours[origin]
         else:
             c1, r1 = self.start, 0.0
             ids = self.base + circles * 2 + side_index
+            goal_id = self.goal_direct
+            k = min(LOCAL_DISKS, n)
+            near_origin = np.asarray(self.kdtree.query(self.start, k=k)[1]).reshape(k) if n else []
         p1, p2, ok = tangent_segment(
             c1, r1, side, field.disks.centers[circles], field.disks.radii[circles], sides
         )
-        arrival = field.angles_of(circles, p2)
-        ok &= ~field.boundary_blocked(circles, arrival)
+        g1, _, goal_ok = tangent_segment(c1, r1, side, self.goal, 0.0, 1)
+        circles = np.append(circles, -1)
+        starts, ends = np.vstack([p1, g1[None]]), np.vstack([p2, self.goal[None]])
+        ok = np.append(ok, goal_ok)
+        arrival = np.zeros(len(circles))
+        arrival[:-1] = field.angles_of(circles[:-1], p2)
+        ok[:-1] &= ~field.boundary_blocked(circles[:-1], arrival[:-1])
         if origin >= 0:
-            departure = field.angles_of(np.full(len(circles), origin), p1)
+            departure = field.angles_of(np.full(len(circles), origin), starts)
             ok &= ~field.boundary_blocked(np.full(len(circles), origin), departure)
         else:
             departure = np.zeros(len(circles))
-        # The tangent to the goal, then the whole fan filtered by what exists.
-        g1, _, g_ok = tangent_segment(c1, r1, side, self.goal, 0.0, 1)
-        goal_id = self.goal_direct if origin < 0 else self.base + 2 * n + origin * 2 + (side == -1)
-        goal_departure = field.angle_of(origin, g1) if origin >= 0 else 0.0
-        if origin >= 0 and g_ok:
-            g_ok = not field.boundary_blocked([origin], [goal_departure])[0]
-        keep = np.flatnonzero(ok)
+        near_end = np.empty((len(circles), len(near_origin)), dtype=np.int64)
+        near_end[:-1] = self.neighbours[circles[:-1]] if n else near_end[:-1]
+        near_end[-1] = near_origin
+        near_start = np.broadcast_to(np.asarray(near_origin, dtype=np.int64), near_end.shape)
+        rows = np.flatnonzero(ok)
+        ok[rows] = self._locally_clear(starts[rows], ends[rows], near_start[rows], near_end[rows])
+        rows = np.flatnonzero(ok)
         fan = _Fan(
-            node_ids=np.append(ids[keep], goal_id),
-            circles=np.append(circles[keep], -1),
-            sides=np.append(sides[keep], 0),
-            departure_angles=np.append(departure[keep], goal_departure),
-            arrival_angles=np.append(arrival[keep], 0.0),
-            starts=np.vstack([p1[keep], g1[None]]),
-            ends=np.vstack([p2[keep], self.goal[None]]),
-            lengths=np.append(np.hypot(*(p2[keep] - p1[keep]).T), math.dist(g1, self.goal)),
-            to_goal=np.append(np.hypot(*(p2[keep] - self.goal).T), 0.0),
-        )
-        if not g_ok:
-            for name in ("node_ids", "circles", "sides", "departure_angles", "arrival_angles"):
-                setattr(fan, name, getattr(fan, name)[:-1])
-            for name in ("starts", "ends", "lengths", "to_goal"):
-                setattr(fan, name, getattr(fan, name)[:-1])
-        self.fans[key] = fan
-        return fan
+            node_ids=np.append(ids, goal_id),
+            circles=circles,
+            sides=np.append(sides, 0),
+            departure_angles=departure,
+            arrival_angles=arrival,
+            starts=starts,
+            ends=ends,
+            lengths=np.hypot(*(ends - starts).T),
+            to_goal=np.hypot(*(ends - self.goal).T),
+        ).take(rows)
+        self.fans.append(fan)
+        self.fan_index[key] = len(self.fans) - 1
+        return self.fan_index[key]
+
+    def _arrival(self, node: int) -> tuple[int, int, float]:
+        fan = self.fans[self.fan_of[node]]
+        row = self.row_of[node]
+        return int(fan.circles[row]), int(fan.sides[row]), float(fan.arrival_angles[row])
 
     def _expand(self, node: int, heap: list) -> None:
         self.expanded += 1
-        g = self.g_best[node]
         if node == self.start_id:
-            fan = self._fan(-1, 1)
+            fan_id = self._fan(-1, 1)
+            fan = self.fans[fan_id]
             sweep = np.zeros(len(fan.node_ids))
+            reachable = np.ones(len(fan.node_ids), dtype=bool)
             radius = 0.0
         else:
-            arrival_fan, index = self.where[node]
-            circle = int(arrival_fan.circles[index])
-            side = int(arrival_fan.sides[index])
-            angle = float(arrival_fan.arrival_angles[index])
-            fan = self._fan(circle, side)
+            circle, side, angle = self._arrival(node)
+            fan_id = self._fan(circle, side)
+            fan = self.fans[fan_id]
             sweep = self.field.sweep_between(angle, fan.departure_angles, side)
-            radius = self.field.radius(circle)
             reachable = sweep <= self.field.free_sweep(circle, angle, side) + 1e-12
-        cost = g + radius * sweep + fan.lengths
-        improves = cost < self.g_best[fan.node_ids] - 1e-12
-        improves &= ~self.closed[fan.node_ids]
-        if node != self.start_id:
-            improves &= reachable
-        for k in np.flatnonzero(improves):
-            target = int(fan.node_ids[k])
-            self.g_best[target] = cost[k]
-            self.parent[target] = (node, float(sweep[k]))
-            self.where[target] = (fan, int(k))
-            heapq.heappush(heap, (float(cost[k] + fan.to_goal[k]), float(cost[k]), target))
+            radius = self.field.radius(circle)
+        cost = self.g_best[node] + radius * sweep + fan.lengths
+        ids = fan.node_ids
+        rows = np.flatnonzero(reachable & (cost < self.g_best[ids] - 1e-12) & ~self.closed[ids])
+        if len(rows) == 0:
+            return
+        targets = ids[rows]
+        self.g_best[targets] = cost[rows]
+        self.parent[targets] = node
+        self.parent_sweep[targets] = sweep[rows]
+        self.fan_of[targets] = fan_id
+        self.row_of[targets] = rows
+        # One heap entry per expansion: its candidates sorted by f, popped in turn.
+        f = cost[rows] + fan.to_goal[rows]
+        order = np.argsort(f, kind="stable")
+        batch = (f[order], targets[order], cost[rows][order])
+        heapq.heappush(heap, (float(batch[0][0]), self.expanded, 0, batch))
 
     def run(self) -> int | None:
         """Search; the goal node reached, or None."""
@@ -161,13 +209,18 @@ class _Search:
         heap: list = []
         self._expand(self.start_id, heap)
         while heap:
-            _, g, node = heapq.heappop(heap)
-            if self.closed[node] or g > self.g_best[node]:
+            _, tie, position, batch = heapq.heappop(heap)
+            f, nodes, costs = batch
+            if position + 1 < len(f):
+                heapq.heappush(heap, (float(f[position + 1]), tie, position + 1, batch))
+            node = int(nodes[position])
+            if self.closed[node] or costs[position] > self.g_best[node]:
                 continue
             self.closed[node] = True
-            fan, index = self.where[node]
-            if not self.field.segment_clear(fan.starts[index], fan.ends[index]):
-                del self.parent[node]
+            fan = self.fans[self.fan_of[node]]
+            row = self.row_of[node]
+            if not self.field.segment_clear(fan.starts[row], fan.ends[row]):
+                self.g_best[node] = np.inf
                 continue
             if self.is_goal(node):
                 return node
@@ -177,45 +230,42 @@ class _Search:
     # ---- results ------------------------------------------------------------------------
 
     def _edge_segments(self, node: int) -> list:
-        parent, sweep = self.parent[node]
-        fan, index = self.where[node]
+        parent = int(self.parent[node])
+        sweep = float(self.parent_sweep[node])
         segments = []
         if parent != self.start_id and sweep > 0:
-            parent_fan, parent_index = self.where[parent]
-            circle = int(parent_fan.circles[parent_index])
-            side = int(parent_fan.sides[parent_index])
-            angle = float(parent_fan.arrival_angles[parent_index])
+            circle, side, angle = self._arrival(parent)
             segments.append(self.field.arc(circle, angle, side * sweep))
-        start, end = fan.starts[index], fan.ends[index]
+        fan = self.fans[self.fan_of[node]]
+        start, end = fan.starts[self.row_of[node]], fan.ends[self.row_of[node]]
         if math.dist(start, end) > 0:
             segments.append(Line(start, end))
         return segments
 
     def trajectory(self, goal_node: int) -> Trajectory:
         chain = [goal_node]
-        while self.parent[chain[-1]][0] != self.start_id:
-            chain.append(self.parent[chain[-1]][0])
+        while self.parent[chain[-1]] != self.start_id:
+            chain.append(int(self.parent[chain[-1]]))
         segments = [seg for node in reversed(chain) for seg in self._edge_segments(node)]
         return Trajectory.from_segments(segments)
 
     def tree(self, found: bool) -> SearchTree:
+        """The verified part of the search: every node whose tangent passed its check."""
         graph = nx.DiGraph()
         graph.add_node(self.start_id, pos=tuple(self.start), kind="start")
-        for node in self.parent:
-            if not self.closed[node]:
+        verified = np.flatnonzero(self.closed & np.isfinite(self.g_best))
+        for node in verified.tolist():
+            if node == self.start_id:
                 continue
-            fan, index = self.where[node]
+            fan = self.fans[self.fan_of[node]]
             kind = "goal" if self.is_goal(node) else "tangent"
-            graph.add_node(node, pos=tuple(fan.ends[index]), kind=kind)
-        for node in list(graph.nodes):
+            graph.add_node(node, pos=tuple(fan.ends[self.row_of[node]]), kind=kind)
+        for node in verified.tolist():
             if node == self.start_id:
                 continue
             segments = tuple(self._edge_segments(node))
-            parent = self.parent[node][0]
-            if parent in graph:
-                graph.add_edge(
-                    parent, node, segments=segments, length=sum(s.length for s in segments)
-                )
+            length = sum(s.length for s in segments)
+            graph.add_edge(int(self.parent[node]), node, segments=segments, length=length)
         return SearchTree(graph=graph, paths=1 if found else 0)
 
 

@@ -23,6 +23,7 @@ __all__ = [
     "free_sweep",
     "point_in_intervals",
     "segment_distances",
+    "segments_enter_disks",
     "tangent_segment",
     "wrap_angle",
 ]
@@ -178,6 +179,24 @@ def segment_distances(p, q, centers) -> np.ndarray:
     closest = p + t[..., None] * d
     diff = centers - closest
     return np.hypot(diff[..., 0], diff[..., 1])
+
+
+def segments_enter_disks(starts, ends, centers, radii, tol: float = CONTACT_TOL) -> np.ndarray:
+    """For m segments and k disks each, which segments enter the interior of any of them.
+
+    `starts`, `ends` have shape (m, 2); `centers` (m, k, 2) and `radii` (m, k). The hot loop
+    of the exact planner, so it works on squared distances with few temporaries.
+    """
+    dx = (ends[:, 0] - starts[:, 0])[:, None]
+    dy = (ends[:, 1] - starts[:, 1])[:, None]
+    wx = centers[..., 0] - starts[:, 0, None]
+    wy = centers[..., 1] - starts[:, 1, None]
+    dd = dx * dx + dy * dy
+    t = np.clip((wx * dx + wy * dy) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    wx -= t * dx
+    wy -= t * dy
+    reach = np.maximum(radii - tol, 0.0)
+    return (wx * wx + wy * wy < reach * reach).any(axis=1)
 
 
 def segment_entry(p, q, centers, radii) -> np.ndarray:

@@ -15,6 +15,7 @@ from planner.geometry import (
     blocked_intervals,
     segment_distances,
     segment_entry,
+    segments_enter_disks,
     tangent_segment,
     wrap_angle,
 )
@@ -52,7 +53,18 @@ class ObstacleField:
     arc that would slip through them.
     """
 
-    __slots__ = ("_padded_half", "_padded_mid", "alive", "disks", "half", "mid", "pinches")
+    __slots__ = (
+        "_by_x",
+        "_padded_half",
+        "_padded_mid",
+        "_reach",
+        "_sorted_x",
+        "alive",
+        "disks",
+        "half",
+        "mid",
+        "pinches",
+    )
 
     def __init__(self, problem: Problem) -> None:
         self.disks = DiskSet(problem.inflated_obstacles)
@@ -61,9 +73,13 @@ class ObstacleField:
         neighbours: list[list[int]] = [[] for _ in range(n)]
         pinches = []
         for i, j in self.disks.overlapping_pairs():
-            neighbours[i].append(j)
-            neighbours[j].append(i)
             d = math.dist(centers[i], centers[j])
+            neighbours[j].append(i)
+            # Of two disks that each contain the other up to the tolerance (duplicates),
+            # only the first is kept, instead of each one hiding the other.
+            twins = d + abs(radii[i] - radii[j]) <= CONTACT_TOL
+            if not twins:
+                neighbours[i].append(j)
             if d >= radii[i] + radii[j] - CONTACT_TOL:
                 pinches.append(centers[i] + (centers[j] - centers[i]) * radii[i] / d)
         self.pinches = np.array(pinches, dtype=float).reshape(-1, 2)
@@ -75,6 +91,10 @@ class ObstacleField:
             self.mid.append(mid)
             self.half.append(half)
         self.alive = np.array([not (h >= math.pi).any() for h in self.half], dtype=bool)
+        # Disks sorted by x, so a segment is checked only against those within its x-range.
+        self._by_x = np.argsort(centers[:, 0], kind="stable")
+        self._sorted_x = centers[self._by_x, 0]
+        self._reach = float(radii.max()) if n else 0.0
         width = max((len(m) for m in self.mid), default=0)
         self._padded_mid = np.zeros((n, max(width, 1)))
         self._padded_half = np.full((n, max(width, 1)), -1.0)
@@ -142,10 +162,21 @@ class ObstacleField:
     def _pinch_hit(self, distances: np.ndarray) -> bool:
         return bool(len(distances) and distances.min() < CONTACT_TOL * 10)
 
+    def near_segment(self, p, q) -> np.ndarray:
+        """Indices of the disks whose bounding boxes meet the segment's bounding box."""
+        (px, py), (qx, qy) = p, q
+        lo = np.searchsorted(self._sorted_x, min(px, qx) - self._reach, "left")
+        hi = np.searchsorted(self._sorted_x, max(px, qx) + self._reach, "right")
+        idx = self._by_x[lo:hi]
+        y = self.disks.centers[idx, 1]
+        return idx[(y >= min(py, qy) - self._reach) & (y <= max(py, qy) + self._reach)]
+
     def segment_clear(self, p, q) -> bool:
         """True if the segment p-q enters no disk and slips through no pinch."""
-        d = segment_distances(p, q, self.disks.centers)
-        if (d < self.disks.radii - CONTACT_TOL).any():
+        idx = self.near_segment(p, q)
+        starts, ends = np.asarray(p, dtype=float)[None], np.asarray(q, dtype=float)[None]
+        centers, radii = self.disks.centers[idx][None], self.disks.radii[idx][None]
+        if segments_enter_disks(starts, ends, centers, radii)[0]:
             return False
         return not self._pinch_hit(segment_distances(p, q, self.pinches))
 
