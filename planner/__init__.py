@@ -3,7 +3,7 @@
 >>> from planner import Disk, Problem, plan
 >>> result = plan(Problem((0, 0), (4, 0), (Disk((2, 0), 0.5),), inflation=0.1), "exact")
 >>> result.status, round(result.length, 4)
-(<PlanStatus.FOUND: 'found'>, 4.2972)
+(<PlanStatus.FOUND: 'found'>, 4.1814)
 """
 
 from __future__ import annotations
