@@ -18,7 +18,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import planner
 from planner.dda import DEFAULT_RESOLUTION
@@ -322,12 +322,20 @@ def _is_number(value: Any) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
-def _check_number(field: Field, value: Any, where: str, base: Path) -> float:
+def _finite_number(value: Any, where: str) -> float:
     if not _is_number(value):
         raise _Invalid(where, f"must be a number, got {_show(value)}")
-    number = float(value)
+    try:
+        number = float(value)
+    except OverflowError:  # TOML integers have no size limit in tomllib
+        number = math.inf
     if not math.isfinite(number):
         raise _Invalid(where, f"must be finite, got {_show(value)}")
+    return number
+
+
+def _check_number(field: Field, value: Any, where: str, base: Path) -> float:
+    number = _finite_number(value, where)
     if field.bound:
         operator, limit = field.bound.split()
         if not _BOUND_OPERATORS[operator][0](number, float(limit)):
@@ -338,14 +346,8 @@ def _check_number(field: Field, value: Any, where: str, base: Path) -> float:
 def _as_point(value: Any, where: str) -> Point:
     if not isinstance(value, list | tuple) or len(value) != 2:
         raise _Invalid(where, f"must be a point [x, y] of 2 numbers, got {_show(value)}")
-    coordinates = []
-    for index, item in enumerate(value):
-        if not _is_number(item):
-            raise _Invalid(f"{where}[{index}]", f"must be a number, got {_show(item)}")
-        if not math.isfinite(item):
-            raise _Invalid(f"{where}[{index}]", f"must be finite, got {_show(item)}")
-        coordinates.append(float(item))
-    return (coordinates[0], coordinates[1])
+    x, y = (_finite_number(item, f"{where}[{index}]") for index, item in enumerate(value))
+    return (x, y)
 
 
 def _check_point(field: Field, value: Any, where: str, base: Path) -> Point:
@@ -400,19 +402,6 @@ def _check_methods(field: Field, value: Any, where: str, base: Path) -> tuple[st
 
 _Check = Callable[[Field, Any, str, Path], Any]
 
-# kind -> (type as documented, check and convert, JSON Schema of the value)
-_KINDS: dict[str, tuple[str, _Check, Callable[[Field], dict[str, Any]]]] = {
-    "number": ("number", _check_number, lambda f: _json_number(f)),
-    "point": ("[x, y]", _check_point, lambda f: _JSON_POINT),
-    "points": ("list of [x, y]", _check_points,
-               lambda f: {"type": "array", "items": _JSON_POINT, "minItems": 1}),
-    "string": ("string", _check_string, lambda f: {"type": "string", "minLength": 1}),
-    "path": ("path", _check_path, lambda f: {"type": "string", "minLength": 1}),
-    "method": ("string", _check_method, lambda f: {"enum": list(planner.METHODS)}),
-    "methods": ("list of strings", _check_methods, lambda f: {
-        "type": "array", "items": {"enum": list(planner.METHODS)}, "minItems": 1,
-        "uniqueItems": True}),
-}  # fmt: skip
 
 # bound operator -> (test, JSON Schema keyword)
 _BOUND_OPERATORS: dict[str, tuple[Callable[[float, float], bool], str]] = {
@@ -435,6 +424,25 @@ def _json_number(field: Field) -> dict[str, Any]:
         schema[_BOUND_OPERATORS[operator][1]] = float(limit)
     return schema
 
+
+class _Kind(NamedTuple):
+    label: str  # the type as the README and `testbed schema` name it
+    check: _Check  # validates and converts a value read from TOML
+    json: Callable[[Field], dict[str, Any]]  # the value's JSON Schema
+
+
+_KINDS: dict[str, _Kind] = {
+    "number": _Kind("number", _check_number, _json_number),
+    "point": _Kind("[x, y]", _check_point, lambda f: _JSON_POINT),
+    "points": _Kind("list of [x, y]", _check_points,
+                    lambda f: {"type": "array", "items": _JSON_POINT, "minItems": 1}),
+    "string": _Kind("string", _check_string, lambda f: {"type": "string", "minLength": 1}),
+    "path": _Kind("path", _check_path, lambda f: {"type": "string", "minLength": 1}),
+    "method": _Kind("string", _check_method, lambda f: {"enum": list(planner.METHODS)}),
+    "methods": _Kind("list of strings", _check_methods, lambda f: {
+        "type": "array", "items": {"enum": list(planner.METHODS)}, "minItems": 1,
+        "uniqueItems": True}),
+}  # fmt: skip
 
 # --- parsing a whole file ----------------------------------------------------------------------
 
@@ -463,7 +471,7 @@ def _read_fields(
     for field in fields:
         where = f"{prefix}{field.key}"
         if field.key in table:
-            check = _KINDS[field.kind][1]
+            check = _KINDS[field.kind].check
             values[field.key] = check(field, table[field.key], where, base)
         elif field.required:
             raise _Invalid(where, "missing required key")
@@ -706,7 +714,7 @@ def schema_markdown() -> str:
     for field in FIELDS:
         cells = (
             f"`{field.name}`",
-            _KINDS[field.kind][0],
+            _KINDS[field.kind].label,
             field.default_text,
             field.unit or "–",
             field.range_text or "–",
@@ -720,7 +728,7 @@ def _json_object(section: str) -> dict[str, Any]:
     properties = {}
     for field in _fields_of(section):
         described = f"{field.doc} [{field.unit}]" if field.unit else field.doc
-        prop = {**_KINDS[field.kind][2](field), "description": described}
+        prop = {**_KINDS[field.kind].json(field), "description": described}
         if not field.required and not isinstance(field.default, _Derived):
             prop["default"] = field.default_value
         properties[field.key] = prop

@@ -109,6 +109,8 @@ MALFORMED: list[tuple[str, str, str]] = [
      'world.toml: robot.speed: must be a number, got "fast"'),
     ("speed-bool", edited("speed = 0.5", "speed = true"),
      "world.toml: robot.speed: must be a number, got true"),
+    ("speed-huge-integer", edited("speed = 0.5", "speed = 1" + "0" * 400),
+     "world.toml: robot.speed: must be finite, got 1" + "0" * 400),
     ("speed-nan", edited("speed = 0.5", "speed = nan"),
      "world.toml: robot.speed: must be finite, got nan"),
     ("heading-inf", edited("heading = 0.0", "heading = inf"),

@@ -1,0 +1,374 @@
+"""The ``testbed`` command line: plan, plot and schema, exit codes, atomic writes, and the
+wheel that ships the bundled robot and scenarios."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+import pytest
+
+import planner
+from sim.cli import COMMANDS, _common, build_parser, main
+from sim.cli._common import ExitCode, OutputError, atomic_write_bytes, atomic_write_text
+from sim.scenario import FIELDS, SECTIONS, json_schema, schema_markdown
+
+ROOT = Path(__file__).resolve().parents[1]
+
+WORLD = """\
+name = "three disks"
+[robot]
+start = [0, 0]
+heading = 0.3
+[goal]
+position = [6, 1]
+[[obstacles]]
+center = [2, 0.2]
+radius = 0.5
+[[obstacles]]
+center = [3.5, 1.0]
+radius = 0.4
+[[obstacles]]
+center = [4.5, 0.3]
+radius = 0.35
+"""
+
+# The goal sits inside a ring of overlapping disks: no path reaches it.
+WALLED = "[robot]\nstart = [0, 0]\n[goal]\nposition = [5, 0]\n" + "".join(
+    f"[[obstacles]]\ncenter = [{5 + 0.8 * math.cos(angle):.6f}, {0.8 * math.sin(angle):.6f}]\n"
+    "radius = 0.2\n"
+    for angle in (k * math.pi / 6 for k in range(12))
+)
+
+
+@pytest.fixture
+def world(tmp_path, monkeypatch):
+    """A scenario file ``world.toml`` in the current folder."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "world.toml").write_text(WORLD)
+    return tmp_path / "world.toml"
+
+
+def _one_line(text: str) -> str:
+    assert text.count("\n") == 1 and text.endswith("\n"), text
+    assert "Traceback" not in text
+    return text.rstrip("\n")
+
+
+# --- plan -----------------------------------------------------------------------------------
+
+
+def test_plan_prints_a_one_line_summary(world, capsys):
+    assert main(["plan", "world.toml"]) == 0
+    line = _one_line(capsys.readouterr().out)
+    assert re.fullmatch(
+        r"three disks: exact path of \d+\.\d{3} m \(\d+ lines?, \d+ arcs?\); tree of \d+ paths?, "
+        r"\d+ nodes?, \d+ edges?; planned in \d+\.\d ms",
+        line,
+    ), line
+
+
+@pytest.mark.parametrize("method", planner.METHODS)
+def test_plan_json_holds_the_plan_and_the_scenario_name(world, capsys, method):
+    assert main(["plan", "world.toml", "--json", "--method", method]) == 0
+    document = json.loads(capsys.readouterr().out)
+    assert document["scenario"] == "three disks"
+    assert document["method"] == method and document["status"] == "found"
+    assert {"length", "inflation", "segments", "tree", "plan_time_s"} <= set(document)
+    assert set(document["tree"]) == {"paths", "nodes", "edges"}
+    assert document["inflation"] == pytest.approx(0.1 + 0.02, abs=1e-6)
+    trajectory = planner.Trajectory.from_json(document["segments"])
+    assert trajectory.length == pytest.approx(document["length"])
+    assert trajectory.start == pytest.approx((0, 0)) and trajectory.end == pytest.approx((6, 1))
+
+
+def test_plan_out_writes_the_same_json(world, capsys):
+    assert main(["plan", "world.toml", "--json", "--out", "plan.json"]) == 0
+    printed = capsys.readouterr().out
+    assert (world.parent / "plan.json").read_text() == printed
+    assert sorted(p.name for p in world.parent.iterdir()) == ["plan.json", "world.toml"]
+
+
+def test_plan_without_a_path_exits_3_and_writes_nothing(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "walled.toml").write_text(WALLED)
+    for method in planner.METHODS:
+        code = main(["plan", "walled.toml", "--method", method, "--out", "plan.json"])
+        captured = capsys.readouterr()
+        assert code == ExitCode.NO_PATH == 3
+        assert captured.out == ""
+        line = _one_line(captured.err)
+        assert line.startswith(f"testbed: walled.toml: no path from [0.0, 0.0] to [5.0, 0.0] "
+                               f"with method '{method}'")  # fmt: skip
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["walled.toml"]
+
+
+def test_plan_out_into_a_missing_folder_is_bad_input(world, capsys):
+    assert main(["plan", "world.toml", "--out", "no/such/plan.json"]) == 2
+    line = _one_line(capsys.readouterr().err)
+    assert line == (
+        "testbed plan: argument --out: folder no/such does not exist (see 'testbed plan --help')"
+    )
+
+
+def test_bad_arguments_exit_2_with_one_line(world, capsys):
+    for argv in (
+        ["plan", "world.toml", "--method", "astar"],
+        ["plan"],
+        ["frobnicate"],
+        [],
+        ["plot", "world.toml"],
+        ["plot", "world.toml", "--out", "tree.svg"],
+        ["schema", "--format", "yaml"],
+    ):
+        assert main(argv) == 2, argv
+        captured = capsys.readouterr()
+        assert captured.out == ""
+        _one_line(captured.err)
+    assert sorted(p.name for p in world.parent.iterdir()) == ["world.toml"]
+
+
+# --- plot -----------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("method", planner.METHODS)
+def test_plot_writes_a_png(world, capsys, method):
+    assert main(["plot", "world.toml", "--out", "tree.png", "--method", method]) == 0
+    assert capsys.readouterr() == ("", "")
+    png = (world.parent / "tree.png").read_bytes()
+    assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 20_000
+    assert sorted(p.name for p in world.parent.iterdir()) == ["tree.png", "world.toml"]
+
+
+def test_plot_without_a_path_still_draws_the_tree_and_exits_3(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "walled.toml").write_text(WALLED)
+    assert main(["plot", "walled.toml", "--out", "tree.png"]) == 3
+    assert _one_line(capsys.readouterr().err).startswith("testbed: walled.toml: no path")
+    assert (tmp_path / "tree.png").read_bytes().startswith(b"\x89PNG")
+
+
+def test_plot_draws_arcs_as_arcs():
+    from sim.cli.plot import segment_points
+
+    arc = planner.Arc((1.0, 2.0), 0.5, 0.0, -3.0)
+    points = segment_points(arc)
+    assert len(points) > 170
+    assert points[0] == pytest.approx(arc.start) and points[-1] == pytest.approx(arc.end)
+    assert ((points - (1.0, 2.0)) ** 2).sum(axis=1) ** 0.5 == pytest.approx(0.5)
+    line = planner.Line((0, 0), (1, 1))
+    assert segment_points(line).tolist() == [[0, 0], [1, 1]]
+
+
+# --- schema and the README --------------------------------------------------------------------
+
+
+def _readme_block(marker: str) -> str:
+    text = (ROOT / "README.md").read_text()
+    match = re.search(rf"<!-- {marker}:start -->\n(.*?)<!-- {marker}:end -->", text, re.S)
+    assert match, f"README.md has no {marker} block"
+    return match.group(1)
+
+
+def test_readme_table_is_the_schema(capsys):
+    assert main(["schema"]) == 0
+    printed = capsys.readouterr().out
+    assert printed == schema_markdown()
+    assert _readme_block("schema") == printed
+    assert printed.count("\n") == len(FIELDS) + 2
+
+
+def test_readme_exit_codes_are_the_cli_s():
+    assert _readme_block("exit-codes") == _common.exit_codes_markdown()
+
+
+def test_readme_quick_start_is_two_commands_and_ci_runs_the_second():
+    text = (ROOT / "README.md").read_text()
+    quick_start = re.search(r"^## Quick start$(.*?)^## ", text, re.S | re.M).group(1)
+    blocks = re.findall(r"```bash\n(.*?)\n```", quick_start, re.S)
+    assert len(blocks) == 2 and all("\n" not in block for block in blocks), blocks
+    assert blocks[0].startswith("pip install . && testbed ")
+    assert blocks[1] == "pip install -e '.[test]' && pytest"
+    for path in re.findall(r"scenarios/\S+\.toml", blocks[0]):
+        assert (ROOT / path).is_file(), path
+    assert "Quick start" in (ROOT / ".ci" / "run").read_text()
+
+
+def test_json_schema_matches_the_table(capsys):
+    assert main(["schema", "--format", "json"]) == 0
+    schema = json.loads(capsys.readouterr().out)
+    assert schema == json_schema()
+    assert schema["additionalProperties"] is False
+    assert schema["required"] == ["robot", "goal"]
+    for field in FIELDS:
+        table = schema if not field.section else schema["properties"][field.section]
+        table = table.get("items", table)
+        assert field.key in table["properties"], field.name
+        assert table["additionalProperties"] is False
+    obstacle = schema["properties"]["obstacles"]["items"]
+    assert obstacle["required"] == ["center", "radius"]
+    assert obstacle["properties"]["radius"]["exclusiveMinimum"] == 0
+    assert schema["properties"]["planner"]["properties"]["clearance"]["minimum"] == 0
+    assert {s.name for s in SECTIONS} < set(schema["properties"])
+
+
+# --- the command line itself ----------------------------------------------------------------------
+
+
+def test_help_lists_every_command_and_the_exit_codes(capsys):
+    assert main(["--help"]) == 0
+    text = capsys.readouterr().out
+    for name in COMMANDS:
+        assert re.search(rf"^    {name} +\S", text, re.M), name
+    for code, meaning in _common.EXIT_CODE_MEANINGS.items():
+        assert f"  {int(code)}  {meaning}" in text
+    for name in COMMANDS:
+        assert main([name, "--help"]) == 0
+        assert capsys.readouterr().out.startswith(f"usage: testbed {name}")
+
+
+def test_every_command_module_registers_a_handler():
+    parser = build_parser()
+    (subparsers,) = (a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    assert list(subparsers.choices) == list(COMMANDS)
+    for name, sub in subparsers.choices.items():
+        assert callable(sub.get_default("handler")), name
+
+
+def test_an_unexpected_error_keeps_its_traceback(world, monkeypatch):
+    def broken(scenario, method=None):
+        raise KeyError("a bug")
+
+    monkeypatch.setattr("sim.cli.plan.plan_scenario", broken)
+    with pytest.raises(KeyError, match="a bug"):
+        main(["plan", "world.toml"])
+
+
+def test_an_output_that_cannot_be_written_exits_1(world, monkeypatch, capsys):
+    def refuse(source, target):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(os, "replace", refuse)
+    assert main(["plan", "world.toml", "--out", "plan.json"]) == 1
+    line = _one_line(capsys.readouterr().err)
+    assert line == "testbed: cannot write plan.json: Permission denied"
+    assert sorted(p.name for p in world.parent.iterdir()) == ["world.toml"]
+
+
+def test_start_up_imports_neither_pybullet_nor_matplotlib():
+    code = (
+        "import sys, sim.cli; sim.cli.build_parser(); "
+        "print(sorted(m for m in ('pybullet', 'matplotlib') if m in sys.modules))"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT
+    )
+    assert result.stdout.strip() == "[]"
+
+
+def test_python_dash_m_sim(world):
+    result = subprocess.run(
+        [sys.executable, "-m", "sim", "plan", "world.toml", "--method", "nope"],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+    )
+    assert result.returncode == 2 and result.stdout == ""
+    assert _one_line(result.stderr).startswith("testbed plan: argument --method/-m: invalid")
+
+
+# --- atomic writes ------------------------------------------------------------------------------
+
+
+def test_atomic_write_replaces_whole(tmp_path):
+    target = tmp_path / "out.txt"
+    target.write_text("old")
+    atomic_write_text(target, "new ✓")
+    assert target.read_text(encoding="utf-8") == "new ✓"
+    assert [p.name for p in tmp_path.iterdir()] == ["out.txt"]
+    mask = os.umask(0)
+    os.umask(mask)
+    assert target.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_atomic_write_failure_leaves_the_old_file(tmp_path, monkeypatch):
+    target = tmp_path / "out.bin"
+    target.write_bytes(b"old")
+
+    def fail(descriptor):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "fsync", fail)
+    with pytest.raises(OutputError, match="No space left on device"):
+        atomic_write_bytes(target, b"new")
+    assert target.read_bytes() == b"old"
+    assert [p.name for p in tmp_path.iterdir()] == ["out.bin"]
+
+
+def test_atomic_write_interrupted_leaves_nothing(tmp_path, monkeypatch):
+    def interrupt(descriptor):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(os, "fsync", interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        atomic_write_bytes(tmp_path / "out.bin", b"new")
+    assert list(tmp_path.iterdir()) == []
+
+
+# --- the wheel ----------------------------------------------------------------------------------
+
+_NOT_SOURCE = shutil.ignore_patterns(
+    ".git", "build", "dist", "*.egg-info", "__pycache__", ".*_cache", ".hypothesis", "out"
+)
+
+
+def test_wheel_ships_the_robot_and_the_scenarios(tmp_path):
+    """Build the wheel, install it alone in a fresh venv, plan each bundled scenario."""
+    source = tmp_path / "source"
+    shutil.copytree(ROOT, source, ignore=_NOT_SOURCE)
+    subprocess.run(
+        [sys.executable, "-m", "build", "--wheel", "--no-isolation", "--outdir",
+         str(tmp_path / "dist"), str(source)],
+        check=True, capture_output=True,
+    )  # fmt: skip
+    (wheel,) = (tmp_path / "dist").glob("*.whl")
+
+    environment = tmp_path / "venv"
+    venv.create(environment, system_site_packages=True, with_pip=True)
+    python = environment / "bin" / "python"
+    subprocess.run(
+        [str(python), "-m", "pip", "install", "--no-deps", "--no-index", "--ignore-installed",
+         "--quiet", str(wheel)],
+        check=True, capture_output=True,
+    )  # fmt: skip
+
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    clean = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    where = subprocess.run(
+        [str(python), "-c",
+         "import sim.cli, sim.scenario, scenarios.paper as p; from pathlib import Path; "
+         "print(Path(sim.scenario.__file__).parent); print(Path(p.__file__).parent)"],
+        cwd=elsewhere, env=clean, capture_output=True, text=True, check=True,
+    ).stdout.split()  # fmt: skip
+    site = environment.resolve()
+    assert all(Path(p).resolve().is_relative_to(site) for p in where), where
+    bundled = sorted(Path(where[1]).glob("*.toml"))
+    assert bundled, "no scenario ships in scenarios/paper"
+    assert (Path(where[0]).parent / "assets" / "diffbot.urdf").is_file()
+
+    for scenario in bundled:
+        result = subprocess.run(
+            [str(environment / "bin" / "testbed"), "plan", str(scenario), "--json"],
+            cwd=elsewhere, env=clean, capture_output=True, text=True,
+        )  # fmt: skip
+        assert result.returncode == 0, result.stderr
+        assert json.loads(result.stdout)["segments"], scenario.name
