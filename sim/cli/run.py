@@ -1,0 +1,81 @@
+"""``testbed run``: drive the simulated robot along a scenario's planned path and report."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from sim.cli._common import (
+    ExitCode,
+    add_method_argument,
+    add_output_argument,
+    add_scenario_argument,
+    atomic_write_text,
+)
+from sim.scenario import load_scenario
+
+__all__ = ["register", "summary"]
+
+_EXIT_CODES = {
+    "arrived": ExitCode.OK,
+    "collided": ExitCode.FAILURE,
+    "timeout": ExitCode.FAILURE,
+    "no_path": ExitCode.NO_PATH,
+}
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``run`` command."""
+    parser = subparsers.add_parser(
+        "run",
+        help="simulate the robot along the planned path and report arrival and contacts",
+        description="Plan the scenario's path, drive the PyBullet robot along it and print "
+        "a one-line summary. --out writes the run's JSON: status (arrived, collided, timeout, "
+        "no_path), arrival and ideal time [s], planned and driven length [m], contacts, "
+        "minimum clearance and cross-track errors [m], steps, wall time and real-time factor. "
+        "Exit code 0 if the robot arrived, 1 if it collided or timed out, 3 if no path "
+        "reaches the goal; the JSON is written in every case.",
+    )
+    add_scenario_argument(parser)
+    add_method_argument(parser)
+    add_output_argument(parser, "--out", help="write the run's JSON to FILE")
+    parser.set_defaults(handler=run)
+
+
+def summary(result) -> str:
+    """One line on a `sim.runner.RunResult`."""
+    head = f"{result.scenario}: {result.method} {result.status}"
+    if result.status == "no_path":
+        return f"{head}; nothing simulated"
+    if result.arrival_time is not None:
+        late = (result.arrival_time / result.ideal_time - 1.0) if result.ideal_time else 0.0
+        timing = f" in {result.arrival_time:.3f} s (ideal {result.ideal_time:.3f} s, {late:+.2%})"
+    else:
+        timing = f" after {result.steps} steps (ideal time {result.ideal_time:.3f} s)"
+    clearance = (
+        f"clearance {result.min_clearance * 1e3:.1f} mm; "
+        if result.min_clearance is not None
+        else ""
+    )
+    touched = sorted({contact.obstacle for contact in result.contacts})
+    contacts = f"touched obstacles {touched}" if touched else "no contacts"
+    speed = f" at {result.realtime_factor:.0f}x real time" if result.realtime_factor else ""
+    return (
+        f"{head}{timing}; path {result.planned_length:.3f} m, driven "
+        f"{result.driven_length:.3f} m; cross-track max {result.max_cross_track_error * 1e3:.1f}"
+        f" mm, rms {result.rms_cross_track_error * 1e3:.1f} mm; {clearance}{contacts}; "
+        f"{result.steps} steps{speed}"
+    )
+
+
+def run(args: argparse.Namespace) -> ExitCode:
+    """Handle ``testbed run``."""
+    scenario = load_scenario(args.scenario)
+    from sim.runner import run as run_scenario
+
+    result = run_scenario(scenario, args.method)
+    if args.out is not None:
+        text = json.dumps(result.to_json(), indent=2, allow_nan=False) + "\n"
+        atomic_write_text(args.out, text)
+    print(summary(result))
+    return _EXIT_CODES[result.status]

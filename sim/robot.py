@@ -1,0 +1,483 @@
+"""The differential-drive robot: its geometry read from the URDF, and its PyBullet body.
+
+The URDF is the one place where wheel radius, track width, footprint and motor limits are
+written; everything else reads them from `RobotGeometry`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "DEFAULT_URDF",
+    "LinkFriction",
+    "RobotBody",
+    "RobotDescriptionError",
+    "RobotGeometry",
+    "load_robot",
+    "load_robot_geometry",
+]
+
+#: The bundled robot, resolved through the installed `assets` package.
+DEFAULT_URDF: Path = Path(str(resources.files("assets").joinpath("diffbot.urdf")))
+
+# Points sampled on each rim of a cylinder when measuring the footprint: the reach of a
+# tilted rim is found to within radius * (1 - cos(pi / 360)), about 4e-5 of the radius.
+_RIM_SAMPLES = 360
+
+
+class RobotDescriptionError(ValueError):
+    """A URDF that does not describe a two-wheeled differential-drive robot.
+
+    The message names the file and the element at fault.
+    """
+
+
+@dataclass(frozen=True, slots=True)
+class LinkFriction:
+    """Friction coefficients of one link, from its URDF ``<contact>`` element.
+
+    Attributes
+    ----------
+    link : str
+        Link name.
+    lateral, rolling, spinning : float
+        Coulomb friction coefficient [-], rolling and spinning friction [m].
+    """
+
+    link: str
+    lateral: float
+    rolling: float
+    spinning: float
+
+
+@dataclass(frozen=True, slots=True)
+class RobotGeometry:
+    """What the controller and the planner need to know about the robot, read from its URDF.
+
+    Attributes
+    ----------
+    urdf : pathlib.Path
+        The file it was read from.
+    wheel_radius : float
+        Radius of the driven wheels [m].
+    track_width : float
+        Distance between the two wheel contact points [m].
+    footprint_radius : float
+        Radius of the smallest circle about the base origin that holds every collision
+        shape, seen from above [m].
+    left_wheel_joint, right_wheel_joint : str
+        Names of the driven (continuous) joints; left is the one at positive y.
+    max_wheel_speed : float
+        Wheel speed limit [rad/s], the smaller ``<limit velocity>`` of the two joints.
+    motor_force : float
+        Maximum motor torque [N m], the smaller ``<limit effort>`` of the two joints.
+    friction : tuple of LinkFriction
+        The friction of every link that has a ``<contact>`` element.
+    """
+
+    urdf: Path
+    wheel_radius: float
+    track_width: float
+    footprint_radius: float
+    left_wheel_joint: str
+    right_wheel_joint: str
+    max_wheel_speed: float
+    motor_force: float
+    friction: tuple[LinkFriction, ...] = ()
+
+    @property
+    def max_wheel_rim_speed(self) -> float:
+        """Ground speed [m/s] of a wheel turning at `max_wheel_speed`."""
+        return self.max_wheel_speed * self.wheel_radius
+
+    def wheel_speeds(self, v: float, omega: float) -> tuple[float, float]:
+        """Left and right wheel speeds [rad/s] for body speed `v` [m/s] and yaw rate `omega`
+        [rad/s]: ``(v ∓ ω·track/2) / r_wheel``.
+
+        Examples
+        --------
+        >>> g = load_robot_geometry(DEFAULT_URDF)
+        >>> [round(w, 3) for w in g.wheel_speeds(0.33, 0.0)]
+        [10.0, 10.0]
+        """
+        half = 0.5 * omega * self.track_width
+        return ((v - half) / self.wheel_radius, (v + half) / self.wheel_radius)
+
+
+# --- URDF parsing --------------------------------------------------------------------------
+
+
+def _error(urdf: os.PathLike[str] | str, where: str, reason: str) -> RobotDescriptionError:
+    return RobotDescriptionError(f"{os.fspath(urdf)}: {where}: {reason}")
+
+
+def _floats(text: str | None, count: int, default: float = 0.0) -> tuple[float, ...]:
+    if text is None:
+        return (default,) * count
+    values = tuple(float(v) for v in text.split())
+    if len(values) != count:
+        raise ValueError(f"expected {count} numbers, got {text!r}")
+    return values
+
+
+def _origin_matrix(element: ET.Element | None) -> np.ndarray:
+    """The 4x4 transform of a URDF ``<origin xyz rpy>`` (rpy applied as Rz·Ry·Rx)."""
+    transform = np.eye(4)
+    if element is None:
+        return transform
+    x, y, z = _floats(element.get("xyz"), 3)
+    roll, pitch, yaw = _floats(element.get("rpy"), 3)
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    transform[:3, :3] = [
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ]
+    transform[:3, 3] = (x, y, z)
+    return transform
+
+
+def _number(element: ET.Element, attribute: str, urdf, where: str) -> float:
+    text = element.get(attribute)
+    try:
+        value = float(text)  # type: ignore[arg-type]
+    except (TypeError, ValueError) as err:
+        raise _error(urdf, where, f"{attribute} must be a number, got {text!r}") from err
+    if not math.isfinite(value) or value <= 0:
+        raise _error(urdf, where, f"{attribute} must be finite and > 0, got {text!r}")
+    return value
+
+
+def _geometry_points(geometry: ET.Element, urdf, where: str) -> np.ndarray:
+    """Points (homogeneous, shape (n, 4)) whose convex hull bounds a collision shape, in the
+    shape's own frame; spheres are returned as their centre (their reach is added later)."""
+    shape = next(iter(geometry), None)
+    if shape is None:
+        raise _error(urdf, where, "<geometry> is empty")
+    if shape.tag == "cylinder":
+        radius = _number(shape, "radius", urdf, f"{where}.cylinder")
+        length = _number(shape, "length", urdf, f"{where}.cylinder")
+        angle = np.linspace(0.0, 2.0 * math.pi, _RIM_SAMPLES, endpoint=False)
+        rim = np.stack([radius * np.cos(angle), radius * np.sin(angle)], axis=-1)
+        top = np.column_stack([rim, np.full(len(rim), 0.5 * length), np.ones(len(rim))])
+        bottom = top * [1, 1, -1, 1]
+        return np.vstack([top, bottom])
+    if shape.tag == "box":
+        try:
+            size = _floats(shape.get("size"), 3)
+        except ValueError as err:
+            raise _error(urdf, f"{where}.box", f"size: {err}") from err
+        half = 0.5 * np.asarray(size)
+        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+        return np.column_stack([corners * half, np.ones(8)])
+    if shape.tag == "sphere":
+        return np.array([[0.0, 0.0, 0.0, 1.0]])
+    raise _error(
+        urdf,
+        where,
+        f"<{shape.tag}> collision shapes are not supported; use cylinder, box "
+        "or sphere, or give the footprint as robot.radius in the scenario",
+    )
+
+
+def _link_transforms(root: ET.Element, base: str, urdf) -> dict[str, np.ndarray]:
+    """Transform from each link frame to the base frame, with every joint at zero."""
+    children: dict[str, list[tuple[str, np.ndarray]]] = {}
+    for joint in root.findall("joint"):
+        parent = joint.find("parent")
+        child = joint.find("child")
+        if parent is None or child is None:
+            raise _error(urdf, f"joint {joint.get('name')!r}", "needs <parent> and <child>")
+        try:
+            origin = _origin_matrix(joint.find("origin"))
+        except ValueError as err:
+            raise _error(urdf, f"joint {joint.get('name')!r}.origin", str(err)) from err
+        children.setdefault(parent.get("link", ""), []).append((child.get("link", ""), origin))
+    transforms = {base: np.eye(4)}
+    pending = [base]
+    while pending:
+        parent = pending.pop()
+        for child, origin in children.get(parent, []):
+            transforms[child] = transforms[parent] @ origin
+            pending.append(child)
+    return transforms
+
+
+def _collision_reach(link: ET.Element, to_base: np.ndarray, urdf) -> float:
+    """Largest horizontal distance [m] from the base origin to the link's collision shapes."""
+    reach = 0.0
+    name = link.get("name")
+    for index, collision in enumerate(link.findall("collision")):
+        where = f"link {name!r}.collision[{index}]"
+        geometry = collision.find("geometry")
+        if geometry is None:
+            raise _error(urdf, where, "missing <geometry>")
+        try:
+            frame = to_base @ _origin_matrix(collision.find("origin"))
+        except ValueError as err:
+            raise _error(urdf, f"{where}.origin", str(err)) from err
+        points = _geometry_points(geometry, urdf, f"{where}.geometry") @ frame.T
+        extra = 0.0
+        sphere = geometry.find("sphere")
+        if sphere is not None:
+            extra = _number(sphere, "radius", urdf, f"{where}.geometry.sphere")
+        reach = max(reach, float(np.hypot(points[:, 0], points[:, 1]).max()) + extra)
+    return reach
+
+
+def _wheel_radius(link: ET.Element, urdf) -> float:
+    name = link.get("name")
+    for collision in link.findall("collision"):
+        cylinder = collision.find("geometry/cylinder")
+        if cylinder is not None:
+            return _number(cylinder, "radius", urdf, f"link {name!r}.collision.cylinder")
+    raise _error(urdf, f"link {name!r}", "a driven wheel needs a cylinder collision shape")
+
+
+def _link_friction(link: ET.Element, urdf) -> LinkFriction | None:
+    contact = link.find("contact")
+    if contact is None:
+        return None
+    name = link.get("name", "")
+    values = {}
+    for key in ("lateral_friction", "rolling_friction", "spinning_friction"):
+        element = contact.find(key)
+        text = element.get("value") if element is not None else "0"
+        try:
+            value = float(text)  # type: ignore[arg-type]
+        except (TypeError, ValueError) as err:
+            raise _error(urdf, f"link {name!r}.contact.{key}", f"not a number: {text!r}") from err
+        if not (math.isfinite(value) and value >= 0):
+            raise _error(urdf, f"link {name!r}.contact.{key}", f"must be >= 0, got {text!r}")
+        values[key] = value
+    return LinkFriction(
+        name, values["lateral_friction"], values["rolling_friction"], values["spinning_friction"]
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class _Wheel:
+    joint: str
+    position: np.ndarray
+    radius: float
+    max_speed: float
+    effort: float
+
+
+def _wheel(joint: ET.Element, links, transforms, urdf) -> _Wheel:
+    """A driven wheel: its joint must turn the wheel about +y (forward is +x)."""
+    name = joint.get("name", "")
+    child_element = joint.find("child")
+    child = child_element.get("link", "") if child_element is not None else ""
+    if child not in links or child not in transforms:
+        raise _error(urdf, f"joint {name!r}.child", f"unknown link {child!r}")
+    axis_element = joint.find("axis")
+    try:
+        # URDF's default axis is x.
+        axis = _floats(axis_element.get("xyz") if axis_element is not None else "1 0 0", 3)
+    except ValueError as err:
+        raise _error(urdf, f"joint {name!r}.axis", str(err)) from err
+    axis_in_base = transforms[child][:3, :3] @ np.asarray(axis)
+    norm = float(np.linalg.norm(axis_in_base))
+    if norm == 0 or abs(axis_in_base[1] - norm) > 1e-6 * norm:
+        raise _error(urdf, f"joint {name!r}.axis", "a driven wheel must turn about +y")
+    limit = joint.find("limit")
+    if limit is None:
+        raise _error(urdf, f"joint {name!r}", "a driven wheel needs <limit effort velocity>")
+    return _Wheel(
+        joint=name,
+        position=transforms[child][:3, 3],
+        radius=_wheel_radius(links[child], urdf),
+        max_speed=_number(limit, "velocity", urdf, f"joint {name!r}.limit"),
+        effort=_number(limit, "effort", urdf, f"joint {name!r}.limit"),
+    )
+
+
+def load_robot_geometry(urdf: str | os.PathLike[str] = DEFAULT_URDF) -> RobotGeometry:
+    """Read a differential-drive robot's geometry and motor limits from its URDF.
+
+    The driven wheels are the robot's two ``continuous`` joints; the one at positive y in
+    the base frame is the left wheel. Their axes must be parallel to y.
+
+    Parameters
+    ----------
+    urdf : str or path-like
+        The URDF file; default the bundled `DEFAULT_URDF`.
+
+    Returns
+    -------
+    RobotGeometry
+
+    Raises
+    ------
+    OSError
+        If the file cannot be read.
+    xml.etree.ElementTree.ParseError
+        If it is not XML.
+    RobotDescriptionError
+        If it does not describe a robot with two driven wheels of one radius.
+
+    Examples
+    --------
+    >>> g = load_robot_geometry()
+    >>> g.wheel_radius, g.track_width, round(g.footprint_radius, 6)
+    (0.033, 0.16, 0.1)
+    """
+    path = Path(urdf)
+    root = ET.parse(path).getroot()
+    if root.tag != "robot":
+        raise _error(path, "root", f"expected <robot>, got <{root.tag}>")
+    links = {link.get("name", ""): link for link in root.findall("link")}
+    child_links = {child.get("link") for child in root.findall("joint/child")}
+    roots = [name for name in links if name not in child_links]
+    if len(roots) != 1:
+        raise _error(path, "robot", f"expected one root link, found {roots}")
+    transforms = _link_transforms(root, roots[0], path)
+
+    driven = [joint for joint in root.findall("joint") if joint.get("type") == "continuous"]
+    if len(driven) != 2:
+        names = [joint.get("name") for joint in driven]
+        raise _error(path, "robot", f"expected 2 continuous wheel joints, found {names}")
+    right, left = sorted((_wheel(joint, links, transforms, path) for joint in driven),
+                         key=lambda wheel: wheel.position[1])  # fmt: skip
+    if not left.position[1] > right.position[1]:
+        raise _error(path, "robot", "the two wheels must sit at different y")
+    if abs(left.radius - right.radius) > 1e-9:
+        raise _error(path, "robot", f"wheel radii differ: {left.radius} and {right.radius}")
+
+    footprint = max(
+        _collision_reach(link, transforms[name], path)
+        for name, link in links.items()
+        if name in transforms
+    )
+    friction = tuple(f for link in links.values() if (f := _link_friction(link, path)) is not None)
+    return RobotGeometry(
+        urdf=path,
+        wheel_radius=left.radius,
+        track_width=float(np.hypot(*(left.position[:2] - right.position[:2]))),
+        # Rounded so that a radius written as 0.1 reads back as 0.1.
+        footprint_radius=round(footprint, 12),
+        left_wheel_joint=left.joint,
+        right_wheel_joint=right.joint,
+        max_wheel_speed=min(left.max_speed, right.max_speed),
+        motor_force=min(left.effort, right.effort),
+        friction=friction,
+    )
+
+
+# --- the robot in a PyBullet client ------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class RobotBody:
+    """A robot loaded into one PyBullet client.
+
+    Attributes
+    ----------
+    client : int
+        The PyBullet physics client id.
+    body : int
+        The robot's body id in that client.
+    wheel_joints : tuple of int
+        Joint indices of the left and right wheel.
+    geometry : RobotGeometry
+        What was read from the URDF.
+    inertial_offset : tuple of float
+        Position [m] of the base's centre of mass in the base link frame: PyBullet reports
+        the base pose at the centre of mass, the robot's reference point is the link origin.
+    inertial_orientation : tuple of float
+        Orientation (quaternion x, y, z, w) of the base's inertial frame in the link frame.
+    """
+
+    client: int
+    body: int
+    wheel_joints: tuple[int, int]
+    geometry: RobotGeometry
+    inertial_offset: tuple[float, float, float]
+    inertial_orientation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+
+
+def load_robot(
+    client: int,
+    geometry: RobotGeometry,
+    position: tuple[float, float] = (0.0, 0.0),
+    heading: float = 0.0,
+) -> RobotBody:
+    """Load the robot of `geometry` into PyBullet `client`, standing on the ground.
+
+    The URDF is loaded with implicit cylinders (tessellated wheels make it drift) and its
+    own inertias. The default joint motors are switched off; the wheels then get velocity
+    motors with the URDF's effort limit, holding zero speed, and every link gets the
+    friction of its ``<contact>`` element.
+
+    Parameters
+    ----------
+    client : int
+        PyBullet physics client id.
+    geometry : RobotGeometry
+        The robot, as `load_robot_geometry` read it.
+    position : tuple of float
+        Start position (x, y) [m] of the base origin (the wheel axle's midpoint).
+    heading : float
+        Start heading [rad], counter-clockwise from +x.
+
+    Returns
+    -------
+    RobotBody
+    """
+    import pybullet
+
+    height = geometry.wheel_radius
+    orientation = pybullet.getQuaternionFromEuler((0.0, 0.0, heading))
+    body = pybullet.loadURDF(
+        os.fspath(geometry.urdf),
+        (position[0], position[1], height),
+        orientation,
+        flags=pybullet.URDF_USE_IMPLICIT_CYLINDER | pybullet.URDF_USE_INERTIA_FROM_FILE,
+        physicsClientId=client,
+    )
+    joints_by_name: dict[str, int] = {}
+    links_by_name: dict[str, int] = {}
+    base_name = pybullet.getBodyInfo(body, physicsClientId=client)[0].decode()
+    links_by_name[base_name] = -1
+    for index in range(pybullet.getNumJoints(body, physicsClientId=client)):
+        info = pybullet.getJointInfo(body, index, physicsClientId=client)
+        joints_by_name[info[1].decode()] = index
+        links_by_name[info[12].decode()] = index
+        if info[2] in (pybullet.JOINT_REVOLUTE, pybullet.JOINT_PRISMATIC):
+            pybullet.setJointMotorControl2(
+                body, index, pybullet.VELOCITY_CONTROL, targetVelocity=0.0, force=0.0,
+                physicsClientId=client,
+            )  # fmt: skip
+    wheels = (joints_by_name[geometry.left_wheel_joint], joints_by_name[geometry.right_wheel_joint])
+    pybullet.setJointMotorControlArray(
+        body, wheels, pybullet.VELOCITY_CONTROL, targetVelocities=(0.0, 0.0),
+        forces=(geometry.motor_force, geometry.motor_force), physicsClientId=client,
+    )  # fmt: skip
+    for friction in geometry.friction:
+        pybullet.changeDynamics(
+            body, links_by_name[friction.link], lateralFriction=friction.lateral,
+            rollingFriction=friction.rolling, spinningFriction=friction.spinning,
+            physicsClientId=client,
+        )  # fmt: skip
+    # PyBullet's default damping is a drag no motor model accounts for.
+    pybullet.changeDynamics(body, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=client)
+    dynamics = pybullet.getDynamicsInfo(body, -1, physicsClientId=client)
+    return RobotBody(
+        client=client,
+        body=body,
+        wheel_joints=wheels,
+        geometry=geometry,
+        inertial_offset=tuple(float(v) for v in dynamics[3]),
+        inertial_orientation=tuple(float(v) for v in dynamics[4]),
+    )

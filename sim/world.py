@@ -1,0 +1,470 @@
+"""A PyBullet world of its own: ground, fixed cylinders and one differential-drive robot.
+
+Each `World` owns one ``DIRECT`` physics client, so several can live in one process.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import math
+import os
+import sys
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.robot import RobotBody, RobotGeometry, load_robot
+
+
+def _import_pybullet():
+    """Import pybullet without the build-time banner it prints on stderr, so that a
+    command's diagnostics stay one line."""
+    if "pybullet" in sys.modules:
+        return sys.modules["pybullet"]
+    sys.stderr.flush()
+    saved = os.dup(2)
+    try:
+        with open(os.devnull, "wb") as devnull:
+            os.dup2(devnull.fileno(), 2)
+            try:
+                return importlib.import_module("pybullet")
+            finally:
+                os.dup2(saved, 2)
+    finally:
+        os.close(saved)
+
+
+pybullet = _import_pybullet()
+
+__all__ = ["DEFAULT_OBSTACLE_HEIGHT", "DEFAULT_TIMESTEP", "ObstacleContact", "World"]
+
+#: Default physics time step [s].
+DEFAULT_TIMESTEP = 1.0 / 240.0
+#: Height [m] of an obstacle given without one (a `planner.Disk`).
+DEFAULT_OBSTACLE_HEIGHT = 0.3
+#: Friction coefficient of the ground [-]; PyBullet multiplies it with each link's.
+GROUND_FRICTION = 1.0
+
+# PyBullet keeps at most 16 shapes of a collision shape array (the rest are silently dropped)
+# and crashes on visual shape arrays of more.
+_SHAPES_PER_BODY = 16
+# Distance [m] the robot may move before the set of obstacles it could touch is rebuilt.
+_NEAR_SET_RADIUS = 0.25
+# Margin [m] added to the footprint before Bullet is asked for contacts: covers the robot
+# tilting and moving during the step after its pose was read.
+_CONTACT_MARGIN = 0.01
+_OBSTACLE_RGBA = (0.55, 0.55, 0.6, 1.0)
+
+
+@dataclass(frozen=True, slots=True)
+class ObstacleContact:
+    """One contact point between the robot and an obstacle.
+
+    Attributes
+    ----------
+    obstacle : int
+        Index of the obstacle, in the order the world was given them.
+    point : tuple of float
+        Contact point on the obstacle's surface (x, y, z) [m].
+    distance : float
+        Signed distance [m] between the two surfaces there; negative when they overlap.
+    """
+
+    obstacle: int
+    point: tuple[float, float, float]
+    distance: float
+
+
+def _spatial_groups(centers: np.ndarray, size: int) -> list[np.ndarray]:
+    """Indices of `centers` in groups of at most `size`, each compact in the plane.
+
+    Halves the set across its longer side until every part is small enough, so that a
+    group's bounding box is small and the robot overlaps few of them at a time.
+    """
+    groups: list[np.ndarray] = []
+    pending = [np.arange(len(centers))]
+    while pending:
+        members = pending.pop()
+        if len(members) <= size:
+            if len(members):
+                groups.append(members)
+            continue
+        points = centers[members]
+        axis = int(np.argmax(points.max(axis=0) - points.min(axis=0)))
+        order = members[np.argsort(points[:, axis], kind="stable")]
+        # Split at a multiple of `size`, so that every group but one is full.
+        half = (math.ceil(len(order) / size) // 2) * size
+        pending.extend((order[half:], order[:half]))
+    return groups
+
+
+class World:
+    """A physics world: ground plane, fixed cylinders and (after `add_robot`) one robot.
+
+    The cylinders are grouped, nearest together, into fixed bodies of 16 (the most a
+    PyBullet compound shape holds), each a compound collision shape. Bullet's broadphase
+    then sees a few dozen bodies instead of hundreds, and the step rate hardly depends on
+    the number of cylinders; one body per cylinder divides it several times over, and a
+    multibody with one link per cylinder (at most 127) is slower still. A contact names the
+    body only, so `obstacle_contacts` finds the cylinder from the contact point among that
+    body's 16.
+
+    Parameters
+    ----------
+    timestep : float
+        Fixed physics time step [s].
+    obstacles : iterable
+        Cylinders standing on the ground: objects with ``center`` (x, y) [m], ``radius`` [m]
+        and optionally ``height`` [m] (default `DEFAULT_OBSTACLE_HEIGHT`), such as the
+        scenario's `ObstacleSpec` or `planner.Disk`.
+    gravity : float
+        Gravitational acceleration [m/s²].
+
+    Examples
+    --------
+    >>> from planner import Disk
+    >>> with World(obstacles=[Disk((1.0, 0.0), 0.2)]) as world:
+    ...     world.step()
+    ...     world.steps, world.obstacle_count
+    (1, 1)
+    """
+
+    def __init__(
+        self,
+        timestep: float = DEFAULT_TIMESTEP,
+        obstacles: Iterable[object] = (),
+        *,
+        gravity: float = 9.81,
+    ) -> None:
+        timestep = float(timestep)
+        if not (math.isfinite(timestep) and timestep > 0):
+            raise ValueError(f"timestep: must be finite and > 0, got {timestep}")
+        obstacles = tuple(obstacles)
+        centers = np.array([tuple(o.center) for o in obstacles], dtype=float).reshape(-1, 2)
+        radii = np.array([float(o.radius) for o in obstacles], dtype=float)
+        heights = np.array(
+            [float(getattr(o, "height", None) or DEFAULT_OBSTACLE_HEIGHT) for o in obstacles],
+            dtype=float,
+        )
+        if not (np.isfinite(centers).all() and (radii > 0).all() and (heights > 0).all()):
+            raise ValueError("obstacles: centers must be finite, radii and heights > 0")
+        for array in (centers, radii, heights):
+            array.setflags(write=False)
+
+        self._timestep = timestep
+        self._steps = 0
+        self._closed = False
+        self._robot: RobotBody | None = None
+        self._visuals = False
+        self.obstacle_centers = centers
+        self.obstacle_radii = radii
+        self.obstacle_heights = heights
+        self._client = pybullet.connect(pybullet.DIRECT)
+        client = self._client
+        pybullet.setPhysicsEngineParameter(
+            fixedTimeStep=timestep, deterministicOverlappingPairs=1, physicsClientId=client
+        )
+        pybullet.setGravity(0.0, 0.0, -gravity, physicsClientId=client)
+        plane = pybullet.createCollisionShape(pybullet.GEOM_PLANE, physicsClientId=client)
+        self.ground_body = pybullet.createMultiBody(0.0, plane, physicsClientId=client)
+        pybullet.changeDynamics(
+            self.ground_body, -1, lateralFriction=GROUND_FRICTION, physicsClientId=client
+        )
+        self.obstacle_bodies: tuple[int, ...] = ()
+        self._members: dict[int, np.ndarray] = {}
+        bodies = []
+        for members in _spatial_groups(centers, _SHAPES_PER_BODY):
+            count = len(members)
+            shape = pybullet.createCollisionShapeArray(
+                [pybullet.GEOM_CYLINDER] * count,
+                radii=radii[members].tolist(),
+                lengths=heights[members].tolist(),
+                collisionFramePositions=[
+                    (x, y, 0.5 * h)
+                    for (x, y), h in zip(
+                        centers[members].tolist(), heights[members].tolist(), strict=True
+                    )
+                ],
+                physicsClientId=client,
+            )
+            body = pybullet.createMultiBody(
+                0.0, shape, -1, (0.0, 0.0, 0.0), useMaximalCoordinates=True,
+                physicsClientId=client,
+            )  # fmt: skip
+            bodies.append(body)
+            self._members[body] = members
+        self.obstacle_bodies = tuple(bodies)
+        self._body_of = np.empty(len(radii), dtype=int)
+        for body, members in self._members.items():
+            self._body_of[members] = body
+        self._near_origin: tuple[float, float] | None = None
+        self._near: list[tuple[float, float, float, int]] = []
+
+    # --- lifetime ---------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Disconnect the physics client; calling it again does nothing."""
+        if not self._closed:
+            self._closed = True
+            pybullet.disconnect(physicsClientId=self._client)
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    def __enter__(self) -> World:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    def __del__(self) -> None:
+        # A world dropped without close() must not keep its physics client alive.
+        with contextlib.suppress(Exception):
+            self.close()
+
+    def __repr__(self) -> str:
+        state = "closed" if getattr(self, "_closed", True) else f"client {self._client}"
+        count = len(getattr(self, "obstacle_radii", ()))
+        return f"World(<{count} obstacles, {state}>)"
+
+    # --- time ---------------------------------------------------------------------------
+
+    @property
+    def client(self) -> int:
+        """The PyBullet physics client id."""
+        return self._client
+
+    @property
+    def timestep(self) -> float:
+        """Fixed physics time step [s]."""
+        return self._timestep
+
+    @property
+    def steps(self) -> int:
+        """Physics steps taken so far."""
+        return self._steps
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return self._steps * self._timestep
+
+    @property
+    def obstacle_count(self) -> int:
+        return len(self.obstacle_radii)
+
+    def step(self) -> None:
+        """Advance the physics by one time step."""
+        pybullet.stepSimulation(physicsClientId=self._client)
+        self._steps += 1
+
+    # --- the robot ------------------------------------------------------------------------
+
+    def add_robot(
+        self, geometry: RobotGeometry, position: tuple[float, float], heading: float
+    ) -> RobotBody:
+        """Load the robot at `position` (x, y) [m] with `heading` [rad] (see `load_robot`).
+
+        Raises
+        ------
+        RuntimeError
+            If the world already has a robot.
+        """
+        if self._robot is not None:
+            raise RuntimeError("this world already has a robot")
+        self._robot = load_robot(self._client, geometry, position, heading)
+        offset = self._robot.inertial_offset
+        orientation = self._robot.inertial_orientation
+        if max(abs(v) for v in orientation[:3]) > 1e-12:
+            raise NotImplementedError("a rotated base inertial frame is not supported")
+        self._offset = offset
+        self._motor_force = (geometry.motor_force, geometry.motor_force)
+        self._reach = geometry.footprint_radius + _CONTACT_MARGIN
+        return self._robot
+
+    @property
+    def robot(self) -> RobotBody:
+        """The robot, once `add_robot` has loaded it."""
+        if self._robot is None:
+            raise RuntimeError("no robot: call add_robot first")
+        return self._robot
+
+    def _link_origin(self, position, orientation) -> tuple[float, float, float, tuple]:
+        # PyBullet reports the base at its centre of mass; the robot's point is the link origin.
+        qx, qy, qz, qw = orientation
+        ox, oy, oz = self._offset
+        tx = 2.0 * (qy * oz - qz * oy)
+        ty = 2.0 * (qz * ox - qx * oz)
+        tz = 2.0 * (qx * oy - qy * ox)
+        rx = ox + qw * tx + (qy * tz - qz * ty)
+        ry = oy + qw * ty + (qz * tx - qx * tz)
+        rz = oz + qw * tz + (qx * ty - qy * tx)
+        yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+        return position[0] - rx, position[1] - ry, yaw, (rx, ry, rz)
+
+    def robot_pose(self) -> tuple[float, float, float]:
+        """Position (x, y) [m] of the robot's base origin and its heading [rad].
+
+        One PyBullet call; cheap enough for every control step.
+        """
+        position, orientation = pybullet.getBasePositionAndOrientation(
+            self.robot.body, physicsClientId=self._client
+        )
+        x, y, yaw, _ = self._link_origin(position, orientation)
+        return x, y, yaw
+
+    def robot_velocity(self) -> tuple[float, float, float]:
+        """Velocity (vx, vy) [m/s] of the robot's base origin and its yaw rate [rad/s]."""
+        body = self.robot.body
+        _, orientation = pybullet.getBasePositionAndOrientation(body, physicsClientId=self._client)
+        (vx, vy, _), (wx, wy, wz) = pybullet.getBaseVelocity(body, physicsClientId=self._client)
+        _, _, _, (rx, ry, rz) = self._link_origin((0.0, 0.0, 0.0), orientation)
+        # v_origin = v_com + w x (origin - com), and origin - com = -r.
+        return vx - (wy * rz - wz * ry), vy - (wz * rx - wx * rz), wz
+
+    def set_wheel_speeds(self, left: float, right: float) -> None:
+        """Command the wheel motors to `left` and `right` speeds [rad/s], at full torque."""
+        robot = self.robot
+        pybullet.setJointMotorControlArray(
+            robot.body, robot.wheel_joints, pybullet.VELOCITY_CONTROL,
+            targetVelocities=(left, right), forces=self._motor_force,
+            physicsClientId=self._client,
+        )  # fmt: skip
+
+    # --- contacts and clearance ----------------------------------------------------------------
+
+    def obstacle_contacts(
+        self, near: tuple[float, float] | None = None
+    ) -> tuple[ObstacleContact, ...]:
+        """Points where the robot touches or penetrates an obstacle, after the last step.
+
+        Bullet also keeps manifold points a little apart; only those at a distance <= 0 are
+        contacts.
+
+        Parameters
+        ----------
+        near : tuple of float, optional
+            The robot's position (x, y) [m] at the start of the last step. Bullet is then
+            asked only about the obstacles within reach of it, and not at all when none is,
+            which makes the call nearly free for most of a run.
+        """
+        if not self.obstacle_bodies:
+            return ()
+        client = self._client
+        robot = self.robot.body
+        if near is None:
+            points = [
+                point
+                for point in pybullet.getContactPoints(robot, physicsClientId=client)
+                if point[2] in self._members
+            ]
+        else:
+            bodies = self._bodies_within_reach(near[0], near[1])
+            if not bodies:
+                return ()
+            points = [
+                point
+                for body in bodies
+                for point in pybullet.getContactPoints(robot, body, physicsClientId=client)
+            ]
+        contacts = []
+        for point in points:
+            distance = point[8]
+            if distance > 0.0:
+                continue
+            on_obstacle = point[6]
+            index = self._nearest_surface(on_obstacle, self._members[point[2]])
+            contacts.append(ObstacleContact(index, tuple(on_obstacle), distance))
+        return tuple(contacts)
+
+    def _bodies_within_reach(self, x: float, y: float) -> list[int]:
+        """Obstacle bodies with a cylinder within the robot's reach of (x, y)."""
+        origin = self._near_origin
+        if origin is None or (x - origin[0]) ** 2 + (y - origin[1]) ** 2 > _NEAR_SET_RADIUS**2:
+            self._refresh_near_set(x, y)
+        reach = self._reach
+        bodies: list[int] = []
+        for cx, cy, radius, body in self._near:
+            if math.hypot(x - cx, y - cy) - radius <= reach and body not in bodies:
+                bodies.append(body)
+        return bodies
+
+    def _refresh_near_set(self, x: float, y: float) -> None:
+        # Within _NEAR_SET_RADIUS of (x, y), no other cylinder can come within reach.
+        self._near_origin = (x, y)
+        offset = self.obstacle_centers - (x, y)
+        surface = np.hypot(offset[:, 0], offset[:, 1]) - self.obstacle_radii
+        (close,) = np.nonzero(surface <= self._reach + _NEAR_SET_RADIUS)
+        self._near = [
+            (float(self.obstacle_centers[i, 0]), float(self.obstacle_centers[i, 1]),
+             float(self.obstacle_radii[i]), int(self._body_of[i]))
+            for i in close
+        ]  # fmt: skip
+
+    def _nearest_surface(self, point, candidates: np.ndarray) -> int:
+        offset = self.obstacle_centers[candidates] - np.asarray(point[:2], dtype=float)
+        gap = np.abs(np.hypot(offset[:, 0], offset[:, 1]) - self.obstacle_radii[candidates])
+        return int(candidates[int(np.argmin(gap))])
+
+    def clearances(self, positions) -> np.ndarray:
+        """Smallest distance [m] from each point to any obstacle surface (negative inside).
+
+        Parameters
+        ----------
+        positions : array_like, shape (n, 2)
+            Points (x, y) [m].
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Infinite where there are no obstacles.
+        """
+        positions = np.asarray(positions, dtype=float).reshape(-1, 2)
+        out = np.full(len(positions), np.inf)
+        if not self.obstacle_count:
+            return out
+        # Blocks bound the (points x obstacles) temporary to a few megabytes.
+        block = max(1, 1_000_000 // self.obstacle_count)
+        for start in range(0, len(positions), block):
+            chunk = positions[start : start + block]
+            dx = chunk[:, None, 0] - self.obstacle_centers[None, :, 0]
+            dy = chunk[:, None, 1] - self.obstacle_centers[None, :, 1]
+            out[start : start + block] = (np.hypot(dx, dy) - self.obstacle_radii).min(axis=1)
+        return out
+
+    # --- rendering -------------------------------------------------------------------------
+
+    def add_visuals(self, rgba: tuple[float, float, float, float] = _OBSTACLE_RGBA) -> None:
+        """Give the cylinders visual shapes, for cameras; calling it again does nothing.
+
+        The physics does not need them, so worlds are built without.
+        """
+        if self._visuals:
+            return
+        self._visuals = True
+        client = self._client
+        entries = list(
+            zip(
+                self.obstacle_centers.tolist(),
+                self.obstacle_radii.tolist(),
+                self.obstacle_heights.tolist(),
+                strict=True,
+            )
+        )
+        for start in range(0, len(entries), _SHAPES_PER_BODY):
+            chunk = entries[start : start + _SHAPES_PER_BODY]
+            shape = pybullet.createVisualShapeArray(
+                [pybullet.GEOM_CYLINDER] * len(chunk),
+                radii=[r for _, r, _ in chunk],
+                lengths=[h for _, _, h in chunk],
+                visualFramePositions=[(c[0], c[1], 0.5 * h) for c, _, h in chunk],
+                rgbaColors=[rgba] * len(chunk),
+                physicsClientId=client,
+            )
+            pybullet.createMultiBody(
+                0.0, -1, shape, (0.0, 0.0, 0.0), useMaximalCoordinates=True,
+                physicsClientId=client,
+            )  # fmt: skip

@@ -1,0 +1,176 @@
+"""The bundled URDF and its reader: geometry, limits, inertias, errors, and the PyBullet body."""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pybullet
+import pytest
+
+from sim.robot import (
+    DEFAULT_URDF,
+    RobotDescriptionError,
+    load_robot,
+    load_robot_geometry,
+)
+
+
+def test_default_urdf_ships_with_the_assets_package():
+    assert DEFAULT_URDF.is_file()
+    assert DEFAULT_URDF.name == "diffbot.urdf"
+
+
+def test_geometry_is_read_from_the_urdf():
+    geometry = load_robot_geometry()
+    assert geometry.wheel_radius == pytest.approx(0.033)
+    assert geometry.track_width == pytest.approx(0.16)
+    assert geometry.footprint_radius == pytest.approx(0.1)
+    assert geometry.left_wheel_joint == "left_wheel_joint"
+    assert geometry.right_wheel_joint == "right_wheel_joint"
+    assert geometry.max_wheel_speed == pytest.approx(30.0)
+    assert geometry.motor_force == pytest.approx(0.5)
+    friction = {f.link: f for f in geometry.friction}
+    assert friction["caster_link"].lateral < 0.1 < friction["left_wheel_link"].lateral
+
+
+def test_wheel_speeds_follow_the_differential_drive_kinematics():
+    geometry = load_robot_geometry()
+    left, right = geometry.wheel_speeds(0.5, 2.0)
+    assert left == pytest.approx((0.5 - 2.0 * 0.08) / 0.033)
+    assert right == pytest.approx((0.5 + 2.0 * 0.08) / 0.033)
+
+
+def _origin(element):
+    if element is None:
+        return np.zeros(3), np.eye(3)
+    xyz = np.array([float(v) for v in element.get("xyz", "0 0 0").split()])
+    roll, pitch, yaw = (float(v) for v in element.get("rpy", "0 0 0").split())
+    rx = np.array([[1, 0, 0], [0, math.cos(roll), -math.sin(roll)],
+                   [0, math.sin(roll), math.cos(roll)]])  # fmt: skip
+    ry = np.array([[math.cos(pitch), 0, math.sin(pitch)], [0, 1, 0],
+                   [-math.sin(pitch), 0, math.cos(pitch)]])  # fmt: skip
+    rz = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0],
+                   [0, 0, 1]])  # fmt: skip
+    return xyz, rz @ ry @ rx
+
+
+def _solid_inertia(shape: ET.Element, mass: float) -> np.ndarray:
+    """Inertia tensor [kg m²] of a uniform solid about its centroid, in its own frame."""
+    if shape.tag == "cylinder":
+        r, h = float(shape.get("radius")), float(shape.get("length"))
+        side = mass * (3 * r * r + h * h) / 12
+        return np.diag([side, side, mass * r * r / 2])
+    if shape.tag == "sphere":
+        r = float(shape.get("radius"))
+        return np.eye(3) * 2 * mass * r * r / 5
+    a, b, c = (float(v) for v in shape.get("size").split())
+    return np.diag([b * b + c * c, a * a + c * c, a * a + b * b]) * mass / 12
+
+
+def test_every_inertia_is_that_of_its_link_shape():
+    root = ET.parse(DEFAULT_URDF).getroot()
+    for link in root.findall("link"):
+        inertial = link.find("inertial")
+        mass = float(inertial.find("mass").get("value"))
+        element = link.find("collision")
+        if element is None:
+            element = link.find("visual")
+        shape = next(iter(element.find("geometry")))
+        shape_xyz, shape_rotation = _origin(element.find("origin"))
+        com_xyz, com_rotation = _origin(inertial.find("origin"))
+        # The centre of mass is the shape's centroid, and the tensor is the solid's.
+        np.testing.assert_allclose(com_xyz, shape_xyz, atol=1e-12, err_msg=link.get("name"))
+        expected = com_rotation.T @ shape_rotation @ _solid_inertia(shape, mass)
+        expected = expected @ shape_rotation.T @ com_rotation
+        given = inertial.find("inertia")
+        i = {k: float(given.get(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
+        tensor = np.array([[i["ixx"], i["ixy"], i["ixz"]], [i["ixy"], i["iyy"], i["iyz"]],
+                           [i["ixz"], i["iyz"], i["izz"]]])  # fmt: skip
+        np.testing.assert_allclose(
+            tensor, expected, rtol=1e-6, atol=1e-12, err_msg=link.get("name")
+        )
+
+
+def test_centre_of_mass_lies_inside_the_support_triangle():
+    root = ET.parse(DEFAULT_URDF).getroot()
+    joints = {j.find("child").get("link"): j for j in root.findall("joint")}
+    total = 0.0
+    moment = np.zeros(3)
+    for link in root.findall("link"):
+        inertial = link.find("inertial")
+        mass = float(inertial.find("mass").get("value"))
+        position, _ = _origin(inertial.find("origin"))
+        joint = joints.get(link.get("name"))
+        if joint is not None:
+            position = position + _origin(joint.find("origin"))[0]
+        total += mass
+        moment += mass * position
+    com = moment / total
+    caster_x = float(joints["caster_link"].find("origin").get("xyz").split()[0])
+    assert caster_x < com[0] < -0.01, "the robot would pitch forward when braking"
+
+
+def _variant(tmp_path, old: str, new: str, count: int = 1):
+    text = DEFAULT_URDF.read_text()
+    assert old in text
+    path = tmp_path / "variant.urdf"
+    path.write_text(text.replace(old, new, count))
+    return path
+
+
+def test_footprint_grows_with_a_protruding_part(tmp_path):
+    # A shell of 5 cm radius leaves the wheels as the outermost parts.
+    path = _variant(tmp_path, '<cylinder radius="0.1" length="0.09"/>',
+                    '<cylinder radius="0.05" length="0.09"/>', 2)  # fmt: skip
+    geometry = load_robot_geometry(path)
+    assert geometry.footprint_radius == pytest.approx(math.hypot(0.089, 0.033), abs=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ('<sphere radius="0.012"/>\n      </geometry>\n    </collision>',
+         '<mesh filename="caster.stl"/>\n      </geometry>\n    </collision>', "mesh"),
+        ('name="caster_joint" type="fixed"', 'name="caster_joint" type="continuous"',
+         "expected 2 continuous"),
+        ('<limit effort="0.5" velocity="30.0"/>', "", "limit"),
+        ('<limit effort="0.5" velocity="30.0"/>', '<limit effort="0.5" velocity="-1"/>',
+         "velocity must be finite and > 0"),
+        ('<axis xyz="0 1 0"/>', '<axis xyz="0 0 1"/>', r"must turn about \+y"),
+    ],
+)  # fmt: skip
+def test_a_urdf_that_is_not_a_diffbot_is_refused(tmp_path, old, new, message):
+    path = _variant(tmp_path, old, new)
+    with pytest.raises(RobotDescriptionError, match=message) as caught:
+        load_robot_geometry(path)
+    assert str(path) in str(caught.value)
+
+
+def test_loaded_robot_has_its_motors_and_friction():
+    geometry = load_robot_geometry()
+    client = pybullet.connect(pybullet.DIRECT)
+    try:
+        robot = load_robot(client, geometry, (1.0, 2.0), 0.5)
+        left, right = robot.wheel_joints
+        for joint in (left, right):
+            info = pybullet.getJointInfo(robot.body, joint, physicsClientId=client)
+            assert info[2] == pybullet.JOINT_REVOLUTE
+        names = {
+            pybullet.getJointInfo(robot.body, j, physicsClientId=client)[1].decode(): j
+            for j in range(pybullet.getNumJoints(robot.body, physicsClientId=client))
+        }
+        assert names["left_wheel_joint"] == left and names["right_wheel_joint"] == right
+        caster = names["caster_joint"]
+        friction = pybullet.getDynamicsInfo(robot.body, caster, physicsClientId=client)[1]
+        assert friction == pytest.approx(0.01)
+        mass = pybullet.getDynamicsInfo(robot.body, left, physicsClientId=client)[0]
+        assert mass == pytest.approx(0.05)
+        position, orientation = pybullet.getBasePositionAndOrientation(
+            robot.body, physicsClientId=client
+        )
+        assert position[:2] == pytest.approx((1.0, 2.0))
+        assert pybullet.getEulerFromQuaternion(orientation)[2] == pytest.approx(0.5)
+    finally:
+        pybullet.disconnect(physicsClientId=client)

@@ -1,0 +1,185 @@
+"""Whole runs: the paper's scenarios with every method, collisions, timeouts, no path,
+determinism, and the run's JSON."""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+from pathlib import Path
+
+import networkx as nx
+import pytest
+
+import planner
+from planner import Line, Plan, PlanStatus, SearchTree, Trajectory
+from sim.runner import STATUSES, RunResult, run
+from sim.scenario import load_scenario, parse_scenario
+
+PAPER = Path(__file__).resolve().parents[1] / "scenarios" / "paper"
+SCENARIOS = sorted(PAPER.glob("*.toml"))
+
+#: What every paper scenario must achieve with every method.
+ARRIVAL_TOLERANCE = 0.03  # relative to the ideal time
+MAX_CROSS_TRACK = 0.02  # [m]
+
+RESULT_KEYS = {
+    "scenario", "method", "status", "arrival_time", "ideal_time", "planned_length",
+    "driven_length", "contacts", "min_clearance", "max_cross_track_error",
+    "rms_cross_track_error", "steps", "wall_time", "realtime_factor", "plan_time_s", "renderer",
+}  # fmt: skip
+
+
+@functools.cache
+def _result(path: Path, method: str) -> RunResult:
+    return run(load_scenario(path), method)
+
+
+def test_the_paper_scenarios_are_there():
+    names = {path.stem for path in SCENARIOS}
+    assert {"tree_of_paths", "shortest_path"} <= names
+    assert len([n for n in names if n.startswith("compare")]) >= 3
+
+
+@pytest.mark.parametrize("method", planner.METHODS)
+@pytest.mark.parametrize("path", SCENARIOS, ids=lambda path: path.stem)
+def test_paper_scenarios_arrive_on_time_on_the_path(path, method):
+    result = _result(path, method)
+    assert result.status == "arrived", result.to_json()
+    assert result.contacts == ()
+    assert result.arrival_time == pytest.approx(result.ideal_time, rel=ARRIVAL_TOLERANCE)
+    assert result.arrival_time >= result.ideal_time
+    assert result.max_cross_track_error <= MAX_CROSS_TRACK
+    assert result.rms_cross_track_error <= result.max_cross_track_error
+    assert result.min_clearance > 0
+    assert result.driven_length == pytest.approx(result.planned_length, rel=0.02)
+    assert result.method == method
+
+
+def test_the_tangent_graph_arrives_no_later_than_shortest_distance():
+    # The paper's Fig. 8: the tangent graph's path is shorter and arrives earlier.
+    for path in (p for p in SCENARIOS if p.stem.startswith("compare")):
+        tangent = _result(path, "tangent-graph")
+        detour = _result(path, "shortest-distance")
+        assert tangent.planned_length <= detour.planned_length + 1e-9, path.stem
+        assert tangent.ideal_time <= detour.ideal_time + 1e-9, path.stem
+
+
+def _scenario(obstacles, *, start=(0.0, 0.0), goal=(3.0, 0.0), heading=0.0, **sim):
+    data = {
+        "name": "test",
+        "robot": {"start": list(start), "heading": heading, "speed": 0.8, "accel": 1.0},
+        "goal": {"position": list(goal), "tolerance": 0.05},
+        "planner": {"method": "exact", "clearance": 0.03},
+        "obstacles": [{"center": list(c), "radius": r} for c, r in obstacles],
+        "sim": {"timestep": 1 / 240, "max_time": 30.0, **sim},
+    }
+    return parse_scenario(data, "test.toml")
+
+
+def _forced(scenario, trajectory: Trajectory) -> Plan:
+    problem = scenario.problem(scenario.robot_radius())
+    return Plan("forced", PlanStatus.FOUND, problem, trajectory, SearchTree(nx.DiGraph(), 1), 0.0)
+
+
+def test_a_path_through_a_cylinder_collides_and_names_it():
+    obstacles = [((1.0, 1.5), 0.3), ((1.5, 0.0), 0.3), ((2.5, -1.5), 0.3)]
+    scenario = _scenario(obstacles)
+    plan = _forced(scenario, Trajectory([Line((0.0, 0.0), (3.0, 0.0))]))
+    result = run(scenario, plan=plan)
+    assert result.status == "collided"
+    assert [contact.obstacle for contact in result.contacts] == [1]
+    contact = result.contacts[0]
+    # The footprint meets the cylinder's surface 0.1 m before its axis' 1.2 m.
+    assert math.dist(contact.point[:2], (1.5, 0.0)) == pytest.approx(0.3, abs=5e-3)
+    assert result.arrival_time is None
+    assert result.min_clearance <= 0.0
+    assert result.method == "forced"
+    document = result.to_json()
+    assert document["contacts"] == [
+        {"time": contact.time, "obstacle": 1, "point": list(contact.point)}
+    ]
+
+
+def test_too_short_a_max_time_times_out():
+    scenario = _scenario([((1.5, 0.05), 0.3)])
+    result = run(scenario, max_time=1.0)
+    assert result.status == "timeout"
+    assert result.steps == 240
+    assert result.arrival_time is None
+    assert result.ideal_time > 1.0
+    assert result.contacts == ()
+
+
+def test_a_walled_in_goal_has_no_path():
+    ring = [
+        ((3.0 + 0.8 * math.cos(a), 0.8 * math.sin(a)), 0.2)
+        for a in (2 * math.pi * k / 16 for k in range(16))
+    ]
+    result = run(_scenario(ring))
+    assert result.status == "no_path"
+    assert result.steps == 0
+    assert result.arrival_time is None and result.ideal_time is None
+    assert json.loads(json.dumps(result.to_json(), allow_nan=False))["status"] == "no_path"
+
+
+def test_a_given_plan_without_a_path_is_no_path():
+    scenario = _scenario([])
+    problem = scenario.problem(scenario.robot_radius())
+    plan = Plan("none", PlanStatus.NO_PATH, problem, None, SearchTree(nx.DiGraph(), 0), 0.0)
+    assert run(scenario, plan=plan).status == "no_path"
+
+
+def test_two_runs_are_identical_but_for_the_wall_clock():
+    path = PAPER / "shortest_path.toml"
+    first = _result(path, "shortest-distance").to_json()
+    second = run(load_scenario(path), "shortest-distance").to_json()
+    for document in (first, second):
+        del document["wall_time"], document["realtime_factor"]
+    assert first == second
+
+
+def test_the_observer_sees_every_control_step():
+    seen = []
+
+    def observer(world, t, state):
+        seen.append((world.steps, t, state.x, state.reference))
+
+    result = run(_scenario([((1.5, 0.3), 0.2)], goal=(1.0, 0.0)), observer=observer)
+    assert result.status == "arrived"
+    assert len(seen) == result.steps
+    assert [steps for steps, *_ in seen] == list(range(result.steps))
+    assert seen[0][1] == 0.0 and seen[-1][1] == pytest.approx((result.steps - 1) / 240)
+    assert seen[-1][3][0] == pytest.approx(1.0)
+
+
+def test_the_json_holds_every_result_field():
+    result = _result(SCENARIOS[0], "exact")
+    document = result.to_json()
+    assert set(document) == RESULT_KEYS
+    assert document["status"] in STATUSES
+    assert document["plan_time_s"] is None and document["renderer"] is None
+    assert json.loads(json.dumps(document, allow_nan=False)) == document
+
+
+def test_no_obstacles_gives_no_clearance():
+    result = run(_scenario([], goal=(1.0, 0.0)))
+    assert result.status == "arrived"
+    assert result.min_clearance is None
+    assert result.max_cross_track_error < 1e-3
+
+
+def test_a_start_facing_away_turns_in_place_first():
+    result = run(_scenario([], goal=(1.0, 0.0), heading=math.pi * 0.75))
+    assert result.status == "arrived"
+    assert result.arrival_time == pytest.approx(result.ideal_time, rel=ARRIVAL_TOLERANCE)
+    # Turning on the spot adds time, and no distance but the few millimetres the axle's
+    # midpoint wanders while the wheels slip sideways.
+    assert result.ideal_time > 1.0 / 0.8 + 0.8
+    assert result.driven_length == pytest.approx(1.0, abs=0.02)
+    assert result.max_cross_track_error < 0.01
+
+
+def test_invalid_max_time_is_refused():
+    with pytest.raises(ValueError, match="max_time"):
+        run(_scenario([], goal=(1.0, 0.0)), max_time=-1.0)
