@@ -67,24 +67,34 @@ class TreeBuilder:
         self.graph = nx.DiGraph()
         self.graph.add_node(START, pos=tuple(problem.start), kind="start")
         self.graph.add_node(GOAL, pos=tuple(problem.goal), kind="goal")
-        self.queue: deque[Origin] = deque([Origin(START, np.asarray(problem.start, float))])
+        start = Origin(START, np.asarray(problem.start, float))
+        self.origins: dict[Hashable, Origin] = {START: start}
+        self.queue: deque[Origin] = deque([start])
         self.truncated = False
 
-    def add_edge(self, origin: Origin, key: Hashable, segments: list[Segment], state=None):
-        """Add the branch `origin` -> `key`; `state` (circle, side, angle) for a new node."""
+    def add_edge(self, origin: Origin, key: Hashable, segments: list[Segment], state=None) -> bool:
+        """Add the branch `origin` -> `key`; `state` (circle, side, angle) for a new node.
+
+        False if the tree is full and the branch was dropped.
+        """
         segments = [seg for seg in segments if seg.length > 1e-12]
         length = float(sum(seg.length for seg in segments))
         if key not in self.graph:
             if self.graph.number_of_nodes() >= self.max_nodes:
                 self.truncated = True
-                return
+                return False
             circle, side, angle = state
             point = self.field.point_on(circle, angle)
             self.graph.add_node(key, pos=tuple(point), kind="tangent")
-            self.queue.append(Origin(key, point, circle, side, angle))
+            self.origins[key] = Origin(key, point, circle, side, angle)
+            self.queue.append(self.origins[key])
         old = self.graph.get_edge_data(origin.key, key)
         if old is None or length < old["length"]:
             self.graph.add_edge(origin.key, key, segments=tuple(segments), length=length)
+        return True
+
+    def predecessors(self, origin: Origin) -> list[Origin]:
+        return [self.origins[key] for key in self.graph.predecessors(origin.key)]
 
     def count_paths(self) -> int:
         """Start-to-goal paths; cycles (rare) are broken by discovery order."""
@@ -113,8 +123,19 @@ class TreeBuilder:
         return Trajectory.from_segments(segments), tree
 
 
-# avoid(builder, origin, prefix, line_start, obstacle, side): add ways around `obstacle`.
-Avoid = Callable[[TreeBuilder, Origin, list[Segment], np.ndarray, int, int], None]
+# avoid(builder, origin, prefix, line_start, obstacle, side) adds ways around `obstacle`
+# and says whether it added any.
+Avoid = Callable[[TreeBuilder, Origin, list[Segment], np.ndarray, int, int], bool]
+
+
+def _branch_or_retry(builder: TreeBuilder, origin: Origin, obstacle: int, side: int) -> None:
+    """Tangent to `obstacle` from `origin`; if none can be taken from where the branch
+    landed (the landing point lies past it, in the notch of a wall), aim at `obstacle`
+    from the points the branch came from instead."""
+    if tangent_branch(builder, origin, obstacle, side):
+        return
+    for previous in builder.predecessors(origin):
+        tangent_branch(builder, previous, obstacle, side)
 
 
 def _expand(builder: TreeBuilder, origin: Origin, avoid: Avoid) -> None:
@@ -127,7 +148,7 @@ def _expand(builder: TreeBuilder, origin: Origin, avoid: Avoid) -> None:
             # The boundary runs into an overlapping neighbour: hop onto it by their outer
             # tangent, as a wall of overlapping disks is walked around its outside.
             blocker = field.first_blocker_of_walk(origin.circle, origin.angle, origin.side)
-            tangent_branch(builder, origin, blocker, origin.side)
+            _branch_or_retry(builder, origin, blocker, origin.side)
             return
         prefix = leave.segments(field)[:-1]
         line_start = leave.point
@@ -138,7 +159,9 @@ def _expand(builder: TreeBuilder, origin: Origin, avoid: Avoid) -> None:
         return
     blocker = field.first_hit(line_start, goal)
     for side in SIDES:
-        avoid(builder, origin, prefix, line_start, blocker, side)
+        if not avoid(builder, origin, prefix, line_start, blocker, side) and origin.on_circle:
+            for previous in builder.predecessors(origin):
+                tangent_branch(builder, previous, blocker, side)
 
 
 def grow_tree(
@@ -179,47 +202,49 @@ def _containing_neighbour(field: ObstacleField, circle: int, point) -> int:
 
 def tangent_branch(
     builder: TreeBuilder, origin: Origin, obstacle: int, side: int, depth: int = 0, tried=None
-) -> None:
-    """Branch from `origin` by the tangent to `obstacle` that arrives on `side`.
+) -> bool:
+    """Branch from `origin` by the tangent to `obstacle` that arrives on `side`; True if
+    a branch was added.
 
     A tangent blocked by another obstacle branches again, to both sides of that obstacle
-    (paper §IV.A, step 3); a tangent point inside an overlapping neighbour moves to it.
+    (paper §IV.A, step 3); a tangent point inside an overlapping neighbour, or in the notch
+    between it and a neighbour, moves to that neighbour.
     """
     tried = set() if tried is None else tried
     if (obstacle, side) in tried or depth > len(builder.field):
-        return
+        return False
     tried.add((obstacle, side))
     field = builder.field
     if origin.on_circle:
         p1, p2, ok = field.bitangent(origin.circle, origin.side, obstacle, side)
         if not ok:
-            return
+            return False
         departure = field.angle_of(origin.circle, p1)
         sweep = float(field.sweep_between(origin.angle, departure, origin.side))
         if sweep > field.free_sweep(origin.circle, origin.angle, origin.side) + 1e-12:
-            return
+            return False
         if field.boundary_blocked([origin.circle], [departure])[0]:
-            return
+            return False
         prefix = [field.arc(origin.circle, origin.angle, origin.side * sweep)]
     else:
         p1 = origin.point
         p2, ok = field.tangent_from_point(p1, obstacle, side)
         if not ok:
-            return
+            return False
         prefix = []
     arrival = field.angle_of(obstacle, p2)
     if field.boundary_blocked([obstacle], [arrival])[0]:
         neighbour = _containing_neighbour(field, obstacle, p2)
-        tangent_branch(builder, origin, neighbour, side, depth + 1, tried)
-        return
+        return tangent_branch(builder, origin, neighbour, side, depth + 1, tried)
     if not field.segment_clear(p1, p2):
         blocker = field.first_hit(p1, p2)
-        for blocker_side in SIDES:
+        added = [
             tangent_branch(builder, origin, blocker, blocker_side, depth + 1, tried)
-        return
+            for blocker_side in SIDES
+        ]
+        return any(added)
     notch = notch_blocker(field, obstacle, side, arrival, builder.goal)
     if notch >= 0:
-        tangent_branch(builder, origin, notch, side, depth + 1, tried)
-        return
+        return tangent_branch(builder, origin, notch, side, depth + 1, tried)
     key = ("tangent", origin.node_id, obstacle, side)
-    builder.add_edge(origin, key, [*prefix, Line(p1, p2)], state=(obstacle, side, arrival))
+    return builder.add_edge(origin, key, [*prefix, Line(p1, p2)], state=(obstacle, side, arrival))

@@ -15,7 +15,7 @@ from functools import partial
 
 import numpy as np
 
-from planner._branching import Origin, TreeBuilder, grow_tree, notch_blocker
+from planner._branching import Origin, TreeBuilder, grow_tree, notch_blocker, tangent_branch
 from planner._options import count_at_least, positive_float
 from planner.problem import Problem, SearchTree
 from planner.trajectory import Arc, Line, Trajectory
@@ -80,63 +80,59 @@ def turn_onto(field, line_start, goal, obstacle: int, side: int, turn_radius: fl
     return Line(p, turn_start), turn
 
 
-def _avoid(
+def _turn_branch(
     builder: TreeBuilder,
     origin: Origin,
     prefix,
     line_start,
     obstacle: int,
     side: int,
-    *,
     turn_radius: float,
     depth: int = 0,
     tried=None,
-):
+) -> bool:
+    """Branch off the line by a turn onto `obstacle` on `side`; True if a branch was added.
+
+    A turn that clips another obstacle, or lands in the notch between two overlapping
+    obstacles, is aimed at that obstacle instead.
+    """
     tried = set() if tried is None else tried
     if (obstacle, side) in tried or depth > len(builder.field):
-        return
+        return False
     tried.add((obstacle, side))
     field = builder.field
     pieces = turn_onto(field, line_start, builder.goal, obstacle, side, turn_radius)
     if pieces is None:
-        return
+        return False
     approach, turn = pieces
     if not field.segment_clear(approach.start, approach.end):
-        return
+        return False
+    retry = partial(
+        _turn_branch, builder, origin, prefix, line_start,
+        turn_radius=turn_radius, depth=depth + 1, tried=tried,
+    )  # fmt: skip
     if not field.arc_clear(turn, touching=obstacle):
         blocker = field.arc_blocker(turn, touching=obstacle)
-        for blocker_side in (1, -1):
-            _avoid(
-                builder,
-                origin,
-                prefix,
-                line_start,
-                blocker,
-                blocker_side,
-                turn_radius=turn_radius,
-                depth=depth + 1,
-                tried=tried,
-            )
-        return
+        return any([retry(blocker, blocker_side) for blocker_side in (1, -1)])
     arrival = field.angle_of(obstacle, turn.end)
     if field.boundary_blocked([obstacle], [arrival])[0]:
-        return
+        return False
     notch = notch_blocker(field, obstacle, side, arrival, builder.goal)
     if notch >= 0:
-        _avoid(
-            builder,
-            origin,
-            prefix,
-            line_start,
-            notch,
-            side,
-            turn_radius=turn_radius,
-            depth=depth + 1,
-            tried=tried,
-        )
-        return
+        return retry(notch, side)
     key = ("turn", origin.node_id, obstacle, side)
-    builder.add_edge(origin, key, [*prefix, approach, turn], state=(obstacle, side, arrival))
+    return builder.add_edge(origin, key, [*prefix, approach, turn], state=(obstacle, side, arrival))
+
+
+def _avoid(
+    builder: TreeBuilder, origin: Origin, prefix, line_start, obstacle: int, side: int,
+    *, turn_radius: float,
+) -> bool:  # fmt: skip
+    # Where no turn off the line fits (a wall bends back toward the robot), the paper's
+    # underlying tangent path is kept unmodified for that branch.
+    return _turn_branch(
+        builder, origin, prefix, line_start, obstacle, side, turn_radius
+    ) or tangent_branch(builder, origin, obstacle, side)
 
 
 def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, SearchTree]:

@@ -33,8 +33,10 @@ class Options:
         count_at_least(self.max_nodes, 2, "max_nodes")
 
 
-def _avoid(builder: TreeBuilder, origin: Origin, prefix, line_start, obstacle: int, side: int):
-    tangent_branch(builder, origin, obstacle, side)
+def _avoid(
+    builder: TreeBuilder, origin: Origin, prefix, line_start, obstacle: int, side: int
+) -> bool:
+    return tangent_branch(builder, origin, obstacle, side)
 
 
 def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, SearchTree]:
