@@ -1,0 +1,143 @@
+"""``testbed regress``: run scenarios with their methods and compare status, arrival time and
+contacts against a committed baseline; exit 1 on any regression."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from sim import regress
+from sim.cli._common import ExitCode, add_output_argument, atomic_write_bytes
+
+__all__ = ["DEFAULT_BASELINE", "DEFAULT_SCENARIOS", "register"]
+
+#: Scenarios checked when none are named, relative to the current folder.
+DEFAULT_SCENARIOS = Path("scenarios")
+
+#: The committed baseline.
+DEFAULT_BASELINE = DEFAULT_SCENARIOS / "baselines.json"
+
+_DESCRIPTION = """\
+Run each scenario with its methods and compare status, arrival time [s] and contact count
+against a baseline file, then print a table: scenario, method, baseline and new arrival time
+(or the status of a run that did not arrive), relative change and verdict.
+
+Runs: a scenario with a [compare] table runs once with each of its compare.methods, at its
+own goal (the targets are not expanded); any other scenario runs with its planner.method.
+Baseline entries are keyed by the scenario file's path relative to the baseline's folder
+(such as paper/compare.toml) and the method.
+
+A run regresses, and the exit code is 1, if it arrives later than the baseline by more than
+--rel-tol, touches more obstacles, no longer arrives, or has no baseline entry; otherwise
+it is 0. Arriving earlier by more than --rel-tol is reported as an improvement, not a
+failure. A baseline made with other versions of python, numpy or pybullet gives a warning,
+not a failure. An invalid scenario or baseline file is exit code 2, before anything runs.
+
+--update runs the same scenarios and rewrites the baseline whole, keys sorted: the entries
+of every scenario file run are replaced, those of other files are kept while the file
+exists. It prints the table against the old baseline and exits 0."""
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``regress`` command."""
+    parser = subparsers.add_parser(
+        "regress",
+        help="compare arrival times and contacts with the committed baseline",
+        description=_DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "scenario",
+        metavar="SCENARIO",
+        nargs="*",
+        help=f"scenario files, or folders searched recursively for *.toml (default: "
+        f"{DEFAULT_SCENARIOS.as_posix()}/)",
+    )
+    parser.add_argument(
+        "--baseline",
+        type=Path,
+        default=DEFAULT_BASELINE,
+        metavar="FILE",
+        help=f"baseline file (default: {DEFAULT_BASELINE.as_posix()})",
+    )
+    parser.add_argument(
+        "--rel-tol",
+        type=_relative_tolerance,
+        default=regress.DEFAULT_REL_TOL,
+        metavar="X",
+        help="largest relative increase of arrival time that passes, as a fraction (default: "
+        f"{regress.DEFAULT_REL_TOL:g}, that is {regress.DEFAULT_REL_TOL * 100:g} per cent)",
+    )
+    mode = parser.add_mutually_exclusive_group()
+    mode.add_argument(
+        "--update",
+        action="store_true",
+        help="record these runs as the new baseline instead of failing on a change",
+    )
+    add_output_argument(
+        mode,
+        "--junit",
+        help="also write the verdicts as JUnit XML, one test case per scenario and method",
+        suffix=".xml",
+    )
+    parser.set_defaults(handler=run)
+
+
+def _relative_tolerance(value: str) -> float:
+    try:
+        tolerance = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{value!r} is not a number") from None
+    if not (math.isfinite(tolerance) and tolerance >= 0):
+        raise argparse.ArgumentTypeError(f"must be finite and >= 0, got {value}")
+    return tolerance
+
+
+def _warn(message: str) -> None:
+    print(f"testbed: warning: {message}", file=sys.stderr)
+
+
+def run(args: argparse.Namespace) -> ExitCode:
+    """Handle ``testbed regress``."""
+    baseline_path: Path = args.baseline
+    root = baseline_path.parent
+    cases = regress.cases_for(args.scenario or [DEFAULT_SCENARIOS], root)
+    try:
+        baseline = regress.read_baseline(baseline_path)
+    except regress.BaselineError as err:
+        if not (args.update and not baseline_path.exists()):
+            print(f"testbed: {err}", file=sys.stderr)
+            return ExitCode.BAD_INPUT
+        baseline = regress.Baseline()
+    current = regress.versions()
+    if not args.update:
+        differences = regress.version_differences(baseline.made_with, current)
+        if differences:
+            _warn(
+                f"{baseline_path} was made with other versions ({', '.join(differences)}); "
+                "arrival times may differ"
+            )
+        stale = regress.stale_keys(baseline, cases, root)
+        if stale:
+            listed = ", ".join(f"{key} {method}" for key, method in stale)
+            _warn(f"{baseline_path} has entries that no run checks: {listed}")
+
+    results = regress.run_cases(cases)
+    rows = regress.compare(cases, results, baseline, args.rel_tol)
+    print(regress.table(rows, mark_failures=not args.update), end="")
+    if args.update:
+        updated = regress.updated_baseline(baseline, cases, results, root)
+        regress.write_baseline(baseline_path, updated)
+        changed = sum(row.verdict != "ok" for row in rows)
+        versions = ", ".join(f"{name} {version}" for name, version in sorted(current.items()))
+        print(
+            f"recorded {len(rows)} runs ({changed} differ from the old baseline) in "
+            f"{baseline_path}: {len(updated.outcomes)} runs in all, made with {versions}"
+        )
+        return ExitCode.OK
+    print(regress.summary(rows, args.rel_tol))
+    if args.junit is not None:
+        atomic_write_bytes(args.junit, regress.junit_xml(rows, current))
+    return ExitCode.FAILURE if any(row.failed for row in rows) else ExitCode.OK

@@ -1,0 +1,673 @@
+"""Regression of arrival times: run scenarios with their methods and compare status, arrival
+time and contact count against a baseline file, one verdict per scenario and method."""
+
+from __future__ import annotations
+
+import importlib.metadata
+import json
+import math
+import os
+import platform
+import sys
+import xml.etree.ElementTree as ET
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from sim.cli._common import atomic_write_text
+from sim.scenario import Scenario, ScenarioError, load_scenario
+
+__all__ = [
+    "BASELINE_FORMAT",
+    "DEFAULT_REL_TOL",
+    "FAILING_VERDICTS",
+    "Baseline",
+    "BaselineError",
+    "Case",
+    "Outcome",
+    "Row",
+    "baseline_json",
+    "cases_for",
+    "compare",
+    "junit_xml",
+    "methods_of",
+    "read_baseline",
+    "run_cases",
+    "scenario_files",
+    "stale_keys",
+    "summary",
+    "table",
+    "updated_baseline",
+    "version_differences",
+    "versions",
+    "write_baseline",
+]
+
+#: Version of the baseline file's layout.
+BASELINE_FORMAT = 1
+
+#: Default tolerance on the relative change of arrival time: 2 % (a run is deterministic on
+#: one set of versions; the slack absorbs the drift of another pybullet or numpy).
+DEFAULT_REL_TOL = 0.02
+
+#: Verdicts that fail the check; every other verdict (``ok``, ``improved``, ``changed``) passes.
+FAILING_VERDICTS: tuple[str, ...] = ("slower", "new contact", "not arriving", "not in baseline")
+
+#: The packages whose versions a baseline records, by distribution name.
+_RECORDED_PACKAGES: tuple[str, ...] = ("numpy", "pybullet")
+
+
+class BaselineError(ValueError):
+    """A baseline file that cannot be used; ``str()`` is one line ``FILE: FIELD: what is wrong``.
+
+    Attributes
+    ----------
+    file : str
+        The baseline path as the caller gave it.
+    field : str or None
+        The offending key, such as ``runs["paper/compare.toml"]["exact"].contacts``; None for
+        the file as a whole.
+    reason : str
+        What is wrong.
+    """
+
+    def __init__(self, file: str, field: str | None, reason: str) -> None:
+        where = f"{file}: {field}" if field else file
+        super().__init__(f"{where}: {reason}")
+        self.file = file
+        self.field = field
+        self.reason = reason
+
+
+# --- what is compared ------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Outcome:
+    """What a baseline records of one run: the part of a `sim.runner.RunResult` that is
+    compared.
+
+    Attributes
+    ----------
+    status : str
+        ``arrived``, ``collided``, ``timeout`` or ``no_path``.
+    arrival_time : float or None
+        Simulated time [s] of arrival; None unless ``arrived``.
+    contacts : int
+        Number of robot-obstacle contacts.
+    """
+
+    status: str
+    arrival_time: float | None
+    contacts: int
+
+    @property
+    def arrived(self) -> bool:
+        return self.status == "arrived"
+
+    @classmethod
+    def of(cls, result: Any) -> Outcome:
+        """The outcome of the `sim.runner.RunResult` `result`."""
+        return cls(result.status, result.arrival_time, len(result.contacts))
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "status": self.status,
+            "arrival_time": self.arrival_time,
+            "contacts": self.contacts,
+        }
+
+
+#: A baseline entry's key: scenario key (its path relative to the baseline's folder) and method.
+Key = tuple[str, str]
+
+
+@dataclass(frozen=True, slots=True)
+class Baseline:
+    """Recorded outcomes and the versions they were recorded with.
+
+    Attributes
+    ----------
+    outcomes : dict
+        `Outcome` by (scenario key, method). A scenario key is the scenario file's path
+        relative to the baseline file's folder, with ``/`` separators, so it stays the same
+        whatever folder the command runs from.
+    made_with : dict
+        Versions of python, numpy and pybullet, by name.
+    """
+
+    outcomes: dict[Key, Outcome] = field(default_factory=dict)
+    made_with: dict[str, str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, slots=True)
+class Case:
+    """One run to check: a scenario file and one of its methods.
+
+    Attributes
+    ----------
+    key : str
+        The scenario's path relative to the baseline's folder, ``/``-separated.
+    method : str
+        Planning method.
+    scenario : sim.scenario.Scenario
+        The loaded scenario.
+    """
+
+    key: str
+    method: str
+    scenario: Scenario
+
+
+@dataclass(frozen=True, slots=True)
+class Row:
+    """The verdict on one run.
+
+    Attributes
+    ----------
+    key, method : str
+        The run's scenario key and method.
+    baseline : Outcome or None
+        What the baseline recorded; None if it has no entry.
+    outcome : Outcome
+        What this run gave.
+    change : float or None
+        Relative change of arrival time, ``new / baseline - 1``; None unless both arrived.
+    verdict : str
+        ``ok``, ``improved`` (faster beyond the tolerance, or arriving where the baseline did
+        not), ``changed`` (another non-arriving status), or one of `FAILING_VERDICTS`.
+    cause : str
+        The verdict in words, naming what changed; ``""`` for ``ok``.
+    wall_time : float
+        Wall-clock time [s] of the simulation.
+    """
+
+    key: str
+    method: str
+    baseline: Outcome | None
+    outcome: Outcome
+    change: float | None
+    verdict: str
+    cause: str
+    wall_time: float
+
+    @property
+    def failed(self) -> bool:
+        return self.verdict in FAILING_VERDICTS
+
+
+# --- which runs ------------------------------------------------------------------------------
+
+
+def methods_of(scenario: Scenario) -> tuple[str, ...]:
+    """The methods a scenario is checked with: those of its ``[compare]`` table if it has one,
+    else its own ``planner.method``.
+
+    A ``[compare]`` table's targets are not expanded: the runs use the scenario's own goal.
+    """
+    if scenario.compare is not None:
+        return scenario.compare.methods
+    return (scenario.planner.method,)
+
+
+def scenario_files(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
+    """The scenario files named by `paths`: files as given, folders searched recursively for
+    ``*.toml``; sorted, each once.
+
+    Raises
+    ------
+    ScenarioError
+        If a path does not exist, or a folder holds no ``*.toml``.
+    """
+    found: dict[Path, Path] = {}
+    for given in paths:
+        path = Path(given)
+        if path.is_dir():
+            inside = sorted(path.rglob("*.toml"))
+            if not inside:
+                raise ScenarioError(os.fspath(given), None, "folder holds no *.toml scenario")
+            candidates = inside
+        elif path.exists():
+            candidates = [path]
+        else:
+            raise ScenarioError(os.fspath(given), None, "no such file or folder")
+        for candidate in candidates:
+            found.setdefault(candidate.resolve(), candidate)
+    return sorted(found.values(), key=lambda p: p.as_posix())
+
+
+def _key(path: Path, root: Path) -> str:
+    return Path(os.path.relpath(path.resolve(), root.resolve())).as_posix()
+
+
+def cases_for(paths: Iterable[str | os.PathLike[str]], root: str | os.PathLike[str]) -> list[Case]:
+    """Load the scenario files `paths` and list their runs (see `methods_of`).
+
+    Parameters
+    ----------
+    paths : iterable of str or path-like
+        Scenario files or folders (see `scenario_files`).
+    root : str or path-like
+        The baseline's folder: scenario keys are paths relative to it.
+
+    Returns
+    -------
+    list of Case
+        By scenario key, then in the order of the scenario's methods.
+
+    Raises
+    ------
+    ScenarioError
+        If a path does not exist or a scenario file is invalid; nothing has been run then.
+    """
+    root = Path(root)
+    cases = [
+        Case(_key(path, root), method, scenario)
+        for path in scenario_files(paths)
+        for scenario in (load_scenario(path),)
+        for method in methods_of(scenario)
+    ]
+    return sorted(cases, key=lambda case: case.key)
+
+
+def run_cases(cases: Sequence[Case], progress: bool = True) -> list[Any]:
+    """Simulate every case, in order; `progress` shows a bar on stderr (on a terminal only).
+
+    Returns
+    -------
+    list of sim.runner.RunResult
+    """
+    from tqdm import tqdm
+
+    from sim.runner import run
+
+    results = []
+    bar = tqdm(
+        cases, desc="regress", unit="run", file=sys.stderr, disable=None if progress else True
+    )
+    for case in bar:
+        bar.set_postfix_str(f"{case.key} {case.method}", refresh=False)
+        results.append(run(case.scenario, case.method))
+    return results
+
+
+# --- verdicts --------------------------------------------------------------------------------
+
+
+def _verdict(
+    baseline: Outcome | None, outcome: Outcome, contacts: Sequence[Any], rel_tol: float
+) -> tuple[str, str, float | None]:
+    """(verdict, cause, relative change) of `outcome`, whose contacts are `contacts`, against
+    `baseline`."""
+    if baseline is None:
+        return "not in baseline", "not in the baseline (record it with --update)", None
+    if outcome.contacts > baseline.contacts:
+        first = contacts[0]
+        return (
+            "new contact",
+            f"new contact: {outcome.contacts} (baseline {baseline.contacts}), first with "
+            f"obstacle {first.obstacle} at {first.time:.3f} s",
+            None,
+        )
+    if baseline.arrived and not outcome.arrived:
+        return "not arriving", f"no longer arrives: {outcome.status}", None
+    if not baseline.arrived:
+        if outcome.arrived:
+            return "improved", f"arrives now (baseline {baseline.status})", None
+        if outcome.status != baseline.status:
+            return "changed", f"{outcome.status} (baseline {baseline.status})", None
+        return "ok", "", None
+    change = _relative_change(baseline.arrival_time, outcome.arrival_time)
+    if change > rel_tol:
+        return "slower", f"slower by {change:.1%} (tolerance {rel_tol:.1%})", change
+    if change < -rel_tol:
+        return "improved", f"faster by {-change:.1%}", change
+    return "ok", "", change
+
+
+def _relative_change(baseline: float, new: float) -> float:
+    if baseline > 0:
+        return new / baseline - 1.0
+    # A robot that started at its goal: any later arrival is infinitely slower.
+    return 0.0 if new <= baseline else math.inf
+
+
+def compare(
+    cases: Sequence[Case], results: Sequence[Any], baseline: Baseline, rel_tol: float
+) -> list[Row]:
+    """The verdict on each run against `baseline`.
+
+    Parameters
+    ----------
+    cases : sequence of Case
+        The runs.
+    results : sequence of sim.runner.RunResult
+        Their results, in the same order.
+    baseline : Baseline
+        What they are compared against.
+    rel_tol : float
+        Largest relative increase of arrival time that is not a regression (0.02 is 2 %);
+        a decrease beyond it is an improvement.
+
+    Returns
+    -------
+    list of Row
+        In the order of `cases`. A run fails if it is slower beyond `rel_tol`, touches more
+        obstacles than recorded, no longer arrives, or has no baseline entry.
+
+    Raises
+    ------
+    ValueError
+        If `rel_tol` is negative or not finite, or the lengths differ.
+    """
+    if not (math.isfinite(rel_tol) and rel_tol >= 0):
+        raise ValueError(f"rel_tol: must be finite and >= 0, got {rel_tol}")
+    if len(cases) != len(results):
+        raise ValueError(f"results: {len(results)} for {len(cases)} cases")
+    rows = []
+    for case, result in zip(cases, results, strict=True):
+        recorded = baseline.outcomes.get((case.key, case.method))
+        outcome = Outcome.of(result)
+        verdict, cause, change = _verdict(recorded, outcome, result.contacts, rel_tol)
+        rows.append(
+            Row(
+                key=case.key,
+                method=case.method,
+                baseline=recorded,
+                outcome=outcome,
+                change=change,
+                verdict=verdict,
+                cause=cause,
+                wall_time=result.wall_time,
+            )
+        )
+    return rows
+
+
+def stale_keys(
+    baseline: Baseline, cases: Sequence[Case], root: str | os.PathLike[str]
+) -> list[Key]:
+    """Baseline entries that no run checks although they should: a scenario file that no
+    longer exists, or a method its checked file no longer runs."""
+    checked = {(case.key, case.method) for case in cases}
+    files = {case.key for case in cases}
+    return sorted(
+        key
+        for key in baseline.outcomes
+        if key not in checked and (key[0] in files or not (Path(root) / key[0]).is_file())
+    )
+
+
+def updated_baseline(
+    baseline: Baseline, cases: Sequence[Case], results: Sequence[Any], root: str | os.PathLike[str]
+) -> Baseline:
+    """`baseline` with the entries of every scenario file in `cases` replaced by `results`.
+
+    Entries of scenario files that were not run are kept if the file still exists under
+    `root` (the baseline's folder), and dropped otherwise; the versions are this process's.
+    """
+    files = {case.key for case in cases}
+    kept = {
+        key: outcome
+        for key, outcome in baseline.outcomes.items()
+        if key[0] not in files and (Path(root) / key[0]).is_file()
+    }
+    fresh = {
+        (case.key, case.method): Outcome.of(result)
+        for case, result in zip(cases, results, strict=True)
+    }
+    return Baseline({**kept, **fresh}, versions())
+
+
+# --- versions --------------------------------------------------------------------------------
+
+
+def versions() -> dict[str, str]:
+    """Versions of python, numpy and pybullet in this process.
+
+    Examples
+    --------
+    >>> sorted(versions())
+    ['numpy', 'pybullet', 'python']
+    """
+    found = {"python": platform.python_version()}
+    for package in _RECORDED_PACKAGES:
+        try:
+            found[package] = importlib.metadata.version(package)
+        except importlib.metadata.PackageNotFoundError:
+            found[package] = "not installed"
+    return found
+
+
+def version_differences(made_with: Mapping[str, str], current: Mapping[str, str]) -> list[str]:
+    """Each package whose version differs, as ``"numpy 1.26.4 -> 2.0.0"``.
+
+    Examples
+    --------
+    >>> version_differences({"numpy": "1.26.4", "python": "3.11.9"},
+    ...                     {"numpy": "2.0.0", "python": "3.11.9"})
+    ['numpy 1.26.4 -> 2.0.0']
+    """
+    names = sorted(set(made_with) | set(current))
+    return [
+        f"{name} {made_with.get(name, 'unrecorded')} -> {current.get(name, 'not installed')}"
+        for name in names
+        if made_with.get(name) != current.get(name)
+    ]
+
+
+# --- the baseline file -----------------------------------------------------------------------
+
+
+def baseline_json(baseline: Baseline) -> str:
+    """The text of a baseline file: keys sorted, two-space indent, a final newline, so that
+    a change reads as a small diff."""
+    runs: dict[str, dict[str, Any]] = {}
+    for (key, method), outcome in baseline.outcomes.items():
+        runs.setdefault(key, {})[method] = outcome.to_json()
+    document = {"format": BASELINE_FORMAT, "made_with": dict(baseline.made_with), "runs": runs}
+    return json.dumps(document, indent=2, sort_keys=True, allow_nan=False) + "\n"
+
+
+def write_baseline(path: str | os.PathLike[str], baseline: Baseline) -> None:
+    """Write `baseline` to `path` whole or not at all (see `baseline_json`).
+
+    Raises
+    ------
+    sim.cli._common.OutputError
+        If the file cannot be written.
+    """
+    atomic_write_text(path, baseline_json(baseline))
+
+
+def read_baseline(path: str | os.PathLike[str]) -> Baseline:
+    """Read and validate the baseline file at `path`.
+
+    Raises
+    ------
+    BaselineError
+        If the file cannot be read, is not JSON, or an entry is malformed; the message names
+        the file, the entry and the problem.
+    """
+    source = os.fspath(path)
+    try:
+        with open(source, encoding="utf-8") as handle:
+            document = json.load(handle)
+    except FileNotFoundError as err:
+        raise BaselineError(
+            source, None, "file not found (record one with 'testbed regress --update')"
+        ) from err
+    except OSError as err:
+        raise BaselineError(source, None, f"cannot read: {err.strerror}") from err
+    except UnicodeDecodeError as err:
+        raise BaselineError(source, None, f"not UTF-8 text: {err.reason}") from err
+    except json.JSONDecodeError as err:
+        raise BaselineError(
+            source, f"line {err.lineno}, column {err.colno}", f"invalid JSON: {err.msg}"
+        ) from err
+    return _parse_baseline(document, source)
+
+
+def _parse_baseline(document: Any, source: str) -> Baseline:
+    def invalid(where: str | None, reason: str) -> BaselineError:
+        return BaselineError(source, where, reason)
+
+    if not isinstance(document, dict):
+        raise invalid(None, f"must be a JSON object, got {type(document).__name__}")
+    unknown = sorted(set(document) - {"format", "made_with", "runs"})
+    if unknown:
+        raise invalid(unknown[0], "unknown key (expected format, made_with, runs)")
+    if document.get("format") != BASELINE_FORMAT:
+        raise invalid("format", f"must be {BASELINE_FORMAT}, got {document.get('format')!r}")
+    made_with = document.get("made_with", {})
+    if not isinstance(made_with, dict) or not all(
+        isinstance(value, str) for value in made_with.values()
+    ):
+        raise invalid("made_with", "must map package names to version strings")
+    runs = document.get("runs")
+    if not isinstance(runs, dict):
+        raise invalid("runs", "must be an object of scenario keys")
+    outcomes: dict[Key, Outcome] = {}
+    for key, methods in runs.items():
+        if not isinstance(methods, dict):
+            raise invalid(f"runs[{key!r}]", "must be an object of methods")
+        for method, entry in methods.items():
+            where = f"runs[{key!r}][{method!r}]"
+            try:
+                outcomes[(key, method)] = _parse_outcome(entry)
+            except _InvalidEntry as err:
+                raise invalid(f"{where}{err.suffix}", err.reason) from None
+    return Baseline(outcomes, dict(made_with))
+
+
+class _InvalidEntry(Exception):
+    def __init__(self, suffix: str, reason: str) -> None:
+        super().__init__(suffix, reason)
+        self.suffix = suffix
+        self.reason = reason
+
+
+def _parse_outcome(entry: Any) -> Outcome:
+    from sim.runner import STATUSES
+
+    if not isinstance(entry, dict):
+        raise _InvalidEntry("", "must be an object with status, arrival_time and contacts")
+    unknown = sorted(set(entry) - {"status", "arrival_time", "contacts"})
+    if unknown:
+        raise _InvalidEntry(f".{unknown[0]}", "unknown key")
+    status = entry.get("status")
+    if status not in STATUSES:
+        raise _InvalidEntry(".status", f"must be one of {', '.join(STATUSES)}, got {status!r}")
+    arrival = entry.get("arrival_time")
+    if status == "arrived":
+        if not _is_number(arrival) or not (math.isfinite(arrival) and arrival >= 0):
+            raise _InvalidEntry(".arrival_time", f"must be a number >= 0, got {arrival!r}")
+        arrival = float(arrival)
+    elif arrival is not None:
+        raise _InvalidEntry(".arrival_time", f"must be null for status {status}")
+    contacts = entry.get("contacts")
+    if not isinstance(contacts, int) or isinstance(contacts, bool) or contacts < 0:
+        raise _InvalidEntry(".contacts", f"must be an integer >= 0, got {contacts!r}")
+    return Outcome(status, arrival, contacts)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+# --- reports ---------------------------------------------------------------------------------
+
+_TABLE_HEADER = ("scenario", "method", "baseline [s]", "new [s]", "change", "verdict")
+
+
+def _arrival_cell(outcome: Outcome | None) -> str:
+    if outcome is None:
+        return "-"
+    return f"{outcome.arrival_time:.3f}" if outcome.arrived else outcome.status
+
+
+def _verdict_cell(row: Row, mark_failures: bool) -> str:
+    if row.failed and mark_failures:
+        return f"FAIL {row.cause}"
+    return row.cause if row.verdict != "ok" else "ok"
+
+
+def table(rows: Sequence[Row], mark_failures: bool = True) -> str:
+    """The rows as a plain-text table: scenario, method, baseline and new arrival time [s]
+    (or the status of a run that did not arrive), relative change and verdict.
+
+    A failing verdict starts with ``FAIL`` if `mark_failures`; an update that accepts the
+    runs leaves it out.
+    """
+    cells = [
+        (
+            row.key,
+            row.method,
+            _arrival_cell(row.baseline),
+            _arrival_cell(row.outcome),
+            f"{row.change:+.2%}" if row.change is not None else "",
+            _verdict_cell(row, mark_failures),
+        )
+        for row in rows
+    ]
+    widths = [max(len(line[i]) for line in [_TABLE_HEADER, *cells]) for i in range(6)]
+    right_aligned = {2, 3, 4}
+
+    def line(values: Sequence[str]) -> str:
+        padded = [
+            value.rjust(width) if i in right_aligned else value.ljust(width)
+            for i, (value, width) in enumerate(zip(values, widths, strict=True))
+        ]
+        return "  ".join(padded).rstrip()
+
+    return "\n".join([line(_TABLE_HEADER), *(line(c) for c in cells)]) + "\n"
+
+
+def summary(rows: Sequence[Row], rel_tol: float) -> str:
+    """One line: how many runs passed and, if any failed, how many and why."""
+    failed = [row for row in rows if row.failed]
+    improved = sum(row.verdict == "improved" for row in rows)
+    extra = f", {improved} improved" if improved else ""
+    if not failed:
+        return f"OK: {len(rows)} runs, no regression (rel-tol {rel_tol:.1%}){extra}"
+    causes = {
+        verdict: sum(row.verdict == verdict for row in failed) for verdict in FAILING_VERDICTS
+    }
+    named = ", ".join(f"{count} {verdict}" for verdict, count in causes.items() if count)
+    return f"FAIL: {len(failed)} of {len(rows)} runs regressed: {named} (rel-tol {rel_tol:.1%})"
+
+
+def junit_xml(rows: Sequence[Row], made_with: Mapping[str, str] | None = None) -> bytes:
+    """The rows as JUnit XML: one test suite, one test case per run (class name the scenario
+    key, name the method, time its simulation's wall time [s]), a ``failure`` on each
+    regressed run whose message is its cause; `made_with` versions become properties."""
+    failures = sum(row.failed for row in rows)
+    total_time = f"{sum(row.wall_time for row in rows):.3f}"
+    counts = {"tests": str(len(rows)), "failures": str(failures), "errors": "0"}
+    suites = ET.Element("testsuites", {**counts, "time": total_time})
+    suite = ET.SubElement(
+        suites,
+        "testsuite",
+        {"name": "testbed regress", **counts, "skipped": "0", "time": total_time},
+    )
+    if made_with:
+        properties = ET.SubElement(suite, "properties")
+        for name, version in sorted(made_with.items()):
+            ET.SubElement(properties, "property", {"name": name, "value": version})
+    for row in rows:
+        case = ET.SubElement(
+            suite,
+            "testcase",
+            {"classname": row.key, "name": row.method, "time": f"{row.wall_time:.3f}"},
+        )
+        if row.failed:
+            failure = ET.SubElement(case, "failure", {"type": row.verdict, "message": row.cause})
+            recorded_contacts = row.baseline.contacts if row.baseline else "-"
+            failure.text = (
+                f"arrival time [s]: baseline {_arrival_cell(row.baseline)}, new "
+                f"{_arrival_cell(row.outcome)}; contacts: baseline {recorded_contacts}, new "
+                f"{row.outcome.contacts}"
+            )
+    ET.indent(suites)
+    return ET.tostring(suites, encoding="utf-8", xml_declaration=True) + b"\n"
