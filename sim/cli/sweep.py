@@ -1,0 +1,234 @@
+"""``testbed sweep``: run every world with every method, locally or on a Dask cluster, into a
+JSON Lines file, and print a summary per method."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+import planner
+from sim.cli._common import ExitCode, add_output_argument
+from sim.generate import GenerateError, WorldSpec
+
+__all__ = ["register"]
+
+_ALL = "all"
+
+_DESCRIPTION = """\
+Run every world with every method and append one JSON line per run to --out as each
+finishes; then print, per method, the success rate, the contacts and the arrival-time
+statistics.
+
+Worlds are the scenario files that SOURCES name (files, folders searched for *.toml, or
+quoted glob patterns) and --generate N random worlds. Each line holds the job's id
+(<world>#<method>), the world and the run's results as 'testbed run' reports them. A run
+that raises is recorded as {"id", "world", "method", "status": "error", "error"} and the
+sweep goes on. A killed sweep keeps every line it wrote: the same command with --resume
+does only the rest. Exit code 1 if some run raised an error."""
+
+_EXAMPLES = """\
+examples:
+  testbed sweep scenarios/ --method all --out results.jsonl
+  testbed sweep --generate 2000 --seed 1 --disks 5 20 --out results.jsonl
+  testbed sweep --generate 2000 --seed 1 --disks 5 20 --out results.jsonl --resume
+  testbed sweep 'worlds/**/*.toml' --scheduler tcp://10.0.0.5:8786 --out results.jsonl"""
+
+_GENERATED = """\
+Square fields of disks; start and goal lie outside every inflated disk, and the robot
+starts facing the goal. World k depends only on these options and k, so a resumed or a
+distributed sweep draws the same worlds."""
+
+# The generator options, by their `argparse` destination, with their flag for messages.
+_GENERATOR_OPTIONS = {
+    "seed": "--seed",
+    "disks": "--disks",
+    "radius": "--radius",
+    "density": "--density",
+    "field": "--field",
+    "min_distance": "--min-distance",
+    "no_overlap": "--no-overlap",
+}
+
+
+def _count(minimum: int):
+    def check(value: str) -> int:
+        try:
+            number = int(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer, got {value!r}") from None
+        if number < minimum:
+            raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {number}")
+        return number
+
+    return check
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``sweep`` command."""
+    parser = subparsers.add_parser(
+        "sweep",
+        help="run many worlds with several methods, locally or on a Dask cluster",
+        description=_DESCRIPTION,
+        epilog=_EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "sources",
+        nargs="*",
+        metavar="SOURCES",
+        help="scenario files, folders (searched recursively for *.toml) or glob patterns",
+    )
+    add_output_argument(
+        parser, "--out", required=True, help="JSON Lines results file, one line per run"
+    )
+    parser.add_argument(
+        "--method",
+        "-m",
+        nargs="+",
+        action="extend",
+        choices=(*planner.METHODS, _ALL),
+        metavar="M",
+        help=f"planning methods, each run on every world: {', '.join(planner.METHODS)} or "
+        f"{_ALL} (default: each world's planner.method; put SOURCES before --method)",
+    )
+    parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="skip the runs already in --out (a truncated last line is dropped); without "
+        "it, an --out that holds results is refused",
+    )
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+
+    where = parser.add_argument_group("where the runs go").add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers",
+        "-j",
+        type=_count(1),
+        metavar="W",
+        help=f"local worker processes (default: the number of cores, {os.cpu_count()})",
+    )
+    where.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="send the runs to the Dask scheduler at ADDRESS, such as tcp://host:8786; its "
+        "workers need this package and one thread each (pip install .[dask])",
+    )
+
+    default = WorldSpec()
+    generated = parser.add_argument_group("random worlds", _GENERATED)
+    generated.add_argument("--generate", type=_count(1), metavar="N", help="add N random worlds")
+    generated.add_argument(
+        "--seed",
+        type=_count(0),
+        metavar="S",
+        help=f"seed of the random worlds (default: {default.seed})",
+    )
+    generated.add_argument(
+        "--disks",
+        nargs=2,
+        type=_count(0),
+        metavar=("A", "B"),
+        help="between A and B disks per world, inclusive (default: {} {})".format(*default.disks),
+    )
+    generated.add_argument(
+        "--radius",
+        nargs=2,
+        type=float,
+        metavar=("R1", "R2"),
+        help="disk radii between R1 and R2 [m] (default: {} {})".format(*default.radius),
+    )
+    size = generated.add_mutually_exclusive_group()
+    size.add_argument(
+        "--density",
+        type=float,
+        metavar="D",
+        help="disk area over field area, in (0, 1), which sizes each world's square field "
+        f"(default: {default.density})",
+    )
+    size.add_argument(
+        "--field", type=float, metavar="SIDE", help="side [m] of every world's square field"
+    )
+    generated.add_argument(
+        "--min-distance",
+        type=float,
+        metavar="M",
+        help="least start-to-goal distance [m] (default: half the field's side)",
+    )
+    generated.add_argument(
+        "--no-overlap",
+        action="store_true",
+        default=None,
+        help="keep inflated disks apart, so that the robot fits between any two "
+        "(default: they may overlap and form walls)",
+    )
+    parser.set_defaults(handler=run)
+
+
+def _world_spec(args: argparse.Namespace) -> WorldSpec:
+    """The `WorldSpec` of the options given; the others keep its defaults."""
+    given = {key: getattr(args, key) for key in _GENERATOR_OPTIONS}
+    given = {key: value for key, value in given.items() if value is not None}
+    if given.pop("no_overlap", False):
+        given["overlap"] = False
+    for key in ("disks", "radius"):
+        if key in given:
+            given[key] = tuple(given[key])
+    return WorldSpec(**given)
+
+
+def _jobs(args: argparse.Namespace):
+    from sim.sweep import SourceError, expand_sources, generated_worlds, make_jobs
+
+    if args.generate is None:
+        flags = [flag for key, flag in _GENERATOR_OPTIONS.items() if getattr(args, key) is not None]
+        if flags:
+            raise SourceError(f"{', '.join(flags)}: only apply with --generate N")
+        if not args.sources:
+            raise SourceError("nothing to sweep: give SOURCES, --generate N or both")
+    worlds = expand_sources(args.sources)
+    if args.generate is not None:
+        worlds += generated_worlds(_world_spec(args), args.generate)
+    methods = planner.METHODS if _ALL in (args.method or ()) else args.method
+    return make_jobs(worlds, methods)
+
+
+def run(args: argparse.Namespace) -> ExitCode:
+    """Handle ``testbed sweep``."""
+    from sim.sweep import SourceError, SweepError, summary_table, sweep
+
+    try:
+        report = sweep(
+            _jobs(args),
+            args.out,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            resume=args.resume,
+            progress=not args.no_progress,
+        )
+    except (SourceError, GenerateError) as error:
+        print(f"testbed: {error}", file=sys.stderr)
+        return ExitCode.BAD_INPUT
+    except SweepError as error:
+        print(f"testbed: {error}", file=sys.stderr)
+        return ExitCode.FAILURE
+    except KeyboardInterrupt:
+        print(
+            f"testbed: interrupted; the finished runs are in {args.out}, and --resume does "
+            "the rest",
+            file=sys.stderr,
+        )
+        return ExitCode.FAILURE
+    print(
+        f"{report.jobs} runs: {report.jobs - report.resumed} now, {report.resumed} from an "
+        f"earlier sweep; results in {args.out}"
+    )
+    print(summary_table(report.summary()), end="")
+    if report.errors:
+        print(
+            f"testbed: {report.errors} runs raised an error; see the lines with "
+            f'"status": "error" in {args.out}',
+            file=sys.stderr,
+        )
+        return ExitCode.FAILURE
+    return ExitCode.OK

@@ -1,0 +1,607 @@
+"""Sweeps: every world run with every method, in a local process pool or on a Dask cluster,
+each result streamed as one JSON line to a file that a stopped sweep resumes from.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import glob
+import json
+import multiprocessing
+import os
+import sys
+import uuid
+from collections import Counter, deque
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+import planner
+from sim.generate import WorldSpec
+from sim.scenario import FIELDS, Scenario, load_scenario
+
+__all__ = [
+    "ERROR",
+    "TIMING_KEYS",
+    "FileWorld",
+    "GeneratedWorld",
+    "Job",
+    "MethodSummary",
+    "SourceError",
+    "SweepError",
+    "SweepReport",
+    "expand_sources",
+    "generated_worlds",
+    "make_jobs",
+    "read_results",
+    "run_job",
+    "summarize",
+    "summary_table",
+    "sweep",
+]
+
+#: Status of a job that raised instead of returning a result.
+ERROR = "error"
+
+#: Result keys that measure the machine rather than the run; all others are deterministic.
+TIMING_KEYS: tuple[str, ...] = ("wall_time", "realtime_factor", "plan_time_s")
+
+_DEFAULT_METHOD = next(f for f in FIELDS if f.name == "planner.method").default_value
+
+# Jobs kept queued per local worker, so that a worker never waits for the next one.
+_JOBS_PER_WORKER = 2
+
+# pybullet is safest in a fresh interpreter: forked copies of a process that has used it
+# can deadlock or crash.
+_POOL_CONTEXT = multiprocessing.get_context("spawn")
+
+
+class SweepError(Exception):
+    """A sweep that cannot go on, such as an unreachable Dask scheduler; exit code 1."""
+
+
+class SourceError(SweepError, ValueError):
+    """A source, method or results file that the sweep cannot use; exit code 2."""
+
+
+# --- worlds and jobs ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class FileWorld:
+    """A scenario read from a file; `name` is its path as given, with ``/`` separators.
+
+    The scenario travels with the job, so workers need not see the file.
+    """
+
+    name: str
+    scenario: Scenario
+
+    @property
+    def default_method(self) -> str:
+        return self.scenario.planner.method
+
+    def load(self) -> Scenario:
+        return self.scenario
+
+
+@dataclass(frozen=True, slots=True)
+class GeneratedWorld:
+    """World `index` of `spec`; workers draw it themselves, so the job stays small."""
+
+    spec: WorldSpec
+    index: int
+
+    @property
+    def name(self) -> str:
+        return self.spec.name(self.index)
+
+    @property
+    def default_method(self) -> str:
+        return _DEFAULT_METHOD
+
+    def load(self) -> Scenario:
+        return self.spec.scenario(self.index)
+
+
+World = FileWorld | GeneratedWorld
+
+
+@dataclass(frozen=True, slots=True)
+class Job:
+    """One run: `world` planned with `method`. `id` is ``<world name>#<method>``."""
+
+    world: World
+    method: str
+
+    @property
+    def id(self) -> str:
+        return f"{self.world.name}#{self.method}"
+
+
+def expand_sources(sources: Iterable[str]) -> list[FileWorld]:
+    """The scenario files that `sources` name, each read and validated once.
+
+    Parameters
+    ----------
+    sources : iterable of str
+        Scenario files; folders, searched recursively for ``*.toml``; and glob patterns
+        (``**`` matches any depth). A file named twice is kept once, where first named.
+
+    Returns
+    -------
+    list of FileWorld
+        Folders and patterns in sorted order.
+
+    Raises
+    ------
+    SourceError
+        If a folder holds no scenario or a pattern matches no file.
+    sim.scenario.ScenarioError
+        If a file is missing or invalid.
+    """
+    paths: dict[str, None] = {}
+    for source in sources:
+        if any(char in source for char in "*?["):
+            found = sorted(p for p in glob.glob(source, recursive=True) if os.path.isfile(p))
+            if not found:
+                raise SourceError(f"{source}: no file matches this pattern")
+        elif os.path.isdir(source):
+            found = sorted(str(p) for p in Path(source).rglob("*.toml") if p.is_file())
+            if not found:
+                raise SourceError(f"{source}: folder holds no .toml scenario file")
+        else:
+            found = [source]
+        paths.update((Path(os.path.normpath(p)).as_posix(), None) for p in found)
+    return [FileWorld(path, load_scenario(path)) for path in paths]
+
+
+def generated_worlds(spec: WorldSpec, count: int) -> list[GeneratedWorld]:
+    """Worlds 0 to `count` - 1 of `spec`; the first is drawn now, to refuse a bad spec early.
+
+    Raises
+    ------
+    sim.generate.GenerateError
+        If the first world cannot be drawn (later ones that fail become error results).
+    SourceError
+        If `count` is not a positive integer.
+    """
+    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+        raise SourceError(f"generate: must be a number of worlds >= 1, got {count!r}")
+    spec.scenario(0)
+    return [GeneratedWorld(spec, index) for index in range(count)]
+
+
+def make_jobs(worlds: Sequence[World], methods: Sequence[str] | None = None) -> list[Job]:
+    """Every world with every method, world by world.
+
+    Parameters
+    ----------
+    worlds : sequence of FileWorld or GeneratedWorld
+        The worlds.
+    methods : sequence of str, optional
+        Planning methods from `planner.METHODS`; default each world's own
+        ``planner.method``. A method named twice runs once.
+
+    Raises
+    ------
+    SourceError
+        On an unknown method, or two jobs with one id (one world given twice).
+    """
+    chosen = list(dict.fromkeys(methods or ()))
+    for method in chosen:
+        if method not in planner.METHODS:
+            choices = ", ".join(planner.METHODS)
+            raise SourceError(f"method: unknown method {method!r}; choose one of {choices}")
+    jobs = [Job(world, method) for world in worlds for method in (chosen or [world.default_method])]
+    seen: set[str] = set()
+    for job in jobs:
+        if job.id in seen:
+            raise SourceError(f"{job.world.name}: world given twice")
+        seen.add(job.id)
+    return jobs
+
+
+# --- one job, in a worker ---------------------------------------------------------------------
+
+
+def _describe(error: BaseException) -> str:
+    """`error` as one line: ``<ExceptionType>: <message>``."""
+    return " ".join(f"{type(error).__name__}: {error}".split())
+
+
+def _error_record(job: Job, message: str) -> dict[str, Any]:
+    return {
+        "id": job.id,
+        "world": job.world.name,
+        "method": job.method,
+        "status": ERROR,
+        "error": message,
+    }
+
+
+def run_job(job: Job) -> dict[str, Any]:
+    """Run `job` and return its JSON record: ``id``, ``world`` and `RunResult.to_json`.
+
+    Never raises for a failing run: the record is then ``{"id", "world", "method",
+    "status": "error", "error": "<ExceptionType>: <message>"}``.
+    """
+    try:
+        from sim.runner import run
+
+        result = run(job.world.load(), job.method)
+        record = {"id": job.id, "world": job.world.name, **result.to_json()}
+        json.dumps(record, allow_nan=False)  # refuse NaN here, where the job is known
+        return record
+    except Exception as error:
+        return _error_record(job, _describe(error))
+
+
+def _silence_stdout() -> None:
+    """Send a pool worker's stdout to /dev/null: its results return by value, and nothing it
+    prints (pybullet's C code writes there) may mix into the summary on stdout."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    os.close(devnull)
+
+
+# --- executors -----------------------------------------------------------------------------
+
+Record = Callable[[dict[str, Any]], None]
+
+
+def _run_local(jobs: Sequence[Job], workers: int, record: Record) -> None:
+    """Run `jobs` in a spawned process pool, passing each record to `record` as it finishes.
+
+    A worker that dies (killed, out of memory, a crash in pybullet) breaks the pool. The jobs
+    in flight then are retried in a new pool, first one at a time, so that a job that kills
+    its worker again is recorded as an error and every other job still runs.
+    """
+    queue = deque(jobs)
+    suspects: deque[Job] = deque()
+    while queue or suspects:
+        pool = concurrent.futures.ProcessPoolExecutor(
+            max_workers=max(1, min(workers, len(queue) + len(suspects))),
+            mp_context=_POOL_CONTEXT,
+            initializer=_silence_stdout,
+        )
+        in_flight: dict[concurrent.futures.Future, Job] = {}
+        isolated = False
+        broken = False
+        try:
+            while (queue or suspects or in_flight) and not broken:
+                if not in_flight:
+                    isolated = bool(suspects)
+                if isolated and not in_flight:
+                    job = suspects.popleft()
+                    in_flight[pool.submit(run_job, job)] = job
+                while not isolated and queue and len(in_flight) < _JOBS_PER_WORKER * workers:
+                    job = queue.popleft()
+                    in_flight[pool.submit(run_job, job)] = job
+                done, _ = concurrent.futures.wait(
+                    in_flight, return_when=concurrent.futures.FIRST_COMPLETED
+                )
+                for future in done:
+                    broken |= _collect(future, in_flight.pop(future), isolated, suspects, record)
+            # A broken pool fails every future it still holds, but some may have finished first.
+            for future in concurrent.futures.wait(in_flight).done:
+                _collect(future, in_flight[future], isolated, suspects, record)
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _collect(
+    future: concurrent.futures.Future,
+    job: Job,
+    isolated: bool,
+    suspects: deque[Job],
+    record: Record,
+) -> bool:
+    """Record the finished `future` of `job`; True if its worker died and broke the pool."""
+    try:
+        result = future.result()
+    except BrokenProcessPool:
+        if isolated:
+            record(_error_record(job, "worker process died while running it, alone, twice"))
+        else:
+            suspects.append(job)
+        return True
+    except Exception as error:  # the job or its result could not be pickled
+        record(_error_record(job, _describe(error)))
+        return False
+    record(result)
+    return False
+
+
+def _run_dask(jobs: Sequence[Job], address: str, record: Record) -> None:
+    """Run `jobs` on the Dask cluster whose scheduler is at `address`."""
+    try:
+        from dask.distributed import Client, as_completed
+    except ImportError as error:
+        raise SweepError(
+            "--scheduler needs dask.distributed, an optional extra: pip install .[dask]"
+        ) from error
+    try:
+        client = Client(address)
+    except (OSError, TimeoutError, ValueError) as error:
+        message = " ".join(str(error).split())
+        raise SweepError(f"cannot reach the Dask scheduler at {address}: {message}") from error
+    with client:
+        # One key per job and sweep: readable on the dashboard, never shared with another sweep.
+        sweep_id = uuid.uuid4().hex[:8]
+        keys = [f"testbed-run-{sweep_id}-{job.id}" for job in jobs]
+        futures = client.map(run_job, jobs, key=keys, pure=False)
+        job_of = dict(zip((future.key for future in futures), jobs, strict=True))
+        for future in as_completed(futures):
+            job = job_of.pop(future.key)
+            try:
+                record(future.result())
+            except Exception as error:  # such as KilledWorker: the job took workers down
+                record(_error_record(job, _describe(error)))
+            future.release()
+
+
+# --- the results file -----------------------------------------------------------------------
+
+
+def read_results(path: str | os.PathLike[str], *, repair: bool = False) -> list[dict[str, Any]]:
+    """The records of the JSON Lines results file at `path`, in file order.
+
+    A last line without its newline is what a killed sweep leaves: it is ignored, and with
+    `repair` cut off the file so that appending starts on a fresh line.
+
+    Raises
+    ------
+    SourceError
+        If a complete line is not a JSON object with an ``id``.
+    """
+    source = os.fspath(path)
+    try:
+        with open(source, "rb") as handle:
+            data = handle.read()
+    except OSError as error:
+        raise SourceError(f"{source}: cannot read: {error.strerror}") from error
+    complete = data.rfind(b"\n") + 1
+    if repair and complete < len(data):
+        with open(source, "r+b") as handle:
+            handle.truncate(complete)
+    records = []
+    for number, line in enumerate(data[:complete].splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            record = json.loads(line)
+        except ValueError as error:
+            raise SourceError(f"{source}: line {number}: not JSON ({error})") from error
+        if not isinstance(record, dict) or not isinstance(record.get("id"), str):
+            raise SourceError(f"{source}: line {number}: not a result: it has no id")
+        records.append(record)
+    return records
+
+
+def _finished(path: Path, resume: bool) -> dict[str, dict[str, Any]]:
+    """Records already in `path` by id; refuses to mix a new sweep into an old file."""
+    if not path.exists() or path.stat().st_size == 0:
+        return {}
+    if not resume:
+        raise SourceError(
+            f"{path}: already holds results; pass --resume to complete that sweep, "
+            "or choose another --out"
+        )
+    finished: dict[str, dict[str, Any]] = {}
+    for record in read_results(path, repair=True):
+        finished.setdefault(record["id"], record)
+    return finished
+
+
+# --- the summary -------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class MethodSummary:
+    """The results of one method.
+
+    Attributes
+    ----------
+    method : str
+        Planning method.
+    runs : int
+        Jobs with a result.
+    statuses : dict of str to int
+        Runs per status: ``arrived``, ``collided``, ``timeout``, ``no_path``, ``error``.
+    contacts : int
+        Robot-obstacle contacts over all runs.
+    arrival_mean, arrival_median, arrival_p95 : float or None
+        Arrival time [s] statistics over the arrived runs; None if none arrived.
+    """
+
+    method: str
+    runs: int
+    statuses: dict[str, int]
+    contacts: int
+    arrival_mean: float | None
+    arrival_median: float | None
+    arrival_p95: float | None
+
+    @property
+    def success_rate(self) -> float:
+        """Arrived runs over all runs."""
+        return self.statuses.get("arrived", 0) / self.runs if self.runs else 0.0
+
+
+def summarize(records: Iterable[dict[str, Any]]) -> list[MethodSummary]:
+    """One `MethodSummary` per method, in the order the methods first appear."""
+    by_method: dict[str, list[dict[str, Any]]] = {}
+    for record in records:
+        by_method.setdefault(record.get("method", "?"), []).append(record)
+    summaries = []
+    for method, group in by_method.items():
+        times = np.array([r["arrival_time"] for r in group if r.get("status") == "arrived"])
+        stats = (
+            (float(times.mean()), float(np.median(times)), float(np.percentile(times, 95)))
+            if len(times)
+            else (None, None, None)
+        )
+        summaries.append(
+            MethodSummary(
+                method=method,
+                runs=len(group),
+                statuses=dict(Counter(r.get("status", ERROR) for r in group)),
+                contacts=sum(len(r.get("contacts") or ()) for r in group),
+                arrival_mean=stats[0],
+                arrival_median=stats[1],
+                arrival_p95=stats[2],
+            )
+        )
+    return summaries
+
+
+_SUMMARY_STATUSES = ("arrived", "collided", "timeout", "no_path", ERROR)
+
+
+def summary_table(summaries: Sequence[MethodSummary]) -> str:
+    """The summaries as a fixed-width text table, one row per method."""
+    heads = ("method", "runs", *_SUMMARY_STATUSES, "success", "contacts")
+    heads += ("arrival mean [s]", "median [s]", "p95 [s]")
+    rows = [heads]
+    for s in summaries:
+        counts = [str(s.statuses.get(status, 0)) for status in _SUMMARY_STATUSES]
+        times = (s.arrival_mean, s.arrival_median, s.arrival_p95)
+        seconds = [f"{t:.3f}" if t is not None else "-" for t in times]
+        rate = f"{100 * s.success_rate:.1f}%"
+        rows.append((s.method, str(s.runs), *counts, rate, str(s.contacts), *seconds))
+    widths = [max(len(row[k]) for row in rows) for k in range(len(heads))]
+    lines = []
+    for row in rows:
+        cells = [c.rjust(w) for c, w in zip(row, widths, strict=True)]
+        cells[0] = row[0].ljust(widths[0])
+        lines.append("  ".join(cells).rstrip())
+    return "\n".join(lines) + "\n"
+
+
+# --- the sweep ---------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class SweepReport:
+    """What a sweep did.
+
+    Attributes
+    ----------
+    jobs : int
+        Jobs in the job list.
+    resumed : int
+        Jobs skipped because their result was already in the file.
+    records : tuple of dict
+        The record of every job, in job-list order (earlier and new ones).
+    """
+
+    jobs: int
+    resumed: int
+    records: tuple[dict[str, Any], ...]
+
+    @property
+    def errors(self) -> int:
+        """Jobs whose record is an error."""
+        return sum(record.get("status") == ERROR for record in self.records)
+
+    def summary(self) -> list[MethodSummary]:
+        return summarize(self.records)
+
+
+def sweep(
+    jobs: Sequence[Job],
+    out: str | os.PathLike[str],
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    progress: bool = True,
+) -> SweepReport:
+    """Run `jobs` and append one JSON line per result to `out` as each finishes.
+
+    Parameters
+    ----------
+    jobs : sequence of Job
+        The job list, from `make_jobs`.
+    out : str or path-like
+        JSON Lines results file. Each line is flushed as soon as its run finishes, so a
+        killed sweep keeps everything it finished.
+    workers : int, optional
+        Local worker processes, each with its own PyBullet client; default
+        ``os.cpu_count()``. Ignored with `scheduler`. They are spawned, so they import the
+        main module: a script must call `sweep` under ``if __name__ == "__main__":``.
+    scheduler : str, optional
+        Address of a Dask scheduler (``tcp://host:8786``) whose workers run the jobs instead.
+        The workers need this package installed, and one thread each.
+    resume : bool
+        Skip the jobs whose id is already in `out`, after dropping a truncated last line.
+        Without it, a non-empty `out` is refused.
+    progress : bool
+        Show a progress bar with an ETA on stderr.
+
+    Returns
+    -------
+    SweepReport
+
+    Raises
+    ------
+    SourceError
+        If `out` holds results and `resume` is false or cannot be read, if two jobs share
+        an id, or if `workers` < 1.
+    SweepError
+        If `out` cannot be written, dask is missing or the scheduler cannot be reached.
+    """
+    if workers is None:
+        workers = os.cpu_count() or 1
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise SourceError(f"workers: must be an integer >= 1, got {workers!r}")
+    if len({job.id for job in jobs}) < len(jobs):
+        raise SourceError("jobs: two jobs have one id; build the job list with make_jobs")
+    path = Path(out)
+    finished = _finished(path, resume)
+    todo = [job for job in jobs if job.id not in finished]
+    new: dict[str, dict[str, Any]] = {}
+    statuses: Counter[str] = Counter(
+        finished[job.id].get("status", ERROR) for job in jobs if job.id in finished
+    )
+    try:
+        handle = open(path, "a", encoding="utf-8")  # noqa: SIM115 (closed below)
+    except OSError as error:
+        raise SweepError(f"cannot write {path}: {error.strerror}") from error
+    with (
+        handle,
+        tqdm(
+            total=len(jobs),
+            initial=len(jobs) - len(todo),
+            unit="run",
+            desc="sweep",
+            file=sys.stderr,
+            disable=not progress,
+            dynamic_ncols=True,
+        ) as bar,
+    ):
+
+        def record(result: dict[str, Any]) -> None:
+            try:
+                handle.write(json.dumps(result, allow_nan=False) + "\n")
+                handle.flush()
+            except OSError as error:
+                raise SweepError(f"cannot write {path}: {error.strerror}") from error
+            new[result["id"]] = result
+            statuses[result["status"]] += 1
+            bar.set_postfix_str(", ".join(f"{k} {n}" for k, n in statuses.items()), refresh=False)
+            bar.update()
+
+        if todo:
+            if scheduler is not None:
+                _run_dask(todo, scheduler, record)
+            else:
+                _run_local(todo, workers, record)
+    records = tuple(finished.get(job.id) or new[job.id] for job in jobs)
+    return SweepReport(jobs=len(jobs), resumed=len(jobs) - len(todo), records=records)
