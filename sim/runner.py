@@ -88,11 +88,11 @@ class RunResult:
         Planning method.
     status : str
         ``arrived``: the reference finished and the robot stopped within the goal tolerance,
-        without touching anything. ``collided``: the robot touched an obstacle; the run stops
-        at the first contact. ``timeout``: neither happened within the maximum simulated
-        time. ``no_path``: the planner found no path, and nothing was simulated.
+        without touching anything. ``collided``: the robot touched an obstacle; by default
+        the run stops at the first contact. ``timeout``: neither happened within the maximum
+        simulated time. ``no_path``: the planner found no path, and nothing was simulated.
     arrival_time : float or None
-        Simulated time [s] of arrival; None unless ``arrived``.
+        Simulated time [s] at which the robot reached the goal; None if it did not.
     ideal_time : float or None
         Arrival time [s] of a robot that follows the speed profile exactly, in-place turn
         included.
@@ -101,7 +101,7 @@ class RunResult:
     driven_length : float
         Length [m] of the path the robot's base origin drove, sampled every step.
     contacts : tuple of Contact
-        Robot-obstacle contacts, the first of each touching episode per obstacle.
+        Robot-obstacle contacts: the first point of each episode of touching an obstacle.
     min_clearance : float or None
         Smallest distance [m] between the robot footprint and a real (un-inflated) obstacle
         surface over the run; None without obstacles.
@@ -195,6 +195,7 @@ def run(
     max_time: float | None = None,
     observer: Observer | None = None,
     gains: Gains | None = None,
+    stop_on_contact: bool = True,
 ) -> RunResult:
     """Plan `scenario` and drive the simulated robot along the path.
 
@@ -214,6 +215,9 @@ def run(
         are applied, with the simulated time `t` [s] and a `RobotState`.
     gains : Gains, optional
         Tracking gains; default `Gains()`.
+    stop_on_contact : bool
+        End the run at the first contact (the default), or drive on and record the first
+        contact of every touching episode; the status is ``collided`` either way.
 
     Returns
     -------
@@ -243,7 +247,9 @@ def run(
             min_clearance=None, max_cross_track_error=None, rms_cross_track_error=None,
             steps=0, wall_time=0.0, realtime_factor=None,
         )  # fmt: skip
-    return _simulate(scenario, plan, geometry, robot_radius, limit, observer, gains)
+    return _simulate(
+        scenario, plan, geometry, robot_radius, limit, observer, gains, stop_on_contact
+    )
 
 
 def _simulate(
@@ -254,6 +260,7 @@ def _simulate(
     max_time: float,
     observer: Observer | None,
     gains: Gains | None,
+    stop_on_contact: bool,
 ) -> RunResult:
     trajectory = plan.trajectory
     assert trajectory is not None
@@ -285,6 +292,7 @@ def _simulate(
         set_wheels = world.set_wheel_speeds
         step = world.step
         touching = world.obstacle_contacts
+        touched_before: set[int] = set()
         started = time.perf_counter()
         steps = 0
         while True:
@@ -311,17 +319,23 @@ def _simulate(
             steps += 1
             found = touching((x, y))
             if found:
-                seen: set[int] = set()
+                now_touching = {contact.obstacle for contact in found}
                 for contact in found:
-                    if contact.obstacle not in seen:
-                        seen.add(contact.obstacle)
+                    # A new episode: not touched after the previous step.
+                    if contact.obstacle not in touched_before:
+                        touched_before.add(contact.obstacle)
                         contacts.append(Contact(steps * timestep, contact.obstacle, contact.point))
-                status = "collided"
-                x, y, _ = pose()
-                xs.append(x)
-                ys.append(y)
-                break
+                touched_before = now_touching
+                if stop_on_contact:
+                    x, y, _ = pose()
+                    xs.append(x)
+                    ys.append(y)
+                    break
+            elif touched_before:
+                touched_before = set()
         wall_time = time.perf_counter() - started
+        if contacts:
+            status = "collided"
         positions = np.column_stack([xs, ys])
         clearance = world.clearances(positions) - robot_radius
 

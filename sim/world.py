@@ -17,6 +17,8 @@ import numpy as np
 
 from sim.robot import RobotBody, RobotGeometry, load_robot
 
+__all__ = ["DEFAULT_OBSTACLE_HEIGHT", "DEFAULT_TIMESTEP", "ObstacleContact", "World"]
+
 
 def _import_pybullet():
     """Import pybullet without the build-time banner it prints on stderr, so that a
@@ -37,8 +39,6 @@ def _import_pybullet():
 
 
 pybullet = _import_pybullet()
-
-__all__ = ["DEFAULT_OBSTACLE_HEIGHT", "DEFAULT_TIMESTEP", "ObstacleContact", "World"]
 
 #: Default physics time step [s].
 DEFAULT_TIMESTEP = 1.0 / 240.0
@@ -161,8 +161,11 @@ class World:
         self.obstacle_centers = centers
         self.obstacle_radii = radii
         self.obstacle_heights = heights
-        self._client = pybullet.connect(pybullet.DIRECT)
-        client = self._client
+        client = pybullet.connect(pybullet.DIRECT)
+        if client < 0:
+            self._closed = True
+            raise RuntimeError("PyBullet could not open another physics client")
+        self._client = client
         pybullet.setPhysicsEngineParameter(
             fixedTimeStep=timestep, deterministicOverlappingPairs=1, physicsClientId=client
         )
@@ -172,7 +175,6 @@ class World:
         pybullet.changeDynamics(
             self.ground_body, -1, lateralFriction=GROUND_FRICTION, physicsClientId=client
         )
-        self.obstacle_bodies: tuple[int, ...] = ()
         self._members: dict[int, np.ndarray] = {}
         bodies = []
         for members in _spatial_groups(centers, _SHAPES_PER_BODY):
@@ -195,7 +197,8 @@ class World:
             )  # fmt: skip
             bodies.append(body)
             self._members[body] = members
-        self.obstacle_bodies = tuple(bodies)
+        #: The fixed bodies holding the cylinders, up to 16 each.
+        self.obstacle_bodies: tuple[int, ...] = tuple(bodies)
         self._body_of = np.empty(len(radii), dtype=int)
         for body, members in self._members.items():
             self._body_of[members] = body

@@ -101,6 +101,22 @@ def test_a_path_through_a_cylinder_collides_and_names_it():
     ]
 
 
+def test_driving_on_after_a_contact_records_each_touching_episode():
+    scenario = _scenario([((1.0, 0.39), 0.3), ((2.0, -1.0), 0.3)], max_time=4.0)
+    plan = _forced(scenario, Trajectory([Line((0.0, 0.0), (3.0, 0.0))]))
+    stopped = run(scenario, plan=plan)
+    driven_on = run(scenario, plan=plan, stop_on_contact=False)
+    assert stopped.status == driven_on.status == "collided"
+    assert len(stopped.contacts) == 1
+    first = driven_on.contacts[0]
+    assert first == stopped.contacts[0]
+    assert driven_on.steps > stopped.steps
+    assert {contact.obstacle for contact in driven_on.contacts} == {0}
+    # One record per episode: never two at one instant for one obstacle.
+    moments = [(contact.time, contact.obstacle) for contact in driven_on.contacts]
+    assert len(set(moments)) == len(moments)
+
+
 def test_too_short_a_max_time_times_out():
     scenario = _scenario([((1.5, 0.05), 0.3)])
     result = run(scenario, max_time=1.0)

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pybullet
@@ -164,3 +167,12 @@ def test_visuals_are_added_once():
         assert added == math.ceil(40 / 16)
         world.add_visuals()
         assert pybullet.getNumBodies(physicsClientId=world.client) - bodies == added
+
+
+def test_importing_the_world_prints_nothing():
+    # pybullet announces its build time on stderr; a command's diagnostics must stay one line.
+    done = subprocess.run(
+        [sys.executable, "-c", "import sim.world"],
+        cwd=Path(__file__).resolve().parents[1], capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    assert done.stdout == "" and done.stderr == ""
