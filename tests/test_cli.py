@@ -8,6 +8,7 @@ import json
 import math
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -200,6 +201,16 @@ def test_readme_quick_start_is_two_commands_and_ci_runs_the_second():
     for path in re.findall(r"scenarios/\S+\.toml", blocks[0]):
         assert (ROOT / path).is_file(), path
     assert "Quick start" in (ROOT / ".ci" / "run").read_text()
+
+
+def test_readme_quick_start_command_works(monkeypatch, capsys):
+    text = (ROOT / "README.md").read_text()
+    first = re.search(r"```bash\n(pip install \. && testbed .*?)\n```", text).group(1)
+    argv = shlex.split(first.split("&&")[1])
+    assert argv[0] == "testbed"
+    monkeypatch.chdir(ROOT)
+    assert main(argv[1:]) == 0
+    assert _one_line(capsys.readouterr().out)
 
 
 def test_json_schema_matches_the_table(capsys):
