@@ -54,7 +54,7 @@ class _Fan:
 
 #: Tangents are checked at once against the disks nearest both their ends; most blocked
 #: tangents are blocked there, and the rest are checked lazily when popped.
-LOCAL_DISKS = 12
+LOCAL_DISKS = 8
 
 
 class _Search:
@@ -134,14 +134,18 @@ class _Search:
         )
         g1, _, goal_ok = tangent_segment(c1, r1, side, self.goal, 0.0, 1)
         circles = np.append(circles, -1)
-        starts, ends = np.vstack([p1, g1[None]]), np.vstack([p2, self.goal[None]])
+        starts = np.empty((len(circles), 2))
+        ends = np.empty((len(circles), 2))
+        starts[:-1], starts[-1], ends[:-1], ends[-1] = p1, g1, p2, self.goal
         ok = np.append(ok, goal_ok)
         arrival = np.zeros(len(circles))
         arrival[:-1] = field.angles_of(circles[:-1], p2)
-        ok[:-1] &= ~field.boundary_blocked(circles[:-1], arrival[:-1])
+        to_p2 = (p2 - field.disks.centers[circles[:-1]]) / field.disks.radii[circles[:-1], None]
+        ok[:-1] &= ~field.directions_blocked(circles[:-1], to_p2[:, 0], to_p2[:, 1])
         if origin >= 0:
             departure = field.angles_of(np.full(len(circles), origin), starts)
-            ok &= ~field.boundary_blocked(np.full(len(circles), origin), departure)
+            to_p1 = (starts - c1) / r1
+            ok &= ~field.directions_blocked(np.full(len(circles), origin), *to_p1.T)
         else:
             departure = np.zeros(len(circles))
         near_end = np.empty((len(circles), len(near_origin)), dtype=np.int64)

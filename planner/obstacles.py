@@ -17,7 +17,6 @@ from planner.geometry import (
     segment_entry,
     segments_enter_disks,
     tangent_segment,
-    wrap_angle,
 )
 from planner.problem import Problem
 from planner.trajectory import Arc, Line
@@ -55,8 +54,8 @@ class ObstacleField:
 
     __slots__ = (
         "_by_x",
-        "_padded_half",
-        "_padded_mid",
+        "_interval_axes",
+        "_interval_cos",
         "_reach",
         "_sorted_x",
         "alive",
@@ -96,11 +95,14 @@ class ObstacleField:
         self._sorted_x = centers[self._by_x, 0]
         self._reach = float(radii.max()) if n else 0.0
         width = max((len(m) for m in self.mid), default=0)
-        self._padded_mid = np.zeros((n, max(width, 1)))
-        self._padded_half = np.full((n, max(width, 1)), -1.0)
+        # A point at unit direction u on circle i is blocked when u . axis >= cos(half) for
+        # one of its intervals: no angles to wrap. Padding never blocks (cos > 1).
+        self._interval_axes = np.zeros((n, max(width, 1), 2))
+        self._interval_cos = np.full((n, max(width, 1)), 2.0)
         for i in range(n):
-            self._padded_mid[i, : len(self.mid[i])] = self.mid[i]
-            self._padded_half[i, : len(self.half[i])] = self.half[i]
+            k = len(self.mid[i])
+            self._interval_axes[i, :k] = np.stack([np.cos(self.mid[i]), np.sin(self.mid[i])], -1)
+            self._interval_cos[i, :k] = np.cos(self.half[i])
 
     def __len__(self) -> int:
         return len(self.disks)
@@ -128,9 +130,15 @@ class ObstacleField:
 
     def boundary_blocked(self, circles, angles) -> np.ndarray:
         """True where the point at `angles` on circle `circles` lies in a neighbour disk."""
+        angles = np.asarray(angles, dtype=float)
+        return self.directions_blocked(circles, np.cos(angles), np.sin(angles))
+
+    def directions_blocked(self, circles, ux, uy) -> np.ndarray:
+        """`boundary_blocked` for points given by their unit directions from the centre."""
         circles = np.asarray(circles, dtype=int)
-        gap = np.abs(wrap_angle(np.asarray(angles)[..., None] - self._padded_mid[circles]))
-        return (gap <= self._padded_half[circles]).any(axis=-1)
+        axes = self._interval_axes[circles]
+        dot = np.asarray(ux)[..., None] * axes[..., 0] + np.asarray(uy)[..., None] * axes[..., 1]
+        return (dot >= self._interval_cos[circles]).any(axis=-1)
 
     def free_sweep(self, i: int, angle: float, side: int) -> float:
         """How far [rad] one can walk along circle `i` from `angle` on `side`."""
