@@ -1,0 +1,37 @@
+"""The PyBullet half of the testbed: worlds, the robot, its controller, runs and their tools.
+
+``sim.run(scenario)`` plans and drives one scenario and returns a `RunResult`; the names are
+imported on first use, so that ``import sim`` (and the CLI's start-up) stays free of pybullet.
+
+>>> import sim
+>>> sorted(sim.STATUSES)
+['arrived', 'collided', 'no_path', 'timeout']
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+__all__ = ["STATUSES", "RunResult", "Scenario", "World", "load_scenario", "run"]
+
+_HOME = {
+    "STATUSES": "sim.runner",
+    "RunResult": "sim.runner",
+    "run": "sim.runner",
+    "World": "sim.world",
+    "Scenario": "sim.scenario",
+    "load_scenario": "sim.scenario",
+}
+
+
+def __getattr__(name: str) -> Any:
+    try:
+        module = _HOME[name]
+    except KeyError:
+        raise AttributeError(f"module 'sim' has no attribute {name!r}") from None
+    return getattr(importlib.import_module(module), name)
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)
