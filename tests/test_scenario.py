@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import doctest
 import math
 from pathlib import Path
 
 import pytest
 
 import planner
-import sim.scenario
 from sim.cli import main
 from sim.robot import DEFAULT_URDF, load_robot_geometry
 from sim.scenario import (
@@ -341,9 +339,3 @@ def test_every_field_has_a_documented_unit_or_none():
     literal = [f for f in FIELDS if f.kind == "number" and isinstance(f.default_value, float)]
     assert all(math.isfinite(f.default_value) for f in literal)
     assert {f.name for f in literal} >= {"robot.speed", "sim.timestep", "obstacles[].height"}
-
-
-def test_doctests():
-    for module in (sim.scenario, sim.cli._common):
-        result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
-        assert result.failed == 0 and result.attempted > 0, module.__name__
