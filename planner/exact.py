@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import networkx as nx
 import numpy as np
+from scipy.spatial import cKDTree
 
 from planner.geometry import segments_enter_disks, tangent_segment
 from planner.obstacles import ObstacleField
@@ -85,8 +86,6 @@ class _Search:
     def _nearest_disks(self) -> np.ndarray:
         if self.n == 0:
             return np.empty((0, 0), dtype=int)
-        from scipy.spatial import cKDTree
-
         self.kdtree = cKDTree(self.field.disks.centers)
         k = min(LOCAL_DISKS, self.n)
         _, idx = self.kdtree.query(self.field.disks.centers, k=k)

@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from planner.errors import InvalidProblemError
 
@@ -98,8 +99,6 @@ class DiskSet:
         """Index pairs ``(i, j)``, i < j, of disks that touch or overlap, shape (m, 2)."""
         if len(self) < 2:
             return np.empty((0, 2), dtype=int)
-        from scipy.spatial import cKDTree
-
         tree = cKDTree(self.centers)
         pairs = tree.query_pairs(2.0 * float(self.radii.max()) + tol, output_type="ndarray")
         if len(pairs) == 0:
