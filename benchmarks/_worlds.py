@@ -23,16 +23,9 @@ True
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
-
-try:
-    import planner  # noqa: F401
-except ImportError:  # run from a source checkout without installing the project
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from planner import Disk, Problem
 
