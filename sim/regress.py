@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from sim.cli._common import atomic_write_text
+from sim.errors import InputFileError
 from sim.scenario import Scenario, ScenarioError, load_scenario
 
 __all__ = [
@@ -58,26 +59,9 @@ FAILING_VERDICTS: tuple[str, ...] = ("slower", "new contact", "not arriving", "n
 _RECORDED_PACKAGES: tuple[str, ...] = ("numpy", "pybullet")
 
 
-class BaselineError(ValueError):
-    """A baseline file that cannot be used; ``str()`` is one line ``FILE: FIELD: what is wrong``.
-
-    Attributes
-    ----------
-    file : str
-        The baseline path as the caller gave it.
-    field : str or None
-        The offending key, such as ``runs["paper/compare.toml"]["exact"].contacts``; None for
-        the file as a whole.
-    reason : str
-        What is wrong.
-    """
-
-    def __init__(self, file: str, field: str | None, reason: str) -> None:
-        where = f"{file}: {field}" if field else file
-        super().__init__(f"{where}: {reason}")
-        self.file = file
-        self.field = field
-        self.reason = reason
+class BaselineError(InputFileError):
+    """A baseline file that cannot be used (see `sim.errors.InputFileError`), such as
+    ``runs["paper/compare.toml"]["exact"].contacts`` holding a negative count."""
 
 
 # --- what is compared ------------------------------------------------------------------------

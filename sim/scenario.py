@@ -22,6 +22,7 @@ from typing import Any, NamedTuple
 
 import planner
 from planner.dda import DEFAULT_RESOLUTION
+from sim.errors import InputFileError
 
 __all__ = [
     "FIELDS",
@@ -45,25 +46,8 @@ __all__ = [
 Point = tuple[float, float]
 
 
-class ScenarioError(ValueError):
-    """A scenario file that cannot be used; ``str()`` is one line ``FILE: FIELD: what is wrong``.
-
-    Attributes
-    ----------
-    file : str
-        The scenario path as the caller gave it.
-    field : str or None
-        The offending key, such as ``"obstacles[3].radius"``; None for the file as a whole.
-    reason : str
-        What is wrong.
-    """
-
-    def __init__(self, file: str, field: str | None, reason: str) -> None:
-        where = f"{file}: {field}" if field else file
-        super().__init__(f"{where}: {reason}")
-        self.file = file
-        self.field = field
-        self.reason = reason
+class ScenarioError(InputFileError):
+    """A scenario file that cannot be used (see `InputFileError`)."""
 
 
 class _Invalid(Exception):

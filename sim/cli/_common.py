@@ -11,7 +11,8 @@ from enum import IntEnum
 from pathlib import Path
 
 import planner
-from sim.scenario import Scenario, ScenarioError
+from sim.errors import InputFileError
+from sim.scenario import Scenario
 
 __all__ = [
     "EXIT_CODE_MEANINGS",
@@ -64,7 +65,7 @@ class NoPathError(Exception):
 # The first matching class gives the code; anything not listed is a bug and keeps its traceback.
 _ERROR_EXIT_CODES: tuple[tuple[type[Exception], ExitCode], ...] = (
     (NoPathError, ExitCode.NO_PATH),
-    (ScenarioError, ExitCode.BAD_INPUT),
+    (InputFileError, ExitCode.BAD_INPUT),
     (planner.PlannerError, ExitCode.BAD_INPUT),
     (CommandError, ExitCode.FAILURE),
 )
