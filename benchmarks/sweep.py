@@ -4,7 +4,8 @@ The job list is `--worlds` random worlds of the default generator, run with the 
 planner. Each measurement is the whole `sim.sweep.sweep` call, pool start-up included, into
 a fresh results file; the results of every worker count must be identical. "Workers busy"
 is the CPU time the workers used over their wall time: below 100 %, other processes shared
-the cores, and the speed-up understates what idle cores give.
+the cores. The ceiling is the speed-up of a pure-Python loop run side by side in as many
+processes, the most any work gets from this machine at that moment.
 
 Usage::
 
@@ -14,6 +15,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import os
 import resource
 import tempfile
@@ -22,6 +24,26 @@ from pathlib import Path
 
 from sim.generate import WorldSpec
 from sim.sweep import TIMING_KEYS, generated_worlds, make_jobs, sweep
+
+
+def _spin(iterations: int) -> float:
+    """Wall time [s] of a fixed pure-Python loop."""
+    started = time.perf_counter()
+    total = 0
+    for i in range(iterations):
+        total += i * i
+    return time.perf_counter() - started
+
+
+def ceiling(workers: int, iterations: int = 5_000_000) -> float:
+    """The speed-up `workers` processes get on this machine right now with no shared work:
+    `workers` times one loop's time alone over its time beside `workers` - 1 others."""
+    with multiprocessing.get_context("spawn").Pool(workers) as pool:
+        pool.map(_spin, [1] * workers)  # start every process first
+        # Best of three, as other processes can only slow a loop down.
+        alone = min(pool.map(_spin, [iterations])[0] for _ in range(3))
+        together = min(max(pool.map(_spin, [iterations] * workers)) for _ in range(3))
+    return workers * alone / together
 
 
 def _deterministic(records) -> list[dict]:
@@ -81,6 +103,9 @@ def main() -> None:
                     reference = records
                 elif records != reference:
                     raise SystemExit(f"results with {workers} workers differ from the first")
+
+    limits = ", ".join(f"{w} processes {ceiling(w):.2f}x" for w in args.workers if w > 1)
+    print(f"  ceiling of this machine now, a pure-Python loop alone vs side by side: {limits}")
 
     base = best[args.workers[0]][0]
     print(
