@@ -4,15 +4,28 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
 from sim.cli._common import (
+    CommandError,
     ExitCode,
+    OutputError,
     add_method_argument,
     add_output_argument,
     add_scenario_argument,
     atomic_write_text,
 )
 from sim.scenario import load_scenario
+from sim.video import (
+    CAMERAS,
+    DEFAULT_FPS,
+    DEFAULT_SIZE,
+    RENDERERS,
+    RendererUnavailableError,
+    VideoError,
+    check_video_options,
+    parse_size,
+)
 
 __all__ = ["register", "summary"]
 
@@ -39,7 +52,35 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_scenario_argument(parser)
     add_method_argument(parser)
     add_output_argument(parser, "--out", help="write the run's JSON to FILE")
+    add_output_argument(
+        parser, "--video", help="also write a video of the run to FILE, .mp4 or .gif"
+    )
+    parser.add_argument(
+        "--video-size", type=_video_size, default=DEFAULT_SIZE, metavar="WxH",
+        help="video frame size in pixels (default: 640x480; even for MP4)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--fps", type=float, default=DEFAULT_FPS, metavar="N",
+        help="video frames per second of simulated time (default: 30; GIF at most 50)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--camera", choices=CAMERAS, default="top",
+        help="video camera: 'top' frames the whole scenario from above (default), "
+        "'follow' follows the robot",
+    )  # fmt: skip
+    parser.add_argument(
+        "--renderer", choices=RENDERERS, default="auto",
+        help="video renderer: 'auto' uses PyBullet's EGL plugin if it loads, else "
+        "TinyRenderer (default: auto); the JSON's 'renderer' says which was used",
+    )  # fmt: skip
     parser.set_defaults(handler=run)
+
+
+def _video_size(text: str) -> tuple[int, int]:
+    try:
+        return parse_size(text)
+    except VideoError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
 
 
 def summary(result) -> str:
@@ -70,12 +111,35 @@ def summary(result) -> str:
 
 def run(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed run``."""
+    video = args.video
+    if video is not None:
+        try:
+            check_video_options(video, args.video_size, args.fps, args.camera, args.renderer)
+        except VideoError as err:
+            print(f"testbed run: {err}", file=sys.stderr)
+            return ExitCode.BAD_INPUT
     scenario = load_scenario(args.scenario)
     from sim.runner import run as run_scenario
 
-    result = run_scenario(scenario, args.method)
+    if video is None:
+        result = run_scenario(scenario, args.method)
+    else:
+        from sim.video import record
+
+        try:
+            result = record(
+                scenario, video, args.method, size=args.video_size, fps=args.fps,
+                camera=args.camera, renderer=args.renderer,
+            )  # fmt: skip
+        except RendererUnavailableError as err:
+            raise CommandError(str(err)) from err
+        except OSError as err:
+            raise OutputError(f"cannot write {video}: {err.strerror or err}") from err
     if args.out is not None:
         text = json.dumps(result.to_json(), indent=2, allow_nan=False) + "\n"
         atomic_write_text(args.out, text)
-    print(summary(result))
+    line = summary(result)
+    if video is not None:
+        line += f"; video {video} ({result.renderer} renderer)" if result.renderer else "; no video"
+    print(line)
     return _EXIT_CODES[result.status]
