@@ -88,7 +88,8 @@ def main() -> None:
     best: dict[int, tuple[float, float]] = {}
     reference = None
     with tempfile.TemporaryDirectory() as folder:
-        for _ in range(args.repeat):
+        for repeat in range(1, args.repeat + 1):
+            walls = {}
             for workers in args.workers:
                 load = os.getloadavg()[0]
                 elapsed, cpu, records = measure(jobs, workers, Path(folder))
@@ -98,11 +99,16 @@ def main() -> None:
                     f"  {workers} workers: {elapsed:6.2f} s, workers busy {100 * share:3.0f} % "
                     f"of their cores (load average before: {load:.2f})"
                 )
+                walls[workers] = elapsed
                 best[workers] = min((elapsed, cpu), best.get(workers, (float("inf"), 0.0)))
                 if reference is None:
                     reference = records
                 elif records != reference:
                     raise SystemExit(f"results with {workers} workers differ from the first")
+            # Measured back to back, so both most likely saw the same load from other processes.
+            first = args.workers[0]
+            paired = ", ".join(f"{w}: {walls[first] / walls[w]:.2f}x" for w in args.workers[1:])
+            print(f"  repeat {repeat}, speed-up vs {first} worker(s) in this repeat: {paired}")
 
     limits = ", ".join(f"{w} processes {ceiling(w):.2f}x" for w in args.workers if w > 1)
     print(f"  ceiling of this machine now, a pure-Python loop alone vs side by side: {limits}")
