@@ -128,43 +128,50 @@ class _Search:
             goal_id = self.goal_direct
             k = min(LOCAL_DISKS, n)
             near_origin = np.asarray(self.kdtree.query(self.start, k=k)[1]).reshape(k) if n else []
-        p1, p2, ok = tangent_segment(
-            c1, r1, side, field.disks.centers[circles], field.disks.radii[circles], sides
-        )
+        centers, radii = field.disks.centers, field.disks.radii
+        p1, p2, ok = tangent_segment(c1, r1, side, centers[circles], radii[circles], sides)
         g1, _, goal_ok = tangent_segment(c1, r1, side, self.goal, 0.0, 1)
-        circles = np.append(circles, -1)
-        starts = np.empty((len(circles), 2))
-        ends = np.empty((len(circles), 2))
-        starts[:-1], starts[-1], ends[:-1], ends[-1] = p1, g1, p2, self.goal
-        ok = np.append(ok, goal_ok)
-        arrival = np.zeros(len(circles))
-        arrival[:-1] = field.angles_of(circles[:-1], p2)
-        to_p2 = (p2 - field.disks.centers[circles[:-1]]) / field.disks.radii[circles[:-1], None]
-        ok[:-1] &= ~field.directions_blocked(circles[:-1], to_p2[:, 0], to_p2[:, 1])
+        # Filter from the cheapest test on, so that only the few tangents that survive get
+        # their angles and lengths. The goal is the last row, with circle -1.
+        rows = np.flatnonzero(ok)
+        to_p2 = (p2[rows] - centers[circles[rows]]) / radii[circles[rows], None]
+        rows = rows[~field.directions_blocked(circles[rows], to_p2[:, 0], to_p2[:, 1])]
+        goal_row = len(circles)
+        circles, sides, ids = np.append(circles, -1), np.append(sides, 0), np.append(ids, goal_id)
+        starts, ends = np.append(p1, g1[None], axis=0), np.append(p2, self.goal[None], axis=0)
+        if goal_ok:
+            rows = np.append(rows, goal_row)
         if origin >= 0:
-            departure = field.angles_of(np.full(len(circles), origin), starts)
-            to_p1 = (starts - c1) / r1
-            ok &= ~field.directions_blocked(np.full(len(circles), origin), *to_p1.T)
-        else:
-            departure = np.zeros(len(circles))
-        near_end = np.empty((len(circles), len(near_origin)), dtype=np.int64)
-        near_end[:-1] = self.neighbours[circles[:-1]] if n else near_end[:-1]
-        near_end[-1] = near_origin
+            to_p1 = (starts[rows] - c1) / r1
+            rows = rows[~field.directions_blocked(np.full(len(rows), origin), *to_p1.T)]
+        targets = circles[rows]
+        near_end = (
+            np.where((targets >= 0)[:, None], self.neighbours[np.maximum(targets, 0)], near_origin)
+            if n
+            else np.empty((len(rows), 0), dtype=np.int64)
+        )
         near_start = np.broadcast_to(np.asarray(near_origin, dtype=np.int64), near_end.shape)
-        rows = np.flatnonzero(ok)
-        ok[rows] = self._locally_clear(starts[rows], ends[rows], near_start[rows], near_end[rows])
-        rows = np.flatnonzero(ok)
+        rows = rows[self._locally_clear(starts[rows], ends[rows], near_start, near_end)]
+        starts, ends, circles = starts[rows], ends[rows], circles[rows]
+        on_circle = circles >= 0
+        arrival = np.zeros(len(rows))
+        arrival[on_circle] = field.angles_of(circles[on_circle], ends[on_circle])
+        departure = (
+            field.angles_of(np.full(len(rows), origin), starts)
+            if origin >= 0
+            else np.zeros(len(rows))
+        )
         fan = _Fan(
-            node_ids=np.append(ids, goal_id),
+            node_ids=ids[rows],
             circles=circles,
-            sides=np.append(sides, 0),
+            sides=sides[rows],
             departure_angles=departure,
             arrival_angles=arrival,
             starts=starts,
             ends=ends,
             lengths=np.hypot(*(ends - starts).T),
             to_goal=np.hypot(*(ends - self.goal).T),
-        ).take(rows)
+        )
         self.fans.append(fan)
         self.fan_index[key] = len(self.fans) - 1
         return self.fan_index[key]

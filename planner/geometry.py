@@ -21,6 +21,7 @@ __all__ = [
     "DiskSet",
     "arc_min_distances",
     "blocked_intervals",
+    "covered_arcs",
     "free_sweep",
     "point_in_intervals",
     "segment_distances",
@@ -237,6 +238,27 @@ def arc_min_distances(center, radius, start_angle, sweep, centers) -> np.ndarray
     return np.where(covered, np.abs(dist - radius), to_ends.min(axis=1))
 
 
+def covered_arcs(center, radius, centers, radii, tol: float = CONTACT_TOL):
+    """The arc of each circle (`center`, `radius`) inside the matching disk; broadcasts.
+
+    Returns
+    -------
+    mid, half_width : ndarray
+        The arc ``[mid - half_width, mid + half_width]`` [rad]; a half width of pi means
+        the whole circle is covered, and -1 that none of it is.
+    """
+    rel = np.asarray(centers, dtype=float) - np.asarray(center, dtype=float)
+    radius = np.asarray(radius, dtype=float)
+    d = np.hypot(rel[..., 0], rel[..., 1])
+    reach = np.asarray(radii, dtype=float) + tol
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kappa = (d * d + radius * radius - reach * reach) / (2.0 * d * radius)
+    kappa = np.where(d > 0, kappa, np.where(reach > radius, -2.0, 2.0))
+    half = np.where(kappa < 1.0, np.arccos(np.clip(kappa, -1.0, 1.0)), -1.0)
+    half = np.where(kappa <= -1.0, math.pi, half)
+    return np.arctan2(rel[..., 1], rel[..., 0]), half
+
+
 def blocked_intervals(center, radius, centers, radii, tol: float = CONTACT_TOL):
     """Angular intervals of the circle (`center`, `radius`) that lie inside the given disks.
 
@@ -246,17 +268,10 @@ def blocked_intervals(center, radius, centers, radii, tol: float = CONTACT_TOL):
         One interval ``[mid - half_width, mid + half_width]`` [rad] per disk that covers part
         of the circle. A half width of pi or more means the whole circle is covered.
     """
-    rel = np.asarray(centers, dtype=float).reshape(-1, 2) - np.asarray(center, dtype=float)
-    d = np.hypot(rel[:, 0], rel[:, 1])
-    reach = np.asarray(radii, dtype=float) + tol
-    with np.errstate(divide="ignore", invalid="ignore"):
-        kappa = (d * d + radius * radius - reach * reach) / (2.0 * d * radius)
-    kappa = np.where(d > 0, kappa, np.where(reach > radius, -2.0, 2.0))
-    covers = kappa < 1.0
-    half = np.arccos(np.clip(kappa[covers], -1.0, 1.0))
-    half = np.where(kappa[covers] <= -1.0, math.pi, half)
-    mid = np.arctan2(rel[covers, 1], rel[covers, 0])
-    return mid, half
+    centers = np.asarray(centers, dtype=float).reshape(-1, 2)
+    mid, half = covered_arcs(center, radius, centers, radii, tol)
+    covers = half >= 0
+    return mid[covers], half[covers]
 
 
 def point_in_intervals(angle, mid, half) -> np.ndarray:

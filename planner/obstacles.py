@@ -12,16 +12,19 @@ from planner.geometry import (
     TAU,
     DiskSet,
     arc_min_distances,
-    blocked_intervals,
+    covered_arcs,
     segment_distances,
     segment_entry,
-    segments_enter_disks,
     tangent_segment,
 )
 from planner.problem import Problem
 from planner.trajectory import Arc, Line
 
-__all__ = ["Leave", "ObstacleField"]
+__all__ = ["PINCH_TOL", "Leave", "ObstacleField"]
+
+#: A segment or arc passing closer than this [m] to the touching point of two disks is taken
+#: to slip between them, and is blocked.
+PINCH_TOL = 10 * CONTACT_TOL
 
 
 @dataclass(frozen=True, slots=True)
@@ -42,6 +45,19 @@ class Leave:
             out.append(field.arc(self.circle, self.angle, self.side * self.sweep))
         out.append(Line(self.point, self.end))
         return out
+
+
+def _segment_enters(px, py, dx, dy, centers, radii) -> bool:
+    """True if the segment from (px, py) along (dx, dy) comes closer to a center than its
+    radius less `CONTACT_TOL` (radius 0: closer than `PINCH_TOL`, for the pinch points)."""
+    wx = centers[:, 0] - px
+    wy = centers[:, 1] - py
+    dd = dx * dx + dy * dy
+    t = np.clip((wx * dx + wy * dy) / dd, 0.0, 1.0) if dd > 0 else 0.0
+    wx -= t * dx
+    wy -= t * dy
+    reach = np.where(radii > 0, radii - CONTACT_TOL, PINCH_TOL)
+    return bool((wx * wx + wy * wy < reach * reach).any())
 
 
 class ObstacleField:
@@ -69,40 +85,42 @@ class ObstacleField:
         self.disks = DiskSet(problem.inflated_obstacles)
         n = len(self.disks)
         centers, radii = self.disks.centers, self.disks.radii
-        neighbours: list[list[int]] = [[] for _ in range(n)]
-        pinches = []
-        for i, j in self.disks.overlapping_pairs():
-            d = math.dist(centers[i], centers[j])
-            neighbours[j].append(i)
-            # Of two disks that each contain the other up to the tolerance (duplicates),
-            # only the first is kept, instead of each one hiding the other.
-            twins = d + abs(radii[i] - radii[j]) <= CONTACT_TOL
-            if not twins:
-                neighbours[i].append(j)
-            if d >= radii[i] + radii[j] - CONTACT_TOL:
-                pinches.append(centers[i] + (centers[j] - centers[i]) * radii[i] / d)
-        self.pinches = np.array(pinches, dtype=float).reshape(-1, 2)
-        self.mid: list[np.ndarray] = []
-        self.half: list[np.ndarray] = []
-        for i in range(n):
-            idx = np.array(neighbours[i], dtype=int)
-            mid, half = blocked_intervals(centers[i], radii[i], centers[idx], radii[idx])
-            self.mid.append(mid)
-            self.half.append(half)
-        self.alive = np.array([not (h >= math.pi).any() for h in self.half], dtype=bool)
+        pairs = self.disks.overlapping_pairs()
+        i, j = pairs[:, 0], pairs[:, 1]
+        d = np.hypot(*(centers[j] - centers[i]).T)
+        # Of two disks that each contain the other up to the tolerance (duplicates), only the
+        # first is kept, instead of each one hiding the other.
+        twins = d + np.abs(radii[i] - radii[j]) <= CONTACT_TOL
+        circle = np.concatenate([j, i[~twins]])
+        other = np.concatenate([i, j[~twins]])
+        mid, half = covered_arcs(centers[circle], radii[circle], centers[other], radii[other])
+        covers = half >= 0
+        circle, mid, half = circle[covers], mid[covers], half[covers]
+        order = np.argsort(circle, kind="stable")
+        circle, mid, half = circle[order], mid[order], half[order]
+        counts = np.bincount(circle, minlength=n)
+        splits = np.cumsum(counts)[:-1]
+        self.mid: list[np.ndarray] = np.split(mid, splits)
+        self.half: list[np.ndarray] = np.split(half, splits)
+        self.alive = np.bincount(circle, weights=half >= math.pi, minlength=n) == 0
+        touching = d >= radii[i] + radii[j] - CONTACT_TOL
+        self.pinches = (
+            centers[i[touching]]
+            + (centers[j[touching]] - centers[i[touching]])
+            * (radii[i[touching]] / d[touching])[:, None]
+        ).reshape(-1, 2)
         # Disks sorted by x, so a segment is checked only against those within its x-range.
         self._by_x = np.argsort(centers[:, 0], kind="stable")
         self._sorted_x = centers[self._by_x, 0]
         self._reach = float(radii.max()) if n else 0.0
-        width = max((len(m) for m in self.mid), default=0)
         # A point at unit direction u on circle i is blocked when u . axis >= cos(half) for
         # one of its intervals: no angles to wrap. Padding never blocks (cos > 1).
-        self._interval_axes = np.zeros((n, max(width, 1), 2))
-        self._interval_cos = np.full((n, max(width, 1)), 2.0)
-        for i in range(n):
-            k = len(self.mid[i])
-            self._interval_axes[i, :k] = np.stack([np.cos(self.mid[i]), np.sin(self.mid[i])], -1)
-            self._interval_cos[i, :k] = np.cos(self.half[i])
+        width = max(int(counts.max()) if n else 0, 1)
+        slot = np.arange(len(circle)) - np.repeat(np.cumsum(counts) - counts, counts)
+        self._interval_axes = np.zeros((n, width, 2))
+        self._interval_cos = np.full((n, width), 2.0)
+        self._interval_axes[circle, slot] = np.stack([np.cos(mid), np.sin(mid)], axis=-1)
+        self._interval_cos[circle, slot] = np.cos(half)
 
     def __len__(self) -> int:
         return len(self.disks)
@@ -167,38 +185,24 @@ class ObstacleField:
 
     # ---- segment and arc queries --------------------------------------------------------
 
-    def _pinch_hit(self, distances: np.ndarray) -> bool:
-        return bool(len(distances) and distances.min() < CONTACT_TOL * 10)
-
-    def near_segment(self, p, q) -> np.ndarray:
-        """Indices of the disks whose bounding boxes meet the segment's bounding box."""
-        (px, py), (qx, qy) = p, q
-        lo = np.searchsorted(self._sorted_x, min(px, qx) - self._reach, "left")
-        hi = np.searchsorted(self._sorted_x, max(px, qx) + self._reach, "right")
-        idx = self._by_x[lo:hi]
-        y = self.disks.centers[idx, 1]
-        return idx[(y >= min(py, qy) - self._reach) & (y <= max(py, qy) + self._reach)]
-
     def segment_clear(self, p, q) -> bool:
-        """True if the segment p-q enters no disk and slips through no pinch."""
-        idx = self.near_segment(p, q)
-        starts, ends = np.asarray(p, dtype=float)[None], np.asarray(q, dtype=float)[None]
-        centers, radii = self.disks.centers[idx][None], self.disks.radii[idx][None]
-        if segments_enter_disks(starts, ends, centers, radii)[0]:
-            return False
-        return not self._pinch_hit(segment_distances(p, q, self.pinches))
+        """True if the segment p-q enters no disk and slips through no pinch.
 
-    def segments_clear(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
-        """`segment_clear` for many segments at once: p, q of shape (m, 2)."""
-        out = np.ones(len(p), dtype=bool)
-        for start in range(0, len(p), 256):
-            sl = slice(start, start + 256)
-            d = segment_distances(p[sl, None, :], q[sl, None, :], self.disks.centers[None])
-            out[sl] = ~(d < self.disks.radii - CONTACT_TOL).any(axis=1)
-            if len(self.pinches):
-                dp = segment_distances(p[sl, None, :], q[sl, None, :], self.pinches[None])
-                out[sl] &= ~(dp < CONTACT_TOL * 10).any(axis=1)
-        return out
+        Only the disks whose x-range meets the segment's are tested: this runs once per
+        node the exact search pops, so it is written for one segment and few disks.
+        """
+        px, py = float(p[0]), float(p[1])
+        dx, dy = float(q[0]) - px, float(q[1]) - py
+        lo, hi = np.searchsorted(
+            self._sorted_x, (min(px, px + dx) - self._reach, max(px, px + dx) + self._reach)
+        )
+        idx = self._by_x[lo:hi]
+        if _segment_enters(px, py, dx, dy, self.disks.centers[idx], self.disks.radii[idx]):
+            return False
+        return not (
+            len(self.pinches)
+            and _segment_enters(px, py, dx, dy, self.pinches, np.full(len(self.pinches), 0.0))
+        )
 
     def first_hit(self, p, q) -> int:
         """Index of the first disk the segment p-q enters (or slips past at a pinch), or -1."""
@@ -207,7 +211,7 @@ class ObstacleField:
         best_t = entry[best] if best >= 0 else np.inf
         if len(self.pinches):
             d = segment_distances(p, q, self.pinches)
-            close = np.flatnonzero(d < CONTACT_TOL * 10)
+            close = np.flatnonzero(d < PINCH_TOL)
             if len(close):
                 direction = np.asarray(q, float) - np.asarray(p, float)
                 t = (self.pinches[close] - p) @ direction / max(direction @ direction, 1e-300)
@@ -230,7 +234,7 @@ class ObstacleField:
             return False
         if len(self.pinches):
             dp = arc_min_distances(arc.center, arc.radius, arc.start_angle, arc.sweep, self.pinches)
-            near = dp < CONTACT_TOL * 10
+            near = dp < PINCH_TOL
             if touching >= 0 and near.any():
                 rel = self.pinches[near] - arc.end
                 near_end = np.hypot(rel[:, 0], rel[:, 1]) < 1e-6
