@@ -82,6 +82,13 @@ class _Search:
         self.fan_index: dict[tuple[int, int], int] = {}
         self.expanded = 0
         self.neighbours = self._nearest_disks()
+        # Every tangent a fan may hold: to both sides of every live circle, then the goal
+        # (a circle of radius 0, row -1, circle -1).
+        alive = np.flatnonzero(field.alive)
+        self.targets = np.append(np.repeat(alive, 2), -1)
+        self.target_sides = np.append(np.tile(np.array(SIDES), len(alive)), 1)
+        self.target_centers = np.append(field.disks.centers[self.targets[:-1]], self.goal[None], 0)
+        self.target_radii = np.append(field.disks.radii[self.targets[:-1]], 0.0)
 
     def _nearest_disks(self) -> np.ndarray:
         if self.n == 0:
@@ -111,36 +118,31 @@ class _Search:
         if key in self.fan_index:
             return self.fan_index[key]
         field, n = self.field, self.n
-        others = np.flatnonzero(field.alive)
-        if origin >= 0:
-            others = others[others != origin]
-        circles = np.repeat(others, 2)
-        sides = np.tile(np.array(SIDES), len(others))
+        circles, sides = self.targets, self.target_sides
         side_index = (sides == -1).astype(np.int64)
         if origin >= 0:
             c1, r1 = field.center(origin), field.radius(origin)
             ids = ((origin * 2 + (side == -1)) * n + circles) * 2 + side_index
-            goal_id = self.base + 2 * n + origin * 2 + (side == -1)
+            ids[-1] = self.base + 2 * n + origin * 2 + (side == -1)
             near_origin = self.neighbours[origin]
         else:
             c1, r1 = self.start, 0.0
             ids = self.base + circles * 2 + side_index
-            goal_id = self.goal_direct
+            ids[-1] = self.goal_direct
             k = min(LOCAL_DISKS, n)
             near_origin = np.asarray(self.kdtree.query(self.start, k=k)[1]).reshape(k) if n else []
-        centers, radii = field.disks.centers, field.disks.radii
-        p1, p2, ok = tangent_segment(c1, r1, side, centers[circles], radii[circles], sides)
-        g1, _, goal_ok = tangent_segment(c1, r1, side, self.goal, 0.0, 1)
+        starts, ends, ok = tangent_segment(
+            c1, r1, side, self.target_centers, self.target_radii, sides
+        )
+        if origin >= 0:
+            ok &= circles != origin
         # Filter from the cheapest test on, so that only the few tangents that survive get
         # their angles and lengths. The goal is the last row, with circle -1.
-        rows = np.flatnonzero(ok)
-        to_p2 = (p2[rows] - centers[circles[rows]]) / radii[circles[rows], None]
+        rows = np.flatnonzero(ok[:-1])
+        to_p2 = (ends[rows] - self.target_centers[rows]) / self.target_radii[rows, None]
         rows = rows[~field.directions_blocked(circles[rows], to_p2[:, 0], to_p2[:, 1])]
-        goal_row = len(circles)
-        circles, sides, ids = np.append(circles, -1), np.append(sides, 0), np.append(ids, goal_id)
-        starts, ends = np.append(p1, g1[None], axis=0), np.append(p2, self.goal[None], axis=0)
-        if goal_ok:
-            rows = np.append(rows, goal_row)
+        if ok[-1]:
+            rows = np.append(rows, len(circles) - 1)
         if origin >= 0:
             to_p1 = (starts[rows] - c1) / r1
             rows = rows[~field.directions_blocked(np.full(len(rows), origin), *to_p1.T)]
