@@ -49,9 +49,10 @@ def dda_arc(arc: Arc, resolution: float = DEFAULT_RESOLUTION) -> np.ndarray:
 
     The angle step ``dθ = sweep / steps`` makes each step about `resolution` metres long.
     Eq. (9) uses the x just updated by eq. (8), as the paper writes it; that makes the
-    update area-preserving: the points stay on an ellipse within half a step (r·dθ/2, about
-    ``resolution / 2``) of the circle instead of spiralling outward. The last point is the
-    exact arc end.
+    update area-preserving: the points stay on an ellipse, within
+    ``r·(sqrt((1 + dθ/2) / (1 - dθ/2)) - 1)``, about half a step (2.5 mm at the default
+    resolution), of the circle instead of spiralling outward. The last point is the exact
+    arc end.
     """
     _check_resolution(resolution)
     steps = max(math.ceil(arc.length / resolution - 1e-9), 1)

@@ -64,15 +64,17 @@ def test_dda_line_follows_the_papers_increments():
     assert np.diff(points, axis=0) == pytest.approx(np.tile([0.01, -0.004], (5, 1)))
 
 
-@given(st.floats(0.05, 5.0), st.floats(-2 * math.pi, 2 * math.pi).filter(lambda s: abs(s) > 0.01))
+@given(st.floats(0.01, 5.0), st.floats(-2 * math.pi, 2 * math.pi).filter(lambda s: abs(s) > 0.01))
 def test_dda_arc_stays_within_half_a_step_of_the_circle(radius, sweep):
     resolution = 0.005
     points = dda_arc(Arc((0.3, -0.2), radius, 0.4, sweep), resolution)
     radial_error = np.abs(np.hypot(*(points - (0.3, -0.2)).T) - radius)
-    step = abs(sweep) * radius / (len(points) - 1)
-    # Eqs. (8)-(9) conserve x² + y² - dθ·x·y about the centre: an ellipse that departs from
-    # the circle by at most r·dθ/2 = step/2.
-    assert radial_error.max() <= step / 2 + 1e-12
+    dtheta = abs(sweep) / (len(points) - 1)
+    step = dtheta * radius
+    # Eqs. (8)-(9) conserve x² + y² - dθ·x·y about the centre: an ellipse whose radius
+    # stays within r·(sqrt((1 + dθ/2) / (1 - dθ/2)) - 1) of the circle's, about step/2.
+    bound = radius * (math.sqrt((1 + dtheta / 2) / (1 - dtheta / 2)) - 1)
+    assert radial_error.max() <= bound + 1e-12
     # The last point is snapped to the true end, so the last step may be half a step longer.
     assert np.hypot(*np.diff(points, axis=0).T).max() <= 1.5 * step + 1e-12
 
