@@ -112,7 +112,7 @@ class TreeBuilder:
         return ways[GOAL]
 
     def result(self) -> tuple[Trajectory | None, SearchTree]:
-        tree = SearchTree(graph=self.graph, paths=self.count_paths())
+        tree = SearchTree(graph=self.graph, paths=self.count_paths(), truncated=self.truncated)
         # networkx's Dijkstra is a rounding error here: 3.5 ms of a 1.5 s plan on a tree of
         # 1227 nodes from 1000 disks, where scipy.sparse.csgraph needs 4.5 ms with the
         # conversion to a sparse matrix.

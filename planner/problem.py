@@ -89,11 +89,13 @@ class SearchTree:
 
     `graph` is a directed graph whose nodes carry ``pos`` ([x, y] in metres) and whose edges
     carry ``length`` [m] and ``segments`` (the lines and arcs of that edge). `paths` counts
-    the distinct start-to-goal paths it holds (the paper's "number of paths").
+    the distinct start-to-goal paths it holds (the paper's "number of paths"). `truncated`
+    is True when the tree reached its size bound and branches were dropped.
     """
 
     graph: nx.DiGraph
     paths: int
+    truncated: bool = False
 
     @property
     def nodes(self) -> int:
@@ -136,7 +138,7 @@ class Plan:
             "length": self.length if self.found else None,
             "inflation": self.problem.inflation,
             "segments": self.trajectory.to_json() if self.trajectory is not None else [],
-            "tree": self.tree.counts(),
+            "tree": {**self.tree.counts(), "truncated": self.tree.truncated},
             "plan_time_s": self.plan_time,
             "options": dict(self.options),
         }

@@ -84,7 +84,7 @@ def test_plan_json_holds_the_plan_and_the_scenario_name(world, capsys, method):
     assert document["scenario"] == "three disks"
     assert document["method"] == method and document["status"] == "found"
     assert {"length", "inflation", "segments", "tree", "plan_time_s"} <= set(document)
-    assert set(document["tree"]) == {"paths", "nodes", "edges"}
+    assert set(document["tree"]) == {"paths", "nodes", "edges", "truncated"}
     assert document["inflation"] == pytest.approx(0.1 + 0.02, abs=1e-6)
     trajectory = planner.Trajectory.from_json(document["segments"])
     assert trajectory.length == pytest.approx(document["length"])

@@ -206,3 +206,12 @@ def test_exact_matches_polygon_bounds_on_a_hand_made_maze():
     assert _polygon_shortest_path(problem, 64, False) <= exact + 1e-9
     assert exact <= _polygon_shortest_path(problem, 64, True) + 1e-9
     assert LineString([problem.start, problem.goal]).length < exact
+
+
+def test_a_tree_cut_at_its_size_bound_says_so():
+    problem = Problem((-4, 0.1), (4, -0.2), ring((0, 0), 1.5, 7, 0.6), inflation=0.15)
+    full = plan(problem, "tangent-graph")
+    cut = plan(problem, "tangent-graph", max_nodes=3)
+    assert not full.tree.truncated and full.to_json()["tree"]["truncated"] is False
+    assert cut.tree.truncated and cut.tree.nodes <= 3
+    assert cut.to_json()["tree"]["truncated"] is True
