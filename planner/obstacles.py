@@ -103,7 +103,9 @@ class ObstacleField:
         self.mid: list[np.ndarray] = np.split(mid, splits)
         self.half: list[np.ndarray] = np.split(half, splits)
         self.alive = np.bincount(circle, weights=half >= math.pi, minlength=n) == 0
-        touching = d >= radii[i] + radii[j] - CONTACT_TOL
+        # Disks that overlap by up to 2 * CONTACT_TOL still let a segment through their lens
+        # without entering either by CONTACT_TOL: they pinch, like disks that just touch.
+        touching = d >= radii[i] + radii[j] - 3 * CONTACT_TOL
         self.pinches = (
             centers[i[touching]]
             + (centers[j[touching]] - centers[i[touching]])

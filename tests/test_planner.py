@@ -215,3 +215,12 @@ def test_a_tree_cut_at_its_size_bound_says_so():
     assert not full.tree.truncated and full.to_json()["tree"]["truncated"] is False
     assert cut.tree.truncated and cut.tree.nodes <= 3
     assert cut.to_json()["tree"]["truncated"] is True
+
+
+@pytest.mark.parametrize("overlap", [0.0, 0.5e-7, 1e-7, 1.5e-7, 2e-7, 2.5e-7, 1e-6])
+@pytest.mark.parametrize("method", METHODS)
+def test_disks_that_barely_overlap_are_a_wall(method, overlap):
+    c = 1 - overlap / 2
+    result = plan(Problem((0, 5), (0, -5), (Disk((-c, 0), 1.0), Disk((c, 0), 1.0))), method)
+    assert result.found
+    assert result.length > 10.5  # around the pair, never through the lens between them
