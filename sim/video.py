@@ -26,6 +26,7 @@ import dataclasses
 import importlib.util
 import math
 import os
+import shutil
 import sys
 import tempfile
 from collections.abc import Iterator, Sequence
@@ -34,6 +35,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from sim.cli._common import output_target
 
 __all__ = [
     "CAMERAS",
@@ -751,7 +754,7 @@ class VideoRecorder:
         expected_duration: float | None = None,
     ) -> None:
         check_video_options(path, size, fps, camera, renderer)
-        self.path = Path(path)
+        self.path, self._in_place = output_target(path)
         self.format = _video_format(path)
         self.width, self.height = (int(v) for v in size)
         self.fps = float(fps)
@@ -875,7 +878,9 @@ class VideoRecorder:
         import imageio.v3 as iio
 
         descriptor, temporary = tempfile.mkstemp(
-            dir=self.path.parent, prefix=f".{self.path.stem}.", suffix=self.format
+            dir=None if self._in_place else self.path.parent,
+            prefix=f".{self.path.stem}.",
+            suffix=self.format,
         )
         os.close(descriptor)
         self._temporary = temporary
@@ -1050,8 +1055,12 @@ class VideoRecorder:
                 self._due = due
             self._flush_pending(result)
             self._close_writer()
-            os.chmod(self._temporary, 0o666 & ~_umask())
-            os.replace(self._temporary, self.path)
+            if self._in_place:
+                shutil.copyfile(self._temporary, self.path)
+                os.unlink(self._temporary)
+            else:
+                os.chmod(self._temporary, 0o666 & ~_umask())
+                os.replace(self._temporary, self.path)
             self._temporary = None
         except BaseException:
             self.abort()

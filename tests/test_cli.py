@@ -383,3 +383,43 @@ def test_wheel_ships_the_robot_and_the_scenarios(tmp_path):
         )  # fmt: skip
         assert result.returncode == 0, result.stderr
         assert json.loads(result.stdout)["segments"], scenario.name
+
+
+def test_out_through_a_symlink_replaces_its_target_and_keeps_the_link(tmp_path):
+    target = tmp_path / "target.json"
+    target.write_text("{}")
+    link = tmp_path / "link.json"
+    link.symlink_to(target)
+    atomic_write_text(link, '{"new": 1}\n')
+    assert link.is_symlink()
+    assert json.loads(target.read_text()) == {"new": 1}
+
+
+def test_out_to_a_device_is_written_in_place_not_replaced():
+    before = os.stat(os.devnull)
+    atomic_write_bytes(os.devnull, b"ignored")
+    after = os.stat(os.devnull)
+    assert (after.st_ino, after.st_rdev) == (before.st_ino, before.st_rdev)
+
+
+def test_sigterm_ends_a_run_with_one_line_exit_130_and_no_file(tmp_path):
+    (tmp_path / "slow.toml").write_text(
+        "[robot]\nstart = [0, 0]\nspeed = 0.01\n[goal]\nposition = [30, 0]\n"
+        "[sim]\nmax_time = 3000\n"
+    )
+    process = subprocess.Popen(
+        [sys.executable, "-m", "sim", "run", "slow.toml", "--out", "run.json"],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    # The run needs minutes; after 1.5 s it is planning or stepping, and is stopped.
+    with pytest.raises(subprocess.TimeoutExpired):
+        process.communicate(timeout=1.5)
+    process.terminate()
+    _, stderr = process.communicate(timeout=30)
+    assert process.returncode == ExitCode.INTERRUPTED == 130
+    assert stderr.strip().splitlines()[-1] == "testbed: interrupted"
+    assert "Traceback" not in stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["slow.toml"]

@@ -27,6 +27,7 @@ __all__ = [
     "atomic_write_text",
     "exit_code_for",
     "exit_codes_markdown",
+    "output_target",
     "plan_scenario",
     "require_path",
 ]
@@ -39,6 +40,7 @@ class ExitCode(IntEnum):
     FAILURE = 1
     BAD_INPUT = 2
     NO_PATH = 3
+    INTERRUPTED = 130
 
 
 #: What each exit code means, for ``--help`` and the README.
@@ -47,6 +49,7 @@ EXIT_CODE_MEANINGS: dict[ExitCode, str] = {
     ExitCode.FAILURE: "failure: a run that did not arrive, a regression, an output not written",
     ExitCode.BAD_INPUT: "bad input: an invalid scenario, planner option or argument",
     ExitCode.NO_PATH: "no collision-free path reaches the goal",
+    ExitCode.INTERRUPTED: "interrupted by Ctrl-C or SIGTERM; no file is left half-written",
 }
 
 
@@ -97,18 +100,37 @@ def _current_umask() -> int:
     return mask
 
 
+def output_target(path: str | os.PathLike[str]) -> tuple[Path, bool]:
+    """The file that writing `path` replaces, and whether it must be written in place.
+
+    A symlink is followed, so that its target is replaced rather than the link. A device or
+    a FIFO (``/dev/null``) cannot be replaced by a rename: it is written in place.
+    """
+    target = Path(os.path.realpath(path))
+    in_place = target.exists() and not target.is_file() and not target.is_dir()
+    return target, in_place
+
+
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
     """Write `data` to `path` whole or not at all.
 
     The bytes go to a temporary file in the same folder, which then replaces `path` in one
-    rename; on any failure the temporary file is removed and `path` is left as it was.
+    rename; on any failure the temporary file is removed and `path` is left as it was. A
+    symlink's target is replaced; a device such as ``/dev/null`` is written in place.
 
     Raises
     ------
     OutputError
         If the file cannot be written.
     """
-    target = Path(path)
+    target, in_place = output_target(path)
+    if in_place:
+        try:
+            with open(target, "wb") as handle:
+                handle.write(data)
+        except OSError as err:
+            raise OutputError(f"cannot write {os.fspath(path)}: {err.strerror}") from err
+        return
     try:
         descriptor, temporary = tempfile.mkstemp(
             dir=target.parent, prefix=f".{target.name}.", suffix=".part"

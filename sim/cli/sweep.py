@@ -218,7 +218,7 @@ def run(args: argparse.Namespace) -> ExitCode:
             "the rest",
             file=sys.stderr,
         )
-        return ExitCode.FAILURE
+        return ExitCode.INTERRUPTED
     print(
         f"{report.jobs} runs: {report.jobs - report.resumed} now, {report.resumed} from an "
         f"earlier sweep; results in {args.out}"
