@@ -247,16 +247,13 @@ def run(
             min_clearance=None, max_cross_track_error=None, rms_cross_track_error=None,
             steps=0, wall_time=0.0, realtime_factor=None,
         )  # fmt: skip
-    return _simulate(
-        scenario, plan, geometry, robot_radius, limit, observer, gains, stop_on_contact
-    )
+    return _simulate(scenario, plan, geometry, limit, observer, gains, stop_on_contact)
 
 
 def _simulate(
     scenario,
     plan: planner.Plan,
     geometry: RobotGeometry,
-    robot_radius: float,
     max_time: float,
     observer: Observer | None,
     gains: Gains | None,
@@ -337,7 +334,8 @@ def _simulate(
         if contacts:
             status = "collided"
         positions = np.column_stack([xs, ys])
-        clearance = world.clearances(positions) - robot_radius
+        # The footprint of the body that makes the contacts, whatever radius was planned for.
+        clearance = world.clearances(positions) - geometry.footprint_radius
 
     errors = cross_track_errors(trajectory, positions)
     driven = float(np.hypot(*np.diff(positions, axis=0).T).sum()) if len(positions) > 1 else 0.0

@@ -168,7 +168,8 @@ class Field:
     unit : str
         SI unit of the value, ``""`` when it has none.
     bound : str
-        Lower bound of a number, ``"> 0"`` or ``">= 0"``; ``""`` for none.
+        Bounds of a number: ``"> 0"``, ``">= 0"``, or clauses joined by ``" and "`` such as
+        ``">= 0.0001 and <= 0.1"``; ``""`` for none.
     doc : str
         One line saying what the key is.
     """
@@ -256,21 +257,24 @@ FIELDS: tuple[Field, ...] = (
     Field("robot", "urdf", "path", _Derived("bundled `diffbot.urdf`", _bundled_urdf),
           "", "", "Robot description, relative to the scenario file."),
     Field("robot", "radius", "number", _Derived("URDF footprint", lambda source: None),
-          "m", "> 0", "Footprint radius, overriding the URDF's."),
+          "m", "> 0", "Footprint radius the planner plans for, overriding the URDF's; "
+          "contacts and clearance in the simulation still come from the URDF's body."),
     Field("goal", "position", "point", REQUIRED, "m", "", "Goal position [x, y]."),
     Field("goal", "tolerance", "number", 0.05, "m", "> 0",
           "Distance to the goal within which the robot has arrived."),
     Field("planner", "method", "method", "exact", "", "", "Planning method."),
     Field("planner", "clearance", "number", 0.02, "m", ">= 0",
-          "Margin kept beyond the robot radius: obstacles grow by radius + clearance."),
+          "Margin kept beyond the robot radius: obstacles grow by radius + clearance. At 0 "
+          "the path is tangent to the robot's footprint and the physics reports contacts."),
     Field("planner", "turn_radius", "number", _TURN_RADIUS, "m", "> 0",
           "Turning radius of `shortest-distance`'s avoidance arcs."),
-    Field("planner", "resolution", "number", DEFAULT_RESOLUTION, "m", "> 0",
+    Field("planner", "resolution", "number", DEFAULT_RESOLUTION, "m", ">= 0.0005 and <= 0.05",
           "DDA step of the controller's reference."),
     Field("obstacles", "center", "point", REQUIRED, "m", "", "Cylinder axis position [x, y]."),
     Field("obstacles", "radius", "number", REQUIRED, "m", "> 0", "Cylinder radius."),
     Field("obstacles", "height", "number", 0.3, "m", "> 0", "Cylinder height."),
-    Field("sim", "timestep", "number", Fraction(1, 240), "s", "> 0", "Fixed physics time step."),
+    Field("sim", "timestep", "number", Fraction(1, 240), "s", "> 0 and <= 0.02",
+          "Fixed physics time step; longer steps make the contact physics unstable."),
     Field("sim", "max_time", "number", 60.0, "s", "> 0",
           "Simulated time after which a run times out."),
     Field("compare", "targets", "points", REQUIRED, "m", "",
@@ -318,11 +322,16 @@ def _finite_number(value: Any, where: str) -> float:
     return number
 
 
+def _bound_clauses(field: Field) -> list[tuple[str, float]]:
+    """The (operator, limit) clauses of `field.bound`."""
+    clauses = field.bound.split(" and ") if field.bound else []
+    return [(operator, float(limit)) for operator, limit in map(str.split, clauses)]
+
+
 def _check_number(field: Field, value: Any, where: str, base: Path) -> float:
     number = _finite_number(value, where)
-    if field.bound:
-        operator, limit = field.bound.split()
-        if not _BOUND_OPERATORS[operator][0](number, float(limit)):
+    for operator, limit in _bound_clauses(field):
+        if not _BOUND_OPERATORS[operator][0](number, limit):
             raise _Invalid(where, f"must be {field.bound}, got {_show(value)}")
     return number
 
@@ -391,6 +400,8 @@ _Check = Callable[[Field, Any, str, Path], Any]
 _BOUND_OPERATORS: dict[str, tuple[Callable[[float, float], bool], str]] = {
     ">": (lambda value, limit: value > limit, "exclusiveMinimum"),
     ">=": (lambda value, limit: value >= limit, "minimum"),
+    "<": (lambda value, limit: value < limit, "exclusiveMaximum"),
+    "<=": (lambda value, limit: value <= limit, "maximum"),
 }
 
 _JSON_POINT: dict[str, Any] = {
@@ -403,9 +414,8 @@ _JSON_POINT: dict[str, Any] = {
 
 def _json_number(field: Field) -> dict[str, Any]:
     schema: dict[str, Any] = {"type": "number"}
-    if field.bound:
-        operator, limit = field.bound.split()
-        schema[_BOUND_OPERATORS[operator][1]] = float(limit)
+    for operator, limit in _bound_clauses(field):
+        schema[_BOUND_OPERATORS[operator][1]] = limit
     return schema
 
 

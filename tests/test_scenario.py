@@ -124,13 +124,17 @@ MALFORMED: list[tuple[str, str, str]] = [
     ("turn-radius-negative", edited("clearance = 0.02", "clearance = 0.02\nturn_radius = -0.3"),
      "world.toml: planner.turn_radius: must be > 0, got -0.3"),
     ("resolution-zero", edited("clearance = 0.02", "clearance = 0.02\nresolution = 0"),
-     "world.toml: planner.resolution: must be > 0, got 0"),
+     "world.toml: planner.resolution: must be >= 0.0005 and <= 0.05, got 0"),
+    ("resolution-too-coarse", edited("clearance = 0.02", "clearance = 0.02\nresolution = 10"),
+     "world.toml: planner.resolution: must be >= 0.0005 and <= 0.05, got 10"),
     ("obstacle-radius-negative", edited("radius = 0.3", "radius = -0.2"),
      "world.toml: obstacles[1].radius: must be > 0, got -0.2"),
     ("obstacle-height-zero", edited("radius = 0.3", "radius = 0.3\nheight = 0"),
      "world.toml: obstacles[1].height: must be > 0, got 0"),
     ("timestep-zero", edited("timestep = 0.004", "timestep = 0"),
-     "world.toml: sim.timestep: must be > 0, got 0"),
+     "world.toml: sim.timestep: must be > 0 and <= 0.02, got 0"),
+    ("timestep-too-long", edited("timestep = 0.004", "timestep = 0.5"),
+     "world.toml: sim.timestep: must be > 0 and <= 0.02, got 0.5"),
     ("max-time-string", edited("max_time = 60.0", 'max_time = "60 s"'),
      'world.toml: sim.max_time: must be a number, got "60 s"'),
     ("method-unknown", edited('method = "exact"', 'method = "astar"'),
@@ -256,7 +260,7 @@ def test_error_carries_file_field_and_reason():
         parse_scenario(data, "w.toml")
     error = caught.value
     assert (error.file, error.field, error.reason) == ("w.toml", "sim.timestep",
-                                                       "must be > 0, got -1")  # fmt: skip
+                                                       "must be > 0 and <= 0.02, got -1")  # fmt: skip
     assert isinstance(error, ValueError)
 
 
