@@ -259,8 +259,8 @@ def test_error_carries_file_field_and_reason():
     with pytest.raises(ScenarioError) as caught:
         parse_scenario(data, "w.toml")
     error = caught.value
-    assert (error.file, error.field, error.reason) == ("w.toml", "sim.timestep",
-                                                       "must be > 0 and <= 0.02, got -1")  # fmt: skip
+    expected = ("w.toml", "sim.timestep", "must be > 0 and <= 0.02, got -1")
+    assert (error.file, error.field, error.reason) == expected
     assert isinstance(error, ValueError)
 
 
