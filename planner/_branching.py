@@ -131,14 +131,30 @@ class TreeBuilder:
 Avoid = Callable[[TreeBuilder, Origin, list[Segment], np.ndarray, int, int], bool]
 
 
+def _retry_upstream(builder: TreeBuilder, origin: Origin, obstacle: int, side: int) -> None:
+    """Aim at `obstacle` from the points the branch to `origin` came from, and further up
+    the tree, one generation at a time, until a tangent to it can be taken."""
+    seen = {origin.key}
+    generation = builder.predecessors(origin)
+    while generation:
+        seen.update(previous.key for previous in generation)
+        added = [tangent_branch(builder, previous, obstacle, side) for previous in generation]
+        if any(added):
+            return
+        generation = [
+            earlier
+            for previous in generation
+            for earlier in builder.predecessors(previous)
+            if earlier.key not in seen
+        ]
+
+
 def _branch_or_retry(builder: TreeBuilder, origin: Origin, obstacle: int, side: int) -> None:
     """Tangent to `obstacle` from `origin`; if none can be taken from where the branch
     landed (the landing point lies past it, in the notch of a wall), aim at `obstacle`
-    from the points the branch came from instead."""
-    if tangent_branch(builder, origin, obstacle, side):
-        return
-    for previous in builder.predecessors(origin):
-        tangent_branch(builder, previous, obstacle, side)
+    from where the branch came from instead."""
+    if not tangent_branch(builder, origin, obstacle, side):
+        _retry_upstream(builder, origin, obstacle, side)
 
 
 def _expand(builder: TreeBuilder, origin: Origin, avoid: Avoid) -> None:
@@ -163,8 +179,7 @@ def _expand(builder: TreeBuilder, origin: Origin, avoid: Avoid) -> None:
     blocker = field.first_hit(line_start, goal)
     for side in SIDES:
         if not avoid(builder, origin, prefix, line_start, blocker, side) and origin.on_circle:
-            for previous in builder.predecessors(origin):
-                tangent_branch(builder, previous, blocker, side)
+            _retry_upstream(builder, origin, blocker, side)
 
 
 def grow_tree(

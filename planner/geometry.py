@@ -144,7 +144,9 @@ def tangent_segment(c1, r1, s1, c2, r2, s2):
     offset = s2 * r2 - s1 * r1
     safe = np.where(dist > 0, dist, 1.0)
     k = offset / safe
-    valid = (dist > 0) & (np.abs(k) < 1.0)
+    # A point on the circle (as a start or goal may be) has one tangent: the point itself.
+    point_on_circle = ((r1 == 0) | (r2 == 0)) & (np.abs(k) <= 1.0 + 1e-9)
+    valid = (dist > 0) & ((np.abs(k) < 1.0) | point_on_circle)
     # Inner tangents of touching disks degenerate to the touching point: treat as a wall.
     inner = (s1 != s2) & (r1 > 0) & (r2 > 0)
     valid &= ~(inner & (dist <= r1 + r2 + CONTACT_TOL))

@@ -88,11 +88,12 @@ class ObstacleField:
         pairs = self.disks.overlapping_pairs()
         i, j = pairs[:, 0], pairs[:, 1]
         d = np.hypot(*(centers[j] - centers[i]).T)
-        # Of two disks that each contain the other up to the tolerance (duplicates), only the
-        # first is kept, instead of each one hiding the other.
-        twins = d + np.abs(radii[i] - radii[j]) <= CONTACT_TOL
-        circle = np.concatenate([j, i[~twins]])
-        other = np.concatenate([i, j[~twins]])
+        # Each disk of a pair blocks the arc of the other's circle that it covers; a disk
+        # inside another (touching it from within, or a duplicate) blocks none of it.
+        circle, other = np.concatenate([i, j]), np.concatenate([j, i])
+        spacing = np.concatenate([d, d])
+        inside = spacing + radii[other] <= radii[circle] + CONTACT_TOL
+        circle, other = circle[~inside], other[~inside]
         mid, half = covered_arcs(centers[circle], radii[circle], centers[other], radii[other])
         covers = half >= 0
         circle, mid, half = circle[covers], mid[covers], half[covers]

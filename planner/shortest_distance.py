@@ -67,9 +67,16 @@ def turn_onto(field, line_start, goal, obstacle: int, side: int, turn_radius: fl
     if rho < MIN_TURN_RADIUS:
         return None
     offset = -side * rho
-    along = cx - math.sqrt(max((radius + rho) ** 2 - (offset - cy) ** 2, 0.0))
+    reach = (radius + rho) ** 2 - (offset - cy) ** 2
+    if reach < 0:
+        return None  # the obstacle lies too far off the line for a turn to touch it
+    along = cx - math.sqrt(reach)
+    if along < -1e-12:
+        return None
     turn_start = p + max(along, 0.0) * u
     turn_center = turn_start + offset * normal
+    if abs(math.dist(turn_center, field.center(obstacle)) - (radius + rho)) > 1e-9:
+        return None
     contact = field.center(obstacle) + radius * (turn_center - field.center(obstacle)) / (
         radius + rho
     )

@@ -224,3 +224,41 @@ def test_disks_that_barely_overlap_are_a_wall(method, overlap):
     result = plan(Problem((0, 5), (0, -5), (Disk((-c, 0), 1.0), Disk((c, 0), 1.0))), method)
     assert result.found
     assert result.length > 10.5  # around the pair, never through the lens between them
+
+
+def test_shortest_distance_never_teleports_onto_an_obstacle_off_its_line():
+    # A turn retried onto an obstacle that is not on the line used to end far from it.
+    five = tuple(
+        Disk((2 * math.cos(a), 2 * math.sin(a)), 1.0) for a in np.arange(1, 6) * math.pi / 3
+    )
+    result = plan(Problem((0, 0), (-4, -3.2), five), "shortest-distance", turn_radius=0.05)
+    assert not result.found or result.trajectory.is_g1(), result.trajectory.g1_gaps()
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize(("start", "goal"), [((1, 0), (-3, 0)), ((3, 0), (-1, 0))])
+def test_a_start_or_goal_touching_an_inflated_obstacle_is_planned_from(method, start, goal):
+    result = plan(Problem(start, goal, (Disk((0, 0), 1.0),)), method)
+    assert result.found and result.trajectory.is_g1()
+    # Along the unit circle to the tangent toward the far point 3 m from its centre.
+    closed_form = math.pi / 2 + math.asin(1 / 3) + math.sqrt(8)
+    if method == "shortest-distance":
+        assert result.length >= closed_form - 1e-9
+    else:
+        assert result.length == pytest.approx(closed_form, rel=1e-9)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_disk_touching_another_from_inside_does_not_cut_its_boundary(method):
+    outer = Problem((-0.8, 2), (-0.8, -2), (Disk((0, 0), 1.0),))
+    nested = Problem((-0.8, 2), (-0.8, -2), (Disk((0, 0), 1.0), Disk((-0.5, 0), 0.5)))
+    assert plan(nested, method).length == pytest.approx(plan(outer, method).length, rel=1e-9)
+
+
+@pytest.mark.parametrize("method", ["tangent-graph", "shortest-distance"])
+def test_a_chain_of_disks_is_passed_by_aiming_from_further_back(method):
+    # Only the tangent from the start straight to the big disk gets round the chain.
+    chain = (Disk((2, 0), 1.0), Disk((0, 0), 0.5), Disk((1, 0), 0.5))
+    result = plan(Problem((-5, 0), (5, 0.3), chain), method)
+    assert result.found and result.trajectory.is_g1()
+    assert result.length >= plan(Problem((-5, 0), (5, 0.3), chain), "exact").length - 1e-9
