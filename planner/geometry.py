@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from planner._checks import finite, point
 from planner.errors import InvalidProblemError
 
 __all__ = [
@@ -54,13 +55,8 @@ class Disk:
     radius: float
 
     def __post_init__(self) -> None:
-        try:
-            x, y = (float(v) for v in self.center)
-            radius = float(self.radius)
-        except (TypeError, ValueError) as err:
-            raise InvalidProblemError(f"expected ([x, y], r), got {self!r}", "disk") from err
-        if not all(math.isfinite(v) for v in (x, y, radius)):
-            raise InvalidProblemError(f"must be finite, got center {self.center}", "disk")
+        x, y = point(self.center, "disk.center", InvalidProblemError)
+        radius = finite(self.radius, "disk.radius", InvalidProblemError)
         if radius <= 0:
             raise InvalidProblemError(f"must be > 0, got {radius}", "disk.radius")
         object.__setattr__(self, "center", (x, y))

@@ -3,27 +3,19 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
 
 import networkx as nx
 
+from planner._checks import finite, point
 from planner.errors import InvalidProblemError
 from planner.geometry import Disk
 from planner.trajectory import Trajectory
 
 __all__ = ["Plan", "PlanStatus", "Problem", "SearchTree"]
-
-
-def _finite_point(value: Any, name: str) -> tuple[float, float]:
-    try:
-        x, y = (float(v) for v in value)
-    except (TypeError, ValueError) as err:
-        raise InvalidProblemError(f"expected a point [x, y], got {value!r}", name) from err
-    if not (math.isfinite(x) and math.isfinite(y)):
-        raise InvalidProblemError(f"must be finite, got [{x}, {y}]", name)
-    return (x, y)
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,8 +38,12 @@ class Problem:
     inflation: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "start", _finite_point(self.start, "start"))
-        object.__setattr__(self, "goal", _finite_point(self.goal, "goal"))
+        object.__setattr__(self, "start", point(self.start, "start", InvalidProblemError))
+        object.__setattr__(self, "goal", point(self.goal, "goal", InvalidProblemError))
+        if isinstance(self.obstacles, Disk) or not isinstance(self.obstacles, Iterable):
+            raise InvalidProblemError(
+                f"expected a sequence of Disk, got {self.obstacles!r}", "obstacles"
+            )
         obstacles = tuple(self.obstacles)
         for index, disk in enumerate(obstacles):
             if not isinstance(disk, Disk):
@@ -55,15 +51,15 @@ class Problem:
                     f"expected a Disk, got {type(disk).__name__}", f"obstacles[{index}]"
                 )
         object.__setattr__(self, "obstacles", obstacles)
-        inflation = float(self.inflation)
-        if not (math.isfinite(inflation) and inflation >= 0):
+        inflation = finite(self.inflation, "inflation", InvalidProblemError)
+        if inflation < 0:
             raise InvalidProblemError(f"must be finite and >= 0, got {inflation}", "inflation")
         object.__setattr__(self, "inflation", inflation)
         if math.dist(self.start, self.goal) < 1e-9:
             raise InvalidProblemError(f"coincides with the start {list(self.start)}", "goal")
-        for name, point in (("start", self.start), ("goal", self.goal)):
+        for name, end in (("start", self.start), ("goal", self.goal)):
             for index, disk in enumerate(self.inflated_obstacles):
-                depth = -disk.signed_distance(point)
+                depth = -disk.signed_distance(end)
                 if depth > 1e-9:
                     raise InvalidProblemError(
                         f"lies {depth:.3g} m inside obstacles[{index}] "

@@ -16,7 +16,7 @@ from functools import partial
 import numpy as np
 
 from planner._branching import Origin, TreeBuilder, grow_tree, notch_blocker, tangent_branch
-from planner._options import count_at_least, positive_float
+from planner._checks import count_at_least, positive_float
 from planner.problem import Problem, SearchTree
 from planner.trajectory import Arc, Line, Trajectory
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from planner._branching import Origin, TreeBuilder, grow_tree, tangent_branch
-from planner._options import count_at_least
+from planner._checks import count_at_least
 from planner.problem import Problem, SearchTree
 from planner.trajectory import Trajectory
 

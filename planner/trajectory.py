@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from planner._checks import finite, point
 from planner.errors import InvalidTrajectoryError
 from planner.geometry import TAU, wrap_angle
 
@@ -20,23 +21,11 @@ G1_HEADING_TOL = 1e-6
 
 
 def _point(value: Any, field: str) -> tuple[float, float]:
-    try:
-        x, y = (float(v) for v in value)
-    except (TypeError, ValueError) as err:
-        raise InvalidTrajectoryError(f"{field}: expected a point [x, y], got {value!r}") from err
-    if not (math.isfinite(x) and math.isfinite(y)):
-        raise InvalidTrajectoryError(f"{field}: must be finite, got {value!r}")
-    return (x, y)
+    return point(value, field, InvalidTrajectoryError)
 
 
 def _finite(value: Any, field: str) -> float:
-    try:
-        number = float(value)
-    except (TypeError, ValueError) as err:
-        raise InvalidTrajectoryError(f"{field}: expected a number, got {value!r}") from err
-    if not math.isfinite(number):
-        raise InvalidTrajectoryError(f"{field}: must be finite, got {value!r}")
-    return number
+    return finite(value, field, InvalidTrajectoryError)
 
 
 @dataclass(frozen=True, slots=True)

@@ -2,6 +2,7 @@
 independent check of `exact` against polygon visibility graphs built with shapely."""
 
 import math
+import re
 
 import networkx as nx
 import numpy as np
@@ -262,3 +263,27 @@ def test_a_chain_of_disks_is_passed_by_aiming_from_further_back(method):
     result = plan(Problem((-5, 0), (5, 0.3), chain), method)
     assert result.found and result.trajectory.is_g1()
     assert result.length >= plan(Problem((-5, 0), (5, 0.3), chain), "exact").length - 1e-9
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        ({"obstacles": None}, "obstacles: expected a sequence of Disk"),
+        ({"obstacles": Disk((5, 5), 1)}, "obstacles: expected a sequence of Disk"),
+        ({"inflation": "abc"}, "inflation: expected a number, got 'abc'"),
+        ({"inflation": True}, "inflation: expected a number, got True"),
+        ({"start": "12"}, "start: expected a point"),
+        ({"start": {1: 0, 2: 0}}, "start: expected a point"),
+        ({"goal": (1, math.nan)}, "goal: must be finite, got nan"),
+    ],
+)
+def test_malformed_problems_are_refused_naming_the_field(arguments, message):
+    with pytest.raises(InvalidProblemError, match=re.escape(message)):
+        Problem(**{"start": (0, 0), "goal": (3, 0), **arguments})
+
+
+def test_a_disk_names_the_field_that_is_wrong():
+    with pytest.raises(InvalidProblemError, match=r"disk\.radius: must be finite, got nan"):
+        Disk((0, 0), math.nan)
+    with pytest.raises(InvalidProblemError, match=r"disk\.center: expected a point"):
+        Disk("12", 1.0)

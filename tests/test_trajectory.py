@@ -40,7 +40,7 @@ def test_json_round_trip_is_exact():
             {"type": "arc", "center": [0, 0], "radius": -1, "start_angle": 0, "sweep": 1},
             "radius: must be > 0",
         ),
-        ({"type": "line", "start": [0, "x"], "end": [1, 1]}, "start: expected a point"),
+        ({"type": "line", "start": [0, "x"], "end": [1, 1]}, "start: expected a number, got 'x'"),
         ({"type": "line", "start": [0, math.nan], "end": [1, 1]}, "start: must be finite"),
         ({"type": "arc", "center": [0, 0], "radius": 1}, "arc is missing 'start_angle'"),
     ],
