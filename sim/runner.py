@@ -6,6 +6,7 @@ so two runs of one scenario give the same JSON.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -113,8 +114,10 @@ class RunResult:
         Wall-clock time [s] of the simulation loop.
     realtime_factor : float or None
         Simulated time per wall-clock time.
-    plan_time_s, renderer : None
-        Filled in by callers that time the planning or render a video.
+    plan_time_s : float or None
+        Planning time [s] when `run` planned; None when it was handed the plan.
+    renderer : str or None
+        The renderer of a video made of the run; None without one.
     """
 
     scenario: str
@@ -234,6 +237,7 @@ def run(
     robot_radius = (
         scenario.robot.radius if scenario.robot.radius is not None else geometry.footprint_radius
     )
+    planned_here = plan is None
     if plan is None:
         problem = scenario.problem(robot_radius)
         plan = planner.plan(problem, method or scenario.planner.method, **scenario.planner.options)
@@ -241,13 +245,15 @@ def run(
     if not (math.isfinite(limit) and limit > 0):
         raise ValueError(f"max_time: must be finite and > 0, got {max_time}")
     if not plan.found or plan.trajectory is None:
-        return RunResult(
+        result = RunResult(
             scenario=scenario.name, method=plan.method, status="no_path", arrival_time=None,
             ideal_time=None, planned_length=None, driven_length=0.0, contacts=(),
             min_clearance=None, max_cross_track_error=None, rms_cross_track_error=None,
             steps=0, wall_time=0.0, realtime_factor=None,
         )  # fmt: skip
-    return _simulate(scenario, plan, geometry, limit, observer, gains, stop_on_contact)
+    else:
+        result = _simulate(scenario, plan, geometry, limit, observer, gains, stop_on_contact)
+    return dataclasses.replace(result, plan_time_s=plan.plan_time) if planned_here else result
 
 
 def _simulate(

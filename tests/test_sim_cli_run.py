@@ -97,3 +97,13 @@ def test_an_output_folder_that_does_not_exist_is_refused_before_running(tmp_path
     code = main(["run", str(path), flag, str(tmp_path / "missing" / "out.json")])
     assert code == ExitCode.BAD_INPUT
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_video_and_out_naming_the_same_file_is_bad_input(tmp_path, capsys):
+    same = tmp_path / "run.mp4"
+    code = main(
+        ["run", str(PAPER / "tree_of_paths.toml"), "--video", str(same), "--out", str(same)]
+    )
+    assert code == 2
+    assert capsys.readouterr().err.strip() == f"testbed run: --out and --video both name {same}"
+    assert not same.exists()

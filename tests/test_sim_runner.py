@@ -151,7 +151,7 @@ def test_two_runs_are_identical_but_for_the_wall_clock():
     first = _result(path, "shortest-distance").to_json()
     second = run(load_scenario(path), "shortest-distance").to_json()
     for document in (first, second):
-        del document["wall_time"], document["realtime_factor"]
+        del document["wall_time"], document["realtime_factor"], document["plan_time_s"]
     assert first == second
 
 
@@ -174,7 +174,7 @@ def test_the_json_holds_every_result_field():
     document = result.to_json()
     assert set(document) == RESULT_KEYS
     assert document["status"] in STATUSES
-    assert document["plan_time_s"] is None and document["renderer"] is None
+    assert document["plan_time_s"] > 0 and document["renderer"] is None
     assert json.loads(json.dumps(document, allow_nan=False)) == document
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 from sim.cli._common import (
@@ -117,6 +118,9 @@ def run(args: argparse.Namespace) -> ExitCode:
             check_video_options(video, args.video_size, args.fps, args.camera, args.renderer)
         except VideoError as err:
             print(f"testbed run: {err}", file=sys.stderr)
+            return ExitCode.BAD_INPUT
+        if args.out is not None and os.path.realpath(args.out) == os.path.realpath(video):
+            print(f"testbed run: --out and --video both name {video}", file=sys.stderr)
             return ExitCode.BAD_INPUT
     scenario = load_scenario(args.scenario)
     from sim.runner import run as run_scenario
