@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import shapely
 from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, Polygon
 from worlds import problems
 
@@ -119,9 +120,9 @@ def _clearance(problem, trajectory):
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(problems())
-def test_every_method_returns_a_g1_collision_free_path_and_exact_is_shortest(problem):
-    results = {m: plan(problem, m) for m in METHODS}
+@given(problems(), st.floats(0.02, 1.0))
+def test_every_method_returns_a_g1_collision_free_path_and_exact_is_shortest(problem, turn_radius):
+    results = {m: plan(problem, m, turn_radius=turn_radius) for m in METHODS}
     exact = results["exact"]
     for method, result in results.items():
         if not result.found:
