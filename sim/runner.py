@@ -234,13 +234,9 @@ def run(
         If the method or a planner option is invalid.
     """
     geometry = load_robot_geometry(scenario.robot.urdf)
-    robot_radius = (
-        scenario.robot.radius if scenario.robot.radius is not None else geometry.footprint_radius
-    )
     planned_here = plan is None
     if plan is None:
-        problem = scenario.problem(robot_radius)
-        plan = planner.plan(problem, method or scenario.planner.method, **scenario.planner.options)
+        plan = scenario.plan(method)
     limit = float(scenario.sim.max_time if max_time is None else max_time)
     if not (math.isfinite(limit) and limit > 0):
         raise ValueError(f"max_time: must be finite and > 0, got {max_time}")

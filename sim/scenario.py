@@ -642,6 +642,19 @@ class Scenario:
         """
         return _problem(self, robot_radius, str(self.path), "goal.position")
 
+    def plan(self, method: str | None = None) -> planner.Plan:
+        """Plan this scenario with `method` (default: its own) and its planner options.
+
+        Raises
+        ------
+        ScenarioError
+            If the URDF cannot be read, or the start or goal lies inside an obstacle.
+        planner.PlannerError
+            If `method` is unknown.
+        """
+        problem = self.problem(self.robot_radius())
+        return planner.plan(problem, method or self.planner.method, **self.planner.options)
+
     def with_goal(self, position: Point) -> Scenario:
         """The same scenario with the goal moved to `position` [m], as a comparison does."""
         try:

@@ -1159,7 +1159,6 @@ def record(
     >>> record(scenario, "run.mp4").renderer  # doctest: +SKIP
     'egl'
     """
-    import planner
     from sim.controller import reference_for
     from sim.robot import load_robot_geometry
     from sim.runner import run
@@ -1171,8 +1170,7 @@ def record(
     )
     planned_here = plan is None
     if plan is None:
-        problem = scenario.problem(robot_radius)
-        plan = planner.plan(problem, method or scenario.planner.method, **scenario.planner.options)
+        plan = scenario.plan(method)
     if not plan.found or plan.trajectory is None:
         result = run(scenario, plan=plan, max_time=max_time, gains=gains)  # no_path
         return dataclasses.replace(result, plan_time_s=plan.plan_time) if planned_here else result

@@ -216,8 +216,7 @@ def plan_scenario(scenario: Scenario, method: str | None = None) -> planner.Plan
     ScenarioError
         If the robot footprint cannot be read from its URDF.
     """
-    problem = scenario.problem(scenario.robot_radius())
-    return planner.plan(problem, method or scenario.planner.method, **scenario.planner.options)
+    return scenario.plan(method)
 
 
 def require_path(scenario: Scenario, plan: planner.Plan) -> None:
