@@ -10,6 +10,7 @@ import numpy as np
 from planner.geometry import (
     CONTACT_TOL,
     TAU,
+    Disk,
     DiskSet,
     arc_min_distances,
     covered_arcs,
@@ -20,7 +21,7 @@ from planner.geometry import (
 from planner.problem import Problem
 from planner.trajectory import Arc, Line
 
-__all__ = ["PINCH_TOL", "Leave", "ObstacleField"]
+__all__ = ["DUPLICATE_FRACTION", "PINCH_TOL", "Leave", "ObstacleField", "merge_near_duplicates"]
 
 #: A segment or arc passing closer than this [m] to the touching point of two disks is taken
 #: to slip between them, and is blocked.
@@ -60,6 +61,55 @@ def _segment_enters(px, py, dx, dy, centers, radii) -> bool:
     return bool((wx * wx + wy * wy < reach * reach).any())
 
 
+#: Disks whose centres and radii differ by less than this fraction of their radius are
+#: planned around as one: their smallest enclosing disk. Closer than that, each one's
+#: tolerance band hides the points where a path would pass from one boundary to the other.
+DUPLICATE_FRACTION = 1e-3
+
+
+def _near_duplicate_pairs(disks: DiskSet, pairs: np.ndarray) -> np.ndarray:
+    i, j = pairs[:, 0], pairs[:, 1]
+    spread = np.hypot(*(disks.centers[i] - disks.centers[j]).T)
+    spread += np.abs(disks.radii[i] - disks.radii[j])
+    return pairs[spread <= DUPLICATE_FRACTION * np.maximum(disks.radii[i], disks.radii[j])]
+
+
+def merge_near_duplicates(disks) -> list[Disk]:
+    """`disks` with each group of near-duplicates replaced by its smallest enclosing disk.
+
+    Examples
+    --------
+    >>> merged = merge_near_duplicates([Disk((0, 0), 1), Disk((1e-4, 0), 1), Disk((5, 0), 1)])
+    >>> [(round(d.center[0], 6), round(d.radius, 6)) for d in merged]
+    [(5e-05, 1.00005), (5.0, 1.0)]
+    """
+    merged = list(disks)
+    while True:
+        found = DiskSet(merged)
+        near = _near_duplicate_pairs(found, found.overlapping_pairs())
+        if not len(near):
+            return merged
+        i, j = near[0]
+        merged[i] = _enclosing(merged[i], merged[j])
+        del merged[j]
+
+
+def _enclosing(a: Disk, b: Disk) -> Disk:
+    """The smallest disk containing disks `a` and `b`."""
+    d = math.dist(a.center, b.center)
+    if d + b.radius <= a.radius:
+        return a
+    if d + a.radius <= b.radius:
+        return b
+    radius = 0.5 * (d + a.radius + b.radius)
+    t = (radius - a.radius) / d
+    center = (
+        a.center[0] + t * (b.center[0] - a.center[0]),
+        a.center[1] + t * (b.center[1] - a.center[1]),
+    )
+    return Disk(center, radius)
+
+
 class ObstacleField:
     """The problem's inflated disks with their overlaps precomputed.
 
@@ -83,9 +133,12 @@ class ObstacleField:
 
     def __init__(self, problem: Problem) -> None:
         self.disks = DiskSet(problem.inflated_obstacles)
+        pairs = self.disks.overlapping_pairs()
+        if len(_near_duplicate_pairs(self.disks, pairs)):
+            self.disks = DiskSet(merge_near_duplicates(problem.inflated_obstacles))
+            pairs = self.disks.overlapping_pairs()
         n = len(self.disks)
         centers, radii = self.disks.centers, self.disks.radii
-        pairs = self.disks.overlapping_pairs()
         i, j = pairs[:, 0], pairs[:, 1]
         d = np.hypot(*(centers[j] - centers[i]).T)
         # Each disk of a pair blocks the arc of the other's circle that it covers; a disk

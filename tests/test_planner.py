@@ -288,3 +288,12 @@ def test_a_disk_names_the_field_that_is_wrong():
         Disk((0, 0), math.nan)
     with pytest.raises(InvalidProblemError, match=r"disk\.center: expected a point"):
         Disk("12", 1.0)
+
+
+@pytest.mark.parametrize("offset", [0.0, 1e-7, 1e-6, 1e-4, 4e-4])
+@pytest.mark.parametrize("method", METHODS)
+def test_near_duplicate_disks_are_planned_around_as_one(method, offset):
+    single = plan(Problem((-3, 0), (3, 0), (Disk((0, 0), 1.0),)), method).length
+    pair = plan(Problem((-3, 0), (3, 0), (Disk((0, 0), 1.0), Disk((offset, 0), 1.0))), method)
+    assert pair.found and pair.trajectory.is_g1()
+    assert single <= pair.length <= single + 2 * offset + 1e-9
