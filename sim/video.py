@@ -29,13 +29,14 @@ import os
 import shutil
 import sys
 import tempfile
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from sim._quiet import silenced
 from sim.cli._common import output_target
 
 __all__ = [
@@ -440,42 +441,6 @@ def follow_camera(x: float, y: float, width: int, height: int) -> Camera:
 # --- rendering ---------------------------------------------------------------------------------
 
 
-@contextlib.contextmanager
-def _stdout_to_stderr() -> Iterator[None]:
-    """Send what C code prints on standard output to standard error meanwhile.
-
-    The EGL plugin prints its OpenGL vendor and version on stdout, which belongs to the
-    command's own output.
-    """
-    try:
-        stdout = sys.__stdout__.fileno() if sys.__stdout__ else 1
-        stderr = sys.__stderr__.fileno() if sys.__stderr__ else 2
-        saved = os.dup(stdout)
-    except (OSError, ValueError):
-        yield
-        return
-    flush = _c_flush()
-    try:
-        sys.stdout.flush()
-        flush()
-        os.dup2(stderr, stdout)
-        yield
-    finally:
-        flush()
-        os.dup2(saved, stdout)
-        os.close(saved)
-
-
-def _c_flush():
-    try:
-        import ctypes
-
-        libc = ctypes.CDLL(None)
-        return lambda: libc.fflush(None)
-    except (OSError, AttributeError):
-        return lambda: None
-
-
 def _egl_plugin_path() -> str | None:
     spec = importlib.util.find_spec("eglRenderer")
     return spec.origin if spec is not None and spec.origin else None
@@ -529,7 +494,7 @@ class FrameRenderer:
         if renderer in ("auto", "egl"):
             path = _egl_plugin_path()
             if path is not None:
-                with _stdout_to_stderr():
+                with silenced(1, 2):
                     self._plugin = pybullet.loadPlugin(
                         path, "_eglRendererPlugin", physicsClientId=self._client
                     )
@@ -611,7 +576,7 @@ class FrameRenderer:
         as ``getCameraImage`` returns them."""
         p = self._p
         self._sync_copies()
-        call = contextlib.nullcontext() if not self._first else _stdout_to_stderr()
+        call = contextlib.nullcontext() if not self._first else silenced(1)
         with call:
             _, _, rgba, depth, _ = p.getCameraImage(
                 camera.width, camera.height, camera.view, camera.projection,
@@ -1185,7 +1150,7 @@ def record(
         expected_duration=min(reference.duration + 0.5, limit),
     )  # fmt: skip
     try:
-        with _stdout_to_stderr():
+        with silenced(1):
             result = run(
                 scenario, plan=plan, max_time=max_time, observer=recorder, gains=gains,
                 stop_on_contact=stop_on_contact,

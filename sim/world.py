@@ -8,13 +8,13 @@ from __future__ import annotations
 import contextlib
 import importlib
 import math
-import os
 import sys
 from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
 
+from sim._quiet import silenced
 from sim.robot import RobotBody, RobotGeometry, load_robot
 
 __all__ = ["DEFAULT_OBSTACLE_HEIGHT", "DEFAULT_TIMESTEP", "ObstacleContact", "World"]
@@ -25,17 +25,8 @@ def _import_pybullet():
     command's diagnostics stay one line."""
     if "pybullet" in sys.modules:
         return sys.modules["pybullet"]
-    sys.stderr.flush()
-    saved = os.dup(2)
-    try:
-        with open(os.devnull, "wb") as devnull:
-            os.dup2(devnull.fileno(), 2)
-            try:
-                return importlib.import_module("pybullet")
-            finally:
-                os.dup2(saved, 2)
-    finally:
-        os.close(saved)
+    with silenced(2):
+        return importlib.import_module("pybullet")
 
 
 pybullet = _import_pybullet()
