@@ -5,6 +5,7 @@ each result streamed as one JSON line to a file that a stopped sweep resumes fro
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import glob
 import json
 import multiprocessing
@@ -570,38 +571,49 @@ def sweep(
     statuses: Counter[str] = Counter(
         finished[job.id].get("status", ERROR) for job in jobs if job.id in finished
     )
+    created = not path.exists()
     try:
         handle = open(path, "a", encoding="utf-8")  # noqa: SIM115 (closed below)
     except OSError as error:
         raise SweepError(f"cannot write {path}: {error.strerror}") from error
-    with (
-        handle,
-        tqdm(
-            total=len(jobs),
-            initial=len(jobs) - len(todo),
-            unit="run",
-            desc="sweep",
-            file=sys.stderr,
-            disable=not progress,
-            dynamic_ncols=True,
-        ) as bar,
-    ):
+    try:
+        with (
+            handle,
+            tqdm(
+                total=len(jobs),
+                initial=len(jobs) - len(todo),
+                unit="run",
+                desc="sweep",
+                file=sys.stderr,
+                disable=not progress,
+                dynamic_ncols=True,
+            ) as bar,
+        ):
 
-        def record(result: dict[str, Any]) -> None:
-            try:
-                handle.write(json.dumps(result, allow_nan=False) + "\n")
-                handle.flush()
-            except OSError as error:
-                raise SweepError(f"cannot write {path}: {error.strerror}") from error
-            new[result["id"]] = result
-            statuses[result["status"]] += 1
-            bar.set_postfix_str(", ".join(f"{k} {n}" for k, n in statuses.items()), refresh=False)
-            bar.update()
+            def record(result: dict[str, Any]) -> None:
+                try:
+                    handle.write(json.dumps(result, allow_nan=False) + "\n")
+                    handle.flush()
+                except OSError as error:
+                    raise SweepError(f"cannot write {path}: {error.strerror}") from error
+                new[result["id"]] = result
+                statuses[result["status"]] += 1
+                bar.set_postfix_str(
+                    ", ".join(f"{k} {n}" for k, n in statuses.items()), refresh=False
+                )
+                bar.update()
 
-        if todo:
-            if scheduler is not None:
-                _run_dask(todo, scheduler, record)
-            else:
-                _run_local(todo, workers, record)
+            if todo:
+                if scheduler is not None:
+                    _run_dask(todo, scheduler, record)
+                else:
+                    _run_local(todo, workers, record)
+    except BaseException:
+        # A sweep that fails before its first result (a scheduler out of reach) leaves no
+        # empty results file behind.
+        if created and not new:
+            with contextlib.suppress(OSError):
+                path.unlink()
+        raise
     records = tuple(finished.get(job.id) or new[job.id] for job in jobs)
     return SweepReport(jobs=len(jobs), resumed=len(jobs) - len(todo), records=records)

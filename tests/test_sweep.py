@@ -485,3 +485,13 @@ def test_without_dask_the_scheduler_option_says_what_to_install(tmp_path, capsys
                  "--out", str(tmp_path / "s.jsonl"), "--no-progress"])  # fmt: skip
     err = capsys.readouterr().err
     assert code == 1 and err.count("\n") == 1 and "pip install .[dask]" in err
+
+
+def test_a_scheduler_out_of_reach_fails_and_leaves_no_results_file(tmp_path):
+    import dask
+
+    out = tmp_path / "results.jsonl"
+    jobs = make_jobs(generated_worlds(SMALL, 2), ["exact"])
+    with dask.config.set({"distributed.comm.timeouts.connect": "1s"}), pytest.raises(SweepError):
+        sweep(jobs, out, scheduler="tcp://127.0.0.1:9", progress=False)
+    assert not out.exists()
