@@ -23,10 +23,11 @@ import tempfile
 import time
 from pathlib import Path
 
+from sim._quiet import silenced
 from sim.robot import load_robot_geometry
 from sim.runner import run
 from sim.scenario import load_scenario
-from sim.video import FrameRenderer, VideoRecorder, _stdout_to_stderr, overview_camera, record
+from sim.video import FrameRenderer, VideoRecorder, overview_camera, record
 from sim.world import World
 
 SCENARIO = Path(__file__).resolve().parent.parent / "scenarios" / "paper" / "shortest_path.toml"
@@ -105,7 +106,7 @@ def main(argv=None) -> None:
     for renderer in renderers():
         for size in SIZES:
             # The EGL plugin prints its OpenGL details on stdout, where this table goes.
-            with _stdout_to_stderr():
+            with silenced(1):
                 render_rate, frame_rate = render_rates(scenario, renderer, size, args.frames)
             label = f"{size[0]}x{size[1]}"
             print(f"{renderer:<9} {label:<9} {render_rate:10.1f} {frame_rate:10.1f}")
