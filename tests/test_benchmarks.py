@@ -1,0 +1,23 @@
+"""Every benchmark script starts and explains itself (they are run by hand, not by CI)."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+BENCHMARKS = sorted((Path(__file__).resolve().parents[1] / "benchmarks").glob("[!_]*.py"))
+
+
+def test_the_benchmarks_are_there():
+    names = {path.stem for path in BENCHMARKS}
+    assert {"plan_scaling", "sim_throughput", "render", "sweep"} <= names
+
+
+@pytest.mark.parametrize("script", BENCHMARKS, ids=lambda path: path.stem)
+def test_a_benchmark_prints_its_help(script):
+    done = subprocess.run(
+        [sys.executable, str(script), "--help"], capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("usage:")
