@@ -107,3 +107,14 @@ def test_video_and_out_naming_the_same_file_is_bad_input(tmp_path, capsys):
     assert code == 2
     assert capsys.readouterr().err.strip() == f"testbed run: --out and --video both name {same}"
     assert not same.exists()
+
+
+def test_a_cruise_speed_beyond_the_wheels_is_reported_and_capped(tmp_path, capsys):
+    fast = tmp_path / "fast.toml"
+    text = (PAPER / "tree_of_paths.toml").read_text().replace("speed = 0.8", "speed = 100.0")
+    assert "speed = 100.0" in text
+    fast.write_text(text)
+    assert main(["run", str(fast)]) == 0
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"testbed run: warning: {fast}: robot.speed 100 m/s is more than")
+    assert err.endswith("the robot cruises at 0.891 m/s")

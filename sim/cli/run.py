@@ -110,6 +110,20 @@ def summary(result) -> str:
     )
 
 
+def _warn_if_too_fast(scenario) -> None:
+    """Say so when the wheels cannot reach the scenario's cruise speed."""
+    from sim.controller import WHEEL_SPEED_HEADROOM
+    from sim.robot import load_robot_geometry
+
+    cruise = WHEEL_SPEED_HEADROOM * load_robot_geometry(scenario.robot.urdf).max_wheel_rim_speed
+    if scenario.robot.speed > cruise:
+        print(
+            f"testbed run: warning: {scenario.path}: robot.speed {scenario.robot.speed:g} m/s "
+            f"is more than the wheels allow; the robot cruises at {cruise:.3g} m/s",
+            file=sys.stderr,
+        )
+
+
 def run(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed run``."""
     video = args.video
@@ -123,6 +137,7 @@ def run(args: argparse.Namespace) -> ExitCode:
             print(f"testbed run: --out and --video both name {video}", file=sys.stderr)
             return ExitCode.BAD_INPUT
     scenario = load_scenario(args.scenario)
+    _warn_if_too_fast(scenario)
     from sim.runner import run as run_scenario
 
     if video is None:
