@@ -49,9 +49,6 @@ class _Fan:
     lengths: np.ndarray
     to_goal: np.ndarray
 
-    def take(self, rows: np.ndarray) -> _Fan:
-        return _Fan(*(getattr(self, name)[rows] for name in self.__slots__))
-
 
 #: Tangents are checked at once against the disks nearest both their ends; most blocked
 #: tangents are blocked there, and the rest are checked lazily when popped.

@@ -21,10 +21,8 @@ __all__ = [
     "Disk",
     "DiskSet",
     "arc_min_distances",
-    "blocked_intervals",
     "covered_arcs",
     "free_sweep",
-    "point_in_intervals",
     "segment_distances",
     "segments_enter_disks",
     "tangent_segment",
@@ -255,30 +253,6 @@ def covered_arcs(center, radius, centers, radii, tol: float = CONTACT_TOL):
     half = np.where(kappa < 1.0, np.arccos(np.clip(kappa, -1.0, 1.0)), -1.0)
     half = np.where(kappa <= -1.0, math.pi, half)
     return np.arctan2(rel[..., 1], rel[..., 0]), half
-
-
-def blocked_intervals(center, radius, centers, radii, tol: float = CONTACT_TOL):
-    """Angular intervals of the circle (`center`, `radius`) that lie inside the given disks.
-
-    Returns
-    -------
-    mid, half_width : ndarray
-        One interval ``[mid - half_width, mid + half_width]`` [rad] per disk that covers part
-        of the circle. A half width of pi or more means the whole circle is covered.
-    """
-    centers = np.asarray(centers, dtype=float).reshape(-1, 2)
-    mid, half = covered_arcs(center, radius, centers, radii, tol)
-    covers = half >= 0
-    return mid[covers], half[covers]
-
-
-def point_in_intervals(angle, mid, half) -> np.ndarray:
-    """True where `angle` [rad] lies inside any interval; broadcasts over `angle`."""
-    angle = np.asarray(angle, dtype=float)
-    if len(mid) == 0:
-        return np.zeros(angle.shape, dtype=bool)
-    gap = np.abs(wrap_angle(angle[..., None] - mid))
-    return (gap <= half).any(axis=-1)
 
 
 def free_sweep(angle: float, side: int, mid, half) -> float:

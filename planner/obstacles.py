@@ -14,6 +14,7 @@ from planner.geometry import (
     DiskSet,
     arc_min_distances,
     covered_arcs,
+    free_sweep,
     segment_distances,
     segment_entry,
     tangent_segment,
@@ -216,10 +217,7 @@ class ObstacleField:
 
     def free_sweep(self, i: int, angle: float, side: int) -> float:
         """How far [rad] one can walk along circle `i` from `angle` on `side`."""
-        if len(self.mid[i]) == 0:
-            return TAU
-        edge = self.mid[i] - side * self.half[i]
-        return float(((side * (edge - angle)) % TAU).min())
+        return free_sweep(angle, side, self.mid[i], self.half[i])
 
     def first_blocker_of_walk(self, i: int, angle: float, side: int) -> int:
         """The neighbour disk a walk along circle `i` from `angle` on `side` runs into."""

@@ -7,14 +7,15 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from planner import Problem
 from planner.geometry import (
     Disk,
     arc_min_distances,
-    blocked_intervals,
-    point_in_intervals,
+    covered_arcs,
     segment_distances,
     tangent_segment,
 )
+from planner.obstacles import ObstacleField
 from planner.trajectory import Arc
 
 
@@ -91,14 +92,16 @@ def test_arc_min_distance_matches_dense_sampling(start, sweep, points):
     assert exact == pytest.approx(sampled.min(axis=1), abs=arc.length / 20000 + 1e-9)
 
 
-def test_blocked_interval_of_two_overlapping_unit_circles():
-    mid, half = blocked_intervals((0, 0), 1.0, [[1.0, 0.0]], [1.0], tol=0.0)
+def test_covered_arc_of_two_overlapping_unit_circles():
+    mid, half = covered_arcs((0, 0), 1.0, [[1.0, 0.0]], [1.0], tol=0.0)
     assert mid.tolist() == pytest.approx([0.0])
     assert half.tolist() == pytest.approx([math.pi / 3])  # intersection points at +-60 deg
-    assert point_in_intervals(0.5, mid, half)
-    assert not point_in_intervals(1.2, mid, half)
+    field = ObstacleField(Problem((-3, 0), (3, 3), (Disk((0, 0), 1.0), Disk((1, 0), 1.0))))
+    assert field.boundary_blocked([0], [0.5])[0]
+    assert not field.boundary_blocked([0], [1.2])[0]
 
 
-def test_blocked_intervals_of_contained_and_containing_disks():
-    mid, half = blocked_intervals((0, 0), 1.0, [[0.1, 0.0], [0.2, 0.0]], [5.0, 0.1])
-    assert len(mid) == 1 and half[0] >= math.pi  # the big disk covers the whole circle
+def test_covered_arcs_of_contained_and_containing_disks():
+    _, half = covered_arcs((0, 0), 1.0, [[0.1, 0.0], [0.2, 0.0]], [5.0, 0.1])
+    assert half[0] >= math.pi  # the big disk covers the whole circle
+    assert half[1] == -1.0  # the small one, inside, covers none of it
