@@ -51,9 +51,7 @@ def ten_second_scenario():
 
 def render_rates(scenario, renderer: str, size: tuple[int, int], frames: int) -> tuple:
     """(frames/s of getCameraImage, frames/s of whole video frames) for one renderer."""
-    from sim.cli._common import plan_scenario
-
-    trajectory = plan_scenario(scenario).trajectory
+    trajectory = scenario.plan().trajectory
     geometry = load_robot_geometry(scenario.robot.urdf)
     poses = trajectory.sample(trajectory.length / frames)
     with World(scenario.sim.timestep, scenario.obstacles) as world:

@@ -258,7 +258,7 @@ def test_an_unexpected_error_keeps_its_traceback(world, monkeypatch):
     def broken(scenario, method=None):
         raise KeyError("a bug")
 
-    monkeypatch.setattr("sim.cli.plan.plan_scenario", broken)
+    monkeypatch.setattr("sim.scenario.Scenario.plan", broken)
     with pytest.raises(KeyError, match="a bug"):
         main(["plan", "world.toml"])
 

@@ -28,7 +28,6 @@ __all__ = [
     "exit_code_for",
     "exit_codes_markdown",
     "output_target",
-    "plan_scenario",
     "require_path",
 ]
 
@@ -206,17 +205,6 @@ def add_output_argument(
     parser.add_argument(
         flag, type=_output_path(suffix), metavar="FILE", required=required, help=help
     )
-
-
-def plan_scenario(scenario: Scenario, method: str | None = None) -> planner.Plan:
-    """Plan `scenario` with `method` (default: its own) and its planner options.
-
-    Raises
-    ------
-    ScenarioError
-        If the robot footprint cannot be read from its URDF.
-    """
-    return scenario.plan(method)
 
 
 def require_path(scenario: Scenario, plan: planner.Plan) -> None:

@@ -13,7 +13,6 @@ from sim.cli._common import (
     add_output_argument,
     add_scenario_argument,
     atomic_write_text,
-    plan_scenario,
     require_path,
 )
 from sim.scenario import Scenario, load_scenario
@@ -63,7 +62,7 @@ def _count(number: int, noun: str) -> str:
 def run(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed plan``."""
     scenario = load_scenario(args.scenario)
-    plan = plan_scenario(scenario, args.method)
+    plan = scenario.plan(args.method)
     require_path(scenario, plan)
     text = json.dumps(plan_document(scenario, plan), indent=2, allow_nan=False) + "\n"
     if args.out is not None:

@@ -16,7 +16,6 @@ from sim.cli._common import (
     add_output_argument,
     add_scenario_argument,
     atomic_write_bytes,
-    plan_scenario,
     require_path,
 )
 from sim.scenario import Scenario, load_scenario
@@ -152,7 +151,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed plot``."""
     scenario = load_scenario(args.scenario)
-    plan = plan_scenario(scenario, args.method)
+    plan = scenario.plan(args.method)
     atomic_write_bytes(args.out, render_plan(scenario, plan))
     require_path(scenario, plan)
     return ExitCode.OK
