@@ -23,12 +23,12 @@ import tempfile
 import time
 from pathlib import Path
 
-from sim._quiet import silenced
-from sim.robot import load_robot_geometry
-from sim.runner import run
-from sim.scenario import load_scenario
-from sim.video import FrameRenderer, VideoRecorder, overview_camera, record
-from sim.world import World
+from sim.core.quiet import silenced
+from sim.core.robot import load_robot_geometry
+from sim.core.runner import run
+from sim.core.scenario import load_scenario
+from sim.core.world import World
+from sim.media.video import FrameRenderer, VideoRecorder, overview_camera, record
 
 SCENARIO = Path(__file__).resolve().parent.parent / "scenarios" / "paper" / "shortest_path.toml"
 SIZES = ((320, 240), (640, 480))

@@ -18,10 +18,10 @@ import time
 import networkx as nx
 
 from planner import Line, Plan, PlanStatus, SearchTree, Trajectory
-from sim.robot import load_robot_geometry
-from sim.runner import run
-from sim.scenario import parse_scenario
-from sim.world import World
+from sim.core.robot import load_robot_geometry
+from sim.core.runner import run
+from sim.core.scenario import parse_scenario
+from sim.core.world import World
 
 CORRIDOR_LENGTH = 8.0  # [m]
 CORRIDOR_HALF_WIDTH = 0.6  # [m], from the path to the nearest cylinder axis

@@ -1,11 +1,11 @@
 """Runs per minute of a local sweep with 1 and 2 worker processes, on one job list.
 
 The job list is `--worlds` random worlds of the default generator, run with the exact
-planner. Each measurement is the whole `sim.sweep.sweep` call, pool start-up included, into
-a fresh results file; the results of every worker count must be identical. "Workers busy"
-is the CPU time the workers used over their wall time: below 100 %, other processes shared
-the cores. The ceiling is the speed-up of a pure-Python loop run side by side in as many
-processes, the most any work gets from this machine at that moment.
+planner. Each measurement is the whole `sim.experiments.sweep.sweep` call, pool start-up
+included, into a fresh results file; the results of every worker count must be identical.
+"Workers busy" is the CPU time the workers used over their wall time: below 100 %, other
+processes shared the cores. The ceiling is the speed-up of a pure-Python loop run side by side
+in as many processes, the most any work gets from this machine at that moment.
 
 Usage::
 
@@ -22,8 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from sim.generate import WorldSpec
-from sim.sweep import TIMING_KEYS, generated_worlds, make_jobs, sweep
+from sim.experiments.generate import WorldSpec
+from sim.experiments.sweep import TIMING_KEYS, generated_worlds, make_jobs, sweep
 
 
 def _spin(iterations: int) -> float:

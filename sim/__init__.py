@@ -16,12 +16,12 @@ from typing import Any
 __all__ = ["STATUSES", "RunResult", "Scenario", "World", "load_scenario", "run"]
 
 _HOME = {
-    "STATUSES": "sim.runner",
-    "RunResult": "sim.runner",
-    "run": "sim.runner",
-    "World": "sim.world",
-    "Scenario": "sim.scenario",
-    "load_scenario": "sim.scenario",
+    "STATUSES": "sim.core.runner",
+    "RunResult": "sim.core.runner",
+    "run": "sim.core.runner",
+    "World": "sim.core.world",
+    "Scenario": "sim.core.scenario",
+    "load_scenario": "sim.core.scenario",
 }
 
 

@@ -1,11 +1,33 @@
-"""The error every unusable input file raises: one line ``FILE: FIELD: what is wrong``."""
+"""The testbed's one error taxonomy: every expected error derives from one of three bases.
+
+`BadInputError` (an input the user can fix), `FailureError` (the work could not be done) and
+`NoPathError` (no collision-free path exists). The command line maps each base to its exit
+code in one table; anything else is a bug and keeps its traceback.
+"""
 
 from __future__ import annotations
 
-__all__ = ["InputFileError"]
+__all__ = [
+    "BadInputError",
+    "FailureError",
+    "InputFileError",
+    "NoPathError",
+    "OutputError",
+    "TestbedError",
+]
 
 
-class InputFileError(ValueError):
+class TestbedError(Exception):
+    """Base of every error the testbed expects; ``str()`` is one line for the user."""
+
+    __test__ = False  # not a pytest test class, despite its name
+
+
+class BadInputError(TestbedError, ValueError):
+    """An input that cannot be used: a scenario, a baseline, an option, an argument."""
+
+
+class InputFileError(BadInputError):
     """An input file that cannot be used; ``str()`` is one line ``FILE: FIELD: what is wrong``.
 
     Attributes
@@ -29,3 +51,15 @@ class InputFileError(ValueError):
         self.file = file
         self.field = field
         self.reason = reason
+
+
+class FailureError(TestbedError):
+    """The work could not be done for a reason the user can act on."""
+
+
+class OutputError(FailureError):
+    """An output file could not be written."""
+
+
+class NoPathError(TestbedError):
+    """No collision-free path reaches the goal."""

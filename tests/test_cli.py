@@ -19,8 +19,10 @@ import pytest
 
 import planner
 from sim.cli import COMMANDS, _common, build_parser, main
-from sim.cli._common import ExitCode, OutputError, atomic_write_bytes, atomic_write_text
-from sim.scenario import FIELDS, SECTIONS, json_schema, schema_markdown
+from sim.cli._common import ExitCode
+from sim.core.output import atomic_write_bytes, atomic_write_text
+from sim.core.scenario import FIELDS, SECTIONS, json_schema, schema_markdown
+from sim.errors import OutputError
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -158,7 +160,7 @@ def test_plot_without_a_path_still_draws_the_tree_and_exits_3(tmp_path, monkeypa
 
 
 def test_plot_draws_arcs_as_arcs():
-    from sim.cli.plot import segment_points
+    from sim.media.figures import segment_points
 
     arc = planner.Arc((1.0, 2.0), 0.5, 0.0, -3.0)
     points = segment_points(arc)
@@ -258,7 +260,7 @@ def test_an_unexpected_error_keeps_its_traceback(world, monkeypatch):
     def broken(scenario, method=None):
         raise KeyError("a bug")
 
-    monkeypatch.setattr("sim.scenario.Scenario.plan", broken)
+    monkeypatch.setattr("sim.core.scenario.Scenario.plan", broken)
     with pytest.raises(KeyError, match="a bug"):
         main(["plan", "world.toml"])
 
@@ -366,15 +368,15 @@ def test_wheel_ships_the_robot_and_the_scenarios(tmp_path):
     clean = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     where = subprocess.run(
         [str(python), "-c",
-         "import sim.cli, sim.scenario, scenarios.paper as p; from pathlib import Path; "
-         "print(Path(sim.scenario.__file__).parent); print(Path(p.__file__).parent)"],
+         "import sim.cli, sim.core.scenario, scenarios.paper as p; from pathlib import Path; "
+         "print(Path(sim.core.scenario.__file__).parent); print(Path(p.__file__).parent)"],
         cwd=elsewhere, env=clean, capture_output=True, text=True, check=True,
     ).stdout.split()  # fmt: skip
     site = environment.resolve()
     assert all(Path(p).resolve().is_relative_to(site) for p in where), where
     bundled = sorted(Path(where[1]).glob("*.toml"))
     assert bundled, "no scenario ships in scenarios/paper"
-    assert (Path(where[0]).parent / "assets" / "diffbot.urdf").is_file()
+    assert (Path(where[0]).parent.parent / "assets" / "diffbot.urdf").is_file()
 
     for scenario in bundled:
         result = subprocess.run(

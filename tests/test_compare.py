@@ -12,11 +12,11 @@ from pathlib import Path
 
 import pytest
 
-import sim.compare
+import sim.experiments.compare
 from sim.cli import main
 from sim.cli.compare import CSV_NAME, PNG_NAME
-from sim.compare import CSV_COLUMNS, PAPER_METHODS, compare, paper_findings
-from sim.scenario import load_scenario
+from sim.core.scenario import load_scenario
+from sim.experiments.compare import CSV_COLUMNS, PAPER_METHODS, compare, paper_findings
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_SCENARIO = ROOT / "scenarios" / "paper" / "comparison.toml"
@@ -242,5 +242,5 @@ def test_a_target_no_path_reaches_exits_3_after_writing_the_files(small):
 
 
 def test_the_docstring_examples_hold():
-    result = doctest.testmod(sim.compare)
+    result = doctest.testmod(sim.experiments.compare)
     assert result.attempted >= 3 and result.failed == 0

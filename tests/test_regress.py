@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from sim import regress
 from sim.cli import main
-from sim.runner import Contact, RunResult
+from sim.core.runner import Contact, RunResult
+from sim.experiments import regress
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -9,8 +9,8 @@ import pytest
 
 import planner
 from sim.cli import main
-from sim.robot import DEFAULT_URDF, load_robot_geometry
-from sim.scenario import (
+from sim.core.robot import DEFAULT_URDF, load_robot_geometry
+from sim.core.scenario import (
     FIELDS,
     ScenarioError,
     load_scenario,

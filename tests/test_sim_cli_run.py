@@ -105,7 +105,7 @@ def test_video_and_out_naming_the_same_file_is_bad_input(tmp_path, capsys):
         ["run", str(PAPER / "tree_of_paths.toml"), "--video", str(same), "--out", str(same)]
     )
     assert code == 2
-    assert capsys.readouterr().err.strip() == f"testbed run: --out and --video both name {same}"
+    assert capsys.readouterr().err.strip() == f"testbed: --out and --video both name {same}"
     assert not same.exists()
 
 

@@ -9,14 +9,14 @@ import pytest
 
 from planner import Arc, Line, Trajectory
 from planner.dda import dda
-from sim.controller import (
+from sim.core.controller import (
     WHEEL_SPEED_HEADROOM,
     Reference,
     TrackingController,
     reference_for,
     speed_profile,
 )
-from sim.robot import load_robot_geometry
+from sim.core.robot import load_robot_geometry
 
 GEOMETRY = load_robot_geometry()
 HALF_TRACK = 0.5 * GEOMETRY.track_width

@@ -9,7 +9,7 @@ import numpy as np
 import pybullet
 import pytest
 
-from sim.robot import (
+from sim.core.robot import (
     DEFAULT_URDF,
     RobotDescriptionError,
     load_robot,

@@ -13,8 +13,8 @@ import pytest
 
 import planner
 from planner import Line, Plan, PlanStatus, SearchTree, Trajectory
-from sim.runner import STATUSES, RunResult, run
-from sim.scenario import load_scenario, parse_scenario
+from sim.core.runner import STATUSES, RunResult, run
+from sim.core.scenario import load_scenario, parse_scenario
 
 PAPER = Path(__file__).resolve().parents[1] / "scenarios" / "paper"
 SCENARIOS = sorted(PAPER.glob("*.toml"))

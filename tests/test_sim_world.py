@@ -12,8 +12,8 @@ import pybullet
 import pytest
 
 from planner import Disk
-from sim.robot import load_robot_geometry
-from sim.world import World
+from sim.core.robot import load_robot_geometry
+from sim.core.world import World
 
 
 @pytest.fixture(scope="module")
@@ -172,7 +172,7 @@ def test_visuals_are_added_once():
 def test_importing_the_world_prints_nothing():
     # pybullet announces its build time on stderr; a command's diagnostics must stay one line.
     done = subprocess.run(
-        [sys.executable, "-c", "import sim.world"],
+        [sys.executable, "-c", "import sim.core.world"],
         cwd=Path(__file__).resolve().parents[1], capture_output=True, text=True, check=True,
     )  # fmt: skip
     assert done.stdout == "" and done.stderr == ""

@@ -16,10 +16,10 @@ import pytest
 
 import planner
 from sim.cli import main
-from sim.generate import GenerateError, WorldSpec
-from sim.robot import DEFAULT_URDF
-from sim.scenario import ScenarioError, load_scenario
-from sim.sweep import (
+from sim.core.robot import DEFAULT_URDF
+from sim.core.scenario import ScenarioError, load_scenario
+from sim.experiments.generate import GenerateError, WorldSpec
+from sim.experiments.sweep import (
     ERROR,
     TIMING_KEYS,
     FileWorld,

@@ -17,10 +17,11 @@ import pytest
 
 import planner
 from planner import Line, Plan, PlanStatus, SearchTree, Trajectory
-from sim.robot import load_robot_geometry
-from sim.runner import run
-from sim.scenario import parse_scenario
-from sim.video import (
+from sim.core.robot import load_robot_geometry
+from sim.core.runner import run
+from sim.core.scenario import parse_scenario
+from sim.core.world import World
+from sim.media.video import (
     CONTACT_RGB,
     PATH_RGB,
     Camera,
@@ -33,7 +34,6 @@ from sim.video import (
     parse_size,
     record,
 )
-from sim.world import World
 
 DURATION = 1.5  # [s] of simulated time per run: the runs time out here
 OBSTACLE = {"center": [1.0, 0.45], "radius": 0.25}

@@ -64,8 +64,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     previous = signal.signal(signal.SIGTERM, _interrupt)
     try:
         return int(args.handler(args))
-    except KeyboardInterrupt:
-        print("testbed: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as stop:
+        detail = f"; {stop}" if str(stop) else ""
+        print(f"testbed: interrupted{detail}", file=sys.stderr)
         return ExitCode.INTERRUPTED
     except BrokenPipeError:
         # The reader went away (``testbed schema | head``); silence the flush at exit too.

@@ -1,33 +1,25 @@
-"""What the ``testbed`` commands share: exit codes, the mapping of errors to them, atomic
-file writes and the common arguments."""
+"""What the ``testbed`` commands share: exit codes, the one table that maps errors to them,
+and the common arguments."""
 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import os
-import tempfile
 from enum import IntEnum
 from pathlib import Path
 
 import planner
-from sim.errors import InputFileError
-from sim.scenario import Scenario
+from sim.core.scenario import Scenario
+from sim.errors import BadInputError, FailureError, NoPathError
 
 __all__ = [
     "EXIT_CODE_MEANINGS",
-    "CommandError",
     "ExitCode",
-    "NoPathError",
-    "OutputError",
     "add_method_argument",
     "add_output_argument",
     "add_scenario_argument",
-    "atomic_write_bytes",
-    "atomic_write_text",
     "exit_code_for",
     "exit_codes_markdown",
-    "output_target",
     "require_path",
 ]
 
@@ -52,24 +44,12 @@ EXIT_CODE_MEANINGS: dict[ExitCode, str] = {
 }
 
 
-class CommandError(Exception):
-    """A command could not do its work for a reason the user can act on; exit code 1."""
-
-
-class OutputError(CommandError):
-    """An output file could not be written."""
-
-
-class NoPathError(Exception):
-    """No path reaches the goal; exit code 3."""
-
-
 # The first matching class gives the code; anything not listed is a bug and keeps its traceback.
 _ERROR_EXIT_CODES: tuple[tuple[type[Exception], ExitCode], ...] = (
     (NoPathError, ExitCode.NO_PATH),
-    (InputFileError, ExitCode.BAD_INPUT),
+    (BadInputError, ExitCode.BAD_INPUT),
     (planner.PlannerError, ExitCode.BAD_INPUT),
-    (CommandError, ExitCode.FAILURE),
+    (FailureError, ExitCode.FAILURE),
 )
 
 
@@ -91,70 +71,6 @@ def exit_codes_markdown() -> str:
     """The exit codes as a Markdown table, as the README shows them."""
     rows = [f"| {int(code)} | {meaning} |" for code, meaning in EXIT_CODE_MEANINGS.items()]
     return "\n".join(["| Code | Meaning |", "| --- | --- |", *rows]) + "\n"
-
-
-def _current_umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def output_target(path: str | os.PathLike[str]) -> tuple[Path, bool]:
-    """The file that writing `path` replaces, and whether it must be written in place.
-
-    A symlink is followed, so that its target is replaced rather than the link. A device or
-    a FIFO (``/dev/null``) cannot be replaced by a rename: it is written in place.
-    """
-    target = Path(os.path.realpath(path))
-    in_place = target.exists() and not target.is_file() and not target.is_dir()
-    return target, in_place
-
-
-def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
-    """Write `data` to `path` whole or not at all.
-
-    The bytes go to a temporary file in the same folder, which then replaces `path` in one
-    rename; on any failure the temporary file is removed and `path` is left as it was. A
-    symlink's target is replaced; a device such as ``/dev/null`` is written in place.
-
-    Raises
-    ------
-    OutputError
-        If the file cannot be written.
-    """
-    target, in_place = output_target(path)
-    if in_place:
-        try:
-            with open(target, "wb") as handle:
-                handle.write(data)
-        except OSError as err:
-            raise OutputError(f"cannot write {os.fspath(path)}: {err.strerror}") from err
-        return
-    try:
-        descriptor, temporary = tempfile.mkstemp(
-            dir=target.parent, prefix=f".{target.name}.", suffix=".part"
-        )
-    except OSError as err:
-        raise OutputError(f"cannot write {os.fspath(path)}: {err.strerror}") from err
-    try:
-        with os.fdopen(descriptor, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        # mkstemp makes the file private; give it the mode a plain open() would.
-        os.chmod(temporary, 0o666 & ~_current_umask())
-        os.replace(temporary, target)
-    except BaseException as err:
-        with contextlib.suppress(OSError):
-            os.unlink(temporary)
-        if isinstance(err, OSError):
-            raise OutputError(f"cannot write {os.fspath(path)}: {err.strerror}") from err
-        raise
-
-
-def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
-    """Write `text` as UTF-8 to `path` whole or not at all (see `atomic_write_bytes`)."""
-    atomic_write_bytes(path, text.encode("utf-8"))
 
 
 def add_scenario_argument(parser: argparse.ArgumentParser) -> None:

@@ -12,10 +12,10 @@ from sim.cli._common import (
     add_method_argument,
     add_output_argument,
     add_scenario_argument,
-    atomic_write_text,
     require_path,
 )
-from sim.scenario import Scenario, load_scenario
+from sim.core.output import atomic_write_text
+from sim.core.scenario import Scenario, load_scenario
 
 __all__ = ["plan_document", "register", "summary"]
 

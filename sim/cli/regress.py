@@ -8,8 +8,9 @@ import math
 import sys
 from pathlib import Path
 
-from sim import regress
-from sim.cli._common import ExitCode, add_output_argument, atomic_write_bytes
+from sim.cli._common import ExitCode, add_output_argument
+from sim.core.output import atomic_write_bytes
+from sim.experiments import regress
 
 __all__ = ["DEFAULT_BASELINE", "DEFAULT_SCENARIOS", "register"]
 
@@ -106,10 +107,9 @@ def run(args: argparse.Namespace) -> ExitCode:
     cases = regress.cases_for(args.scenario or [DEFAULT_SCENARIOS], root)
     try:
         baseline = regress.read_baseline(baseline_path)
-    except regress.BaselineError as err:
+    except regress.BaselineError:
         if not (args.update and not baseline_path.exists()):
-            print(f"testbed: {err}", file=sys.stderr)
-            return ExitCode.BAD_INPUT
+            raise
         baseline = regress.Baseline()
     current = regress.versions()
     if not args.update:

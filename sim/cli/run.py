@@ -8,16 +8,15 @@ import os
 import sys
 
 from sim.cli._common import (
-    CommandError,
     ExitCode,
-    OutputError,
     add_method_argument,
     add_output_argument,
     add_scenario_argument,
-    atomic_write_text,
 )
-from sim.scenario import load_scenario
-from sim.video import (
+from sim.core.output import atomic_write_text
+from sim.core.scenario import load_scenario
+from sim.errors import BadInputError, FailureError, OutputError
+from sim.media.video import (
     CAMERAS,
     DEFAULT_FPS,
     DEFAULT_SIZE,
@@ -85,7 +84,7 @@ def _video_size(text: str) -> tuple[int, int]:
 
 
 def summary(result) -> str:
-    """One line on a `sim.runner.RunResult`."""
+    """One line on a `sim.core.runner.RunResult`."""
     head = f"{result.scenario}: {result.method} {result.status}"
     if result.status == "no_path":
         return f"{head}; nothing simulated"
@@ -112,8 +111,8 @@ def summary(result) -> str:
 
 def _warn_if_too_fast(scenario) -> None:
     """Say so when the wheels cannot reach the scenario's cruise speed."""
-    from sim.controller import WHEEL_SPEED_HEADROOM
-    from sim.robot import load_robot_geometry
+    from sim.core.controller import WHEEL_SPEED_HEADROOM
+    from sim.core.robot import load_robot_geometry
 
     cruise = WHEEL_SPEED_HEADROOM * load_robot_geometry(scenario.robot.urdf).max_wheel_rim_speed
     if scenario.robot.speed > cruise:
@@ -128,22 +127,17 @@ def run(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed run``."""
     video = args.video
     if video is not None:
-        try:
-            check_video_options(video, args.video_size, args.fps, args.camera, args.renderer)
-        except VideoError as err:
-            print(f"testbed run: {err}", file=sys.stderr)
-            return ExitCode.BAD_INPUT
+        check_video_options(video, args.video_size, args.fps, args.camera, args.renderer)
         if args.out is not None and os.path.realpath(args.out) == os.path.realpath(video):
-            print(f"testbed run: --out and --video both name {video}", file=sys.stderr)
-            return ExitCode.BAD_INPUT
+            raise BadInputError(f"--out and --video both name {video}")
     scenario = load_scenario(args.scenario)
     _warn_if_too_fast(scenario)
-    from sim.runner import run as run_scenario
+    from sim.core.runner import run as run_scenario
 
     if video is None:
         result = run_scenario(scenario, args.method)
     else:
-        from sim.video import record
+        from sim.media.video import record
 
         try:
             result = record(
@@ -151,7 +145,7 @@ def run(args: argparse.Namespace) -> ExitCode:
                 camera=args.camera, renderer=args.renderer,
             )  # fmt: skip
         except RendererUnavailableError as err:
-            raise CommandError(str(err)) from err
+            raise FailureError(str(err)) from err
         except OSError as err:
             raise OutputError(f"cannot write {video}: {err.strerror or err}") from err
     if args.out is not None:

@@ -6,7 +6,7 @@ import argparse
 import json
 
 from sim.cli._common import ExitCode
-from sim.scenario import json_schema, schema_markdown
+from sim.core.scenario import json_schema, schema_markdown
 
 __all__ = ["register"]
 

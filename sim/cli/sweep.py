@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 
 import planner
 from sim.cli._common import ExitCode, add_output_argument
-from sim.generate import GenerateError, WorldSpec
+from sim.errors import FailureError
+from sim.experiments.generate import WorldSpec
 
 __all__ = ["register"]
 
@@ -178,7 +178,7 @@ def _world_spec(args: argparse.Namespace) -> WorldSpec:
 
 
 def _jobs(args: argparse.Namespace):
-    from sim.sweep import SourceError, expand_sources, generated_worlds, make_jobs
+    from sim.experiments.sweep import SourceError, expand_sources, generated_worlds, make_jobs
 
     if args.generate is None:
         flags = [flag for key, flag in _GENERATOR_OPTIONS.items() if getattr(args, key) is not None]
@@ -195,7 +195,7 @@ def _jobs(args: argparse.Namespace):
 
 def run(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed sweep``."""
-    from sim.sweep import SourceError, SweepError, summary_table, sweep
+    from sim.experiments.sweep import summary_table, sweep
 
     try:
         report = sweep(
@@ -206,29 +206,18 @@ def run(args: argparse.Namespace) -> ExitCode:
             resume=args.resume,
             progress=not args.no_progress,
         )
-    except (SourceError, GenerateError) as error:
-        print(f"testbed: {error}", file=sys.stderr)
-        return ExitCode.BAD_INPUT
-    except SweepError as error:
-        print(f"testbed: {error}", file=sys.stderr)
-        return ExitCode.FAILURE
-    except KeyboardInterrupt:
-        print(
-            f"testbed: interrupted; the finished runs are in {args.out}, and --resume does "
-            "the rest",
-            file=sys.stderr,
-        )
-        return ExitCode.INTERRUPTED
+    except KeyboardInterrupt as stop:
+        raise KeyboardInterrupt(
+            f"the finished runs are in {args.out}, and --resume does the rest"
+        ) from stop
     print(
         f"{report.jobs} runs: {report.jobs - report.resumed} now, {report.resumed} from an "
         f"earlier sweep; results in {args.out}"
     )
     print(summary_table(report.summary()), end="")
     if report.errors:
-        print(
-            f"testbed: {report.errors} runs raised an error; see the lines with "
-            f'"status": "error" in {args.out}',
-            file=sys.stderr,
+        raise FailureError(
+            f"{report.errors} runs raised an error; see the lines with "
+            f'"status": "error" in {args.out}'
         )
-        return ExitCode.FAILURE
     return ExitCode.OK

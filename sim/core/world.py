@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim._quiet import silenced
-from sim.robot import RobotBody, RobotGeometry, load_robot
+from sim.core.quiet import silenced
+from sim.core.robot import RobotBody, RobotGeometry, load_robot
 
 __all__ = ["DEFAULT_OBSTACLE_HEIGHT", "DEFAULT_TIMESTEP", "ObstacleContact", "World"]
 

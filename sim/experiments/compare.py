@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import planner
 from planner.trajectory import Trajectory
-from sim.scenario import Scenario, ScenarioError
+from sim.core.scenario import Scenario, ScenarioError
 
 __all__ = [
     "CSV_COLUMNS",
@@ -22,13 +22,14 @@ __all__ = [
     "ComparisonRow",
     "PaperFinding",
     "compare",
+    "findings_markdown",
     "paper_findings",
 ]
 
 #: The paper's two algorithms, as (tangent visibility graph, its shortest-distance modification).
 PAPER_METHODS: tuple[str, str] = ("tangent-graph", "shortest-distance")
 
-#: A row's status: the run's (see `sim.runner.STATUSES`), or ``planned`` for a path that was
+#: A row's status: the run's (see `sim.core.runner.STATUSES`), or ``planned`` for a path that was
 #: found but not simulated.
 STATUSES: tuple[str, ...] = ("arrived", "collided", "timeout", "no_path", "planned")
 
@@ -283,7 +284,7 @@ def compare(
         The methods to compare, in order; default ``compare.methods``. A repeated name counts
         once.
     simulate : bool
-        Drive each path in the PyBullet simulation (`sim.runner.run`) for the arrival and
+        Drive each path in the PyBullet simulation (`sim.core.runner.run`) for the arrival and
         ideal times; without it only the plans are compared.
     repeats : int
         Plan each target and method this many times and report the fastest planning time
@@ -308,7 +309,7 @@ def compare(
     --------
     One disk across the line to the goal: each method goes around it on either side.
 
-    >>> from sim.scenario import parse_scenario
+    >>> from sim.core.scenario import parse_scenario
     >>> data = {"robot": {"start": [0, 0], "radius": 0.15}, "goal": {"position": [4, 0]},
     ...         "obstacles": [{"center": [2, 0.1], "radius": 0.5}],
     ...         "compare": {"targets": [[4, 0], [4, 1]]}}
@@ -335,7 +336,7 @@ def compare(
         raise ValueError(f"repeats: must be an integer >= 1, got {repeats!r}")
     if simulate:
         # pybullet is imported only when a robot is driven.
-        from sim.runner import run
+        from sim.core.runner import run
     else:
         run = None
     radius = scenario.robot_radius()
@@ -393,3 +394,25 @@ def _row(scenario, problem, number, method, repeats, run) -> ComparisonRow:
         contacts=contacts,
         trajectory=plan.trajectory,
     )
+
+
+def findings_markdown(findings) -> str:
+    """The paper's findings per target (`PaperFinding`) as a Markdown table."""
+
+    def mark(value: bool | None) -> str:
+        return "–" if value is None else ("yes" if value else "**no**")
+
+    lines = [
+        "| Target | TG path ≤ SD | TG arrival ≤ SD | SD fewer paths | SD fewer nodes |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for finding in findings:
+        cells = (
+            f"T{finding.target}",
+            mark(finding.shorter_path),
+            mark(finding.earlier_arrival),
+            mark(finding.fewer_paths),
+            mark(finding.fewer_nodes),
+        )
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"

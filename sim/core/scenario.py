@@ -529,7 +529,7 @@ def parse_scenario(data: Mapping[str, Any], path: str | os.PathLike[str]) -> Sce
     >>> parse_scenario(data, "world.toml")
     Traceback (most recent call last):
     ...
-    sim.scenario.ScenarioError: world.toml: obstacles[0].radius: must be > 0, got -0.2
+    sim.core.scenario.ScenarioError: world.toml: obstacles[0].radius: must be > 0, got -0.2
     """
     source = os.fspath(path)
     base = Path(source).parent
@@ -689,12 +689,12 @@ def _check_reachable(scenario: Scenario, source: str) -> None:
 
 def _robot_module(source: str):
     try:
-        return importlib.import_module("sim.robot")
+        return importlib.import_module("sim.core.robot")
     except ModuleNotFoundError as err:
-        if err.name != "sim.robot":
+        if err.name != "sim.core.robot":
             raise
         raise ScenarioError(
-            source, "robot.urdf", "the URDF reader sim.robot is not installed"
+            source, "robot.urdf", "the URDF reader sim.core.robot is not installed"
         ) from err
 
 

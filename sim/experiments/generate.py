@@ -13,7 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from sim.scenario import FIELDS, Scenario, parse_scenario
+from sim.core.scenario import FIELDS, Scenario, parse_scenario
+from sim.errors import BadInputError
 
 __all__ = ["GenerateError", "WorldSpec"]
 
@@ -29,14 +30,14 @@ _MAX_DRAWS = 10_000
 _DEFAULT_CLEARANCE = next(f for f in FIELDS if f.name == "planner.clearance").default_value
 
 
-class GenerateError(ValueError):
+class GenerateError(BadInputError):
     """Generator parameters that are invalid, or a world that cannot be drawn with them."""
 
 
 @functools.cache
 def _footprint_radius() -> float:
     """Footprint radius [m] of the bundled robot, which generated worlds use."""
-    from sim.robot import DEFAULT_URDF, load_robot_geometry
+    from sim.core.robot import DEFAULT_URDF, load_robot_geometry
 
     return float(load_robot_geometry(DEFAULT_URDF).footprint_radius)
 
@@ -181,7 +182,7 @@ class WorldSpec:
         ------
         GenerateError
             As `data` does.
-        sim.scenario.ScenarioError
+        sim.core.scenario.ScenarioError
             If the document fails validation (a bug of this module).
         """
         data = self.data(index)

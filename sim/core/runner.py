@@ -18,9 +18,9 @@ import numpy as np
 import planner
 from planner.geometry import arc_min_distances, segment_distances
 from planner.trajectory import Arc, Trajectory
-from sim.controller import Gains, TrackingController, reference_for
-from sim.robot import RobotGeometry, load_robot_geometry
-from sim.world import World
+from sim.core.controller import Gains, TrackingController, reference_for
+from sim.core.robot import RobotGeometry, load_robot_geometry
+from sim.core.world import World
 
 __all__ = ["STATUSES", "Contact", "RobotState", "RunResult", "cross_track_errors", "run"]
 
@@ -204,7 +204,7 @@ def run(
 
     Parameters
     ----------
-    scenario : sim.scenario.Scenario
+    scenario : sim.core.scenario.Scenario
         The scenario.
     method : str, optional
         Planning method; default the scenario's ``planner.method``.
@@ -228,7 +228,7 @@ def run(
 
     Raises
     ------
-    sim.scenario.ScenarioError
+    sim.core.scenario.ScenarioError
         If the robot's URDF cannot be read or the start or goal lies in an obstacle.
     planner.PlannerError
         If the method or a planner option is invalid.

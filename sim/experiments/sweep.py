@@ -23,8 +23,9 @@ import numpy as np
 from tqdm import tqdm
 
 import planner
-from sim.generate import WorldSpec
-from sim.scenario import FIELDS, Scenario, load_scenario
+from sim.core.scenario import FIELDS, Scenario, load_scenario
+from sim.errors import BadInputError, FailureError
+from sim.experiments.generate import WorldSpec
 
 __all__ = [
     "ERROR",
@@ -62,12 +63,12 @@ _JOBS_PER_WORKER = 2
 _POOL_CONTEXT = multiprocessing.get_context("spawn")
 
 
-class SweepError(Exception):
-    """A sweep that cannot go on, such as an unreachable Dask scheduler; exit code 1."""
+class SweepError(FailureError):
+    """A sweep that cannot go on, such as an unreachable Dask scheduler."""
 
 
-class SourceError(SweepError, ValueError):
-    """A source, method or results file that the sweep cannot use; exit code 2."""
+class SourceError(BadInputError):
+    """A source, method or results file that the sweep cannot use."""
 
 
 # --- worlds and jobs ---------------------------------------------------------------------
@@ -143,7 +144,7 @@ def expand_sources(sources: Iterable[str]) -> list[FileWorld]:
     ------
     SourceError
         If a folder holds no scenario or a pattern matches no file.
-    sim.scenario.ScenarioError
+    sim.core.scenario.ScenarioError
         If a file is missing or invalid.
     """
     paths: dict[str, None] = {}
@@ -167,7 +168,7 @@ def generated_worlds(spec: WorldSpec, count: int) -> list[GeneratedWorld]:
 
     Raises
     ------
-    sim.generate.GenerateError
+    sim.experiments.generate.GenerateError
         If the first world cannot be drawn (later ones that fail become error results).
     SourceError
         If `count` is not a positive integer.
@@ -233,7 +234,7 @@ def run_job(job: Job) -> dict[str, Any]:
     "status": "error", "error": "<ExceptionType>: <message>"}``.
     """
     try:
-        from sim.runner import run
+        from sim.core.runner import run
 
         result = run(job.world.load(), job.method)
         record = {"id": job.id, "world": job.world.name, **result.to_json()}

@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sim.errors import BadInputError
+
 __all__ = [
     "DEFAULT_URDF",
     "LinkFriction",
@@ -33,7 +35,7 @@ DEFAULT_URDF: Path = Path(str(resources.files("assets").joinpath("diffbot.urdf")
 _RIM_SAMPLES = 360
 
 
-class RobotDescriptionError(ValueError):
+class RobotDescriptionError(BadInputError):
     """A URDF that does not describe a two-wheeled differential-drive robot.
 
     The message names the file and the element at fault.

@@ -15,7 +15,7 @@ import numpy as np
 
 from planner.dda import DDAPath, dda
 from planner.trajectory import Trajectory
-from sim.robot import RobotGeometry
+from sim.core.robot import RobotGeometry
 
 __all__ = [
     "HEADING_TOLERANCE",
@@ -173,7 +173,7 @@ def speed_profile(
     Examples
     --------
     >>> from planner import Line
-    >>> from sim.robot import load_robot_geometry
+    >>> from sim.core.robot import load_robot_geometry
     >>> line = Trajectory([Line((0, 0), (2, 0))])
     >>> profile = speed_profile(line, dda(line), load_robot_geometry(), speed=0.5, accel=1.0)
     >>> round(profile.ideal_time, 3)  # 2 m at 0.5 m/s, plus 0.5 s lost speeding up and braking

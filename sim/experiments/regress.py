@@ -15,9 +15,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from sim.cli._common import atomic_write_text
+from sim.core.output import atomic_write_text
+from sim.core.scenario import Scenario, ScenarioError, load_scenario
 from sim.errors import InputFileError
-from sim.scenario import Scenario, ScenarioError, load_scenario
 
 __all__ = [
     "BASELINE_FORMAT",
@@ -69,7 +69,7 @@ class BaselineError(InputFileError):
 
 @dataclass(frozen=True, slots=True)
 class Outcome:
-    """What a baseline records of one run: the part of a `sim.runner.RunResult` that is
+    """What a baseline records of one run: the part of a `sim.core.runner.RunResult` that is
     compared.
 
     Attributes
@@ -92,7 +92,7 @@ class Outcome:
 
     @classmethod
     def of(cls, result: Any) -> Outcome:
-        """The outcome of the `sim.runner.RunResult` `result`."""
+        """The outcome of the `sim.core.runner.RunResult` `result`."""
         return cls(result.status, result.arrival_time, len(result.contacts))
 
     def to_json(self) -> dict[str, Any]:
@@ -135,7 +135,7 @@ class Case:
         The scenario's path relative to the baseline's folder, ``/``-separated.
     method : str
         Planning method.
-    scenario : sim.scenario.Scenario
+    scenario : sim.core.scenario.Scenario
         The loaded scenario.
     """
 
@@ -260,11 +260,11 @@ def run_cases(cases: Sequence[Case], progress: bool = True) -> list[Any]:
 
     Returns
     -------
-    list of sim.runner.RunResult
+    list of sim.core.runner.RunResult
     """
     from tqdm import tqdm
 
-    from sim.runner import run
+    from sim.core.runner import run
 
     results = []
     bar = tqdm(
@@ -326,7 +326,7 @@ def compare(
     ----------
     cases : sequence of Case
         The runs.
-    results : sequence of sim.runner.RunResult
+    results : sequence of sim.core.runner.RunResult
         Their results, in the same order.
     baseline : Baseline
         What they are compared against.
@@ -459,7 +459,7 @@ def write_baseline(path: str | os.PathLike[str], baseline: Baseline) -> None:
 
     Raises
     ------
-    sim.cli._common.OutputError
+    sim.errors.OutputError
         If the file cannot be written.
     """
     atomic_write_text(path, baseline_json(baseline))
@@ -533,7 +533,7 @@ class _InvalidEntry(Exception):
 
 
 def _parse_outcome(entry: Any) -> Outcome:
-    from sim.runner import STATUSES
+    from sim.core.runner import STATUSES
 
     if not isinstance(entry, dict):
         raise _InvalidEntry("", "must be an object with status, arrival_time and contacts")

@@ -36,8 +36,9 @@ from typing import Any
 
 import numpy as np
 
-from sim._quiet import silenced
-from sim.cli._common import output_target
+from sim.core.output import output_target
+from sim.core.quiet import silenced
+from sim.errors import BadInputError, FailureError
 
 __all__ = [
     "CAMERAS",
@@ -121,11 +122,11 @@ _GUARD_BAND = 3.0
 _FAR_DEPTH = 1.0 - 1e-6
 
 
-class VideoError(ValueError):
+class VideoError(BadInputError):
     """An invalid video option (size, frame rate, camera, renderer or file name)."""
 
 
-class RendererUnavailableError(RuntimeError):
+class RendererUnavailableError(FailureError):
     """The renderer asked for cannot be used here (the EGL plugin did not load)."""
 
 
@@ -410,7 +411,7 @@ def overview_camera(scenario, trajectory, robot_radius: float, width: int, heigh
 
     Parameters
     ----------
-    scenario : sim.scenario.Scenario
+    scenario : sim.core.scenario.Scenario
         The scenario.
     trajectory : planner.Trajectory or None
         The planned path.
@@ -447,7 +448,7 @@ def _egl_plugin_path() -> str | None:
 
 
 class FrameRenderer:
-    """Renders frames of one `sim.world.World`, the ground left as background.
+    """Renders frames of one `sim.core.world.World`, the ground left as background.
 
     Create it once the world holds its obstacles and robot (a run's observer does so at its
     first call), and before the world's ``add_visuals``: the EGL plugin only shows bodies
@@ -462,7 +463,7 @@ class FrameRenderer:
 
     Parameters
     ----------
-    world : sim.world.World
+    world : sim.core.world.World
         The world to render.
     renderer : str
         ``egl``, ``tiny`` or ``auto`` (EGL if its plugin loads, else TinyRenderer).
@@ -671,7 +672,7 @@ class _Frame:
 class VideoRecorder:
     """A `sim.run` observer that renders frames at the video rate and encodes them.
 
-    Pass it as ``observer=`` to `sim.runner.run`, then call `finish` with the result (or
+    Pass it as ``observer=`` to `sim.core.runner.run`, then call `finish` with the result (or
     `abort` on failure). The video is written to a temporary file beside `path`, with the
     same extension, and renamed over `path` only when it is complete.
 
@@ -679,7 +680,7 @@ class VideoRecorder:
     ----------
     path : path-like
         Output file, ``.mp4`` or ``.gif``.
-    scenario : sim.scenario.Scenario
+    scenario : sim.core.scenario.Scenario
         The scenario being run.
     trajectory : planner.Trajectory
         The planned path, drawn in every frame.
@@ -994,7 +995,7 @@ class VideoRecorder:
 
         Parameters
         ----------
-        result : sim.runner.RunResult
+        result : sim.core.runner.RunResult
             The run's result.
 
         Returns
@@ -1076,11 +1077,11 @@ def record(
     gains=None,
     stop_on_contact: bool = True,
 ):
-    """Run `scenario` as `sim.runner.run` does, and write a video of it to `path`.
+    """Run `scenario` as `sim.core.runner.run` does, and write a video of it to `path`.
 
     Parameters
     ----------
-    scenario : sim.scenario.Scenario
+    scenario : sim.core.scenario.Scenario
         The scenario.
     path : path-like
         Output file: ``.mp4`` (H.264) or ``.gif``. Written whole or not at all.
@@ -1100,11 +1101,11 @@ def record(
     progress : bool or None
         Progress bar on stderr; None (default) shows it when stderr is a terminal.
     max_time, gains, stop_on_contact
-        As for `sim.runner.run`.
+        As for `sim.core.runner.run`.
 
     Returns
     -------
-    sim.runner.RunResult
+    sim.core.runner.RunResult
         The run's result, with ``renderer`` (``egl`` or ``tiny``) and ``plan_time_s`` when
         this call planned. If no path was found nothing is simulated and no file written.
 
@@ -1119,14 +1120,14 @@ def record(
 
     Examples
     --------
-    >>> from sim.scenario import load_scenario
+    >>> from sim.core.scenario import load_scenario
     >>> scenario = load_scenario("scenarios/paper/shortest_path.toml")  # doctest: +SKIP
     >>> record(scenario, "run.mp4").renderer  # doctest: +SKIP
     'egl'
     """
-    from sim.controller import reference_for
-    from sim.robot import load_robot_geometry
-    from sim.runner import run
+    from sim.core.controller import reference_for
+    from sim.core.robot import load_robot_geometry
+    from sim.core.runner import run
 
     check_video_options(path, size, fps, camera, renderer)
     geometry = load_robot_geometry(scenario.robot.urdf)
