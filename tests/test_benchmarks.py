@@ -2,11 +2,12 @@
 
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
-BENCHMARKS = sorted((Path(__file__).resolve().parents[1] / "benchmarks").glob("[!_]*.py"))
+from tests import ROOT
+
+BENCHMARKS = sorted((ROOT / "benchmarks").glob("[!_]*.py"))
 
 
 def test_the_benchmarks_are_there():

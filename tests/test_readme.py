@@ -1,9 +1,8 @@
 """The README's Python example runs as written, from the repository root."""
 
 import re
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from tests import ROOT
 
 
 def test_the_python_example_plans_and_drives_the_shortest_path_scenario(monkeypatch, capsys):

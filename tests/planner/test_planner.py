@@ -11,7 +11,6 @@ import shapely
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, Polygon
-from worlds import problems
 
 from planner import (
     METHODS,
@@ -23,6 +22,7 @@ from planner import (
     UnknownMethodError,
     plan,
 )
+from tests.strategies import problems
 
 
 @pytest.mark.parametrize("method", METHODS)

@@ -5,15 +5,13 @@ from __future__ import annotations
 
 import json
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import pytest
 
 from sim.cli import main
 from sim.core.runner import Contact, RunResult
 from sim.experiments import regress
-
-ROOT = Path(__file__).resolve().parents[1]
+from tests import ROOT
 
 
 def _world(

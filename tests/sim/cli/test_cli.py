@@ -23,8 +23,7 @@ from sim.cli._common import ExitCode
 from sim.core.output import atomic_write_bytes, atomic_write_text
 from sim.core.scenario import FIELDS, SECTIONS, json_schema, schema_markdown
 from sim.errors import OutputError
-
-ROOT = Path(__file__).resolve().parents[1]
+from tests import ROOT
 
 WORLD = """\
 name = "three disks"

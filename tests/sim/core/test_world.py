@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pybullet
@@ -14,6 +13,7 @@ import pytest
 from planner import Disk
 from sim.core.robot import load_robot_geometry
 from sim.core.world import World
+from tests import ROOT
 
 
 @pytest.fixture(scope="module")
@@ -173,6 +173,6 @@ def test_importing_the_world_prints_nothing():
     # pybullet announces its build time on stderr; a command's diagnostics must stay one line.
     done = subprocess.run(
         [sys.executable, "-c", "import sim.core.world"],
-        cwd=Path(__file__).resolve().parents[1], capture_output=True, text=True, check=True,
+        cwd=ROOT, capture_output=True, text=True, check=True,
     )  # fmt: skip
     assert done.stdout == "" and done.stderr == ""

@@ -15,8 +15,8 @@ import planner
 from planner import Line, Plan, PlanStatus, SearchTree, Trajectory
 from sim.core.runner import STATUSES, RunResult, run
 from sim.core.scenario import load_scenario, parse_scenario
+from tests import PAPER
 
-PAPER = Path(__file__).resolve().parents[1] / "scenarios" / "paper"
 SCENARIOS = sorted(PAPER.glob("*.toml"))
 
 #: What every paper scenario must achieve with every method.

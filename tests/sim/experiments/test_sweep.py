@@ -36,8 +36,7 @@ from sim.experiments.sweep import (
     summary_table,
     sweep,
 )
-
-ROOT = Path(__file__).resolve().parents[1]
+from tests import ROOT
 
 # Small, quick worlds: a few disks and a goal about a metre away (a run takes ~0.1 s).
 SMALL = WorldSpec(seed=11, disks=(1, 3), radius=(0.1, 0.2), field=1.6)

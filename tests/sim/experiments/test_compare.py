@@ -17,8 +17,8 @@ from sim.cli import main
 from sim.cli.compare import CSV_NAME, PNG_NAME
 from sim.core.scenario import load_scenario
 from sim.experiments.compare import CSV_COLUMNS, PAPER_METHODS, compare, paper_findings
+from tests import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 PAPER_SCENARIO = ROOT / "scenarios" / "paper" / "comparison.toml"
 DOC = ROOT / "docs" / "comparison.md"
 

@@ -10,8 +10,7 @@ import pytest
 
 from sim.cli import main
 from sim.cli._common import ExitCode
-
-PAPER = Path(__file__).resolve().parents[1] / "scenarios" / "paper"
+from tests import PAPER
 
 _SCENARIO = """\
 name = "{name}"

@@ -1,0 +1,1 @@
+"""Tests of the package at the same path."""
