@@ -4,7 +4,9 @@ and the common arguments."""
 from __future__ import annotations
 
 import argparse
+import math
 import os
+from collections.abc import Callable
 from enum import IntEnum
 from pathlib import Path
 
@@ -20,6 +22,8 @@ __all__ = [
     "add_scenario_argument",
     "exit_code_for",
     "exit_codes_markdown",
+    "integer_at_least",
+    "number_at_least",
     "require_path",
 ]
 
@@ -91,6 +95,48 @@ def add_method_argument(parser: argparse.ArgumentParser) -> None:
         help=f"planning method: {', '.join(planner.METHODS)} (default: the scenario's "
         "planner.method)",
     )
+
+
+def integer_at_least(minimum: int) -> Callable[[str], int]:
+    """An argparse type: an integer >= `minimum`.
+
+    Examples
+    --------
+    >>> integer_at_least(1)("3")
+    3
+    """
+
+    def check(value: str) -> int:
+        try:
+            number = int(value)
+        except ValueError:
+            number = None
+        if number is None or number < minimum:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {minimum}, got {value!r}")
+        return number
+
+    return check
+
+
+def number_at_least(minimum: float) -> Callable[[str], float]:
+    """An argparse type: a finite number >= `minimum`.
+
+    Examples
+    --------
+    >>> number_at_least(0.0)("0.05")
+    0.05
+    """
+
+    def check(value: str) -> float:
+        try:
+            number = float(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number, got {value!r}") from None
+        if not (math.isfinite(number) and number >= minimum):
+            raise argparse.ArgumentTypeError(f"must be finite and >= {minimum:g}, got {value}")
+        return number
+
+    return check
 
 
 def _output_path(suffix: str | None):

@@ -12,6 +12,7 @@ import planner
 from sim.cli._common import (
     ExitCode,
     add_scenario_argument,
+    integer_at_least,
 )
 from sim.core.output import atomic_write_bytes, atomic_write_text
 from sim.core.scenario import load_scenario
@@ -29,16 +30,6 @@ def _output_folder(value: str) -> Path:
     if path.exists() and not path.is_dir():
         raise argparse.ArgumentTypeError(f"{value} exists and is not a folder")
     return path
-
-
-def _positive_int(value: str) -> int:
-    try:
-        number = int(value)
-    except ValueError:
-        number = 0
-    if number < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {value!r}")
-    return number
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -81,7 +72,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--repeat",
-        type=_positive_int,
+        type=integer_at_least(1),
         default=3,
         metavar="N",
         help="plan each target and method N times and report the fastest planning time "

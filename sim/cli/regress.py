@@ -4,11 +4,10 @@ contacts against a committed baseline; exit 1 on any regression."""
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
-from sim.cli._common import ExitCode, add_output_argument
+from sim.cli._common import ExitCode, add_output_argument, number_at_least
 from sim.core.output import atomic_write_bytes
 from sim.experiments import regress
 
@@ -65,7 +64,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--rel-tol",
-        type=_relative_tolerance,
+        type=number_at_least(0.0),
         default=regress.DEFAULT_REL_TOL,
         metavar="X",
         help="largest relative increase of arrival time that passes, as a fraction (default: "
@@ -84,16 +83,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         suffix=".xml",
     )
     parser.set_defaults(handler=run)
-
-
-def _relative_tolerance(value: str) -> float:
-    try:
-        tolerance = float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{value!r} is not a number") from None
-    if not (math.isfinite(tolerance) and tolerance >= 0):
-        raise argparse.ArgumentTypeError(f"must be finite and >= 0, got {value}")
-    return tolerance
 
 
 def _warn(message: str) -> None:

@@ -7,7 +7,7 @@ import argparse
 import os
 
 import planner
-from sim.cli._common import ExitCode, add_output_argument
+from sim.cli._common import ExitCode, add_output_argument, integer_at_least
 from sim.errors import FailureError
 from sim.experiments.generate import WorldSpec
 
@@ -51,19 +51,6 @@ _GENERATOR_OPTIONS = {
 }
 
 
-def _count(minimum: int):
-    def check(value: str) -> int:
-        try:
-            number = int(value)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"must be an integer, got {value!r}") from None
-        if number < minimum:
-            raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {number}")
-        return number
-
-    return check
-
-
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``sweep`` command."""
     parser = subparsers.add_parser(
@@ -104,7 +91,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     where.add_argument(
         "--workers",
         "-j",
-        type=_count(1),
+        type=integer_at_least(1),
         metavar="W",
         help=f"local worker processes (default: the number of cores, {os.cpu_count()})",
     )
@@ -117,17 +104,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     default = WorldSpec()
     generated = parser.add_argument_group("random worlds", _GENERATED)
-    generated.add_argument("--generate", type=_count(1), metavar="N", help="add N random worlds")
+    generated.add_argument(
+        "--generate", type=integer_at_least(1), metavar="N", help="add N random worlds"
+    )
     generated.add_argument(
         "--seed",
-        type=_count(0),
+        type=integer_at_least(0),
         metavar="S",
         help=f"seed of the random worlds (default: {default.seed})",
     )
     generated.add_argument(
         "--disks",
         nargs=2,
-        type=_count(0),
+        type=integer_at_least(0),
         metavar=("A", "B"),
         help="between A and B disks per world, inclusive (default: {} {})".format(*default.disks),
     )

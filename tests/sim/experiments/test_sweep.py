@@ -457,7 +457,7 @@ def test_the_command_sweeps_files_and_generated_worlds_and_prints_the_summary(
         (["--generate", "2", "--density", "2"], "density: must be in (0, 1)"),
         (["--generate", "2", "--disks", "5", "1"], "disks: must be 0 <= least <= most"),
         (["nothing/*.toml"], "nothing/*.toml: no file matches"),
-        (["--generate", "2", "--workers", "0"], "must be >= 1, got 0"),
+        (["--generate", "2", "--workers", "0"], "must be an integer >= 1, got '0'"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_code_2(tmp_path, capsys, argv, message):
