@@ -22,6 +22,7 @@ from typing import Any, NamedTuple
 
 import planner
 from planner.dda import DEFAULT_RESOLUTION
+from sim.core.fields import FieldError, is_number
 from sim.errors import InputFileError
 
 __all__ = [
@@ -48,15 +49,6 @@ Point = tuple[float, float]
 
 class ScenarioError(InputFileError):
     """A scenario file that cannot be used (see `InputFileError`)."""
-
-
-class _Invalid(Exception):
-    """Raised inside parsing, before the file name is attached."""
-
-    def __init__(self, field: str, reason: str) -> None:
-        super().__init__(field, reason)
-        self.field = field
-        self.reason = reason
 
 
 # --- the value types a scenario is made of -----------------------------------------------
@@ -306,19 +298,15 @@ def _show(value: Any) -> str:
     return str(value)
 
 
-def _is_number(value: Any) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool)
-
-
 def _finite_number(value: Any, where: str) -> float:
-    if not _is_number(value):
-        raise _Invalid(where, f"must be a number, got {_show(value)}")
+    if not is_number(value):
+        raise FieldError(where, f"must be a number, got {_show(value)}")
     try:
         number = float(value)
     except OverflowError:  # TOML integers have no size limit in tomllib
         number = math.inf
     if not math.isfinite(number):
-        raise _Invalid(where, f"must be finite, got {_show(value)}")
+        raise FieldError(where, f"must be finite, got {_show(value)}")
     return number
 
 
@@ -332,13 +320,13 @@ def _check_number(field: Field, value: Any, where: str, base: Path) -> float:
     number = _finite_number(value, where)
     for operator, limit in _bound_clauses(field):
         if not _BOUND_OPERATORS[operator][0](number, limit):
-            raise _Invalid(where, f"must be {field.bound}, got {_show(value)}")
+            raise FieldError(where, f"must be {field.bound}, got {_show(value)}")
     return number
 
 
 def _as_point(value: Any, where: str) -> Point:
     if not isinstance(value, list | tuple) or len(value) != 2:
-        raise _Invalid(where, f"must be a point [x, y] of 2 numbers, got {_show(value)}")
+        raise FieldError(where, f"must be a point [x, y] of 2 numbers, got {_show(value)}")
     x, y = (_finite_number(item, f"{where}[{index}]") for index, item in enumerate(value))
     return (x, y)
 
@@ -349,7 +337,7 @@ def _check_point(field: Field, value: Any, where: str, base: Path) -> Point:
 
 def _non_empty_list(value: Any, where: str, what: str) -> list:
     if not isinstance(value, list) or not value:
-        raise _Invalid(where, f"must be a non-empty list of {what}, got {_show(value)}")
+        raise FieldError(where, f"must be a non-empty list of {what}, got {_show(value)}")
     return value
 
 
@@ -360,14 +348,14 @@ def _check_points(field: Field, value: Any, where: str, base: Path) -> tuple[Poi
 
 def _check_string(field: Field, value: Any, where: str, base: Path) -> str:
     if not isinstance(value, str) or not value.strip():
-        raise _Invalid(where, f"must be a non-empty string, got {_show(value)}")
+        raise FieldError(where, f"must be a non-empty string, got {_show(value)}")
     return value
 
 
 def _check_path(field: Field, value: Any, where: str, base: Path) -> Path:
     path = base / _check_string(field, value, where, base)
     if not path.is_file():
-        raise _Invalid(where, f"file not found: {_show(value)}")
+        raise FieldError(where, f"file not found: {_show(value)}")
     return path
 
 
@@ -377,7 +365,7 @@ def _as_method(value: Any, where: str) -> str:
     choices = ", ".join(_show(m) for m in planner.METHODS)
     close = difflib.get_close_matches(value, planner.METHODS, n=1) if isinstance(value, str) else []
     hint = f" (did you mean {_show(close[0])}?)" if close else ""
-    raise _Invalid(where, f"unknown method {_show(value)}{hint}; choose one of {choices}")
+    raise FieldError(where, f"unknown method {_show(value)}{hint}; choose one of {choices}")
 
 
 def _check_method(field: Field, value: Any, where: str, base: Path) -> str:
@@ -389,7 +377,7 @@ def _check_methods(field: Field, value: Any, where: str, base: Path) -> tuple[st
     methods = tuple(_as_method(item, f"{where}[{index}]") for index, item in enumerate(items))
     for index, method in enumerate(methods):
         if method in methods[:index]:
-            raise _Invalid(f"{where}[{index}]", f"{_show(method)} is listed twice")
+            raise FieldError(f"{where}[{index}]", f"{_show(method)} is listed twice")
     return methods
 
 
@@ -448,8 +436,8 @@ def _refuse_unknown_keys(table: Mapping[str, Any], known: list[str], prefix: str
         where = f"{prefix}{key}"
         close = difflib.get_close_matches(key, known, n=1)
         if close:
-            raise _Invalid(where, f"unknown key (did you mean {_show(close[0])}?)")
-        raise _Invalid(where, f"unknown key; known keys: {', '.join(known)}")
+            raise FieldError(where, f"unknown key (did you mean {_show(close[0])}?)")
+        raise FieldError(where, f"unknown key; known keys: {', '.join(known)}")
 
 
 def _read_fields(
@@ -468,7 +456,7 @@ def _read_fields(
             check = _KINDS[field.kind].check
             values[field.key] = check(field, table[field.key], where, base)
         elif field.required:
-            raise _Invalid(where, "missing required key")
+            raise FieldError(where, "missing required key")
         elif isinstance(field.default, _Derived):
             values[field.key] = field.default.compute(source)
         else:
@@ -478,7 +466,7 @@ def _read_fields(
 
 def _table(value: Any, where: str) -> Mapping[str, Any]:
     if not isinstance(value, Mapping):
-        raise _Invalid(where, f"must be a table, got {_show(value)}")
+        raise FieldError(where, f"must be a table, got {_show(value)}")
     return value
 
 
@@ -489,7 +477,7 @@ def _read_section(data: Mapping[str, Any], section: Section, source: str, base: 
     raw = data.get(name, [] if section.array else {})
     if section.array:
         if not isinstance(raw, list):
-            raise _Invalid(name, f"must be an array of tables [[{name}]], got {_show(raw)}")
+            raise FieldError(name, f"must be an array of tables [[{name}]], got {_show(raw)}")
         specs = []
         for index, item in enumerate(raw):
             where = f"{name}[{index}]"
@@ -536,7 +524,7 @@ def parse_scenario(data: Mapping[str, Any], path: str | os.PathLike[str]) -> Sce
     try:
         values = _read_fields(_table(data, ""), "", "", source, base)
         sections = {s.name: _read_section(data, s, source, base) for s in SECTIONS}
-    except _Invalid as err:
+    except FieldError as err:
         raise ScenarioError(source, err.field, err.reason) from err.__cause__
     scenario = Scenario(path=Path(source), **values, **sections)
     _check_reachable(scenario, source)
@@ -659,7 +647,7 @@ class Scenario:
         """The same scenario with the goal moved to `position` [m], as a comparison does."""
         try:
             point = _as_point(list(position), "goal.position")
-        except _Invalid as err:
+        except FieldError as err:
             raise ScenarioError(str(self.path), err.field, err.reason) from None
         return dataclasses.replace(self, goal=dataclasses.replace(self.goal, position=point))
 

@@ -15,9 +15,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from sim.core.fields import FieldError, is_number
 from sim.core.output import atomic_write_text
 from sim.core.scenario import Scenario, ScenarioError, load_scenario
 from sim.errors import InputFileError
+from sim.experiments.tables import text_table
 
 __all__ = [
     "BASELINE_FORMAT",
@@ -520,44 +522,33 @@ def _parse_baseline(document: Any, source: str) -> Baseline:
             where = f"runs[{key!r}][{method!r}]"
             try:
                 outcomes[(key, method)] = _parse_outcome(entry)
-            except _InvalidEntry as err:
-                raise invalid(f"{where}{err.suffix}", err.reason) from None
+            except FieldError as err:
+                raise invalid(f"{where}{err.field}", err.reason) from None
     return Baseline(outcomes, dict(made_with))
-
-
-class _InvalidEntry(Exception):
-    def __init__(self, suffix: str, reason: str) -> None:
-        super().__init__(suffix, reason)
-        self.suffix = suffix
-        self.reason = reason
 
 
 def _parse_outcome(entry: Any) -> Outcome:
     from sim.core.runner import STATUSES
 
     if not isinstance(entry, dict):
-        raise _InvalidEntry("", "must be an object with status, arrival_time and contacts")
+        raise FieldError("", "must be an object with status, arrival_time and contacts")
     unknown = sorted(set(entry) - {"status", "arrival_time", "contacts"})
     if unknown:
-        raise _InvalidEntry(f".{unknown[0]}", "unknown key")
+        raise FieldError(f".{unknown[0]}", "unknown key")
     status = entry.get("status")
     if status not in STATUSES:
-        raise _InvalidEntry(".status", f"must be one of {', '.join(STATUSES)}, got {status!r}")
+        raise FieldError(".status", f"must be one of {', '.join(STATUSES)}, got {status!r}")
     arrival = entry.get("arrival_time")
     if status == "arrived":
-        if not _is_number(arrival) or not (math.isfinite(arrival) and arrival >= 0):
-            raise _InvalidEntry(".arrival_time", f"must be a number >= 0, got {arrival!r}")
+        if not is_number(arrival) or not (math.isfinite(arrival) and arrival >= 0):
+            raise FieldError(".arrival_time", f"must be a number >= 0, got {arrival!r}")
         arrival = float(arrival)
     elif arrival is not None:
-        raise _InvalidEntry(".arrival_time", f"must be null for status {status}")
+        raise FieldError(".arrival_time", f"must be null for status {status}")
     contacts = entry.get("contacts")
     if not isinstance(contacts, int) or isinstance(contacts, bool) or contacts < 0:
-        raise _InvalidEntry(".contacts", f"must be an integer >= 0, got {contacts!r}")
+        raise FieldError(".contacts", f"must be an integer >= 0, got {contacts!r}")
     return Outcome(status, arrival, contacts)
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool)
 
 
 # --- reports ---------------------------------------------------------------------------------
@@ -595,17 +586,7 @@ def table(rows: Sequence[Row], mark_failures: bool = True) -> str:
         )
         for row in rows
     ]
-    widths = [max(len(line[i]) for line in [_TABLE_HEADER, *cells]) for i in range(6)]
-    right_aligned = {2, 3, 4}
-
-    def line(values: Sequence[str]) -> str:
-        padded = [
-            value.rjust(width) if i in right_aligned else value.ljust(width)
-            for i, (value, width) in enumerate(zip(values, widths, strict=True))
-        ]
-        return "  ".join(padded).rstrip()
-
-    return "\n".join([line(_TABLE_HEADER), *(line(c) for c in cells)]) + "\n"
+    return text_table([_TABLE_HEADER, *cells], right_aligned={2, 3, 4})
 
 
 def summary(rows: Sequence[Row], rel_tol: float) -> str:

@@ -26,6 +26,7 @@ import planner
 from sim.core.scenario import FIELDS, Scenario, load_scenario
 from sim.errors import BadInputError, FailureError
 from sim.experiments.generate import WorldSpec
+from sim.experiments.tables import text_table
 
 __all__ = [
     "ERROR",
@@ -477,13 +478,7 @@ def summary_table(summaries: Sequence[MethodSummary]) -> str:
         seconds = [f"{t:.3f}" if t is not None else "-" for t in times]
         rate = f"{100 * s.success_rate:.1f}%"
         rows.append((s.method, str(s.runs), *counts, rate, str(s.contacts), *seconds))
-    widths = [max(len(row[k]) for row in rows) for k in range(len(heads))]
-    lines = []
-    for row in rows:
-        cells = [c.rjust(w) for c, w in zip(row, widths, strict=True)]
-        cells[0] = row[0].ljust(widths[0])
-        lines.append("  ".join(cells).rstrip())
-    return "\n".join(lines) + "\n"
+    return text_table(rows, right_aligned=range(1, len(heads)))
 
 
 # --- the sweep ---------------------------------------------------------------------------------
