@@ -114,7 +114,7 @@ def run(args: argparse.Namespace) -> ExitCode:
             _warn(f"{baseline_path} has entries that no run checks: {listed}")
 
     results = regress.run_cases(cases)
-    rows = regress.compare(cases, results, baseline, args.rel_tol)
+    rows = regress.compare_with_baseline(cases, results, baseline, args.rel_tol)
     print(regress.table(rows, mark_failures=not args.update), end="")
     if args.update:
         updated = regress.updated_baseline(baseline, cases, results, root)

@@ -32,7 +32,7 @@ __all__ = [
     "Row",
     "baseline_json",
     "cases_for",
-    "compare",
+    "compare_with_baseline",
     "junit_xml",
     "methods_of",
     "read_baseline",
@@ -319,7 +319,7 @@ def _relative_change(baseline: float, new: float) -> float:
     return 0.0 if new <= baseline else math.inf
 
 
-def compare(
+def compare_with_baseline(
     cases: Sequence[Case], results: Sequence[Any], baseline: Baseline, rel_tol: float
 ) -> list[Row]:
     """The verdict on each run against `baseline`.

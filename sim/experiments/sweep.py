@@ -112,14 +112,14 @@ class GeneratedWorld:
         return self.spec.scenario(self.index)
 
 
-World = FileWorld | GeneratedWorld
+SweepWorld = FileWorld | GeneratedWorld
 
 
 @dataclass(frozen=True, slots=True)
 class Job:
     """One run: `world` planned with `method`. `id` is ``<world name>#<method>``."""
 
-    world: World
+    world: SweepWorld
     method: str
 
     @property
@@ -180,7 +180,7 @@ def generated_worlds(spec: WorldSpec, count: int) -> list[GeneratedWorld]:
     return [GeneratedWorld(spec, index) for index in range(count)]
 
 
-def make_jobs(worlds: Sequence[World], methods: Sequence[str] | None = None) -> list[Job]:
+def make_jobs(worlds: Sequence[SweepWorld], methods: Sequence[str] | None = None) -> list[Job]:
     """Every world with every method, world by world.
 
     Parameters

@@ -307,7 +307,7 @@ def _result(status: str, arrival_time: float | None = None, contacts: int = 0) -
 def test_verdicts_at_the_edges(recorded, result, verdict):
     case = regress.Case("s.toml", "exact", scenario=None)
     baseline = regress.Baseline({} if recorded is None else {("s.toml", "exact"): recorded})
-    (row,) = regress.compare([case], [result], baseline, rel_tol=0.02)
+    (row,) = regress.compare_with_baseline([case], [result], baseline, rel_tol=0.02)
     assert row.verdict == verdict
     assert row.failed == (verdict in regress.FAILING_VERDICTS)
     assert (row.cause == "") == (verdict == "ok")
