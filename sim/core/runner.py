@@ -20,7 +20,7 @@ from planner.geometry import arc_min_distances, segment_distances
 from planner.trajectory import Arc, Trajectory
 from sim.core.controller import Gains, TrackingController, reference_for
 from sim.core.robot import RobotGeometry, load_robot_geometry
-from sim.core.world import World
+from sim.core.world import World, add_field_walls
 
 __all__ = ["STATUSES", "Contact", "RobotState", "RunResult", "cross_track_errors", "run"]
 
@@ -118,6 +118,9 @@ class RunResult:
         Planning time [s] when `run` planned; None when it was handed the plan.
     renderer : str or None
         The renderer of a video made of the run; None without one.
+    nav_metric : float or None
+        The BARN navigation metric (`sim.core.scenario.MetricSpec.score`) when the scenario
+        has a ``[metric]`` table; None without one.
     """
 
     scenario: str
@@ -136,6 +139,7 @@ class RunResult:
     realtime_factor: float | None
     plan_time_s: float | None = None
     renderer: str | None = None
+    nav_metric: float | None = None
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -164,6 +168,7 @@ class RunResult:
             "realtime_factor": self.realtime_factor,
             "plan_time_s": self.plan_time_s,
             "renderer": self.renderer,
+            "nav_metric": self.nav_metric,
         }
 
 
@@ -249,7 +254,11 @@ def run(
         )  # fmt: skip
     else:
         result = _simulate(scenario, plan, geometry, limit, observer, gains, stop_on_contact)
-    return dataclasses.replace(result, plan_time_s=plan.plan_time) if planned_here else result
+    if planned_here:
+        result = dataclasses.replace(result, plan_time_s=plan.plan_time)
+    return dataclasses.replace(
+        result, nav_metric=scenario.nav_metric(result.status, result.arrival_time)
+    )
 
 
 def _simulate(
@@ -279,6 +288,7 @@ def _simulate(
     max_steps = math.ceil(max_time / timestep - 1e-9)
 
     with World(timestep, scenario.obstacles) as world:
+        add_field_walls(world, scenario.field.bounds)
         world.add_robot(geometry, scenario.robot.start, scenario.robot.heading)
         xs: list[float] = []
         ys: list[float] = []

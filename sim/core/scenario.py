@@ -10,6 +10,8 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import importlib
+import importlib.util
+import json
 import math
 import os
 import re
@@ -29,7 +31,9 @@ __all__ = [
     "SECTIONS",
     "CompareSpec",
     "Field",
+    "FieldSpec",
     "GoalSpec",
+    "MetricSpec",
     "ObstacleSpec",
     "PlannerSpec",
     "RobotSpec",
@@ -37,9 +41,11 @@ __all__ = [
     "ScenarioError",
     "Section",
     "SimSpec",
+    "builtin_scenarios",
     "json_schema",
     "load_scenario",
     "parse_scenario",
+    "scenario_toml",
     "schema_markdown",
 ]
 
@@ -116,6 +122,49 @@ class SimSpec:
 
 
 @dataclass(frozen=True, slots=True)
+class FieldSpec:
+    """The field's walls: `bounds` (xmin, ymin, xmax, ymax) [m] of the rectangle the robot
+    stays inside, or None for an open field."""
+
+    bounds: tuple[float, float, float, float] | None
+
+
+@dataclass(frozen=True, slots=True)
+class MetricSpec:
+    """The BARN challenge's navigation metric: a reference path's length [m], the speed [m/s]
+    that makes it the optimal time, and the factor that caps the time it is scored against.
+
+    Examples
+    --------
+    >>> metric = MetricSpec(reference_length=10.0, reference_speed=2.0, clip_factor=8.0)
+    >>> metric.optimal_time, metric.score(None), metric.score(5.0), metric.score(80.0)
+    (5.0, 0.0, 0.5, 0.125)
+    """
+
+    reference_length: float
+    reference_speed: float
+    clip_factor: float
+
+    @property
+    def optimal_time(self) -> float:
+        """``t_opt`` [s]: the reference length over the reference speed."""
+        return self.reference_length / self.reference_speed
+
+    def score(self, arrival_time: float | None) -> float:
+        """``success · t_opt / clip(t, 2 t_opt, clip_factor · t_opt)``; 0 without arrival.
+
+        Parameters
+        ----------
+        arrival_time : float or None
+            Arrival time [s] of a run that arrived; None for any other run.
+        """
+        if arrival_time is None:
+            return 0.0
+        optimal = self.optimal_time
+        return optimal / min(max(arrival_time, 2 * optimal), self.clip_factor * optimal)
+
+
+@dataclass(frozen=True, slots=True)
 class CompareSpec:
     """Target positions [m] and methods for the comparison of planners (the paper's Fig. 8)."""
 
@@ -160,8 +209,8 @@ class Field:
     key : str
         Its name inside the table.
     kind : str
-        One of ``number``, ``point``, ``points``, ``string``, ``path``, ``method``,
-        ``methods``.
+        One of ``number``, ``point``, ``points``, ``bounds``, ``string``, ``path``,
+        ``method``, ``methods``.
     default : object
         Its value when absent: a literal, `REQUIRED`, or a default derived at load time.
         A `Fraction` is documented as one (``1/240``) and read as a float.
@@ -238,6 +287,8 @@ SECTIONS: tuple[Section, ...] = (
     Section("planner", PlannerSpec, doc="How the path is planned."),
     Section("obstacles", ObstacleSpec, array=True, doc="Fixed cylinders, one table each."),
     Section("sim", SimSpec, doc="The physics simulation."),
+    Section("field", FieldSpec, doc="The field's walls."),
+    Section("metric", MetricSpec, optional=True, doc="The BARN navigation metric of each run."),
     Section("compare", CompareSpec, optional=True, doc="Planners compared over targets (Fig. 8)."),
 )
 _SECTION_BY_NAME = {section.name: section for section in SECTIONS}
@@ -277,6 +328,16 @@ FIELDS: tuple[Field, ...] = (
           "Fixed physics time step; longer steps make the contact physics unstable."),
     Field("sim", "max_time", "number", 60.0, "s", "> 0",
           "Simulated time after which a run times out."),
+    Field("field", "bounds", "bounds", _Derived("none (open field)", lambda source: None),
+          "m", "", "Walls around the field, [xmin, ymin, xmax, ymax]: every method keeps "
+          "the inflated robot inside and the simulation builds the four walls."),
+    Field("metric", "reference_length", "number", REQUIRED, "m", "> 0",
+          "Length of a reference path from start to goal (BARN's path file)."),
+    Field("metric", "reference_speed", "number", 2.0, "m/s", "> 0",
+          "Speed that turns the reference length into the optimal time t_opt."),
+    Field("metric", "clip_factor", "number", 8.0, "1", ">= 2",
+          "Arrival times are scored against t_opt/clip(t, 2 t_opt, clip_factor t_opt); "
+          "older BARN scripts use 4."),
     Field("compare", "targets", "points", REQUIRED, "m", "",
           "Goal positions to compare the methods at."),
     Field("compare", "methods", "methods", _Derived("all", lambda source: planner.METHODS),
@@ -358,6 +419,17 @@ def _check_points(field: Field, value: Any, where: str, base: Path) -> tuple[Poi
     return tuple(_as_point(item, f"{where}[{index}]") for index, item in enumerate(items))
 
 
+def _check_bounds(
+    field: Field, value: Any, where: str, base: Path
+) -> tuple[float, float, float, float]:
+    if not isinstance(value, list | tuple) or len(value) != 4:
+        raise _Invalid(where, f"must be [xmin, ymin, xmax, ymax], 4 numbers, got {_show(value)}")
+    xmin, ymin, xmax, ymax = (_finite_number(v, f"{where}[{i}]") for i, v in enumerate(value))
+    if not (xmin < xmax and ymin < ymax):
+        raise _Invalid(where, f"must have xmin < xmax and ymin < ymax, got {_show(value)}")
+    return (xmin, ymin, xmax, ymax)
+
+
 def _check_string(field: Field, value: Any, where: str, base: Path) -> str:
     if not isinstance(value, str) or not value.strip():
         raise _Invalid(where, f"must be a non-empty string, got {_show(value)}")
@@ -430,6 +502,8 @@ _KINDS: dict[str, _Kind] = {
     "point": _Kind("[x, y]", _check_point, lambda f: _JSON_POINT),
     "points": _Kind("list of [x, y]", _check_points,
                     lambda f: {"type": "array", "items": _JSON_POINT, "minItems": 1}),
+    "bounds": _Kind("[xmin, ymin, xmax, ymax]", _check_bounds, lambda f: {
+        "type": "array", "items": {"type": "number"}, "minItems": 4, "maxItems": 4}),
     "string": _Kind("string", _check_string, lambda f: {"type": "string", "minLength": 1}),
     "path": _Kind("path", _check_path, lambda f: {"type": "string", "minLength": 1}),
     "method": _Kind("string", _check_method, lambda f: {"enum": list(planner.METHODS)}),
@@ -607,6 +681,10 @@ class Scenario:
         Its tables.
     obstacles : tuple of ObstacleSpec
         Its ``[[obstacles]]``, in file order.
+    field : FieldSpec
+        Its ``[field]`` table: the walls, if it has any.
+    metric : MetricSpec or None
+        Its ``[metric]`` table, if it has one: runs then report the BARN metric.
     compare : CompareSpec or None
         Its ``[compare]`` table, if it has one.
     """
@@ -618,6 +696,8 @@ class Scenario:
     planner: PlannerSpec
     obstacles: tuple[ObstacleSpec, ...]
     sim: SimSpec
+    field: FieldSpec
+    metric: MetricSpec | None
     compare: CompareSpec | None
 
     def robot_radius(self) -> float:
@@ -655,6 +735,13 @@ class Scenario:
         problem = self.problem(self.robot_radius())
         return planner.plan(problem, method or self.planner.method, **self.planner.options)
 
+    def nav_metric(self, status: str, arrival_time: float | None) -> float | None:
+        """The BARN navigation metric of a run that ended with `status` at `arrival_time` [s],
+        or None if the scenario has no ``[metric]`` table (see `MetricSpec.score`)."""
+        if self.metric is None:
+            return None
+        return self.metric.score(arrival_time if status == "arrived" else None)
+
     def with_goal(self, position: Point) -> Scenario:
         """The same scenario with the goal moved to `position` [m], as a comparison does."""
         try:
@@ -672,6 +759,7 @@ def _problem(scenario: Scenario, robot_radius: float, source: str, goal_field: s
             goal=scenario.goal.position,
             obstacles=disks,
             inflation=robot_radius + scenario.planner.clearance,
+            **({"bounds": scenario.field.bounds} if scenario.field.bounds else {}),
         )
     except planner.InvalidProblemError as err:
         field = {"start": "robot.start", "goal": goal_field}.get(err.field, err.field)
@@ -681,10 +769,41 @@ def _problem(scenario: Scenario, robot_radius: float, source: str, goal_field: s
 def _check_reachable(scenario: Scenario, source: str) -> None:
     """Refuse a start, goal or comparison target inside an inflated obstacle."""
     radius = _robot_radius(scenario, source)
+    _check_inside_walls(scenario, radius + scenario.planner.clearance, source)
     _problem(scenario, radius, source, "goal.position")
     if scenario.compare is not None:
         for index, target in enumerate(scenario.compare.targets):
             _problem(scenario.with_goal(target), radius, source, f"compare.targets[{index}]")
+
+
+def _check_inside_walls(scenario: Scenario, inflation: float, source: str) -> None:
+    """Refuse a start, goal or comparison target closer to a wall than the inflated robot,
+    and an obstacle centred outside the walls."""
+    bounds = scenario.field.bounds
+    if bounds is None:
+        return
+    xmin, ymin, xmax, ymax = bounds
+    targets = scenario.compare.targets if scenario.compare is not None else ()
+    points = [("robot.start", scenario.robot.start), ("goal.position", scenario.goal.position)]
+    points += [(f"compare.targets[{i}]", target) for i, target in enumerate(targets)]
+    for name, (x, y) in points:
+        if not (
+            xmin + inflation <= x <= xmax - inflation and ymin + inflation <= y <= ymax - inflation
+        ):
+            raise ScenarioError(
+                source,
+                "field.bounds",
+                f"{name} {_show(list((x, y)))} is not inside the walls "
+                f"by the robot's inflated radius {inflation:.3g} m",
+            )
+    for index, obstacle in enumerate(scenario.obstacles):
+        x, y = obstacle.center
+        if not (xmin < x < xmax and ymin < y < ymax):
+            raise ScenarioError(
+                source,
+                "field.bounds",
+                f"obstacles[{index}].center {_show(list((x, y)))} is outside the walls",
+            )
 
 
 def _robot_module(source: str):
@@ -707,6 +826,71 @@ def _robot_radius(scenario: Scenario, source: str) -> float:
     except (OSError, ValueError, SyntaxError) as err:
         # xml.etree's ParseError is a SyntaxError.
         raise ScenarioError(source, "robot.urdf", f"cannot read the footprint: {err}") from err
+
+
+# --- writing a scenario document, and the bundled scenarios ------------------------------------
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        number = float(value)
+        if not math.isfinite(number):
+            raise ValueError(f"TOML has no {value!r} in a scenario")
+        return repr(value) if isinstance(value, int) else repr(number)
+    if isinstance(value, str | os.PathLike):
+        return json.dumps(os.fspath(value))  # a JSON string is a TOML basic string
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_value(item) for item in value) + "]"
+    raise TypeError(f"cannot write {type(value).__name__} as a TOML value")
+
+
+def scenario_toml(data: Mapping[str, Any], comment: str = "") -> str:
+    """A scenario document (the layout `parse_scenario` reads) as TOML text.
+
+    Parameters
+    ----------
+    data : mapping
+        Top-level keys, then tables (``robot``, ``goal``, ...) and arrays of tables
+        (``obstacles``), in that order in the text.
+    comment : str
+        Lines written first, each as a ``#`` comment (such as where the world came from).
+
+    Examples
+    --------
+    >>> text = scenario_toml({"name": "w", "goal": {"position": [1.0, 2]},
+    ...                       "obstacles": [{"center": [0.5, 0.0], "radius": 0.1}]})
+    >>> tomllib.loads(text) == {"name": "w", "goal": {"position": [1.0, 2]},
+    ...                         "obstacles": [{"center": [0.5, 0.0], "radius": 0.1}]}
+    True
+    """
+    lines = [f"# {line}".rstrip() for line in comment.splitlines()]
+    scalars = {k: v for k, v in data.items() if not isinstance(v, Mapping | list)}
+    tables = {k: v for k, v in data.items() if isinstance(v, Mapping)}
+    arrays = {k: v for k, v in data.items() if isinstance(v, list)}
+    lines += [f"{key} = {_toml_value(value)}" for key, value in scalars.items()]
+    for key, table in tables.items():
+        lines += ["", f"[{key}]", *(f"{k} = {_toml_value(v)}" for k, v in table.items())]
+    for key, items in arrays.items():
+        for item in items:
+            lines += ["", f"[[{key}]]", *(f"{k} = {_toml_value(v)}" for k, v in item.items())]
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def builtin_scenarios() -> Path:
+    """The folder of the scenarios shipped with the package (``paper/``, ``baselines.json``),
+    found from any working folder.
+
+    Examples
+    --------
+    >>> (builtin_scenarios() / "paper" / "shortest_path.toml").is_file()
+    True
+    """
+    spec = importlib.util.find_spec("scenarios")
+    if spec is None or not spec.submodule_search_locations:
+        raise ScenarioError("scenarios", None, "the bundled scenarios are not installed")
+    return Path(next(iter(spec.submodule_search_locations)))
 
 
 # --- documentation and JSON Schema from the same table -----------------------------------------

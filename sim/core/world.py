@@ -17,7 +17,14 @@ import numpy as np
 from sim.core.quiet import silenced
 from sim.core.robot import RobotBody, RobotGeometry, load_robot
 
-__all__ = ["DEFAULT_OBSTACLE_HEIGHT", "DEFAULT_TIMESTEP", "ObstacleContact", "World"]
+__all__ = [
+    "DEFAULT_OBSTACLE_HEIGHT",
+    "DEFAULT_TIMESTEP",
+    "WALL_THICKNESS",
+    "ObstacleContact",
+    "World",
+    "add_field_walls",
+]
 
 
 def _import_pybullet():
@@ -462,3 +469,69 @@ class World:
                 0.0, -1, shape, (0.0, 0.0, 0.0), useMaximalCoordinates=True,
                 physicsClientId=client,
             )  # fmt: skip
+
+
+#: Thickness [m] of the walls `add_field_walls` builds, outside the field.
+WALL_THICKNESS = 0.1
+
+
+def add_field_walls(
+    world: World,
+    bounds: tuple[float, float, float, float] | None,
+    height: float = DEFAULT_OBSTACLE_HEIGHT,
+) -> tuple[int, ...]:
+    """Build the four walls of a scenario's ``field.bounds`` as fixed boxes in `world`.
+
+    Their inner faces lie on the rectangle; each wall is `WALL_THICKNESS` thick, lies
+    outside it and reaches past the corners, so that the corners are closed.
+
+    Parameters
+    ----------
+    world : World
+        The world to add them to.
+    bounds : tuple of float or None
+        (xmin, ymin, xmax, ymax) [m]; None builds nothing.
+    height : float
+        Wall height [m].
+
+    Returns
+    -------
+    tuple of int
+        The walls' body ids (empty without bounds).
+
+    Examples
+    --------
+    >>> with World() as world:
+    ...     len(add_field_walls(world, (0.0, 0.0, 2.0, 1.0)))
+    4
+    """
+    if bounds is None:
+        return ()
+    xmin, ymin, xmax, ymax = bounds
+    half_t = 0.5 * WALL_THICKNESS
+    cx, cy = 0.5 * (xmin + xmax), 0.5 * (ymin + ymax)
+    half_w, half_h = 0.5 * (xmax - xmin) + WALL_THICKNESS, 0.5 * (ymax - ymin) + WALL_THICKNESS
+    # (centre x, centre y, half extent x, half extent y) of each wall
+    walls = (
+        (cx, ymin - half_t, half_w, half_t),
+        (cx, ymax + half_t, half_w, half_t),
+        (xmin - half_t, cy, half_t, half_h),
+        (xmax + half_t, cy, half_t, half_h),
+    )
+    client = world.client
+    bodies = []
+    for x, y, half_x, half_y in walls:
+        extents = (half_x, half_y, 0.5 * height)
+        shape = pybullet.createCollisionShape(
+            pybullet.GEOM_BOX, halfExtents=extents, physicsClientId=client
+        )
+        visual = pybullet.createVisualShape(
+            pybullet.GEOM_BOX, halfExtents=extents, rgbaColor=_OBSTACLE_RGBA,
+            physicsClientId=client,
+        )  # fmt: skip
+        bodies.append(
+            pybullet.createMultiBody(
+                0.0, shape, visual, (x, y, 0.5 * height), physicsClientId=client
+            )
+        )
+    return tuple(bodies)
