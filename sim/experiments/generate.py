@@ -1,5 +1,6 @@
-"""Random worlds of disks for sweeps: world `index` of a `WorldSpec` is a pure function of the
-spec's parameters and `index`, so every process that draws it draws the same world.
+"""Random worlds for sweeps: disks in a square field (`WorldSpec`) or BARN-like grids grown by a
+cellular automaton inside walls (`CellularSpec`). World `index` of a spec is a pure function of
+its parameters and `index`, so every process that draws it draws the same world.
 """
 
 from __future__ import annotations
@@ -13,10 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from sim.core.scenario import FIELDS, Scenario, parse_scenario
+from sim.core.scenario import FIELDS, Scenario, parse_scenario, scenario_toml
 from sim.errors import BadInputError
 
-__all__ = ["GenerateError", "WorldSpec"]
+__all__ = ["GENERATORS", "CellularSpec", "GenerateError", "WorldSpec", "spec_from_params"]
 
 # Bump when the drawing below changes, so that old results never match new worlds' ids.
 _ALGORITHM_VERSION = 1
@@ -42,8 +43,65 @@ def _footprint_radius() -> float:
     return float(load_robot_geometry(DEFAULT_URDF).footprint_radius)
 
 
+class _Generator:
+    """What every spec offers on top of its ``name(index)`` and ``data(index)``."""
+
+    __slots__ = ()
+    #: The spec's name in `GENERATORS` and in the ``generator`` of a sweep's records.
+    kind = ""
+
+    def name(self, index: int) -> str:
+        raise NotImplementedError
+
+    def data(self, index: int) -> dict[str, Any]:
+        raise NotImplementedError
+
+    def scenario(self, index: int) -> Scenario:
+        """World `index` as a validated `Scenario` (its path is ``<name>.toml``).
+
+        Raises
+        ------
+        GenerateError
+            As `data` does.
+        sim.core.scenario.ScenarioError
+            If the document fails validation (a bug of this module).
+        """
+        data = self.data(index)
+        return parse_scenario(data, f"{data['name']}.toml")
+
+    def toml(self, index: int) -> str:
+        """World `index` as the text of a scenario file that runs it again."""
+        parameters = ", ".join(f"{k}={v!r}" for k, v in self.params().items())
+        comment = f"World {index} of {type(self).__name__}({parameters})."
+        return scenario_toml(self.data(index), comment=comment)
+
+    def params(self) -> dict[str, Any]:
+        """The spec's parameters as JSON values; `spec_from_params` makes the spec again."""
+        return {"kind": self.kind, **json.loads(json.dumps(asdict(self)))}  # type: ignore[call-overload]
+
+    @property
+    def digest(self) -> str:
+        """8 hex digits identifying every parameter but the seed, for world names."""
+        parameters = {**self.params(), "version": _ALGORITHM_VERSION, "inflation": self.inflation}
+        del parameters["seed"]
+        if parameters.pop("kind") != WorldSpec.kind:
+            parameters["kind"] = self.kind
+        text = json.dumps(parameters, sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:8]
+
+    @property
+    def inflation(self) -> float:
+        """How much [m] the planner grows each disk: the robot footprint plus `clearance`."""
+        return _footprint_radius() + self.clearance  # type: ignore[attr-defined]
+
+
+def _check_index(index: int) -> None:
+    if isinstance(index, bool) or not isinstance(index, int) or index < 0:
+        raise GenerateError(f"index: must be an integer >= 0, got {index!r}")
+
+
 @dataclass(frozen=True, slots=True)
-class WorldSpec:
+class WorldSpec(_Generator):
     """How random worlds are drawn.
 
     World `index` draws from ``numpy.random.default_rng([seed, index])``: its number of
@@ -120,18 +178,7 @@ class WorldSpec:
         if not (0 <= self.clearance < math.inf):
             raise GenerateError(f"clearance: must be >= 0 and finite, got {self.clearance}")
 
-    @property
-    def inflation(self) -> float:
-        """How much [m] the planner grows each disk: the robot footprint plus `clearance`."""
-        return _footprint_radius() + self.clearance
-
-    @property
-    def digest(self) -> str:
-        """8 hex digits identifying every parameter but the seed, for world names."""
-        parameters = {**asdict(self), "version": _ALGORITHM_VERSION, "inflation": self.inflation}
-        del parameters["seed"]
-        text = json.dumps(parameters, sort_keys=True)
-        return hashlib.sha256(text.encode()).hexdigest()[:8]
+    kind = "random"
 
     def name(self, index: int) -> str:
         """Name of world `index`, such as ``gen-1a2b3c4d-s0-00042``: unique per world."""
@@ -145,8 +192,7 @@ class WorldSpec:
         GenerateError
             If its disks cannot be placed without overlap, or no start and goal fit.
         """
-        if isinstance(index, bool) or not isinstance(index, int) or index < 0:
-            raise GenerateError(f"index: must be an integer >= 0, got {index!r}")
+        _check_index(index)
         rng = np.random.default_rng([self.seed, index])
         inflation = self.inflation
         count = int(rng.integers(self.disks[0], self.disks[1], endpoint=True))
@@ -174,19 +220,6 @@ class WorldSpec:
                 for (x, y), r in zip(centers, radii, strict=True)
             ],
         }
-
-    def scenario(self, index: int) -> Scenario:
-        """World `index` as a validated `Scenario` (its path is ``<name>.toml``).
-
-        Raises
-        ------
-        GenerateError
-            As `data` does.
-        sim.core.scenario.ScenarioError
-            If the document fails validation (a bug of this module).
-        """
-        data = self.data(index)
-        return parse_scenario(data, f"{data['name']}.toml")
 
     def _apart(
         self, rng: np.random.Generator, reach: np.ndarray, side: float, index: int
@@ -229,3 +262,146 @@ class WorldSpec:
             f"{self.name(index)}: no free {what} in a {side:.3g} m field; "
             "lower the density, the disks or the minimum distance"
         )
+
+
+@dataclass(frozen=True, slots=True)
+class CellularSpec(_Generator):
+    """BARN-like worlds: a grid of cells, filled at random and smoothed by a cellular
+    automaton into clusters, one cylinder per filled cell, inside a walled field.
+
+    World `index` draws from ``numpy.random.default_rng([seed, index])``. Each cell is
+    filled with probability `fill`; then `smoothing` times, every cell becomes filled if at
+    least 5 of its 8 neighbours are, empty if at most 3 are (the rule of cave generators,
+    which BARN's worlds use). Cells outside the grid count as empty. The grid of
+    ``columns × rows`` cells of side `cell` is the middle of the field; the start is in the
+    free strip below it, facing +y, and the goal in the free strip above it, `margin` [m] deep
+    each; ``field.bounds`` is the field's rectangle, so the walls close it on every side.
+    Not every world has a path: a clustered grid may wall the goal off.
+
+    Parameters
+    ----------
+    seed : int
+        Seed of the sweep, >= 0.
+    fill : float
+        Probability that a cell starts filled, in [0, 1).
+    smoothing : int
+        Iterations of the automaton, >= 0.
+    columns, rows : int
+        Grid size in cells (BARN's is 30 × 30).
+    cell : float
+        Cell side [m]; each cylinder's diameter (BARN: 0.15).
+    margin : float
+        Depth [m] of the free strips below and above the grid.
+    clearance : float
+        The scenario's ``planner.clearance`` [m].
+
+    Examples
+    --------
+    >>> spec = CellularSpec(seed=3)
+    >>> spec.data(1) == CellularSpec(seed=3).data(1), spec.name(1).startswith("barn-")
+    (True, True)
+    >>> spec.scenario(1).field.bounds
+    (0.0, 0.0, 4.5, 6.5)
+    """
+
+    seed: int = 0
+    fill: float = 0.4
+    smoothing: int = 2
+    columns: int = 30
+    rows: int = 30
+    cell: float = 0.15
+    margin: float = 1.0
+    clearance: float = _DEFAULT_CLEARANCE
+
+    kind = "barn"
+
+    def __post_init__(self) -> None:
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise GenerateError(f"seed: must be an integer >= 0, got {self.seed!r}")
+        if not (0 <= self.fill < 1):
+            raise GenerateError(f"fill: must be in [0, 1), got {self.fill}")
+        for key in ("smoothing", "columns", "rows"):
+            value = getattr(self, key)
+            least = 0 if key == "smoothing" else 1
+            if isinstance(value, bool) or not isinstance(value, int) or value < least:
+                raise GenerateError(f"{key}: must be an integer >= {least}, got {value!r}")
+        if not (0 < self.cell < math.inf):
+            raise GenerateError(f"cell: must be > 0 and finite, got {self.cell}")
+        if not (0 <= self.clearance < math.inf):
+            raise GenerateError(f"clearance: must be >= 0 and finite, got {self.clearance}")
+        reach = self.inflation + _ENDPOINT_MARGIN
+        if not (2 * reach <= self.margin < math.inf) or self.columns * self.cell < 2 * reach:
+            raise GenerateError(
+                f"margin: the start and goal strips must be at least {2 * reach:.3g} m deep "
+                f"and wide for the robot, got margin {self.margin} and width "
+                f"{self.columns * self.cell:.3g} m"
+            )
+
+    def name(self, index: int) -> str:
+        """Name of world `index`, such as ``barn-1a2b3c4d-s0-00042``."""
+        return f"barn-{self.digest}-s{self.seed}-{index:05d}"
+
+    def grid(self, index: int) -> np.ndarray:
+        """World `index`'s filled cells, a boolean array of shape (rows, columns), row 0 at
+        the bottom."""
+        _check_index(index)
+        rng = np.random.default_rng([self.seed, index])
+        filled = rng.random((self.rows, self.columns)) < self.fill
+        for _ in range(self.smoothing):
+            padded = np.pad(filled.astype(np.int8), 1)
+            neighbours = sum(
+                padded[1 + dy : 1 + dy + self.rows, 1 + dx : 1 + dx + self.columns]
+                for dy in (-1, 0, 1)
+                for dx in (-1, 0, 1)
+                if dy or dx
+            )
+            filled = np.where(neighbours >= 5, True, np.where(neighbours <= 3, False, filled))
+        return filled
+
+    def data(self, index: int) -> dict[str, Any]:
+        """World `index` as a scenario document in the TOML layout (see `parse_scenario`)."""
+        rows, columns = np.nonzero(self.grid(index))
+        width = self.columns * self.cell
+        height = self.rows * self.cell + 2 * self.margin
+        xs = (columns + 0.5) * self.cell
+        ys = self.margin + (rows + 0.5) * self.cell
+        return {
+            "name": self.name(index),
+            "robot": {"start": [0.5 * width, 0.5 * self.margin], "heading": 0.5 * math.pi},
+            "goal": {"position": [0.5 * width, height - 0.5 * self.margin]},
+            "planner": {"clearance": self.clearance},
+            "field": {"bounds": [0.0, 0.0, width, height]},
+            "obstacles": [
+                {"center": [float(x), float(y)], "radius": 0.5 * self.cell}
+                for x, y in zip(xs, ys, strict=True)
+            ],
+        }
+
+
+#: The world generators by their `kind`.
+GENERATORS: dict[str, type[_Generator]] = {
+    WorldSpec.kind: WorldSpec,
+    CellularSpec.kind: CellularSpec,
+}
+
+
+def spec_from_params(params: dict[str, Any]) -> WorldSpec | CellularSpec:
+    """The spec whose `params` these are, as a sweep's records hold them.
+
+    Raises
+    ------
+    GenerateError
+        If the kind is unknown or a parameter is invalid.
+    """
+    values = dict(params)
+    kind = values.pop("kind", WorldSpec.kind)
+    if kind not in GENERATORS:
+        raise GenerateError(
+            f"kind: unknown generator {kind!r}; choose one of {', '.join(GENERATORS)}"
+        )
+    spec_type = GENERATORS[kind]
+    try:
+        values = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
+        return spec_type(**values)  # type: ignore[return-value]
+    except TypeError as err:
+        raise GenerateError(f"{kind} generator: {err}") from err

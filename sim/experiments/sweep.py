@@ -25,10 +25,11 @@ from tqdm import tqdm
 import planner
 from sim.core.scenario import FIELDS, Scenario, load_scenario
 from sim.errors import BadInputError, FailureError
-from sim.experiments.generate import WorldSpec
+from sim.experiments.generate import CellularSpec, WorldSpec
 
 __all__ = [
     "ERROR",
+    "REFERENCE_METHOD",
     "TIMING_KEYS",
     "FileWorld",
     "GeneratedWorld",
@@ -39,12 +40,15 @@ __all__ = [
     "SweepReport",
     "expand_sources",
     "generated_worlds",
+    "length_ratios",
     "make_jobs",
     "read_results",
     "run_job",
     "summarize",
     "summary_table",
     "sweep",
+    "world_of",
+    "world_origin",
 ]
 
 #: Status of a job that raised instead of returning a result.
@@ -96,7 +100,7 @@ class FileWorld:
 class GeneratedWorld:
     """World `index` of `spec`; workers draw it themselves, so the job stays small."""
 
-    spec: WorldSpec
+    spec: WorldSpec | CellularSpec
     index: int
 
     @property
@@ -237,7 +241,8 @@ def run_job(job: Job) -> dict[str, Any]:
         from sim.core.runner import run
 
         result = run(job.world.load(), job.method)
-        record = {"id": job.id, "world": job.world.name, **result.to_json()}
+        record = {"id": job.id, "world": job.world.name, **world_origin(job.world)}
+        record |= result.to_json()
         json.dumps(record, allow_nan=False)  # refuse NaN here, where the job is known
         return record
     except Exception as error:
@@ -404,6 +409,15 @@ def _finished(path: Path, resume: bool) -> dict[str, dict[str, Any]]:
 # --- the summary -------------------------------------------------------------------------------
 
 
+def world_origin(world: World) -> dict[str, Any]:
+    """What a record keeps of its world to draw it again: ``{"generator": {**params,
+    "index": k}}`` for a generated world (see `sim.experiments.generate.spec_from_params`),
+    nothing for a file, whose path is its name."""
+    if isinstance(world, GeneratedWorld):
+        return {"generator": {**world.spec.params(), "index": world.index}}
+    return {}
+
+
 @dataclass(frozen=True, slots=True)
 class MethodSummary:
     """The results of one method.
@@ -420,6 +434,13 @@ class MethodSummary:
         Robot-obstacle contacts over all runs.
     arrival_mean, arrival_median, arrival_p95 : float or None
         Arrival time [s] statistics over the arrived runs; None if none arrived.
+    length_ratio_mean, length_ratio_max : float or None
+        Planned length over `exact`'s planned length on the same world, over the worlds
+        where both found a path; None where there are none (or no `exact` runs).
+    plan_time_median, plan_time_p95 : float or None
+        Planning time [s] over the runs that planned; None if none did.
+    nav_metric_mean : float or None
+        Mean BARN navigation metric over the runs that have one; None if none has.
     """
 
     method: str
@@ -429,35 +450,82 @@ class MethodSummary:
     arrival_mean: float | None
     arrival_median: float | None
     arrival_p95: float | None
+    length_ratio_mean: float | None = None
+    length_ratio_max: float | None = None
+    plan_time_median: float | None = None
+    plan_time_p95: float | None = None
+    nav_metric_mean: float | None = None
 
     @property
     def success_rate(self) -> float:
         """Arrived runs over all runs."""
         return self.statuses.get("arrived", 0) / self.runs if self.runs else 0.0
 
+    def rate(self, status: str) -> float:
+        """Runs with `status` over all runs."""
+        return self.statuses.get(status, 0) / self.runs if self.runs else 0.0
+
+
+#: The method every planned length is compared with.
+REFERENCE_METHOD = "exact"
+
+
+def world_of(record: dict[str, Any]) -> str:
+    """The world a record ran: its ``world``, or its id up to the ``#``."""
+    return record.get("world") or record.get("id", "").rpartition("#")[0]
+
+
+def length_ratios(records: Iterable[dict[str, Any]]) -> dict[str, float]:
+    """Each record's planned length over `exact`'s planned length on its world, by id, for
+    the records whose world has an `exact` path and which found one themselves."""
+    records = list(records)
+    reference = {
+        world_of(r): r["planned_length"]
+        for r in records
+        if r.get("method") == REFERENCE_METHOD and r.get("planned_length")
+    }
+    return {
+        r["id"]: r["planned_length"] / reference[world_of(r)]
+        for r in records
+        if r.get("planned_length") and world_of(r) in reference and "id" in r
+    }
+
+
+def _stats(values: list[float], *quantiles: float) -> list[float | None]:
+    if not values:
+        return [None] * len(quantiles)
+    array = np.asarray(values, dtype=float)
+    return [float(np.percentile(array, q)) for q in quantiles]
+
 
 def summarize(records: Iterable[dict[str, Any]]) -> list[MethodSummary]:
     """One `MethodSummary` per method, in the order the methods first appear."""
+    records = list(records)
+    ratios = length_ratios(records)
     by_method: dict[str, list[dict[str, Any]]] = {}
     for record in records:
         by_method.setdefault(record.get("method", "?"), []).append(record)
     summaries = []
     for method, group in by_method.items():
-        times = np.array([r["arrival_time"] for r in group if r.get("status") == "arrived"])
-        stats = (
-            (float(times.mean()), float(np.median(times)), float(np.percentile(times, 95)))
-            if len(times)
-            else (None, None, None)
-        )
+        times = [r["arrival_time"] for r in group if r.get("status") == "arrived"]
+        median, p95 = _stats(times, 50, 95)
+        own_ratios = [ratios[r["id"]] for r in group if r.get("id") in ratios]
+        plan_times = [r["plan_time_s"] for r in group if r.get("plan_time_s") is not None]
+        metrics = [r["nav_metric"] for r in group if r.get("nav_metric") is not None]
         summaries.append(
             MethodSummary(
                 method=method,
                 runs=len(group),
                 statuses=dict(Counter(r.get("status", ERROR) for r in group)),
                 contacts=sum(len(r.get("contacts") or ()) for r in group),
-                arrival_mean=stats[0],
-                arrival_median=stats[1],
-                arrival_p95=stats[2],
+                arrival_mean=float(np.mean(times)) if times else None,
+                arrival_median=median,
+                arrival_p95=p95,
+                length_ratio_mean=float(np.mean(own_ratios)) if own_ratios else None,
+                length_ratio_max=max(own_ratios) if own_ratios else None,
+                plan_time_median=_stats(plan_times, 50)[0],
+                plan_time_p95=_stats(plan_times, 95)[0],
+                nav_metric_mean=float(np.mean(metrics)) if metrics else None,
             )
         )
     return summaries
@@ -466,17 +534,31 @@ def summarize(records: Iterable[dict[str, Any]]) -> list[MethodSummary]:
 _SUMMARY_STATUSES = ("arrived", "collided", "timeout", "no_path", ERROR)
 
 
+def _cell(value: float | None, digits: int = 3) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
 def summary_table(summaries: Sequence[MethodSummary]) -> str:
-    """The summaries as a fixed-width text table, one row per method."""
+    """The summaries as a fixed-width text table, one row per method; the BARN metric's
+    column only when some run has it."""
+    with_metric = any(s.nav_metric_mean is not None for s in summaries)
     heads = ("method", "runs", *_SUMMARY_STATUSES, "success", "contacts")
-    heads += ("arrival mean [s]", "median [s]", "p95 [s]")
+    heads += ("arrival mean [s]", "median [s]", "p95 [s]", "length/exact mean", "max")
+    heads += ("plan median [ms]", "p95 [ms]") + (("nav metric",) if with_metric else ())
     rows = [heads]
     for s in summaries:
         counts = [str(s.statuses.get(status, 0)) for status in _SUMMARY_STATUSES]
-        times = (s.arrival_mean, s.arrival_median, s.arrival_p95)
-        seconds = [f"{t:.3f}" if t is not None else "-" for t in times]
+        seconds = [_cell(t) for t in (s.arrival_mean, s.arrival_median, s.arrival_p95)]
+        lengths = [_cell(s.length_ratio_mean), _cell(s.length_ratio_max)]
+        plans = [
+            _cell(t if t is None else 1000 * t, 1) for t in (s.plan_time_median, s.plan_time_p95)
+        ]
+        metric = [_cell(s.nav_metric_mean)] if with_metric else []
         rate = f"{100 * s.success_rate:.1f}%"
-        rows.append((s.method, str(s.runs), *counts, rate, str(s.contacts), *seconds))
+        rows.append(
+            (s.method, str(s.runs), *counts, rate, str(s.contacts), *seconds, *lengths, *plans,
+             *metric)
+        )  # fmt: skip
     widths = [max(len(row[k]) for row in rows) for k in range(len(heads))]
     lines = []
     for row in rows:

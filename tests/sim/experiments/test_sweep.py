@@ -425,7 +425,7 @@ def test_the_summary_counts_statuses_contacts_and_arrival_times_per_method():
     table = summary_table([exact, tangent]).splitlines()
     assert table[0].split()[:2] == ["method", "runs"]
     assert table[1].split()[:8] == ["exact", "6", "5", "1", "0", "0", "0", "83.3%"]
-    assert table[2].split()[-3:] == ["-", "-", "-"]
+    assert table[2].split()[-7:] == ["-"] * 7
 
 
 # --- the command line ----------------------------------------------------------------------------
