@@ -11,7 +11,7 @@ from sim.cli._common import ExitCode, add_output_argument
 from sim.errors import FailureError
 from sim.experiments.generate import WorldSpec
 
-__all__ = ["register"]
+__all__ = ["add_random_world_arguments", "random_world_spec", "register"]
 
 _ALL = "all"
 
@@ -115,9 +115,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "workers need this package and one thread each (pip install .[dask])",
     )
 
+    generated = add_random_world_arguments(parser)
+    generated.add_argument("--generate", type=_count(1), metavar="N", help="add N random worlds")
+    parser.set_defaults(handler=run)
+
+
+def add_random_world_arguments(parser: argparse.ArgumentParser) -> argparse._ArgumentGroup:
+    """Add the options of `WorldSpec` (``--seed``, ``--disks``, ...) as one group; returns it."""
     default = WorldSpec()
     generated = parser.add_argument_group("random worlds", _GENERATED)
-    generated.add_argument("--generate", type=_count(1), metavar="N", help="add N random worlds")
     generated.add_argument(
         "--seed",
         type=_count(0),
@@ -162,10 +168,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="keep inflated disks apart, so that the robot fits between any two "
         "(default: they may overlap and form walls)",
     )
-    parser.set_defaults(handler=run)
+    return generated
 
 
-def _world_spec(args: argparse.Namespace) -> WorldSpec:
+def random_world_spec(args: argparse.Namespace) -> WorldSpec:
     """The `WorldSpec` of the options given; the others keep its defaults."""
     given = {key: getattr(args, key) for key in _GENERATOR_OPTIONS}
     given = {key: value for key, value in given.items() if value is not None}
@@ -188,7 +194,7 @@ def _jobs(args: argparse.Namespace):
             raise SourceError("nothing to sweep: give SOURCES, --generate N or both")
     worlds = expand_sources(args.sources)
     if args.generate is not None:
-        worlds += generated_worlds(_world_spec(args), args.generate)
+        worlds += generated_worlds(random_world_spec(args), args.generate)
     methods = planner.METHODS if _ALL in (args.method or ()) else args.method
     return make_jobs(worlds, methods)
 

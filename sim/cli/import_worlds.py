@@ -1,0 +1,89 @@
+"""``testbed import``: Gazebo SDF worlds of cylinders to scenario files, one per world, with the
+BARN challenge's protocol on request."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from sim.cli._common import ExitCode
+
+__all__ = ["register"]
+
+_DESCRIPTION = """\
+Read Gazebo SDF worlds (.world or .sdf files, or folders of them) and write one scenario file
+per world into --out, named after it (world_0.world becomes world_0.toml).
+
+Every upright cylinder becomes an obstacle, at the pose the world gives it: a world's <state>
+block wins over the model's own <pose>, as in Gazebo. The ground plane and the sun are
+skipped. Any other shape is refused, naming its model, unless --cover-shapes covers boxes and
+spheres by disks: a sphere by the disk of its radius, a box by a row of disks, each the
+circle through the corners of one near-square cell of the box's footprint. A world with
+moving obstacles (actors, or models driven by plugins, as in DynaBARN) is refused.
+
+--barn applies the BARN challenge's protocol: start (-2.25, 3) facing 1.57 rad, goal 10 m
+further along +y, success within 1 m of it, timeout 100 s, and the navigation metric
+(nav_metric in each run's results) with the reference length of the world's path_N.npy,
+beside the world or in a path_files folder beside it. Without --barn, give --start and --goal.
+
+Every world is read and checked before the first file is written: a refused world leaves
+nothing behind, and the exit code is 2."""
+
+
+def _point(value: str) -> tuple[float, float]:
+    try:
+        x, y = (float(part) for part in value.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be X,Y, got {value!r}") from None
+    return (x, y)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``import`` command."""
+    parser = subparsers.add_parser(
+        "import",
+        help="convert Gazebo SDF cylinder worlds (BARN) to scenario files",
+        description=_DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("sources", nargs="+", metavar="FILE_OR_DIR", help="SDF worlds or folders")
+    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    parser.add_argument("--barn", action="store_true", help="apply the BARN challenge's protocol")
+    parser.add_argument(
+        "--clip-factor",
+        type=float,
+        default=8.0,
+        metavar="F",
+        help="with --barn: score arrival times against clip(t, 2 t_opt, F t_opt); the current "
+        "run.py uses 8 (the default), older versions 4",
+    )
+    parser.add_argument("--start", type=_point, metavar="X,Y", help="start position [m]")
+    parser.add_argument("--goal", type=_point, metavar="X,Y", help="goal position [m]")
+    parser.add_argument(
+        "--cover-shapes", action="store_true", help="cover boxes and spheres by disks"
+    )
+    parser.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> ExitCode:
+    """Handle ``testbed import``."""
+    from sim.errors import BadInputError
+    from sim.experiments.barn import BarnProtocol
+    from sim.experiments.gazebo import import_worlds
+
+    try:
+        protocol = BarnProtocol(args.clip_factor) if args.barn else None
+    except ValueError as err:
+        raise BadInputError(f"--clip-factor: {err}") from err
+    written = import_worlds(
+        args.sources,
+        args.out,
+        barn=protocol,
+        start=args.start,
+        goal=args.goal,
+        cover=args.cover_shapes,
+        progress=lambda path: print(f"reading {path}", file=sys.stderr),
+    )
+    print(f"wrote {len(written)} scenario files to {args.out}")
+    return ExitCode.OK
