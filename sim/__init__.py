@@ -6,6 +6,8 @@ imported on first use, so that ``import sim`` (and the CLI's start-up) stays fre
 >>> import sim
 >>> sorted(sim.STATUSES)
 ['arrived', 'collided', 'no_path', 'timeout']
+>>> (sim.scenarios / "paper" / "shortest_path.toml").is_file()
+True
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-__all__ = ["STATUSES", "RunResult", "Scenario", "World", "load_scenario", "run"]
+__all__ = ["STATUSES", "RunResult", "Scenario", "World", "load_scenario", "run", "scenarios"]
 
 _HOME = {
     "STATUSES": "sim.core.runner",
@@ -26,6 +28,9 @@ _HOME = {
 
 
 def __getattr__(name: str) -> Any:
+    if name == "scenarios":
+        # The folder of the bundled scenarios: sim.scenarios / "paper" / "shortest_path.toml"
+        return importlib.import_module("sim.core.scenario").builtin_scenarios()
     try:
         module = _HOME[name]
     except KeyError:

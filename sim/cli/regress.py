@@ -71,6 +71,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="largest relative increase of arrival time that passes, as a fraction (default: "
         f"{regress.DEFAULT_REL_TOL:g}, that is {regress.DEFAULT_REL_TOL * 100:g} per cent)",
     )
+    parser.add_argument(
+        "--builtin",
+        action="store_true",
+        help="check the scenarios shipped with the package against their shipped baseline, "
+        "from any folder (instead of ./scenarios)",
+    )
     mode = parser.add_mutually_exclusive_group()
     mode.add_argument(
         "--update",
@@ -103,8 +109,16 @@ def _warn(message: str) -> None:
 def run(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed regress``."""
     baseline_path: Path = args.baseline
+    scenarios = args.scenario or [DEFAULT_SCENARIOS]
+    if args.builtin:
+        from sim.core.scenario import builtin_scenarios
+
+        bundled = builtin_scenarios()
+        scenarios = [bundled / name for name in args.scenario] or [bundled]
+        if baseline_path == DEFAULT_BASELINE:
+            baseline_path = bundled / DEFAULT_BASELINE.name
     root = baseline_path.parent
-    cases = regress.cases_for(args.scenario or [DEFAULT_SCENARIOS], root)
+    cases = regress.cases_for(scenarios, root)
     try:
         baseline = regress.read_baseline(baseline_path)
     except regress.BaselineError:

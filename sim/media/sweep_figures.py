@@ -66,7 +66,16 @@ def distribution_figure(
     figure, axes = plt.subplots(figsize=(7, 0.6 + 0.5 * max(1, len(methods))))
     if methods:
         data = [np.asarray(values[m], dtype=float) for m in methods]
-        axes.boxplot(data, vert=False, labels=methods, widths=0.5, showfliers=False)
+        positions = np.arange(1, len(data) + 1)
+        # Drawn as vertical boxes' statistics on horizontal lines: the boxplot keywords for
+        # orientation differ across matplotlib versions.
+        for row, points in zip(positions, data, strict=True):
+            low, q1, median, q3, high = np.percentile(points, [0, 25, 50, 75, 100])
+            axes.plot([low, high], [row, row], color="#555", lw=1)
+            axes.add_patch(_pyplot().Rectangle((q1, row - 0.25), q3 - q1, 0.5, fc="#dfe7f1",
+                                               ec="#555"))  # fmt: skip
+            axes.plot([median, median], [row - 0.25, row + 0.25], color="#e63946", lw=2)
+        axes.set_yticks(positions, methods)
         for row, points in enumerate(data, start=1):
             jitter = np.linspace(-0.15, 0.15, len(points)) if len(points) > 1 else [0.0]
             axes.plot(points, row + np.asarray(jitter), ".", alpha=0.5, color="#1d3557")

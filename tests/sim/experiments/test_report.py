@@ -1,0 +1,134 @@
+"""The sweep report (HTML, CSV), the Planner Arena database and generated worlds written out."""
+
+from __future__ import annotations
+
+import base64
+import csv
+import html.parser
+import io
+import json
+import shutil
+import sqlite3
+import subprocess
+import tomllib
+
+import pytest
+
+from sim.core.scenario import parse_scenario
+from sim.experiments.generate import CellularSpec, WorldSpec, spec_from_params
+from sim.experiments.planner_arena import STATUS_ENUM, write_planner_arena
+from sim.experiments.report import report_csv, report_html
+from sim.experiments.sweep import generated_worlds, make_jobs, run_job
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("sweep")
+    worlds = generated_worlds(WorldSpec(seed=4, disks=(2, 4)), 2)
+    records = [run_job(job) for job in make_jobs(worlds, ["exact", "tangent-graph"])]
+    path = folder / "results.jsonl"
+    path.write_text("".join(json.dumps(r) + "\n" for r in records))
+    return path, records
+
+
+class _Page(html.parser.HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.images, self.rows, self.links = [], [], []
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        if tag == "img":
+            self.images.append(attrs["src"])
+        if tag == "tr":
+            self.rows.append(tag)
+        if tag in ("link", "script") or (tag == "a" and "href" in attrs):
+            self.links.append(attrs)
+
+
+def test_the_report_is_self_contained_with_a_row_per_method(results):
+    path, records = results
+    page = _Page()
+    page.feed(report_html(path, worst=2))
+    assert len(page.rows) == 1 + len({r["method"] for r in records})
+    assert not page.links
+    for source in page.images:
+        prefix = "data:image/png;base64,"
+        assert source.startswith(prefix)
+        assert base64.b64decode(source[len(prefix) :]).startswith(b"\x89PNG")
+    # 4 distributions and 2 worlds drawn
+    assert len(page.images) == 4 + 2
+
+
+def test_the_csv_has_one_row_per_run_and_exact_is_its_own_reference(results):
+    _, records = results
+    rows = list(csv.DictReader(io.StringIO(report_csv(records))))
+    assert [r["id"] for r in rows] == [r["id"] for r in records]
+    for row, record in zip(rows, records, strict=True):
+        assert row["status"] == record["status"]
+        if row["method"] == "exact" and record["planned_length"]:
+            assert float(row["length_over_exact"]) == 1.0
+
+
+def test_the_planner_arena_database_holds_one_run_per_record(results, tmp_path):
+    _, records = results
+    db = tmp_path / "arena.db"
+    assert write_planner_arena(records, db, "sweep") == len(records)
+    with sqlite3.connect(db) as connection:
+        tables = {row[0] for row in connection.execute("SELECT name FROM sqlite_master")}
+        assert {"experiments", "plannerConfigs", "runs", "enums"} <= tables
+        runs = connection.execute(
+            "SELECT plannerConfigs.name, runs.status, runs.arrival_time, runs.contacts "
+            "FROM runs JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id ORDER BY runs.id"
+        ).fetchall()
+        enums = dict(connection.execute("SELECT value, description FROM enums").fetchall())
+    assert len(runs) == len(records)
+    for (method, status, arrival, contacts), record in zip(runs, records, strict=True):
+        assert (method, enums[status], arrival, contacts) == (
+            record["method"],
+            record["status"],
+            record["arrival_time"],
+            len(record["contacts"]),
+        )
+    assert set(enums.values()) == set(STATUS_ENUM)
+
+
+@pytest.mark.parametrize("spec", [WorldSpec(seed=2), CellularSpec(seed=2)], ids=["random", "barn"])
+def test_a_generated_world_written_as_toml_reads_back_as_the_same_world(spec):
+    text = spec.toml(3)
+    assert parse_scenario(tomllib.loads(text), "w.toml").obstacles == spec.scenario(3).obstacles
+    assert spec_from_params(spec.params()) == spec
+
+
+def test_cellular_worlds_stand_inside_their_walls():
+    scenario = CellularSpec(seed=5).scenario(0)
+    xmin, ymin, xmax, ymax = scenario.field.bounds
+    assert scenario.obstacles
+    for obstacle in scenario.obstacles:
+        x, y = obstacle.center
+        assert xmin + obstacle.radius <= x <= xmax - obstacle.radius
+        assert ymin < y - obstacle.radius and y + obstacle.radius < ymax
+
+
+_CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+@pytest.mark.skipif(_CHROMIUM is None, reason="no chromium to render the page")
+def test_the_report_renders_in_a_headless_browser(results, tmp_path):
+    path, _ = results
+    page = tmp_path / "report.html"
+    page.write_text(report_html(path, worst=1))
+    shot = tmp_path / "shot.png"
+    subprocess.run(
+        [_CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+         "--no-first-run", "--disable-background-networking", "--disable-component-update",
+         "--disable-sync", f"--user-data-dir={tmp_path / 'profile'}", f"--screenshot={shot}",
+         "--window-size=1280,2000", page.as_uri()],
+        check=True, capture_output=True, timeout=120,
+    )  # fmt: skip
+    from PIL import Image
+
+    with Image.open(shot) as image:
+        assert image.size == (1280, 2000)
+        # Not a blank page: many distinct colours from the figures.
+        assert len(image.convert("RGB").getcolors(1 << 20)) > 50
