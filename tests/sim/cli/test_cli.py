@@ -239,7 +239,8 @@ def test_help_lists_every_command_and_the_exit_codes(capsys):
     assert main(["--help"]) == 0
     text = capsys.readouterr().out
     for name in COMMANDS:
-        assert re.search(rf"^    {name} +\S", text, re.M), name
+        command = {"import_worlds": "import"}.get(name, name)  # a keyword cannot be a module
+        assert re.search(rf"^    {command} +\S", text, re.M), name
     for code, meaning in _common.EXIT_CODE_MEANINGS.items():
         assert f"  {int(code)}  {meaning}" in text
     for name in COMMANDS:
