@@ -13,12 +13,26 @@ import signal
 import sys
 from collections.abc import Sequence
 
-from sim.cli._common import EXIT_CODE_MEANINGS, ExitCode, exit_code_for
+from sim.cli.exit_codes import EXIT_CODE_MEANINGS, ExitCode
 
 __all__ = ["COMMANDS", "build_parser", "main"]
 
-#: The command modules, in the order ``--help`` lists them.
-COMMANDS: tuple[str, ...] = ("plan", "plot", "run", "compare", "regress", "sweep", "schema")
+#: The commands, in the order ``--help`` lists them; each lives in the module of its name.
+COMMANDS: tuple[str, ...] = (
+    "plan",
+    "plot",
+    "run",
+    "compare",
+    "regress",
+    "sweep",
+    "import",
+    "world",
+    "report",
+    "schema",
+)
+
+# A command whose name is a Python keyword lives in a module of another name.
+_MODULE_OF = {"import": "import_worlds"}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -44,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     subparsers = parser.add_subparsers(title="commands", metavar="COMMAND", required=True)
     for name in COMMANDS:
-        importlib.import_module(f"sim.cli.{name}").register(subparsers)
+        importlib.import_module(f"sim.cli.{_MODULE_OF.get(name, name)}").register(subparsers)
     return parser
 
 
@@ -54,20 +68,30 @@ def main(argv: Sequence[str] | None = None) -> int:
     Expected errors (a bad scenario, no path, an output that cannot be written) print one
     line ``testbed: <message>`` on stderr; anything else is a bug and keeps its traceback.
     """
+    # SIGTERM (a CI job cancelled, a container stopped) unwinds like Ctrl-C, so that worker
+    # processes are shut down and temporary files removed on the way out. It is caught from
+    # the first moment: the commands' imports (numpy, scipy, pybullet) take a while.
+    previous = signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        return _run_command(argv)
+    except KeyboardInterrupt as stop:
+        detail = f"; {stop}" if str(stop) else ""
+        print(f"testbed: interrupted{detail}", file=sys.stderr)
+        return ExitCode.INTERRUPTED
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _run_command(argv: Sequence[str] | None) -> int:
+    from sim.cli._common import exit_code_for
+
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
     except SystemExit as stop:
         return stop.code if isinstance(stop.code, int) else ExitCode.BAD_INPUT
-    # SIGTERM (a CI job cancelled, a container stopped) unwinds like Ctrl-C, so that worker
-    # processes are shut down and temporary files removed on the way out.
-    previous = signal.signal(signal.SIGTERM, _interrupt)
     try:
         return int(args.handler(args))
-    except KeyboardInterrupt as stop:
-        detail = f"; {stop}" if str(stop) else ""
-        print(f"testbed: interrupted{detail}", file=sys.stderr)
-        return ExitCode.INTERRUPTED
     except BrokenPipeError:
         # The reader went away (``testbed schema | head``); silence the flush at exit too.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
@@ -79,8 +103,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         message = " ".join(str(error).splitlines())
         print(f"testbed: {message}", file=sys.stderr)
         return code
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 def _interrupt(signum: int, frame: object) -> None:

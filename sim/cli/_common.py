@@ -7,10 +7,10 @@ import argparse
 import math
 import os
 from collections.abc import Callable
-from enum import IntEnum
 from pathlib import Path
 
 import planner
+from sim.cli.exit_codes import EXIT_CODE_MEANINGS, ExitCode
 from sim.core.scenario import Scenario
 from sim.errors import BadInputError, FailureError, NoPathError
 
@@ -26,26 +26,6 @@ __all__ = [
     "number_at_least",
     "require_path",
 ]
-
-
-class ExitCode(IntEnum):
-    """Exit status of every ``testbed`` command."""
-
-    OK = 0
-    FAILURE = 1
-    BAD_INPUT = 2
-    NO_PATH = 3
-    INTERRUPTED = 130
-
-
-#: What each exit code means, for ``--help`` and the README.
-EXIT_CODE_MEANINGS: dict[ExitCode, str] = {
-    ExitCode.OK: "success",
-    ExitCode.FAILURE: "failure: a run that did not arrive, a regression, an output not written",
-    ExitCode.BAD_INPUT: "bad input: an invalid scenario, planner option or argument",
-    ExitCode.NO_PATH: "no collision-free path reaches the goal",
-    ExitCode.INTERRUPTED: "interrupted by Ctrl-C or SIGTERM; no file is left half-written",
-}
 
 
 # The first matching class gives the code; anything not listed is a bug and keeps its traceback.

@@ -247,12 +247,18 @@ def test_help_lists_every_command_and_the_exit_codes(capsys):
         assert capsys.readouterr().out.startswith(f"usage: testbed {name}")
 
 
+def _subcommands(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    actions = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    return dict(actions[0].choices) if actions else {}
+
+
 def test_every_command_module_registers_a_handler():
-    parser = build_parser()
-    (subparsers,) = (a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    assert list(subparsers.choices) == list(COMMANDS)
-    for name, sub in subparsers.choices.items():
-        assert callable(sub.get_default("handler")), name
+    commands = _subcommands(build_parser())
+    assert list(commands) == list(COMMANDS)
+    for name, command in commands.items():
+        # A command with actions of its own (``world generate``) has a handler on each.
+        for action, parser in (_subcommands(command) or {name: command}).items():
+            assert callable(parser.get_default("handler")), (name, action)
 
 
 def test_an_unexpected_error_keeps_its_traceback(world, monkeypatch):
