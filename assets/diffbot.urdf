@@ -20,7 +20,13 @@
   triangle (wheels and caster) and the robot does not pitch forward when it brakes.
 
   Wheel limits: velocity 30 rad/s (0.99 m/s at the rim, above the 0.8 m/s cruise speed of the
-  paper's experiments), effort 0.5 N m per motor.
+  paper's experiments), effort 0.5 N m per motor. The <motor> element (read by the testbed,
+  ignored by other URDF readers) gives each motor's torque-speed line at the wheel: 0.5 N m
+  at stall, falling to zero at the no-load speed of 33 rad/s.
+
+  Wheel collision shapes are 1 mm thin disks in the wheel's mid-plane (the visual tyre is
+  18 mm wide): a wide cylinder touches the ground at its rim edges, which moves the contact
+  off the joint and makes the effective track differ from the joint spacing.
 
   <contact> holds the friction PyBullet applies to each link; the loader reads the same values.
 -->
@@ -96,7 +102,7 @@
     <collision>
       <origin xyz="0 0 0" rpy="-1.5707963267948966 0 0"/>
       <geometry>
-        <cylinder radius="0.033" length="0.018"/>
+        <cylinder radius="0.033" length="0.001"/>
       </geometry>
     </collision>
   </link>
@@ -107,6 +113,7 @@
     <origin xyz="0 0.08 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit effort="0.5" velocity="30.0"/>
+    <motor stall_torque="0.5" no_load_speed="33.0"/>
   </joint>
 
   <link name="right_wheel_link">
@@ -131,7 +138,7 @@
     <collision>
       <origin xyz="0 0 0" rpy="-1.5707963267948966 0 0"/>
       <geometry>
-        <cylinder radius="0.033" length="0.018"/>
+        <cylinder radius="0.033" length="0.001"/>
       </geometry>
     </collision>
   </link>
@@ -142,6 +149,7 @@
     <origin xyz="0 -0.08 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit effort="0.5" velocity="30.0"/>
+    <motor stall_torque="0.5" no_load_speed="33.0"/>
   </joint>
 
   <link name="caster_link">

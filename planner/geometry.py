@@ -35,7 +35,10 @@ TAU = 2.0 * math.pi
 
 
 def wrap_angle(angle):
-    """Wrap angles [rad] to [-pi, pi); works on floats and arrays."""
+    """Wrap angles [rad] to [-pi, pi); a float stays a float (cheap in a control loop),
+    anything else becomes an array."""
+    if isinstance(angle, float | int):
+        return (angle + math.pi) % TAU - math.pi
     return (np.asarray(angle) + math.pi) % TAU - math.pi
 
 

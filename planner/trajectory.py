@@ -11,7 +11,7 @@ import numpy as np
 
 from planner._checks import finite, point
 from planner.errors import InvalidTrajectoryError
-from planner.geometry import TAU, wrap_angle
+from planner.geometry import wrap_angle
 
 __all__ = ["Arc", "Line", "Segment", "Trajectory", "segment_from_json"]
 
@@ -150,7 +150,7 @@ class Arc:
         angle = self.start_angle + self.direction * s / self.radius
         x = self.center[0] + self.radius * np.cos(angle)
         y = self.center[1] + self.radius * np.sin(angle)
-        heading = (angle + self.direction * math.pi / 2 + math.pi) % TAU - math.pi
+        heading = wrap_angle(angle + self.direction * math.pi / 2)
         return np.stack([x, y, heading], axis=-1)
 
     def to_json(self) -> dict[str, Any]:

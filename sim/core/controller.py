@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.dda import DDAPath, dda
+from planner.geometry import wrap_angle
 from planner.trajectory import Trajectory
 from sim.core.robot import RobotGeometry
 
@@ -35,10 +36,6 @@ __all__ = [
 WHEEL_SPEED_HEADROOM = 0.9
 #: Start heading error [rad] below which no in-place turn is planned.
 HEADING_TOLERANCE = 1e-6
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def _trapezoid_time(distance: float, speed: float, accel: float) -> float:
@@ -110,6 +107,11 @@ class SpeedProfile:
         where the outer wheel would pass its limit.
     turn : TurnProfile or None
         The in-place turn that comes first, when the start heading is not the path's.
+    requested_speed : float
+        The cruise speed [m/s] asked for.
+    cruise_speed : float
+        The cruise speed [m/s] driven on a line: the requested one, or less where the wheels
+        (with their headroom) cannot turn fast enough.
     """
 
     arc_length: np.ndarray
@@ -117,6 +119,13 @@ class SpeedProfile:
     time: np.ndarray
     speed_limit: np.ndarray
     turn: TurnProfile | None
+    requested_speed: float = math.nan
+    cruise_speed: float = math.nan
+
+    @property
+    def speed_capped(self) -> bool:
+        """True when the wheels cannot give the requested cruise speed."""
+        return self.cruise_speed < self.requested_speed
 
     @property
     def ideal_time(self) -> float:
@@ -205,7 +214,7 @@ def speed_profile(
     turn = None
     if start_heading is not None:
         first = path.headings[0] if count else 0.0
-        angle = _wrap(float(first) - start_heading)
+        angle = float(wrap_angle(float(first) - start_heading))
         if abs(angle) > HEADING_TOLERANCE:
             half_track = 0.5 * geometry.track_width
             rim_speed = min(speed, rim_limit)
@@ -223,8 +232,9 @@ def speed_profile(
     start = turn.duration if turn is not None else 0.0
     time = start + np.concatenate([[0.0], np.cumsum(dt)])
     return SpeedProfile(
-        arc_length=path.arc_length, speed=v, time=time, speed_limit=limit, turn=turn
-    )
+        arc_length=path.arc_length, speed=v, time=time, speed_limit=limit, turn=turn,
+        requested_speed=float(speed), cruise_speed=float(min(speed, rim_limit)),
+    )  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
@@ -384,8 +394,10 @@ class TrackingController:
         v_cmd = v cos e_θ + k_along e_x
         ω_cmd = ω + v (k_lateral e_y + k_heading sin e_θ) + k_heading_rate sin e_θ
 
-    and each wheel turns at ``(v_cmd ∓ ω_cmd·track/2) / r_wheel``, both scaled down together
-    when one would pass the wheel limit, which keeps the commanded curvature.
+    and each wheel is asked for ``(v_cmd ∓ ω_cmd·track/2) / r_wheel``, both scaled down
+    together when one would pass the wheel limit, which keeps the commanded curvature. These
+    are what the motors are asked for; what they deliver is up to their torque-speed lines
+    and the physics.
 
     Parameters
     ----------
@@ -395,10 +407,6 @@ class TrackingController:
         Wheel radius, track and wheel speed limit.
     control_period : float
         Time [s] between two calls of `wheel_speeds`.
-    goal : tuple of float
-        Goal position (x, y) [m].
-    tolerance : float
-        Distance [m] to the goal within which the robot has arrived.
     gains : Gains
         Feedback gains.
     """
@@ -410,9 +418,7 @@ class TrackingController:
         "_limit",
         "_radius",
         "control_period",
-        "goal",
         "reference",
-        "tolerance",
     )
 
     def __init__(
@@ -420,28 +426,18 @@ class TrackingController:
         reference: Reference,
         geometry: RobotGeometry,
         control_period: float,
-        goal: tuple[float, float],
-        tolerance: float,
         gains: Gains | None = None,
     ) -> None:
         if not (math.isfinite(control_period) and control_period > 0):
             raise ValueError(f"control_period: must be finite and > 0, got {control_period}")
         self.reference = reference
         self.control_period = float(control_period)
-        self.goal = (float(goal[0]), float(goal[1]))
-        self.tolerance = float(tolerance)
         gains = gains or Gains()
         self._gains = (gains.along, gains.lateral, gains.heading, gains.heading_rate)
         self._half_track = 0.5 * geometry.track_width
         self._radius = geometry.wheel_radius
         self._limit = geometry.max_wheel_speed
         self._cache: tuple[float, ReferenceSample] | None = None
-
-    def arrived(self, t: float, x: float, y: float) -> bool:
-        """True once the reference has finished and the robot is within tolerance of the goal."""
-        if t < self.reference.duration:
-            return False
-        return math.hypot(x - self.goal[0], y - self.goal[1]) <= self.tolerance
 
     def target(self, t: float) -> ReferenceSample:
         """The reference sample the controller steers towards at `t` [s]."""
@@ -469,7 +465,7 @@ class TrackingController:
         dy = now.y - y
         e_x = cos_h * dx + sin_h * dy
         e_y = -sin_h * dx + cos_h * dy
-        e_h = (now.heading - heading + math.pi) % (2.0 * math.pi) - math.pi
+        e_h = wrap_angle(now.heading - heading)
         sin_e = math.sin(e_h)
         v = v_ref * math.cos(e_h) + k_along * e_x
         w = w_ref + v_ref * (k_lateral * e_y + k_heading * sin_e) + k_rate * sin_e

@@ -1,7 +1,13 @@
-"""The differential-drive robot: its geometry read from the URDF, and its PyBullet body.
+"""The differential-drive robot: its geometry and motors read from the URDF, and its PyBullet body.
 
-The URDF is the one place where wheel radius, track width, footprint and motor limits are
-written; everything else reads them from `RobotGeometry`.
+The URDF is the one place where wheel radius, track width, footprint, masses and motor limits
+are written; everything else reads them from `RobotGeometry`.
+
+Motor convention: each driven joint's ``<limit effort>`` is the drive's torque limit [N m]
+and ``<limit velocity>`` the wheel speed the drive is commanded within [rad/s]; an optional
+``<motor stall_torque="..." no_load_speed="..."/>`` child of the joint gives the motor's
+torque-speed line at the wheel (gearbox included). Without it the line runs from ``effort`` at
+rest to zero at ``velocity``.
 """
 
 from __future__ import annotations
@@ -19,6 +25,8 @@ from sim.errors import BadInputError
 
 __all__ = [
     "DEFAULT_URDF",
+    "GRAVITY",
+    "ROBOT_MODELS",
     "LinkFriction",
     "RobotBody",
     "RobotDescriptionError",
@@ -27,8 +35,17 @@ __all__ = [
     "load_robot_geometry",
 ]
 
-#: The bundled robot, resolved through the installed `assets` package.
-DEFAULT_URDF: Path = Path(str(resources.files("assets").joinpath("diffbot.urdf")))
+#: The bundled robots by `robot.model` name, resolved through the installed `assets` package.
+ROBOT_MODELS: dict[str, Path] = {
+    name: Path(str(resources.files("assets").joinpath(f"{name}.urdf")))
+    for name in ("diffbot", "turtlebot3_burger", "jackal")
+}
+#: The default robot.
+DEFAULT_URDF: Path = ROBOT_MODELS["diffbot"]
+#: Gravitational acceleration [m/s²] of the world and of the traction limit.
+GRAVITY = 9.81
+#: Friction coefficient of the ground [-]; PyBullet multiplies it with each link's.
+GROUND_FRICTION = 1.0
 
 # Points sampled on each rim of a cylinder when measuring the footprint: the reach of a
 # tilted rim is found to within radius * (1 - cos(pi / 360)), about 4e-5 of the radius.
@@ -80,7 +97,19 @@ class RobotGeometry:
     max_wheel_speed : float
         Wheel speed limit [rad/s], the smaller ``<limit velocity>`` of the two joints.
     motor_force : float
-        Maximum motor torque [N m], the smaller ``<limit effort>`` of the two joints.
+        Torque limit [N m] of each wheel's drive, the smaller ``<limit effort>``.
+    stall_torque : float
+        Torque [N m] the motor gives at the wheel at rest (``<motor stall_torque>``).
+    no_load_speed : float
+        Wheel speed [rad/s] at which the motor's torque falls to zero
+        (``<motor no_load_speed>``).
+    mass : float
+        Total mass [kg] of every link.
+    drive_load_share : float
+        Fraction [-] of the robot's weight the driven wheels carry at rest: from the centre
+        of mass and the other ground supports (casters), by the lever rule along x.
+    wheel_links : tuple of str
+        Names of the left and right wheel links.
     friction : tuple of LinkFriction
         The friction of every link that has a ``<contact>`` element.
     """
@@ -93,12 +122,60 @@ class RobotGeometry:
     right_wheel_joint: str
     max_wheel_speed: float
     motor_force: float
+    stall_torque: float
+    no_load_speed: float
+    mass: float
+    drive_load_share: float = 1.0
+    wheel_links: tuple[str, str] = ("", "")
     friction: tuple[LinkFriction, ...] = ()
 
     @property
     def max_wheel_rim_speed(self) -> float:
         """Ground speed [m/s] of a wheel turning at `max_wheel_speed`."""
         return self.max_wheel_speed * self.wheel_radius
+
+    @property
+    def wheel_friction(self) -> float:
+        """Friction coefficient [-] of the driven wheels on the ground (PyBullet's product)."""
+        by_link = {f.link: f.lateral for f in self.friction}
+        return GROUND_FRICTION * min(by_link.get(link, 1.0) for link in self.wheel_links)
+
+    @property
+    def max_accel(self) -> float:
+        """Largest acceleration [m/s²] the robot can reach on a line: the smaller of what the
+        two drives' torque limit pushes its mass to and what the wheels' grip transmits
+        (wheel inertia and rolling friction ignored)."""
+        torque = min(self.motor_force, self.stall_torque)
+        motors = 2.0 * torque / (self.wheel_radius * self.mass)
+        traction = self.wheel_friction * GRAVITY * self.drive_load_share
+        return min(motors, traction)
+
+    def motor_torques(
+        self, commanded: tuple[float, float], current: tuple[float, float]
+    ) -> tuple[float, float]:
+        """Torque [N m] each wheel motor can give towards its commanded speed [rad/s], at its
+        current speed [rad/s].
+
+        Speeding a wheel up in its direction of turning follows the motor's torque-speed line
+        ``stall_torque · (1 - |ω| / no_load_speed)``; braking it (or reversing) gets the full
+        torque limit. Either is capped at `motor_force`.
+
+        Examples
+        --------
+        >>> g = load_robot_geometry()
+        >>> [round(t, 4) for t in g.motor_torques((30.0, 0.0), (g.no_load_speed / 2, 5.0))]
+        [0.25, 0.5]
+        """
+        limit = self.motor_force
+        stall = self.stall_torque
+        no_load = self.no_load_speed
+        torques = []
+        for target, speed in zip(commanded, current, strict=True):
+            if target * speed >= 0.0 and abs(target) > abs(speed):
+                torques.append(min(limit, max(0.0, stall * (1.0 - abs(speed) / no_load))))
+            else:
+                torques.append(limit)
+        return torques[0], torques[1]
 
     def wheel_speeds(self, v: float, omega: float) -> tuple[float, float]:
         """Left and right wheel speeds [rad/s] for body speed `v` [m/s] and yaw rate `omega`
@@ -270,10 +347,13 @@ def _link_friction(link: ET.Element, urdf) -> LinkFriction | None:
 @dataclass(frozen=True, slots=True)
 class _Wheel:
     joint: str
+    link: str
     position: np.ndarray
     radius: float
     max_speed: float
     effort: float
+    stall_torque: float
+    no_load_speed: float
 
 
 def _wheel(joint: ET.Element, links, transforms, urdf) -> _Wheel:
@@ -296,13 +376,71 @@ def _wheel(joint: ET.Element, links, transforms, urdf) -> _Wheel:
     limit = joint.find("limit")
     if limit is None:
         raise _error(urdf, f"joint {name!r}", "a driven wheel needs <limit effort velocity>")
+    max_speed = _number(limit, "velocity", urdf, f"joint {name!r}.limit")
+    effort = _number(limit, "effort", urdf, f"joint {name!r}.limit")
+    motor = joint.find("motor")
+    stall, no_load = effort, max_speed
+    if motor is not None:
+        stall = _number(motor, "stall_torque", urdf, f"joint {name!r}.motor")
+        no_load = _number(motor, "no_load_speed", urdf, f"joint {name!r}.motor")
+        if no_load < max_speed:
+            raise _error(
+                urdf, f"joint {name!r}.motor", f"no_load_speed {no_load:g} is below the "
+                f"joint's velocity limit {max_speed:g}: the wheel could never reach it",
+            )  # fmt: skip
     return _Wheel(
         joint=name,
+        link=child,
         position=transforms[child][:3, 3],
         radius=_wheel_radius(links[child], urdf),
-        max_speed=_number(limit, "velocity", urdf, f"joint {name!r}.limit"),
-        effort=_number(limit, "effort", urdf, f"joint {name!r}.limit"),
+        max_speed=max_speed,
+        effort=effort,
+        stall_torque=stall,
+        no_load_speed=no_load,
     )
+
+
+def _mass_and_centre(links, transforms, urdf) -> tuple[float, np.ndarray]:
+    """Total mass [kg] and centre of mass [m] in the base frame, from every ``<inertial>``."""
+    total = 0.0
+    moment = np.zeros(3)
+    for name, link in links.items():
+        inertial = link.find("inertial")
+        if inertial is None or name not in transforms:
+            continue
+        mass_element = inertial.find("mass")
+        if mass_element is None:
+            raise _error(urdf, f"link {name!r}.inertial", "missing <mass>")
+        mass = _number(mass_element, "value", urdf, f"link {name!r}.inertial.mass")
+        try:
+            centre = transforms[name] @ _origin_matrix(inertial.find("origin"))
+        except ValueError as err:
+            raise _error(urdf, f"link {name!r}.inertial.origin", str(err)) from err
+        total += mass
+        moment += mass * centre[:3, 3]
+    if total <= 0:
+        raise _error(urdf, "robot", "no link has an <inertial> mass")
+    return total, moment / total
+
+
+def _drive_load_share(links, transforms, wheels, centre: np.ndarray) -> float:
+    """Share of the weight on the driven wheels: the lever rule along x between the axle
+    and the mean x of the other links' ground supports (their collision spheres)."""
+    wheel_links = {wheel.link for wheel in wheels}
+    supports = [
+        (transforms[name] @ _origin_matrix(collision.find("origin")))[0, 3]
+        for name, link in links.items()
+        if name not in wheel_links and name in transforms
+        for collision in link.findall("collision")
+        if collision.find("geometry/sphere") is not None
+    ]
+    if not supports:
+        return 1.0
+    axle = float(np.mean([wheel.position[0] for wheel in wheels]))
+    caster = float(np.mean(supports))
+    if abs(axle - caster) < 1e-9:
+        return 1.0
+    return float(min(1.0, max(0.0, (centre[0] - caster) / (axle - caster))))
 
 
 def load_robot_geometry(urdf: str | os.PathLike[str] = DEFAULT_URDF) -> RobotGeometry:
@@ -363,6 +501,7 @@ def load_robot_geometry(urdf: str | os.PathLike[str] = DEFAULT_URDF) -> RobotGeo
         if name in transforms
     )
     friction = tuple(f for link in links.values() if (f := _link_friction(link, path)) is not None)
+    mass, centre = _mass_and_centre(links, transforms, path)
     return RobotGeometry(
         urdf=path,
         wheel_radius=left.radius,
@@ -373,6 +512,11 @@ def load_robot_geometry(urdf: str | os.PathLike[str] = DEFAULT_URDF) -> RobotGeo
         right_wheel_joint=right.joint,
         max_wheel_speed=min(left.max_speed, right.max_speed),
         motor_force=min(left.effort, right.effort),
+        stall_torque=min(left.stall_torque, right.stall_torque),
+        no_load_speed=min(left.no_load_speed, right.no_load_speed),
+        mass=mass,
+        drive_load_share=_drive_load_share(links, transforms, (left, right), centre),
+        wheel_links=(left.link, right.link),
         friction=friction,
     )
 

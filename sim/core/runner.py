@@ -1,7 +1,9 @@
 """One scenario run: plan, build the world, drive the robot along the path, report a `RunResult`.
 
 Everything in the result but `wall_time` and `realtime_factor` depends only on the inputs,
-so two runs of one scenario give the same JSON.
+so two runs of one scenario give the same JSON. What the result says comes from the physics:
+arrival from the robot's own state, contacts from every robot-obstacle point that carries
+force or nearly touches.
 """
 
 from __future__ import annotations
@@ -18,36 +20,169 @@ import numpy as np
 import planner
 from planner.geometry import arc_min_distances, segment_distances
 from planner.trajectory import Arc, Trajectory
-from sim.core.controller import Gains, TrackingController, reference_for
+from sim.core.controller import Gains, Reference, TrackingController, reference_for
 from sim.core.robot import RobotGeometry, load_robot_geometry
-from sim.core.world import World
+from sim.core.status import STATUSES, RunStatus
+from sim.core.world import ObstacleContact, World
 
-__all__ = ["STATUSES", "Contact", "RobotState", "RunResult", "cross_track_errors", "run"]
+__all__ = [
+    "CONTACT_CLEAR_HOLD",
+    "STATUSES",
+    "Contact",
+    "ContactEpisodes",
+    "GoalSettle",
+    "RobotState",
+    "RunResult",
+    "RunStatus",
+    "cross_track_errors",
+    "drive_warnings",
+    "run",
+]
 
-#: Every status a run can end with.
-STATUSES: tuple[str, ...] = ("arrived", "collided", "timeout", "no_path")
+#: Time [s] the robot must stay clear of an obstacle before touching it again is a new
+#: episode: a graze that Bullet resolves over a few steps is one touch, not many.
+CONTACT_CLEAR_HOLD = 0.1
 
 
 @dataclass(frozen=True, slots=True)
 class Contact:
-    """The first contact with one obstacle in one episode of touching it.
+    """One episode of touching one obstacle.
 
     Attributes
     ----------
     time : float
-        Simulated time [s] of the step after which the contact was seen.
+        Simulated time [s] of the step after which the touch was first seen.
     obstacle : int
         Index of the obstacle in the scenario's ``[[obstacles]]``.
     point : tuple of float
-        Contact point on the obstacle's surface (x, y, z) [m].
+        First contact point on the obstacle's surface (x, y, z) [m].
+    peak_penetration : float
+        Deepest overlap [m] of robot and obstacle in the episode; 0 if they only grazed.
+    impulse : float
+        Normal impulse [N s] the obstacle gave the robot over the episode.
     """
 
     time: float
     obstacle: int
     point: tuple[float, float, float]
+    peak_penetration: float = 0.0
+    impulse: float = 0.0
 
     def to_json(self) -> dict[str, Any]:
-        return {"time": self.time, "obstacle": self.obstacle, "point": list(self.point)}
+        return {
+            "time": self.time,
+            "obstacle": self.obstacle,
+            "point": list(self.point),
+            "peak_penetration": self.peak_penetration,
+            "impulse": self.impulse,
+        }
+
+
+class ContactEpisodes:
+    """Robot-obstacle contact points, step by step, gathered into episodes per obstacle.
+
+    An episode starts at the first contact with an obstacle and ends only once the robot has
+    been clear of it for `clear_hold` [s]; touching it again before then continues it.
+
+    Parameters
+    ----------
+    timestep : float
+        Physics time step [s], to turn forces into impulses.
+    clear_hold : float
+        Time [s] clear of an obstacle that ends an episode.
+
+    Examples
+    --------
+    >>> from sim.core.world import ObstacleContact
+    >>> touch = (ObstacleContact(2, (1.0, 0.0, 0.1), -0.001, 5.0),)
+    >>> episodes = ContactEpisodes(0.01)
+    >>> for k, seen in enumerate([touch, (), touch, (), *[()] * 20, touch]):
+    ...     _ = episodes.observe(k * 0.01, seen)
+    >>> [(round(c.time, 2), c.obstacle, round(c.impulse, 3)) for c in episodes.episodes()]
+    [(0.0, 2, 0.1), (0.24, 2, 0.05)]
+    """
+
+    __slots__ = ("_closed", "_hold", "_open", "_timestep")
+
+    def __init__(self, timestep: float, clear_hold: float = CONTACT_CLEAR_HOLD) -> None:
+        self._timestep = float(timestep)
+        self._hold = float(clear_hold)
+        # obstacle -> [start time, point, peak penetration, impulse, last time touched]
+        self._open: dict[int, list] = {}
+        self._closed: list[tuple[int, list]] = []
+
+    def observe(self, t: float, contacts: tuple[ObstacleContact, ...]) -> bool:
+        """Record the contact points seen after the step ending at `t` [s]; True if one of
+        them starts a new episode."""
+        started = False
+        open_ = self._open
+        for contact in contacts:
+            episode = open_.get(contact.obstacle)
+            if episode is None:
+                episode = [t, contact.point, 0.0, 0.0, t]
+                open_[contact.obstacle] = episode
+                started = True
+            episode[2] = max(episode[2], -contact.distance)
+            episode[3] += contact.normal_force * self._timestep
+            episode[4] = t
+        if open_:
+            for obstacle in [o for o, e in open_.items() if t - e[4] >= self._hold - 1e-12]:
+                self._closed.append((obstacle, open_.pop(obstacle)))
+        return started
+
+    def episodes(self) -> tuple[Contact, ...]:
+        """Every episode so far, ended or not, in the order they started."""
+        every = self._closed + list(self._open.items())
+        every.sort(key=lambda item: (item[1][0], item[0]))
+        return tuple(
+            Contact(start, obstacle, tuple(point), peak, impulse)
+            for obstacle, (start, point, peak, impulse, _) in every
+        )
+
+
+class GoalSettle:
+    """Arrival read from the robot's state: within `tolerance` [m] of `goal`, with its speed
+    below `speed` [m/s] and its yaw rate below `yaw_rate` [rad/s], without a break for
+    `hold` [s]. The arrival time is the start of that hold.
+
+    Examples
+    --------
+    >>> settle = GoalSettle((1.0, 0.0), 0.05, speed=0.01, yaw_rate=0.05, hold=0.1)
+    >>> [settle.update(t / 100, 1.0, 0.0, 0.0, 0.0) for t in range(12)][-3:]
+    [None, 0.0, 0.0]
+    """
+
+    __slots__ = ("_goal", "_hold", "_since", "_speed", "_tolerance", "_yaw_rate")
+
+    def __init__(
+        self,
+        goal: tuple[float, float],
+        tolerance: float,
+        *,
+        speed: float,
+        yaw_rate: float,
+        hold: float,
+    ) -> None:
+        self._goal = (float(goal[0]), float(goal[1]))
+        self._tolerance = float(tolerance)
+        self._speed = float(speed)
+        self._yaw_rate = float(yaw_rate)
+        self._hold = float(hold)
+        self._since: float | None = None
+
+    def inside(self, x: float, y: float) -> bool:
+        """True if (x, y) [m] lies within the goal tolerance."""
+        return math.hypot(x - self._goal[0], y - self._goal[1]) <= self._tolerance
+
+    def update(self, t: float, x: float, y: float, speed: float, yaw_rate: float) -> float | None:
+        """Feed the state at `t` [s]; returns the arrival time [s] once the hold is complete."""
+        still = self.inside(x, y) and speed <= self._speed and abs(yaw_rate) <= self._yaw_rate
+        if not still:
+            self._since = None
+            return None
+        if self._since is None:
+            self._since = t
+        return self._since if t - self._since >= self._hold - 1e-12 else None
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,7 +198,7 @@ class RobotState:
     reference : tuple of float
         Reference pose (x [m], y [m], heading [rad]) the controller steers towards.
     wheel_speeds : tuple of float
-        Commanded left and right wheel speeds [rad/s].
+        Wheel speeds [rad/s] the motors are asked for.
     """
 
     x: float
@@ -87,22 +222,21 @@ class RunResult:
         Scenario name.
     method : str
         Planning method.
-    status : str
-        ``arrived``: the reference finished and the robot stopped within the goal tolerance,
-        without touching anything. ``collided``: the robot touched an obstacle; by default
-        the run stops at the first contact. ``timeout``: neither happened within the maximum
-        simulated time. ``no_path``: the planner found no path, and nothing was simulated.
+    status : RunStatus
+        How the run ended (a `str`, as the JSON has it): ``arrived``, ``collided``,
+        ``timeout`` or ``no_path``. By default a run stops at its first contact.
     arrival_time : float or None
-        Simulated time [s] at which the robot reached the goal; None if it did not.
+        Simulated time [s] at which the robot settled at the goal (the start of the settle
+        hold); None if it did not. It may be earlier or later than `ideal_time`.
     ideal_time : float or None
-        Arrival time [s] of a robot that follows the speed profile exactly, in-place turn
+        Time [s] the reference takes to the goal along the speed profile, in-place turn
         included.
     planned_length : float or None
         Length [m] of the planned trajectory.
     driven_length : float
         Length [m] of the path the robot's base origin drove, sampled every step.
     contacts : tuple of Contact
-        Robot-obstacle contacts: the first point of each episode of touching an obstacle.
+        Robot-obstacle contact episodes, in the order they started.
     min_clearance : float or None
         Smallest distance [m] between the robot footprint and a real (un-inflated) obstacle
         surface over the run; None without obstacles.
@@ -118,11 +252,23 @@ class RunResult:
         Planning time [s] when `run` planned; None when it was handed the plan.
     renderer : str or None
         The renderer of a video made of the run; None without one.
+    max_lag : float or None
+        Largest distance [m] the robot fell behind the reference, along the reference's
+        heading; negative if it was always ahead.
+    max_overspeed : float or None
+        Largest amount [m/s] by which the robot's speed exceeded the reference's.
+    wheel_slip : float or None
+        Slip [-] of the wheel that slipped most: how far its rim rolled against how far its
+        hub moved over the ground, ``|rolled - moved| / moved``.
+    cruise_speed : float or None
+        The cruise speed [m/s] driven: ``robot.speed``, or less where the wheels cap it.
+    warnings : tuple of str
+        Limits that cut what the scenario asked for (see `drive_warnings`).
     """
 
     scenario: str
     method: str
-    status: str
+    status: RunStatus
     arrival_time: float | None
     ideal_time: float | None
     planned_length: float | None
@@ -136,21 +282,27 @@ class RunResult:
     realtime_factor: float | None
     plan_time_s: float | None = None
     renderer: str | None = None
+    max_lag: float | None = None
+    max_overspeed: float | None = None
+    wheel_slip: float | None = None
+    cruise_speed: float | None = None
+    warnings: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
             raise ValueError(f"status: must be one of {', '.join(STATUSES)}, got {self.status!r}")
+        object.__setattr__(self, "status", RunStatus(self.status))
 
     @property
     def arrived(self) -> bool:
-        return self.status == "arrived"
+        return self.status is RunStatus.ARRIVED
 
     def to_json(self) -> dict[str, Any]:
         """The result as JSON-ready values (no NaN or infinity)."""
         return {
             "scenario": self.scenario,
             "method": self.method,
-            "status": self.status,
+            "status": self.status.value,
             "arrival_time": self.arrival_time,
             "ideal_time": self.ideal_time,
             "planned_length": self.planned_length,
@@ -164,6 +316,11 @@ class RunResult:
             "realtime_factor": self.realtime_factor,
             "plan_time_s": self.plan_time_s,
             "renderer": self.renderer,
+            "max_lag": self.max_lag,
+            "max_overspeed": self.max_overspeed,
+            "wheel_slip": self.wheel_slip,
+            "cruise_speed": self.cruise_speed,
+            "warnings": list(self.warnings),
         }
 
 
@@ -188,6 +345,36 @@ def cross_track_errors(trajectory: Trajectory, positions) -> np.ndarray:
             distance = segment_distances(segment.start, segment.end, positions)
         np.minimum(best, distance, out=best)
     return best
+
+
+def drive_warnings(
+    scenario, geometry: RobotGeometry, reference: Reference, max_time: float
+) -> tuple[str, ...]:
+    """The limits that cut what `scenario` asks of its robot, one sentence each.
+
+    The cruise speed beyond what the wheels allow (with the feedback's headroom), an
+    acceleration beyond what the motors and the wheels' grip allow, and an ideal time beyond
+    `max_time` [s], after which the run times out whatever the robot does.
+    """
+    profile = reference.profile
+    robot = scenario.robot
+    warnings = []
+    if profile.speed_capped:
+        warnings.append(
+            f"robot.speed {robot.speed:g} m/s is beyond what the wheels allow; the robot "
+            f"drives at {profile.cruise_speed:.3g} m/s"
+        )
+    if robot.accel > geometry.max_accel:
+        warnings.append(
+            f"robot.accel {robot.accel:g} m/s² is beyond what the motors and traction allow "
+            f"({geometry.max_accel:.3g} m/s²); the robot lags its reference when speeding up"
+        )
+    if reference.duration > max_time:
+        warnings.append(
+            f"the ideal time {reference.duration:.3f} s is beyond sim.max_time {max_time:g} s; "
+            "the run times out before the reference reaches the goal"
+        )
+    return tuple(warnings)
 
 
 def run(
@@ -219,8 +406,8 @@ def run(
     gains : Gains, optional
         Tracking gains; default `Gains()`.
     stop_on_contact : bool
-        End the run at the first contact (the default), or drive on and record the first
-        contact of every touching episode; the status is ``collided`` either way.
+        End the run at the first contact (the default), or drive on and record every
+        contact episode; the status is ``collided`` either way.
 
     Returns
     -------
@@ -242,29 +429,22 @@ def run(
         raise ValueError(f"max_time: must be finite and > 0, got {max_time}")
     if not plan.found or plan.trajectory is None:
         result = RunResult(
-            scenario=scenario.name, method=plan.method, status="no_path", arrival_time=None,
-            ideal_time=None, planned_length=None, driven_length=0.0, contacts=(),
-            min_clearance=None, max_cross_track_error=None, rms_cross_track_error=None,
-            steps=0, wall_time=0.0, realtime_factor=None,
+            scenario=scenario.name, method=plan.method, status=RunStatus.NO_PATH,
+            arrival_time=None, ideal_time=None, planned_length=None, driven_length=0.0,
+            contacts=(), min_clearance=None, max_cross_track_error=None,
+            rms_cross_track_error=None, steps=0, wall_time=0.0, realtime_factor=None,
         )  # fmt: skip
     else:
-        result = _simulate(scenario, plan, geometry, limit, observer, gains, stop_on_contact)
+        reference = scenario_reference(scenario, plan.trajectory, geometry)
+        trace = _drive(scenario, reference, geometry, limit, observer, gains, stop_on_contact)
+        result = _result(scenario, plan, geometry, reference, trace, limit)
     return dataclasses.replace(result, plan_time_s=plan.plan_time) if planned_here else result
 
 
-def _simulate(
-    scenario,
-    plan: planner.Plan,
-    geometry: RobotGeometry,
-    max_time: float,
-    observer: Observer | None,
-    gains: Gains | None,
-    stop_on_contact: bool,
-) -> RunResult:
-    trajectory = plan.trajectory
-    assert trajectory is not None
-    timestep = float(scenario.sim.timestep)
-    reference = reference_for(
+def scenario_reference(scenario, trajectory: Trajectory, geometry: RobotGeometry) -> Reference:
+    """The reference the robot of `scenario` follows along `trajectory`: its DDA points at
+    the scenario's resolution, walked by the speed profile of its speed and acceleration."""
+    return reference_for(
         trajectory,
         geometry,
         speed=scenario.robot.speed,
@@ -272,89 +452,178 @@ def _simulate(
         resolution=scenario.planner.resolution,
         start_heading=scenario.robot.heading,
     )
-    controller = TrackingController(
-        reference, geometry, timestep, scenario.goal.position, scenario.goal.tolerance, gains
-    )
+
+
+@dataclass(frozen=True, slots=True)
+class _Trace:
+    """What the stepping loop recorded, one row per control step (plus the final pose)."""
+
+    poses: np.ndarray  # (n + 1, 3): x [m], y [m], heading [rad]
+    references: np.ndarray  # (n, 4): x [m], y [m], heading [rad], arc length [m]
+    wheel_angles: np.ndarray  # (n + 1, 2) [rad]
+    contacts: tuple[Contact, ...]
+    arrival_time: float | None
+    steps: int
+    wall_time: float
+    clearance: np.ndarray  # (n + 1,) footprint to the nearest obstacle surface [m]
+
+
+def _drive(
+    scenario,
+    reference: Reference,
+    geometry: RobotGeometry,
+    max_time: float,
+    observer: Observer | None,
+    gains: Gains | None,
+    stop_on_contact: bool,
+) -> _Trace:
+    """The stepping loop: read the robot, command its wheels, step, look for contacts, until
+    it has settled at the goal, touched an obstacle (if `stop_on_contact`) or run out of
+    time."""
+    timestep = float(scenario.sim.timestep)
+    controller = TrackingController(reference, geometry, timestep, gains)
+    goal = scenario.goal
+    settle = GoalSettle(
+        goal.position, goal.tolerance,
+        speed=goal.settle_speed, yaw_rate=goal.settle_yaw_rate, hold=goal.settle_time,
+    )  # fmt: skip
+    episodes = ContactEpisodes(timestep)
     # The last step may start before max_time; a tiny slack keeps round-off from adding one.
     max_steps = math.ceil(max_time / timestep - 1e-9)
 
     with World(timestep, scenario.obstacles) as world:
         world.add_robot(geometry, scenario.robot.start, scenario.robot.heading)
-        xs: list[float] = []
-        ys: list[float] = []
-        contacts: list[Contact] = []
-        status = "timeout"
+        poses: list[tuple[float, float, float]] = []
+        references: list[tuple[float, float, float, float]] = []
+        angles: list[tuple[float, float]] = []
         arrival_time = None
         pose = world.robot_pose
+        velocity = world.robot_velocity
+        wheels = world.wheel_states
         command = controller.wheel_speeds
-        arrived = controller.arrived
+        target = controller.target
         set_wheels = world.set_wheel_speeds
         step = world.step
         touching = world.obstacle_contacts
-        touched_before: set[int] = set()
+        inside = settle.inside
         started = time.perf_counter()
         steps = 0
         while True:
             t = steps * timestep
             x, y, heading = pose()
-            xs.append(x)
-            ys.append(y)
-            if arrived(t, x, y):
-                status = "arrived"
-                arrival_time = t
-                set_wheels(0.0, 0.0)
-                break
+            wheel_angles, wheel_speeds = wheels()
+            poses.append((x, y, heading))
+            angles.append(wheel_angles)
+            if inside(x, y):
+                vx, vy, yaw_rate = velocity()
+                arrival_time = settle.update(t, x, y, math.hypot(vx, vy), yaw_rate)
+                if arrival_time is not None:
+                    break
             if steps >= max_steps:
                 break
+            sample = target(t)
+            references.append((sample.x, sample.y, sample.heading, sample.arc_length))
             left, right = command(t, x, y, heading)
             if observer is not None:
-                target = controller.target(t)
                 state = RobotState(
-                    x, y, heading, (target.x, target.y, target.heading), (left, right)
+                    x, y, heading, (sample.x, sample.y, sample.heading), (left, right)
                 )
                 observer(world, t, state)
-            set_wheels(left, right)
+            set_wheels(left, right, wheel_speeds)
             step()
             steps += 1
             found = touching((x, y))
-            if found:
-                now_touching = {contact.obstacle for contact in found}
-                for contact in found:
-                    # A new episode: not touched after the previous step.
-                    if contact.obstacle not in touched_before:
-                        touched_before.add(contact.obstacle)
-                        contacts.append(Contact(steps * timestep, contact.obstacle, contact.point))
-                touched_before = now_touching
-                if stop_on_contact:
-                    x, y, _ = pose()
-                    xs.append(x)
-                    ys.append(y)
-                    break
-            elif touched_before:
-                touched_before = set()
+            if episodes.observe(steps * timestep, found) and stop_on_contact:
+                x, y, heading = pose()
+                poses.append((x, y, heading))
+                angles.append(wheels()[0])
+                break
         wall_time = time.perf_counter() - started
-        if contacts:
-            status = "collided"
-        positions = np.column_stack([xs, ys])
+        pose_array = np.array(poses)
         # The footprint of the body that makes the contacts, whatever radius was planned for.
-        clearance = world.clearances(positions) - geometry.footprint_radius
+        clearance = world.clearances(pose_array[:, :2]) - geometry.footprint_radius
 
+    return _Trace(
+        poses=pose_array,
+        references=np.array(references).reshape(-1, 4),
+        wheel_angles=np.array(angles),
+        contacts=episodes.episodes(),
+        arrival_time=arrival_time,
+        steps=steps,
+        wall_time=wall_time,
+        clearance=clearance,
+    )
+
+
+def _wheel_slip(trace: _Trace, geometry: RobotGeometry) -> float:
+    """Slip [-] of the wheel that slipped most: distance rolled at its rim against distance
+    its hub moved over the ground."""
+    x, y, heading = trace.poses.T
+    half = 0.5 * geometry.track_width
+    worst = 0.0
+    for side, column in ((1.0, 0), (-1.0, 1)):
+        hub_x = x - side * half * np.sin(heading)
+        hub_y = y + side * half * np.cos(heading)
+        moved = float(np.hypot(np.diff(hub_x), np.diff(hub_y)).sum())
+        rolled = float(np.abs(np.diff(trace.wheel_angles[:, column])).sum()) * geometry.wheel_radius
+        if moved > 1e-9:
+            worst = max(worst, abs(rolled - moved) / moved)
+    return worst
+
+
+def _result(
+    scenario,
+    plan: planner.Plan,
+    geometry: RobotGeometry,
+    reference: Reference,
+    trace: _Trace,
+    max_time: float,
+) -> RunResult:
+    """The run's metrics from what the loop recorded."""
+    trajectory = plan.trajectory
+    assert trajectory is not None
+    timestep = float(scenario.sim.timestep)
+    positions = trace.poses[:, :2]
     errors = cross_track_errors(trajectory, positions)
-    driven = float(np.hypot(*np.diff(positions, axis=0).T).sum()) if len(positions) > 1 else 0.0
-    simulated = steps * timestep
+    moves = np.hypot(*np.diff(positions, axis=0).T)
+    driven = float(moves.sum()) if len(positions) > 1 else 0.0
+    refs = trace.references
+    count = len(refs)
+    if count:
+        # Along the reference's heading, how far the reference is ahead of the robot.
+        offset = refs[:, :2] - positions[:count]
+        lag = offset[:, 0] * np.cos(refs[:, 2]) + offset[:, 1] * np.sin(refs[:, 2])
+        reference_speed = np.diff(np.append(refs[:, 3], refs[-1, 3])) / timestep
+        robot_speed = moves[:count] / timestep
+        max_lag = float(lag.max())
+        max_overspeed = float(max(0.0, (robot_speed - reference_speed).max()))
+    else:
+        max_lag = max_overspeed = 0.0
+    if trace.contacts:
+        status = RunStatus.COLLIDED
+    elif trace.arrival_time is not None:
+        status = RunStatus.ARRIVED
+    else:
+        status = RunStatus.TIMEOUT
+    simulated = trace.steps * timestep
     return RunResult(
         scenario=scenario.name,
         method=plan.method,
         status=status,
-        arrival_time=arrival_time,
+        arrival_time=trace.arrival_time if status is RunStatus.ARRIVED else None,
         ideal_time=reference.duration,
         planned_length=trajectory.length,
         driven_length=driven,
-        contacts=tuple(contacts),
-        min_clearance=float(clearance.min()) if len(scenario.obstacles) else None,
+        contacts=trace.contacts,
+        min_clearance=float(trace.clearance.min()) if len(scenario.obstacles) else None,
         max_cross_track_error=float(errors.max()),
         rms_cross_track_error=float(np.sqrt(np.mean(errors * errors))),
-        steps=steps,
-        wall_time=wall_time,
-        realtime_factor=simulated / wall_time if wall_time > 0 else None,
+        steps=trace.steps,
+        wall_time=trace.wall_time,
+        realtime_factor=simulated / trace.wall_time if trace.wall_time > 0 else None,
+        max_lag=max_lag,
+        max_overspeed=max_overspeed,
+        wheel_slip=_wheel_slip(trace, geometry),
+        cruise_speed=reference.profile.cruise_speed,
+        warnings=drive_warnings(scenario, geometry, reference, max_time),
     )

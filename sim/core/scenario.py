@@ -64,23 +64,33 @@ class _Invalid(Exception):
 
 @dataclass(frozen=True, slots=True)
 class RobotSpec:
-    """The robot: start pose [m, rad], cruise speed [m/s], acceleration limit [m/s²],
-    its URDF and an optional footprint radius [m] that overrides the URDF's."""
+    """The robot: start pose [m, rad], cruise speed [m/s], acceleration limit [m/s²], the
+    bundled model, its URDF (the model's unless given) and an optional footprint radius [m]
+    that overrides the URDF's."""
 
     start: Point
     heading: float
     speed: float
     accel: float
-    urdf: Path
+    model: str
+    urdf: Path | None
     radius: float | None
+
+    def __post_init__(self) -> None:
+        if self.urdf is None:
+            object.__setattr__(self, "urdf", _robot_module("robot.model").ROBOT_MODELS[self.model])
 
 
 @dataclass(frozen=True, slots=True)
 class GoalSpec:
-    """The goal `position` [m] and the distance [m] within which the robot has arrived."""
+    """The goal `position` [m], the distance [m] within which the robot may arrive, and the
+    speed [m/s] and yaw rate [rad/s] it must stay below for `settle_time` [s] to have."""
 
     position: Point
     tolerance: float
+    settle_speed: float = 0.01
+    settle_yaw_rate: float = 0.05
+    settle_time: float = 0.1
 
 
 @dataclass(frozen=True, slots=True)
@@ -145,8 +155,8 @@ class _Derived:
     compute: Callable[[str], Any]
 
 
-def _bundled_urdf(source: str) -> Path:
-    return _robot_module(source).DEFAULT_URDF
+#: The bundled robots, by `robot.model` name.
+ROBOT_MODEL_NAMES: tuple[str, ...] = ("diffbot", "turtlebot3_burger", "jackal")
 
 
 @dataclass(frozen=True, slots=True)
@@ -201,6 +211,8 @@ class Field:
             return self.bound
         if self.kind in ("method", "methods"):
             return "one of " + ", ".join(f"`{m}`" for m in planner.METHODS)
+        if self.kind == "model":
+            return "one of " + ", ".join(f"`{m}`" for m in ROBOT_MODEL_NAMES)
         return ""
 
     @property
@@ -254,14 +266,22 @@ FIELDS: tuple[Field, ...] = (
           "Start heading, counter-clockwise from +x."),
     Field("robot", "speed", "number", 0.5, "m/s", "> 0", "Cruise speed."),
     Field("robot", "accel", "number", 1.0, "m/s²", "> 0", "Acceleration limit."),
-    Field("robot", "urdf", "path", _Derived("bundled `diffbot.urdf`", _bundled_urdf),
+    Field("robot", "model", "model", "diffbot", "", "", "Bundled robot: its URDF, unless "
+          "`robot.urdf` is given (`testbed schema` lists each one's limits)."),
+    Field("robot", "urdf", "path", _Derived("the model's URDF", lambda source: None),
           "", "", "Robot description, relative to the scenario file."),
     Field("robot", "radius", "number", _Derived("URDF footprint", lambda source: None),
           "m", "> 0", "Footprint radius the planner plans for, overriding the URDF's; "
           "contacts and clearance in the simulation still come from the URDF's body."),
     Field("goal", "position", "point", REQUIRED, "m", "", "Goal position [x, y]."),
     Field("goal", "tolerance", "number", 0.05, "m", "> 0",
-          "Distance to the goal within which the robot has arrived."),
+          "Distance to the goal within which the robot may arrive."),
+    Field("goal", "settle_speed", "number", 0.01, "m/s", "> 0",
+          "Speed the robot must stay below, within the tolerance, to have arrived."),
+    Field("goal", "settle_yaw_rate", "number", 0.05, "rad/s", "> 0",
+          "Yaw rate the robot must stay below, within the tolerance, to have arrived."),
+    Field("goal", "settle_time", "number", 0.1, "s", ">= 0",
+          "How long it must stay settled; the arrival time is the start of that hold."),
     Field("planner", "method", "method", "exact", "", "", "Planning method."),
     Field("planner", "clearance", "number", 0.02, "m", ">= 0",
           "Margin kept beyond the robot radius: obstacles grow by radius + clearance. At 0 "
@@ -384,6 +404,13 @@ def _check_method(field: Field, value: Any, where: str, base: Path) -> str:
     return _as_method(value, where)
 
 
+def _check_model(field: Field, value: Any, where: str, base: Path) -> str:
+    if isinstance(value, str) and value in ROBOT_MODEL_NAMES:
+        return value
+    choices = ", ".join(_show(m) for m in ROBOT_MODEL_NAMES)
+    raise _Invalid(where, f"unknown robot model {_show(value)}; choose one of {choices}")
+
+
 def _check_methods(field: Field, value: Any, where: str, base: Path) -> tuple[str, ...]:
     items = _non_empty_list(value, where, "method names")
     methods = tuple(_as_method(item, f"{where}[{index}]") for index, item in enumerate(items))
@@ -433,6 +460,7 @@ _KINDS: dict[str, _Kind] = {
     "string": _Kind("string", _check_string, lambda f: {"type": "string", "minLength": 1}),
     "path": _Kind("path", _check_path, lambda f: {"type": "string", "minLength": 1}),
     "method": _Kind("string", _check_method, lambda f: {"enum": list(planner.METHODS)}),
+    "model": _Kind("string", _check_model, lambda f: {"enum": list(ROBOT_MODEL_NAMES)}),
     "methods": _Kind("list of strings", _check_methods, lambda f: {
         "type": "array", "items": {"enum": list(planner.METHODS)}, "minItems": 1,
         "uniqueItems": True}),

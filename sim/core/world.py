@@ -15,9 +15,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from sim.core.quiet import silenced
-from sim.core.robot import RobotBody, RobotGeometry, load_robot
+from sim.core.robot import GRAVITY, GROUND_FRICTION, RobotBody, RobotGeometry, load_robot
 
-__all__ = ["DEFAULT_OBSTACLE_HEIGHT", "DEFAULT_TIMESTEP", "ObstacleContact", "World"]
+__all__ = [
+    "CONTACT_DISTANCE",
+    "DEFAULT_OBSTACLE_HEIGHT",
+    "DEFAULT_TIMESTEP",
+    "ObstacleContact",
+    "World",
+]
 
 
 def _import_pybullet():
@@ -31,12 +37,13 @@ def _import_pybullet():
 
 pybullet = _import_pybullet()
 
+#: Distance [m] within which a robot-obstacle point is a contact even without force: Bullet
+#: resolves a penetration within the step, so a graze can end a step a little apart.
+CONTACT_DISTANCE = 1e-3
 #: Default physics time step [s].
 DEFAULT_TIMESTEP = 1.0 / 240.0
 #: Height [m] of an obstacle given without one (a `planner.Disk`).
 DEFAULT_OBSTACLE_HEIGHT = 0.3
-#: Friction coefficient of the ground [-]; PyBullet multiplies it with each link's.
-GROUND_FRICTION = 1.0
 
 # PyBullet keeps at most 16 shapes of a collision shape array (the rest are silently dropped)
 # and crashes on visual shape arrays of more.
@@ -61,11 +68,14 @@ class ObstacleContact:
         Contact point on the obstacle's surface (x, y, z) [m].
     distance : float
         Signed distance [m] between the two surfaces there; negative when they overlap.
+    normal_force : float
+        Normal force [N] Bullet applied there in the last step.
     """
 
     obstacle: int
     point: tuple[float, float, float]
     distance: float
+    normal_force: float = 0.0
 
 
 def _spatial_groups(centers: np.ndarray, size: int) -> list[np.ndarray]:
@@ -127,7 +137,7 @@ class World:
         timestep: float = DEFAULT_TIMESTEP,
         obstacles: Iterable[object] = (),
         *,
-        gravity: float = 9.81,
+        gravity: float = GRAVITY,
     ) -> None:
         timestep = float(timestep)
         if not (math.isfinite(timestep) and timestep > 0):
@@ -275,7 +285,7 @@ class World:
         if max(abs(v) for v in orientation[:3]) > 1e-12:
             raise NotImplementedError("a rotated base inertial frame is not supported")
         self._offset = offset
-        self._motor_force = (geometry.motor_force, geometry.motor_force)
+        self._motor_torques = geometry.motor_torques
         self._reach = geometry.footprint_radius + _CONTACT_MARGIN
         return self._robot
 
@@ -319,24 +329,48 @@ class World:
         # v_origin = v_com + w x (origin - com), and origin - com = -r.
         return vx - (wy * rz - wz * ry), vy - (wz * rx - wx * rz), wz
 
-    def set_wheel_speeds(self, left: float, right: float) -> None:
-        """Command the wheel motors to `left` and `right` speeds [rad/s], at full torque."""
+    def wheel_states(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Angles [rad] and speeds [rad/s] of the left and right wheel joints."""
         robot = self.robot
+        left, right = pybullet.getJointStates(
+            robot.body, robot.wheel_joints, physicsClientId=self._client
+        )
+        return (left[0], right[0]), (left[1], right[1])
+
+    def set_wheel_speeds(
+        self, left: float, right: float, current: tuple[float, float] | None = None
+    ) -> tuple[float, float]:
+        """Ask the wheel motors for `left` and `right` speeds [rad/s] over the next step.
+
+        Each motor pushes towards its speed with no more torque than its torque-speed line
+        gives at the wheel's `current` speed [rad/s] (read from the joints when not given;
+        see `RobotGeometry.motor_torques`), so what the wheels reach is up to the physics.
+
+        Returns
+        -------
+        tuple of float
+            The torque limits [N m] the two motors were given.
+        """
+        robot = self.robot
+        if current is None:
+            current = self.wheel_states()[1]
+        torques = self._motor_torques((left, right), current)
         pybullet.setJointMotorControlArray(
             robot.body, robot.wheel_joints, pybullet.VELOCITY_CONTROL,
-            targetVelocities=(left, right), forces=self._motor_force,
-            physicsClientId=self._client,
+            targetVelocities=(left, right), forces=torques, physicsClientId=self._client,
         )  # fmt: skip
+        return torques
 
     # --- contacts and clearance ----------------------------------------------------------------
 
     def obstacle_contacts(
         self, near: tuple[float, float] | None = None
     ) -> tuple[ObstacleContact, ...]:
-        """Points where the robot touches or penetrates an obstacle, after the last step.
+        """Points where the robot touches an obstacle, after the last step.
 
-        Bullet also keeps manifold points a little apart; only those at a distance <= 0 are
-        contacts.
+        A point is a contact when it carried normal force in the step or lies within
+        `CONTACT_DISTANCE` of the obstacle; Bullet's other manifold points, further apart,
+        are not.
 
         Parameters
         ----------
@@ -367,11 +401,12 @@ class World:
         contacts = []
         for point in points:
             distance = point[8]
-            if distance > 0.0:
+            force = point[9]
+            if distance > CONTACT_DISTANCE and force <= 0.0:
                 continue
             on_obstacle = point[6]
             index = self._nearest_surface(on_obstacle, self._members[point[2]])
-            contacts.append(ObstacleContact(index, tuple(on_obstacle), distance))
+            contacts.append(ObstacleContact(index, tuple(on_obstacle), distance, force))
         return tuple(contacts)
 
     def _bodies_within_reach(self, x: float, y: float) -> list[int]:
