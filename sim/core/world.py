@@ -384,20 +384,19 @@ class World:
         client = self._client
         robot = self.robot.body
         if near is None:
-            points = [
-                point
-                for point in pybullet.getContactPoints(robot, physicsClientId=client)
-                if point[2] in self._members
-            ]
+            bodies = list(self.obstacle_bodies)
         else:
             bodies = self._bodies_within_reach(near[0], near[1])
             if not bodies:
                 return ()
-            points = [
-                point
-                for body in bodies
-                for point in pybullet.getContactPoints(robot, body, physicsClientId=client)
-            ]
+        # The step's manifold points carry the forces; a gap Bullet kept no manifold point
+        # for is found by asking for the closest points within CONTACT_DISTANCE.
+        points = [
+            point
+            for body in bodies
+            for query in (pybullet.getContactPoints, self._closest_points)
+            for point in query(robot, body, physicsClientId=client)
+        ]
         contacts = []
         for point in points:
             distance = point[8]
@@ -408,6 +407,12 @@ class World:
             index = self._nearest_surface(on_obstacle, self._members[point[2]])
             contacts.append(ObstacleContact(index, tuple(on_obstacle), distance, force))
         return tuple(contacts)
+
+    @staticmethod
+    def _closest_points(robot: int, body: int, physicsClientId: int):  # noqa: N803
+        return pybullet.getClosestPoints(
+            robot, body, CONTACT_DISTANCE, physicsClientId=physicsClientId
+        )
 
     def _bodies_within_reach(self, x: float, y: float) -> list[int]:
         """Obstacle bodies with a cylinder within the robot's reach of (x, y)."""

@@ -11,6 +11,7 @@ from planner import Arc, Line, Trajectory
 from planner.dda import dda
 from sim.core.controller import (
     WHEEL_SPEED_HEADROOM,
+    Gains,
     Reference,
     TrackingController,
     reference_for,
@@ -62,16 +63,32 @@ def test_profile_respects_speed_acceleration_and_wheel_limits(radius):
     # v² changes by at most 2·a·Δs over each increment: the acceleration limit.
     assert (np.abs(np.diff(v * v)) <= 2 * accel * path.step_lengths + 1e-12).all()
     curvature = np.array([seg.curvature for seg in trajectory.segments])[path.segment_index]
+    wheel_limit = WHEEL_SPEED_HEADROOM * GEOMETRY.max_wheel_speed
     for speed in (v[:-1], v[1:]):
         outer = (speed + np.abs(speed * curvature) * HALF_TRACK) / GEOMETRY.wheel_radius
-        assert (outer <= WHEEL_SPEED_HEADROOM * GEOMETRY.max_wheel_speed + 1e-9).all()
-    # Tight arcs are slower than the cruise speed: the profile brakes before them.
-    if radius < 0.5:
-        first_arc = int(np.argmax(path.segment_index == 1))
-        assert v[first_arc] < 0.8
-        assert v[first_arc] == pytest.approx(profile.speed_limit[first_arc])
+        assert (outer <= wheel_limit + 1e-9).all()
+    # Mid-arc, far from any speed change, the outer wheel turns at exactly its limit: the
+    # profile is the fastest the wheels allow, not merely within it.
+    middle = np.nonzero(path.segment_index == 1)[0]
+    middle = middle[len(middle) // 2]
+    if 0.8 * (1 + HALF_TRACK / radius) > wheel_limit * GEOMETRY.wheel_radius:
+        outer = v[middle] * (1 + HALF_TRACK / radius) / GEOMETRY.wheel_radius
+        assert outer == pytest.approx(wheel_limit, rel=1e-9)
+    else:
+        assert v[middle] == pytest.approx(0.8)
     times = profile.time
     assert (np.diff(times) > 0).all()
+
+
+def test_a_speed_beyond_the_wheels_is_capped_and_says_so():
+    line = Trajectory([Line((0, 0), (3, 0))])
+    fast = speed_profile(line, dda(line), GEOMETRY, speed=5.0, accel=1.0)
+    rim = WHEEL_SPEED_HEADROOM * GEOMETRY.max_wheel_speed * GEOMETRY.wheel_radius
+    assert fast.speed_capped and fast.requested_speed == 5.0
+    assert fast.cruise_speed == pytest.approx(rim)
+    assert fast.speed.max() == pytest.approx(rim)
+    slow = speed_profile(line, dda(line), GEOMETRY, speed=0.5, accel=1.0)
+    assert not slow.speed_capped and slow.cruise_speed == 0.5
 
 
 def test_a_heading_mismatch_adds_an_in_place_turn():
@@ -93,6 +110,17 @@ def test_a_heading_mismatch_adds_an_in_place_turn():
     assert wrapped.turn.angle == pytest.approx(-(math.pi - 0.1))
 
 
+def _distance_to_polyline(points: np.ndarray, query: np.ndarray) -> np.ndarray:
+    """Distance [m] from each query point to the polyline through `points`."""
+    start, end = points[:-1], points[1:]
+    span = end - start
+    length2 = np.maximum((span * span).sum(axis=1), 1e-300)
+    offset = query[:, None, :] - start[None, :, :]
+    u = np.clip((offset * span[None]).sum(axis=2) / length2, 0.0, 1.0)
+    nearest = start[None] + u[..., None] * span[None]
+    return np.hypot(*(query[:, None, :] - nearest).transpose(2, 0, 1)).min(axis=1)
+
+
 def test_reference_walks_the_dda_points_in_time():
     trajectory = _s_curve()
     reference = reference_for(trajectory, GEOMETRY, 0.8, 1.0, 0.005)
@@ -102,20 +130,21 @@ def test_reference_walks_the_dda_points_in_time():
     end = reference.sample(reference.duration)
     assert end.finished
     assert (end.x, end.y) == pytest.approx(trajectory.end)
-    points = reference.path.points
     previous = start
     dt = 1 / 240
+    samples = []
     for k in range(1, math.ceil(reference.duration / dt) + 2):
         sample = reference.sample(k * dt)
         assert sample.arc_length >= previous.arc_length
         # Never faster than cruise, and the heading turns at most as fast as v / r allows.
         assert sample.arc_length - previous.arc_length <= 0.8 * dt + 1e-12
         assert abs(sample.heading - previous.heading) <= 0.8 / 0.3 * dt * 1.05 + 1e-12
-        # The reference point lies on the DDA polyline (within float round-off).
-        nearest = np.hypot(*(points - (sample.x, sample.y)).T).min()
-        assert nearest <= 0.005
+        samples.append((sample.x, sample.y))
         previous = sample
     assert previous.finished
+    # The reference point lies on the DDA polyline, to float round-off.
+    distance = _distance_to_polyline(reference.path.points, np.array(samples))
+    assert distance.max() <= 1e-12
 
 
 def test_reference_can_be_sampled_out_of_order():
@@ -128,7 +157,7 @@ def test_reference_can_be_sampled_out_of_order():
 
 def _controller(trajectory: Trajectory, start_heading: float | None = None):
     reference = reference_for(trajectory, GEOMETRY, 0.8, 1.0, 0.005, start_heading)
-    return TrackingController(reference, GEOMETRY, 1 / 240, trajectory.end, 0.05)
+    return TrackingController(reference, GEOMETRY, 1 / 240)
 
 
 def test_on_the_reference_the_command_is_the_feed_forward():
@@ -161,11 +190,33 @@ def test_feedback_steers_back_towards_the_path():
 
 
 def test_wheel_commands_stay_within_the_limit_and_keep_the_curvature():
-    controller = _controller(Trajectory([Line((0, 0), (4, 0))]))
-    now = controller.reference.sample(2.0)
-    # Far behind the reference: the along-track term asks for more than the wheels can give.
-    left, right = controller.wheel_speeds(2.0, now.x - 10.0, now.y, 0.0)
+    # A left arc of radius 0.5 m; the robot sits on it, far behind the reference, so the
+    # along-track term asks for far more than the wheels can give.
+    arc = Trajectory([Arc((0.0, 0.5), 0.5, -math.pi / 2, math.pi)])
+    controller = _controller(arc)
+    t = 1.0
+    now = controller.reference.sample(t)
+    later = controller.reference.sample(t + 1 / 240)
+    behind = 0.3  # [rad] along the arc
+    angle = math.atan2(now.y - 0.5, now.x) - behind
+    x, y, heading = 0.5 * math.cos(angle), 0.5 + 0.5 * math.sin(angle), angle + math.pi / 2
+    left, right = controller.wheel_speeds(t, x, y, heading)
     assert max(abs(left), abs(right)) == pytest.approx(GEOMETRY.max_wheel_speed)
+    # The unclipped command, from the tracking law written out here.
+    gains = Gains()
+    v_ref = (later.arc_length - now.arc_length) * 240
+    w_ref = (later.heading - now.heading) * 240
+    dx, dy = now.x - x, now.y - y
+    e_x = math.cos(heading) * dx + math.sin(heading) * dy
+    e_y = -math.sin(heading) * dx + math.cos(heading) * dy
+    e_h = math.remainder(now.heading - heading, 2 * math.pi)
+    v = v_ref * math.cos(e_h) + gains.along * e_x
+    w = w_ref + v_ref * (gains.lateral * e_y + gains.heading * math.sin(e_h))
+    w += gains.heading_rate * math.sin(e_h)
+    assert max(abs(v - w * HALF_TRACK), abs(v + w * HALF_TRACK)) > 1.5 * GEOMETRY.max_wheel_rim_speed
+    # Both wheels scaled by one factor: the commanded curvature w / v is kept.
+    curvature = (right - left) / (HALF_TRACK * (right + left))
+    assert curvature == pytest.approx(w / v, rel=1e-9)
 
 
 def test_in_place_turn_turns_the_wheels_opposite_ways():
@@ -178,12 +229,20 @@ def test_in_place_turn_turns_the_wheels_opposite_ways():
     assert left == pytest.approx(-right) and right > 0
 
 
-def test_arrival_needs_the_reference_finished_and_the_goal_within_tolerance():
-    controller = _controller(Trajectory([Line((0, 0), (1, 0))]))
-    duration = controller.reference.duration
-    assert not controller.arrived(duration - 0.01, 1.0, 0.0)
-    assert controller.arrived(duration, 1.0, 0.04)
-    assert not controller.arrived(duration, 1.0, 0.06)
+def test_a_long_slow_turn_holds_its_peak_yaw_rate_between_the_ramps():
+    line = Trajectory([Line((0, 0), (0, 2))])
+    # At 0.1 m/s the rims reach cruise after 5 mm of a 126 mm quarter turn.
+    turn = speed_profile(line, dda(line), GEOMETRY, 0.1, 1.0, start_heading=0.0).turn
+    ramp = turn.rate / turn.accel
+    assert 2 * ramp < turn.duration
+    assert turn.rate == pytest.approx(0.1 / HALF_TRACK)
+    for t in (ramp + 0.01, 0.5 * turn.duration, turn.duration - ramp - 0.01):
+        dt = 1e-4
+        rate = (turn.heading_at(t + dt) - turn.heading_at(t)) / dt
+        assert rate == pytest.approx(turn.rate, rel=1e-9)
+    # The ramps: constant yaw acceleration from rest, and the quarter turn complete.
+    assert turn.heading_at(0.5 * ramp) == pytest.approx(0.5 * turn.accel * (0.5 * ramp) ** 2)
+    assert turn.heading_at(turn.duration) == pytest.approx(math.pi / 2)
 
 
 @pytest.mark.parametrize(("name", "value"), [("speed", 0.0), ("accel", -1.0), ("speed", math.nan)])
