@@ -90,7 +90,7 @@
   <joint name="left_wheel_joint" type="continuous">
     <parent link="base_link"/>
     <child link="left_wheel_link"/>
-    <origin xyz="0 0.1878 0" rpy="0 0 0"/>
+    <origin xyz="0 0.187795 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit effort="10.0" velocity="22.7"/>
     <motor stall_torque="20.0" no_load_speed="25.0"/>
@@ -125,7 +125,7 @@
   <joint name="right_wheel_joint" type="continuous">
     <parent link="base_link"/>
     <child link="right_wheel_link"/>
-    <origin xyz="0 -0.1878 0" rpy="0 0 0"/>
+    <origin xyz="0 -0.187795 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit effort="10.0" velocity="22.7"/>
     <motor stall_torque="20.0" no_load_speed="25.0"/>

@@ -409,7 +409,7 @@ class World:
         return tuple(contacts)
 
     @staticmethod
-    def _closest_points(robot: int, body: int, physicsClientId: int):  # noqa: N803
+    def _closest_points(robot: int, body: int, physicsClientId: int):
         return pybullet.getClosestPoints(
             robot, body, CONTACT_DISTANCE, physicsClientId=physicsClientId
         )

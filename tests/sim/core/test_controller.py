@@ -213,7 +213,8 @@ def test_wheel_commands_stay_within_the_limit_and_keep_the_curvature():
     v = v_ref * math.cos(e_h) + gains.along * e_x
     w = w_ref + v_ref * (gains.lateral * e_y + gains.heading * math.sin(e_h))
     w += gains.heading_rate * math.sin(e_h)
-    assert max(abs(v - w * HALF_TRACK), abs(v + w * HALF_TRACK)) > 1.5 * GEOMETRY.max_wheel_rim_speed
+    peak = max(abs(v - w * HALF_TRACK), abs(v + w * HALF_TRACK))
+    assert peak > 1.5 * GEOMETRY.max_wheel_rim_speed
     # Both wheels scaled by one factor: the commanded curvature w / v is kept.
     curvature = (right - left) / (HALF_TRACK * (right + left))
     assert curvature == pytest.approx(w / v, rel=1e-9)

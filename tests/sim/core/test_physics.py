@@ -169,7 +169,8 @@ def test_one_graze_is_one_episode():
 
 def test_two_poles_touched_apart_are_two_episodes():
     radius = 0.05
-    poles = [((0.7, FOOTPRINT + radius - 0.0005), radius), ((1.4, FOOTPRINT + radius - 0.0005), radius)]
+    offset = FOOTPRINT + radius - 0.0005
+    poles = [((0.7, offset), radius), ((1.4, offset), radius)]
     scenario = _scenario(poles)
     result = run(scenario, plan=_line(scenario), stop_on_contact=False)
     assert [contact.obstacle for contact in result.contacts] == [0, 1]

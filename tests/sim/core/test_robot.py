@@ -11,6 +11,7 @@ import pytest
 
 from sim.core.robot import (
     DEFAULT_URDF,
+    ROBOT_MODELS,
     RobotDescriptionError,
     load_robot,
     load_robot_geometry,
@@ -69,14 +70,14 @@ def _solid_inertia(shape: ET.Element, mass: float) -> np.ndarray:
     return np.diag([b * b + c * c, a * a + c * c, a * a + b * b]) * mass / 12
 
 
-def test_every_inertia_is_that_of_its_link_shape():
-    root = ET.parse(DEFAULT_URDF).getroot()
+@pytest.mark.parametrize("model", sorted(ROBOT_MODELS))
+def test_every_inertia_is_that_of_its_link_shape(model):
+    root = ET.parse(ROBOT_MODELS[model]).getroot()
     for link in root.findall("link"):
         inertial = link.find("inertial")
         mass = float(inertial.find("mass").get("value"))
-        element = link.find("collision")
-        if element is None:
-            element = link.find("visual")
+        # The visual shape is the solid (a wheel's collision disk is only its mid-plane).
+        element = link.find("visual")
         shape = next(iter(element.find("geometry")))
         shape_xyz, shape_rotation = _origin(element.find("origin"))
         com_xyz, com_rotation = _origin(inertial.find("origin"))
@@ -93,8 +94,9 @@ def test_every_inertia_is_that_of_its_link_shape():
         )
 
 
-def test_centre_of_mass_lies_inside_the_support_triangle():
-    root = ET.parse(DEFAULT_URDF).getroot()
+@pytest.mark.parametrize("model", ["diffbot", "turtlebot3_burger"])
+def test_centre_of_mass_lies_inside_the_support_triangle(model):
+    root = ET.parse(ROBOT_MODELS[model]).getroot()
     joints = {j.find("child").get("link"): j for j in root.findall("joint")}
     total = 0.0
     moment = np.zeros(3)
@@ -108,7 +110,8 @@ def test_centre_of_mass_lies_inside_the_support_triangle():
         total += mass
         moment += mass * position
     com = moment / total
-    caster_x = float(joints["caster_link"].find("origin").get("xyz").split()[0])
+    caster = next(name for name in joints if "caster" in name)
+    caster_x = float(joints[caster].find("origin").get("xyz").split()[0])
     assert caster_x < com[0] < -0.01, "the robot would pitch forward when braking"
 
 
@@ -121,11 +124,12 @@ def _variant(tmp_path, old: str, new: str, count: int = 1):
 
 
 def test_footprint_grows_with_a_protruding_part(tmp_path):
-    # A shell of 5 cm radius leaves the wheels as the outermost parts.
+    # A shell of 5 cm radius leaves the wheels' collision disks (1 mm thin, in the wheel
+    # mid-plane at y = ±0.08) as the outermost parts.
     path = _variant(tmp_path, '<cylinder radius="0.1" length="0.09"/>',
                     '<cylinder radius="0.05" length="0.09"/>', 2)  # fmt: skip
     geometry = load_robot_geometry(path)
-    assert geometry.footprint_radius == pytest.approx(math.hypot(0.089, 0.033), abs=1e-6)
+    assert geometry.footprint_radius == pytest.approx(math.hypot(0.0805, 0.033), abs=1e-6)
 
 
 @pytest.mark.parametrize(
@@ -174,3 +178,40 @@ def test_loaded_robot_has_its_motors_and_friction():
         assert pybullet.getEulerFromQuaternion(orientation)[2] == pytest.approx(0.5)
     finally:
         pybullet.disconnect(physicsClientId=client)
+
+
+@pytest.mark.parametrize(
+    ("model", "mass", "track", "wheel", "rim_speed"),
+    [
+        ("diffbot", 0.97, 0.16, 0.033, 0.99),
+        # ROBOTIS: about 1 kg, wheel separation 0.160 m, 66 mm wheels, 61 rev/min at 12 V.
+        ("turtlebot3_burger", 1.002, 0.16, 0.033, 0.211),
+        # Clearpath: 17 kg, track 0.37559 m, wheel radius 0.098 m, 2.0 m/s within headroom.
+        ("jackal", 17.0, 0.37559, 0.098, 2.0 / 0.9),
+    ],
+)  # fmt: skip
+def test_bundled_robots_have_their_published_figures(model, mass, track, wheel, rim_speed):
+    geometry = load_robot_geometry(ROBOT_MODELS[model])
+    assert geometry.mass == pytest.approx(mass, rel=1e-6)
+    assert geometry.track_width == pytest.approx(track)
+    assert geometry.wheel_radius == pytest.approx(wheel)
+    assert geometry.max_wheel_rim_speed == pytest.approx(rim_speed, rel=0.01)
+    assert geometry.no_load_speed >= geometry.max_wheel_speed
+    assert 0 < geometry.drive_load_share <= 1
+
+
+def test_the_motor_line_falls_with_speed_and_brakes_at_the_limit():
+    geometry = load_robot_geometry()
+    stall, no_load, limit = geometry.stall_torque, geometry.no_load_speed, geometry.motor_force
+    assert geometry.motor_torques((10.0, -10.0), (0.0, 0.0)) == (min(stall, limit),) * 2
+    half = geometry.motor_torques((30.0, -30.0), (0.5 * no_load, -0.5 * no_load))
+    assert half == pytest.approx((0.5 * stall, 0.5 * stall))
+    assert geometry.motor_torques((40.0, 0.0), (no_load, 5.0)) == (0.0, limit)
+    # Slowing down or reversing: the drive's full torque limit.
+    assert geometry.motor_torques((5.0, 5.0), (20.0, -20.0)) == (limit, limit)
+
+
+def test_a_motor_line_below_the_velocity_limit_is_refused(tmp_path):
+    path = _variant(tmp_path, 'no_load_speed="33.0"', 'no_load_speed="20.0"', 2)
+    with pytest.raises(RobotDescriptionError, match="no_load_speed"):
+        load_robot_geometry(path)

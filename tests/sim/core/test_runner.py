@@ -3,6 +3,7 @@ determinism, and the run's JSON."""
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import math
@@ -13,20 +14,37 @@ import pytest
 
 import planner
 from planner import Line, Plan, PlanStatus, SearchTree, Trajectory
-from sim.core.runner import STATUSES, RunResult, run
+from sim.core.controller import WHEEL_SPEED_HEADROOM
+from sim.core.robot import load_robot_geometry
+from sim.core.runner import (
+    CONTACT_CLEAR_HOLD,
+    STATUSES,
+    ContactEpisodes,
+    GoalSettle,
+    RunResult,
+    RunStatus,
+    run,
+)
 from sim.core.scenario import load_scenario, parse_scenario
+from sim.core.world import CONTACT_DISTANCE, ObstacleContact
 from tests import PAPER
 
 SCENARIOS = sorted(PAPER.glob("*.toml"))
 
-#: What every paper scenario must achieve with every method.
-ARRIVAL_TOLERANCE = 0.03  # relative to the ideal time
-MAX_CROSS_TRACK = 0.02  # [m]
+#: What every paper scenario achieves with every method, with a little room. The diffbot's
+#: motors are strong for its 1 m/s², so it settles within a few steps of the reference's end
+#: (measured: at most 0.005 s early, never late), stays within 4 mm of the path (measured
+#: 3.6 mm at most, at shortest-distance's curvature jumps) and drives within 0.1 % of the
+#: planned length.
+ARRIVAL_TOLERANCE = 0.02  # [s], either side of the ideal time
+MAX_CROSS_TRACK = 0.004  # [m]
+LENGTH_TOLERANCE = 0.001  # relative
 
 RESULT_KEYS = {
     "scenario", "method", "status", "arrival_time", "ideal_time", "planned_length",
     "driven_length", "contacts", "min_clearance", "max_cross_track_error",
     "rms_cross_track_error", "steps", "wall_time", "realtime_factor", "plan_time_s", "renderer",
+    "max_lag", "max_overspeed", "wheel_slip", "cruise_speed", "warnings",
 }  # fmt: skip
 
 
@@ -47,12 +65,13 @@ def test_paper_scenarios_arrive_on_time_on_the_path(path, method):
     result = _result(path, method)
     assert result.status == "arrived", result.to_json()
     assert result.contacts == ()
-    assert result.arrival_time == pytest.approx(result.ideal_time, rel=ARRIVAL_TOLERANCE)
-    assert result.arrival_time >= result.ideal_time
+    assert abs(result.arrival_time - result.ideal_time) <= ARRIVAL_TOLERANCE
     assert result.max_cross_track_error <= MAX_CROSS_TRACK
     assert result.rms_cross_track_error <= result.max_cross_track_error
     assert result.min_clearance > 0
-    assert result.driven_length == pytest.approx(result.planned_length, rel=0.02)
+    assert result.driven_length == pytest.approx(result.planned_length, rel=LENGTH_TOLERANCE)
+    assert result.wheel_slip < 0.01 and result.max_lag < 0.01
+    assert result.warnings == () and result.cruise_speed == 0.8
     assert result.method == method
 
 
@@ -93,12 +112,15 @@ def test_a_path_through_a_cylinder_collides_and_names_it():
     # The footprint meets the cylinder's surface 0.1 m before its axis' 1.2 m.
     assert math.dist(contact.point[:2], (1.5, 0.0)) == pytest.approx(0.3, abs=5e-3)
     assert result.arrival_time is None
-    assert result.min_clearance <= 0.0
+    # Seen as it comes within CONTACT_DISTANCE, before Bullet pushes back.
+    assert result.min_clearance <= CONTACT_DISTANCE
     assert result.method == "forced"
     document = result.to_json()
     assert document["contacts"] == [
-        {"time": contact.time, "obstacle": 1, "point": list(contact.point)}
-    ]
+        {"time": contact.time, "obstacle": 1, "point": list(contact.point),
+         "peak_penetration": contact.peak_penetration, "impulse": contact.impulse}
+    ]  # fmt: skip
+    assert document["status"] == "collided" and result.status is RunStatus.COLLIDED
 
 
 def test_driving_on_after_a_contact_records_each_touching_episode():
@@ -109,15 +131,15 @@ def test_driving_on_after_a_contact_records_each_touching_episode():
     assert stopped.status == driven_on.status == "collided"
     assert len(stopped.contacts) == 1
     first = driven_on.contacts[0]
-    assert first == stopped.contacts[0]
+    seen = stopped.contacts[0]
+    assert (first.time, first.obstacle, first.point) == (seen.time, seen.obstacle, seen.point)
     assert driven_on.steps > stopped.steps
-    assert {contact.obstacle for contact in driven_on.contacts} == {0}
-    # One record per episode: never two at one instant for one obstacle.
-    moments = [(contact.time, contact.obstacle) for contact in driven_on.contacts]
-    assert len(set(moments)) == len(moments)
+    # The robot rubs along the first cylinder once: one episode, however many steps.
+    assert [contact.obstacle for contact in driven_on.contacts] == [0]
+    assert first.impulse > 0 and first.peak_penetration > 0
 
 
-def test_too_short_a_max_time_times_out():
+def test_too_short_a_max_time_times_out_and_says_why():
     scenario = _scenario([((1.5, 0.05), 0.3)])
     result = run(scenario, max_time=1.0)
     assert result.status == "timeout"
@@ -125,6 +147,45 @@ def test_too_short_a_max_time_times_out():
     assert result.arrival_time is None
     assert result.ideal_time > 1.0
     assert result.contacts == ()
+    assert any("beyond sim.max_time" in warning for warning in result.warnings)
+
+
+def test_limits_that_cut_the_request_are_warnings():
+    scenario = _scenario([], goal=(1.0, 0.0))
+    robot = dataclasses.replace(scenario.robot, speed=5.0, accel=20.0)
+    result = run(dataclasses.replace(scenario, robot=robot))
+    rim = WHEEL_SPEED_HEADROOM * load_robot_geometry().max_wheel_rim_speed
+    assert result.cruise_speed == pytest.approx(rim)
+    assert len(result.warnings) == 2
+    assert "robot.speed 5 m/s" in result.warnings[0] and f"{rim:.3g} m/s" in result.warnings[0]
+    assert "robot.accel 20 m/s²" in result.warnings[1]
+    assert result.to_json()["warnings"] == list(result.warnings)
+
+
+def test_contact_episodes_end_after_the_robot_has_been_clear_for_the_hold():
+    touch = (ObstacleContact(0, (1.0, 0.0, 0.1), -0.002, 4.0),)
+    dt = 1 / 240
+    episodes = ContactEpisodes(dt)
+    hold_steps = math.ceil(CONTACT_CLEAR_HOLD / dt)
+    # Touching, a gap shorter than the hold, touching again: one episode.
+    pattern = [touch] * 3 + [()] * (hold_steps - 2) + [touch] * 2
+    # Clear for longer than the hold, then touching once more: a second one.
+    pattern += [()] * (hold_steps + 5) + [touch]
+    starts = [episodes.observe(k * dt, seen) for k, seen in enumerate(pattern)]
+    assert sum(starts) == 2
+    first, second = episodes.episodes()
+    assert first.time == 0.0 and second.time == pytest.approx((len(pattern) - 1) * dt)
+    assert first.impulse == pytest.approx(5 * 4.0 * dt)
+    assert first.peak_penetration == pytest.approx(0.002)
+
+
+def test_settling_needs_the_whole_hold_inside_the_tolerance_and_still():
+    settle = GoalSettle((1.0, 0.0), 0.05, speed=0.01, yaw_rate=0.05, hold=0.1)
+    assert settle.update(0.0, 1.0, 0.0, 0.02, 0.0) is None  # too fast
+    assert settle.update(0.05, 1.0, 0.0, 0.0, 0.0) is None
+    assert settle.update(0.10, 1.0, 0.0, 0.0, 0.1) is None  # turning: the hold restarts
+    assert settle.update(0.15, 1.06, 0.0, 0.0, 0.0) is None  # outside
+    assert [settle.update(t, 1.0, 0.04, 0.0, 0.0) for t in (0.2, 0.25, 0.3)] == [None, None, 0.2]
 
 
 def test_a_walled_in_goal_has_no_path():
@@ -188,7 +249,7 @@ def test_no_obstacles_gives_no_clearance():
 def test_a_start_facing_away_turns_in_place_first():
     result = run(_scenario([], goal=(1.0, 0.0), heading=math.pi * 0.75))
     assert result.status == "arrived"
-    assert result.arrival_time == pytest.approx(result.ideal_time, rel=ARRIVAL_TOLERANCE)
+    assert abs(result.arrival_time - result.ideal_time) <= ARRIVAL_TOLERANCE
     # Turning on the spot adds time, and no distance but the few millimetres the axle's
     # midpoint wanders while the wheels slip sideways.
     assert result.ideal_time > 1.0 / 0.8 + 0.8

@@ -12,7 +12,7 @@ import pytest
 
 from planner import Disk
 from sim.core.robot import load_robot_geometry
-from sim.core.world import World
+from sim.core.world import CONTACT_DISTANCE, World
 from tests import ROOT
 
 
@@ -129,12 +129,15 @@ def test_contacts_name_the_obstacle_touched(geometry, target, use_position):
         assert {contact.obstacle for contact in touched} == {target}
         point = touched[0].point
         assert math.dist(point[:2], disks[target].center) == pytest.approx(0.15, abs=2e-3)
-        assert all(contact.distance <= 0 for contact in touched)
+        # Every point either pushes or lies within CONTACT_DISTANCE.
+        assert all(
+            contact.distance <= CONTACT_DISTANCE or contact.normal_force > 0 for contact in touched
+        )
 
 
 def test_no_contact_while_clear(geometry):
     with World(obstacles=[Disk((0.5, 0.0), 0.3)]) as world:
-        # 5 mm between the footprint and the cylinder.
+        # 5 mm between the footprint and the cylinder, beyond CONTACT_DISTANCE.
         world.add_robot(geometry, (0.5 - 0.3 - 0.1 - 0.005, 0.0), 0.0)
         for _ in range(50):
             world.step()
