@@ -13,10 +13,11 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-__all__ = ["STATUSES", "RunResult", "Scenario", "World", "load_scenario", "run"]
+__all__ = ["STATUSES", "RunResult", "RunStatus", "Scenario", "World", "load_scenario", "run"]
 
 _HOME = {
-    "STATUSES": "sim.core.runner",
+    "STATUSES": "sim.core.status",
+    "RunStatus": "sim.core.status",
     "RunResult": "sim.core.runner",
     "run": "sim.core.runner",
     "World": "sim.core.world",

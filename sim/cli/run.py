@@ -15,6 +15,7 @@ from sim.cli._common import (
 )
 from sim.core.output import atomic_write_text
 from sim.core.scenario import load_scenario
+from sim.core.status import RunStatus
 from sim.errors import BadInputError, FailureError, OutputError
 from sim.media.video import (
     CAMERAS,
@@ -30,10 +31,10 @@ from sim.media.video import (
 __all__ = ["register", "summary"]
 
 _EXIT_CODES = {
-    "arrived": ExitCode.OK,
-    "collided": ExitCode.FAILURE,
-    "timeout": ExitCode.FAILURE,
-    "no_path": ExitCode.NO_PATH,
+    RunStatus.ARRIVED: ExitCode.OK,
+    RunStatus.COLLIDED: ExitCode.FAILURE,
+    RunStatus.TIMEOUT: ExitCode.FAILURE,
+    RunStatus.NO_PATH: ExitCode.NO_PATH,
 }
 
 
@@ -86,7 +87,7 @@ def _video_size(text: str) -> tuple[int, int]:
 def summary(result) -> str:
     """One line on a `sim.core.runner.RunResult`."""
     head = f"{result.scenario}: {result.method} {result.status}"
-    if result.status == "no_path":
+    if result.status == RunStatus.NO_PATH:
         return f"{head}; nothing simulated"
     if result.arrival_time is not None:
         late = (result.arrival_time / result.ideal_time - 1.0) if result.ideal_time else 0.0
@@ -109,18 +110,10 @@ def summary(result) -> str:
     )
 
 
-def _warn_if_too_fast(scenario) -> None:
-    """Say so when the wheels cannot reach the scenario's cruise speed."""
-    from sim.core.controller import WHEEL_SPEED_HEADROOM
-    from sim.core.robot import load_robot_geometry
-
-    cruise = WHEEL_SPEED_HEADROOM * load_robot_geometry(scenario.robot.urdf).max_wheel_rim_speed
-    if scenario.robot.speed > cruise:
-        print(
-            f"testbed run: warning: {scenario.path}: robot.speed {scenario.robot.speed:g} m/s "
-            f"is more than the wheels allow; the robot cruises at {cruise:.3g} m/s",
-            file=sys.stderr,
-        )
+def print_warnings(command: str, scenario, warnings) -> None:
+    """Print each of a run's `warnings` once on stderr, naming the command and scenario."""
+    for warning in dict.fromkeys(warnings):
+        print(f"testbed {command}: warning: {scenario.path}: {warning}", file=sys.stderr)
 
 
 def run(args: argparse.Namespace) -> ExitCode:
@@ -131,7 +124,6 @@ def run(args: argparse.Namespace) -> ExitCode:
         if args.out is not None and os.path.realpath(args.out) == os.path.realpath(video):
             raise BadInputError(f"--out and --video both name {video}")
     scenario = load_scenario(args.scenario)
-    _warn_if_too_fast(scenario)
     from sim.core.runner import run as run_scenario
 
     if video is None:
@@ -148,6 +140,7 @@ def run(args: argparse.Namespace) -> ExitCode:
             raise FailureError(str(err)) from err
         except OSError as err:
             raise OutputError(f"cannot write {video}: {err.strerror or err}") from err
+    print_warnings("run", scenario, result.warnings)
     if args.out is not None:
         text = json.dumps(result.to_json(), indent=2, allow_nan=False) + "\n"
         atomic_write_text(args.out, text)

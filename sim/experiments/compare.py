@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import planner
 from planner.trajectory import Trajectory
 from sim.core.scenario import Scenario, ScenarioError
+from sim.core.status import STATUSES as RUN_STATUSES
+from sim.core.status import RunStatus
 
 __all__ = [
     "CSV_COLUMNS",
@@ -29,9 +31,9 @@ __all__ = [
 #: The paper's two algorithms, as (tangent visibility graph, its shortest-distance modification).
 PAPER_METHODS: tuple[str, str] = ("tangent-graph", "shortest-distance")
 
-#: A row's status: the run's (see `sim.core.runner.STATUSES`), or ``planned`` for a path that was
+#: A row's status: the run's (see `sim.core.status.RunStatus`), or ``planned`` for a path that was
 #: found but not simulated.
-STATUSES: tuple[str, ...] = ("arrived", "collided", "timeout", "no_path", "planned")
+STATUSES: tuple[str, ...] = (*RUN_STATUSES, "planned")
 
 #: Header of ``comparison.csv``, one row per target and method; units are in the names.
 CSV_COLUMNS: tuple[str, ...] = (
@@ -373,7 +375,7 @@ def _row(scenario, problem, number, method, repeats, run) -> ComparisonRow:
     for _ in range(1, repeats):
         plan_time = min(plan_time, planner.plan(problem, method, **options).plan_time)
     counts = plan.tree.counts()
-    status = "planned" if plan.found else "no_path"
+    status = "planned" if plan.found else RunStatus.NO_PATH.value
     arrival = ideal = contacts = None
     if run is not None:
         result = run(scenario, plan=plan)

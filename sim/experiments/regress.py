@@ -17,6 +17,7 @@ from typing import Any
 
 from sim.core.output import atomic_write_text
 from sim.core.scenario import Scenario, ScenarioError, load_scenario
+from sim.core.status import STATUSES, RunStatus
 from sim.errors import InputFileError
 
 __all__ = [
@@ -88,7 +89,7 @@ class Outcome:
 
     @property
     def arrived(self) -> bool:
-        return self.status == "arrived"
+        return self.status == RunStatus.ARRIVED
 
     @classmethod
     def of(cls, result: Any) -> Outcome:
@@ -533,8 +534,6 @@ class _InvalidEntry(Exception):
 
 
 def _parse_outcome(entry: Any) -> Outcome:
-    from sim.core.runner import STATUSES
-
     if not isinstance(entry, dict):
         raise _InvalidEntry("", "must be an object with status, arrival_time and contacts")
     unknown = sorted(set(entry) - {"status", "arrival_time", "contacts"})
@@ -544,7 +543,7 @@ def _parse_outcome(entry: Any) -> Outcome:
     if status not in STATUSES:
         raise _InvalidEntry(".status", f"must be one of {', '.join(STATUSES)}, got {status!r}")
     arrival = entry.get("arrival_time")
-    if status == "arrived":
+    if status == RunStatus.ARRIVED:
         if not _is_number(arrival) or not (math.isfinite(arrival) and arrival >= 0):
             raise _InvalidEntry(".arrival_time", f"must be a number >= 0, got {arrival!r}")
         arrival = float(arrival)

@@ -24,6 +24,7 @@ from tqdm import tqdm
 
 import planner
 from sim.core.scenario import FIELDS, Scenario, load_scenario
+from sim.core.status import STATUSES, RunStatus
 from sim.errors import BadInputError, FailureError
 from sim.experiments.generate import WorldSpec
 
@@ -433,7 +434,7 @@ class MethodSummary:
     @property
     def success_rate(self) -> float:
         """Arrived runs over all runs."""
-        return self.statuses.get("arrived", 0) / self.runs if self.runs else 0.0
+        return self.statuses.get(RunStatus.ARRIVED, 0) / self.runs if self.runs else 0.0
 
 
 def summarize(records: Iterable[dict[str, Any]]) -> list[MethodSummary]:
@@ -443,7 +444,7 @@ def summarize(records: Iterable[dict[str, Any]]) -> list[MethodSummary]:
         by_method.setdefault(record.get("method", "?"), []).append(record)
     summaries = []
     for method, group in by_method.items():
-        times = np.array([r["arrival_time"] for r in group if r.get("status") == "arrived"])
+        times = np.array([r["arrival_time"] for r in group if r.get("status") == RunStatus.ARRIVED])
         stats = (
             (float(times.mean()), float(np.median(times)), float(np.percentile(times, 95)))
             if len(times)
@@ -463,7 +464,7 @@ def summarize(records: Iterable[dict[str, Any]]) -> list[MethodSummary]:
     return summaries
 
 
-_SUMMARY_STATUSES = ("arrived", "collided", "timeout", "no_path", ERROR)
+_SUMMARY_STATUSES = (*STATUSES, ERROR)
 
 
 def summary_table(summaries: Sequence[MethodSummary]) -> str:

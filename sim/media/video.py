@@ -38,6 +38,7 @@ import numpy as np
 
 from sim.core.output import output_target
 from sim.core.quiet import silenced
+from sim.core.status import RunStatus
 from sim.errors import BadInputError, FailureError
 
 __all__ = [
@@ -90,10 +91,10 @@ _TEXT_RGB = (20, 20, 20)
 _TEXT_BOX_RGBA = (255, 255, 255, 200)
 _OBSTACLE_RGBA = (0.42, 0.45, 0.52, 1.0)
 _STATUS_RGB = {
-    "arrived": (0, 130, 60),
-    "collided": CONTACT_RGB,
-    "timeout": (200, 110, 0),
-    "no_path": (120, 120, 120),
+    RunStatus.ARRIVED: (0, 130, 60),
+    RunStatus.COLLIDED: CONTACT_RGB,
+    RunStatus.TIMEOUT: (200, 110, 0),
+    RunStatus.NO_PATH: (120, 120, 120),
 }
 
 # Frame sizes [px] accepted. Bigger frames are allowed by the codecs but take minutes.
