@@ -15,10 +15,20 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-__all__ = ["STATUSES", "RunResult", "Scenario", "World", "load_scenario", "run", "scenarios"]
+__all__ = [
+    "STATUSES",
+    "RunResult",
+    "RunStatus",
+    "Scenario",
+    "World",
+    "load_scenario",
+    "run",
+    "scenarios",
+]
 
 _HOME = {
-    "STATUSES": "sim.core.runner",
+    "STATUSES": "sim.core.status",
+    "RunStatus": "sim.core.status",
     "RunResult": "sim.core.runner",
     "run": "sim.core.runner",
     "World": "sim.core.world",

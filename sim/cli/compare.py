@@ -16,6 +16,7 @@ from sim.cli._common import (
 )
 from sim.core.output import atomic_write_bytes, atomic_write_text
 from sim.core.scenario import load_scenario
+from sim.core.status import RunStatus
 from sim.errors import FailureError, NoPathError, OutputError
 
 __all__ = ["CSV_NAME", "PNG_NAME", "register"]
@@ -104,10 +105,10 @@ def run(args: argparse.Namespace) -> ExitCode:
         print(findings_markdown(paper_findings(comparison)), end="")
     print(f"wrote {args.out / CSV_NAME} and {args.out / PNG_NAME}", file=sys.stderr)
 
-    failed = [row for row in comparison.rows if row.status not in ("arrived", "planned")]
+    failed = [row for row in comparison.rows if row.status not in (RunStatus.ARRIVED, "planned")]
     if not failed:
         return ExitCode.OK
     summary = ", ".join(f"T{row.target} {row.method} {row.status}" for row in failed)
-    if any(row.status == "no_path" for row in failed):
+    if any(row.status == RunStatus.NO_PATH for row in failed):
         raise NoPathError(f"{scenario.path}: {summary}")
     raise FailureError(f"{scenario.path}: {summary}")

@@ -14,13 +14,14 @@ from importlib import metadata
 from typing import Any
 
 from sim.core.output import PendingFile
+from sim.core.status import STATUSES
 from sim.errors import OutputError
 from sim.experiments.sweep import ERROR, length_ratios
 
 __all__ = ["RUN_PROPERTIES", "STATUS_ENUM", "write_planner_arena"]
 
 #: The run statuses as the ``status`` enum, in value order.
-STATUS_ENUM = ("arrived", "collided", "timeout", "no_path", ERROR)
+STATUS_ENUM = (*STATUSES, ERROR)
 
 #: Columns added to ``runs``: OMPL's own first (``time`` is the planning time [s]), then this
 #: testbed's, with their SQL types as OMPL declares them.

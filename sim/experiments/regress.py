@@ -18,6 +18,7 @@ from typing import Any
 from sim.core.fields import FieldError, is_number
 from sim.core.output import atomic_write_text
 from sim.core.scenario import Scenario, ScenarioError, load_scenario
+from sim.core.status import STATUSES, RunStatus
 from sim.errors import InputFileError
 from sim.experiments.tables import text_table
 
@@ -90,7 +91,7 @@ class Outcome:
 
     @property
     def arrived(self) -> bool:
-        return self.status == "arrived"
+        return self.status == RunStatus.ARRIVED
 
     @classmethod
     def of(cls, result: Any) -> Outcome:
@@ -528,8 +529,6 @@ def _parse_baseline(document: Any, source: str) -> Baseline:
 
 
 def _parse_outcome(entry: Any) -> Outcome:
-    from sim.core.runner import STATUSES
-
     if not isinstance(entry, dict):
         raise FieldError("", "must be an object with status, arrival_time and contacts")
     unknown = sorted(set(entry) - {"status", "arrival_time", "contacts"})
@@ -539,7 +538,7 @@ def _parse_outcome(entry: Any) -> Outcome:
     if status not in STATUSES:
         raise FieldError(".status", f"must be one of {', '.join(STATUSES)}, got {status!r}")
     arrival = entry.get("arrival_time")
-    if status == "arrived":
+    if status == RunStatus.ARRIVED:
         if not is_number(arrival) or not (math.isfinite(arrival) and arrival >= 0):
             raise FieldError(".arrival_time", f"must be a number >= 0, got {arrival!r}")
         arrival = float(arrival)

@@ -15,6 +15,7 @@ from typing import Any
 
 import planner
 from sim.core.scenario import Scenario, load_scenario
+from sim.core.status import STATUSES, RunStatus
 from sim.errors import BadInputError
 from sim.experiments.generate import spec_from_params
 from sim.experiments.sweep import (
@@ -34,7 +35,7 @@ CSV_COLUMNS = (
     "length_over_exact", "plan_time_s", "contacts", "min_clearance", "nav_metric",
 )  # fmt: skip
 
-_STATUSES = ("arrived", "collided", "timeout", "no_path", ERROR)
+_STATUSES = (*STATUSES, ERROR)
 
 
 def _csv_value(value: Any) -> Any:
@@ -63,7 +64,7 @@ def worst_worlds(records: Sequence[dict[str, Any]], count: int) -> list[str]:
         world = world_of(record)
         failed, ratio = score.setdefault(world, [0, 1.0])
         score[world] = [
-            failed + (record.get("status") != "arrived"),
+            failed + (record.get("status") != RunStatus.ARRIVED),
             max(ratio, ratios.get(record.get("id"), 1.0)),
         ]
     ranked = sorted(score, key=lambda world: (-score[world][0], -score[world][1], world))
@@ -179,7 +180,7 @@ def report_html(
         return {m: [r[key] for r in g if r.get(key) is not None] for m, g in by_method.items()}
 
     note("figures")
-    arrived = {m: [r["arrival_time"] for r in g if r.get("status") == "arrived"]
+    arrived = {m: [r["arrival_time"] for r in g if r.get("status") == RunStatus.ARRIVED]
                for m, g in by_method.items()}  # fmt: skip
     rates = {s.method: {status: s.rate(status) for status in _STATUSES} for s in summaries}
     own_ratios = {

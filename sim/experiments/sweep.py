@@ -24,6 +24,7 @@ from tqdm import tqdm
 
 import planner
 from sim.core.scenario import FIELDS, Scenario, load_scenario
+from sim.core.status import STATUSES, RunStatus
 from sim.errors import BadInputError, FailureError
 from sim.experiments.generate import CellularSpec, WorldSpec
 from sim.experiments.tables import text_table
@@ -460,7 +461,7 @@ class MethodSummary:
     @property
     def success_rate(self) -> float:
         """Arrived runs over all runs."""
-        return self.statuses.get("arrived", 0) / self.runs if self.runs else 0.0
+        return self.statuses.get(RunStatus.ARRIVED, 0) / self.runs if self.runs else 0.0
 
     def rate(self, status: str) -> float:
         """Runs with `status` over all runs."""
@@ -508,7 +509,7 @@ def summarize(records: Iterable[dict[str, Any]]) -> list[MethodSummary]:
         by_method.setdefault(record.get("method", "?"), []).append(record)
     summaries = []
     for method, group in by_method.items():
-        times = [r["arrival_time"] for r in group if r.get("status") == "arrived"]
+        times = [r["arrival_time"] for r in group if r.get("status") == RunStatus.ARRIVED]
         median, p95 = _stats(times, 50, 95)
         own_ratios = [ratios[r["id"]] for r in group if r.get("id") in ratios]
         plan_times = [r["plan_time_s"] for r in group if r.get("plan_time_s") is not None]
@@ -532,7 +533,7 @@ def summarize(records: Iterable[dict[str, Any]]) -> list[MethodSummary]:
     return summaries
 
 
-_SUMMARY_STATUSES = ("arrived", "collided", "timeout", "no_path", ERROR)
+_SUMMARY_STATUSES = (*STATUSES, ERROR)
 
 
 def _cell(value: float | None, digits: int = 3) -> str:
