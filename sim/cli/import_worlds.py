@@ -66,6 +66,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(handler=run)
 
 
+def _reading(path) -> None:
+    print(f"reading {path}", file=sys.stderr)
+
+
 def run(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed import``."""
     from sim.errors import BadInputError
@@ -83,7 +87,7 @@ def run(args: argparse.Namespace) -> ExitCode:
         start=args.start,
         goal=args.goal,
         cover=args.cover_shapes,
-        progress=lambda path: print(f"reading {path}", file=sys.stderr),
+        progress=_reading if sys.stderr.isatty() else None,
     )
     print(f"wrote {len(written)} scenario files to {args.out}")
     return ExitCode.OK

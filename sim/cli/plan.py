@@ -16,6 +16,7 @@ from sim.cli._common import (
 )
 from sim.core.output import atomic_write_text
 from sim.core.scenario import Scenario, load_scenario
+from sim.core.text import plural
 
 __all__ = ["plan_document", "register", "summary"]
 
@@ -49,14 +50,10 @@ def summary(scenario: Scenario, plan: planner.Plan) -> str:
     tree = plan.tree
     return (
         f"{scenario.name}: {plan.method} path of {plan.length:.3f} m "
-        f"({_count(lines, 'line')}, {_count(arcs, 'arc')}); tree of {_count(tree.paths, 'path')}, "
-        f"{_count(tree.nodes, 'node')}, {_count(tree.edges, 'edge')}; "
+        f"({plural(lines, 'line')}, {plural(arcs, 'arc')}); tree of {plural(tree.paths, 'path')}, "
+        f"{plural(tree.nodes, 'node')}, {plural(tree.edges, 'edge')}; "
         f"planned in {plan.plan_time * 1e3:.1f} ms"
     )
-
-
-def _count(number: int, noun: str) -> str:
-    return f"{number} {noun}" if number == 1 else f"{number} {noun}s"
 
 
 def run(args: argparse.Namespace) -> ExitCode:

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from sim.cli._common import ExitCode, add_output_argument, number_at_least
 from sim.core.output import atomic_write_bytes
+from sim.core.text import plural
 from sim.experiments import regress
 
 __all__ = ["DEFAULT_BASELINE", "DEFAULT_SCENARIOS", "register"]
@@ -136,8 +137,9 @@ def run(args: argparse.Namespace) -> ExitCode:
         changed = sum(row.verdict != "ok" for row in rows)
         versions = ", ".join(f"{name} {version}" for name, version in sorted(current.items()))
         print(
-            f"recorded {len(rows)} runs ({changed} differ from the old baseline) in "
-            f"{baseline_path}: {len(updated.outcomes)} runs in all, made with {versions}"
+            f"recorded {plural(len(rows), 'run')} ({changed} "
+            f"{'differs' if changed == 1 else 'differ'} from the old baseline) in "
+            f"{baseline_path}: {plural(len(updated.outcomes), 'run')} in all, made with {versions}"
         )
         return ExitCode.OK
     print(regress.summary(rows, args.rel_tol))

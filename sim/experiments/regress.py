@@ -19,8 +19,8 @@ from sim.core.fields import FieldError, is_number
 from sim.core.output import atomic_write_text
 from sim.core.scenario import Scenario, ScenarioError, load_scenario
 from sim.core.status import STATUSES, RunStatus
+from sim.core.text import plural, text_table
 from sim.errors import InputFileError
-from sim.experiments.tables import text_table
 
 __all__ = [
     "BASELINE_FORMAT",
@@ -594,12 +594,13 @@ def summary(rows: Sequence[Row], rel_tol: float) -> str:
     improved = sum(row.verdict == "improved" for row in rows)
     extra = f", {improved} improved" if improved else ""
     if not failed:
-        return f"OK: {len(rows)} runs, no regression (rel-tol {rel_tol:.1%}){extra}"
+        return f"OK: {plural(len(rows), 'run')}, no regression (rel-tol {rel_tol:.1%}){extra}"
     causes = {
         verdict: sum(row.verdict == verdict for row in failed) for verdict in FAILING_VERDICTS
     }
     named = ", ".join(f"{count} {verdict}" for verdict, count in causes.items() if count)
-    return f"FAIL: {len(failed)} of {len(rows)} runs regressed: {named} (rel-tol {rel_tol:.1%})"
+    runs = plural(len(rows), "run")
+    return f"FAIL: {len(failed)} of {runs} regressed: {named} (rel-tol {rel_tol:.1%})"
 
 
 def junit_xml(rows: Sequence[Row], made_with: Mapping[str, str] | None = None) -> bytes:

@@ -25,9 +25,9 @@ from tqdm import tqdm
 import planner
 from sim.core.scenario import FIELDS, Scenario, load_scenario
 from sim.core.status import STATUSES, RunStatus
+from sim.core.text import text_table
 from sim.errors import BadInputError, FailureError
 from sim.experiments.generate import CellularSpec, WorldSpec
-from sim.experiments.tables import text_table
 
 __all__ = [
     "ERROR",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import sqlite3
 
@@ -11,7 +12,6 @@ import pytest
 from sim.cli import main
 from sim.cli._common import ExitCode
 from sim.core.scenario import load_scenario
-from sim.experiments.gazebo import read_world
 from tests import ROOT
 
 BARN = ROOT / "tests" / "data" / "barn"
@@ -31,8 +31,9 @@ def test_import_writes_one_scenario_per_world_with_every_cylinder(tmp_path, caps
     assert sorted(p.name for p in out.iterdir()) == ["world_0.toml", "world_49.toml"]
     for stem in ("world_0", "world_49"):
         scenario = load_scenario(out / f"{stem}.toml")
-        cylinders = read_world(tmp_path / f"{stem}.world").cylinders
-        assert len(scenario.obstacles) == len(cylinders) > 100
+        # Each cylinder's <cylinder> element stands twice: in its collision and its visual.
+        cylinders = len(re.findall("<cylinder>", (tmp_path / f"{stem}.world").read_text())) // 2
+        assert len(scenario.obstacles) == cylinders > 100
         assert scenario.robot.start == (-2.25, 3.0) and scenario.goal.position == (-2.25, 13.0)
 
 
@@ -62,7 +63,8 @@ def test_world_generate_writes_a_world_that_runs_again(tmp_path, capsys):
 
 def test_world_generate_from_results_names_a_missing_world(tmp_path, capsys):
     results = tmp_path / "results.jsonl"
-    results.write_text(json.dumps({"world": "w", "method": "exact", "status": "arrived"}) + "\n")
+    record = {"id": "w#exact", "world": "w", "method": "exact", "status": "arrived"}
+    results.write_text(json.dumps(record) + "\n")
     code = main(["world", "generate", "--from", str(results), "--world", "nope", "--out",
                  str(tmp_path / "w.toml")])  # fmt: skip
     assert code == ExitCode.BAD_INPUT
@@ -75,7 +77,7 @@ def sweep_results(tmp_path_factory):
     folder = tmp_path_factory.mktemp("sweep")
     results = folder / "results.jsonl"
     argv = ["sweep", "--generate", "2", "--seed", "4", "--disks", "3", "5", "-j", "1",
-            "--no-progress", "--out", str(results)]  # fmt: skip
+            "--no-progress", "--method", "all", "--out", str(results)]  # fmt: skip
     assert main(argv) == ExitCode.OK
     return results
 
@@ -104,4 +106,4 @@ def test_regress_builtin_runs_from_any_folder(tmp_path, monkeypatch, capsys):
     assert main(["regress", "--builtin", "paper/shortest_path.toml"]) == ExitCode.OK
     out = capsys.readouterr().out
     assert "paper/shortest_path.toml" in out
-    assert "OK: 3 runs, no regression" in out
+    assert "OK: 1 run, no regression" in out

@@ -75,7 +75,7 @@ def test_a_clean_run_passes(worlds, capsys):
     ]  # fmt: skip
     row = _row(printed, "tiny.toml").split()
     assert row[2] == row[3] and row[4:] == ["+0.00%", "ok"]
-    assert printed.splitlines()[-1] == "OK: 1 runs, no regression (rel-tol 2.0%)"
+    assert printed.splitlines()[-1] == "OK: 1 run, no regression (rel-tol 2.0%)"
 
 
 def test_a_slower_robot_fails_naming_the_change(worlds, capsys):
@@ -144,7 +144,7 @@ def test_update_then_regress_passes(worlds, capsys):
     assert _regress("--update") == 0
     printed = capsys.readouterr().out
     assert "FAIL" not in printed
-    assert "recorded 1 runs (1 differ from the old baseline)" in printed
+    assert "recorded 1 run (1 differs from the old baseline)" in printed
     assert _regress() == 0
 
 

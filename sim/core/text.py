@@ -1,10 +1,21 @@
-"""Fixed-width text tables, as the experiments print them to a terminal."""
+"""Text for people: counts with their nouns, and fixed-width tables for a terminal."""
 
 from __future__ import annotations
 
 from collections.abc import Collection, Sequence
 
-__all__ = ["text_table"]
+__all__ = ["plural", "text_table"]
+
+
+def plural(count: int, noun: str, many: str | None = None) -> str:
+    """`count` and `noun`, in the plural unless `count` is 1 (`many`, or `noun` + "s").
+
+    Examples
+    --------
+    >>> plural(1, "run"), plural(3, "run"), plural(0, "path"), plural(2, "search", "searches")
+    ('1 run', '3 runs', '0 paths', '2 searches')
+    """
+    return f"{count} {noun if count == 1 else (many or noun + 's')}"
 
 
 def text_table(rows: Sequence[Sequence[str]], right_aligned: Collection[int] = ()) -> str:
