@@ -71,8 +71,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     # SIGTERM (a CI job cancelled, a container stopped) unwinds like Ctrl-C, so that worker
     # processes are shut down and temporary files removed on the way out. It is caught from
     # the first moment: the commands' imports (numpy, scipy, pybullet) take a while.
-    previous = signal.signal(signal.SIGTERM, _interrupt)
+    previous = signal.getsignal(signal.SIGTERM)
     try:
+        signal.signal(signal.SIGTERM, _interrupt)
         return _run_command(argv)
     except KeyboardInterrupt as stop:
         detail = f"; {stop}" if str(stop) else ""

@@ -10,8 +10,10 @@ import os
 import re
 import shlex
 import shutil
+import signal
 import subprocess
 import sys
+import time
 import venv
 from pathlib import Path
 
@@ -409,6 +411,19 @@ def test_out_to_a_device_is_written_in_place_not_replaced():
     assert (after.st_ino, after.st_rdev) == (before.st_ino, before.st_rdev)
 
 
+def _wait_for_sigterm_handler(pid: int, timeout: float = 30.0) -> None:
+    """Wait until process `pid` catches SIGTERM, as Linux's /proc/PID/status shows."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        status = Path(f"/proc/{pid}/status").read_text()
+        caught = int(next(line for line in status.splitlines() if line.startswith("SigCgt:"))
+                     .split()[1], 16)  # fmt: skip
+        if caught & (1 << (signal.SIGTERM - 1)):
+            return
+        time.sleep(0.01)
+    raise AssertionError(f"process {pid} never set a SIGTERM handler")
+
+
 def test_sigterm_ends_a_run_with_one_line_exit_130_and_no_file(tmp_path):
     (tmp_path / "slow.toml").write_text(
         "[robot]\nstart = [0, 0]\nspeed = 0.01\n[goal]\nposition = [30, 0]\n"
@@ -421,9 +436,11 @@ def test_sigterm_ends_a_run_with_one_line_exit_130_and_no_file(tmp_path):
         stderr=subprocess.PIPE,
         text=True,
     )
-    # The run needs minutes; after 1.5 s it is planning or stepping, and is stopped.
+    # Before its handler is set, SIGTERM ends the process by default (and nothing is written
+    # yet); the test stops it once the handler is set and the run has had a second to start.
+    _wait_for_sigterm_handler(process.pid)
     with pytest.raises(subprocess.TimeoutExpired):
-        process.communicate(timeout=1.5)
+        process.communicate(timeout=1.0)
     process.terminate()
     _, stderr = process.communicate(timeout=30)
     assert process.returncode == ExitCode.INTERRUPTED == 130
