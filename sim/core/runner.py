@@ -23,7 +23,7 @@ from planner.trajectory import Arc, Trajectory
 from sim.core.controller import Gains, Reference, TrackingController, reference_for
 from sim.core.robot import RobotGeometry, load_robot_geometry
 from sim.core.status import STATUSES, RunStatus
-from sim.core.world import ObstacleContact, World, add_field_walls
+from sim.core.world import ObstacleContact, World
 
 __all__ = [
     "CONTACT_CLEAR_HOLD",
@@ -53,7 +53,8 @@ class Contact:
     time : float
         Simulated time [s] of the step after which the touch was first seen.
     obstacle : int
-        Index of the obstacle in the scenario's ``[[obstacles]]``.
+        Index of the obstacle in the scenario's ``[[obstacles]]``, or ``-1 - k`` for wall k
+        of `sim.core.world.WALLS` (-1 the wall at ``field.bounds``' xmin, ..., -4 at ymax).
     point : tuple of float
         First contact point on the obstacle's surface (x, y, z) [m].
     peak_penetration : float
@@ -500,8 +501,7 @@ def _drive(
     # The last step may start before max_time; a tiny slack keeps round-off from adding one.
     max_steps = math.ceil(max_time / timestep - 1e-9)
 
-    with World(timestep, scenario.obstacles) as world:
-        add_field_walls(world, scenario.field.bounds)
+    with World(timestep, scenario.obstacles, bounds=scenario.field.bounds) as world:
         world.add_robot(geometry, scenario.robot.start, scenario.robot.heading)
         poses: list[tuple[float, float, float]] = []
         references: list[tuple[float, float, float, float]] = []
@@ -625,7 +625,11 @@ def _result(
         planned_length=trajectory.length,
         driven_length=driven,
         contacts=trace.contacts,
-        min_clearance=float(trace.clearance.min()) if len(scenario.obstacles) else None,
+        min_clearance=(
+            float(trace.clearance.min())
+            if scenario.obstacles or scenario.field.bounds is not None
+            else None
+        ),
         max_cross_track_error=float(errors.max()),
         rms_cross_track_error=float(np.sqrt(np.mean(errors * errors))),
         steps=trace.steps,

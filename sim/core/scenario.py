@@ -776,18 +776,11 @@ def _problem(scenario: Scenario, robot_radius: float, source: str, goal_field: s
             goal=scenario.goal.position,
             obstacles=disks,
             inflation=robot_radius + scenario.planner.clearance,
-            **_bounds_argument(scenario.field.bounds),
+            bounds=scenario.field.bounds,
         )
     except planner.InvalidProblemError as err:
         field = {"start": "robot.start", "goal": goal_field}.get(err.field, err.field)
         raise ScenarioError(source, field, err.reason) from err
-
-
-def _bounds_argument(bounds) -> dict[str, Any]:
-    # Until the planner takes walls, a bounded field is planned as an open one.
-    if bounds is None or "bounds" not in planner.Problem.__dataclass_fields__:
-        return {}
-    return {"bounds": bounds}
 
 
 def _check_reachable(scenario: Scenario, source: str) -> None:

@@ -21,10 +21,11 @@ __all__ = [
     "CONTACT_DISTANCE",
     "DEFAULT_OBSTACLE_HEIGHT",
     "DEFAULT_TIMESTEP",
+    "WALLS",
+    "WALL_HEIGHT",
     "WALL_THICKNESS",
     "ObstacleContact",
     "World",
-    "add_field_walls",
 ]
 
 
@@ -42,6 +43,12 @@ pybullet = _import_pybullet()
 #: Distance [m] within which a robot-obstacle point is a contact even without force: Bullet
 #: resolves a penetration within the step, so a graze can end a step a little apart.
 CONTACT_DISTANCE = 1e-3
+#: The field's walls, in the order of `World.wall_bodies`: each named by the bound its inner
+#: face lies on.
+WALLS = ("xmin", "ymin", "xmax", "ymax")
+#: Thickness and height [m] of each wall.
+WALL_THICKNESS = 0.1
+WALL_HEIGHT = 0.3
 #: Default physics time step [s].
 DEFAULT_TIMESTEP = 1.0 / 240.0
 #: Height [m] of an obstacle given without one (a `planner.Disk`).
@@ -65,7 +72,8 @@ class ObstacleContact:
     Attributes
     ----------
     obstacle : int
-        Index of the obstacle, in the order the world was given them.
+        Index of the obstacle, in the order the world was given them; a field wall is
+        ``-1 - k`` for wall k of `WALLS` (-1 the wall at xmin, ..., -4 the one at ymax).
     point : tuple of float
         Contact point on the obstacle's surface (x, y, z) [m].
     distance : float
@@ -122,6 +130,10 @@ class World:
         Cylinders standing on the ground: objects with ``center`` (x, y) [m], ``radius`` [m]
         and optionally ``height`` [m] (default `DEFAULT_OBSTACLE_HEIGHT`), such as the
         scenario's `ObstacleSpec` or `planner.Disk`.
+    bounds : tuple of float, optional
+        The field's walls (xmin, ymin, xmax, ymax) [m]: four fixed boxes whose inner faces
+        lie on the rectangle (see `WALLS`); their contacts and clearance count like an
+        obstacle's.
     gravity : float
         Gravitational acceleration [m/s²].
 
@@ -139,6 +151,7 @@ class World:
         timestep: float = DEFAULT_TIMESTEP,
         obstacles: Iterable[object] = (),
         *,
+        bounds: tuple[float, float, float, float] | None = None,
         gravity: float = GRAVITY,
     ) -> None:
         timestep = float(timestep)
@@ -207,6 +220,9 @@ class World:
             self._body_of[members] = body
         self._near_origin: tuple[float, float] | None = None
         self._near: list[tuple[float, float, float, int]] = []
+        self.bounds = None if bounds is None else tuple(float(v) for v in bounds)
+        #: The four wall bodies of `bounds`, in the order of `WALLS`; empty without bounds.
+        self.wall_bodies: tuple[int, ...] = () if self.bounds is None else self._add_walls()
 
     # --- lifetime ---------------------------------------------------------------------
 
@@ -381,12 +397,12 @@ class World:
             asked only about the obstacles within reach of it, and not at all when none is,
             which makes the call nearly free for most of a run.
         """
-        if not self.obstacle_bodies:
+        if not self.obstacle_bodies and not self.wall_bodies:
             return ()
         client = self._client
         robot = self.robot.body
         if near is None:
-            bodies = list(self.obstacle_bodies)
+            bodies = [*self.obstacle_bodies, *self.wall_bodies]
         else:
             bodies = self._bodies_within_reach(near[0], near[1])
             if not bodies:
@@ -406,7 +422,11 @@ class World:
             if distance > CONTACT_DISTANCE and force <= 0.0:
                 continue
             on_obstacle = point[6]
-            index = self._nearest_surface(on_obstacle, self._members[point[2]])
+            body = point[2]
+            if body in self.wall_bodies:
+                index = -1 - self.wall_bodies.index(body)
+            else:
+                index = self._nearest_surface(on_obstacle, self._members[body])
             contacts.append(ObstacleContact(index, tuple(on_obstacle), distance, force))
         return tuple(contacts)
 
@@ -426,6 +446,12 @@ class World:
         for cx, cy, radius, body in self._near:
             if math.hypot(x - cx, y - cy) - radius <= reach and body not in bodies:
                 bodies.append(body)
+        if self.wall_bodies:
+            xmin, ymin, xmax, ymax = self.bounds
+            gaps = (x - xmin, y - ymin, xmax - x, ymax - y)
+            bodies += [
+                wall for wall, gap in zip(self.wall_bodies, gaps, strict=True) if gap <= reach
+            ]
         return bodies
 
     def _refresh_near_set(self, x: float, y: float) -> None:
@@ -445,8 +471,51 @@ class World:
         gap = np.abs(np.hypot(offset[:, 0], offset[:, 1]) - self.obstacle_radii[candidates])
         return int(candidates[int(np.argmin(gap))])
 
+    def _add_walls(self) -> tuple[int, ...]:
+        xmin, ymin, xmax, ymax = self.bounds
+        half_t = 0.5 * WALL_THICKNESS
+        cx, cy = 0.5 * (xmin + xmax), 0.5 * (ymin + ymax)
+        # Each wall reaches past the corners, so that the corners are closed.
+        half_w = 0.5 * (xmax - xmin) + WALL_THICKNESS
+        half_h = 0.5 * (ymax - ymin) + WALL_THICKNESS
+        walls = {  # (centre x, centre y, half extent x, half extent y), in the order of WALLS
+            "xmin": (xmin - half_t, cy, half_t, half_h),
+            "ymin": (cx, ymin - half_t, half_w, half_t),
+            "xmax": (xmax + half_t, cy, half_t, half_h),
+            "ymax": (cx, ymax + half_t, half_w, half_t),
+        }
+        client = self._client
+        bodies = []
+        for name in WALLS:
+            x, y, half_x, half_y = walls[name]
+            extents = (half_x, half_y, 0.5 * WALL_HEIGHT)
+            shape = pybullet.createCollisionShape(
+                pybullet.GEOM_BOX, halfExtents=extents, physicsClientId=client
+            )
+            visual = pybullet.createVisualShape(
+                pybullet.GEOM_BOX, halfExtents=extents, rgbaColor=_OBSTACLE_RGBA,
+                physicsClientId=client,
+            )  # fmt: skip
+            bodies.append(
+                pybullet.createMultiBody(
+                    0.0, shape, visual, (x, y, 0.5 * WALL_HEIGHT), physicsClientId=client
+                )
+            )
+        return tuple(bodies)
+
+    def wall_clearances(self, positions) -> np.ndarray:
+        """Distance [m] from each point (x, y) to the nearest wall's inner face; infinite
+        without walls, negative beyond one."""
+        positions = np.asarray(positions, dtype=float).reshape(-1, 2)
+        if self.bounds is None:
+            return np.full(len(positions), np.inf)
+        xmin, ymin, xmax, ymax = self.bounds
+        x, y = positions[:, 0], positions[:, 1]
+        return np.minimum.reduce([x - xmin, y - ymin, xmax - x, ymax - y])
+
     def clearances(self, positions) -> np.ndarray:
-        """Smallest distance [m] from each point to any obstacle surface (negative inside).
+        """Smallest distance [m] from each point to any obstacle or wall surface (negative
+        inside).
 
         Parameters
         ----------
@@ -459,7 +528,7 @@ class World:
             Infinite where there are no obstacles.
         """
         positions = np.asarray(positions, dtype=float).reshape(-1, 2)
-        out = np.full(len(positions), np.inf)
+        out = self.wall_clearances(positions)
         if not self.obstacle_count:
             return out
         # Blocks bound the (points x obstacles) temporary to a few megabytes.
@@ -468,7 +537,8 @@ class World:
             chunk = positions[start : start + block]
             dx = chunk[:, None, 0] - self.obstacle_centers[None, :, 0]
             dy = chunk[:, None, 1] - self.obstacle_centers[None, :, 1]
-            out[start : start + block] = (np.hypot(dx, dy) - self.obstacle_radii).min(axis=1)
+            nearest = (np.hypot(dx, dy) - self.obstacle_radii).min(axis=1)
+            out[start : start + block] = np.minimum(out[start : start + block], nearest)
         return out
 
     # --- rendering -------------------------------------------------------------------------
@@ -504,69 +574,3 @@ class World:
                 0.0, -1, shape, (0.0, 0.0, 0.0), useMaximalCoordinates=True,
                 physicsClientId=client,
             )  # fmt: skip
-
-
-#: Thickness [m] of the walls `add_field_walls` builds, outside the field.
-WALL_THICKNESS = 0.1
-
-
-def add_field_walls(
-    world: World,
-    bounds: tuple[float, float, float, float] | None,
-    height: float = DEFAULT_OBSTACLE_HEIGHT,
-) -> tuple[int, ...]:
-    """Build the four walls of a scenario's ``field.bounds`` as fixed boxes in `world`.
-
-    Their inner faces lie on the rectangle; each wall is `WALL_THICKNESS` thick, lies
-    outside it and reaches past the corners, so that the corners are closed.
-
-    Parameters
-    ----------
-    world : World
-        The world to add them to.
-    bounds : tuple of float or None
-        (xmin, ymin, xmax, ymax) [m]; None builds nothing.
-    height : float
-        Wall height [m].
-
-    Returns
-    -------
-    tuple of int
-        The walls' body ids (empty without bounds).
-
-    Examples
-    --------
-    >>> with World() as world:
-    ...     len(add_field_walls(world, (0.0, 0.0, 2.0, 1.0)))
-    4
-    """
-    if bounds is None:
-        return ()
-    xmin, ymin, xmax, ymax = bounds
-    half_t = 0.5 * WALL_THICKNESS
-    cx, cy = 0.5 * (xmin + xmax), 0.5 * (ymin + ymax)
-    half_w, half_h = 0.5 * (xmax - xmin) + WALL_THICKNESS, 0.5 * (ymax - ymin) + WALL_THICKNESS
-    # (centre x, centre y, half extent x, half extent y) of each wall
-    walls = (
-        (cx, ymin - half_t, half_w, half_t),
-        (cx, ymax + half_t, half_w, half_t),
-        (xmin - half_t, cy, half_t, half_h),
-        (xmax + half_t, cy, half_t, half_h),
-    )
-    client = world.client
-    bodies = []
-    for x, y, half_x, half_y in walls:
-        extents = (half_x, half_y, 0.5 * height)
-        shape = pybullet.createCollisionShape(
-            pybullet.GEOM_BOX, halfExtents=extents, physicsClientId=client
-        )
-        visual = pybullet.createVisualShape(
-            pybullet.GEOM_BOX, halfExtents=extents, rgbaColor=_OBSTACLE_RGBA,
-            physicsClientId=client,
-        )  # fmt: skip
-        bodies.append(
-            pybullet.createMultiBody(
-                0.0, shape, visual, (x, y, 0.5 * height), physicsClientId=client
-            )
-        )
-    return tuple(bodies)
