@@ -157,4 +157,5 @@ def require_path(scenario: Scenario, plan: planner.Plan) -> None:
     raise NoPathError(
         f"{scenario.path}: no path from {list(problem.start)} to {list(problem.goal)} "
         f"with method {plan.method!r} (obstacles inflated by {problem.inflation:.3g} m)"
+        + (f"; the search was cut: {plan.cut}" if plan.cut else "")
     )

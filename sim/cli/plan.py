@@ -53,6 +53,7 @@ def summary(scenario: Scenario, plan: planner.Plan) -> str:
         f"({plural(lines, 'line')}, {plural(arcs, 'arc')}); tree of {plural(tree.paths, 'path')}, "
         f"{plural(tree.nodes, 'node')}, {plural(tree.edges, 'edge')}; "
         f"planned in {plan.plan_time * 1e3:.1f} ms"
+        + (f"; search cut: {plan.cut}" if plan.cut else "")
     )
 
 
