@@ -9,11 +9,9 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
-from dataclasses import fields, is_dataclass
 from typing import Any
 
-from planner import exact, shortest_distance, tangent_graph
+from planner import registry
 from planner.dda import DDAPath, dda
 from planner.errors import (
     InvalidProblemError,
@@ -23,6 +21,7 @@ from planner.errors import (
 )
 from planner.geometry import Disk
 from planner.problem import Plan, PlanStatus, Problem, SearchTree
+from planner.registry import Method, PluginError
 from planner.trajectory import Arc, Line, Trajectory
 
 __all__ = [
@@ -33,84 +32,103 @@ __all__ = [
     "InvalidProblemError",
     "InvalidTrajectoryError",
     "Line",
+    "Method",
     "Plan",
     "PlanStatus",
     "PlannerError",
+    "PluginError",
     "Problem",
     "SearchTree",
     "Trajectory",
     "UnknownMethodError",
+    "check_options",
     "dda",
     "method_options",
+    "methods",
     "plan",
+    "plan_from_trajectory",
 ]
 
-# Each method: (options dataclass, solve(problem, options) -> (trajectory | None, tree)).
-_METHODS: dict[str, tuple[type, Callable[..., Any]]] = {
-    "tangent-graph": (tangent_graph.Options, tangent_graph.solve),
-    "shortest-distance": (shortest_distance.Options, shortest_distance.solve),
-    "exact": (exact.Options, exact.solve),
-}
-
-#: The planning methods, in the order the paper introduces them.
-METHODS: tuple[str, ...] = tuple(_METHODS)
+#: The built-in planning methods, in the order the paper introduces them. `methods()` adds
+#: OMPL's planners and the installed plugins.
+METHODS: tuple[str, ...] = ("tangent-graph", "shortest-distance", "exact")
 
 
-def _lookup(method: str) -> tuple[type, Callable[..., Any]]:
-    try:
-        return _METHODS[method]
-    except (KeyError, TypeError) as err:
-        raise UnknownMethodError(
-            f"unknown method {method!r}; choose one of {', '.join(METHODS)}", "method"
-        ) from err
+def methods() -> tuple[str, ...]:
+    """Every method name: `METHODS`, then ``ompl:*``, then the installed plugins, sorted.
+
+    Finding the names loads no plugin; a plugin is imported when it is first used.
+    """
+    return registry.method_names()
 
 
 def method_options(method: str) -> dict[str, Any]:
-    """The options `method` accepts, with their defaults."""
-    options_type, _ = _lookup(method)
-    return {f.name: f.default for f in fields(options_type)}
+    """The options `method` accepts, with their defaults (`planner.registry.REQUIRED` for
+    an option without one).
+
+    Raises
+    ------
+    UnknownMethodError
+        If no method has that name.
+    PluginError
+        If the method's plugin cannot be loaded.
+    """
+    return registry.method_info(method).options
+
+
+def check_options(method: str, **options: Any) -> dict[str, Any]:
+    """The options `method` would plan with, given `options`; checks without planning.
+
+    Raises
+    ------
+    PlannerError
+        As `plan` does for an unknown option or a refused value.
+    """
+    return registry.bind_options(registry.method_info(method), options)[1]
 
 
 def plan(problem: Problem, method: str = "exact", **options: Any) -> Plan:
-    """Plan a collision-free line/arc path for `problem` with `method`.
+    """Plan a collision-free path for `problem` with `method`.
 
     Parameters
     ----------
     problem : Problem
         Start, goal, obstacles and inflation [m].
     method : str
-        One of `METHODS`: ``"tangent-graph"`` and ``"shortest-distance"`` are the paper's
-        two algorithms, ``"exact"`` the globally shortest path in the full tangent graph.
+        One of `methods()`: ``"tangent-graph"`` and ``"shortest-distance"`` are the paper's
+        two algorithms, ``"exact"`` the globally shortest path in the full tangent graph,
+        ``"ompl:NAME"`` OMPL's planners, and any other name a plugin of the entry-point
+        group ``diffbot_testbed.planners``.
     **options
-        Method parameters, such as ``turn_radius`` [m] for ``"shortest-distance"``.
-        Options another method takes are accepted and ignored, so one scenario can be
-        planned with every method.
+        Method parameters, such as ``turn_radius`` [m] for ``"shortest-distance"``. Options
+        that only other *built-in* methods take are accepted and ignored, so one scenario
+        can be planned with every method; any other option the method does not take is an
+        error (a plugin with ``**options`` in its signature is passed every option that is
+        not a built-in's).
 
     Returns
     -------
     Plan
         Status ``found`` with the trajectory, or ``no_path``; always with the searched tree
-        and the planning time [s].
+        (a chain of the path's joints for a method that gives none) and the planning time
+        [s].
 
     Raises
     ------
     UnknownMethodError
-        If `method` is not one of `METHODS`.
+        If `method` is not one of `methods()`.
     PlannerError
-        If an option is unknown to every method or has an invalid value.
+        If an option is unknown or has an invalid value.
+    PluginError
+        If a plugin cannot be loaded, raises, or returns something other than a
+        `Trajectory` or None; the message names it.
     """
-    options_type, solve = _lookup(method)
+    info = registry.method_info(method)
     if not isinstance(problem, Problem):
         raise InvalidProblemError(f"expected a Problem, got {type(problem).__name__}", "problem")
-    known = {f.name for _, (t, _) in _METHODS.items() for f in fields(t)}
-    unknown = sorted(set(options) - known)
-    if unknown:
-        raise PlannerError(f"unknown option {unknown[0]!r}; known: {', '.join(sorted(known))}")
-    assert is_dataclass(options_type)
-    own = {f.name for f in fields(options_type)}
-    chosen = options_type(**{k: v for k, v in options.items() if k in own})
+    bound, used = registry.bind_options(info, options)
     started = time.perf_counter()
-    trajectory, tree = solve(problem, chosen)
+    trajectory, tree = registry.solve(info, problem, bound, used)
     elapsed = time.perf_counter() - started
     status = PlanStatus.FOUND if trajectory is not None else PlanStatus.NO_PATH
     return Plan(
@@ -120,5 +138,21 @@ def plan(problem: Problem, method: str = "exact", **options: Any) -> Plan:
         trajectory=trajectory,
         tree=tree,
         plan_time=elapsed,
-        options={f.name: getattr(chosen, f.name) for f in fields(options_type)},
+        options=used,
     )
+
+
+def plan_from_trajectory(
+    problem: Problem, trajectory: Trajectory | None, method: str = "hand-made"
+) -> Plan:
+    """A `Plan` of a path made elsewhere, to drive with ``sim.run(scenario, plan=...)``.
+
+    Examples
+    --------
+    >>> p = plan_from_trajectory(Problem((0, 0), (2, 0)), Trajectory([Line((0, 0), (2, 0))]))
+    >>> p.found, p.length, p.tree.counts()
+    (True, 2.0, {'paths': 1, 'nodes': 2, 'edges': 1})
+    """
+    status = PlanStatus.FOUND if trajectory is not None else PlanStatus.NO_PATH
+    tree = registry.trivial_tree(problem, trajectory)
+    return Plan(method, status, problem, trajectory, tree, plan_time=0.0)
