@@ -12,6 +12,7 @@ import time
 from typing import Any
 
 from planner import registry
+from planner.check import check_trajectory
 from planner.dda import DDAPath, dda
 from planner.errors import (
     InvalidProblemError,
@@ -42,6 +43,7 @@ __all__ = [
     "Trajectory",
     "UnknownMethodError",
     "check_options",
+    "check_trajectory",
     "dda",
     "method_options",
     "methods",

@@ -13,6 +13,7 @@ __all__ = [
     "InputFileError",
     "NoPathError",
     "OutputError",
+    "PlanRefusedError",
     "TestbedError",
 ]
 
@@ -51,6 +52,11 @@ class InputFileError(BadInputError):
         self.file = file
         self.field = field
         self.reason = reason
+
+
+class PlanRefusedError(BadInputError):
+    """A plan that may not be driven: it misses the start or the goal, enters an inflated
+    obstacle, or has a corner its method did not declare."""
 
 
 class FailureError(TestbedError):

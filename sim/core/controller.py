@@ -8,13 +8,14 @@ controller feeds its increments forward as wheel speeds and corrects what the ph
 from __future__ import annotations
 
 import bisect
+import itertools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from planner.dda import DDAPath, dda
-from planner.trajectory import Trajectory
+from planner.trajectory import G1_HEADING_TOL, G1_POSITION_TOL, Trajectory
 from sim.core.robot import RobotGeometry
 
 __all__ = [
@@ -24,8 +25,10 @@ __all__ = [
     "Reference",
     "ReferenceSample",
     "SpeedProfile",
+    "StopAndTurnReference",
     "TrackingController",
     "TurnProfile",
+    "g1_pieces",
     "reference_for",
     "speed_profile",
 ]
@@ -492,11 +495,106 @@ def reference_for(
     accel: float,
     resolution: float,
     start_heading: float | None = None,
-) -> Reference:
+    *,
+    stop_and_turn: bool = False,
+) -> Reference | StopAndTurnReference:
     """The DDA reference of `trajectory` at `resolution` [m] with its speed profile.
 
-    See `speed_profile` for `speed` [m/s], `accel` [m/s²] and `start_heading` [rad].
+    See `speed_profile` for `speed` [m/s], `accel` [m/s²] and `start_heading` [rad]. With
+    `stop_and_turn`, a trajectory with corners is split at them into G1 pieces, each driven
+    from rest to rest, with an in-place turn at every corner (`StopAndTurnReference`).
     """
-    path = dda(trajectory, resolution)
-    profile = speed_profile(trajectory, path, geometry, speed, accel, start_heading=start_heading)
-    return Reference(path, profile)
+    pieces = g1_pieces(trajectory) if stop_and_turn else [trajectory]
+    references: list[Reference] = []
+    for piece in pieces:
+        path = dda(piece, resolution)
+        profile = speed_profile(piece, path, geometry, speed, accel, start_heading=start_heading)
+        references.append(Reference(path, profile))
+        start_heading = float(path.headings[-1])
+    return references[0] if len(references) == 1 else StopAndTurnReference(references)
+
+
+def g1_pieces(trajectory: Trajectory) -> list[Trajectory]:
+    """`trajectory` split at each joint where position or heading jumps (its corners)."""
+    pieces: list[list] = [[trajectory.segments[0]]]
+    for segment, (gap, turn) in zip(trajectory.segments[1:], trajectory.g1_gaps(), strict=True):
+        if gap > G1_POSITION_TOL or turn > G1_HEADING_TOL:
+            pieces.append([])
+        pieces[-1].append(segment)
+    return [Trajectory(tuple(piece)) for piece in pieces]
+
+
+class StopAndTurnReference:
+    """G1 references driven one after the other, each from rest to rest and each but the
+    first starting with an in-place turn from the heading the previous one ended with.
+
+    Its samples carry one continuous (unwrapped) heading and one arc length across the
+    pieces, so the tracking law sees the turns as it sees the start's.
+
+    Parameters
+    ----------
+    pieces : list of Reference
+        The pieces in order; piece k + 1 must start where piece k ends.
+    """
+
+    __slots__ = ("_arc_offsets", "_line_shifts", "_pieces", "_starts", "_turn_shifts")
+
+    def __init__(self, pieces: list[Reference]) -> None:
+        self._pieces = pieces
+        durations = [piece.duration for piece in pieces]
+        self._starts = [0.0, *itertools.accumulate(durations)][:-1]
+        lengths = [float(piece.path.arc_length[-1]) for piece in pieces]
+        self._arc_offsets = [0.0, *itertools.accumulate(lengths)][:-1]
+        # Piece headings are unwrapped from their own first increment, and a turn from the
+        # wrapped heading it starts at; shift each by whole turns to continue the last one.
+        self._turn_shifts: list[float] = []
+        self._line_shifts: list[float] = []
+        heading = None
+        for piece in pieces:
+            turn = piece.profile.turn
+            first = piece.sample(turn.duration if turn is not None else 0.0).heading
+            if heading is None:
+                turn_shift = 0.0
+                line_shift = (
+                    0.0 if turn is None else _whole_turns(turn.start_heading + turn.angle - first)
+                )
+            else:
+                start = turn.start_heading if turn is not None else first
+                turn_shift = _whole_turns(heading - start)
+                end = start + (turn.angle if turn is not None else 0.0)
+                line_shift = turn_shift + _whole_turns(end - first)
+            self._turn_shifts.append(turn_shift)
+            self._line_shifts.append(line_shift)
+            heading = piece.sample(piece.duration).heading + line_shift
+
+    @property
+    def duration(self) -> float:
+        """Time [s] to drive every piece, the turns at the corners included."""
+        return self._starts[-1] + self._pieces[-1].duration
+
+    @property
+    def pieces(self) -> tuple[Reference, ...]:
+        return tuple(self._pieces)
+
+    def sample(self, t: float) -> ReferenceSample:
+        """The reference at time `t` [s] from the start of the run."""
+        k = max(bisect.bisect_right(self._starts, t) - 1, 0)
+        piece = self._pieces[k]
+        local = t - self._starts[k]
+        sample = piece.sample(local)
+        turn = piece.profile.turn
+        shift = self._turn_shifts[k] if turn is not None and local < turn.duration else (
+            self._line_shifts[k]
+        )  # fmt: skip
+        return ReferenceSample(
+            sample.x,
+            sample.y,
+            sample.heading + shift,
+            sample.arc_length + self._arc_offsets[k],
+            sample.finished and k == len(self._pieces) - 1,
+        )
+
+
+def _whole_turns(angle: float) -> float:
+    """`angle` [rad] rounded to the nearest multiple of 2*pi."""
+    return 2.0 * math.pi * round(angle / (2.0 * math.pi))

@@ -19,6 +19,7 @@ import planner
 from planner.geometry import arc_min_distances, segment_distances
 from planner.trajectory import Arc, Trajectory
 from sim.core.controller import Gains, TrackingController, reference_for
+from sim.core.plan_check import checked_corners
 from sim.core.robot import RobotGeometry, load_robot_geometry
 from sim.core.world import World
 
@@ -118,6 +119,10 @@ class RunResult:
         Planning time [s] when `run` planned; None when it was handed the plan.
     renderer : str or None
         The renderer of a video made of the run; None without one.
+    corners : str
+        How the path's joints were driven: ``none`` (a G1 path), ``stop-and-turn`` (stop,
+        turn in place and go at each corner) or ``filleted`` (corners rounded off by the
+        planner); see `sim.core.plan_check.CORNER_DRIVING`.
     """
 
     scenario: str
@@ -136,6 +141,7 @@ class RunResult:
     realtime_factor: float | None
     plan_time_s: float | None = None
     renderer: str | None = None
+    corners: str = "none"
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -164,6 +170,7 @@ class RunResult:
             "realtime_factor": self.realtime_factor,
             "plan_time_s": self.plan_time_s,
             "renderer": self.renderer,
+            "corners": self.corners,
         }
 
 
@@ -194,7 +201,8 @@ def run(
     scenario,
     method: str | None = None,
     *,
-    plan: planner.Plan | None = None,
+    plan: planner.Plan | Trajectory | None = None,
+    corners: str | None = None,
     max_time: float | None = None,
     observer: Observer | None = None,
     gains: Gains | None = None,
@@ -208,8 +216,14 @@ def run(
         The scenario.
     method : str, optional
         Planning method; default the scenario's ``planner.method``.
-    plan : planner.Plan, optional
-        Drive this plan instead of planning (its method is reported).
+    plan : planner.Plan or planner.Trajectory, optional
+        Drive this plan instead of planning (its method is reported; a bare trajectory is
+        reported as `method`, default ``hand-made``). Every plan is checked first (see
+        `sim.core.plan_check.checked_corners`).
+    corners : str, optional
+        ``none`` or ``stop-and-turn``: whether the plan's corners are to be driven as stop,
+        turn in place, go; default what its method declares (``none`` for a hand-made
+        plan).
     max_time : float, optional
         Simulated time [s] after which the run times out; default the scenario's
         ``sim.max_time``.
@@ -232,11 +246,17 @@ def run(
         If the robot's URDF cannot be read or the start or goal lies in an obstacle.
     planner.PlannerError
         If the method or a planner option is invalid.
+    sim.errors.PlanRefusedError
+        If the plan misses the start or the goal, enters an inflated obstacle, or has an
+        undeclared corner.
     """
     geometry = load_robot_geometry(scenario.robot.urdf)
     planned_here = plan is None
     if plan is None:
         plan = scenario.plan(method)
+    elif isinstance(plan, Trajectory):
+        problem = scenario.problem(scenario.robot_radius())
+        plan = planner.plan_from_trajectory(problem, plan, method or "hand-made")
     limit = float(scenario.sim.max_time if max_time is None else max_time)
     if not (math.isfinite(limit) and limit > 0):
         raise ValueError(f"max_time: must be finite and > 0, got {max_time}")
@@ -248,7 +268,10 @@ def run(
             steps=0, wall_time=0.0, realtime_factor=None,
         )  # fmt: skip
     else:
-        result = _simulate(scenario, plan, geometry, limit, observer, gains, stop_on_contact)
+        driving = checked_corners(scenario, plan, corners)
+        result = _simulate(scenario, plan, geometry, limit, observer, gains, stop_on_contact,
+                           stop_and_turn=driving == "stop-and-turn")  # fmt: skip
+        result = dataclasses.replace(result, corners=driving)
     return dataclasses.replace(result, plan_time_s=plan.plan_time) if planned_here else result
 
 
@@ -260,6 +283,7 @@ def _simulate(
     observer: Observer | None,
     gains: Gains | None,
     stop_on_contact: bool,
+    stop_and_turn: bool = False,
 ) -> RunResult:
     trajectory = plan.trajectory
     assert trajectory is not None
@@ -271,6 +295,7 @@ def _simulate(
         accel=scenario.robot.accel,
         resolution=scenario.planner.resolution,
         start_heading=scenario.robot.heading,
+        stop_and_turn=stop_and_turn,
     )
     controller = TrackingController(
         reference, geometry, timestep, scenario.goal.position, scenario.goal.tolerance, gains
