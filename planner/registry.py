@@ -49,6 +49,7 @@ CORNER_MODES: tuple[str, ...] = ("none", "stop-and-turn")
 #: The option every ``stop-and-turn`` method takes: round each corner off with the largest
 #: clear arc (`planner.fillet.fillet_corners`) before the plan is returned.
 FILLET_OPTION = "fillet"
+FILLET_DOC = "Round each corner off with the largest arc that keeps clear of the obstacles."
 
 
 class PluginError(PlannerError):
@@ -171,10 +172,15 @@ def _declared_options(method: Method) -> dict[str, Any]:
     }
 
 
+def _builtin(module) -> Method:
+    summary = inspect.getdoc(module).splitlines()[0]
+    return Method(module.solve, module.Options, description=summary)
+
+
 _BUILTINS: dict[str, Method] = {
-    "tangent-graph": Method(tangent_graph.solve, tangent_graph.Options),
-    "shortest-distance": Method(shortest_distance.solve, shortest_distance.Options),
-    "exact": Method(exact.solve, exact.Options),
+    "tangent-graph": _builtin(tangent_graph),
+    "shortest-distance": _builtin(shortest_distance),
+    "exact": _builtin(exact),
 }
 
 # OMPL's planners are loaded like plugins, from this package; `ompl` itself is imported only
@@ -186,7 +192,7 @@ _BUNDLED: dict[str, importlib.metadata.EntryPoint] = {
     )
     for name in _OMPL_PLANNERS
 }
-_BUNDLED_ORIGIN = "bundled, needs the ompl package: pip install 'diffbot-testbed[ompl]'"
+_BUNDLED_ORIGIN = "bundled, needs the [ompl] extra"
 
 
 def builtin_option_names() -> frozenset[str]:
@@ -310,7 +316,7 @@ def bind_options(info: MethodInfo, options: Mapping[str, Any]) -> tuple[Any, dic
         except PlannerError as err:
             if info.builtin:
                 raise
-            raise PluginError(f"method {info.name!r}: {err}") from err
+            raise PluginError(f"{err.reason} (method {info.name!r})", err.field) from err
         except (TypeError, ValueError) as err:
             raise PluginError(f"method {info.name!r}: {_one_line(err)}") from err
         used = {f.name: getattr(bound, f.name) for f in fields(options_type)}

@@ -18,7 +18,16 @@ from sim.cli._common import EXIT_CODE_MEANINGS, ExitCode, exit_code_for
 __all__ = ["COMMANDS", "build_parser", "main"]
 
 #: The command modules, in the order ``--help`` lists them.
-COMMANDS: tuple[str, ...] = ("plan", "plot", "run", "compare", "regress", "sweep", "schema")
+COMMANDS: tuple[str, ...] = (
+    "plan",
+    "plot",
+    "run",
+    "compare",
+    "regress",
+    "sweep",
+    "methods",
+    "schema",
+)
 
 
 class _Parser(argparse.ArgumentParser):

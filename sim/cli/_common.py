@@ -4,6 +4,7 @@ and the common arguments."""
 from __future__ import annotations
 
 import argparse
+import difflib
 import os
 from enum import IntEnum
 from pathlib import Path
@@ -20,6 +21,7 @@ __all__ = [
     "add_scenario_argument",
     "exit_code_for",
     "exit_codes_markdown",
+    "method_name",
     "require_path",
 ]
 
@@ -80,16 +82,39 @@ def add_scenario_argument(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def method_name(value: str) -> str:
+    """An argument that names a method of `planner.methods()` (a plugin is not loaded yet).
+
+    Examples
+    --------
+    >>> method_name("exact")
+    'exact'
+    >>> method_name("exakt")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: unknown method 'exakt' (did you mean 'exact'?); \
+'testbed methods' lists them
+    """
+    names = planner.methods()
+    if value in names:
+        return value
+    close = difflib.get_close_matches(value, names, n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    raise argparse.ArgumentTypeError(
+        f"unknown method {value!r}{hint}; 'testbed methods' lists them"
+    )
+
+
 def add_method_argument(parser: argparse.ArgumentParser) -> None:
-    """Add ``--method``, one of `planner.METHODS`, defaulting to the scenario's."""
+    """Add ``--method``, a name of `planner.methods()`, defaulting to the scenario's."""
     parser.add_argument(
         "--method",
         "-m",
-        choices=planner.METHODS,
+        type=method_name,
         default=None,
         metavar="M",
-        help=f"planning method: {', '.join(planner.METHODS)} (default: the scenario's "
-        "planner.method)",
+        help=f"planning method: {', '.join(planner.METHODS)}, ompl:NAME or a plugin's; "
+        "'testbed methods' lists them (default: the scenario's planner.method)",
     )
 
 

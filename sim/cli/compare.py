@@ -12,6 +12,7 @@ import planner
 from sim.cli._common import (
     ExitCode,
     add_scenario_argument,
+    method_name,
 )
 from sim.core.output import atomic_write_bytes, atomic_write_text
 from sim.core.scenario import load_scenario
@@ -69,10 +70,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--methods",
         nargs="+",
-        choices=planner.METHODS,
+        type=method_name,
         metavar="M",
-        help=f"methods to compare, from {', '.join(planner.METHODS)} (default: the "
-        "scenario's compare.methods)",
+        help=f"methods to compare: {', '.join(planner.METHODS)}, ompl:NAME or a plugin's; "
+        "'testbed methods' lists them (default: the scenario's compare.methods)",
     )
     parser.add_argument(
         "--no-sim",

@@ -7,7 +7,7 @@ import argparse
 import os
 
 import planner
-from sim.cli._common import ExitCode, add_output_argument
+from sim.cli._common import ExitCode, add_output_argument, method_name
 from sim.errors import FailureError
 from sim.experiments.generate import WorldSpec
 
@@ -51,6 +51,10 @@ _GENERATOR_OPTIONS = {
 }
 
 
+def _method_or_all(value: str) -> str:
+    return value if value == _ALL else method_name(value)
+
+
 def _count(minimum: int):
     def check(value: str) -> int:
         try:
@@ -87,10 +91,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "-m",
         nargs="+",
         action="extend",
-        choices=(*planner.METHODS, _ALL),
+        type=_method_or_all,
         metavar="M",
-        help=f"planning methods, each run on every world: {', '.join(planner.METHODS)} or "
-        f"{_ALL} (default: each world's planner.method; put SOURCES before --method)",
+        help=f"planning methods, each run on every world: {', '.join(planner.METHODS)}, "
+        f"ompl:NAME, a plugin's ('testbed methods' lists them) or {_ALL} for the built-ins "
+        "(default: each world's planner.method; put SOURCES before --method)",
     )
     parser.add_argument(
         "--resume",

@@ -85,17 +85,30 @@ class GoalSpec:
 
 @dataclass(frozen=True, slots=True)
 class PlannerSpec:
-    """Planning method, clearance [m], turning radius [m] and DDA step [m]."""
+    """Planning method, clearance [m], turning radius [m] and DDA step [m], and the options
+    of `method` that are not keys of the schema (a plugin's, such as OMPL's ``time_limit``),
+    as ``(name, value)`` pairs."""
 
     method: str
     clearance: float
     turn_radius: float
     resolution: float
+    method_options: tuple[tuple[str, Any], ...] = ()
 
     @property
-    def options(self) -> dict[str, float]:
-        """Keyword options for `planner.plan` (each method ignores those it does not take)."""
-        return {"turn_radius": self.turn_radius}
+    def options(self) -> dict[str, Any]:
+        """Keyword options for `planner.plan` with `method`."""
+        return {"turn_radius": self.turn_radius, **dict(self.method_options)}
+
+    def options_for(self, method: str) -> dict[str, Any]:
+        """Keyword options for `planner.plan` with `method`, which may not be this table's:
+        ``turn_radius`` (every method ignores it but the one that turns), and those of
+        `method_options` that `method` takes too."""
+        if method == self.method:
+            return self.options
+        takes = planner.method_options(method) if self.method_options else {}
+        shared = {k: v for k, v in self.method_options if k in takes}
+        return {"turn_radius": self.turn_radius, **shared}
 
 
 @dataclass(frozen=True, slots=True)
@@ -200,7 +213,8 @@ class Field:
         if self.bound:
             return self.bound
         if self.kind in ("method", "methods"):
-            return "one of " + ", ".join(f"`{m}`" for m in planner.METHODS)
+            builtin = ", ".join(f"`{m}`" for m in planner.METHODS)
+            return f"one of {builtin}, or a name `testbed methods` lists"
         return ""
 
     @property
@@ -372,12 +386,17 @@ def _check_path(field: Field, value: Any, where: str, base: Path) -> Path:
 
 
 def _as_method(value: Any, where: str) -> str:
-    if isinstance(value, str) and value in planner.METHODS:
+    names = planner.methods()
+    if isinstance(value, str) and value in names:
         return value
     choices = ", ".join(_show(m) for m in planner.METHODS)
-    close = difflib.get_close_matches(value, planner.METHODS, n=1) if isinstance(value, str) else []
+    close = difflib.get_close_matches(value, names, n=1) if isinstance(value, str) else []
     hint = f" (did you mean {_show(close[0])}?)" if close else ""
-    raise _Invalid(where, f"unknown method {_show(value)}{hint}; choose one of {choices}")
+    raise _Invalid(
+        where,
+        f"unknown method {_show(value)}{hint}; choose one of {choices} or a method "
+        "'testbed methods' lists",
+    )
 
 
 def _check_method(field: Field, value: Any, where: str, base: Path) -> str:
@@ -412,6 +431,14 @@ _JSON_POINT: dict[str, Any] = {
 }
 
 
+# Plugins add methods, so the schema names the built-ins as examples rather than as an enum.
+_JSON_METHOD: dict[str, Any] = {
+    "type": "string",
+    "minLength": 1,
+    "examples": list(planner.METHODS),
+}
+
+
 def _json_number(field: Field) -> dict[str, Any]:
     schema: dict[str, Any] = {"type": "number"}
     for operator, limit in _bound_clauses(field):
@@ -432,10 +459,9 @@ _KINDS: dict[str, _Kind] = {
                     lambda f: {"type": "array", "items": _JSON_POINT, "minItems": 1}),
     "string": _Kind("string", _check_string, lambda f: {"type": "string", "minLength": 1}),
     "path": _Kind("path", _check_path, lambda f: {"type": "string", "minLength": 1}),
-    "method": _Kind("string", _check_method, lambda f: {"enum": list(planner.METHODS)}),
+    "method": _Kind("string", _check_method, lambda f: _JSON_METHOD),
     "methods": _Kind("list of strings", _check_methods, lambda f: {
-        "type": "array", "items": {"enum": list(planner.METHODS)}, "minItems": 1,
-        "uniqueItems": True}),
+        "type": "array", "items": _JSON_METHOD, "minItems": 1, "uniqueItems": True}),
 }  # fmt: skip
 
 # --- parsing a whole file ----------------------------------------------------------------------
@@ -453,14 +479,20 @@ def _refuse_unknown_keys(table: Mapping[str, Any], known: list[str], prefix: str
 
 
 def _read_fields(
-    table: Mapping[str, Any], section: str, prefix: str, source: str, base: Path
+    table: Mapping[str, Any],
+    section: str,
+    prefix: str,
+    source: str,
+    base: Path,
+    extra: tuple[str, ...] = (),
 ) -> dict[str, Any]:
-    """Check the keys of one table against the schema; returns the values with defaults."""
+    """Check the keys of one table against the schema (and the `extra` keys it may also
+    hold, which are left to the caller); returns the values with defaults."""
     fields = _fields_of(section)
     known = [f.key for f in fields]
     if not section:
         known += [s.name for s in SECTIONS]
-    _refuse_unknown_keys(table, known, prefix)
+    _refuse_unknown_keys(table, known + list(extra), prefix)
     values = {}
     for field in fields:
         where = f"{prefix}{field.key}"
@@ -497,7 +529,33 @@ def _read_section(data: Mapping[str, Any], section: Section, source: str, base: 
             specs.append(section.spec(**_read_fields(table, name, f"{where}.", source, base)))
         return tuple(specs)
     table = _table(raw, name)
+    if section.spec is PlannerSpec:
+        return _read_planner(table, source, base)
     return section.spec(**_read_fields(table, name, f"{name}.", source, base))
+
+
+def _read_planner(table: Mapping[str, Any], source: str, base: Path) -> PlannerSpec:
+    """The ``[planner]`` table: the schema's keys, and any option of its method, checked by
+    the method (a plugin is loaded for it)."""
+    fields = {f.key: f for f in _fields_of("planner")}
+    method = _as_method(table.get("method", fields["method"].default), "planner.method")
+    extra = tuple(k for k in table if k not in fields)
+    takes: dict[str, Any] = {}
+    if extra:
+        try:
+            takes = planner.method_options(method)
+        except planner.PlannerError as err:
+            raise _Invalid("planner.method", str(err)) from err
+    values = _read_fields(table, "planner", "planner.", source, base, tuple(takes))
+    options = {k: table[k] for k in extra}
+    if options:
+        try:
+            planner.check_options(method, **options)
+        except planner.PlannerError as err:
+            if err.field in options:
+                raise _Invalid(f"planner.{err.field}", err.reason) from err
+            raise _Invalid("planner", str(err)) from err
+    return PlannerSpec(**values, method_options=tuple(options.items()))
 
 
 def parse_scenario(data: Mapping[str, Any], path: str | os.PathLike[str]) -> Scenario:
@@ -653,7 +711,8 @@ class Scenario:
             If `method` is unknown.
         """
         problem = self.problem(self.robot_radius())
-        return planner.plan(problem, method or self.planner.method, **self.planner.options)
+        chosen = method or self.planner.method
+        return planner.plan(problem, chosen, **self.planner.options_for(chosen))
 
     def with_goal(self, position: Point) -> Scenario:
         """The same scenario with the goal moved to `position` [m], as a comparison does."""

@@ -367,7 +367,7 @@ def compare(
 
 
 def _row(scenario, problem, number, method, repeats, run) -> ComparisonRow:
-    options = scenario.planner.options
+    options = scenario.planner.options_for(method)
     plan = planner.plan(problem, method, **options)
     plan_time = plan.plan_time
     for _ in range(1, repeats):

@@ -187,7 +187,7 @@ def make_jobs(worlds: Sequence[World], methods: Sequence[str] | None = None) -> 
     worlds : sequence of FileWorld or GeneratedWorld
         The worlds.
     methods : sequence of str, optional
-        Planning methods from `planner.METHODS`; default each world's own
+        Planning methods from `planner.methods()`; default each world's own
         ``planner.method``. A method named twice runs once.
 
     Raises
@@ -197,8 +197,8 @@ def make_jobs(worlds: Sequence[World], methods: Sequence[str] | None = None) -> 
     """
     chosen = list(dict.fromkeys(methods or ()))
     for method in chosen:
-        if method not in planner.METHODS:
-            choices = ", ".join(planner.METHODS)
+        if method not in planner.methods():
+            choices = ", ".join(planner.methods())
             raise SourceError(f"method: unknown method {method!r}; choose one of {choices}")
     jobs = [Job(world, method) for world in worlds for method in (chosen or [world.default_method])]
     seen: set[str] = set()
