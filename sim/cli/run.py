@@ -101,8 +101,9 @@ def summary(result) -> str:
     touched = sorted({contact.obstacle for contact in result.contacts})
     contacts = f"touched obstacles {touched}" if touched else "no contacts"
     speed = f" at {result.realtime_factor:.0f}x real time" if result.realtime_factor else ""
+    corners = "" if result.corners == "none" else f" ({result.corners} corners)"
     return (
-        f"{head}{timing}; path {result.planned_length:.3f} m, driven "
+        f"{head}{timing}; path {result.planned_length:.3f} m{corners}, driven "
         f"{result.driven_length:.3f} m; cross-track max {result.max_cross_track_error * 1e3:.1f}"
         f" mm, rms {result.rms_cross_track_error * 1e3:.1f} mm; {clearance}{contacts}; "
         f"{result.steps} steps{speed}"
