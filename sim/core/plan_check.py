@@ -22,7 +22,9 @@ def declared_corners(method: str) -> str:
     return planner.registry.method_info(method).corners
 
 
-def checked_corners(scenario, plan: planner.Plan, corners: str | None = None) -> str:
+def checked_corners(
+    scenario, plan: planner.Plan, corners: str | None = None, *, check: bool = True
+) -> str:
     """Check `plan` against `scenario` and say how its corners are driven.
 
     Parameters
@@ -34,6 +36,8 @@ def checked_corners(scenario, plan: planner.Plan, corners: str | None = None) ->
         A found plan.
     corners : str, optional
         ``none`` or ``stop-and-turn``; default what the plan's method declares.
+    check : bool
+        False checks nothing, and a plan with corners is driven stop-and-turn.
 
     Returns
     -------
@@ -55,9 +59,11 @@ def checked_corners(scenario, plan: planner.Plan, corners: str | None = None) ->
     assert trajectory is not None
     problem = scenario.problem(scenario.robot_radius())
     allow = declared == "stop-and-turn"
-    problems = planner.check_trajectory(
-        problem, trajectory, scenario.goal.tolerance, allow_corners=allow
-    )
+    problems = []
+    if check:
+        problems = planner.check_trajectory(
+            problem, trajectory, scenario.goal.tolerance, allow_corners=allow
+        )
     if problems:
         more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
         hint = ""

@@ -123,6 +123,8 @@ class RunResult:
         How the path's joints were driven: ``none`` (a G1 path), ``stop-and-turn`` (stop,
         turn in place and go at each corner) or ``filleted`` (corners rounded off by the
         planner); see `sim.core.plan_check.CORNER_DRIVING`.
+    plan_checked : bool
+        False if the plan was driven without the check (``run(..., check=False)``).
     """
 
     scenario: str
@@ -142,6 +144,7 @@ class RunResult:
     plan_time_s: float | None = None
     renderer: str | None = None
     corners: str = "none"
+    plan_checked: bool = True
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -171,6 +174,7 @@ class RunResult:
             "plan_time_s": self.plan_time_s,
             "renderer": self.renderer,
             "corners": self.corners,
+            "plan_checked": self.plan_checked,
         }
 
 
@@ -203,6 +207,7 @@ def run(
     *,
     plan: planner.Plan | Trajectory | None = None,
     corners: str | None = None,
+    check: bool = True,
     max_time: float | None = None,
     observer: Observer | None = None,
     gains: Gains | None = None,
@@ -224,6 +229,10 @@ def run(
         ``none`` or ``stop-and-turn``: whether the plan's corners are to be driven as stop,
         turn in place, go; default what its method declares (``none`` for a hand-made
         plan).
+    check : bool
+        Check the plan before driving it (the default). False drives it unchecked, as the
+        tests of the contact physics do with a path through an obstacle; the result then
+        says ``plan_checked: false``.
     max_time : float, optional
         Simulated time [s] after which the run times out; default the scenario's
         ``sim.max_time``.
@@ -268,10 +277,10 @@ def run(
             steps=0, wall_time=0.0, realtime_factor=None,
         )  # fmt: skip
     else:
-        driving = checked_corners(scenario, plan, corners)
+        driving = checked_corners(scenario, plan, corners, check=check)
         result = _simulate(scenario, plan, geometry, limit, observer, gains, stop_on_contact,
                            stop_and_turn=driving == "stop-and-turn")  # fmt: skip
-        result = dataclasses.replace(result, corners=driving)
+        result = dataclasses.replace(result, corners=driving, plan_checked=check)
     return dataclasses.replace(result, plan_time_s=plan.plan_time) if planned_here else result
 
 

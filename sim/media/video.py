@@ -1076,6 +1076,7 @@ def record(
     max_time: float | None = None,
     gains=None,
     stop_on_contact: bool = True,
+    check: bool = True,
 ):
     """Run `scenario` as `sim.core.runner.run` does, and write a video of it to `path`.
 
@@ -1100,7 +1101,7 @@ def record(
         ``egl`` or ``tiny`` to insist.
     progress : bool or None
         Progress bar on stderr; None (default) shows it when stderr is a terminal.
-    max_time, gains, stop_on_contact
+    max_time, gains, stop_on_contact, check
         As for `sim.core.runner.run`.
 
     Returns
@@ -1154,7 +1155,7 @@ def record(
         with silenced(1):
             result = run(
                 scenario, plan=plan, max_time=max_time, observer=recorder, gains=gains,
-                stop_on_contact=stop_on_contact,
+                stop_on_contact=stop_on_contact, check=check,
             )  # fmt: skip
         result = recorder.finish(result)
     except BaseException:

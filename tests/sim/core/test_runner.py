@@ -27,6 +27,7 @@ RESULT_KEYS = {
     "scenario", "method", "status", "arrival_time", "ideal_time", "planned_length",
     "driven_length", "contacts", "min_clearance", "max_cross_track_error",
     "rms_cross_track_error", "steps", "wall_time", "realtime_factor", "plan_time_s", "renderer",
+    "corners", "plan_checked",
 }  # fmt: skip
 
 
@@ -86,7 +87,8 @@ def test_a_path_through_a_cylinder_collides_and_names_it():
     obstacles = [((1.0, 1.5), 0.3), ((1.5, 0.0), 0.3), ((2.5, -1.5), 0.3)]
     scenario = _scenario(obstacles)
     plan = _forced(scenario, Trajectory([Line((0.0, 0.0), (3.0, 0.0))]))
-    result = run(scenario, plan=plan)
+    result = run(scenario, plan=plan, check=False)
+    assert not result.plan_checked
     assert result.status == "collided"
     assert [contact.obstacle for contact in result.contacts] == [1]
     contact = result.contacts[0]
@@ -104,8 +106,8 @@ def test_a_path_through_a_cylinder_collides_and_names_it():
 def test_driving_on_after_a_contact_records_each_touching_episode():
     scenario = _scenario([((1.0, 0.39), 0.3), ((2.0, -1.0), 0.3)], max_time=4.0)
     plan = _forced(scenario, Trajectory([Line((0.0, 0.0), (3.0, 0.0))]))
-    stopped = run(scenario, plan=plan)
-    driven_on = run(scenario, plan=plan, stop_on_contact=False)
+    stopped = run(scenario, plan=plan, check=False)
+    driven_on = run(scenario, plan=plan, stop_on_contact=False, check=False)
     assert stopped.status == driven_on.status == "collided"
     assert len(stopped.contacts) == 1
     first = driven_on.contacts[0]

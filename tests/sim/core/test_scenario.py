@@ -139,13 +139,14 @@ MALFORMED: list[tuple[str, str, str]] = [
      'world.toml: sim.max_time: must be a number, got "60 s"'),
     ("method-unknown", edited('method = "exact"', 'method = "astar"'),
      'world.toml: planner.method: unknown method "astar"; choose one of "tangent-graph", '
-     '"shortest-distance", "exact"'),
+     '"shortest-distance", "exact" or a method \'testbed methods\' lists'),
     ("method-typo", edited('method = "exact"', 'method = "tangent_graph"'),
      'world.toml: planner.method: unknown method "tangent_graph" (did you mean '
-     '"tangent-graph"?); choose one of "tangent-graph", "shortest-distance", "exact"'),
+     '"tangent-graph"?); choose one of "tangent-graph", "shortest-distance", "exact" or a '
+     'method \'testbed methods\' lists'),
     ("method-not-a-string", edited('method = "exact"', "method = 3"),
      'world.toml: planner.method: unknown method 3; choose one of "tangent-graph", '
-     '"shortest-distance", "exact"'),
+     '"shortest-distance", "exact" or a method \'testbed methods\' lists'),
     ("name-empty", edited('name = "corpus"', 'name = ""'),
      'world.toml: name: must be a non-empty string, got ""'),
     ("name-number", edited('name = "corpus"', "name = 42"),
@@ -174,7 +175,7 @@ MALFORMED: list[tuple[str, str, str]] = [
      "got [4.0, 1.0, 2.0]"),
     ("compare-method-unknown", VALID + COMPARE + 'methods = ["exact", "rrt"]\n',
      'world.toml: compare.methods[1]: unknown method "rrt"; choose one of "tangent-graph", '
-     '"shortest-distance", "exact"'),
+     '"shortest-distance", "exact" or a method \'testbed methods\' lists'),
     ("compare-method-twice", VALID + COMPARE + 'methods = ["exact", "exact"]\n',
      'world.toml: compare.methods[1]: "exact" is listed twice'),
 ]  # fmt: skip

@@ -173,7 +173,9 @@ def test_contacts_are_marked(tmp_path):
     scenario = dataclasses.replace(scenario, robot=dataclasses.replace(scenario.robot, heading=0.0))
     path = tmp_path / "crash.mp4"
     size = (320, 240)
-    result = record(scenario, path, plan=straight, size=size, fps=10.0, renderer="tiny")
+    result = record(
+        scenario, path, plan=straight, size=size, fps=10.0, renderer="tiny", check=False
+    )
     assert result.status == "collided" and result.contacts
     frames = _frames(path)
     assert len(frames) == _expected_frames(result, 10.0)
