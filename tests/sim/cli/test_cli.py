@@ -294,7 +294,9 @@ def test_python_dash_m_sim(world):
         env={**os.environ, "PYTHONPATH": str(ROOT)},
     )
     assert result.returncode == 2 and result.stdout == ""
-    assert _one_line(result.stderr).startswith("testbed plan: argument --method/-m: invalid")
+    assert _one_line(result.stderr).startswith(
+        "testbed plan: argument --method/-m: unknown method 'nope'; 'testbed methods' lists"
+    )
 
 
 # --- atomic writes ------------------------------------------------------------------------------
