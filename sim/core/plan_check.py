@@ -68,7 +68,7 @@ def checked_corners(
         more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
         hint = ""
         if not allow and problems[0].startswith("corner"):
-            hint = "; a method that means it declares corners='stop-and-turn'"
+            hint = " (declare corners='stop-and-turn' to drive it as stop, turn in place, go)"
         raise PlanRefusedError(
             f"{scenario.path}: plan of method {plan.method!r} refused: {problems[0]}{more}{hint}"
         )

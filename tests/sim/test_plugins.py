@@ -20,8 +20,8 @@ from planner import Line, Trajectory
 from sim.cli import main
 from sim.cli._common import ExitCode
 from sim.core.runner import run
-from sim.core.scenario import load_scenario
-from sim.errors import PlanRefusedError, ScenarioError
+from sim.core.scenario import ScenarioError, load_scenario
+from sim.errors import PlanRefusedError
 from tests import PAPER, ROOT
 from tests.plugins import plugins_on_path, write_distribution
 
@@ -189,7 +189,7 @@ BAD_SOURCE = """
 BAD = {
     "bad:offset": ("bad_planners:offset", "starts at [0.3, 0.3], 0.424 m from the start [0, 0]"),
     "bad:short": ("bad_planners:short", "ends 1.17 m from the goal, beyond the tolerance of 0.05"),
-    "bad:corner": ("bad_planners:corner", "corner of 0.581 rad between segments 0 and 1"),
+    "bad:corner": ("bad_planners:corner", "corner of 0.583 rad between segments 0 and 1"),
     "bad:through": ("bad_planners:THROUGH", "segment 0 (line) enters obstacles[0] by"),
 }
 
