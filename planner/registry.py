@@ -287,29 +287,35 @@ def bind_options(info: MethodInfo, options: Mapping[str, Any]) -> tuple[Any, dic
     """
     declared = info.options
     shared = builtin_option_names()
-    if not info.builtin and not info.accepts_any_option:
-        unknown = sorted(set(options) - set(declared) - shared)
-        if unknown:
-            known = ", ".join(declared) or "none"
-            raise PluginError(
-                f"method {info.name!r} takes no option {unknown[0]!r}; its options: {known}"
-            )
-    elif info.builtin:
+    if info.builtin:
         unknown = sorted(set(options) - shared)
         if unknown:
             raise PlannerError(f"unknown option {unknown[0]!r}; known: {', '.join(sorted(shared))}")
-    if info.accepts_any_option:
-        chosen = {k: v for k, v in options.items() if k in declared or k not in shared}
-    else:
-        chosen = {k: v for k, v in options.items() if k in declared}
-    fillet = bool(chosen.pop(FILLET_OPTION, False)) if info.corners == "stop-and-turn" else None
+    elif not info.accepts_any_option:
+        unknown = sorted(set(options) - set(declared) - shared)
+        if unknown:
+            raise PluginError(
+                f"method {info.name!r} takes no option {unknown[0]!r}; its options: "
+                f"{', '.join(declared) or 'none'}"
+            )
+    chosen = {
+        k: v
+        for k, v in options.items()
+        if k in declared or (info.accepts_any_option and k not in shared)
+    }
+    corners = info.corners == "stop-and-turn"
+    fillet = chosen.pop(FILLET_OPTION, False) if corners else False
+    if not isinstance(fillet, bool):
+        raise PluginError(
+            f"expected true or false, got {fillet!r} (method {info.name!r})", "fillet"
+        )
     missing = [k for k, v in declared.items() if v is REQUIRED and k not in chosen]
     if missing:
         raise PluginError(f"method {info.name!r} needs the option {missing[0]!r}")
     options_type = info.method.options
     if options_type is None:
-        used = {k: v for k, v in declared.items() if k != FILLET_OPTION} | chosen
-        bound: Any = used
+        bound: Any = {k: v for k, v in declared.items() if k != FILLET_OPTION} | chosen
+        used = dict(bound)
     else:
         try:
             bound = options_type(**chosen)
@@ -320,7 +326,7 @@ def bind_options(info: MethodInfo, options: Mapping[str, Any]) -> tuple[Any, dic
         except (TypeError, ValueError) as err:
             raise PluginError(f"method {info.name!r}: {_one_line(err)}") from err
         used = {f.name: getattr(bound, f.name) for f in fields(options_type)}
-    if fillet is not None:
+    if corners:
         used[FILLET_OPTION] = fillet
     return bound, used
 
