@@ -13,11 +13,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from planner._checks import count_at_least, finite
 from planner.errors import PlannerError
-from planner.geometry import CONTACT_TOL, segment_distances
+from planner.geometry import CONTACT_TOL
 from planner.problem import Problem
 from planner.registry import Method, PluginError
 from planner.trajectory import Line, Trajectory
@@ -71,24 +70,33 @@ class Options:
             raise PlannerError(f"expected true or false, got {self.simplify!r}", "simplify")
 
 
+def _disk_arrays(disks, margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Centres (n, 2) and radii grown by `margin` (n,) [m] of `disks`."""
+    centers = np.array([d.center for d in disks], dtype=float).reshape(-1, 2)
+    radii = np.array([d.radius for d in disks], dtype=float) + margin
+    return centers, radii
+
+
 def bounds_of(problem: Problem) -> tuple[float, float, float, float]:
-    """The square ``(xmin, ymin, xmax, ymax)`` [m] OMPL samples in: the start, the goal and
-    every inflated disk, with a margin of `BOUNDS_MARGIN` of its side around them."""
-    points = np.array([problem.start, problem.goal], dtype=float)
-    low, high = points.min(axis=0), points.max(axis=0)
-    for disk in problem.inflated_obstacles:
-        low = np.minimum(low, np.asarray(disk.center) - disk.radius)
-        high = np.maximum(high, np.asarray(disk.center) + disk.radius)
+    """The box ``(xmin, ymin, xmax, ymax)`` [m] OMPL samples in: the start, the goal and
+    every inflated disk, with a margin of `BOUNDS_MARGIN` of its larger side around them."""
+    centers, radii = _disk_arrays(problem.obstacles, problem.inflation)
+    ends = np.array([problem.start, problem.goal], dtype=float)
+    low = np.vstack([ends, centers - radii[:, None]]).min(axis=0)
+    high = np.vstack([ends, centers + radii[:, None]]).max(axis=0)
     margin = BOUNDS_MARGIN * float(max(high - low))
     return (low[0] - margin, low[1] - margin, high[0] + margin, high[1] + margin)
 
 
 class DiskChecker:
-    """Validity of points and straight motions among disks, through a k-d tree of their
-    centres: only the disks within reach of the largest radius are measured.
+    """Validity of points and straight motions among disks grown by `margin` [m], through a
+    uniform grid: each cell lists the disks that reach into it, so a query measures only a
+    few disks.
 
-    A motion is checked exactly (the segment's distance to each nearby centre), so no
-    resolution is involved and no motion slips through a thin disk.
+    OMPL calls these once per state and per motion, so they work on Python floats: for the
+    handful of disks near a query, scalar arithmetic is several times faster than numpy.
+    A motion is checked exactly (the segment's distance to each candidate centre), so no
+    resolution is involved and no motion slips through a thin disk. Touching is allowed.
 
     Examples
     --------
@@ -100,33 +108,63 @@ class DiskChecker:
     (True, False)
     """
 
-    __slots__ = ("_centers", "_radii", "_reach", "_tree")
+    __slots__ = ("_cell", "_cells", "_origin")
 
-    def __init__(self, disks) -> None:
-        self._centers = np.array([d.center for d in disks], dtype=float).reshape(-1, 2)
-        # Touching a disk is allowed, as for the other methods.
-        self._radii = np.maximum(np.array([d.radius for d in disks], dtype=float) - CONTACT_TOL, 0)
-        self._reach = float(self._radii.max()) if len(self._radii) else 0.0
-        self._tree = cKDTree(self._centers) if len(self._centers) else None
+    def __init__(self, disks, margin: float = 0.0) -> None:
+        centers, radii = _disk_arrays(disks, margin)
+        radii = np.maximum(radii - CONTACT_TOL, 0.0)
+        self._cells: dict[tuple[int, int], tuple[tuple[float, float, float], ...]] = {}
+        self._origin = (0.0, 0.0)
+        self._cell = 1.0
+        if not len(radii):
+            return
+        # Cells about as wide as the disks: a disk lists in at most four of them.
+        self._cell = float(max(2.0 * radii.max(), 1e-6))
+        self._origin = (float(centers[:, 0].min()), float(centers[:, 1].min()))
+        low = np.floor((centers - radii[:, None] - self._origin) / self._cell).astype(int)
+        high = np.floor((centers + radii[:, None] - self._origin) / self._cell).astype(int)
+        members: dict[tuple[int, int], list[tuple[float, float, float]]] = {}
+        for (cx, cy), r, (i0, j0), (i1, j1) in zip(
+            centers.tolist(), radii.tolist(), low.tolist(), high.tolist(), strict=True
+        ):
+            for i in range(i0, i1 + 1):
+                for j in range(j0, j1 + 1):
+                    members.setdefault((i, j), []).append((cx, cy, r))
+        self._cells = {key: tuple(value) for key, value in members.items()}
 
     def point_is_free(self, x: float, y: float) -> bool:
-        if self._tree is None:
-            return True
-        near = self._tree.query_ball_point((x, y), self._reach)
-        if not near:
-            return True
-        rel = self._centers[near] - (x, y)
-        return bool((np.hypot(rel[:, 0], rel[:, 1]) >= self._radii[near]).all())
+        cell = self._cell
+        key = (
+            math.floor((x - self._origin[0]) / cell),
+            math.floor((y - self._origin[1]) / cell),
+        )
+        return all((x - cx) ** 2 + (y - cy) ** 2 >= r * r for cx, cy, r in self._cells.get(key, ()))
 
     def motion_is_free(self, p, q) -> bool:
-        if self._tree is None:
-            return True
-        midpoint = (0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1]))
-        half = 0.5 * math.dist(p, q)
-        near = self._tree.query_ball_point(midpoint, half + self._reach)
-        if not near:
-            return True
-        return bool((segment_distances(p, q, self._centers[near]) >= self._radii[near]).all())
+        x0, y0 = p
+        x1, y1 = q
+        dx, dy = x1 - x0, y1 - y0
+        dd = dx * dx + dy * dy
+        cell, (ox, oy) = self._cell, self._origin
+        seen: set[tuple[float, float, float]] = set()
+        cells = self._cells
+        for i in range(
+            math.floor((min(x0, x1) - ox) / cell), math.floor((max(x0, x1) - ox) / cell) + 1
+        ):
+            for j in range(
+                math.floor((min(y0, y1) - oy) / cell), math.floor((max(y0, y1) - oy) / cell) + 1
+            ):
+                for disk in cells.get((i, j), ()):
+                    if disk in seen:
+                        continue
+                    seen.add(disk)
+                    cx, cy, r = disk
+                    wx, wy = cx - x0, cy - y0
+                    t = min(max((wx * dx + wy * dy) / dd, 0.0), 1.0) if dd > 0 else 0.0
+                    ex, ey = wx - t * dx, wy - t * dy
+                    if ex * ex + ey * ey < r * r:
+                        return False
+        return True
 
 
 def _import_ompl():
@@ -145,7 +183,7 @@ def solve_with(planner_name: str, problem: Problem, options: Options) -> Traject
     ob, og, ou = _import_ompl()
     ou.setLogLevel(ou.LOG_NONE)
     ou.RNG.setSeed(options.seed)
-    checker = DiskChecker(problem.inflated_obstacles)
+    checker = DiskChecker(problem.obstacles, problem.inflation)
     space = ob.RealVectorStateSpace(2)
     xmin, ymin, xmax, ymax = bounds_of(problem)
     bounds = ob.RealVectorBounds(2)
