@@ -10,7 +10,8 @@ A row per world set, budget and method gives:
   budget;
 - ``excess``: the path's length over the optimum, min / median / max over its successes
   [%]; OMPL's raw polylines, unless ``--fillet`` rounds their corners off;
-- ``plan time``: median wall time of ``planner.plan`` [ms], set-up included.
+- ``plan time``: median wall time of ``planner.plan`` [ms], set-up included; `exact`'s is
+  the fastest of ``--repeats`` plans of each world.
 
 Every path is checked with ``planner.check_trajectory`` (corners allowed for OMPL); a path
 that fails is counted as a failure and listed under "Checks". Progress goes to stderr, the
@@ -117,6 +118,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--inflation", type=float, default=0.2,
                         help="robot radius plus clearance [m] (default: 0.2)")  # fmt: skip
     parser.add_argument("--fillet", action="store_true", help="fillet OMPL's corners")
+    parser.add_argument("--repeats", type=int, default=3,
+                        help="exact plans per world; the fastest is timed (3)")  # fmt: skip
     args = parser.parse_args(argv)
 
     sets = worlds_of(args)
@@ -130,6 +133,8 @@ def main(argv: list[str] | None = None) -> int:
             log(f"{name} #{index}: exact")
             optimum[index], found = plan_once(world, "exact", {})
             checks += [f"{name} #{index} exact: {p}" for p in found]
+            fastest = min(plan_once(world, "exact", {})[0].plan_time for _ in range(args.repeats))
+            optimum[index] = Outcome(optimum[index].found, optimum[index].length, fastest)
         solvable = [i for i, o in optimum.items() if o.found]
         for budget in args.budgets:
             on_time = [i for i in solvable if optimum[i].plan_time <= budget]

@@ -41,8 +41,8 @@ def check_trajectory(
     Returns
     -------
     list of str
-        Human-readable problems, in the order: start, goal, gaps and corners, collisions;
-        empty when the trajectory is fine.
+        Human-readable problems, in the order: start, goal, each segment's collisions, gaps
+        and corners; empty when the trajectory is fine.
 
     Examples
     --------
@@ -58,7 +58,7 @@ def check_trajectory(
     """
     segments = trajectory.segments
     if not segments:
-        return ["the trajectory has no segments"]
+        return ["has no segments"]
     problems: list[str] = []
     start_gap = math.dist(trajectory.start, problem.start)
     if start_gap > G1_POSITION_TOL:
@@ -69,24 +69,24 @@ def check_trajectory(
     goal_gap = math.dist(trajectory.end, problem.goal)
     if goal_gap > goal_tolerance:
         problems.append(
-            f"ends {goal_gap:.3g} m from the goal, beyond the tolerance of {goal_tolerance:.3g} m"
+            f"ends {goal_gap:.3g} m from the goal, beyond the tolerance {goal_tolerance:g} m"
         )
+    problems.extend(_collisions(problem, segments))
     for k, (gap, turn) in enumerate(trajectory.g1_gaps()):
         if gap > G1_POSITION_TOL:
             problems.append(f"gap of {gap:.3g} m between segments {k} and {k + 1}")
-        elif turn > G1_HEADING_TOL and not allow_corners:
+        if turn > G1_HEADING_TOL and not allow_corners:
             problems.append(f"corner of {turn:.3g} rad between segments {k} and {k + 1}")
-    problems.extend(_collisions(problem, segments))
     return problems
 
 
 def _collisions(problem: Problem, segments) -> list[str]:
-    disks = problem.inflated_obstacles
-    if not disks:
+    """Every segment and inflated obstacle it enters, with how deep [m]."""
+    if not problem.obstacles:
         return []
-    centers = np.array([d.center for d in disks], dtype=float)
-    radii = np.array([d.radius for d in disks], dtype=float)
-    depth = np.empty((len(segments), len(disks)))
+    centers = np.array([d.center for d in problem.obstacles], dtype=float)
+    radii = np.array([d.radius for d in problem.obstacles], dtype=float) + problem.inflation
+    depth = np.empty((len(segments), len(radii)))
     lines = [k for k, s in enumerate(segments) if isinstance(s, Line)]
     if lines:
         starts = np.array([segments[k].start for k in lines])[:, None, :]
@@ -98,9 +98,8 @@ def _collisions(problem: Problem, segments) -> list[str]:
                 segment.center, segment.radius, segment.start_angle, segment.sweep, centers
             )
             depth[k] = radii - distance
-    found = []
-    for k in np.flatnonzero(depth.max(axis=1) > PENETRATION_TOL):
-        i = int(np.argmax(depth[k]))
-        kind = "arc" if isinstance(segments[k], Arc) else "line"
-        found.append(f"segment {k} ({kind}) enters obstacles[{i}] by {depth[k, i]:.3g} m")
-    return found
+    return [
+        f"segment {k} ({'arc' if isinstance(segments[k], Arc) else 'line'}) enters "
+        f"obstacles[{i}] by {depth[k, i]:.3g} m"
+        for k, i in zip(*np.nonzero(depth > PENETRATION_TOL), strict=True)
+    ]

@@ -22,6 +22,7 @@ from typing import Any, NamedTuple
 
 import planner
 from planner.dda import DEFAULT_RESOLUTION
+from planner.registry import REQUIRED  # the default of a key that must be given
 from sim.errors import InputFileError
 
 __all__ = [
@@ -137,17 +138,6 @@ class CompareSpec:
 
 
 # --- the schema table ----------------------------------------------------------------------
-
-
-class _Required:
-    __slots__ = ()
-
-    def __repr__(self) -> str:
-        return "REQUIRED"
-
-
-#: Default of a key that must be given.
-REQUIRED: Any = _Required()
 
 
 @dataclass(frozen=True, slots=True)

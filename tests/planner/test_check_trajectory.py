@@ -29,7 +29,7 @@ def test_a_path_from_elsewhere_and_to_elsewhere_is_refused():
     found = check_trajectory(PROBLEM, moved, 0.05)
     assert found == [
         "starts at [0, 1], 1 m from the start [0, 0]",
-        "ends 1 m from the goal, beyond the tolerance of 0.05 m",
+        "ends 1 m from the goal, beyond the tolerance 0.05 m",
     ]
     assert check_trajectory(PROBLEM, moved, 1.5)[1:] == []
 

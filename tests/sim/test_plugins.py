@@ -188,7 +188,7 @@ BAD_SOURCE = """
 """
 BAD = {
     "bad:offset": ("bad_planners:offset", "starts at [0.3, 0.3], 0.424 m from the start [0, 0]"),
-    "bad:short": ("bad_planners:short", "ends 1.17 m from the goal, beyond the tolerance of 0.05"),
+    "bad:short": ("bad_planners:short", "ends 1.17 m from the goal, beyond the tolerance 0.05 m"),
     "bad:corner": ("bad_planners:corner", "corner of 0.583 rad between segments 0 and 1"),
     "bad:through": ("bad_planners:THROUGH", "segment 0 (line) enters obstacles[0] by"),
 }
