@@ -13,7 +13,7 @@ import planner
 from planner.registry import FILLET_DOC, FILLET_OPTION, REQUIRED, MethodInfo
 from sim.cli._common import ExitCode, method_name
 
-__all__ = ["describe", "option_docs", "register"]
+__all__ = ["describe", "option_docs", "options_markdown", "register"]
 
 _DESCRIPTION = """\
 List every planning method: the built-ins, OMPL's planners (ompl:NAME, with the [ompl]
@@ -41,7 +41,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def option_docs(info: MethodInfo) -> dict[str, str]:
     """Each option's description from the numpydoc ``Attributes`` or ``Parameters`` section
-    of the options dataclass (or of the solve function), joined into one line."""
+    of the options dataclass (or of the solve function), joined into one line; the
+    ``fillet`` option of a ``stop-and-turn`` method is described by the registry."""
     source = info.method.options or info.method.solve
     text = inspect.getdoc(source) or ""
     docs: dict[str, list[str]] = {}
@@ -55,7 +56,10 @@ def option_docs(info: MethodInfo) -> dict[str, str]:
             docs[current].append(line.strip())
         elif line.strip() and not line.startswith(" "):
             current = None
-    return {name: " ".join(words) for name, words in docs.items()}
+    found = {name: " ".join(words) for name, words in docs.items()}
+    if FILLET_OPTION in info.options:
+        found.setdefault(FILLET_OPTION, FILLET_DOC)
+    return found
 
 
 def describe(name: str) -> dict[str, Any]:
@@ -73,6 +77,22 @@ def describe(name: str) -> dict[str, Any]:
         "required": [k for k, v in info.options.items() if v is REQUIRED],
         "description": info.description,
     }
+
+
+def options_markdown() -> str:
+    """Every method's options as a Markdown table: the keys a scenario's ``[planner]`` table
+    may add for that method, with defaults and descriptions."""
+    lines = ["| Method | Option | Default | Description |", "| --- | --- | --- | --- |"]
+    for name in planner.methods():
+        entry = describe(name)
+        if "error" in entry:
+            lines.append(f"| `{name}` | – | – | cannot be loaded: {entry['error']} |")
+            continue
+        docs = option_docs(planner.registry.method_info(name))
+        for key, value in entry["options"].items():
+            default = "required" if key in entry["required"] else f"`{value!r}`"
+            lines.append(f"| `{name}` | `planner.{key}` | {default} | {docs.get(key, '')} |")
+    return "\n".join(lines) + "\n"
 
 
 def _options_text(entry: dict[str, Any]) -> str:
@@ -112,8 +132,6 @@ def _print_one(entry: dict[str, Any]) -> None:
     print(f"from: {entry['origin']}")
     print(f"corners: {entry['corners']}")
     docs = option_docs(planner.registry.method_info(entry["name"]))
-    if entry["corners"] == "stop-and-turn":
-        docs.setdefault(FILLET_OPTION, FILLET_DOC)
     print("options:" if entry["options"] else "options: none")
     for key, value in entry["options"].items():
         default = "required" if key in entry["required"] else f"default {value!r}"

@@ -25,12 +25,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default="markdown",
         help="markdown table (default) or JSON Schema",
     )
+    parser.add_argument(
+        "--methods",
+        action="store_true",
+        help="print instead the options each planning method adds to [planner] (markdown)",
+    )
     parser.set_defaults(handler=run)
 
 
 def run(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed schema``."""
-    if args.format == "json":
+    if args.methods:
+        from sim.cli.methods import options_markdown
+
+        print(options_markdown(), end="")
+    elif args.format == "json":
         print(json.dumps(json_schema(), indent=2, ensure_ascii=False))
     else:
         print(schema_markdown(), end="")
