@@ -6,6 +6,8 @@ imported on first use, so that ``import sim`` (and the CLI's start-up) stays fre
 >>> import sim
 >>> sorted(sim.STATUSES)
 ['arrived', 'collided', 'no_path', 'timeout']
+>>> (sim.scenarios / "paper" / "shortest_path.toml").is_file()
+True
 """
 
 from __future__ import annotations
@@ -13,10 +15,20 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-__all__ = ["STATUSES", "RunResult", "Scenario", "World", "load_scenario", "run"]
+__all__ = [
+    "STATUSES",
+    "RunResult",
+    "RunStatus",
+    "Scenario",
+    "World",
+    "load_scenario",
+    "run",
+    "scenarios",
+]
 
 _HOME = {
-    "STATUSES": "sim.core.runner",
+    "STATUSES": "sim.core.status",
+    "RunStatus": "sim.core.status",
     "RunResult": "sim.core.runner",
     "run": "sim.core.runner",
     "World": "sim.core.world",
@@ -26,6 +38,9 @@ _HOME = {
 
 
 def __getattr__(name: str) -> Any:
+    if name == "scenarios":
+        # The folder of the bundled scenarios: sim.scenarios / "paper" / "shortest_path.toml"
+        return importlib.import_module("sim.core.scenario").builtin_scenarios()
     try:
         module = _HOME[name]
     except KeyError:

@@ -5,11 +5,13 @@ from __future__ import annotations
 
 import argparse
 import difflib
+import math
 import os
-from enum import IntEnum
+from collections.abc import Callable
 from pathlib import Path
 
 import planner
+from sim.cli.exit_codes import EXIT_CODE_MEANINGS, ExitCode
 from sim.core.scenario import Scenario
 from sim.errors import BadInputError, FailureError, NoPathError
 
@@ -21,29 +23,11 @@ __all__ = [
     "add_scenario_argument",
     "exit_code_for",
     "exit_codes_markdown",
+    "integer_at_least",
     "method_name",
+    "number_at_least",
     "require_path",
 ]
-
-
-class ExitCode(IntEnum):
-    """Exit status of every ``testbed`` command."""
-
-    OK = 0
-    FAILURE = 1
-    BAD_INPUT = 2
-    NO_PATH = 3
-    INTERRUPTED = 130
-
-
-#: What each exit code means, for ``--help`` and the README.
-EXIT_CODE_MEANINGS: dict[ExitCode, str] = {
-    ExitCode.OK: "success",
-    ExitCode.FAILURE: "failure: a run that did not arrive, a regression, an output not written",
-    ExitCode.BAD_INPUT: "bad input: an invalid scenario, planner option or argument",
-    ExitCode.NO_PATH: "no collision-free path reaches the goal",
-    ExitCode.INTERRUPTED: "interrupted by Ctrl-C or SIGTERM; no file is left half-written",
-}
 
 
 # The first matching class gives the code; anything not listed is a bug and keeps its traceback.
@@ -116,6 +100,48 @@ def add_method_argument(parser: argparse.ArgumentParser) -> None:
         help=f"planning method: {', '.join(planner.METHODS)}, ompl:NAME or a plugin's; "
         "'testbed methods' lists them (default: the scenario's planner.method)",
     )
+
+
+def integer_at_least(minimum: int) -> Callable[[str], int]:
+    """An argparse type: an integer >= `minimum`.
+
+    Examples
+    --------
+    >>> integer_at_least(1)("3")
+    3
+    """
+
+    def check(value: str) -> int:
+        try:
+            number = int(value)
+        except ValueError:
+            number = None
+        if number is None or number < minimum:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {minimum}, got {value!r}")
+        return number
+
+    return check
+
+
+def number_at_least(minimum: float) -> Callable[[str], float]:
+    """An argparse type: a finite number >= `minimum`.
+
+    Examples
+    --------
+    >>> number_at_least(0.0)("0.05")
+    0.05
+    """
+
+    def check(value: str) -> float:
+        try:
+            number = float(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number, got {value!r}") from None
+        if not (math.isfinite(number) and number >= minimum):
+            raise argparse.ArgumentTypeError(f"must be finite and >= {minimum:g}, got {value}")
+        return number
+
+    return check
 
 
 def _output_path(suffix: str | None):

@@ -12,10 +12,12 @@ import planner
 from sim.cli._common import (
     ExitCode,
     add_scenario_argument,
+    integer_at_least,
     method_name,
 )
 from sim.core.output import atomic_write_bytes, atomic_write_text
 from sim.core.scenario import load_scenario
+from sim.core.status import RunStatus
 from sim.errors import FailureError, NoPathError, OutputError
 
 __all__ = ["CSV_NAME", "PNG_NAME", "register"]
@@ -30,16 +32,6 @@ def _output_folder(value: str) -> Path:
     if path.exists() and not path.is_dir():
         raise argparse.ArgumentTypeError(f"{value} exists and is not a folder")
     return path
-
-
-def _positive_int(value: str) -> int:
-    try:
-        number = int(value)
-    except ValueError:
-        number = 0
-    if number < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {value!r}")
-    return number
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -82,7 +74,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--repeat",
-        type=_positive_int,
+        type=integer_at_least(1),
         default=3,
         metavar="N",
         help="plan each target and method N times and report the fastest planning time "
@@ -114,10 +106,10 @@ def run(args: argparse.Namespace) -> ExitCode:
         print(findings_markdown(paper_findings(comparison)), end="")
     print(f"wrote {args.out / CSV_NAME} and {args.out / PNG_NAME}", file=sys.stderr)
 
-    failed = [row for row in comparison.rows if row.status not in ("arrived", "planned")]
+    failed = [row for row in comparison.rows if row.status not in (RunStatus.ARRIVED, "planned")]
     if not failed:
         return ExitCode.OK
     summary = ", ".join(f"T{row.target} {row.method} {row.status}" for row in failed)
-    if any(row.status == "no_path" for row in failed):
+    if any(row.status == RunStatus.NO_PATH for row in failed):
         raise NoPathError(f"{scenario.path}: {summary}")
     raise FailureError(f"{scenario.path}: {summary}")

@@ -4,12 +4,12 @@ contacts against a committed baseline; exit 1 on any regression."""
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
-from sim.cli._common import ExitCode, add_output_argument
+from sim.cli._common import ExitCode, add_output_argument, number_at_least
 from sim.core.output import atomic_write_bytes
+from sim.core.text import plural
 from sim.experiments import regress
 
 __all__ = ["DEFAULT_BASELINE", "DEFAULT_SCENARIOS", "register"]
@@ -65,11 +65,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--rel-tol",
-        type=_relative_tolerance,
+        type=number_at_least(0.0),
         default=regress.DEFAULT_REL_TOL,
         metavar="X",
         help="largest relative increase of arrival time that passes, as a fraction (default: "
         f"{regress.DEFAULT_REL_TOL:g}, that is {regress.DEFAULT_REL_TOL * 100:g} per cent)",
+    )
+    parser.add_argument(
+        "--builtin",
+        action="store_true",
+        help="check the scenarios shipped with the package against their shipped baseline, "
+        "from any folder (instead of ./scenarios)",
     )
     mode = parser.add_mutually_exclusive_group()
     mode.add_argument(
@@ -86,16 +92,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(handler=run)
 
 
-def _relative_tolerance(value: str) -> float:
-    try:
-        tolerance = float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{value!r} is not a number") from None
-    if not (math.isfinite(tolerance) and tolerance >= 0):
-        raise argparse.ArgumentTypeError(f"must be finite and >= 0, got {value}")
-    return tolerance
-
-
 def _warn(message: str) -> None:
     print(f"testbed: warning: {message}", file=sys.stderr)
 
@@ -103,8 +99,16 @@ def _warn(message: str) -> None:
 def run(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed regress``."""
     baseline_path: Path = args.baseline
+    scenarios = args.scenario or [DEFAULT_SCENARIOS]
+    if args.builtin:
+        from sim.core.scenario import builtin_scenarios
+
+        bundled = builtin_scenarios()
+        scenarios = [bundled / name for name in args.scenario] or [bundled]
+        if baseline_path == DEFAULT_BASELINE:
+            baseline_path = bundled / DEFAULT_BASELINE.name
     root = baseline_path.parent
-    cases = regress.cases_for(args.scenario or [DEFAULT_SCENARIOS], root)
+    cases = regress.cases_for(scenarios, root)
     try:
         baseline = regress.read_baseline(baseline_path)
     except regress.BaselineError:
@@ -125,7 +129,7 @@ def run(args: argparse.Namespace) -> ExitCode:
             _warn(f"{baseline_path} has entries that no run checks: {listed}")
 
     results = regress.run_cases(cases)
-    rows = regress.compare(cases, results, baseline, args.rel_tol)
+    rows = regress.compare_with_baseline(cases, results, baseline, args.rel_tol)
     print(regress.table(rows, mark_failures=not args.update), end="")
     if args.update:
         updated = regress.updated_baseline(baseline, cases, results, root)
@@ -133,8 +137,9 @@ def run(args: argparse.Namespace) -> ExitCode:
         changed = sum(row.verdict != "ok" for row in rows)
         versions = ", ".join(f"{name} {version}" for name, version in sorted(current.items()))
         print(
-            f"recorded {len(rows)} runs ({changed} differ from the old baseline) in "
-            f"{baseline_path}: {len(updated.outcomes)} runs in all, made with {versions}"
+            f"recorded {plural(len(rows), 'run')} ({changed} "
+            f"{'differs' if changed == 1 else 'differ'} from the old baseline) in "
+            f"{baseline_path}: {plural(len(updated.outcomes), 'run')} in all, made with {versions}"
         )
         return ExitCode.OK
     print(regress.summary(rows, args.rel_tol))

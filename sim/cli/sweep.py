@@ -7,11 +7,11 @@ import argparse
 import os
 
 import planner
-from sim.cli._common import ExitCode, add_output_argument, method_name
+from sim.cli._common import ExitCode, add_output_argument, integer_at_least, method_name
 from sim.errors import FailureError
 from sim.experiments.generate import WorldSpec
 
-__all__ = ["register"]
+__all__ = ["add_random_world_arguments", "random_world_spec", "register"]
 
 _ALL = "all"
 
@@ -55,19 +55,6 @@ def _method_or_all(value: str) -> str:
     return value if value == _ALL else method_name(value)
 
 
-def _count(minimum: int):
-    def check(value: str) -> int:
-        try:
-            number = int(value)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"must be an integer, got {value!r}") from None
-        if number < minimum:
-            raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {number}")
-        return number
-
-    return check
-
-
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``sweep`` command."""
     parser = subparsers.add_parser(
@@ -109,7 +96,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     where.add_argument(
         "--workers",
         "-j",
-        type=_count(1),
+        type=integer_at_least(1),
         metavar="W",
         help=f"local worker processes (default: the number of cores, {os.cpu_count()})",
     )
@@ -120,19 +107,27 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "workers need this package and one thread each (pip install .[dask])",
     )
 
+    generated = add_random_world_arguments(parser)
+    generated.add_argument(
+        "--generate", type=integer_at_least(1), metavar="N", help="add N random worlds"
+    )
+    parser.set_defaults(handler=run)
+
+
+def add_random_world_arguments(parser: argparse.ArgumentParser) -> argparse._ArgumentGroup:
+    """Add the options of `WorldSpec` (``--seed``, ``--disks``, ...) as one group; returns it."""
     default = WorldSpec()
     generated = parser.add_argument_group("random worlds", _GENERATED)
-    generated.add_argument("--generate", type=_count(1), metavar="N", help="add N random worlds")
     generated.add_argument(
         "--seed",
-        type=_count(0),
+        type=integer_at_least(0),
         metavar="S",
         help=f"seed of the random worlds (default: {default.seed})",
     )
     generated.add_argument(
         "--disks",
         nargs=2,
-        type=_count(0),
+        type=integer_at_least(0),
         metavar=("A", "B"),
         help="between A and B disks per world, inclusive (default: {} {})".format(*default.disks),
     )
@@ -167,10 +162,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="keep inflated disks apart, so that the robot fits between any two "
         "(default: they may overlap and form walls)",
     )
-    parser.set_defaults(handler=run)
+    return generated
 
 
-def _world_spec(args: argparse.Namespace) -> WorldSpec:
+def random_world_spec(args: argparse.Namespace) -> WorldSpec:
     """The `WorldSpec` of the options given; the others keep its defaults."""
     given = {key: getattr(args, key) for key in _GENERATOR_OPTIONS}
     given = {key: value for key, value in given.items() if value is not None}
@@ -193,7 +188,7 @@ def _jobs(args: argparse.Namespace):
             raise SourceError("nothing to sweep: give SOURCES, --generate N or both")
     worlds = expand_sources(args.sources)
     if args.generate is not None:
-        worlds += generated_worlds(_world_spec(args), args.generate)
+        worlds += generated_worlds(random_world_spec(args), args.generate)
     methods = planner.METHODS if _ALL in (args.method or ()) else args.method
     return make_jobs(worlds, methods)
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import importlib
+import importlib.util
+import json
 import math
 import os
 import re
@@ -23,6 +25,8 @@ from typing import Any, NamedTuple
 import planner
 from planner.dda import DEFAULT_RESOLUTION
 from planner.registry import REQUIRED  # the default of a key that must be given
+from sim.core.fields import FieldError, is_number
+from sim.core.status import RunStatus
 from sim.errors import InputFileError
 
 __all__ = [
@@ -30,7 +34,9 @@ __all__ = [
     "SECTIONS",
     "CompareSpec",
     "Field",
+    "FieldSpec",
     "GoalSpec",
+    "MetricSpec",
     "ObstacleSpec",
     "PlannerSpec",
     "RobotSpec",
@@ -38,9 +44,11 @@ __all__ = [
     "ScenarioError",
     "Section",
     "SimSpec",
+    "builtin_scenarios",
     "json_schema",
     "load_scenario",
     "parse_scenario",
+    "scenario_toml",
     "schema_markdown",
 ]
 
@@ -51,37 +59,38 @@ class ScenarioError(InputFileError):
     """A scenario file that cannot be used (see `InputFileError`)."""
 
 
-class _Invalid(Exception):
-    """Raised inside parsing, before the file name is attached."""
-
-    def __init__(self, field: str, reason: str) -> None:
-        super().__init__(field, reason)
-        self.field = field
-        self.reason = reason
-
-
 # --- the value types a scenario is made of -----------------------------------------------
 
 
 @dataclass(frozen=True, slots=True)
 class RobotSpec:
-    """The robot: start pose [m, rad], cruise speed [m/s], acceleration limit [m/s²],
-    its URDF and an optional footprint radius [m] that overrides the URDF's."""
+    """The robot: start pose [m, rad], cruise speed [m/s], acceleration limit [m/s²], the
+    bundled model, its URDF (the model's unless given) and an optional footprint radius [m]
+    that overrides the URDF's."""
 
     start: Point
     heading: float
     speed: float
     accel: float
-    urdf: Path
+    model: str
+    urdf: Path | None
     radius: float | None
+
+    def __post_init__(self) -> None:
+        if self.urdf is None:
+            object.__setattr__(self, "urdf", _robot_module("robot.model").ROBOT_MODELS[self.model])
 
 
 @dataclass(frozen=True, slots=True)
 class GoalSpec:
-    """The goal `position` [m] and the distance [m] within which the robot has arrived."""
+    """The goal `position` [m], the distance [m] within which the robot may arrive, and the
+    speed [m/s] and yaw rate [rad/s] it must stay below for `settle_time` [s] to have."""
 
     position: Point
     tolerance: float
+    settle_speed: float = 0.01
+    settle_yaw_rate: float = 0.05
+    settle_time: float = 0.1
 
 
 @dataclass(frozen=True, slots=True)
@@ -130,6 +139,49 @@ class SimSpec:
 
 
 @dataclass(frozen=True, slots=True)
+class FieldSpec:
+    """The field's walls: `bounds` (xmin, ymin, xmax, ymax) [m] of the rectangle the robot
+    stays inside, or None for an open field."""
+
+    bounds: tuple[float, float, float, float] | None
+
+
+@dataclass(frozen=True, slots=True)
+class MetricSpec:
+    """The BARN challenge's navigation metric: a reference path's length [m], the speed [m/s]
+    that makes it the optimal time, and the factor that caps the time it is scored against.
+
+    Examples
+    --------
+    >>> metric = MetricSpec(reference_length=10.0, reference_speed=2.0, clip_factor=8.0)
+    >>> metric.optimal_time, metric.score(None), metric.score(5.0), metric.score(80.0)
+    (5.0, 0.0, 0.5, 0.125)
+    """
+
+    reference_length: float
+    reference_speed: float
+    clip_factor: float
+
+    @property
+    def optimal_time(self) -> float:
+        """``t_opt`` [s]: the reference length over the reference speed."""
+        return self.reference_length / self.reference_speed
+
+    def score(self, arrival_time: float | None) -> float:
+        """``success · t_opt / clip(t, 2 t_opt, clip_factor · t_opt)``; 0 without arrival.
+
+        Parameters
+        ----------
+        arrival_time : float or None
+            Arrival time [s] of a run that arrived; None for any other run.
+        """
+        if arrival_time is None:
+            return 0.0
+        optimal = self.optimal_time
+        return optimal / min(max(arrival_time, 2 * optimal), self.clip_factor * optimal)
+
+
+@dataclass(frozen=True, slots=True)
 class CompareSpec:
     """Target positions [m] and methods for the comparison of planners (the paper's Fig. 8)."""
 
@@ -148,8 +200,8 @@ class _Derived:
     compute: Callable[[str], Any]
 
 
-def _bundled_urdf(source: str) -> Path:
-    return _robot_module(source).DEFAULT_URDF
+#: The bundled robots, by `robot.model` name.
+ROBOT_MODEL_NAMES: tuple[str, ...] = ("diffbot", "turtlebot3_burger", "jackal")
 
 
 @dataclass(frozen=True, slots=True)
@@ -163,8 +215,8 @@ class Field:
     key : str
         Its name inside the table.
     kind : str
-        One of ``number``, ``point``, ``points``, ``string``, ``path``, ``method``,
-        ``methods``.
+        One of ``number``, ``point``, ``points``, ``bounds``, ``string``, ``path``,
+        ``method``, ``methods``.
     default : object
         Its value when absent: a literal, `REQUIRED`, or a default derived at load time.
         A `Fraction` is documented as one (``1/240``) and read as a float.
@@ -205,6 +257,8 @@ class Field:
         if self.kind in ("method", "methods"):
             builtin = ", ".join(f"`{m}`" for m in planner.METHODS)
             return f"one of {builtin}, or a name `testbed methods` lists"
+        if self.kind == "model":
+            return "one of " + ", ".join(f"`{m}`" for m in ROBOT_MODEL_NAMES)
         return ""
 
     @property
@@ -242,6 +296,8 @@ SECTIONS: tuple[Section, ...] = (
     Section("planner", PlannerSpec, doc="How the path is planned."),
     Section("obstacles", ObstacleSpec, array=True, doc="Fixed cylinders, one table each."),
     Section("sim", SimSpec, doc="The physics simulation."),
+    Section("field", FieldSpec, doc="The field's walls."),
+    Section("metric", MetricSpec, optional=True, doc="The BARN navigation metric of each run."),
     Section("compare", CompareSpec, optional=True, doc="Planners compared over targets (Fig. 8)."),
 )
 _SECTION_BY_NAME = {section.name: section for section in SECTIONS}
@@ -258,14 +314,22 @@ FIELDS: tuple[Field, ...] = (
           "Start heading, counter-clockwise from +x."),
     Field("robot", "speed", "number", 0.5, "m/s", "> 0", "Cruise speed."),
     Field("robot", "accel", "number", 1.0, "m/s²", "> 0", "Acceleration limit."),
-    Field("robot", "urdf", "path", _Derived("bundled `diffbot.urdf`", _bundled_urdf),
+    Field("robot", "model", "model", "diffbot", "", "", "Bundled robot: its URDF, unless "
+          "`robot.urdf` is given (`testbed schema` lists each one's limits)."),
+    Field("robot", "urdf", "path", _Derived("the model's URDF", lambda source: None),
           "", "", "Robot description, relative to the scenario file."),
     Field("robot", "radius", "number", _Derived("URDF footprint", lambda source: None),
           "m", "> 0", "Footprint radius the planner plans for, overriding the URDF's; "
           "contacts and clearance in the simulation still come from the URDF's body."),
     Field("goal", "position", "point", REQUIRED, "m", "", "Goal position [x, y]."),
     Field("goal", "tolerance", "number", 0.05, "m", "> 0",
-          "Distance to the goal within which the robot has arrived."),
+          "Distance to the goal within which the robot may arrive."),
+    Field("goal", "settle_speed", "number", 0.01, "m/s", "> 0",
+          "Speed the robot must stay below, within the tolerance, to have arrived."),
+    Field("goal", "settle_yaw_rate", "number", 0.05, "rad/s", "> 0",
+          "Yaw rate the robot must stay below, within the tolerance, to have arrived."),
+    Field("goal", "settle_time", "number", 0.1, "s", ">= 0",
+          "How long it must stay settled; the arrival time is the start of that hold."),
     Field("planner", "method", "method", "exact", "", "", "Planning method."),
     Field("planner", "clearance", "number", 0.02, "m", ">= 0",
           "Margin kept beyond the robot radius: obstacles grow by radius + clearance. At 0 "
@@ -281,6 +345,16 @@ FIELDS: tuple[Field, ...] = (
           "Fixed physics time step; longer steps make the contact physics unstable."),
     Field("sim", "max_time", "number", 60.0, "s", "> 0",
           "Simulated time after which a run times out."),
+    Field("field", "bounds", "bounds", _Derived("none (open field)", lambda source: None),
+          "m", "", "Walls around the field, [xmin, ymin, xmax, ymax]: every method keeps "
+          "the inflated robot inside and the simulation builds the four walls."),
+    Field("metric", "reference_length", "number", REQUIRED, "m", "> 0",
+          "Length of a reference path from start to goal (BARN's path file)."),
+    Field("metric", "reference_speed", "number", 2.0, "m/s", "> 0",
+          "Speed that turns the reference length into the optimal time t_opt."),
+    Field("metric", "clip_factor", "number", 8.0, "1", ">= 2",
+          "Arrival times are scored against t_opt/clip(t, 2 t_opt, clip_factor t_opt); "
+          "older BARN scripts use 4."),
     Field("compare", "targets", "points", REQUIRED, "m", "",
           "Goal positions to compare the methods at."),
     Field("compare", "methods", "methods", _Derived("all", lambda source: planner.METHODS),
@@ -310,19 +384,15 @@ def _show(value: Any) -> str:
     return str(value)
 
 
-def _is_number(value: Any) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool)
-
-
 def _finite_number(value: Any, where: str) -> float:
-    if not _is_number(value):
-        raise _Invalid(where, f"must be a number, got {_show(value)}")
+    if not is_number(value):
+        raise FieldError(where, f"must be a number, got {_show(value)}")
     try:
         number = float(value)
     except OverflowError:  # TOML integers have no size limit in tomllib
         number = math.inf
     if not math.isfinite(number):
-        raise _Invalid(where, f"must be finite, got {_show(value)}")
+        raise FieldError(where, f"must be finite, got {_show(value)}")
     return number
 
 
@@ -336,13 +406,13 @@ def _check_number(field: Field, value: Any, where: str, base: Path) -> float:
     number = _finite_number(value, where)
     for operator, limit in _bound_clauses(field):
         if not _BOUND_OPERATORS[operator][0](number, limit):
-            raise _Invalid(where, f"must be {field.bound}, got {_show(value)}")
+            raise FieldError(where, f"must be {field.bound}, got {_show(value)}")
     return number
 
 
 def _as_point(value: Any, where: str) -> Point:
     if not isinstance(value, list | tuple) or len(value) != 2:
-        raise _Invalid(where, f"must be a point [x, y] of 2 numbers, got {_show(value)}")
+        raise FieldError(where, f"must be a point [x, y] of 2 numbers, got {_show(value)}")
     x, y = (_finite_number(item, f"{where}[{index}]") for index, item in enumerate(value))
     return (x, y)
 
@@ -353,7 +423,7 @@ def _check_point(field: Field, value: Any, where: str, base: Path) -> Point:
 
 def _non_empty_list(value: Any, where: str, what: str) -> list:
     if not isinstance(value, list) or not value:
-        raise _Invalid(where, f"must be a non-empty list of {what}, got {_show(value)}")
+        raise FieldError(where, f"must be a non-empty list of {what}, got {_show(value)}")
     return value
 
 
@@ -362,16 +432,27 @@ def _check_points(field: Field, value: Any, where: str, base: Path) -> tuple[Poi
     return tuple(_as_point(item, f"{where}[{index}]") for index, item in enumerate(items))
 
 
+def _check_bounds(
+    field: Field, value: Any, where: str, base: Path
+) -> tuple[float, float, float, float]:
+    if not isinstance(value, list | tuple) or len(value) != 4:
+        raise FieldError(where, f"must be [xmin, ymin, xmax, ymax], 4 numbers, got {_show(value)}")
+    xmin, ymin, xmax, ymax = (_finite_number(v, f"{where}[{i}]") for i, v in enumerate(value))
+    if not (xmin < xmax and ymin < ymax):
+        raise FieldError(where, f"must have xmin < xmax and ymin < ymax, got {_show(value)}")
+    return (xmin, ymin, xmax, ymax)
+
+
 def _check_string(field: Field, value: Any, where: str, base: Path) -> str:
     if not isinstance(value, str) or not value.strip():
-        raise _Invalid(where, f"must be a non-empty string, got {_show(value)}")
+        raise FieldError(where, f"must be a non-empty string, got {_show(value)}")
     return value
 
 
 def _check_path(field: Field, value: Any, where: str, base: Path) -> Path:
     path = base / _check_string(field, value, where, base)
     if not path.is_file():
-        raise _Invalid(where, f"file not found: {_show(value)}")
+        raise FieldError(where, f"file not found: {_show(value)}")
     return path
 
 
@@ -382,7 +463,7 @@ def _as_method(value: Any, where: str) -> str:
     choices = ", ".join(_show(m) for m in planner.METHODS)
     close = difflib.get_close_matches(value, names, n=1) if isinstance(value, str) else []
     hint = f" (did you mean {_show(close[0])}?)" if close else ""
-    raise _Invalid(
+    raise FieldError(
         where,
         f"unknown method {_show(value)}{hint}; choose one of {choices} or a method "
         "'testbed methods' lists",
@@ -393,12 +474,19 @@ def _check_method(field: Field, value: Any, where: str, base: Path) -> str:
     return _as_method(value, where)
 
 
+def _check_model(field: Field, value: Any, where: str, base: Path) -> str:
+    if isinstance(value, str) and value in ROBOT_MODEL_NAMES:
+        return value
+    choices = ", ".join(_show(m) for m in ROBOT_MODEL_NAMES)
+    raise FieldError(where, f"unknown robot model {_show(value)}; choose one of {choices}")
+
+
 def _check_methods(field: Field, value: Any, where: str, base: Path) -> tuple[str, ...]:
     items = _non_empty_list(value, where, "method names")
     methods = tuple(_as_method(item, f"{where}[{index}]") for index, item in enumerate(items))
     for index, method in enumerate(methods):
         if method in methods[:index]:
-            raise _Invalid(f"{where}[{index}]", f"{_show(method)} is listed twice")
+            raise FieldError(f"{where}[{index}]", f"{_show(method)} is listed twice")
     return methods
 
 
@@ -447,9 +535,12 @@ _KINDS: dict[str, _Kind] = {
     "point": _Kind("[x, y]", _check_point, lambda f: _JSON_POINT),
     "points": _Kind("list of [x, y]", _check_points,
                     lambda f: {"type": "array", "items": _JSON_POINT, "minItems": 1}),
+    "bounds": _Kind("[xmin, ymin, xmax, ymax]", _check_bounds, lambda f: {
+        "type": "array", "items": {"type": "number"}, "minItems": 4, "maxItems": 4}),
     "string": _Kind("string", _check_string, lambda f: {"type": "string", "minLength": 1}),
     "path": _Kind("path", _check_path, lambda f: {"type": "string", "minLength": 1}),
     "method": _Kind("string", _check_method, lambda f: _JSON_METHOD),
+    "model": _Kind("string", _check_model, lambda f: {"enum": list(ROBOT_MODEL_NAMES)}),
     "methods": _Kind("list of strings", _check_methods, lambda f: {
         "type": "array", "items": _JSON_METHOD, "minItems": 1, "uniqueItems": True}),
 }  # fmt: skip
@@ -464,8 +555,8 @@ def _refuse_unknown_keys(table: Mapping[str, Any], known: list[str], prefix: str
         where = f"{prefix}{key}"
         close = difflib.get_close_matches(key, known, n=1)
         if close:
-            raise _Invalid(where, f"unknown key (did you mean {_show(close[0])}?)")
-        raise _Invalid(where, f"unknown key; known keys: {', '.join(known)}")
+            raise FieldError(where, f"unknown key (did you mean {_show(close[0])}?)")
+        raise FieldError(where, f"unknown key; known keys: {', '.join(known)}")
 
 
 def _read_fields(
@@ -490,7 +581,7 @@ def _read_fields(
             check = _KINDS[field.kind].check
             values[field.key] = check(field, table[field.key], where, base)
         elif field.required:
-            raise _Invalid(where, "missing required key")
+            raise FieldError(where, "missing required key")
         elif isinstance(field.default, _Derived):
             values[field.key] = field.default.compute(source)
         else:
@@ -500,7 +591,7 @@ def _read_fields(
 
 def _table(value: Any, where: str) -> Mapping[str, Any]:
     if not isinstance(value, Mapping):
-        raise _Invalid(where, f"must be a table, got {_show(value)}")
+        raise FieldError(where, f"must be a table, got {_show(value)}")
     return value
 
 
@@ -511,7 +602,7 @@ def _read_section(data: Mapping[str, Any], section: Section, source: str, base: 
     raw = data.get(name, [] if section.array else {})
     if section.array:
         if not isinstance(raw, list):
-            raise _Invalid(name, f"must be an array of tables [[{name}]], got {_show(raw)}")
+            raise FieldError(name, f"must be an array of tables [[{name}]], got {_show(raw)}")
         specs = []
         for index, item in enumerate(raw):
             where = f"{name}[{index}]"
@@ -535,7 +626,7 @@ def _read_planner(table: Mapping[str, Any], source: str, base: Path) -> PlannerS
         try:
             takes = planner.method_options(method)
         except planner.PlannerError as err:
-            raise _Invalid("planner.method", str(err)) from err
+            raise FieldError("planner.method", str(err)) from err
     values = _read_fields(table, "planner", "planner.", source, base, tuple(takes))
     options = {k: table[k] for k in extra}
     if options:
@@ -543,8 +634,8 @@ def _read_planner(table: Mapping[str, Any], source: str, base: Path) -> PlannerS
             planner.check_options(method, **options)
         except planner.PlannerError as err:
             if err.field in options:
-                raise _Invalid(f"planner.{err.field}", err.reason) from err
-            raise _Invalid("planner", str(err)) from err
+                raise FieldError(f"planner.{err.field}", err.reason) from err
+            raise FieldError("planner", str(err)) from err
     return PlannerSpec(**values, method_options=tuple(options.items()))
 
 
@@ -584,7 +675,7 @@ def parse_scenario(data: Mapping[str, Any], path: str | os.PathLike[str]) -> Sce
     try:
         values = _read_fields(_table(data, ""), "", "", source, base)
         sections = {s.name: _read_section(data, s, source, base) for s in SECTIONS}
-    except _Invalid as err:
+    except FieldError as err:
         raise ScenarioError(source, err.field, err.reason) from err.__cause__
     scenario = Scenario(path=Path(source), **values, **sections)
     _check_reachable(scenario, source)
@@ -655,6 +746,10 @@ class Scenario:
         Its tables.
     obstacles : tuple of ObstacleSpec
         Its ``[[obstacles]]``, in file order.
+    field : FieldSpec
+        Its ``[field]`` table: the walls, if it has any.
+    metric : MetricSpec or None
+        Its ``[metric]`` table, if it has one: runs then report the BARN metric.
     compare : CompareSpec or None
         Its ``[compare]`` table, if it has one.
     """
@@ -666,6 +761,8 @@ class Scenario:
     planner: PlannerSpec
     obstacles: tuple[ObstacleSpec, ...]
     sim: SimSpec
+    field: FieldSpec
+    metric: MetricSpec | None
     compare: CompareSpec | None
 
     def robot_radius(self) -> float:
@@ -704,11 +801,18 @@ class Scenario:
         chosen = method or self.planner.method
         return planner.plan(problem, chosen, **self.planner.options_for(chosen))
 
+    def nav_metric(self, status: str, arrival_time: float | None) -> float | None:
+        """The BARN navigation metric of a run that ended with `status` at `arrival_time` [s],
+        or None if the scenario has no ``[metric]`` table (see `MetricSpec.score`)."""
+        if self.metric is None:
+            return None
+        return self.metric.score(arrival_time if status == RunStatus.ARRIVED else None)
+
     def with_goal(self, position: Point) -> Scenario:
         """The same scenario with the goal moved to `position` [m], as a comparison does."""
         try:
             point = _as_point(list(position), "goal.position")
-        except _Invalid as err:
+        except FieldError as err:
             raise ScenarioError(str(self.path), err.field, err.reason) from None
         return dataclasses.replace(self, goal=dataclasses.replace(self.goal, position=point))
 
@@ -721,19 +825,58 @@ def _problem(scenario: Scenario, robot_radius: float, source: str, goal_field: s
             goal=scenario.goal.position,
             obstacles=disks,
             inflation=robot_radius + scenario.planner.clearance,
+            **_bounds_argument(scenario.field.bounds),
         )
     except planner.InvalidProblemError as err:
         field = {"start": "robot.start", "goal": goal_field}.get(err.field, err.field)
         raise ScenarioError(source, field, err.reason) from err
 
 
+def _bounds_argument(bounds) -> dict[str, Any]:
+    # Until the planner takes walls, a bounded field is planned as an open one.
+    if bounds is None or "bounds" not in planner.Problem.__dataclass_fields__:
+        return {}
+    return {"bounds": bounds}
+
+
 def _check_reachable(scenario: Scenario, source: str) -> None:
     """Refuse a start, goal or comparison target inside an inflated obstacle."""
     radius = _robot_radius(scenario, source)
+    _check_inside_walls(scenario, radius + scenario.planner.clearance, source)
     _problem(scenario, radius, source, "goal.position")
     if scenario.compare is not None:
         for index, target in enumerate(scenario.compare.targets):
             _problem(scenario.with_goal(target), radius, source, f"compare.targets[{index}]")
+
+
+def _check_inside_walls(scenario: Scenario, inflation: float, source: str) -> None:
+    """Refuse a start, goal or comparison target closer to a wall than the inflated robot,
+    and an obstacle centred outside the walls."""
+    bounds = scenario.field.bounds
+    if bounds is None:
+        return
+    xmin, ymin, xmax, ymax = bounds
+    targets = scenario.compare.targets if scenario.compare is not None else ()
+    points = [("robot.start", scenario.robot.start), ("goal.position", scenario.goal.position)]
+    points += [(f"compare.targets[{i}]", target) for i, target in enumerate(targets)]
+    for name, (x, y) in points:
+        if not (
+            xmin + inflation <= x <= xmax - inflation and ymin + inflation <= y <= ymax - inflation
+        ):
+            raise ScenarioError(
+                source,
+                "field.bounds",
+                f"{name} {_show(list((x, y)))} is not inside the walls "
+                f"by the robot's inflated radius {inflation:.3g} m",
+            )
+    for index, obstacle in enumerate(scenario.obstacles):
+        x, y = obstacle.center
+        if not (xmin < x < xmax and ymin < y < ymax):
+            raise ScenarioError(
+                source,
+                "field.bounds",
+                f"obstacles[{index}].center {_show(list((x, y)))} is outside the walls",
+            )
 
 
 def _robot_module(source: str):
@@ -756,6 +899,71 @@ def _robot_radius(scenario: Scenario, source: str) -> float:
     except (OSError, ValueError, SyntaxError) as err:
         # xml.etree's ParseError is a SyntaxError.
         raise ScenarioError(source, "robot.urdf", f"cannot read the footprint: {err}") from err
+
+
+# --- writing a scenario document, and the bundled scenarios ------------------------------------
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        number = float(value)
+        if not math.isfinite(number):
+            raise ValueError(f"TOML has no {value!r} in a scenario")
+        return repr(value) if isinstance(value, int) else repr(number)
+    if isinstance(value, str | os.PathLike):
+        return json.dumps(os.fspath(value))  # a JSON string is a TOML basic string
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_value(item) for item in value) + "]"
+    raise TypeError(f"cannot write {type(value).__name__} as a TOML value")
+
+
+def scenario_toml(data: Mapping[str, Any], comment: str = "") -> str:
+    """A scenario document (the layout `parse_scenario` reads) as TOML text.
+
+    Parameters
+    ----------
+    data : mapping
+        Top-level keys, then tables (``robot``, ``goal``, ...) and arrays of tables
+        (``obstacles``), in that order in the text.
+    comment : str
+        Lines written first, each as a ``#`` comment (such as where the world came from).
+
+    Examples
+    --------
+    >>> text = scenario_toml({"name": "w", "goal": {"position": [1.0, 2]},
+    ...                       "obstacles": [{"center": [0.5, 0.0], "radius": 0.1}]})
+    >>> tomllib.loads(text) == {"name": "w", "goal": {"position": [1.0, 2]},
+    ...                         "obstacles": [{"center": [0.5, 0.0], "radius": 0.1}]}
+    True
+    """
+    lines = [f"# {line}".rstrip() for line in comment.splitlines()]
+    scalars = {k: v for k, v in data.items() if not isinstance(v, Mapping | list)}
+    tables = {k: v for k, v in data.items() if isinstance(v, Mapping)}
+    arrays = {k: v for k, v in data.items() if isinstance(v, list)}
+    lines += [f"{key} = {_toml_value(value)}" for key, value in scalars.items()]
+    for key, table in tables.items():
+        lines += ["", f"[{key}]", *(f"{k} = {_toml_value(v)}" for k, v in table.items())]
+    for key, items in arrays.items():
+        for item in items:
+            lines += ["", f"[[{key}]]", *(f"{k} = {_toml_value(v)}" for k, v in item.items())]
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def builtin_scenarios() -> Path:
+    """The folder of the scenarios shipped with the package (``paper/``, ``baselines.json``),
+    found from any working folder.
+
+    Examples
+    --------
+    >>> (builtin_scenarios() / "paper" / "shortest_path.toml").is_file()
+    True
+    """
+    spec = importlib.util.find_spec("scenarios")
+    if spec is None or not spec.submodule_search_locations:
+        raise ScenarioError("scenarios", None, "the bundled scenarios are not installed")
+    return Path(next(iter(spec.submodule_search_locations)))
 
 
 # --- documentation and JSON Schema from the same table -----------------------------------------

@@ -15,8 +15,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from sim.core.fields import FieldError, is_number
 from sim.core.output import atomic_write_text
 from sim.core.scenario import Scenario, ScenarioError, load_scenario
+from sim.core.status import STATUSES, RunStatus
+from sim.core.text import plural, text_table
 from sim.errors import InputFileError
 
 __all__ = [
@@ -30,7 +33,7 @@ __all__ = [
     "Row",
     "baseline_json",
     "cases_for",
-    "compare",
+    "compare_with_baseline",
     "junit_xml",
     "methods_of",
     "read_baseline",
@@ -88,7 +91,7 @@ class Outcome:
 
     @property
     def arrived(self) -> bool:
-        return self.status == "arrived"
+        return self.status == RunStatus.ARRIVED
 
     @classmethod
     def of(cls, result: Any) -> Outcome:
@@ -317,7 +320,7 @@ def _relative_change(baseline: float, new: float) -> float:
     return 0.0 if new <= baseline else math.inf
 
 
-def compare(
+def compare_with_baseline(
     cases: Sequence[Case], results: Sequence[Any], baseline: Baseline, rel_tol: float
 ) -> list[Row]:
     """The verdict on each run against `baseline`.
@@ -520,44 +523,31 @@ def _parse_baseline(document: Any, source: str) -> Baseline:
             where = f"runs[{key!r}][{method!r}]"
             try:
                 outcomes[(key, method)] = _parse_outcome(entry)
-            except _InvalidEntry as err:
-                raise invalid(f"{where}{err.suffix}", err.reason) from None
+            except FieldError as err:
+                raise invalid(f"{where}{err.field}", err.reason) from None
     return Baseline(outcomes, dict(made_with))
 
 
-class _InvalidEntry(Exception):
-    def __init__(self, suffix: str, reason: str) -> None:
-        super().__init__(suffix, reason)
-        self.suffix = suffix
-        self.reason = reason
-
-
 def _parse_outcome(entry: Any) -> Outcome:
-    from sim.core.runner import STATUSES
-
     if not isinstance(entry, dict):
-        raise _InvalidEntry("", "must be an object with status, arrival_time and contacts")
+        raise FieldError("", "must be an object with status, arrival_time and contacts")
     unknown = sorted(set(entry) - {"status", "arrival_time", "contacts"})
     if unknown:
-        raise _InvalidEntry(f".{unknown[0]}", "unknown key")
+        raise FieldError(f".{unknown[0]}", "unknown key")
     status = entry.get("status")
     if status not in STATUSES:
-        raise _InvalidEntry(".status", f"must be one of {', '.join(STATUSES)}, got {status!r}")
+        raise FieldError(".status", f"must be one of {', '.join(STATUSES)}, got {status!r}")
     arrival = entry.get("arrival_time")
-    if status == "arrived":
-        if not _is_number(arrival) or not (math.isfinite(arrival) and arrival >= 0):
-            raise _InvalidEntry(".arrival_time", f"must be a number >= 0, got {arrival!r}")
+    if status == RunStatus.ARRIVED:
+        if not is_number(arrival) or not (math.isfinite(arrival) and arrival >= 0):
+            raise FieldError(".arrival_time", f"must be a number >= 0, got {arrival!r}")
         arrival = float(arrival)
     elif arrival is not None:
-        raise _InvalidEntry(".arrival_time", f"must be null for status {status}")
+        raise FieldError(".arrival_time", f"must be null for status {status}")
     contacts = entry.get("contacts")
     if not isinstance(contacts, int) or isinstance(contacts, bool) or contacts < 0:
-        raise _InvalidEntry(".contacts", f"must be an integer >= 0, got {contacts!r}")
+        raise FieldError(".contacts", f"must be an integer >= 0, got {contacts!r}")
     return Outcome(status, arrival, contacts)
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool)
 
 
 # --- reports ---------------------------------------------------------------------------------
@@ -595,17 +585,7 @@ def table(rows: Sequence[Row], mark_failures: bool = True) -> str:
         )
         for row in rows
     ]
-    widths = [max(len(line[i]) for line in [_TABLE_HEADER, *cells]) for i in range(6)]
-    right_aligned = {2, 3, 4}
-
-    def line(values: Sequence[str]) -> str:
-        padded = [
-            value.rjust(width) if i in right_aligned else value.ljust(width)
-            for i, (value, width) in enumerate(zip(values, widths, strict=True))
-        ]
-        return "  ".join(padded).rstrip()
-
-    return "\n".join([line(_TABLE_HEADER), *(line(c) for c in cells)]) + "\n"
+    return text_table([_TABLE_HEADER, *cells], right_aligned={2, 3, 4})
 
 
 def summary(rows: Sequence[Row], rel_tol: float) -> str:
@@ -614,12 +594,13 @@ def summary(rows: Sequence[Row], rel_tol: float) -> str:
     improved = sum(row.verdict == "improved" for row in rows)
     extra = f", {improved} improved" if improved else ""
     if not failed:
-        return f"OK: {len(rows)} runs, no regression (rel-tol {rel_tol:.1%}){extra}"
+        return f"OK: {plural(len(rows), 'run')}, no regression (rel-tol {rel_tol:.1%}){extra}"
     causes = {
         verdict: sum(row.verdict == verdict for row in failed) for verdict in FAILING_VERDICTS
     }
     named = ", ".join(f"{count} {verdict}" for verdict, count in causes.items() if count)
-    return f"FAIL: {len(failed)} of {len(rows)} runs regressed: {named} (rel-tol {rel_tol:.1%})"
+    runs = plural(len(rows), "run")
+    return f"FAIL: {len(failed)} of {runs} regressed: {named} (rel-tol {rel_tol:.1%})"
 
 
 def junit_xml(rows: Sequence[Row], made_with: Mapping[str, str] | None = None) -> bytes:

@@ -425,7 +425,7 @@ def test_the_summary_counts_statuses_contacts_and_arrival_times_per_method():
     table = summary_table([exact, tangent]).splitlines()
     assert table[0].split()[:2] == ["method", "runs"]
     assert table[1].split()[:8] == ["exact", "6", "5", "1", "0", "0", "0", "83.3%"]
-    assert table[2].split()[-3:] == ["-", "-", "-"]
+    assert table[2].split()[-7:] == ["-"] * 7
 
 
 # --- the command line ----------------------------------------------------------------------------
@@ -457,7 +457,7 @@ def test_the_command_sweeps_files_and_generated_worlds_and_prints_the_summary(
         (["--generate", "2", "--density", "2"], "density: must be in (0, 1)"),
         (["--generate", "2", "--disks", "5", "1"], "disks: must be 0 <= least <= most"),
         (["nothing/*.toml"], "nothing/*.toml: no file matches"),
-        (["--generate", "2", "--workers", "0"], "must be >= 1, got 0"),
+        (["--generate", "2", "--workers", "0"], "must be an integer >= 1, got '0'"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_code_2(tmp_path, capsys, argv, message):
