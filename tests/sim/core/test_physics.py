@@ -139,7 +139,7 @@ def test_a_graze_half_a_millimetre_deep_is_a_contact(timestep):
     # A pole whose surface reaches 0.5 mm into the footprint's path.
     pole = ((1.0, FOOTPRINT + radius - 0.0005), radius)
     scenario = _scenario([pole], timestep=timestep)
-    result = run(scenario, plan=_line(scenario))
+    result = run(scenario, plan=_line(scenario), check=False)  # the check would refuse it
     assert result.status == "collided"
     assert [contact.obstacle for contact in result.contacts] == [0]
     contact = result.contacts[0]
@@ -172,7 +172,7 @@ def test_two_poles_touched_apart_are_two_episodes():
     offset = FOOTPRINT + radius - 0.0005
     poles = [((0.7, offset), radius), ((1.4, offset), radius)]
     scenario = _scenario(poles)
-    result = run(scenario, plan=_line(scenario), stop_on_contact=False)
+    result = run(scenario, plan=_line(scenario), stop_on_contact=False, check=False)
     assert [contact.obstacle for contact in result.contacts] == [0, 1]
     assert result.contacts[1].time - result.contacts[0].time == pytest.approx(0.7 / 0.8, rel=0.1)
 

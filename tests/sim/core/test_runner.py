@@ -44,7 +44,7 @@ RESULT_KEYS = {
     "scenario", "method", "status", "arrival_time", "ideal_time", "planned_length",
     "driven_length", "contacts", "min_clearance", "max_cross_track_error",
     "rms_cross_track_error", "steps", "wall_time", "realtime_factor", "plan_time_s", "renderer",
-    "max_lag", "max_overspeed", "wheel_slip", "cruise_speed", "warnings",
+    "max_lag", "max_overspeed", "wheel_slip", "cruise_speed", "warnings", "nav_metric",
     "corners", "plan_checked",
 }  # fmt: skip
 
