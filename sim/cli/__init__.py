@@ -28,6 +28,7 @@ COMMANDS: tuple[str, ...] = (
     "import",
     "world",
     "report",
+    "methods",
     "schema",
 )
 

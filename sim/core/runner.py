@@ -20,7 +20,14 @@ import numpy as np
 import planner
 from planner.geometry import arc_min_distances, segment_distances
 from planner.trajectory import Arc, Trajectory
-from sim.core.controller import Gains, Reference, TrackingController, reference_for
+from sim.core.controller import (
+    Gains,
+    Reference,
+    StopAndTurnReference,
+    TrackingController,
+    reference_for,
+)
+from sim.core.plan_check import checked_corners
 from sim.core.robot import RobotGeometry, load_robot_geometry
 from sim.core.status import STATUSES, RunStatus
 from sim.core.world import ObstacleContact, World
@@ -268,6 +275,12 @@ class RunResult:
     nav_metric : float or None
         The BARN navigation metric (`sim.core.scenario.MetricSpec.score`) when the scenario
         has a ``[metric]`` table; None without one.
+    corners : str
+        How the path's joints were driven: ``none`` (a G1 path), ``stop-and-turn`` (stop,
+        turn in place and go at each corner) or ``filleted`` (corners rounded off by the
+        planner); see `sim.core.plan_check.CORNER_DRIVING`.
+    plan_checked : bool
+        False if the plan was driven without the check (``run(..., check=False)``).
     """
 
     scenario: str
@@ -292,6 +305,8 @@ class RunResult:
     cruise_speed: float | None = None
     warnings: tuple[str, ...] = ()
     nav_metric: float | None = None
+    corners: str = "none"
+    plan_checked: bool = True
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -327,6 +342,8 @@ class RunResult:
             "cruise_speed": self.cruise_speed,
             "warnings": list(self.warnings),
             "nav_metric": self.nav_metric,
+            "corners": self.corners,
+            "plan_checked": self.plan_checked,
         }
 
 
@@ -387,7 +404,9 @@ def run(
     scenario,
     method: str | None = None,
     *,
-    plan: planner.Plan | None = None,
+    plan: planner.Plan | Trajectory | None = None,
+    corners: str | None = None,
+    check: bool = True,
     max_time: float | None = None,
     observer: Observer | None = None,
     gains: Gains | None = None,
@@ -401,8 +420,18 @@ def run(
         The scenario.
     method : str, optional
         Planning method; default the scenario's ``planner.method``.
-    plan : planner.Plan, optional
-        Drive this plan instead of planning (its method is reported).
+    plan : planner.Plan or planner.Trajectory, optional
+        Drive this plan instead of planning (its method is reported; a bare trajectory is
+        reported as `method`, default ``hand-made``). Every plan is checked first (see
+        `sim.core.plan_check.checked_corners`).
+    corners : str, optional
+        ``none`` or ``stop-and-turn``: whether the plan's corners are to be driven as stop,
+        turn in place, go; default what its method declares (``none`` for a hand-made
+        plan).
+    check : bool
+        Check the plan before driving it (the default). False drives it unchecked, as the
+        tests of the contact physics do with a path through an obstacle; the result then
+        says ``plan_checked: false``.
     max_time : float, optional
         Simulated time [s] after which the run times out; default the scenario's
         ``sim.max_time``.
@@ -425,11 +454,17 @@ def run(
         If the robot's URDF cannot be read or the start or goal lies in an obstacle.
     planner.PlannerError
         If the method or a planner option is invalid.
+    sim.errors.PlanRefusedError
+        If the plan misses the start or the goal, enters an inflated obstacle, or has an
+        undeclared corner.
     """
     geometry = load_robot_geometry(scenario.robot.urdf)
     planned_here = plan is None
     if plan is None:
         plan = scenario.plan(method)
+    elif isinstance(plan, Trajectory):
+        problem = scenario.problem(scenario.robot_radius())
+        plan = planner.plan_from_trajectory(problem, plan, method or "hand-made")
     limit = float(scenario.sim.max_time if max_time is None else max_time)
     if not (math.isfinite(limit) and limit > 0):
         raise ValueError(f"max_time: must be finite and > 0, got {max_time}")
@@ -441,9 +476,13 @@ def run(
             rms_cross_track_error=None, steps=0, wall_time=0.0, realtime_factor=None,
         )  # fmt: skip
     else:
-        reference = scenario_reference(scenario, plan.trajectory, geometry)
+        driving = checked_corners(scenario, plan, corners, check=check)
+        reference = scenario_reference(
+            scenario, plan.trajectory, geometry, stop_and_turn=driving == "stop-and-turn"
+        )
         trace = _drive(scenario, reference, geometry, limit, observer, gains, stop_on_contact)
         result = _result(scenario, plan, geometry, reference, trace, limit)
+        result = dataclasses.replace(result, corners=driving, plan_checked=check)
     if planned_here:
         result = dataclasses.replace(result, plan_time_s=plan.plan_time)
     return dataclasses.replace(
@@ -451,9 +490,12 @@ def run(
     )
 
 
-def scenario_reference(scenario, trajectory: Trajectory, geometry: RobotGeometry) -> Reference:
+def scenario_reference(
+    scenario, trajectory: Trajectory, geometry: RobotGeometry, *, stop_and_turn: bool = False
+) -> Reference | StopAndTurnReference:
     """The reference the robot of `scenario` follows along `trajectory`: its DDA points at
-    the scenario's resolution, walked by the speed profile of its speed and acceleration."""
+    the scenario's resolution, walked by the speed profile of its speed and acceleration;
+    with `stop_and_turn`, stopping and turning in place at each corner."""
     return reference_for(
         trajectory,
         geometry,
@@ -461,6 +503,7 @@ def scenario_reference(scenario, trajectory: Trajectory, geometry: RobotGeometry
         accel=scenario.robot.accel,
         resolution=scenario.planner.resolution,
         start_heading=scenario.robot.heading,
+        stop_and_turn=stop_and_turn,
     )
 
 

@@ -134,7 +134,7 @@ def _world_panel(world: str, group: list[dict[str, Any]], folders: Sequence[Path
         plans: dict[str, planner.Plan | None] = {}
         for record in group:
             method = record.get("method")
-            plans[method] = scenario.plan(method) if method in planner.METHODS else None
+            plans[method] = scenario.plan(method) if method in planner.methods() else None
         from sim.media.sweep_figures import field_figure
 
         picture = _image(field_figure(scenario, plans, world), f"field of {world}")
