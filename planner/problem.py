@@ -170,7 +170,7 @@ class Plan:
         return self.trajectory.length if self.trajectory is not None else math.inf
 
     def to_json(self) -> dict[str, Any]:
-        """The JSON form of DESIGN §6."""
+        """The JSON of `testbed plan --json` (see docs/architecture.md)."""
         return {
             "method": self.method,
             "status": str(self.status),

@@ -167,7 +167,7 @@ Segment = Line | Arc
 
 
 def segment_from_json(data: dict[str, Any]) -> Segment:
-    """Build a segment from its JSON form (DESIGN §6)."""
+    """Build a segment from its JSON form, as `Line.to_json` and `Arc.to_json` write it."""
     if not isinstance(data, dict):
         raise InvalidTrajectoryError(f"segment: expected an object, got {data!r}")
     kind = data.get("type")

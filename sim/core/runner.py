@@ -222,7 +222,7 @@ Observer = Callable[[World, float, RobotState], None]
 
 @dataclass(frozen=True, slots=True)
 class RunResult:
-    """The outcome of one run (DESIGN §5).
+    """The outcome of one run; `to_json` is what `testbed run --out` writes.
 
     Attributes
     ----------
