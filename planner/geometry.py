@@ -308,8 +308,10 @@ def segment_entry(p, q, centers, radii) -> np.ndarray:
     if a == 0.0:
         return np.full(len(radii), np.inf)
     b = w @ d
-    c = (w * w).sum(axis=-1) - np.asarray(radii) ** 2
-    disc = b * b - a * c
+    # a (r² - h²) with h the centre's distance from the line, from the cross product: the
+    # textbook b² - a c cancels catastrophically for a small disk on a long line.
+    cross = w[..., 0] * d[1] - w[..., 1] * d[0]
+    disc = a * np.asarray(radii) ** 2 - cross * cross
     root = np.sqrt(np.maximum(disc, 0.0))
     t_in = (b - root) / a
     t_out = (b + root) / a

@@ -13,6 +13,7 @@ from planner.geometry import (
     arc_min_distances,
     covered_arcs,
     segment_distances,
+    segment_entry,
     tangent_segment,
 )
 from planner.obstacles import ObstacleField
@@ -105,3 +106,13 @@ def test_covered_arcs_of_contained_and_containing_disks():
     _, half = covered_arcs((0, 0), 1.0, [[0.1, 0.0], [0.2, 0.0]], [5.0, 0.1])
     assert half[0] >= math.pi  # the big disk covers the whole circle
     assert half[1] == -1.0  # the small one, inside, covers none of it
+
+
+@pytest.mark.parametrize("radius", [1e-9, 3e-8, 1e-6, 0.25])
+def test_segment_entry_of_a_small_disk_on_a_long_line_is_exact(radius):
+    # The centre sits on the line at x = 2: the segment enters at x = 2 - r, a fraction
+    # (2 - r) / 4 along it; b² - a c would lose the small disk entirely.
+    entry = segment_entry((0.0, 0.0), (4.0, 0.0), [(2.0, 0.0)], [radius])
+    assert entry[0] == pytest.approx((2.0 - radius) / 4.0, abs=1e-15)
+    off_line = segment_entry((0.0, 0.0), (4.0, 0.0), [(2.0, 1.01 * radius)], [radius])
+    assert off_line[0] == np.inf
