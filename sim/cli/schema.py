@@ -6,7 +6,7 @@ import argparse
 import json
 
 from sim.cli._common import ExitCode
-from sim.core.scenario import json_schema, schema_markdown
+from sim.core.scenario import json_schema, robots_markdown, schema_markdown
 
 __all__ = ["register"]
 
@@ -30,12 +30,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="print instead the options each planning method adds to [planner] (markdown)",
     )
+    parser.add_argument(
+        "--robots",
+        action="store_true",
+        help="print instead the bundled robots (robot.model) and their limits: wheels, "
+        "mass, top and cruise speed, motor torques, acceleration (markdown)",
+    )
     parser.set_defaults(handler=run)
 
 
 def run(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed schema``."""
-    if args.methods:
+    if args.robots:
+        print(robots_markdown(), end="")
+    elif args.methods:
         from sim.cli.methods import options_markdown
 
         print(options_markdown(), end="")

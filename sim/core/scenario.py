@@ -48,6 +48,7 @@ __all__ = [
     "json_schema",
     "load_scenario",
     "parse_scenario",
+    "robots_markdown",
     "scenario_toml",
     "schema_markdown",
 ]
@@ -977,6 +978,30 @@ def schema_markdown() -> str:
             field.range_text or "–",
             field.doc,
         )
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def robots_markdown() -> str:
+    """The bundled robots (`robot.model`) and their limits as a Markdown table, as
+    ``testbed schema --robots`` prints them; every figure is read from the model's URDF."""
+    from sim.core.controller import WHEEL_SPEED_HEADROOM
+
+    robot = _robot_module("robot.model")
+    lines = [
+        "| `robot.model` | Wheel radius [m] | Track [m] | Footprint [m] | Mass [kg] "
+        "| Top speed [m/s] | Cruise at most [m/s] | Motor torque [N m] | Stall torque [N m] "
+        "| No-load speed [rad/s] | Acceleration at most [m/s²] |",
+        "| --- |" + " --- |" * 10,
+    ]
+    for name in ROBOT_MODEL_NAMES:
+        g = robot.load_robot_geometry(robot.ROBOT_MODELS[name])
+        cells = (
+            f"`{name}`", f"{g.wheel_radius:.4g}", f"{g.track_width:.4g}",
+            f"{g.footprint_radius:.3g}", f"{g.mass:.3g}", f"{g.max_wheel_rim_speed:.3g}",
+            f"{WHEEL_SPEED_HEADROOM * g.max_wheel_rim_speed:.3g}", f"{g.motor_force:.3g}",
+            f"{g.stall_torque:.3g}", f"{g.no_load_speed:.3g}", f"{g.max_accel:.3g}",
+        )  # fmt: skip
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
