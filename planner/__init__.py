@@ -84,7 +84,8 @@ def plan(problem: Problem, method: str = "exact", **options: Any) -> Plan:
     **options
         Method parameters, such as ``turn_radius`` [m] for ``"shortest-distance"``.
         Options another method takes are accepted and ignored, so one scenario can be
-        planned with every method.
+        planned with every method. Every method takes the hard bounds ``time_limit`` [s]
+        and ``max_nodes``; a plan stopped by one says so in `Plan.cut`.
 
     Returns
     -------
@@ -121,4 +122,5 @@ def plan(problem: Problem, method: str = "exact", **options: Any) -> Plan:
         tree=tree,
         plan_time=elapsed,
         options={f.name: getattr(chosen, f.name) for f in fields(options_type)},
+        cut=tree.cut,
     )

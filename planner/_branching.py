@@ -17,8 +17,9 @@ from dataclasses import dataclass
 import networkx as nx
 import numpy as np
 
+from planner.budget import Budget
 from planner.obstacles import ObstacleField
-from planner.problem import Problem, SearchTree
+from planner.problem import SearchTree
 from planner.trajectory import Line, Segment, Trajectory
 
 __all__ = [
@@ -60,17 +61,20 @@ class Origin:
 class TreeBuilder:
     """The growing tree of paths as a networkx graph, with a queue of states to expand."""
 
-    def __init__(self, field: ObstacleField, problem: Problem, max_nodes: int) -> None:
+    def __init__(self, field: ObstacleField, budget: Budget) -> None:
         self.field = field
-        self.goal = np.asarray(problem.goal, dtype=float)
-        self.max_nodes = max_nodes
+        self.goal = field.goal
+        self.budget = budget
         self.graph = nx.DiGraph()
-        self.graph.add_node(START, pos=tuple(problem.start), kind="start")
-        self.graph.add_node(GOAL, pos=tuple(problem.goal), kind="goal")
-        start = Origin(START, np.asarray(problem.start, float))
+        self.graph.add_node(START, pos=tuple(field.start), kind="start")
+        self.graph.add_node(GOAL, pos=tuple(field.goal), kind="goal")
+        start = Origin(START, field.start)
         self.origins: dict[Hashable, Origin] = {START: start}
         self.queue: deque[Origin] = deque([start])
         self.truncated = False
+        # Whether a tangent branch from an origin to (obstacle, side) was added: asked again
+        # and again as branches retry from further up the tree.
+        self.branched: dict[tuple[Hashable, int, int], bool] = {}
 
     def add_edge(self, origin: Origin, key: Hashable, segments: list[Segment], state=None) -> bool:
         """Add the branch `origin` -> `key`; `state` (circle, side, angle) for a new node.
@@ -80,7 +84,7 @@ class TreeBuilder:
         segments = [seg for seg in segments if seg.length > 1e-12]
         length = float(sum(seg.length for seg in segments))
         if key not in self.graph:
-            if self.graph.number_of_nodes() >= self.max_nodes:
+            if self.budget.full(self.graph.number_of_nodes()):
                 self.truncated = True
                 return False
             circle, side, angle = state
@@ -112,7 +116,14 @@ class TreeBuilder:
         return ways[GOAL]
 
     def result(self) -> tuple[Trajectory | None, SearchTree]:
-        tree = SearchTree(graph=self.graph, paths=self.count_paths(), truncated=self.truncated)
+        """The shortest path and the tree, in world coordinates."""
+        frame = self.field.frame
+        tree = SearchTree(
+            graph=frame.graph_to_world(self.graph),
+            paths=self.count_paths(),
+            truncated=self.truncated,
+            cut=self.budget.cut,
+        )
         # networkx's Dijkstra is a rounding error here: 3.5 ms of a 1.5 s plan on a tree of
         # 1227 nodes from 1000 disks, where scipy.sparse.csgraph needs 4.5 ms with the
         # conversion to a sparse matrix.
@@ -123,7 +134,7 @@ class TreeBuilder:
         segments = [
             seg for u, v in itertools.pairwise(nodes) for seg in self.graph[u][v]["segments"]
         ]
-        return Trajectory.from_segments(segments), tree
+        return Trajectory.from_segments(segments, 1e-12 * frame.scale), tree
 
 
 # avoid(builder, origin, prefix, line_start, obstacle, side) adds ways around `obstacle`
@@ -136,17 +147,18 @@ def _retry_upstream(builder: TreeBuilder, origin: Origin, obstacle: int, side: i
     the tree, one generation at a time, until a tangent to it can be taken."""
     seen = {origin.key}
     generation = builder.predecessors(origin)
-    while generation:
+    while generation and not builder.budget.out_of_time():
         seen.update(previous.key for previous in generation)
         added = [tangent_branch(builder, previous, obstacle, side) for previous in generation]
         if any(added):
             return
-        generation = [
-            earlier
+        earlier = {
+            before.key: before
             for previous in generation
-            for earlier in builder.predecessors(previous)
-            if earlier.key not in seen
-        ]
+            for before in builder.predecessors(previous)
+            if before.key not in seen
+        }
+        generation = list(earlier.values())
 
 
 def _branch_or_retry(builder: TreeBuilder, origin: Origin, obstacle: int, side: int) -> None:
@@ -167,7 +179,8 @@ def _expand(builder: TreeBuilder, origin: Origin, avoid: Avoid) -> None:
             # The boundary runs into an overlapping neighbour: hop onto it by their outer
             # tangent, as a wall of overlapping disks is walked around its outside.
             blocker = field.first_blocker_of_walk(origin.circle, origin.angle, origin.side)
-            _branch_or_retry(builder, origin, blocker, origin.side)
+            if blocker >= 0:
+                _branch_or_retry(builder, origin, blocker, origin.side)
             return
         prefix = leave.segments(field)[:-1]
         line_start = leave.point
@@ -183,11 +196,11 @@ def _expand(builder: TreeBuilder, origin: Origin, avoid: Avoid) -> None:
 
 
 def grow_tree(
-    problem: Problem, avoid: Avoid, max_nodes: int
+    field: ObstacleField, avoid: Avoid, budget: Budget
 ) -> tuple[Trajectory | None, SearchTree]:
     """Grow the tree of paths breadth-first with `avoid` and pick its shortest path."""
-    builder = TreeBuilder(ObstacleField(problem), problem, max_nodes)
-    while builder.queue:
+    builder = TreeBuilder(field, budget)
+    while builder.queue and not budget.out_of_time():
         _expand(builder, builder.queue.popleft(), avoid)
     return builder.result()
 
@@ -203,6 +216,8 @@ def notch_blocker(field: ObstacleField, circle: int, side: int, angle: float, go
     if leave is None or field.walk_clear(leave):
         return -1
     blocker = field.first_blocker_of_walk(circle, angle, side)
+    if blocker < 0:
+        return -1  # the walk ends at a wall: a dead end, but no neighbour to aim at
     p1, _, ok = field.bitangent(circle, side, blocker, side)
     if ok:
         departure = field.angle_of(circle, p1)
@@ -228,8 +243,12 @@ def tangent_branch(
     (paper §IV.A, step 3); a tangent point inside an overlapping neighbour, or in the notch
     between it and a neighbour, moves to that neighbour.
     """
-    tried = set() if tried is None else tried
-    if (obstacle, side) in tried or depth > len(builder.field):
+    if tried is None:
+        asked = (origin.key, obstacle, side)
+        if asked not in builder.branched:
+            builder.branched[asked] = tangent_branch(builder, origin, obstacle, side, 0, set())
+        return builder.branched[asked]
+    if (obstacle, side) in tried or depth > len(builder.field) or builder.budget.out_of_time():
         return False
     tried.add((obstacle, side))
     field = builder.field
@@ -252,6 +271,8 @@ def tangent_branch(
         prefix = []
     arrival = field.angle_of(obstacle, p2)
     if field.boundary_blocked([obstacle], [arrival])[0]:
+        if field.outside_box(p2):
+            return False
         neighbour = _containing_neighbour(field, obstacle, p2)
         return tangent_branch(builder, origin, neighbour, side, depth + 1, tried)
     if not field.segment_clear(p1, p2):

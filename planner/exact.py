@@ -7,6 +7,10 @@ with the Euclidean distance to the goal (consistent, so the result is still opti
 only promising nodes, and the collision check of a tangent is deferred until its far end is
 popped. All edges into a node share that node's tangent line, so one failed check removes the
 node for good and laziness costs no optimality.
+
+A node's tangents are only generated toward disks it could see: the nearest disks shadow
+every direction a tangent can leave in beyond some distance (`_sight`), and no tangent
+longer than that can be free. In a dense world this keeps each expansion local.
 """
 
 from __future__ import annotations
@@ -19,7 +23,8 @@ import networkx as nx
 import numpy as np
 from scipy.spatial import cKDTree
 
-from planner.geometry import segments_enter_disks, tangent_segment
+from planner.budget import Budget, checked_budget_options
+from planner.geometry import TAU, segments_enter_disks, tangent_segment
 from planner.obstacles import ObstacleField
 from planner.problem import Problem, SearchTree
 from planner.trajectory import Line, Trajectory
@@ -31,15 +36,30 @@ SIDES = (1, -1)
 
 @dataclass(frozen=True, slots=True)
 class Options:
-    """The exact method takes no parameters."""
+    """Parameters of `exact`: only the bounds every method takes.
+
+    Attributes
+    ----------
+    max_nodes : int
+        Bound on the nodes the search verifies; the search stops there without a path.
+    time_limit : float or None
+        Bound [s] on the planning time.
+    """
+
+    max_nodes: int = 1_000_000
+    time_limit: float | None = None
+
+    def __post_init__(self) -> None:
+        checked_budget_options(self)
 
 
 @dataclass(slots=True)
 class _Fan:
     """Every tangent leaving one circle on one side (or leaving the start), not yet checked
-    against distant disks. Row k is the tangent to node ``node_ids[k]``."""
+    against distant disks. Row k is node ``offset + k``: the tangent's far end, reached on
+    side ``sides[k]`` of circle ``circles[k]`` (-1: the goal)."""
 
-    node_ids: np.ndarray
+    offset: int
     circles: np.ndarray
     sides: np.ndarray
     departure_angles: np.ndarray
@@ -49,58 +69,124 @@ class _Fan:
     lengths: np.ndarray
     to_goal: np.ndarray
 
+    @property
+    def node_ids(self) -> np.ndarray:
+        return self.offset + np.arange(len(self.circles))
+
 
 #: Tangents are checked at once against the disks nearest both their ends; most blocked
 #: tangents are blocked there, and the rest are checked lazily when popped.
 LOCAL_DISKS = 8
 
+#: How many of the nearest disks `_sight` tries, in turn, to shadow every direction.
+SHADOW_DISKS = (24, 96, 384)
+
+
+def _shadows_cover(center, radius: float, side: int, centers, radii) -> bool:
+    """True if every tangent ray leaving the circle (`center`, `radius`) on `side` (a
+    point when radius is 0) enters one of the disks `centers`, `radii` (already shrunk by
+    the tolerance).
+
+    The ray leaving in direction theta starts at ``center - side * radius * n(theta)``
+    (n the left normal); it enters disk k when the disk's centre lies ahead of it and its
+    line passes within the radius: an interval of theta for each disk.
+    """
+    rel = centers - center
+    d = np.hypot(rel[:, 0], rel[:, 1])
+    phi = np.arctan2(rel[:, 1], rel[:, 0])
+    safe = np.where(d > 0, d, 1.0)
+    lo = np.clip((-radii - side * radius) / safe, -1.0, 1.0)
+    hi = np.clip((radii - side * radius) / safe, -1.0, 1.0)
+    keep = (d > 0) & (hi > lo)
+    if not keep.any():
+        return False
+    begin = np.mod(phi[keep] - np.arcsin(hi[keep]), TAU)
+    end = begin + (np.arcsin(hi[keep]) - np.arcsin(lo[keep]))
+    order = np.argsort(begin)
+    begin = np.concatenate([begin[order], begin[order] + TAU])
+    end = np.concatenate([end[order], end[order] + TAU])
+    reach = np.maximum.accumulate(end)
+    count = int(np.searchsorted(begin, begin[0] + TAU, side="right"))
+    gaps = begin[1:count] > reach[: count - 1] - 1e-12
+    return not gaps.any() and reach[count - 1] >= begin[0] + TAU
+
 
 class _Search:
-    def __init__(self, field: ObstacleField, start, goal) -> None:
+    def __init__(self, field: ObstacleField, budget: Budget) -> None:
         self.field = field
-        self.start = np.asarray(start, dtype=float)
-        self.goal = np.asarray(goal, dtype=float)
+        self.budget = budget
+        self.start = field.start
+        self.goal = field.goal
         n = len(field)
         self.n = n
-        self.base = 4 * n * n
-        self.goal_direct = self.base + 4 * n
-        self.start_id = self.goal_direct + 1
-        size = self.start_id + 1
-        self.g_best = np.full(size, np.inf)
-        self.closed = np.zeros(size, dtype=bool)
-        # Per node, the best edge found so far: the node it comes from, the sweep of its arc
-        # [rad], and the fan row that holds its tangent. Only entries with a finite g_best
-        # are meaningful, so the arrays are left uninitialised.
-        self.parent = np.empty(size, dtype=np.int64)
-        self.parent_sweep = np.empty(size)
-        self.fan_of = np.empty(size, dtype=np.int32)
-        self.row_of = np.empty(size, dtype=np.int32)
+        self.start_id = 0
+        self.size = 1
+        self.g_best = np.full(1024, np.inf)
+        self.closed = np.zeros(1024, dtype=bool)
+        # Per node, the best edge found so far: the node it comes from and the sweep of
+        # its arc [rad]. Only entries with a finite g_best are meaningful.
+        self.parent = np.zeros(1024, dtype=np.int64)
+        self.parent_sweep = np.zeros(1024)
+        self.fan_of = np.zeros(1024, dtype=np.int64)
         self.fans: list[_Fan] = []
         self.fan_index: dict[tuple[int, int], int] = {}
         self.expanded = 0
-        self.neighbours = self._nearest_disks()
-        # Every tangent a fan may hold: to both sides of every live circle, then the goal
-        # (a circle of radius 0, row -1, circle -1).
-        alive = np.flatnonzero(field.alive)
-        self.targets = np.append(np.repeat(alive, 2), -1)
-        self.target_sides = np.append(np.tile(np.array(SIDES), len(alive)), 1)
-        self.target_centers = np.append(field.disks.centers[self.targets[:-1]], self.goal[None], 0)
-        self.target_radii = np.append(field.disks.radii[self.targets[:-1]], 0.0)
+        self.verified = 0
+        self.shrunk = np.maximum(field.disks.radii - field.tol, 0.0)
+        if n:
+            self.kdtree = cKDTree(field.disks.centers)
+            k = min(LOCAL_DISKS, n)
+            _, idx = self.kdtree.query(field.disks.centers, k=k)
+            self.neighbours = np.asarray(idx).reshape(n, k)
+        self.alive = np.flatnonzero(field.alive)
 
-    def _nearest_disks(self) -> np.ndarray:
-        if self.n == 0:
-            return np.empty((0, 0), dtype=int)
-        self.kdtree = cKDTree(self.field.disks.centers)
-        k = min(LOCAL_DISKS, self.n)
-        _, idx = self.kdtree.query(self.field.disks.centers, k=k)
-        return np.asarray(idx).reshape(self.n, k)
+    def _grow(self, count: int) -> int:
+        """Room for `count` more nodes; the id of the first."""
+        first = self.size
+        self.size += count
+        if self.size > len(self.g_best):
+            capacity = max(self.size, 2 * len(self.g_best))
+            extra = capacity - len(self.g_best)
+            self.g_best = np.concatenate([self.g_best, np.full(extra, np.inf)])
+            self.closed = np.concatenate([self.closed, np.zeros(extra, dtype=bool)])
+            self.parent = np.concatenate([self.parent, np.zeros(extra, dtype=np.int64)])
+            self.parent_sweep = np.concatenate([self.parent_sweep, np.zeros(extra)])
+            self.fan_of = np.concatenate([self.fan_of, np.zeros(extra, dtype=np.int64)])
+        return first
 
-    # Node ids: an arrival on circle k side sk by the tangent from circle i side si is
-    # ((i*2 + si)*n + k)*2 + sk; from the start, base + 2k + sk; the goal reached from
-    # circle j side s, base + 2n + 2j + s; the goal reached directly, goal_direct.
+    def _node(self, node: int) -> tuple[_Fan, int]:
+        fan = self.fans[self.fan_of[node]]
+        return fan, node - fan.offset
 
     def is_goal(self, node: int) -> bool:
-        return self.base + 2 * self.n <= node <= self.goal_direct
+        fan, row = self._node(node)
+        return bool(fan.circles[row] < 0)
+
+    def _sight(self, center, radius: float, side: int, origin: int) -> float:
+        """How long a free tangent leaving (`center`, `radius`) on `side` can be at most."""
+        for count in SHADOW_DISKS:
+            k = min(count, self.n)
+            dist, idx = self.kdtree.query(center, k=k)
+            idx = np.atleast_1d(idx)
+            near = idx[idx != origin]
+            if _shadows_cover(
+                center, radius, side, self.field.disks.centers[near], self.shrunk[near]
+            ):
+                ahead = np.atleast_1d(dist)[idx != origin] + self.field.disks.radii[near]
+                return float(ahead.max())
+            if k == self.n:
+                break
+        return math.inf
+
+    def _targets(self, center, radius: float, side: int, origin: int) -> np.ndarray:
+        """The live circles a tangent from here could reach free: both sides each."""
+        sight = self._sight(center, radius, side, origin) if self.n else math.inf
+        if math.isfinite(sight):
+            near = self.field.disks.near(center, sight + radius)
+            circles = near[self.field.alive[near]]
+        else:
+            circles = self.alive
+        return circles, sight
 
     def _locally_clear(self, starts, ends, near_start, near_end) -> np.ndarray:
         """False for tangents that enter one of the disks nearest either end."""
@@ -108,49 +194,57 @@ class _Search:
             return np.ones(len(starts), dtype=bool)
         local = np.concatenate([near_start, near_end], axis=1)
         disks = self.field.disks
-        return ~segments_enter_disks(starts, ends, disks.centers[local], disks.radii[local])
+        return ~segments_enter_disks(
+            starts, ends, disks.centers[local], disks.radii[local], self.field.tol
+        )
 
     def _fan(self, origin: int, side: int) -> int:
         key = (origin, side)
         if key in self.fan_index:
             return self.fan_index[key]
         field, n = self.field, self.n
-        circles, sides = self.targets, self.target_sides
-        side_index = (sides == -1).astype(np.int64)
         if origin >= 0:
             c1, r1 = field.center(origin), field.radius(origin)
-            ids = ((origin * 2 + (side == -1)) * n + circles) * 2 + side_index
-            ids[-1] = self.base + 2 * n + origin * 2 + (side == -1)
-            near_origin = self.neighbours[origin]
         else:
             c1, r1 = self.start, 0.0
-            ids = self.base + circles * 2 + side_index
-            ids[-1] = self.goal_direct
-            k = min(LOCAL_DISKS, n)
-            near_origin = np.asarray(self.kdtree.query(self.start, k=k)[1]).reshape(k) if n else []
-        starts, ends, ok = tangent_segment(
-            c1, r1, side, self.target_centers, self.target_radii, sides
-        )
+        circles, sight = self._targets(c1, r1, side, origin) if n else (self.alive, math.inf)
         if origin >= 0:
-            ok &= circles != origin
+            circles = circles[circles != origin]
+        reach_goal = math.dist(c1, self.goal) <= sight + r1
+        # Every tangent to both sides of each circle, then the goal (radius 0, circle -1).
+        circles = np.repeat(circles, 2)
+        sides = np.tile(np.array(SIDES), len(circles) // 2)
+        if reach_goal:
+            circles, sides = np.append(circles, -1), np.append(sides, 1)
+        on_circle = circles >= 0
+        centers = np.tile(self.goal, (len(circles), 1))
+        centers[on_circle] = field.disks.centers[circles[on_circle]]
+        radii = np.zeros(len(circles))
+        radii[on_circle] = field.disks.radii[circles[on_circle]]
+        starts, ends, ok = tangent_segment(c1, r1, side, centers, radii, sides, field.tol)
         # Filter from the cheapest test on, so that only the few tangents that survive get
-        # their angles and lengths. The goal is the last row, with circle -1.
-        rows = np.flatnonzero(ok[:-1])
-        to_p2 = (ends[rows] - self.target_centers[rows]) / self.target_radii[rows, None]
+        # their angles and lengths.
+        rows = np.flatnonzero(ok & on_circle)
+        to_p2 = (ends[rows] - centers[rows]) / radii[rows, None]
         rows = rows[~field.directions_blocked(circles[rows], to_p2[:, 0], to_p2[:, 1])]
-        if ok[-1]:
+        if reach_goal and ok[-1]:
             rows = np.append(rows, len(circles) - 1)
         if origin >= 0:
             to_p1 = (starts[rows] - c1) / r1
             rows = rows[~field.directions_blocked(np.full(len(rows), origin), *to_p1.T)]
-        targets = circles[rows]
-        near_end = (
-            np.where((targets >= 0)[:, None], self.neighbours[np.maximum(targets, 0)], near_origin)
-            if n
-            else np.empty((len(rows), 0), dtype=np.int64)
-        )
-        near_start = np.broadcast_to(np.asarray(near_origin, dtype=np.int64), near_end.shape)
-        rows = rows[self._locally_clear(starts[rows], ends[rows], near_start, near_end)]
+        if n:
+            k = min(LOCAL_DISKS, n)
+            near_origin = (
+                self.neighbours[origin]
+                if origin >= 0
+                else np.asarray(self.kdtree.query(c1, k=k)[1]).reshape(k)
+            )
+            targets = circles[rows]
+            near_end = np.where(
+                (targets >= 0)[:, None], self.neighbours[np.maximum(targets, 0)], near_origin
+            )
+            near_start = np.broadcast_to(near_origin, near_end.shape)
+            rows = rows[self._locally_clear(starts[rows], ends[rows], near_start, near_end)]
         starts, ends, circles = starts[rows], ends[rows], circles[rows]
         on_circle = circles >= 0
         arrival = np.zeros(len(rows))
@@ -161,7 +255,7 @@ class _Search:
             else np.zeros(len(rows))
         )
         fan = _Fan(
-            node_ids=ids[rows],
+            offset=self._grow(len(rows)),
             circles=circles,
             sides=sides[rows],
             departure_angles=departure,
@@ -173,25 +267,23 @@ class _Search:
         )
         self.fans.append(fan)
         self.fan_index[key] = len(self.fans) - 1
+        self.fan_of[fan.offset : fan.offset + len(rows)] = self.fan_index[key]
         return self.fan_index[key]
 
     def _arrival(self, node: int) -> tuple[int, int, float]:
-        fan = self.fans[self.fan_of[node]]
-        row = self.row_of[node]
+        fan, row = self._node(node)
         return int(fan.circles[row]), int(fan.sides[row]), float(fan.arrival_angles[row])
 
     def _expand(self, node: int, heap: list) -> None:
         self.expanded += 1
         if node == self.start_id:
-            fan_id = self._fan(-1, 1)
-            fan = self.fans[fan_id]
-            sweep = np.zeros(len(fan.node_ids))
-            reachable = np.ones(len(fan.node_ids), dtype=bool)
+            fan = self.fans[self._fan(-1, 1)]
+            sweep = np.zeros(len(fan.circles))
+            reachable = np.ones(len(fan.circles), dtype=bool)
             radius = 0.0
         else:
             circle, side, angle = self._arrival(node)
-            fan_id = self._fan(circle, side)
-            fan = self.fans[fan_id]
+            fan = self.fans[self._fan(circle, side)]
             sweep = self.field.sweep_between(angle, fan.departure_angles, side)
             reachable = sweep <= self.field.free_sweep(circle, angle, side) + 1e-12
             radius = self.field.radius(circle)
@@ -204,8 +296,6 @@ class _Search:
         self.g_best[targets] = cost[rows]
         self.parent[targets] = node
         self.parent_sweep[targets] = sweep[rows]
-        self.fan_of[targets] = fan_id
-        self.row_of[targets] = rows
         # One heap entry per expansion: its candidates sorted by f, popped in turn.
         f = cost[rows] + fan.to_goal[rows]
         order = np.argsort(f, kind="stable")
@@ -215,9 +305,10 @@ class _Search:
     def run(self) -> int | None:
         """Search; the goal node reached, or None."""
         self.g_best[self.start_id] = 0.0
+        self.closed[self.start_id] = True
         heap: list = []
         self._expand(self.start_id, heap)
-        while heap:
+        while heap and not self.budget.out_of_time():
             _, tie, position, batch = heapq.heappop(heap)
             f, nodes, costs = batch
             if position + 1 < len(f):
@@ -226,13 +317,15 @@ class _Search:
             if self.closed[node] or costs[position] > self.g_best[node]:
                 continue
             self.closed[node] = True
-            fan = self.fans[self.fan_of[node]]
-            row = self.row_of[node]
+            fan, row = self._node(node)
             if not self.field.segment_clear(fan.starts[row], fan.ends[row]):
                 self.g_best[node] = np.inf
                 continue
+            self.verified += 1
             if self.is_goal(node):
                 return node
+            if self.budget.full(self.verified + 1):
+                return None
             self._expand(node, heap)
         return None
 
@@ -245,8 +338,8 @@ class _Search:
         if parent != self.start_id and sweep > 0:
             circle, side, angle = self._arrival(parent)
             segments.append(self.field.arc(circle, angle, side * sweep))
-        fan = self.fans[self.fan_of[node]]
-        start, end = fan.starts[self.row_of[node]], fan.ends[self.row_of[node]]
+        fan, row = self._node(node)
+        start, end = fan.starts[row], fan.ends[row]
         if math.dist(start, end) > 0:
             segments.append(Line(start, end))
         return segments
@@ -262,26 +355,29 @@ class _Search:
         """The verified part of the search: every node whose tangent passed its check."""
         graph = nx.DiGraph()
         graph.add_node(self.start_id, pos=tuple(self.start), kind="start")
-        verified = np.flatnonzero(self.closed & np.isfinite(self.g_best))
-        for node in verified.tolist():
-            if node == self.start_id:
-                continue
-            fan = self.fans[self.fan_of[node]]
-            kind = "goal" if self.is_goal(node) else "tangent"
-            graph.add_node(node, pos=tuple(fan.ends[self.row_of[node]]), kind=kind)
-        for node in verified.tolist():
-            if node == self.start_id:
-                continue
+        size = self.size
+        verified = np.flatnonzero(self.closed[:size] & np.isfinite(self.g_best[:size]))
+        verified = verified[verified != self.start_id].tolist()
+        for node in verified:
+            fan, row = self._node(node)
+            kind = "goal" if fan.circles[row] < 0 else "tangent"
+            graph.add_node(node, pos=tuple(fan.ends[row]), kind=kind)
+        for node in verified:
             segments = tuple(self._edge_segments(node))
             length = sum(s.length for s in segments)
             graph.add_edge(int(self.parent[node]), node, segments=segments, length=length)
-        return SearchTree(graph=graph, paths=1 if found else 0)
+        return SearchTree(graph=graph, paths=1 if found else 0, cut=self.budget.cut)
 
 
 def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, SearchTree]:
     """Shortest collision-free path for `problem`; None when the goal is unreachable."""
-    search = _Search(ObstacleField(problem), problem.start, problem.goal)
+    budget = Budget.of(options)
+    field = ObstacleField(problem)
+    search = _Search(field, budget)
     goal_node = search.run()
-    if goal_node is None:
-        return None, search.tree(found=False)
-    return search.trajectory(goal_node), search.tree(found=True)
+    found = goal_node is not None
+    tree = search.tree(found)
+    field.frame.graph_to_world(tree.graph)
+    if not found:
+        return None, tree
+    return field.frame.trajectory_to_world(search.trajectory(goal_node)), tree

@@ -26,6 +26,7 @@ __all__ = [
     "segment_distances",
     "segments_enter_disks",
     "tangent_segment",
+    "walk_reaches",
     "wrap_angle",
 ]
 
@@ -70,15 +71,32 @@ class Disk:
 
 
 class DiskSet:
-    """Disks as arrays, for vectorised queries: `centers` (n, 2) and `radii` (n,) [m]."""
+    """Disks as arrays, for vectorised queries: `centers` (n, 2) and `radii` (n,) [m].
 
-    __slots__ = ("_pair_tree", "centers", "radii")
+    Neighbour queries group the disks by size (radii within a factor of eight), each group
+    with its own k-d tree and x order, so that one large disk does not make every query
+    reach as far as it does.
+    """
+
+    __slots__ = ("_groups", "centers", "radii")
 
     def __init__(self, disks: tuple[Disk, ...] | list[Disk]) -> None:
-        self.centers = np.array([d.center for d in disks], dtype=float).reshape(-1, 2)
-        self.radii = np.array([d.radius for d in disks], dtype=float)
+        self._set(
+            np.array([d.center for d in disks], dtype=float).reshape(-1, 2),
+            np.array([d.radius for d in disks], dtype=float),
+        )
+
+    @classmethod
+    def of_arrays(cls, centers, radii) -> DiskSet:
+        disks = cls.__new__(cls)
+        disks._set(np.array(centers, dtype=float).reshape(-1, 2), np.array(radii, dtype=float))
+        return disks
+
+    def _set(self, centers: np.ndarray, radii: np.ndarray) -> None:
+        self.centers, self.radii = centers, radii
         self.centers.setflags(write=False)
         self.radii.setflags(write=False)
+        self._groups: list[_SizeGroup] | None = None
 
     def __len__(self) -> int:
         return len(self.radii)
@@ -86,25 +104,82 @@ class DiskSet:
     def __repr__(self) -> str:
         return f"DiskSet(<{len(self)} disks>)"
 
+    def groups(self) -> list[_SizeGroup]:
+        """The disks by size, smallest first."""
+        if self._groups is None:
+            octave = np.floor(np.log2(np.maximum(self.radii, 1e-300)) / 3).astype(np.int64)
+            self._groups = [
+                _SizeGroup(self.centers, self.radii, np.flatnonzero(octave == value))
+                for value in np.unique(octave)
+            ]
+        return self._groups
+
     def signed_distances(self, point) -> np.ndarray:
         """Distance [m] from `point` to each disk's boundary, negative inside."""
         return np.hypot(*(self.centers - np.asarray(point, float)).T) - self.radii
+
+    def near(self, point, distance: float) -> np.ndarray:
+        """Indices, ascending, of the disks that come within `distance` [m] of `point`."""
+        point = np.asarray(point, dtype=float)
+        found = [
+            group.members[
+                np.asarray(
+                    group.tree.query_ball_point(point, distance + group.reach), dtype=np.int64
+                )
+            ]
+            for group in self.groups()
+        ]
+        idx = np.sort(np.concatenate([np.empty(0, dtype=np.int64), *found]).astype(np.int64))
+        return idx[np.hypot(*(self.centers[idx] - point).T) <= distance + self.radii[idx]]
+
+    def reaching_x(self, lo: float, hi: float) -> np.ndarray:
+        """Indices of the disks whose x-extent may meet [lo, hi] [m] (a superset)."""
+        parts = []
+        for group in self.groups():
+            a, b = np.searchsorted(group.xs, (lo - group.reach, hi + group.reach))
+            parts.append(group.by_x[a:b])
+        return np.concatenate(parts) if parts else np.empty(0, dtype=np.int64)
 
     def overlapping_pairs(self, tol: float = CONTACT_TOL) -> np.ndarray:
         """Index pairs ``(i, j)``, i < j, of disks that touch or overlap, shape (m, 2)."""
         if len(self) < 2:
             return np.empty((0, 2), dtype=int)
-        tree = cKDTree(self.centers)
-        pairs = tree.query_pairs(2.0 * float(self.radii.max()) + tol, output_type="ndarray")
-        if len(pairs) == 0:
-            return np.empty((0, 2), dtype=int)
+        groups = self.groups()
+        found = []
+        for index, big in enumerate(groups):
+            pairs = big.tree.query_pairs(2.0 * big.reach + tol, output_type="ndarray")
+            found.append(big.members[pairs.reshape(-1, 2)])
+            for small in groups[:index]:
+                hits = small.tree.query_ball_point(
+                    self.centers[big.members], self.radii[big.members] + small.reach + tol
+                )
+                counts = np.fromiter((len(h) for h in hits), dtype=np.int64, count=len(hits))
+                if counts.sum():
+                    flat = np.concatenate([np.asarray(h, dtype=np.int64) for h in hits])
+                    found.append(
+                        np.stack([np.repeat(big.members, counts), small.members[flat]], axis=1)
+                    )
+        pairs = np.concatenate(found).astype(np.int64)
         i, j = pairs[:, 0], pairs[:, 1]
         d = np.hypot(*(self.centers[i] - self.centers[j]).T)
-        keep = d <= self.radii[i] + self.radii[j] + tol
-        return np.sort(pairs[keep], axis=1)
+        pairs = np.sort(pairs[d <= self.radii[i] + self.radii[j] + tol], axis=1)
+        return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
 
 
-def tangent_segment(c1, r1, s1, c2, r2, s2):
+class _SizeGroup:
+    """Disks of one size class: their indices, k-d tree, x order and largest radius."""
+
+    __slots__ = ("by_x", "members", "reach", "tree", "xs")
+
+    def __init__(self, centers: np.ndarray, radii: np.ndarray, members: np.ndarray) -> None:
+        self.members = members
+        self.tree = cKDTree(centers[members])
+        self.reach = float(radii[members].max())
+        self.by_x = members[np.argsort(centers[members, 0], kind="stable")]
+        self.xs = centers[self.by_x, 0]
+
+
+def tangent_segment(c1, r1, s1, c2, r2, s2, tol: float = CONTACT_TOL):
     """Directed common tangents from circle 1 to circle 2, vectorised over any argument.
 
     `s` is the side of travel: +1 when the circle lies to the left of the direction of
@@ -143,7 +218,7 @@ def tangent_segment(c1, r1, s1, c2, r2, s2):
     valid = (dist > 0) & ((np.abs(k) < 1.0) | point_on_circle)
     # Inner tangents of touching disks degenerate to the touching point: treat as a wall.
     inner = (s1 != s2) & (r1 > 0) & (r2 > 0)
-    valid &= ~(inner & (dist <= r1 + r2 + CONTACT_TOL))
+    valid &= ~(inner & (dist <= r1 + r2 + tol))
     k = np.clip(k, -1.0, 1.0)
     m = np.sqrt(1.0 - k * k)
     ux, uy = delta[..., 0] / safe, delta[..., 1] / safe
@@ -255,11 +330,26 @@ def covered_arcs(center, radius, centers, radii, tol: float = CONTACT_TOL):
     return np.arctan2(rel[..., 1], rel[..., 0]), half
 
 
-def free_sweep(angle: float, side: int, mid, half) -> float:
+def walk_reaches(angle: float, side: int, mid, half, inner_half) -> np.ndarray:
+    """How far [rad] one can travel along a circle from `angle` on `side` (+1 counter-
+    clockwise) before each blocked interval ``mid ± half`` stops the walk.
+
+    ``mid ± inner_half`` is the part of each interval that lies inside its blocker by more
+    than the tolerance (negative: none). A walk that starts in an interval's tolerance band
+    on its far side is leaving it, and that interval does not stop it; one that starts
+    anywhere else in the interval is stopped at once (0). An interval ahead stops it at its
+    near edge.
+    """
+    past_edge = (side * (angle - (mid - side * half))) % TAU
+    inside = past_edge <= 2.0 * half
+    leaving = inside & (past_edge > half + np.maximum(inner_half, 0.0))
+    return np.where(leaving, np.inf, np.where(inside, 0.0, TAU - past_edge))
+
+
+def free_sweep(angle: float, side: int, mid, half, inner_half=None) -> float:
     """How far [rad] one can travel along the circle from `angle` on `side` before a blocked
-    interval begins (2*pi if none does). `side` +1 is counter-clockwise."""
+    interval stops the walk (2*pi if none does); see `walk_reaches`."""
     if len(mid) == 0:
         return TAU
-    edge = mid - side * half
-    reach = (side * (edge - angle)) % TAU
-    return float(reach.min())
+    inner_half = half if inner_half is None else inner_half
+    return float(min(walk_reaches(angle, side, mid, half, inner_half).min(), TAU))

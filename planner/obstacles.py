@@ -1,4 +1,8 @@
-"""Inflated obstacles prepared for fast validity queries on segments, arcs and boundary walks."""
+"""Inflated obstacles prepared for fast validity queries on segments, arcs and boundary walks.
+
+Everything here is in the problem's unit frame (`planner.frame`): `CONTACT_TOL` and the
+other tolerances are fractions of the world's half-extent.
+"""
 
 from __future__ import annotations
 
@@ -6,27 +10,44 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
 
+from planner.frame import CONTACT_TOL, Frame
 from planner.geometry import (
-    CONTACT_TOL,
     TAU,
     Disk,
     DiskSet,
     arc_min_distances,
     covered_arcs,
-    free_sweep,
     segment_distances,
     segment_entry,
     tangent_segment,
+    walk_reaches,
 )
 from planner.problem import Problem
 from planner.trajectory import Arc, Line
 
-__all__ = ["DUPLICATE_FRACTION", "PINCH_TOL", "Leave", "ObstacleField", "merge_near_duplicates"]
+__all__ = [
+    "CONTACT_TOL",
+    "DUPLICATE_TOL",
+    "PINCH_TOL",
+    "Leave",
+    "ObstacleField",
+    "merge_near_duplicates",
+]
 
-#: A segment or arc passing closer than this [m] to the touching point of two disks is taken
-#: to slip between them, and is blocked.
+#: A segment or arc passing closer than this to the touching point of two disks (or of a
+#: disk and a wall) is taken to slip between them, and is blocked.
 PINCH_TOL = 10 * CONTACT_TOL
+
+#: Disks whose centres and radii differ by less than this in all (unit frame) are planned
+#: around as one, their enclosing disk; it grows them by no more than this.
+DUPLICATE_TOL = 4 * CONTACT_TOL
+
+#: Outward normals of the field's walls: x <= xmax, y <= ymax, x >= xmin, y >= ymin.
+_WALL_ANGLES = np.array([0.0, 0.5 * math.pi, math.pi, -0.5 * math.pi])
 
 
 @dataclass(frozen=True, slots=True)
@@ -49,135 +70,194 @@ class Leave:
         return out
 
 
-def _segment_enters(px, py, dx, dy, centers, radii) -> bool:
-    """True if the segment from (px, py) along (dx, dy) comes closer to a center than its
-    radius less `CONTACT_TOL` (radius 0: closer than `PINCH_TOL`, for the pinch points)."""
+def _segment_enters(px, py, dx, dy, centers, reach) -> bool:
+    """True if the segment from (px, py) along (dx, dy) comes closer than `reach` to a center."""
     wx = centers[:, 0] - px
     wy = centers[:, 1] - py
     dd = dx * dx + dy * dy
     t = np.clip((wx * dx + wy * dy) / dd, 0.0, 1.0) if dd > 0 else 0.0
     wx -= t * dx
     wy -= t * dy
-    reach = np.where(radii > 0, radii - CONTACT_TOL, PINCH_TOL)
     return bool((wx * wx + wy * wy < reach * reach).any())
 
 
-#: Disks whose centres and radii differ by less than this fraction of their radius are
-#: planned around as one: their smallest enclosing disk. Closer than that, each one's
-#: tolerance band hides the points where a path would pass from one boundary to the other.
-DUPLICATE_FRACTION = 1e-3
+def _merged(centers: np.ndarray, radii: np.ndarray, tol: float):
+    """Groups of disks within `tol` of each other (centres and radii) as enclosing disks,
+    in the order of each group's first member: (centers, radii)."""
+    spots = np.column_stack([centers, radii])
+    if len(radii) < 2 or (cKDTree(spots).query(spots, k=2)[0][:, 1] > tol).all():
+        return centers, radii
+    cells, first, cell_of = np.unique(
+        np.floor(spots / tol).astype(np.int64),
+        axis=0,
+        return_index=True,
+        return_inverse=True,
+    )
+    cell_of = cell_of.reshape(-1)
+    # Disks in one cell, or in neighbouring cells and close enough, are one group.
+    spots = spots[first]
+    pairs = cKDTree(spots).query_pairs(2.0 * tol, output_type="ndarray")
+    close = np.abs(spots[pairs[:, 0]] - spots[pairs[:, 1]]).sum(axis=1) <= tol
+    pairs = pairs[close]
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(cells),) * 2)
+    _, group_of_cell = connected_components(graph, directed=False)
+    group = group_of_cell[cell_of]
+    if group.max() + 1 == len(radii):
+        return centers, radii
+    groups, order = np.unique(group, return_index=True)
+    rank = np.empty(len(groups), dtype=np.int64)
+    rank[np.argsort(order, kind="stable")] = np.arange(len(groups))
+    label = rank[np.searchsorted(groups, group)]
+    count = np.bincount(label)
+    center = np.column_stack(
+        [np.bincount(label, centers[:, 0]) / count, np.bincount(label, centers[:, 1]) / count]
+    )
+    reach = np.hypot(*(centers - center[label]).T) + radii
+    radius = np.zeros(len(groups))
+    np.maximum.at(radius, label, reach)
+    return center, radius
 
 
-def _near_duplicate_pairs(disks: DiskSet, pairs: np.ndarray) -> np.ndarray:
-    i, j = pairs[:, 0], pairs[:, 1]
-    spread = np.hypot(*(disks.centers[i] - disks.centers[j]).T)
-    spread += np.abs(disks.radii[i] - disks.radii[j])
-    return pairs[spread <= DUPLICATE_FRACTION * np.maximum(disks.radii[i], disks.radii[j])]
-
-
-def merge_near_duplicates(disks) -> list[Disk]:
-    """`disks` with each group of near-duplicates replaced by its smallest enclosing disk.
+def merge_near_duplicates(disks, tol: float = DUPLICATE_TOL) -> list[Disk]:
+    """`disks` with each group of near-duplicates (within `tol`) replaced by one disk
+    enclosing them; a group's disk is where its first member was.
 
     Examples
     --------
-    >>> merged = merge_near_duplicates([Disk((0, 0), 1), Disk((1e-4, 0), 1), Disk((5, 0), 1)])
+    >>> merged = merge_near_duplicates([Disk((0, 0), 1), Disk((1e-8, 0), 1), Disk((5, 0), 1)])
     >>> [(round(d.center[0], 6), round(d.radius, 6)) for d in merged]
-    [(5e-05, 1.00005), (5.0, 1.0)]
+    [(0.0, 1.0), (5.0, 1.0)]
     """
-    merged = list(disks)
-    while True:
-        found = DiskSet(merged)
-        near = _near_duplicate_pairs(found, found.overlapping_pairs())
-        if not len(near):
-            return merged
-        i, j = near[0]
-        merged[i] = _enclosing(merged[i], merged[j])
-        del merged[j]
+    disks = DiskSet(list(disks))
+    centers, radii = _merged(disks.centers, disks.radii, tol)
+    return [Disk(tuple(c), float(r)) for c, r in zip(centers, radii, strict=True)]
 
 
-def _enclosing(a: Disk, b: Disk) -> Disk:
-    """The smallest disk containing disks `a` and `b`."""
-    d = math.dist(a.center, b.center)
-    if d + b.radius <= a.radius:
-        return a
-    if d + a.radius <= b.radius:
-        return b
-    radius = 0.5 * (d + a.radius + b.radius)
-    t = (radius - a.radius) / d
-    center = (
-        a.center[0] + t * (b.center[0] - a.center[0]),
-        a.center[1] + t * (b.center[1] - a.center[1]),
+def _wall_intervals(centers, radii, box, tol):
+    """The arcs of each circle beyond the walls of `box` (xmin, ymin, xmax, ymax): circle
+    indices, mid angle, half width with the tolerance and half width beyond it."""
+    n = len(radii)
+    # Distance from each centre to each wall, along that wall's outward normal.
+    h = np.column_stack(
+        [
+            box[2] - centers[:, 0],
+            box[3] - centers[:, 1],
+            centers[:, 0] - box[0],
+            centers[:, 1] - box[1],
+        ]
     )
-    return Disk(center, radius)
+    r = radii[:, None]
+    outer = np.where((h - tol) / r <= -1.0, math.pi, np.arccos(np.clip((h - tol) / r, -1, 1)))
+    inner = np.where((h + tol) / r <= -1.0, math.pi, np.arccos(np.clip((h + tol) / r, -1, 1)))
+    inner = np.where((h + tol) / r >= 1.0, -1.0, inner)
+    crosses = (h - tol) / r < 1.0
+    circle = np.broadcast_to(np.arange(n)[:, None], h.shape)[crosses]
+    mid = np.broadcast_to(_WALL_ANGLES, h.shape)[crosses]
+    return circle, mid, outer[crosses], inner[crosses], h
 
 
 class ObstacleField:
-    """The problem's inflated disks with their overlaps precomputed.
+    """The problem's inflated disks in its unit frame, with their overlaps precomputed.
 
-    Disks that touch or overlap form walls: the part of a circle inside a neighbour is
-    blocked for boundary walks, and the touching points ("pinches") block any segment or
-    arc that would slip through them.
+    Disks that touch or overlap form walls: the part of a circle inside a neighbour (or
+    beyond the field's bounds) is blocked for boundary walks, and the touching points
+    ("pinches") block any segment or arc that would slip through them. `start`, `goal`,
+    the disks and `box` (the bounds shrunk by the inflation, or None) are frame values.
     """
 
     __slots__ = (
-        "_by_x",
-        "_interval_axes",
-        "_interval_cos",
-        "_reach",
-        "_sorted_x",
+        "_ax",
+        "_ay",
+        "_cos_inner",
+        "_first",
+        "_half",
+        "_inner_half",
+        "_mid",
+        "_owner",
+        "_pinch_x",
         "alive",
+        "box",
         "disks",
-        "half",
-        "mid",
+        "frame",
+        "goal",
         "pinches",
+        "start",
+        "tol",
     )
 
     def __init__(self, problem: Problem) -> None:
-        self.disks = DiskSet(problem.inflated_obstacles)
-        pairs = self.disks.overlapping_pairs()
-        if len(_near_duplicate_pairs(self.disks, pairs)):
-            self.disks = DiskSet(merge_near_duplicates(problem.inflated_obstacles))
-            pairs = self.disks.overlapping_pairs()
+        raw = DiskSet(problem.obstacles)
+        inflated = raw.radii + problem.inflation
+        corners = [] if problem.bounds is None else [problem.bounds[:2], problem.bounds[2:]]
+        self.frame = Frame.around([*raw.centers, problem.start, problem.goal, *corners], inflated)
+        scale = self.frame.scale
+        self.tol = CONTACT_TOL
+        self.start = self.frame.to_frame(problem.start)
+        self.goal = self.frame.to_frame(problem.goal)
+        self.box = None
+        if problem.bounds is not None:
+            lo = self.frame.to_frame(np.asarray(problem.bounds[:2]) + problem.inflation)
+            hi = self.frame.to_frame(np.asarray(problem.bounds[2:]) - problem.inflation)
+            self.box = np.concatenate([lo, hi])
+        centers, radii = _merged(self.frame.to_frame(raw.centers), inflated / scale, DUPLICATE_TOL)
+        self.disks = DiskSet.of_arrays(centers, radii)
+        self._intervals()
+
+    def _intervals(self) -> None:
+        tol = self.tol
         n = len(self.disks)
         centers, radii = self.disks.centers, self.disks.radii
+        pairs = self.disks.overlapping_pairs(tol)
         i, j = pairs[:, 0], pairs[:, 1]
         d = np.hypot(*(centers[j] - centers[i]).T)
         # Each disk of a pair blocks the arc of the other's circle that it covers; a disk
         # inside another (touching it from within, or a duplicate) blocks none of it.
         circle, other = np.concatenate([i, j]), np.concatenate([j, i])
         spacing = np.concatenate([d, d])
-        inside = spacing + radii[other] <= radii[circle] + CONTACT_TOL
+        inside = spacing + radii[other] <= radii[circle] + tol
         circle, other = circle[~inside], other[~inside]
-        mid, half = covered_arcs(centers[circle], radii[circle], centers[other], radii[other])
+        # A walk stops where its circle crosses into the neighbour; at a touching point it
+        # stops within tol of it, so that no walk slips through. Points on the circle
+        # within tol of the neighbour are on its edge, not inside it (`inner`).
+        touch = spacing[~inside] >= radii[circle] + radii[other] - 3 * tol
+        edge_tol = np.where(touch, tol, 0.0)
+        arcs_of = (centers[circle], radii[circle], centers[other], radii[other])
+        mid, half = covered_arcs(*arcs_of, edge_tol)
+        _, inner = covered_arcs(*arcs_of, -tol)
         covers = half >= 0
-        circle, mid, half = circle[covers], mid[covers], half[covers]
-        order = np.argsort(circle, kind="stable")
-        circle, mid, half = circle[order], mid[order], half[order]
-        counts = np.bincount(circle, minlength=n)
-        splits = np.cumsum(counts)[:-1]
-        self.mid: list[np.ndarray] = np.split(mid, splits)
-        self.half: list[np.ndarray] = np.split(half, splits)
-        self.alive = np.bincount(circle, weights=half >= math.pi, minlength=n) == 0
-        # Disks that overlap by up to 2 * CONTACT_TOL still let a segment through their lens
-        # without entering either by CONTACT_TOL: they pinch, like disks that just touch.
-        touching = d >= radii[i] + radii[j] - 3 * CONTACT_TOL
-        self.pinches = (
+        circle, other, mid, half, inner = (a[covers] for a in (circle, other, mid, half, inner))
+        # Disks that overlap by up to 2 * tol still let a segment through their lens
+        # without entering either by tol: they pinch, like disks that just touch.
+        touching = d >= radii[i] + radii[j] - 3 * tol
+        pinches = (
             centers[i[touching]]
             + (centers[j[touching]] - centers[i[touching]])
             * (radii[i[touching]] / d[touching])[:, None]
         ).reshape(-1, 2)
-        # Disks sorted by x, so a segment is checked only against those within its x-range.
-        self._by_x = np.argsort(centers[:, 0], kind="stable")
-        self._sorted_x = centers[self._by_x, 0]
-        self._reach = float(radii.max()) if n else 0.0
-        # A point at unit direction u on circle i is blocked when u . axis >= cos(half) for
-        # one of its intervals: no angles to wrap. Padding never blocks (cos > 1).
-        width = max(int(counts.max()) if n else 0, 1)
-        slot = np.arange(len(circle)) - np.repeat(np.cumsum(counts) - counts, counts)
-        self._interval_axes = np.zeros((n, width, 2))
-        self._interval_cos = np.full((n, width), 2.0)
-        self._interval_axes[circle, slot] = np.stack([np.cos(mid), np.sin(mid)], axis=-1)
-        self._interval_cos[circle, slot] = np.cos(half)
+        if self.box is not None:
+            wall_circle, wall_mid, wall_half, wall_inner, h = _wall_intervals(
+                centers, radii, self.box, tol
+            )
+            circle = np.concatenate([circle, wall_circle])
+            other = np.concatenate([other, np.full(len(wall_circle), -1)])
+            mid = np.concatenate([mid, wall_mid])
+            half = np.concatenate([half, wall_half])
+            inner = np.concatenate([inner, wall_inner])
+            grazing = np.abs(h - radii[:, None]) <= 3 * tol
+            k, wall = np.nonzero(grazing)
+            normal = np.column_stack([np.cos(_WALL_ANGLES[wall]), np.sin(_WALL_ANGLES[wall])])
+            pinches = np.concatenate([pinches, centers[k] + h[k, wall, None] * normal])
+        order = np.argsort(circle, kind="stable")
+        self._owner, self._mid, self._half, self._inner_half = (
+            a[order] for a in (other, mid, half, inner)
+        )
+        self._ax, self._ay = np.cos(self._mid), np.sin(self._mid)
+        self._cos_inner = np.where(self._inner_half >= 0, np.cos(self._inner_half), 2.0)
+        self._first = np.concatenate([[0], np.cumsum(np.bincount(circle, minlength=n))])
+        self.alive = np.bincount(circle, weights=half >= math.pi, minlength=n) == 0
+        by_x = np.argsort(pinches[:, 0], kind="stable")
+        self.pinches = pinches[by_x]
+        self._pinch_x = self.pinches[:, 0]
 
     def __len__(self) -> int:
         return len(self.disks)
@@ -204,29 +284,48 @@ class ObstacleField:
         return np.arctan2(rel[..., 1], rel[..., 0])
 
     def boundary_blocked(self, circles, angles) -> np.ndarray:
-        """True where the point at `angles` on circle `circles` lies in a neighbour disk."""
+        """True where the point at `angles` on circle `circles` lies in a neighbour disk
+        (or beyond a wall) by more than the tolerance."""
         angles = np.asarray(angles, dtype=float)
         return self.directions_blocked(circles, np.cos(angles), np.sin(angles))
 
     def directions_blocked(self, circles, ux, uy) -> np.ndarray:
         """`boundary_blocked` for points given by their unit directions from the centre."""
-        circles = np.asarray(circles, dtype=int)
-        axes = self._interval_axes[circles]
-        dot = np.asarray(ux)[..., None] * axes[..., 0] + np.asarray(uy)[..., None] * axes[..., 1]
-        return (dot >= self._interval_cos[circles]).any(axis=-1)
+        circles = np.asarray(circles, dtype=np.int64).reshape(-1)
+        ux = np.broadcast_to(np.asarray(ux, dtype=float).reshape(-1), circles.shape)
+        uy = np.broadcast_to(np.asarray(uy, dtype=float).reshape(-1), circles.shape)
+        first = self._first[circles]
+        counts = self._first[circles + 1] - first
+        row = np.repeat(np.arange(len(circles)), counts)
+        slot = np.repeat(first - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
+        dot = ux[row] * self._ax[slot] + uy[row] * self._ay[slot]
+        return np.bincount(row[dot > self._cos_inner[slot]], minlength=len(circles)) > 0
+
+    def _walk(self, i: int, angle: float, side: int) -> tuple[np.ndarray, slice]:
+        span = slice(self._first[i], self._first[i + 1])
+        reaches = walk_reaches(
+            angle, side, self._mid[span], self._half[span], self._inner_half[span]
+        )
+        return reaches, span
 
     def free_sweep(self, i: int, angle: float, side: int) -> float:
         """How far [rad] one can walk along circle `i` from `angle` on `side`."""
-        return free_sweep(angle, side, self.mid[i], self.half[i])
+        reaches, _ = self._walk(i, angle, side)
+        return float(min(reaches.min(), TAU)) if len(reaches) else TAU
 
     def first_blocker_of_walk(self, i: int, angle: float, side: int) -> int:
-        """The neighbour disk a walk along circle `i` from `angle` on `side` runs into."""
-        edge = self.mid[i] - side * self.half[i]
-        k = int(np.argmin((side * (edge - angle)) % TAU))
-        rel = self.disks.centers - self.point_on(i, edge[k])
-        dist = np.hypot(rel[:, 0], rel[:, 1]) - self.disks.radii
-        dist[i] = np.inf
-        return int(np.argmin(dist))
+        """The neighbour disk a walk along circle `i` from `angle` on `side` runs into
+        (-1 when it runs into a wall)."""
+        reaches, span = self._walk(i, angle, side)
+        return int(self._owner[span][int(np.argmin(reaches))])
+
+    def outside_box(self, point) -> bool:
+        """True if `point` lies beyond the field's bounds by more than the tolerance."""
+        if self.box is None:
+            return False
+        x, y = float(point[0]), float(point[1])
+        box, tol = self.box, self.tol
+        return x < box[0] - tol or y < box[1] - tol or x > box[2] + tol or y > box[3] + tol
 
     @staticmethod
     def sweep_between(from_angle, to_angle, side: int):
@@ -239,72 +338,95 @@ class ObstacleField:
 
     # ---- segment and arc queries --------------------------------------------------------
 
+    def _pinches_near(self, lo: float, hi: float) -> np.ndarray:
+        a, b = np.searchsorted(self._pinch_x, (lo - PINCH_TOL, hi + PINCH_TOL))
+        return self.pinches[a:b]
+
     def segment_clear(self, p, q) -> bool:
-        """True if the segment p-q enters no disk and slips through no pinch.
+        """True if the segment p-q enters no disk, slips through no pinch and stays in the
+        field's bounds.
 
         Only the disks whose x-range meets the segment's are tested: this runs once per
         node the exact search pops, so it is written for one segment and few disks.
         """
+        if self.outside_box(p) or self.outside_box(q):
+            return False
         px, py = float(p[0]), float(p[1])
         dx, dy = float(q[0]) - px, float(q[1]) - py
-        lo, hi = np.searchsorted(
-            self._sorted_x, (min(px, px + dx) - self._reach, max(px, px + dx) + self._reach)
-        )
-        idx = self._by_x[lo:hi]
-        if _segment_enters(px, py, dx, dy, self.disks.centers[idx], self.disks.radii[idx]):
+        lo, hi = min(px, px + dx), max(px, px + dx)
+        idx = self.disks.reaching_x(lo, hi)
+        reach = np.maximum(self.disks.radii[idx] - self.tol, 0.0)
+        if _segment_enters(px, py, dx, dy, self.disks.centers[idx], reach):
             return False
-        return not (
-            len(self.pinches)
-            and _segment_enters(px, py, dx, dy, self.pinches, np.full(len(self.pinches), 0.0))
-        )
+        pinches = self._pinches_near(lo, hi)
+        return not (len(pinches) and _segment_enters(px, py, dx, dy, pinches, PINCH_TOL))
 
     def first_hit(self, p, q) -> int:
         """Index of the first disk the segment p-q enters (or slips past at a pinch), or -1."""
-        entry = segment_entry(p, q, self.disks.centers, self.disks.radii - CONTACT_TOL)
-        best = int(np.argmin(entry)) if len(entry) else -1
-        best_t = entry[best] if best >= 0 else np.inf
-        if len(self.pinches):
-            d = segment_distances(p, q, self.pinches)
+        lo, hi = min(p[0], q[0]), max(p[0], q[0])
+        idx = self.disks.reaching_x(lo, hi)
+        reach = np.maximum(self.disks.radii[idx] - self.tol, 0.0)
+        entry = segment_entry(p, q, self.disks.centers[idx], reach)
+        best = int(idx[np.argmin(entry)]) if len(entry) else -1
+        best_t = entry.min() if len(entry) else np.inf
+        pinches = self._pinches_near(lo, hi)
+        if len(pinches):
+            d = segment_distances(p, q, pinches)
             close = np.flatnonzero(d < PINCH_TOL)
             if len(close):
                 direction = np.asarray(q, float) - np.asarray(p, float)
-                t = (self.pinches[close] - p) @ direction / max(direction @ direction, 1e-300)
+                t = (pinches[close] - p) @ direction / max(direction @ direction, 1e-300)
                 k = int(np.argmin(t))
                 if t[k] < best_t:
-                    rel = self.disks.centers - self.pinches[close[k]]
+                    rel = self.disks.centers - pinches[close[k]]
                     gap = np.abs(np.hypot(rel[:, 0], rel[:, 1]) - self.disks.radii)
                     return int(np.argmin(gap))
         return best if np.isfinite(best_t) else -1
 
-    def arc_clear(self, arc: Arc, touching: int = -1) -> bool:
-        """True if `arc` (not on an obstacle circle) enters no disk and no pinch.
-
-        The disk `touching` may be touched at the arc's end, where the arc joins it.
-        """
+    def _arc_depths(self, arc: Arc) -> tuple[np.ndarray, np.ndarray]:
+        """Disks near `arc` and how far outside each the arc stays (negative: inside)."""
+        idx = self.disks.near(arc.center, arc.radius)
         d = arc_min_distances(
-            arc.center, arc.radius, arc.start_angle, arc.sweep, self.disks.centers
+            arc.center, arc.radius, arc.start_angle, arc.sweep, self.disks.centers[idx]
         )
-        if (d < self.disks.radii - CONTACT_TOL).any():
+        return idx, d - self.disks.radii[idx]
+
+    def arc_leaves_box(self, arc: Arc) -> bool:
+        """True if `arc` goes beyond the field's bounds by more than the tolerance."""
+        if self.box is None:
+            return False
+        covered = (_WALL_ANGLES - min(arc.start_angle, arc.start_angle + arc.sweep)) % TAU
+        extreme = np.where(covered <= abs(arc.sweep), arc.radius, -np.inf)
+        ends = np.array([arc.start_angle, arc.start_angle + arc.sweep])
+        along = arc.radius * np.cos(ends[:, None] - _WALL_ANGLES[None, :]).max(axis=0)
+        reach = np.maximum(extreme, along)
+        c = arc.center
+        limit = np.array(
+            [self.box[2] - c[0], self.box[3] - c[1], c[0] - self.box[0], c[1] - self.box[1]]
+        )
+        return bool((reach > limit + self.tol).any())
+
+    def arc_clear(self, arc: Arc, touching: int = -1) -> bool:
+        """True if `arc` (not on an obstacle circle) enters no disk and no pinch, and stays
+        in the field's bounds. The disk `touching` may be touched at the arc's end."""
+        _, depth = self._arc_depths(arc)
+        if (depth < -self.tol).any() or self.arc_leaves_box(arc):
             return False
         if len(self.pinches):
             dp = arc_min_distances(arc.center, arc.radius, arc.start_angle, arc.sweep, self.pinches)
             near = dp < PINCH_TOL
             if touching >= 0 and near.any():
                 rel = self.pinches[near] - arc.end
-                near_end = np.hypot(rel[:, 0], rel[:, 1]) < 1e-6
+                near_end = np.hypot(rel[:, 0], rel[:, 1]) < 50 * self.tol
                 return bool(near_end.all())
             return not near.any()
         return True
 
     def arc_blocker(self, arc: Arc, touching: int = -1) -> int:
         """The disk `arc` enters most deeply (other than `touching`, which it may graze)."""
-        d = arc_min_distances(
-            arc.center, arc.radius, arc.start_angle, arc.sweep, self.disks.centers
-        )
-        depth = d - self.disks.radii
-        if touching >= 0:
-            depth[touching] = max(depth[touching], 0.0)
-        return int(np.argmin(depth))
+        idx, depth = self._arc_depths(arc)
+        depth = np.where(idx == touching, np.maximum(depth, 0.0), depth)
+        return int(idx[np.argmin(depth)])
 
     # ---- tangents -----------------------------------------------------------------------
 
@@ -313,7 +435,7 @@ class ObstacleField:
 
         None when the tangent does not exist (target inside the circle).
         """
-        p1, _, ok = tangent_segment(self.center(i), self.radius(i), side, target, 0.0, 1)
+        p1, _, ok = tangent_segment(self.center(i), self.radius(i), side, target, 0.0, 1, self.tol)
         if not ok:
             return None
         departure = self.angle_of(i, p1)
@@ -326,12 +448,12 @@ class ObstacleField:
 
     def tangent_from_point(self, point, j: int, side: int):
         """Tangent from `point` to circle `j`, arriving on `side`: (arrival point, ok)."""
-        _, p2, ok = tangent_segment(point, 0.0, 1, self.center(j), self.radius(j), side)
+        _, p2, ok = tangent_segment(point, 0.0, 1, self.center(j), self.radius(j), side, self.tol)
         return p2, bool(ok)
 
     def bitangent(self, i: int, side_i: int, j: int, side_j: int):
         """Tangent leaving circle `i` on `side_i` and reaching `j` on `side_j`."""
         p1, p2, ok = tangent_segment(
-            self.center(i), self.radius(i), side_i, self.center(j), self.radius(j), side_j
+            self.center(i), self.radius(i), side_i, self.center(j), self.radius(j), side_j, self.tol
         )
         return p1, p2, bool(ok)

@@ -9,9 +9,11 @@ from enum import StrEnum
 from typing import Any
 
 import networkx as nx
+import numpy as np
 
 from planner._checks import finite, point
 from planner.errors import InvalidProblemError
+from planner.frame import CONTACT_TOL, Frame
 from planner.geometry import Disk
 from planner.trajectory import Trajectory
 
@@ -23,7 +25,10 @@ class Problem:
     """Plan for a point from `start` to `goal` [m] among `obstacles` grown by `inflation` [m].
 
     `obstacles` are the real disks; `inflation` is the robot radius plus the clearance.
-    Start and goal must lie outside every inflated obstacle (touching is allowed).
+    Start and goal must lie outside every inflated obstacle (touching is allowed, within
+    a tolerance relative to the world's size). `bounds`, when given, are the field's walls
+    ``(xmin, ymin, xmax, ymax)`` [m]: the robot's centre stays inside them shrunk by
+    `inflation` on every side.
 
     Examples
     --------
@@ -36,6 +41,7 @@ class Problem:
     goal: tuple[float, float]
     obstacles: tuple[Disk, ...] = ()
     inflation: float = 0.0
+    bounds: tuple[float, float, float, float] | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "start", point(self.start, "start", InvalidProblemError))
@@ -55,21 +61,51 @@ class Problem:
         if inflation < 0:
             raise InvalidProblemError(f"must be finite and >= 0, got {inflation}", "inflation")
         object.__setattr__(self, "inflation", inflation)
-        if math.dist(self.start, self.goal) < 1e-9:
+        if self.bounds is not None:
+            object.__setattr__(self, "bounds", _checked_bounds(self.bounds, inflation))
+        centers = np.array([d.center for d in obstacles], dtype=float).reshape(-1, 2)
+        radii = np.array([d.radius for d in obstacles], dtype=float) + inflation
+        corners = [] if self.bounds is None else [self.bounds[:2], self.bounds[2:]]
+        tol = CONTACT_TOL * Frame.around([*centers, self.start, self.goal, *corners], radii).scale
+        if math.dist(self.start, self.goal) <= tol:
             raise InvalidProblemError(f"coincides with the start {list(self.start)}", "goal")
         for name, end in (("start", self.start), ("goal", self.goal)):
-            for index, disk in enumerate(self.inflated_obstacles):
-                depth = -disk.signed_distance(end)
-                if depth > 1e-9:
+            depth = radii - np.hypot(*(centers - end).T)
+            if len(depth) and depth.max() > tol:
+                index = int(np.argmax(depth))
+                raise InvalidProblemError(
+                    f"lies {depth[index]:.3g} m inside obstacles[{index}] "
+                    f"(center {list(obstacles[index].center)}, inflated radius "
+                    f"{radii[index]:.3g} m)",
+                    name,
+                )
+            if self.bounds is not None:
+                xmin, ymin, xmax, ymax = self.bounds
+                beyond = max(xmin + inflation - end[0], end[0] - xmax + inflation,
+                             ymin + inflation - end[1], end[1] - ymax + inflation)  # fmt: skip
+                if beyond > tol:
                     raise InvalidProblemError(
-                        f"lies {depth:.3g} m inside obstacles[{index}] "
-                        f"(center {list(disk.center)}, inflated radius {disk.radius:.3g} m)",
+                        f"lies {beyond:.3g} m beyond the field bounds {list(self.bounds)} "
+                        f"shrunk by the inflation {inflation:g} m",
                         name,
                     )
 
     @property
     def inflated_obstacles(self) -> tuple[Disk, ...]:
         return tuple(d.inflated(self.inflation) for d in self.obstacles)
+
+
+def _checked_bounds(bounds, inflation: float) -> tuple[float, float, float, float]:
+    if isinstance(bounds, str | bytes | dict) or not hasattr(bounds, "__len__") or len(bounds) != 4:
+        raise InvalidProblemError(f"expected [xmin, ymin, xmax, ymax], got {bounds!r}", "bounds")
+    xmin, ymin, xmax, ymax = (finite(v, "bounds", InvalidProblemError) for v in bounds)
+    if xmin + inflation >= xmax - inflation or ymin + inflation >= ymax - inflation:
+        raise InvalidProblemError(
+            f"leave no room for the robot: [{xmin:g}, {ymin:g}, {xmax:g}, {ymax:g}] shrunk by "
+            f"the inflation {inflation:g} m is empty",
+            "bounds",
+        )
+    return (xmin, ymin, xmax, ymax)
 
 
 class PlanStatus(StrEnum):
@@ -86,12 +122,14 @@ class SearchTree:
     `graph` is a directed graph whose nodes carry ``pos`` ([x, y] in metres) and whose edges
     carry ``length`` [m] and ``segments`` (the lines and arcs of that edge). `paths` counts
     the distinct start-to-goal paths it holds (the paper's "number of paths"). `truncated`
-    is True when the tree reached its size bound and branches were dropped.
+    is True when the tree reached its size bound and branches were dropped; `cut` says
+    why the search stopped before it was complete (None when it was).
     """
 
     graph: nx.DiGraph
     paths: int
     truncated: bool = False
+    cut: str | None = None
 
     @property
     def nodes(self) -> int:
@@ -107,7 +145,11 @@ class SearchTree:
 
 @dataclass(frozen=True, slots=True)
 class Plan:
-    """What a method returns: status, chosen trajectory, searched tree and planning time [s]."""
+    """What a method returns: status, chosen trajectory, searched tree and planning time [s].
+
+    `cut` is None when the search ran to completion, else why it stopped early (its time
+    limit or node bound); a cut plan holds the best path found so far, or none.
+    """
 
     method: str
     status: PlanStatus
@@ -116,6 +158,7 @@ class Plan:
     tree: SearchTree
     plan_time: float
     options: dict[str, Any] = field(default_factory=dict)
+    cut: str | None = None
 
     @property
     def found(self) -> bool:
@@ -137,4 +180,5 @@ class Plan:
             "tree": {**self.tree.counts(), "truncated": self.tree.truncated},
             "plan_time_s": self.plan_time,
             "options": dict(self.options),
+            "cut": self.cut,
         }

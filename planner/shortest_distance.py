@@ -16,14 +16,17 @@ from functools import partial
 import numpy as np
 
 from planner._branching import Origin, TreeBuilder, grow_tree, notch_blocker, tangent_branch
-from planner._checks import count_at_least, positive_float
+from planner._checks import positive_float
+from planner.budget import Budget, checked_budget_options
+from planner.obstacles import ObstacleField
 from planner.problem import Problem, SearchTree
 from planner.trajectory import Arc, Line, Trajectory
 
 __all__ = ["Options", "solve"]
 
-#: Turning arcs tighter than this [m] are treated as impossible rather than as corners.
-MIN_TURN_RADIUS = 1e-4
+#: Turning arcs tighter than this (in the unit frame: 1e-4 m in a 20 m world) are treated
+#: as impossible rather than as corners.
+MIN_TURN_RADIUS = 1e-5
 
 
 @dataclass(frozen=True, slots=True)
@@ -37,14 +40,17 @@ class Options:
         obstacle is too close for it.
     max_nodes : int
         Size bound of the tree of paths; branches beyond it are dropped.
+    time_limit : float or None
+        Bound [s] on the planning time; the best path found by then is returned.
     """
 
     turn_radius: float = 0.3
     max_nodes: int = 20_000
+    time_limit: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "turn_radius", positive_float(self.turn_radius, "turn_radius"))
-        count_at_least(self.max_nodes, 2, "max_nodes")
+        checked_budget_options(self)
 
 
 def turn_onto(field, line_start, goal, obstacle: int, side: int, turn_radius: float):
@@ -144,4 +150,7 @@ def _avoid(
 
 def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, SearchTree]:
     """Shortest path in the shortest-distance tree of paths; None when no branch arrives."""
-    return grow_tree(problem, partial(_avoid, turn_radius=options.turn_radius), options.max_nodes)
+    budget = Budget.of(options)
+    field = ObstacleField(problem)
+    avoid = partial(_avoid, turn_radius=options.turn_radius / field.frame.scale)
+    return grow_tree(field, avoid, budget)

@@ -10,7 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from planner._branching import Origin, TreeBuilder, grow_tree, tangent_branch
-from planner._checks import count_at_least
+from planner.budget import Budget, checked_budget_options
+from planner.obstacles import ObstacleField
 from planner.problem import Problem, SearchTree
 from planner.trajectory import Trajectory
 
@@ -25,12 +26,15 @@ class Options:
     ----------
     max_nodes : int
         Size bound of the tree of paths; branches beyond it are dropped.
+    time_limit : float or None
+        Bound [s] on the planning time; the best path found by then is returned.
     """
 
     max_nodes: int = 20_000
+    time_limit: float | None = None
 
     def __post_init__(self) -> None:
-        count_at_least(self.max_nodes, 2, "max_nodes")
+        checked_budget_options(self)
 
 
 def _avoid(
@@ -41,4 +45,4 @@ def _avoid(
 
 def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, SearchTree]:
     """Shortest path in the paper's tangent visibility tree; None when no branch arrives."""
-    return grow_tree(problem, _avoid, options.max_nodes)
+    return grow_tree(ObstacleField(problem), _avoid, Budget.of(options))
