@@ -14,6 +14,7 @@ from dataclasses import fields, is_dataclass
 from typing import Any
 
 from planner import exact, shortest_distance, tangent_graph
+from planner.check import check_trajectory
 from planner.dda import DDAPath, dda
 from planner.errors import (
     InvalidProblemError,
@@ -40,6 +41,7 @@ __all__ = [
     "SearchTree",
     "Trajectory",
     "UnknownMethodError",
+    "check_trajectory",
     "dda",
     "method_options",
     "plan",

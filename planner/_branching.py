@@ -260,7 +260,7 @@ def tangent_branch(
         sweep = float(field.sweep_between(origin.angle, departure, origin.side))
         if sweep > field.free_sweep(origin.circle, origin.angle, origin.side) + 1e-12:
             return False
-        if field.boundary_blocked([origin.circle], [departure])[0]:
+        if field.point_blocked(origin.circle, departure):
             return False
         prefix = [field.arc(origin.circle, origin.angle, origin.side * sweep)]
     else:
@@ -270,7 +270,7 @@ def tangent_branch(
             return False
         prefix = []
     arrival = field.angle_of(obstacle, p2)
-    if field.boundary_blocked([obstacle], [arrival])[0]:
+    if field.point_blocked(obstacle, arrival):
         if field.outside_box(p2):
             return False
         neighbour = _containing_neighbour(field, obstacle, p2)

@@ -45,10 +45,10 @@ class Budget:
 
     def out_of_time(self) -> bool:
         """True once the time limit is reached (and from then on)."""
-        if not self._timed_out and self._deadline is not None:
-            if time.perf_counter() >= self._deadline:
-                self._timed_out = True
-                self.cut = f"time_limit {self.time_limit:g} s reached"
+        deadline = self._deadline
+        if not self._timed_out and deadline is not None and time.perf_counter() >= deadline:
+            self._timed_out = True
+            self.cut = f"time_limit {self.time_limit:g} s reached"
         return self._timed_out
 
     def full(self, nodes: int) -> bool:

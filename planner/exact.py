@@ -82,10 +82,11 @@ LOCAL_DISKS = 8
 SHADOW_DISKS = (24, 96, 384)
 
 
-def _shadows_cover(center, radius: float, side: int, centers, radii) -> bool:
+def _shadows_cover(center, radius: float, side: int, centers, radii, blocked) -> bool:
     """True if every tangent ray leaving the circle (`center`, `radius`) on `side` (a
     point when radius is 0) enters one of the disks `centers`, `radii` (already shrunk by
-    the tolerance).
+    the tolerance), or leaves from a point of the circle that is `blocked` (intervals
+    ``(start, width)`` of ray directions [rad]).
 
     The ray leaving in direction theta starts at ``center - side * radius * n(theta)``
     (n the left normal); it enters disk k when the disk's centre lies ahead of it and its
@@ -98,10 +99,10 @@ def _shadows_cover(center, radius: float, side: int, centers, radii) -> bool:
     lo = np.clip((-radii - side * radius) / safe, -1.0, 1.0)
     hi = np.clip((radii - side * radius) / safe, -1.0, 1.0)
     keep = (d > 0) & (hi > lo)
-    if not keep.any():
+    begin = np.concatenate([np.mod(phi[keep] - np.arcsin(hi[keep]), TAU), blocked[0] % TAU])
+    end = begin + np.concatenate([np.arcsin(hi[keep]) - np.arcsin(lo[keep]), blocked[1]])
+    if not len(begin):
         return False
-    begin = np.mod(phi[keep] - np.arcsin(hi[keep]), TAU)
-    end = begin + (np.arcsin(hi[keep]) - np.arcsin(lo[keep]))
     order = np.argsort(begin)
     begin = np.concatenate([begin[order], begin[order] + TAU])
     end = np.concatenate([end[order], end[order] + TAU])
@@ -163,17 +164,28 @@ class _Search:
         return bool(fan.circles[row] < 0)
 
     def _sight(self, center, radius: float, side: int, origin: int) -> float:
-        """How long a free tangent leaving (`center`, `radius`) on `side` can be at most."""
+        """How long a free tangent leaving (`center`, `radius`) on `side` can be at most:
+        the distance within which the nearest disks shadow every direction (a ray enters
+        a disk no further than its centre's distance), or inf."""
+        # A tangent leaving from a blocked point of the circle is never taken.
+        blocked = self.field.blocked_arcs(origin) if origin >= 0 else (np.empty(0),) * 2
+        blocked = (blocked[0] + side * 0.5 * math.pi, blocked[1])
         for count in SHADOW_DISKS:
-            k = min(count, self.n)
+            k = min(count + 1, self.n)
             dist, idx = self.kdtree.query(center, k=k)
-            idx = np.atleast_1d(idx)
-            near = idx[idx != origin]
-            if _shadows_cover(
-                center, radius, side, self.field.disks.centers[near], self.shrunk[near]
-            ):
-                ahead = np.atleast_1d(dist)[idx != origin] + self.field.disks.radii[near]
-                return float(ahead.max())
+            keep = np.atleast_1d(idx) != origin
+            dist, idx = np.atleast_1d(dist)[keep], np.atleast_1d(idx)[keep]
+            centers, shrunk = self.field.disks.centers[idx], self.shrunk[idx]
+            if len(idx) and _shadows_cover(center, radius, side, centers, shrunk, blocked):
+                # The fewest nearest disks that still shadow everything, by bisection.
+                lo, hi = 1, len(idx)
+                while lo < hi:
+                    mid = (lo + hi) // 2
+                    if _shadows_cover(center, radius, side, centers[:mid], shrunk[:mid], blocked):
+                        hi = mid
+                    else:
+                        lo = mid + 1
+                return float(dist[lo - 1])
             if k == self.n:
                 break
         return math.inf

@@ -25,6 +25,7 @@ __all__ = [
     "free_sweep",
     "segment_distances",
     "segments_enter_disks",
+    "tangent_points",
     "tangent_segment",
     "walk_reaches",
     "wrap_angle",
@@ -214,7 +215,7 @@ def tangent_segment(c1, r1, s1, c2, r2, s2, tol: float = CONTACT_TOL):
     safe = np.where(dist > 0, dist, 1.0)
     k = offset / safe
     # A point on the circle (as a start or goal may be) has one tangent: the point itself.
-    point_on_circle = ((r1 == 0) | (r2 == 0)) & (np.abs(k) <= 1.0 + 1e-9)
+    point_on_circle = ((r1 == 0) | (r2 == 0)) & (np.abs(offset) <= dist + tol)
     valid = (dist > 0) & ((np.abs(k) < 1.0) | point_on_circle)
     # Inner tangents of touching disks degenerate to the touching point: treat as a wall.
     inner = (s1 != s2) & (r1 > 0) & (r2 > 0)
@@ -228,6 +229,31 @@ def tangent_segment(c1, r1, s1, c2, r2, s2, tol: float = CONTACT_TOL):
     normal = np.stack([nx, ny], axis=-1)
     p1 = c1 - (s1 * r1)[..., None] * normal
     p2 = c2 - (s2 * r2)[..., None] * normal
+    return p1, p2, valid
+
+
+def tangent_points(c1, r1: float, s1: int, c2, r2: float, s2: int, tol: float = CONTACT_TOL):
+    """`tangent_segment` for one tangent, in plain floats: the branching methods ask for
+    thousands one at a time, where numpy's per-call cost would dominate.
+
+    Returns ``(p1, p2, valid)`` with `p1`, `p2` arrays of shape (2,).
+    """
+    dx, dy = float(c2[0]) - float(c1[0]), float(c2[1]) - float(c1[1])
+    dist = math.hypot(dx, dy)
+    offset = s2 * r2 - s1 * r1
+    if dist == 0:
+        return np.asarray(c1, dtype=float), np.asarray(c2, dtype=float), False
+    k = offset / dist
+    on_circle = (r1 == 0 or r2 == 0) and abs(offset) <= dist + tol
+    valid = abs(k) < 1.0 or on_circle
+    if s1 != s2 and r1 > 0 and r2 > 0 and dist <= r1 + r2 + tol:
+        valid = False
+    k = min(max(k, -1.0), 1.0)
+    m = math.sqrt(1.0 - k * k)
+    ux, uy = dx / dist, dy / dist
+    nx, ny = k * ux - m * uy, k * uy + m * ux
+    p1 = np.array([c1[0] - s1 * r1 * nx, c1[1] - s1 * r1 * ny], dtype=float)
+    p2 = np.array([c2[0] - s2 * r2 * nx, c2[1] - s2 * r2 * ny], dtype=float)
     return p1, p2, valid
 
 

@@ -23,7 +23,7 @@ from planner.geometry import (
     covered_arcs,
     segment_distances,
     segment_entry,
-    tangent_segment,
+    tangent_points,
     walk_reaches,
 )
 from planner.problem import Problem
@@ -168,6 +168,7 @@ class ObstacleField:
     __slots__ = (
         "_ax",
         "_ay",
+        "_bitangents",
         "_cos_inner",
         "_first",
         "_half",
@@ -202,6 +203,8 @@ class ObstacleField:
         centers, radii = _merged(self.frame.to_frame(raw.centers), inflated / scale, DUPLICATE_TOL)
         self.disks = DiskSet.of_arrays(centers, radii)
         self._intervals()
+        # The branching methods ask for the same bitangents from many points of a circle.
+        self._bitangents: dict[tuple[int, int, int, int], tuple] = {}
 
     def _intervals(self) -> None:
         tol = self.tol
@@ -288,6 +291,20 @@ class ObstacleField:
         (or beyond a wall) by more than the tolerance."""
         angles = np.asarray(angles, dtype=float)
         return self.directions_blocked(circles, np.cos(angles), np.sin(angles))
+
+    def blocked_arcs(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """The arcs of circle `i` inside a neighbour (or beyond a wall) by more than the
+        tolerance: (start angles, widths) [rad]."""
+        span = slice(self._first[i], self._first[i + 1])
+        inner = self._inner_half[span]
+        keep = inner > 0
+        return (self._mid[span] - inner)[keep], 2.0 * inner[keep]
+
+    def point_blocked(self, i: int, angle: float) -> bool:
+        """`boundary_blocked` for one point: at `angle` on circle `i`."""
+        span = slice(self._first[i], self._first[i + 1])
+        dot = math.cos(angle) * self._ax[span] + math.sin(angle) * self._ay[span]
+        return bool((dot > self._cos_inner[span]).any())
 
     def directions_blocked(self, circles, ux, uy) -> np.ndarray:
         """`boundary_blocked` for points given by their unit directions from the centre."""
@@ -435,7 +452,7 @@ class ObstacleField:
 
         None when the tangent does not exist (target inside the circle).
         """
-        p1, _, ok = tangent_segment(self.center(i), self.radius(i), side, target, 0.0, 1, self.tol)
+        p1, _, ok = tangent_points(self.center(i), self.radius(i), side, target, 0.0, 1, self.tol)
         if not ok:
             return None
         departure = self.angle_of(i, p1)
@@ -448,12 +465,18 @@ class ObstacleField:
 
     def tangent_from_point(self, point, j: int, side: int):
         """Tangent from `point` to circle `j`, arriving on `side`: (arrival point, ok)."""
-        _, p2, ok = tangent_segment(point, 0.0, 1, self.center(j), self.radius(j), side, self.tol)
+        _, p2, ok = tangent_points(point, 0.0, 1, self.center(j), self.radius(j), side, self.tol)
         return p2, bool(ok)
 
     def bitangent(self, i: int, side_i: int, j: int, side_j: int):
         """Tangent leaving circle `i` on `side_i` and reaching `j` on `side_j`."""
-        p1, p2, ok = tangent_segment(
+        key = (i, side_i, j, side_j)
+        if key not in self._bitangents:
+            self._bitangents[key] = self._bitangent(i, side_i, j, side_j)
+        return self._bitangents[key]
+
+    def _bitangent(self, i: int, side_i: int, j: int, side_j: int):
+        p1, p2, ok = tangent_points(
             self.center(i), self.radius(i), side_i, self.center(j), self.radius(j), side_j, self.tol
         )
         return p1, p2, bool(ok)

@@ -128,7 +128,7 @@ def _turn_branch(
         blocker = field.arc_blocker(turn, touching=obstacle)
         return any([retry(blocker, blocker_side) for blocker_side in (1, -1)])
     arrival = field.angle_of(obstacle, turn.end)
-    if field.boundary_blocked([obstacle], [arrival])[0]:
+    if field.point_blocked(obstacle, arrival):
         return False
     notch = notch_blocker(field, obstacle, side, arrival, builder.goal)
     if notch >= 0:
