@@ -79,7 +79,7 @@ class _Fan:
 LOCAL_DISKS = 8
 
 #: How many of the nearest disks `_sight` tries, in turn, to shadow every direction.
-SHADOW_DISKS = (24, 96, 384)
+SHADOW_DISKS = (8, 16, 32, 64, 128)
 
 
 def _shadows_cover(center, radius: float, side: int, centers, radii, blocked) -> bool:
@@ -170,23 +170,15 @@ class _Search:
         # A tangent leaving from a blocked point of the circle is never taken.
         blocked = self.field.blocked_arcs(origin) if origin >= 0 else (np.empty(0),) * 2
         blocked = (blocked[0] + side * 0.5 * math.pi, blocked[1])
+        k = min(SHADOW_DISKS[-1] + 1, self.n)
+        dist, idx = self.kdtree.query(center, k=k)
+        keep = np.atleast_1d(idx) != origin
+        dist, idx = np.atleast_1d(dist)[keep], np.atleast_1d(idx)[keep]
+        centers, shrunk = self.field.disks.centers[idx], self.shrunk[idx]
         for count in SHADOW_DISKS:
-            k = min(count + 1, self.n)
-            dist, idx = self.kdtree.query(center, k=k)
-            keep = np.atleast_1d(idx) != origin
-            dist, idx = np.atleast_1d(dist)[keep], np.atleast_1d(idx)[keep]
-            centers, shrunk = self.field.disks.centers[idx], self.shrunk[idx]
-            if len(idx) and _shadows_cover(center, radius, side, centers, shrunk, blocked):
-                # The fewest nearest disks that still shadow everything, by bisection.
-                lo, hi = 1, len(idx)
-                while lo < hi:
-                    mid = (lo + hi) // 2
-                    if _shadows_cover(center, radius, side, centers[:mid], shrunk[:mid], blocked):
-                        hi = mid
-                    else:
-                        lo = mid + 1
-                return float(dist[lo - 1])
-            if k == self.n:
+            if _shadows_cover(center, radius, side, centers[:count], shrunk[:count], blocked):
+                return float(dist[min(count, len(dist)) - 1])
+            if count >= len(dist):
                 break
         return math.inf
 
