@@ -15,7 +15,7 @@ __all__ = ["SEARCH_SHARE", "Budget", "checked_budget_options"]
 
 #: Share of the time limit the search itself may use; the rest is left for building the
 #: tree and the trajectory from what was found.
-SEARCH_SHARE = 0.9
+SEARCH_SHARE = 0.8
 
 
 def checked_budget_options(options: Any) -> None:

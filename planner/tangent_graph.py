@@ -45,4 +45,5 @@ def _avoid(
 
 def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, SearchTree]:
     """Shortest path in the paper's tangent visibility tree; None when no branch arrives."""
-    return grow_tree(ObstacleField(problem), _avoid, Budget.of(options))
+    budget = Budget.of(options)
+    return grow_tree(ObstacleField(problem), _avoid, budget)

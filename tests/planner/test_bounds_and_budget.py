@@ -1,0 +1,218 @@
+"""Field bounds (every method keeps its path inside the walls), the hard budget on every
+method (time_limit, max_nodes, and the plan's `cut`), and `check_trajectory` on analytic
+cases."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from planner import (
+    METHODS,
+    Arc,
+    Disk,
+    InvalidProblemError,
+    Line,
+    PlannerError,
+    Problem,
+    Trajectory,
+    check_trajectory,
+    plan,
+)
+
+disk = st.builds(Disk, st.tuples(st.floats(-4.0, 4.0), st.floats(-2.0, 2.0)), st.floats(0.1, 0.8))
+
+
+@st.composite
+def bounded_problems(draw):
+    """Disks in a field whose walls may cut through some of them."""
+    disks = tuple(draw(st.lists(disk, max_size=8)))
+    inflation = draw(st.floats(0.0, 0.2))
+    half_width, half_height = draw(st.floats(2.5, 5.0)), draw(st.floats(1.0, 2.5))
+    bounds = (-half_width, -half_height, half_width, half_height)
+    inner = st.tuples(
+        st.floats(-half_width + inflation, half_width - inflation),
+        st.floats(-half_height + inflation, half_height - inflation),
+    )
+    start, goal = draw(inner), draw(inner)
+    assume(math.dist(start, goal) > 1e-3)
+    try:
+        return Problem(start, goal, disks, inflation, bounds=bounds)
+    except InvalidProblemError:
+        assume(False)
+
+
+def leaves_bounds(problem, trajectory) -> list[str]:
+    return [p for p in check_trajectory(problem, trajectory, 1e-6) if "field bounds" in p]
+
+
+@settings(max_examples=40, deadline=None)
+@given(problem=bounded_problems())
+def test_every_method_keeps_inside_the_bounds_and_exact_is_shortest(problem):
+    exact = plan(problem, "exact")
+    for method in METHODS:
+        result = plan(problem, method)
+        if not result.found:
+            continue
+        assert exact.found, f"{method} found a path where exact found none"
+        assert check_trajectory(problem, result.trajectory, 1e-6) == []
+        assert exact.length <= result.length + 1e-9
+
+
+def corridor(obstacles) -> Problem:
+    """A 10 x 2.6 m corridor with the robot's centre kept 0.2 m off its walls."""
+    return Problem((0.5, 1.3), (9.5, 1.3), obstacles, 0.2, bounds=(0.0, 0.0, 10.0, 2.6))
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_corridor_with_obstacles_is_planned_inside_it(method):
+    problem = corridor(
+        (Disk((3.0, 1.5), 0.6), Disk((5.5, 0.4), 0.5), Disk((7.5, 2.3), 0.6), Disk((5.5, 2.6), 0.4))
+    )
+    result = plan(problem, method)
+    assert result.found
+    assert leaves_bounds(problem, result.trajectory) == []
+    assert check_trajectory(problem, result.trajectory, 1e-6) == []
+    assert plan(problem, "exact").length <= result.length + 1e-9
+    # Without the walls the way round the first obstacle is free on both sides; with them
+    # the path is never shorter.
+    unbounded = Problem(problem.start, problem.goal, problem.obstacles, problem.inflation)
+    assert plan(unbounded, "exact").length <= result.length + 1e-9
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_disk_crossing_a_wall_seals_the_gap_to_it(method):
+    # The disk across the corridor's lower wall and the one near its upper wall leave only
+    # a gap above; with the walls away the short way would be below.
+    obstacles = (Disk((5.0, -0.3), 1.2), Disk((5.0, 2.6), 0.5))
+    sealed = corridor(obstacles)
+    result = plan(sealed, method)
+    assert result.found and leaves_bounds(sealed, result.trajectory) == []
+    below = [s for s in result.trajectory.sample(0.05)[:, 1] if s < 0.2 - 1e-6]
+    assert below == []
+    blocked = corridor((Disk((5.0, -0.3), 1.2), Disk((5.0, 2.6), 1.4)))
+    assert not plan(blocked, method).found
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field", "message"),
+    [
+        ({"bounds": (0, 0, 1, 1), "inflation": 0.5}, "bounds", "leave no room"),
+        ({"bounds": (0, 0, math.nan, 1)}, "bounds", "must be finite"),
+        ({"bounds": (0, 0, 1)}, "bounds", "expected"),
+        ({"bounds": (0.0, -1.0, 10.0, 1.0), "start": (-0.5, 0.0)}, "start", "beyond the field"),
+        ({"bounds": (-1.0, -1.0, 10.0, 1.0), "goal": (5.0, 0.95), "inflation": 0.1}, "goal", ""),
+    ],
+)
+def test_bad_bounds_and_endpoints_outside_them_are_refused_naming_the_field(kwargs, field, message):
+    arguments = {"start": (0.5, 0.0), "goal": (5.0, 0.0), "obstacles": (), **kwargs}
+    with pytest.raises(InvalidProblemError, match=message) as caught:
+        Problem(**arguments)
+    assert caught.value.field == field
+
+
+def tangle() -> Problem:
+    """Rings of touching disks around the goal with one gap each: a deep search."""
+    disks = []
+    for k, ring_radius in enumerate(np.arange(1.0, 6.0, 0.5)):
+        count = int(2 * math.pi * ring_radius / 0.3)
+        for i in range(count):
+            angle = 2 * math.pi * i / count + k
+            if i != 0:
+                disks.append(
+                    Disk((ring_radius * math.cos(angle), ring_radius * math.sin(angle)), 0.1)
+                )
+    return Problem((7.0, 0.0), (0.0, 0.0), tuple(disks), 0.05)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_max_nodes_bounds_every_tree_and_the_plan_says_so(method):
+    result = plan(tangle(), method, max_nodes=5)
+    assert result.tree.nodes <= 5
+    assert result.cut == "max_nodes 5 reached"
+    document = result.to_json()
+    assert document["cut"] == "max_nodes 5 reached" and "truncated" in document["tree"]
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_search_that_completes_is_not_cut(method):
+    result = plan(Problem((0, 0), (4, 0), (Disk((2, 0), 0.5),), 0.1), method)
+    assert result.found and result.cut is None and result.to_json()["cut"] is None
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_time_limit_is_a_hard_bound(method):
+    limit = 0.05
+    full = plan(tangle(), method)
+    result = plan(tangle(), method, time_limit=limit)
+    if full.plan_time <= limit:
+        pytest.skip("this machine plans the tangle within the limit")
+    assert result.cut == f"time_limit {limit:g} s reached"
+    assert result.plan_time <= 1.1 * limit
+    if result.found:
+        assert result.length >= full.length - 1e-9
+
+
+@pytest.mark.parametrize("value", [0, -1.0, math.nan, "1"])
+def test_a_bad_time_limit_is_refused(value):
+    with pytest.raises(PlannerError, match="time_limit"):
+        plan(Problem((0, 0), (1, 0)), "exact", time_limit=value)
+
+
+# ---- check_trajectory -------------------------------------------------------------------
+
+
+def test_a_clean_path_has_no_problems():
+    problem = Problem((-2, 0), (2, 0), (Disk((0, 0), 0.9),), 0.1)
+    result = plan(problem, "exact")
+    assert check_trajectory(problem, result.trajectory, 1e-9) == []
+
+
+def test_each_kind_of_problem_is_reported_with_its_size():
+    problem = Problem((0, 0), (4, 0), (Disk((2, 0), 0.5),), 0.1, bounds=(-1, -1, 5, 1))
+    # Starts 0.1 m off, runs to 0.1 m from the disk's centre (0.5 m into its inflated
+    # radius 0.6), turns up and leaves the bounds shrunk by 0.1 m by 0.2 m, ends 0.5 m
+    # short of the goal.
+    path = Trajectory(
+        [Line((0, 0.1), (2, 0.1)), Line((2, 0.1), (2, 1.1)), Line((2, 1.1), (3.5, 0.0))]
+    )
+    turn = math.pi / 2 + math.atan2(1.1, 1.5)
+    expected = [
+        "starts at [0, 0.1], 0.1 m from the start [0, 0]",
+        "ends 0.5 m from the goal, beyond the tolerance 0.05 m",
+        "segment 0 (line) enters obstacles[0] by 0.5 m",
+        "segment 1 (line) enters obstacles[0] by 0.5 m",
+        "segment 1 (line) leaves the field bounds by 0.2 m",
+        "segment 2 (line) leaves the field bounds by 0.2 m",
+        f"corner of {math.pi / 2:.3g} rad between segments 0 and 1",
+        f"corner of {turn:.3g} rad between segments 1 and 2",
+    ]
+    assert check_trajectory(problem, path, 0.05) == expected
+    assert check_trajectory(problem, path, 0.6) == expected[:1] + expected[2:]
+
+
+def test_corners_may_be_allowed_but_gaps_never():
+    problem = Problem((0, 0), (2, 2))
+    cornered = Trajectory([Line((0, 0), (2, 0)), Line((2, 0), (2, 2))])
+    assert check_trajectory(problem, cornered, 1e-6) == [
+        f"corner of {math.pi / 2:.3g} rad between segments 0 and 1"
+    ]
+    assert check_trajectory(problem, cornered, 1e-6, allow_corners=True) == []
+    gapped = Trajectory([Line((0, 0), (2, 0)), Line((2, 0.01), (2, 2))])
+    assert check_trajectory(problem, gapped, 1e-6, allow_corners=True) == [
+        "gap of 0.01 m between segments 0 and 1"
+    ]
+
+
+def test_an_arc_is_checked_exactly_not_by_samples():
+    # A half circle of radius 1 around (1, 0) from the start to the goal; a disk of
+    # inflated radius 0.5 at (1, 1.4) is entered by exactly 0.1 m at the arc's top.
+    problem = Problem((0, 0), (2, 0), (Disk((1, 1.4), 0.4),), 0.1, bounds=(-1, -1, 3, 1.05))
+    arc = Trajectory([Arc((1, 0), 1.0, math.pi, -math.pi)])
+    found = check_trajectory(problem, arc, 1e-6)
+    assert found == [
+        "segment 0 (arc) enters obstacles[0] by 0.1 m",
+        "segment 0 (arc) leaves the field bounds by 0.05 m",
+    ]
