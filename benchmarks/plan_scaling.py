@@ -21,6 +21,7 @@ Examples
     python benchmarks/plan_scaling.py
     python benchmarks/plan_scaling.py --sizes 10 30 --repeats 5 --seed 3
     python benchmarks/plan_scaling.py --no-epf --sizes 100 300 1000 3000
+    python benchmarks/plan_scaling.py --no-epf --methods exact --repeats 1 --sizes 10000 100000
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ import math
 import statistics
 import sys
 import time
+import tracemalloc
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -46,10 +48,13 @@ CLEARANCE_TOL = 1e-6
 #: Relative tolerance of length comparisons.
 LENGTH_RTOL = 1e-7
 
-#: (kind, size, limit [s]) targets for `exact`; kind None means every kind.
-TARGETS: tuple[tuple[str | None, int, float], ...] = (
-    ("overlapping", 300, 0.1),
-    (None, 1000, 2.0),
+#: (kind, size, limit [s], peak memory limit [MB] or None) targets for `exact`; kind None
+#: means every kind.
+TARGETS: tuple[tuple[str | None, int, float, float | None], ...] = (
+    ("overlapping", 300, 0.1, None),
+    (None, 1000, 2.0, None),
+    (None, 10_000, 5.0, 1024.0),
+    (None, 100_000, 120.0, 4096.0),
 )
 
 
@@ -97,6 +102,19 @@ class Row:
     world: World
     methods: dict[str, MethodResult] = field(default_factory=dict)
     epf: EpfResult | None = None
+    exact_peak_mb: float = math.nan
+
+
+def exact_peak_mb(world: World) -> float:
+    """Peak memory [MB] that numpy and Python allocate while `exact` plans `world`, in a run
+    of its own (tracemalloc slows the run, so it is not one of the timed ones)."""
+    problem = world.problem()
+    tracemalloc.start()
+    try:
+        plan(problem, "exact")
+        return tracemalloc.get_traced_memory()[1] / 2**20
+    finally:
+        tracemalloc.stop()
 
 
 def min_clearance(points: np.ndarray, world: World) -> float:
@@ -251,12 +269,14 @@ def fmt_ratio(ratio: float) -> str:
     return f"{ratio:.0f}x" if ratio >= 100 else f"{ratio:.1f}x"
 
 
-def header(epf_label: str) -> list[str]:
-    top = f"{'world':<11} {'disks':>5}"
-    sub = " " * WORLD_W
-    for method in METHODS:
+def header(epf_label: str, methods) -> list[str]:
+    top = f"{'world':<11} {'disks':>6}"
+    sub = " " * (WORLD_W + 1)
+    for method in methods:
         top += f" | {method:^{METHOD_W}}"
         sub += f" | {'ms':>8} {'length':>8} {'nodes':>6}"
+    top += f" | {'exact':>7}"
+    sub += f" | {'peak MB':>7}"
     top += f" | {epf_label:^{EPF_W}}"
     sub += (
         f" | {'prep s':>7} {'query ms':>8} {'length':>8} {'tot/ex':>8} {'qry/ex':>7}"
@@ -266,11 +286,11 @@ def header(epf_label: str) -> list[str]:
 
 
 def row_line(row: Row) -> str:
-    line = f"{row.world.kind:<11} {row.world.size:>5}"
-    for method in METHODS:
-        r = row.methods[method]
+    line = f"{row.world.kind:<11} {row.world.size:>6}"
+    for r in row.methods.values():
         length = f"{r.length:.3f}" if r.found else "no path"
         line += f" | {fmt_ms(r.time):>8} {length:>8} {r.nodes:>6}"
+    line += f" | {row.exact_peak_mb:>7.1f}"
     epf, exact = row.epf, row.methods.get("exact")
     if epf is None or epf.status in ("skipped", "not run", "error"):
         text = epf.message if epf is not None else ""
@@ -362,17 +382,23 @@ def checks(row: Row) -> list[str]:
 
 def target_lines(rows: list[Row]) -> list[str]:
     lines = []
-    for kind, size, limit in TARGETS:
+    for kind, size, limit, memory in TARGETS:
         kinds = [kind] if kind else list(KINDS)
         for k in kinds:
             label = f"exact, {k} {size} disks <= {fmt_ms(limit)} ms"
+            if memory is not None:
+                label += f", <= {memory:.0f} MB"
             match = [r for r in rows if r.world.kind == k and r.world.size == size]
             if not match:
-                lines.append(f"  {label:<44} not measured (size or kind not run)")
+                lines.append(f"  {label:<56} not measured (size or kind not run)")
                 continue
             measured = match[0].methods["exact"].time
-            verdict = "PASS" if measured <= limit else "FAIL"
-            lines.append(f"  {label:<44} {verdict}  measured {fmt_ms(measured)} ms")
+            peak = match[0].exact_peak_mb
+            ok = measured <= limit and (memory is None or peak <= memory)
+            verdict = "PASS" if ok else "FAIL"
+            lines.append(
+                f"  {label:<56} {verdict}  measured {fmt_ms(measured)} ms, {peak:.0f} MB peak"
+            )
     return lines
 
 
@@ -398,6 +424,13 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument(
         "--kinds", nargs="+", choices=KINDS, default=list(KINDS), help="kinds of world"
     )
+    parser.add_argument(
+        "--methods",
+        nargs="+",
+        choices=METHODS,
+        default=list(METHODS),
+        help="methods to run (exact always runs); the paper's two are slow beyond 3000 disks",
+    )
     parser.add_argument("--no-epf", action="store_true", help="do not run extremitypathfinder")
     parser.add_argument(
         "--epf-max",
@@ -406,6 +439,7 @@ def parse_args(argv=None) -> argparse.Namespace:
         help="largest disk count extremitypathfinder is run on (it is slow)",
     )
     args = parser.parse_args(argv)
+    args.methods = [m for m in METHODS if m in args.methods or m == "exact"]
     if args.repeats < 1:
         parser.error("--repeats must be >= 1")
     if any(n < 0 for n in args.sizes):
@@ -440,7 +474,7 @@ def main(argv=None) -> int:
         f"worlds random_world(kind, n, seed={args.seed})"
     )
     epf_label = f"extremitypathfinder {epf_version}, {SIDES}-gons".strip()
-    for line in header(epf_label):
+    for line in header(epf_label, args.methods):
         out(line)
 
     rows: list[Row] = []
@@ -454,12 +488,14 @@ def main(argv=None) -> int:
                 continue
             log(f"[{kind} n={n}] field {world.field[2]:.1f} m square, seed {args.seed}")
             row = Row(world)
-            for method in METHODS:
+            for method in args.methods:
                 r = run_method(world, method, args.repeats)
                 row.methods[method] = r
                 what = f"{r.length:.3f} m" if r.found else "no path"
                 spread = f"{fmt_ms(min(r.times))}..{fmt_ms(max(r.times))}"
                 log(f"    {method}: {fmt_ms(r.time)} ms ({spread}), {what}, {r.nodes} nodes")
+            row.exact_peak_mb = exact_peak_mb(world)
+            log(f"    exact: {row.exact_peak_mb:.1f} MB peak")
             if args.no_epf:
                 row.epf = EpfResult("not run", "not run (--no-epf)")
             elif not epf_available:
@@ -482,7 +518,9 @@ def main(argv=None) -> int:
 
     out()
     out("Columns: ms = planning time [ms] (Plan.plan_time); length = path length [m];")
-    out("nodes = nodes of the searched tree. extremitypathfinder: each inflated disk as a")
+    out("nodes = nodes of the searched tree; exact peak MB = peak of what Python and numpy")
+    out("allocate while exact plans (tracemalloc, one untimed run). extremitypathfinder: each")
+    out("inflated disk as a")
     out(f"{SIDES}-gon circumscribed about it, overlapping polygons merged (shapely), inside a")
     out("far rectangle; prep s = store() including prepare(), one run; query ms = median of")
     out(f"{args.repeats} find_shortest_path(); tot/ex = (prep + query) / exact, qry/ex = query /")

@@ -79,7 +79,11 @@ class _Fan:
 LOCAL_DISKS = 8
 
 #: How many of the nearest disks `_sight` tries, in turn, to shadow every direction.
-SHADOW_DISKS = (8, 16, 32, 64, 128)
+SHADOW_DISKS = (12, 48, 192)
+
+#: In worlds of fewer disks than this, a fan to every disk costs less than finding which
+#: ones are in sight.
+SIGHT_FROM_DISKS = 1000
 
 
 def _shadows_cover(center, radius: float, side: int, centers, radii, blocked) -> bool:
@@ -170,21 +174,22 @@ class _Search:
         # A tangent leaving from a blocked point of the circle is never taken.
         blocked = self.field.blocked_arcs(origin) if origin >= 0 else (np.empty(0),) * 2
         blocked = (blocked[0] + side * 0.5 * math.pi, blocked[1])
-        k = min(SHADOW_DISKS[-1] + 1, self.n)
-        dist, idx = self.kdtree.query(center, k=k)
-        keep = np.atleast_1d(idx) != origin
-        dist, idx = np.atleast_1d(dist)[keep], np.atleast_1d(idx)[keep]
-        centers, shrunk = self.field.disks.centers[idx], self.shrunk[idx]
         for count in SHADOW_DISKS:
-            if _shadows_cover(center, radius, side, centers[:count], shrunk[:count], blocked):
-                return float(dist[min(count, len(dist)) - 1])
-            if count >= len(dist):
+            k = min(count + 1, self.n)
+            dist, idx = self.kdtree.query(center, k=k)
+            keep = np.atleast_1d(idx) != origin
+            dist, idx = np.atleast_1d(dist)[keep], np.atleast_1d(idx)[keep]
+            centers, shrunk = self.field.disks.centers[idx], self.shrunk[idx]
+            if _shadows_cover(center, radius, side, centers, shrunk, blocked):
+                return float(dist[-1])
+            if k == self.n:
                 break
         return math.inf
 
     def _targets(self, center, radius: float, side: int, origin: int) -> np.ndarray:
         """The live circles a tangent from here could reach free: both sides each."""
-        sight = self._sight(center, radius, side, origin) if self.n else math.inf
+        full = self.n <= SIGHT_FROM_DISKS
+        sight = math.inf if full else self._sight(center, radius, side, origin)
         if math.isfinite(sight):
             near = self.field.disks.near(center, sight + radius)
             circles = near[self.field.alive[near]]
