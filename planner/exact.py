@@ -79,18 +79,19 @@ class _Fan:
 LOCAL_DISKS = 8
 
 #: How many of the nearest disks `_sight` tries, in turn, to shadow every direction.
-SHADOW_DISKS = (12, 48, 192)
+SHADOW_DISKS = (40, 160)
 
 #: In worlds of fewer disks than this, a fan to every disk costs less than finding which
 #: ones are in sight.
 SIGHT_FROM_DISKS = 1000
 
 
-def _shadows_cover(center, radius: float, side: int, centers, radii, blocked) -> bool:
-    """True if every tangent ray leaving the circle (`center`, `radius`) on `side` (a
-    point when radius is 0) enters one of the disks `centers`, `radii` (already shrunk by
-    the tolerance), or leaves from a point of the circle that is `blocked` (intervals
-    ``(start, width)`` of ray directions [rad]).
+def _shadow_gaps(center, radius: float, side: int, centers, radii, blocked):
+    """The directions [rad] in which a tangent ray leaving the circle (`center`, `radius`)
+    on `side` (a point when radius is 0) enters none of the disks `centers`, `radii`
+    (already shrunk by the tolerance) and does not leave from a point of the circle that is
+    `blocked` (intervals ``(start, width)`` of ray directions): (starts, ends), empty when
+    every direction is shadowed.
 
     The ray leaving in direction theta starts at ``center - side * radius * n(theta)``
     (n the left normal); it enters disk k when the disk's centre lies ahead of it and its
@@ -106,14 +107,26 @@ def _shadows_cover(center, radius: float, side: int, centers, radii, blocked) ->
     begin = np.concatenate([np.mod(phi[keep] - np.arcsin(hi[keep]), TAU), blocked[0] % TAU])
     end = begin + np.concatenate([np.arcsin(hi[keep]) - np.arcsin(lo[keep]), blocked[1]])
     if not len(begin):
-        return False
+        return np.array([0.0]), np.array([TAU])
     order = np.argsort(begin)
     begin = np.concatenate([begin[order], begin[order] + TAU])
     end = np.concatenate([end[order], end[order] + TAU])
     reach = np.maximum.accumulate(end)
     count = int(np.searchsorted(begin, begin[0] + TAU, side="right"))
+    # A gap of zero width counts: the ray along it grazes two disks at most.
     gaps = begin[1:count] > reach[: count - 1] - 1e-12
-    return not gaps.any() and reach[count - 1] >= begin[0] + TAU
+    return reach[: count - 1][gaps] - 1e-12, begin[1:count][gaps]
+
+
+def _in_gaps(phi, width, gaps) -> np.ndarray:
+    """Which directions ``phi ± width`` [rad] meet one of the intervals `gaps`."""
+    starts, ends = gaps
+    low = (phi - width)[:, None]
+    high = (phi + width)[:, None]
+    hit = np.zeros(len(phi), dtype=bool)
+    for shift in (-TAU, 0.0, TAU, 2 * TAU):
+        hit |= ((low < ends + shift) & (high > starts + shift)).any(axis=1)
+    return hit
 
 
 class _Search:
@@ -167,10 +180,11 @@ class _Search:
         fan, row = self._node(node)
         return bool(fan.circles[row] < 0)
 
-    def _sight(self, center, radius: float, side: int, origin: int) -> float:
-        """How long a free tangent leaving (`center`, `radius`) on `side` can be at most:
+    def _sight(self, center, radius: float, side: int, origin: int):
+        """How long a free tangent leaving (`center`, `radius`) on `side` can be, at most:
         the distance within which the nearest disks shadow every direction (a ray enters
-        a disk no further than its centre's distance), or inf."""
+        a disk no further than its centre's distance), and the directions they leave open
+        (empty when none)."""
         # A tangent leaving from a blocked point of the circle is never taken.
         blocked = self.field.blocked_arcs(origin) if origin >= 0 else (np.empty(0),) * 2
         blocked = (blocked[0] + side * 0.5 * math.pi, blocked[1])
@@ -180,22 +194,38 @@ class _Search:
             keep = np.atleast_1d(idx) != origin
             dist, idx = np.atleast_1d(dist)[keep], np.atleast_1d(idx)[keep]
             centers, shrunk = self.field.disks.centers[idx], self.shrunk[idx]
-            if _shadows_cover(center, radius, side, centers, shrunk, blocked):
-                return float(dist[-1])
-            if k == self.n:
+            gaps = _shadow_gaps(center, radius, side, centers, shrunk, blocked)
+            if not len(gaps[0]) or k == self.n:
                 break
-        return math.inf
+        return (float(dist[-1]) if len(dist) else 0.0), gaps
 
-    def _targets(self, center, radius: float, side: int, origin: int) -> np.ndarray:
-        """The live circles a tangent from here could reach free: both sides each."""
-        full = self.n <= SIGHT_FROM_DISKS
-        sight = math.inf if full else self._sight(center, radius, side, origin)
-        if math.isfinite(sight):
-            near = self.field.disks.near(center, sight + radius)
-            circles = near[self.field.alive[near]]
-        else:
-            circles = self.alive
-        return circles, sight
+    def _targets(self, center, radius: float, side: int, origin: int):
+        """The live circles a tangent from here could reach free (each to be taken on both
+        sides), and whether the goal could be: those within sight, and beyond it those in
+        a direction no near disk shadows."""
+        if self.n <= SIGHT_FROM_DISKS:
+            return self.alive, True
+        sight, gaps = self._sight(center, radius, side, origin)
+        field = self.field
+        near = field.disks.near(center, sight + radius)
+        goal_rel = self.goal - center
+        goal_distance = math.hypot(*goal_rel)
+        goal_seen = goal_distance <= sight + radius
+        if not len(gaps[0]):
+            return near[field.alive[near]], goal_seen
+        # Beyond the sight, a tangent toward circle j leaves within asin((r + r_j) / d_j)
+        # of the direction of its centre.
+        rel = field.disks.centers[self.alive] - center
+        d = np.hypot(rel[:, 0], rel[:, 1])
+        width = np.arcsin(
+            np.clip((radius + field.disks.radii[self.alive]) / np.maximum(d, 1e-300), 0, 1)
+        )
+        far = _in_gaps(np.arctan2(rel[:, 1], rel[:, 0]), width, gaps)
+        circles = np.union1d(near[field.alive[near]], self.alive[far])
+        goal_width = math.asin(min(radius / max(goal_distance, 1e-300), 1.0))
+        goal_angle = np.array([math.atan2(goal_rel[1], goal_rel[0])])
+        goal_seen = goal_seen or bool(_in_gaps(goal_angle, np.array([goal_width]), gaps)[0])
+        return circles, goal_seen
 
     def _locally_clear(self, starts, ends, near_start, near_end) -> np.ndarray:
         """False for tangents that enter one of the disks nearest either end."""
@@ -216,10 +246,9 @@ class _Search:
             c1, r1 = field.center(origin), field.radius(origin)
         else:
             c1, r1 = self.start, 0.0
-        circles, sight = self._targets(c1, r1, side, origin) if n else (self.alive, math.inf)
+        circles, reach_goal = self._targets(c1, r1, side, origin) if n else (self.alive, True)
         if origin >= 0:
             circles = circles[circles != origin]
-        reach_goal = math.dist(c1, self.goal) <= sight + r1
         # Every tangent to both sides of each circle, then the goal (radius 0, circle -1).
         circles = np.repeat(circles, 2)
         sides = np.tile(np.array(SIDES), len(circles) // 2)
