@@ -157,7 +157,7 @@ def test_a_time_limit_is_a_hard_bound(method):
 
 @pytest.mark.parametrize("value", [0, -1.0, math.nan, "1"])
 def test_a_bad_time_limit_is_refused(value):
-    with pytest.raises(PlannerError, match="time_limit"):
+    with pytest.raises(PlannerError, match=r"^time_limit: (must|expected)"):
         plan(Problem((0, 0), (1, 0)), "exact", time_limit=value)
 
 
