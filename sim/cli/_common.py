@@ -7,6 +7,7 @@ import argparse
 import difflib
 import math
 import os
+import sys
 from collections.abc import Callable
 from pathlib import Path
 
@@ -26,6 +27,7 @@ __all__ = [
     "integer_at_least",
     "method_name",
     "number_at_least",
+    "print_warnings",
     "require_path",
 ]
 
@@ -172,6 +174,15 @@ def add_output_argument(
     parser.add_argument(
         flag, type=_output_path(suffix), metavar="FILE", required=required, help=help
     )
+
+
+def print_warnings(command: str, source, warnings) -> None:
+    """Print each of `warnings` once on stderr, as ``testbed COMMAND: warning: SOURCE: ...``.
+
+    `source` names what the warnings are about: a scenario file, or a results file.
+    """
+    for warning in dict.fromkeys(warnings):
+        print(f"testbed {command}: warning: {source}: {warning}", file=sys.stderr)
 
 
 def require_path(scenario: Scenario, plan: planner.Plan) -> None:

@@ -14,6 +14,7 @@ from sim.cli._common import (
     add_scenario_argument,
     integer_at_least,
     method_name,
+    print_warnings,
 )
 from sim.core.output import atomic_write_bytes, atomic_write_text
 from sim.core.scenario import load_scenario
@@ -100,6 +101,8 @@ def run(args: argparse.Namespace) -> ExitCode:
     atomic_write_text(args.out / CSV_NAME, comparison.to_csv())
     atomic_write_bytes(args.out / PNG_NAME, image)
 
+    warnings = (warning for row in comparison.rows for warning in row.warnings)
+    print_warnings("compare", scenario.path, warnings)
     print(comparison.to_markdown(), end="")
     if all(method in comparison.methods for method in PAPER_METHODS):
         print()

@@ -12,6 +12,7 @@ from sim.cli._common import (
     add_method_argument,
     add_output_argument,
     add_scenario_argument,
+    print_warnings,
     require_path,
 )
 from sim.core.output import atomic_write_text
@@ -62,6 +63,9 @@ def run(args: argparse.Namespace) -> ExitCode:
     scenario = load_scenario(args.scenario)
     plan = scenario.plan(args.method)
     require_path(scenario, plan)
+    from sim.core.limits import planned_warnings
+
+    print_warnings("plan", scenario.path, planned_warnings(scenario, plan))
     text = json.dumps(plan_document(scenario, plan), indent=2, allow_nan=False) + "\n"
     if args.out is not None:
         atomic_write_text(args.out, text)

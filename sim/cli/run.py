@@ -5,13 +5,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import sys
 
 from sim.cli._common import (
     ExitCode,
     add_method_argument,
     add_output_argument,
     add_scenario_argument,
+    print_warnings,
 )
 from sim.core.output import atomic_write_text
 from sim.core.scenario import load_scenario
@@ -111,12 +111,6 @@ def summary(result) -> str:
     )
 
 
-def print_warnings(command: str, scenario, warnings) -> None:
-    """Print each of a run's `warnings` once on stderr, naming the command and scenario."""
-    for warning in dict.fromkeys(warnings):
-        print(f"testbed {command}: warning: {scenario.path}: {warning}", file=sys.stderr)
-
-
 def run(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed run``."""
     video = args.video
@@ -141,7 +135,7 @@ def run(args: argparse.Namespace) -> ExitCode:
             raise FailureError(str(err)) from err
         except OSError as err:
             raise OutputError(f"cannot write {video}: {err.strerror or err}") from err
-    print_warnings("run", scenario, result.warnings)
+    print_warnings("run", scenario.path, result.warnings)
     if args.out is not None:
         text = json.dumps(result.to_json(), indent=2, allow_nan=False) + "\n"
         atomic_write_text(args.out, text)

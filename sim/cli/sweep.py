@@ -7,7 +7,14 @@ import argparse
 import os
 
 import planner
-from sim.cli._common import ExitCode, add_output_argument, integer_at_least, method_name
+from sim.cli._common import (
+    ExitCode,
+    add_output_argument,
+    integer_at_least,
+    method_name,
+    print_warnings,
+)
+from sim.core.text import plural
 from sim.errors import FailureError
 from sim.experiments.generate import WorldSpec
 
@@ -195,7 +202,7 @@ def _jobs(args: argparse.Namespace):
 
 def run(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed sweep``."""
-    from sim.experiments.sweep import summary_table, sweep
+    from sim.experiments.sweep import summary_table, sweep, world_of
 
     try:
         report = sweep(
@@ -215,6 +222,13 @@ def run(args: argparse.Namespace) -> ExitCode:
         f"earlier sweep; results in {args.out}"
     )
     print(summary_table(report.summary()), end="")
+    warned = [record for record in report.records if record.get("warnings")]
+    if warned:
+        print_warnings(
+            "sweep", args.out,
+            [f"{plural(len(warned), 'run')} drove with a limit cut, such as "
+             f"{world_of(warned[0])}'s: {warned[0]['warnings'][0]} (see \"warnings\")"],
+        )  # fmt: skip
     if report.errors:
         raise FailureError(
             f"{report.errors} runs raised an error; see the lines with "

@@ -23,10 +23,9 @@ from planner.trajectory import Arc, Trajectory
 from sim.core.controller import (
     Gains,
     Reference,
-    StopAndTurnReference,
     TrackingController,
-    reference_for,
 )
+from sim.core.limits import drive_warnings, scenario_reference
 from sim.core.plan_check import checked_corners
 from sim.core.robot import RobotGeometry, load_robot_geometry
 from sim.core.status import STATUSES, RunStatus
@@ -42,7 +41,6 @@ __all__ = [
     "RunResult",
     "RunStatus",
     "cross_track_errors",
-    "drive_warnings",
     "run",
 ]
 
@@ -370,36 +368,6 @@ def cross_track_errors(trajectory: Trajectory, positions) -> np.ndarray:
     return best
 
 
-def drive_warnings(
-    scenario, geometry: RobotGeometry, reference: Reference, max_time: float
-) -> tuple[str, ...]:
-    """The limits that cut what `scenario` asks of its robot, one sentence each.
-
-    The cruise speed beyond what the wheels allow (with the feedback's headroom), an
-    acceleration beyond what the motors and the wheels' grip allow, and an ideal time beyond
-    `max_time` [s], after which the run times out whatever the robot does.
-    """
-    profile = reference.profile
-    robot = scenario.robot
-    warnings = []
-    if profile.speed_capped:
-        warnings.append(
-            f"robot.speed {robot.speed:g} m/s is beyond what the wheels allow; the robot "
-            f"drives at {profile.cruise_speed:.3g} m/s"
-        )
-    if robot.accel > geometry.max_accel:
-        warnings.append(
-            f"robot.accel {robot.accel:g} m/s² is beyond what the motors and traction allow "
-            f"({geometry.max_accel:.3g} m/s²); the robot lags its reference when speeding up"
-        )
-    if reference.duration > max_time:
-        warnings.append(
-            f"the ideal time {reference.duration:.3f} s is beyond sim.max_time {max_time:g} s; "
-            "the run times out before the reference reaches the goal"
-        )
-    return tuple(warnings)
-
-
 def run(
     scenario,
     method: str | None = None,
@@ -487,23 +455,6 @@ def run(
         result = dataclasses.replace(result, plan_time_s=plan.plan_time)
     return dataclasses.replace(
         result, nav_metric=scenario.nav_metric(result.status, result.arrival_time)
-    )
-
-
-def scenario_reference(
-    scenario, trajectory: Trajectory, geometry: RobotGeometry, *, stop_and_turn: bool = False
-) -> Reference | StopAndTurnReference:
-    """The reference the robot of `scenario` follows along `trajectory`: its DDA points at
-    the scenario's resolution, walked by the speed profile of its speed and acceleration;
-    with `stop_and_turn`, stopping and turning in place at each corner."""
-    return reference_for(
-        trajectory,
-        geometry,
-        speed=scenario.robot.speed,
-        accel=scenario.robot.accel,
-        resolution=scenario.planner.resolution,
-        start_heading=scenario.robot.heading,
-        stop_and_turn=stop_and_turn,
     )
 
 

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import planner
 from planner.trajectory import Trajectory
+from sim.core.limits import planned_warnings
 from sim.core.scenario import Scenario, ScenarioError
 from sim.core.status import STATUSES as RUN_STATUSES
 from sim.core.status import RunStatus
@@ -81,6 +82,9 @@ class ComparisonRow:
         Robot-obstacle contacts in the run; None if not simulated.
     trajectory : planner.Trajectory or None
         The planned path, for drawing; None if no path was found.
+    warnings : tuple of str
+        Limits that cut what the scenario asks of the robot on this path (see
+        `sim.core.limits.drive_warnings`): the run's, or, not simulated, the plan's.
     """
 
     target: int
@@ -96,6 +100,7 @@ class ComparisonRow:
     plan_time: float
     contacts: int | None
     trajectory: Trajectory | None
+    warnings: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -377,10 +382,12 @@ def _row(scenario, problem, number, method, repeats, run) -> ComparisonRow:
     counts = plan.tree.counts()
     status = "planned" if plan.found else RunStatus.NO_PATH.value
     arrival = ideal = contacts = None
+    warnings = planned_warnings(scenario, plan)
     if run is not None:
         result = run(scenario, plan=plan)
         status, arrival, ideal = result.status, result.arrival_time, result.ideal_time
         contacts = len(result.contacts)
+        warnings = result.warnings
     return ComparisonRow(
         target=number,
         position=problem.goal,
@@ -395,6 +402,7 @@ def _row(scenario, problem, number, method, repeats, run) -> ComparisonRow:
         plan_time=plan_time,
         contacts=contacts,
         trajectory=plan.trajectory,
+        warnings=warnings,
     )
 
 
