@@ -11,6 +11,7 @@ import re
 import shlex
 import shutil
 import signal
+import stat
 import subprocess
 import sys
 import time
@@ -406,11 +407,23 @@ def test_out_through_a_symlink_replaces_its_target_and_keeps_the_link(tmp_path):
     assert json.loads(target.read_text()) == {"new": 1}
 
 
-def test_out_to_a_device_is_written_in_place_not_replaced():
-    before = os.stat(os.devnull)
-    atomic_write_bytes(os.devnull, b"ignored")
-    after = os.stat(os.devnull)
+@pytest.fixture
+def null_device(tmp_path) -> Path:
+    """A private null device: a wrong rename replaces it, not the machine's /dev/null."""
+    if os.geteuid() != 0:
+        pytest.skip("making a device node needs root")
+    path = tmp_path / "null"
+    os.mknod(path, 0o666 | stat.S_IFCHR, os.makedev(1, 3))
+    return path
+
+
+def test_out_to_a_device_is_written_in_place_not_replaced(null_device):
+    before = os.stat(null_device)
+    atomic_write_bytes(null_device, b"ignored")
+    after = os.stat(null_device)
+    assert stat.S_ISCHR(after.st_mode)
     assert (after.st_ino, after.st_rdev) == (before.st_ino, before.st_rdev)
+    assert sorted(p.name for p in null_device.parent.iterdir()) == ["null"]
 
 
 def _wait_for_sigterm_handler(pid: int, timeout: float = 30.0) -> None:
