@@ -17,16 +17,8 @@ from sim.core.output import atomic_write_text
 from sim.core.scenario import load_scenario
 from sim.core.status import RunStatus
 from sim.errors import BadInputError, FailureError, OutputError
-from sim.media.video import (
-    CAMERAS,
-    DEFAULT_FPS,
-    DEFAULT_SIZE,
-    RENDERERS,
-    RendererUnavailableError,
-    VideoError,
-    check_video_options,
-    parse_size,
-)
+from sim.media.renderer import RENDERERS, RendererUnavailableError
+from sim.media.video import CAMERAS, VideoError, check_video_options, parse_size
 
 __all__ = ["register", "summary"]
 
@@ -57,23 +49,32 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         parser, "--video", help="also write a video of the run to FILE, .mp4 or .gif"
     )
     parser.add_argument(
-        "--video-size", type=_video_size, default=DEFAULT_SIZE, metavar="WxH",
-        help="video frame size in pixels (default: 640x480; even for MP4)",
+        "--video-size", type=_video_size, default=None, metavar="WxH",
+        help="video frame size in pixels (default: 640 on the field's longer side and the "
+        "other side fitted to the field, 640x480 for --camera follow; even for MP4)",
     )  # fmt: skip
     parser.add_argument(
-        "--fps", type=float, default=DEFAULT_FPS, metavar="N",
-        help="video frames per second of simulated time (default: 30; GIF at most 50)",
+        "--fps", type=float, default=None, metavar="N",
+        help="video frames per second of simulated time (default: 30 for MP4, 20 for GIF; "
+        "GIF at most 50)",
     )  # fmt: skip
     parser.add_argument(
         "--camera", choices=CAMERAS, default="top",
-        help="video camera: 'top' frames the whole scenario from above (default), "
+        help="video camera: 'top' frames the whole field from above (default), "
         "'follow' follows the robot",
     )  # fmt: skip
     parser.add_argument(
         "--renderer", choices=RENDERERS, default="auto",
-        help="video renderer: 'auto' uses PyBullet's EGL plugin if it loads, else "
-        "TinyRenderer (default: auto); the JSON's 'renderer' says which was used",
+        help="video renderer: 'auto' (default) uses PyBullet's EGL plugin on a GPU and "
+        "TinyRenderer on software OpenGL or without the plugin; the summary says which and "
+        "why, the JSON's 'renderer' which",
     )  # fmt: skip
+    parser.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="no progress bar on stderr while the video renders (it is shown only on a "
+        "terminal anyway)",
+    )
     parser.set_defaults(handler=run)
 
 
@@ -84,8 +85,20 @@ def _video_size(text: str) -> tuple[int, int]:
         raise argparse.ArgumentTypeError(str(err)) from None
 
 
-def summary(result) -> str:
-    """One line on a `sim.core.runner.RunResult`."""
+def _times(value: float) -> str:
+    """A real-time factor with two significant digits, as ``0.25x`` or ``12x``.
+
+    >>> _times(0.2498), _times(3.14159), _times(187.6)
+    ('0.25x', '3.1x', '188x')
+    """
+    if value >= 100:
+        return f"{value:.0f}x"
+    return f"{float(f'{value:.2g}'):g}x"
+
+
+def summary(result, video=None) -> str:
+    """One line on a `sim.core.runner.RunResult`, and the `sim.media.video.VideoInfo` of
+    its video if one was made."""
     head = f"{result.scenario}: {result.method} {result.status}"
     if result.status == RunStatus.NO_PATH:
         return f"{head}; nothing simulated"
@@ -100,15 +113,25 @@ def summary(result) -> str:
         else ""
     )
     touched = sorted({contact.obstacle for contact in result.contacts})
-    contacts = f"touched obstacles {touched}" if touched else "no contacts"
-    speed = f" at {result.realtime_factor:.0f}x real time" if result.realtime_factor else ""
+    if touched:
+        contacts = f"touched {'obstacle' if len(touched) == 1 else 'obstacles'} {touched}"
+    else:
+        contacts = "no contacts"
+    speed = f" at {_times(result.realtime_factor)} real time" if result.realtime_factor else ""
     corners = "" if result.corners == "none" else f" ({result.corners} corners)"
-    return (
+    line = (
         f"{head}{timing}; path {result.planned_length:.3f} m{corners}, driven "
         f"{result.driven_length:.3f} m; cross-track max {result.max_cross_track_error * 1e3:.1f}"
         f" mm, rms {result.rms_cross_track_error * 1e3:.1f} mm; {clearance}{contacts}; "
         f"{result.steps} steps{speed}"
     )
+    if video:
+        width, height = video.size
+        line += (
+            f"; video {video.path} ({video.frames} frames, {width}x{height} at "
+            f"{video.fps:g} fps; {video.renderer} renderer: {video.reason})"
+        )
+    return line
 
 
 def print_warnings(command: str, scenario, warnings) -> None:
@@ -127,15 +150,17 @@ def run(args: argparse.Namespace) -> ExitCode:
     scenario = load_scenario(args.scenario)
     from sim.core.runner import run as run_scenario
 
+    info = None
     if video is None:
         result = run_scenario(scenario, args.method)
     else:
         from sim.media.video import record
 
         try:
-            result = record(
+            result, info = record(
                 scenario, video, args.method, size=args.video_size, fps=args.fps,
                 camera=args.camera, renderer=args.renderer,
+                progress=False if args.no_progress else None,
             )  # fmt: skip
         except RendererUnavailableError as err:
             raise FailureError(str(err)) from err
@@ -143,10 +168,10 @@ def run(args: argparse.Namespace) -> ExitCode:
             raise OutputError(f"cannot write {video}: {err.strerror or err}") from err
     print_warnings("run", scenario, result.warnings)
     if args.out is not None:
-        text = json.dumps(result.to_json(), indent=2, allow_nan=False) + "\n"
+        document = result.to_json()
+        document["renderer"] = info.renderer if info is not None else None
+        text = json.dumps(document, indent=2, allow_nan=False) + "\n"
         atomic_write_text(args.out, text)
-    line = summary(result)
-    if video is not None:
-        line += f"; video {video} ({result.renderer} renderer)" if result.renderer else "; no video"
-    print(line)
+    line = summary(result, info)
+    print(line + ("; no video" if video is not None and info is None else ""))
     return _EXIT_CODES[result.status]

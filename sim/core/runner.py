@@ -258,8 +258,6 @@ class RunResult:
         Simulated time per wall-clock time.
     plan_time_s : float or None
         Planning time [s] when `run` planned; None when it was handed the plan.
-    renderer : str or None
-        The renderer of a video made of the run; None without one.
     max_lag : float or None
         Largest distance [m] the robot fell behind the reference, along the reference's
         heading; negative if it was always ahead.
@@ -298,7 +296,6 @@ class RunResult:
     wall_time: float
     realtime_factor: float | None
     plan_time_s: float | None = None
-    renderer: str | None = None
     max_lag: float | None = None
     max_overspeed: float | None = None
     wheel_slip: float | None = None
@@ -335,7 +332,6 @@ class RunResult:
             "wall_time": self.wall_time,
             "realtime_factor": self.realtime_factor,
             "plan_time_s": self.plan_time_s,
-            "renderer": self.renderer,
             "max_lag": self.max_lag,
             "max_overspeed": self.max_overspeed,
             "wheel_slip": self.wheel_slip,

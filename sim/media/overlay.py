@@ -1,0 +1,416 @@
+"""What is drawn over a rendered frame: the ground and grid, the planned path, the driven
+trace, start, goal, walls, contacts, a robot marker that stays visible at any scale, the
+caption (simulated time, outcome), a legend and a scale bar. It draws and decides nothing.
+
+The top camera keeps a header band (caption) and a footer band (legend, scale bar) clear of
+the field; `bands` gives their heights, so that the camera can frame the field between them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.media.camera import Camera
+
+__all__ = [
+    "CONTACT_RGB",
+    "PATH_RGB",
+    "ROBOT_RGB",
+    "TRACE_RGB",
+    "WALL_RGB",
+    "FrameState",
+    "Overlay",
+    "Scene",
+    "bands",
+    "format_time",
+    "grid_step",
+    "ground_image",
+]
+
+#: Colour of the planned path.
+PATH_RGB: tuple[int, int, int] = (226, 24, 190)
+#: Colour of the path the robot has driven so far, a translucent band under the planned path.
+TRACE_RGB: tuple[int, int, int] = (0, 150, 70)
+#: Colour of contact markers and of the outline of a touched obstacle.
+CONTACT_RGB: tuple[int, int, int] = (235, 20, 20)
+#: Colour of the robot marker.
+ROBOT_RGB: tuple[int, int, int] = (20, 60, 200)
+#: Colour of the field's walls.
+WALL_RGB: tuple[int, int, int] = (60, 45, 30)
+_TRACE_ALPHA = 150
+_GOAL_RGB = (240, 140, 0)
+_START_RGB = (70, 70, 70)
+_HEADING_RGB = (255, 255, 255)
+_GROUND_RGB = (238, 238, 232)
+_GRID_RGB = (212, 212, 204)
+_TEXT_RGB = (20, 20, 20)
+_BAND_RGBA = (252, 252, 250, 235)
+_STATUS_RGB = {
+    "arrived": (0, 130, 60),
+    "collided": CONTACT_RGB,
+    "timeout": (200, 110, 0),
+}
+# The robot marker is at least this many pixels across, whatever the scale.
+_MIN_ROBOT_PX = 14
+# Height [m] at which the robot marker is drawn: about the top of the robot.
+_ROBOT_TOP = 0.1
+# Below this frame width or height [px] the footer (legend, scale bar) is left out.
+_MIN_FOOTER_WIDTH = 240
+_MIN_FOOTER_HEIGHT = 140
+
+
+def _font_sizes(width: int, height: int) -> tuple[int, int]:
+    scale = min(width, 2.5 * height) / 640.0
+    return max(9, round(19 * scale)), max(8, round(13 * scale))
+
+
+def _pad(small: int) -> int:
+    return max(2, round(small / 3))
+
+
+def bands(width: int, height: int) -> tuple[int, int]:
+    """Heights [px] of the header (caption) and footer (legend, scale bar) of a frame.
+
+    Examples
+    --------
+    >>> bands(640, 254)
+    (44, 21)
+    """
+    big, small = _font_sizes(width, height)
+    pad = _pad(small)
+    header = big + small + 3 * pad
+    footer = small + 2 * pad if width >= _MIN_FOOTER_WIDTH and height >= _MIN_FOOTER_HEIGHT else 0
+    return header, footer
+
+
+def format_time(seconds: float, fps: float) -> str:
+    """A simulated time [s] with the digits that tell frames at `fps` apart (at least two).
+
+    Examples
+    --------
+    >>> format_time(13.7458, 30.0), format_time(0.125, 120.0)
+    ('13.75 s', '0.125 s')
+    """
+    digits = max(2, math.ceil(math.log10(max(fps, 1.0)) - 1e-9))
+    return f"{seconds:.{digits}f} s"
+
+
+def grid_step(pixels_per_metre: float, minimum_px: float = 40.0) -> float:
+    """The smallest of 0.1, 0.2, 0.5, 1, 2, 5, ... m that is at least `minimum_px` on screen."""
+    for exponent in range(-1, 7):
+        for mantissa in (1.0, 2.0, 5.0):
+            step = mantissa * 10.0**exponent
+            if step * pixels_per_metre >= minimum_px:
+                return step
+    return step
+
+
+def ground_image(camera: Camera, center: tuple[float, float], reach: float, step: float):
+    """A PIL image of the flat ground with a grid every `step` m, out to `reach` m."""
+    from PIL import Image, ImageDraw
+
+    image = Image.new("RGB", (camera.width, camera.height), _GROUND_RGB)
+    draw = ImageDraw.Draw(image)
+    cx, cy = center
+    xs = step * np.arange(math.floor((cx - reach) / step), math.ceil((cx + reach) / step) + 1)
+    ys = step * np.arange(math.floor((cy - reach) / step), math.ceil((cy + reach) / step) + 1)
+    starts = [(x, ys[0]) for x in xs] + [(xs[0], y) for y in ys]
+    ends = [(x, ys[-1]) for x in xs] + [(xs[-1], y) for y in ys]
+    for a, b in camera.segments(starts, ends):
+        draw.line([tuple(a), tuple(b)], fill=_GRID_RGB, width=1)
+    return image
+
+
+def _circle(center, radius: float, z: float = 0.0, count: int = 48) -> np.ndarray:
+    angle = np.linspace(0.0, 2.0 * math.pi, count + 1)
+    return np.column_stack(
+        [
+            center[0] + radius * np.cos(angle),
+            center[1] + radius * np.sin(angle),
+            np.full(count + 1, z),
+        ]
+    )
+
+
+def _font(size: int):
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)
+    except TypeError:  # Pillow without FreeType: a fixed bitmap font
+        return ImageFont.load_default()
+
+
+@dataclass(frozen=True, slots=True)
+class Scene:
+    """What every frame shows that does not change during the run.
+
+    Attributes
+    ----------
+    name : str
+        Scenario name, in the caption.
+    path : numpy.ndarray
+        Points (n, 2) [m] of the planned path.
+    start, goal : tuple of float
+        Start and goal positions (x, y) [m].
+    robot_radius : float
+        Footprint radius [m] of the robot.
+    obstacles : tuple
+        The scenario's obstacles (``center``, ``radius``, ``height``); touched ones are ringed.
+    walls : tuple of float or None
+        The field's walls (xmin, ymin, xmax, ymax) [m], or None for an open field.
+    """
+
+    name: str
+    path: np.ndarray
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    robot_radius: float
+    obstacles: tuple
+    walls: tuple[float, float, float, float] | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class FrameState:
+    """What changes from frame to frame.
+
+    Attributes
+    ----------
+    time : float
+        Simulated time [s] the frame is stamped with.
+    pose : tuple of float
+        Robot pose (x [m], y [m], heading [rad]).
+    trace : numpy.ndarray
+        Positions (k, 2) [m] driven so far.
+    contacts : tuple of sim.core.runner.Contact
+        Contacts seen so far.
+    number : int
+        Frame number, from 0.
+    status : str or None
+        The run's status on its final frames (the outcome is then shown), else None.
+    """
+
+    time: float
+    pose: tuple[float, float, float]
+    trace: np.ndarray
+    contacts: tuple
+    number: int
+    status: str | None = None
+
+
+class Overlay:
+    """Draws a `Scene` and a `FrameState` onto rendered frames of one size.
+
+    Parameters
+    ----------
+    scene : Scene
+        The fixed part of the picture.
+    width, height : int
+        Frame size [px]; line widths and fonts scale with it.
+    fps : float
+        Frame rate [frames/s]: times are printed with the digits it needs.
+    """
+
+    def __init__(self, scene: Scene, width: int, height: int, fps: float) -> None:
+        self.scene = scene
+        self.width, self.height = int(width), int(height)
+        self.fps = float(fps)
+        self.header, self.footer = bands(self.width, self.height)
+        scale = min(self.width, 2.5 * self.height) / 640.0
+        self._path_width = max(2, round(4 * scale))
+        self._trace_width = max(3, round(9 * scale))
+        self._thin = max(1, round(2 * scale))
+        big, small = _font_sizes(self.width, self.height)
+        self._pad = _pad(small)
+        self._big = _font(big)
+        self._small = _font(small)
+
+    def draw(self, image, camera: Camera, state: FrameState) -> np.ndarray:
+        """`image` (a PIL RGB image, changed in place) with everything drawn, as an array."""
+        from PIL import ImageDraw
+
+        draw = ImageDraw.Draw(image, "RGBA")
+        scene = self.scene
+        thin = self._thin
+        if scene.walls is not None:
+            xmin, ymin, xmax, ymax = scene.walls
+            box = [(xmin, ymin), (xmax, ymin), (xmax, ymax), (xmin, ymax), (xmin, ymin)]
+            self._polyline(draw, camera, box, WALL_RGB, thin + 2)
+        for index in sorted({c.obstacle for c in state.contacts}):
+            if 0 <= index < len(scene.obstacles):
+                obstacle = scene.obstacles[index]
+                ring = _circle(obstacle.center, obstacle.radius, obstacle.height)
+                self._polyline(draw, camera, ring, CONTACT_RGB, thin + 1)
+        # The driven trace is a translucent band under the planned path, so both stay visible.
+        if len(state.trace) > 1:
+            band = (*TRACE_RGB, _TRACE_ALPHA)
+            self._polyline(draw, camera, state.trace, band, self._trace_width)
+        self._polyline(draw, camera, scene.path, PATH_RGB, self._path_width)
+        radius = max(scene.robot_radius, 0.05)
+        self._polyline(draw, camera, _circle(scene.start, radius), _START_RGB, thin)
+        self._goal(draw, camera, radius)
+        self._robot(draw, camera, state.pose)
+        dot = max(3.0, self._path_width + 1.0)
+        for contact in state.contacts:
+            u, v = camera.project([contact.point])[0]
+            if math.isfinite(u) and math.isfinite(v):
+                self._dot(draw, (u, v), dot, CONTACT_RGB)
+        self._caption(draw, state)
+        if self.footer:
+            self._footer(draw, camera, state)
+        return np.asarray(image)
+
+    # --- pieces -------------------------------------------------------------------------------
+
+    def _polyline(self, draw, camera: Camera, points, colour, width: int) -> None:
+        for piece in camera.polylines(points):
+            draw.line([tuple(q) for q in piece], fill=colour, width=width)
+
+    def _dot(self, draw, at, radius: float, colour) -> None:
+        u, v = at
+        draw.ellipse(
+            (u - radius, v - radius, u + radius, v + radius),
+            fill=colour, outline=(255, 255, 255), width=max(1, round(radius / 4)),
+        )  # fmt: skip
+
+    def _goal(self, draw, camera: Camera, radius: float) -> None:
+        goal = self.scene.goal
+        self._polyline(draw, camera, _circle(goal, radius), _GOAL_RGB, self._thin + 1)
+        arm = 0.5 * radius
+        for dx, dy in ((arm, 0.0), (0.0, arm)):
+            line = [(goal[0] - dx, goal[1] - dy), (goal[0] + dx, goal[1] + dy)]
+            self._polyline(draw, camera, line, _GOAL_RGB, self._thin + 1)
+
+    def _robot(self, draw, camera: Camera, pose) -> None:
+        """A disc of the footprint, at least `_MIN_ROBOT_PX` across, with a heading wedge."""
+        x, y, heading = pose
+        centre, rim = camera.project([(x, y, _ROBOT_TOP), (x + 1.0, y, _ROBOT_TOP)])
+        if not (np.isfinite(centre).all() and np.isfinite(rim).all()):
+            return
+        footprint = self.scene.robot_radius * float(np.hypot(*(rim - centre)))
+        radius = max(footprint, 0.5 * _MIN_ROBOT_PX)
+        u, v = centre
+        # Seen through the camera, +y points up the image: the heading's row is negated.
+        ahead = camera.project([(x + math.cos(heading), y + math.sin(heading), _ROBOT_TOP)])[0]
+        direction = ahead - centre
+        length = float(np.hypot(*direction))
+        if not math.isfinite(length) or length == 0.0:
+            return
+        dx, dy = direction / length
+        # Filled when the footprint is small; translucent over a rendered robot big enough.
+        alpha = 255 if footprint < _MIN_ROBOT_PX else 110
+        draw.ellipse(
+            (u - radius, v - radius, u + radius, v + radius),
+            fill=(*ROBOT_RGB, alpha), outline=ROBOT_RGB, width=self._thin,
+        )  # fmt: skip
+        tip = (u + 0.95 * radius * dx, v + 0.95 * radius * dy)
+        back = (u - 0.35 * radius * dx, v - 0.35 * radius * dy)
+        side = 0.5 * radius
+        wedge = [
+            tip,
+            (back[0] - side * dy, back[1] + side * dx),
+            (back[0] + side * dy, back[1] - side * dx),
+        ]
+        draw.polygon(wedge, fill=_HEADING_RGB)
+
+    def _caption(self, draw, state: FrameState) -> None:
+        pad = self._pad
+        draw.rectangle((0, 0, self.width, self.header), fill=_BAND_RGBA)
+        draw.text((pad, pad), f"t = {format_time(state.time, self.fps)}", font=self._big,
+                  fill=_TEXT_RGB)  # fmt: skip
+        label = f"{self.scene.name}  frame {state.number}"
+        box = draw.textbbox((0, 0), label, font=self._small)
+        draw.text((self.width - pad - box[2], pad), label, font=self._small, fill=_TEXT_RGB)
+        parts = []
+        if state.status is not None:
+            outcome = f"{state.status} at {format_time(state.time, self.fps)}"
+            parts.append((outcome, _STATUS_RGB.get(state.status, _TEXT_RGB)))
+        if state.contacts:
+            first = min(state.contacts, key=lambda c: c.time)
+            touched = sorted({c.obstacle for c in state.contacts})
+            noun = "obstacle" if len(touched) == 1 else "obstacles"
+            text = f"contact: {noun} {', '.join(map(str, touched))}, first at "
+            parts.append((text + format_time(first.time, self.fps), CONTACT_RGB))
+        left = pad
+        top = self.header - pad - self._small.size
+        for text, colour in parts:
+            draw.text((left, top), text, font=self._small, fill=colour)
+            left += draw.textbbox((0, 0), text, font=self._small)[2] + 3 * pad
+
+    def _footer(self, draw, camera: Camera, state: FrameState) -> None:
+        pad, small = self._pad, self._small.size
+        top = self.height - self.footer
+        draw.rectangle((0, top, self.width, self.height), fill=_BAND_RGBA)
+        middle = top + self.footer / 2
+        left = pad
+        swatch = 1.6 * small
+        entries = [("plan", "line", PATH_RGB), ("trace", "band", (*TRACE_RGB, _TRACE_ALPHA)),
+                   ("start", "ring", _START_RGB), ("goal", "ring", _GOAL_RGB),
+                   ("robot", "robot", ROBOT_RGB), ("contact", "dot", CONTACT_RGB)]  # fmt: skip
+        if self.scene.walls is not None:
+            entries.append(("wall", "line", WALL_RGB))
+        scale_room = self._scale_bar_width(camera, state) + 2 * pad
+        for label, kind, colour in entries:
+            text_width = draw.textbbox((0, 0), label, font=self._small)[2]
+            if left + swatch + pad + text_width > self.width - scale_room:
+                break
+            a, b = (left, middle), (left + swatch, middle)
+            if kind == "line":
+                draw.line([a, b], fill=colour, width=self._path_width)
+            elif kind == "band":
+                draw.line([a, b], fill=colour, width=self._trace_width)
+            elif kind == "ring":
+                r = 0.4 * small
+                centre = left + swatch / 2
+                draw.ellipse((centre - r, middle - r, centre + r, middle + r), outline=colour,
+                             width=self._thin + 1)  # fmt: skip
+            elif kind == "robot":
+                r = 0.45 * small
+                centre = left + swatch / 2
+                draw.ellipse((centre - r, middle - r, centre + r, middle + r), fill=colour)
+                draw.polygon([(centre + 0.9 * r, middle), (centre - 0.3 * r, middle - 0.5 * r),
+                              (centre - 0.3 * r, middle + 0.5 * r)], fill=_HEADING_RGB)  # fmt: skip
+            else:
+                self._dot(draw, (left + swatch / 2, middle), 0.4 * small, colour)
+            draw.text((left + swatch + pad, middle), label, font=self._small, fill=_TEXT_RGB,
+                      anchor="lm")  # fmt: skip
+            left += swatch + 2 * pad + text_width + 2 * pad
+        self._scale_bar(draw, camera, state, middle)
+
+    def _scale_metres(self, camera: Camera, state: FrameState) -> tuple[float, float]:
+        """The scale bar's length [m] and pixels per metre where the robot is."""
+        ppm = camera.pixels_per_metre(state.pose[:2])
+        step = grid_step(ppm, 0.08 * self.width)
+        return step, ppm
+
+    def _scale_bar_width(self, camera: Camera, state: FrameState) -> float:
+        step, ppm = self._scale_metres(camera, state)
+        label = f"{step:g} m"
+        return step * ppm + self._pad + 0.6 * self._small.size * len(label)
+
+    def _scale_bar(self, draw, camera: Camera, state: FrameState, middle: float) -> None:
+        step, ppm = self._scale_metres(camera, state)
+        label = f"{step:g} m"
+        text_width = draw.textbbox((0, 0), label, font=self._small)[2]
+        right = self.width - 2 * self._pad - text_width
+        left = right - step * ppm
+        tick = 0.35 * self._small.size
+        draw.line([(left, middle), (right, middle)], fill=_TEXT_RGB, width=self._thin + 1)
+        for u in (left, right):
+            draw.line([(u, middle - tick), (u, middle + tick)], fill=_TEXT_RGB, width=self._thin)
+        draw.text((right + self._pad, middle), label, font=self._small, fill=_TEXT_RGB,
+                  anchor="lm")  # fmt: skip
+
+
+def scene_walls(walls: Sequence[float] | None) -> tuple[float, float, float, float] | None:
+    """`walls` as a tuple of four floats (xmin, ymin, xmax, ymax) [m], or None."""
+    if walls is None:
+        return None
+    xmin, ymin, xmax, ymax = (float(v) for v in walls)
+    if not (xmin < xmax and ymin < ymax):
+        raise ValueError(f"walls: need xmin < xmax and ymin < ymax, got {tuple(walls)}")
+    return (xmin, ymin, xmax, ymax)
