@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 from pathlib import Path
 
 import planner
@@ -104,7 +103,7 @@ def run(args: argparse.Namespace) -> ExitCode:
     if all(method in comparison.methods for method in PAPER_METHODS):
         print()
         print(findings_markdown(paper_findings(comparison)), end="")
-    print(f"wrote {args.out / CSV_NAME} and {args.out / PNG_NAME}", file=sys.stderr)
+    print(f"wrote {args.out / CSV_NAME} and {args.out / PNG_NAME}")
 
     failed = [row for row in comparison.rows if row.status not in (RunStatus.ARRIVED, "planned")]
     if not failed:

@@ -41,5 +41,6 @@ def run(args: argparse.Namespace) -> ExitCode:
     scenario = load_scenario(args.scenario)
     plan = scenario.plan(args.method)
     atomic_write_bytes(args.out, render_plan(scenario, plan))
+    print(f"wrote {args.out}")
     require_path(scenario, plan)
     return ExitCode.OK

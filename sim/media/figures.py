@@ -11,7 +11,7 @@ import numpy as np
 import planner
 from sim.core.scenario import Scenario
 
-__all__ = ["render_comparison", "render_plan", "segment_points"]
+__all__ = ["plural", "render_comparison", "render_plan", "segment_points"]
 
 
 #: Largest angle [rad] between two drawn points of an arc: under a degree, arcs look round.
@@ -24,6 +24,7 @@ _COLORS = {
     "path": "#d62728",
     "start": "#2ca02c",
     "goal": "#1f1f1f",
+    "wall": "#3c2d1e",
 }
 
 
@@ -35,11 +36,70 @@ def segment_points(segment: planner.Line | planner.Arc) -> np.ndarray:
     return segment.poses(np.linspace(0.0, segment.length, count))[:, :2]
 
 
-def render_plan(scenario: Scenario, plan: planner.Plan, dpi: int = 150) -> bytes:
+def plural(count: int, noun: str) -> str:
+    """``1 path``, ``2 paths``.
+
+    >>> plural(1, "path"), plural(3, "method")
+    ('1 path', '3 methods')
+    """
+    return f"{count} {noun}" if count == 1 else f"{count} {noun}s"
+
+
+def _field_limits(points, disks, walls) -> tuple[float, float, float, float]:
+    """(xmin, ymin, xmax, ymax) [m] of a field's figure: the walls if given, else every point
+    (n, 2) and disk (center, radius), with a margin of 4 % of the larger side."""
+    if walls is not None:
+        xmin, ymin, xmax, ymax = (float(v) for v in walls)
+    else:
+        xy = np.asarray(points, dtype=float).reshape(-1, 2)
+        low, high = xy.min(axis=0), xy.max(axis=0)
+        for center, radius in disks:
+            low = np.minimum(low, np.subtract(center, radius))
+            high = np.maximum(high, np.add(center, radius))
+        (xmin, ymin), (xmax, ymax) = low, high
+    pad = 0.04 * max(xmax - xmin, ymax - ymin, 0.1)
+    return (xmin - pad, ymin - pad, xmax + pad, ymax + pad)
+
+
+def _frame_field(axes, limits, walls) -> None:
+    """Equal-aspect axes whose box is the field: no blank band beside it."""
+    from matplotlib.patches import Rectangle
+
+    xmin, ymin, xmax, ymax = limits
+    axes.set_xlim(xmin, xmax)
+    axes.set_ylim(ymin, ymax)
+    axes.set_aspect("equal", adjustable="box")
+    if walls is not None:
+        wx0, wy0, wx1, wy1 = (float(v) for v in walls)
+        axes.add_patch(
+            Rectangle(
+                (wx0, wy0),
+                wx1 - wx0,
+                wy1 - wy0,
+                fill=False,
+                edgecolor=_COLORS["wall"],
+                lw=2.5,
+                zorder=6,
+                label="wall",
+            )
+        )
+    axes.set_xlabel("x [m]")
+    axes.set_ylabel("y [m]")
+    axes.grid(True, lw=0.3, alpha=0.5)
+
+
+def _aspect(limits) -> float:
+    xmin, ymin, xmax, ymax = limits
+    return (xmax - xmin) / (ymax - ymin)
+
+
+def render_plan(scenario: Scenario, plan: planner.Plan, dpi: int = 150, walls=None) -> bytes:
     """Draw `plan` of `scenario` and return the PNG.
 
     Real obstacles are filled, inflated ones dashed; every edge of the searched tree is a
     thin line, the chosen path is bold, the start (with its heading) and goal are marked.
+    The axes are the field's extent with a small margin, the figure shaped to fit it, and
+    the legend below.
 
     Parameters
     ----------
@@ -48,7 +108,9 @@ def render_plan(scenario: Scenario, plan: planner.Plan, dpi: int = 150) -> bytes
     plan : planner.Plan
         A found plan or one with no path (then only the tree is drawn).
     dpi : int
-        Resolution of the 8 x 6.5 inch figure [dots per inch].
+        Resolution [dots per inch] of the 8 inch wide figure.
+    walls : sequence of float, optional
+        The field's walls (xmin, ymin, xmax, ymax) [m]: drawn, and the axes framed to them.
 
     Returns
     -------
@@ -60,9 +122,17 @@ def render_plan(scenario: Scenario, plan: planner.Plan, dpi: int = 150) -> bytes
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle
 
-    figure = Figure(figsize=(8, 6.5), layout="constrained")
-    axes = figure.add_subplot()
     problem = plan.problem
+    edges = plan.tree.graph.edges(data="segments", default=())
+    tree_lines = [segment_points(s) for _, _, segments in edges for s in segments]
+    points = [problem.start, problem.goal, *(p for line in tree_lines for p in line)]
+    limits = _field_limits(
+        points, [(d.center, d.radius) for d in problem.inflated_obstacles], walls
+    )
+    # 8 inches wide; the height follows the field, plus room for the title and legend.
+    height = float(np.clip(7.3 / _aspect(limits) + 1.8, 3.6, 11.0))
+    figure = Figure(figsize=(8, height), layout="constrained")
+    axes = figure.add_subplot()
 
     real = [Circle(d.center, d.radius) for d in problem.obstacles]
     inflated = [Circle(d.center, d.radius) for d in problem.inflated_obstacles]
@@ -74,9 +144,6 @@ def render_plan(scenario: Scenario, plan: planner.Plan, dpi: int = 150) -> bytes
             inflated, facecolor="none", edgecolor=_COLORS["inflated"], linestyle="--", lw=0.8
         )
     )
-
-    edges = plan.tree.graph.edges(data="segments", default=())
-    tree_lines = [segment_points(s) for _, _, segments in edges for s in segments]
     axes.add_collection(LineCollection(tree_lines, colors=_COLORS["tree"], linewidths=0.7))
     if plan.found:
         path = np.concatenate([segment_points(s) for s in plan.trajectory.segments])
@@ -85,10 +152,8 @@ def render_plan(scenario: Scenario, plan: planner.Plan, dpi: int = 150) -> bytes
     start, goal = np.array(problem.start), np.array(problem.goal)
     axes.plot(*start, "o", color=_COLORS["start"], ms=9, zorder=5)
     axes.plot(*goal, "*", color=_COLORS["goal"], ms=15, zorder=5)
-    axes.autoscale_view()
-    x_low, x_high = axes.get_xlim()
-    y_low, y_high = axes.get_ylim()
-    arrow = 0.06 * max(x_high - x_low, y_high - y_low)
+    _frame_field(axes, limits, walls)
+    arrow = 0.06 * max(limits[2] - limits[0], limits[3] - limits[1])
     heading = scenario.robot.heading
     axes.annotate(
         "",
@@ -98,27 +163,34 @@ def render_plan(scenario: Scenario, plan: planner.Plan, dpi: int = 150) -> bytes
         zorder=5,
     )
 
-    axes.set_aspect("equal", adjustable="datalim")
-    axes.set_xlabel("x [m]")
-    axes.set_ylabel("y [m]")
-    axes.grid(True, lw=0.3, alpha=0.5)
     counts = plan.tree.counts()
     outcome = f"length {plan.length:.3f} m" if plan.found else "no path"
     axes.set_title(
         f"{scenario.name}: {plan.method}, {outcome}\n"
-        f"tree: {counts['paths']} paths, {counts['nodes']} nodes, {counts['edges']} edges; "
-        f"inflation {problem.inflation:.3g} m"
+        f"tree: {plural(counts['paths'], 'path')}, {plural(counts['nodes'], 'node')}, "
+        f"{plural(counts['edges'], 'edge')}; inflation {problem.inflation:.3g} m"
     )
     legend = [
         Line2D([], [], marker="o", ls="none", color=_COLORS["obstacle"], ms=10, label="obstacle"),
         Line2D([], [], ls="--", color=_COLORS["inflated"], lw=0.8, label="inflated obstacle"),
         Line2D([], [], color=_COLORS["tree"], lw=0.7, label="candidate paths"),
-        Line2D([], [], color=_COLORS["path"], lw=2.8, label="chosen path"),
+    ]
+    if plan.found:
+        legend.append(Line2D([], [], color=_COLORS["path"], lw=2.8, label="chosen path"))
+    legend += [
         Line2D([], [], marker="o", ls="none", color=_COLORS["start"], label="start"),
         Line2D([], [], marker="*", ls="none", color=_COLORS["goal"], ms=12, label="goal"),
     ]
-    axes.legend(handles=legend, loc="best", fontsize="small", framealpha=0.9)
+    if walls is not None:
+        legend.append(Line2D([], [], color=_COLORS["wall"], lw=2.5, label="wall"))
+    figure.legend(
+        handles=legend, loc="outside lower center", ncols=min(len(legend), 4),
+        fontsize="small", frameon=False,
+    )  # fmt: skip
+    return _png(figure, dpi)
 
+
+def _png(figure, dpi: int) -> bytes:
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=dpi)
     return buffer.getvalue()
@@ -137,19 +209,28 @@ def _style(method: str) -> dict[str, str]:
     return _METHOD_STYLES.get(method, _FALLBACK_STYLE)
 
 
-def render_comparison(comparison, dpi: int = 130) -> bytes:
+#: Methods whose tree of paths is the paper's (Fig. 8 c, d); `exact` counts A* search
+#: states instead, which are not comparable, and is left out of those panels.
+_TREE_METHODS = ("tangent-graph", "shortest-distance")
+
+
+def render_comparison(comparison, dpi: int = 110, walls=None) -> bytes:
     """Draw `comparison` as the paper's Fig. 8 and return the PNG.
 
-    Left, the field: obstacles, the start, the numbered targets and every method's path.
-    Right, per target: path length, arrival time (ideal time dotted), and the size of the
-    searched tree (start-to-goal paths and nodes), one line or bar per method.
+    The field: obstacles, the start, the numbered targets and every method's path, wider
+    lines under narrower ones so that paths which coincide all show. Then, per target: path
+    length, arrival time (ideal time as a bar mark), and the size of the searched tree
+    (start-to-goal paths and nodes) of the paper's methods; each panel has its own legend.
+    A field wider than about twice its height goes on top, else on the left.
 
     Parameters
     ----------
     comparison : sim.experiments.compare.Comparison
         The rows to draw.
     dpi : int
-        Resolution of the 15 x 8 inch figure [dots per inch].
+        Resolution [dots per inch].
+    walls : sequence of float, optional
+        The field's walls (xmin, ymin, xmax, ymax) [m]: drawn, and the field framed to them.
 
     Returns
     -------
@@ -166,54 +247,75 @@ def render_comparison(comparison, dpi: int = 130) -> bytes:
     targets = comparison.targets
     numbers = np.arange(1, len(targets) + 1)
     labels = [f"T{n}" for n in numbers]
+    inflation = scenario.robot_radius() + scenario.planner.clearance
+    trajectories = {
+        (int(n), m): comparison.row(int(n), m).trajectory for n in numbers for m in methods
+    }
+    points = [scenario.robot.start, *targets]
+    for trajectory in trajectories.values():
+        if trajectory is not None:
+            points.extend(np.concatenate([segment_points(s) for s in trajectory.segments]))
+    disks = [(o.center, o.radius + inflation) for o in scenario.obstacles]
+    limits = _field_limits(points, disks, walls)
+    aspect = _aspect(limits)
 
-    figure = Figure(figsize=(15, 8), layout="constrained")
+    if aspect > 2.0:  # the field across the top, the four measures in a row below
+        field_height = 14.0 / aspect
+        figure = Figure(figsize=(15, field_height + 5.0), layout="constrained")
+        grid = figure.add_gridspec(2, 4, height_ratios=(field_height, 3.6))
+        field = figure.add_subplot(grid[0, :])
+        cells = [grid[1, k] for k in range(4)]
+    else:  # the field on the left over two rows, the measures in a 2 x 2 block
+        field_width = 6.6 * aspect
+        figure = Figure(figsize=(field_width + 9.0, 8.0), layout="constrained")
+        grid = figure.add_gridspec(2, 3, width_ratios=(field_width, 4.2, 4.2))
+        field = figure.add_subplot(grid[:, 0])
+        cells = [grid[0, 1], grid[0, 2], grid[1, 1], grid[1, 2]]
+    length_axes = figure.add_subplot(cells[0])
+    time_axes = figure.add_subplot(cells[1], sharex=length_axes)
+    paths_axes = figure.add_subplot(cells[2], sharex=length_axes)
+    nodes_axes = figure.add_subplot(cells[3], sharex=length_axes)
     figure.suptitle(
-        f"{scenario.name}: {len(methods)} methods to {len(targets)} targets, robot speed "
-        f"{scenario.robot.speed:g} m/s",
+        f"{scenario.name}: {plural(len(methods), 'method')} to "
+        f"{plural(len(targets), 'target')}, robot speed {scenario.robot.speed:g} m/s",
         weight="bold",
     )
-    grid = figure.add_gridspec(2, 3, width_ratios=(1.3, 1, 1))
-    field = figure.add_subplot(grid[:, 0])
-    length_axes = figure.add_subplot(grid[0, 1])
-    time_axes = figure.add_subplot(grid[0, 2], sharex=length_axes)
-    paths_axes = figure.add_subplot(grid[1, 1], sharex=length_axes)
-    nodes_axes = figure.add_subplot(grid[1, 2], sharex=length_axes)
 
-    inflation = scenario.robot_radius() + scenario.planner.clearance
     for obstacle in scenario.obstacles:
         field.add_patch(Circle(obstacle.center, obstacle.radius, color="#8c8c8c", alpha=0.8))
         field.add_patch(
             Circle(
-                obstacle.center,
-                obstacle.radius + inflation,
-                fill=False,
-                edgecolor="#4d4d4d",
-                linestyle="--",
-                lw=0.7,
+                obstacle.center, obstacle.radius + inflation, fill=False, edgecolor="#4d4d4d",
+                linestyle="--", lw=0.7,
             )
-        )
-    for method in methods:
+        )  # fmt: skip
+    for rank, method in enumerate(methods):
         style = _style(method)
+        # The first method widest and lowest: where paths coincide, each shows inside the last.
+        width = 1.3 + 2.0 * (len(methods) - 1 - rank)
         for number in numbers:
-            trajectory = comparison.row(int(number), method).trajectory
+            trajectory = trajectories[(int(number), method)]
             if trajectory is None:
                 continue
-            points = np.concatenate([segment_points(s) for s in trajectory.segments])
-            label = method if number == 1 else None
-            field.plot(*points.T, color=style["color"], ls=style["linestyle"], lw=1.3, label=label)
-    field.plot(*scenario.robot.start, "o", color="#2ca02c", ms=9, zorder=5, label="start")
+            path = np.concatenate([segment_points(s) for s in trajectory.segments])
+            field.plot(
+                *path.T, color=style["color"], ls=style["linestyle"], lw=width, zorder=2 + rank,
+                solid_capstyle="round", label=method if number == 1 else None,
+            )  # fmt: skip
+    field.plot(*scenario.robot.start, "o", color="#2ca02c", ms=9, zorder=9, label="start")
     for number, (x, y) in zip(numbers, targets, strict=True):
-        field.plot(x, y, "*", color="#1f1f1f", ms=13, zorder=5)
+        field.plot(x, y, "*", color="#1f1f1f", ms=13, zorder=9,
+                   label="target" if number == 1 else None)  # fmt: skip
         field.annotate(
-            f"T{number}", (x, y), xytext=(6, 6), textcoords="offset points", weight="bold"
+            f"T{number}",
+            (x, y),
+            xytext=(6, 6),
+            textcoords="offset points",
+            weight="bold",
+            zorder=9,
         )
-    field.set_aspect("equal", adjustable="datalim")
-    field.autoscale_view()
-    field.set_xlabel("x [m]")
-    field.set_ylabel("y [m]")
+    _frame_field(field, limits, walls)
     field.set_title("paths to each target")
-    field.grid(True, lw=0.3, alpha=0.5)
     field.legend(loc="best", fontsize="small", framealpha=0.9)
 
     def values(method: str, attribute: str) -> np.ndarray:
@@ -226,47 +328,45 @@ def render_comparison(comparison, dpi: int = 130) -> bytes:
         if comparison.simulated:
             time_axes.plot(numbers, values(method, "arrival_time"), label=method, **style)
             time_axes.plot(
-                numbers,
-                values(method, "ideal_time"),
-                color=style["color"],
-                marker="_",
-                ms=14,
+                numbers, values(method, "ideal_time"), color=style["color"], marker="_", ms=14,
                 ls="none",
-            )
+            )  # fmt: skip
     length_axes.set_title("(a) path length")
     length_axes.set_ylabel("path length [m]")
+    length_axes.legend(fontsize="small")
     time_axes.set_title("(b) arrival time in the simulation")
     time_axes.set_ylabel("time [s]")
     if comparison.simulated:
         ideal = Line2D([], [], color="#1f1f1f", marker="_", ms=14, ls="none")
-        time_axes.legend([ideal], ["ideal time of the speed profile"], fontsize="small")
+        handles, names = time_axes.get_legend_handles_labels()
+        time_axes.legend([*handles, ideal], [*names, "ideal time"], fontsize="small")
     else:
         time_axes.text(
             0.5, 0.5, "not simulated (--no-sim)", ha="center", va="center",
             transform=time_axes.transAxes,
         )  # fmt: skip
 
-    width = 0.8 / len(methods)
-    for index, method in enumerate(methods):
-        offset = (index - (len(methods) - 1) / 2) * width
+    tree_methods = [m for m in methods if m in _TREE_METHODS]
+    width = 0.8 / max(len(tree_methods), 1)
+    for index, method in enumerate(tree_methods):
+        offset = (index - (len(tree_methods) - 1) / 2) * width
         color = _style(method)["color"]
-        paths_axes.bar(numbers + offset, values(method, "tree_paths"), width, color=color)
-        nodes_axes.bar(
-            numbers + offset, values(method, "tree_nodes"), width, color=color, label=method
-        )
+        for axes, attribute in ((paths_axes, "tree_paths"), (nodes_axes, "tree_nodes")):
+            axes.bar(numbers + offset, values(method, attribute), width, color=color,
+                     label=method)  # fmt: skip
+    left_out = [m for m in methods if m not in _TREE_METHODS]
     paths_axes.set_title("(c) tree of paths: start-to-goal paths")
     paths_axes.set_ylabel("paths")
     nodes_axes.set_title("(d) tree of paths: nodes")
     nodes_axes.set_ylabel("nodes")
-
-    for axes in (length_axes, time_axes, paths_axes, nodes_axes):
-        axes.grid(True, axis="y", lw=0.3, alpha=0.6)
-        axes.set_xticks(numbers, labels)
     for axes in (paths_axes, nodes_axes):
         axes.set_xlabel("target")
         axes.yaxis.set_major_locator(MaxNLocator(integer=True))
-    length_axes.legend(fontsize="small")
-
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=dpi)
-    return buffer.getvalue()
+        if tree_methods:
+            # exact's counts are of its A* search, not a tree of paths: in the CSV only.
+            note = f"not shown: {', '.join(left_out)} (A* search)" if left_out else None
+            axes.legend(fontsize="small", title=note, title_fontsize="x-small")
+    for axes in (length_axes, time_axes, paths_axes, nodes_axes):
+        axes.grid(True, axis="y", lw=0.3, alpha=0.6)
+        axes.set_xticks(numbers, labels)
+    return _png(figure, dpi)

@@ -221,7 +221,7 @@ class Overlay:
         self.fps = float(fps)
         self.header, self.footer = bands(self.width, self.height)
         scale = min(self.width, 2.5 * self.height) / 640.0
-        self._path_width = max(2, round(4 * scale))
+        self._path_width = max(3, round(5 * scale))
         self._trace_width = max(3, round(9 * scale))
         self._thin = max(1, round(2 * scale))
         big, small = _font_sizes(self.width, self.height)
@@ -307,14 +307,15 @@ class Overlay:
             (u - radius, v - radius, u + radius, v + radius),
             fill=(*ROBOT_RGB, alpha), outline=ROBOT_RGB, width=self._thin,
         )  # fmt: skip
-        tip = (u + 0.95 * radius * dx, v + 0.95 * radius * dy)
-        back = (u - 0.35 * radius * dx, v - 0.35 * radius * dy)
-        side = 0.5 * radius
-        wedge = [
-            tip,
-            (back[0] - side * dy, back[1] + side * dx),
-            (back[0] + side * dy, back[1] - side * dx),
-        ]
+
+        # An arrowhead, notched at the back, so that it reads as a direction at 14 px.
+        def at(along: float, across: float) -> tuple[float, float]:
+            return (
+                u + radius * (along * dx - across * dy),
+                v + radius * (along * dy + across * dx),
+            )
+
+        wedge = [at(0.95, 0.0), at(-0.6, 0.45), at(-0.25, 0.0), at(-0.6, -0.45)]
         draw.polygon(wedge, fill=_HEADING_RGB)
 
     def _caption(self, draw, state: FrameState) -> None:
