@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 from pathlib import Path
 
 import planner
@@ -103,7 +104,8 @@ def run(args: argparse.Namespace) -> ExitCode:
     if all(method in comparison.methods for method in PAPER_METHODS):
         print()
         print(findings_markdown(paper_findings(comparison)), end="")
-    print(f"wrote {args.out / CSV_NAME} and {args.out / PNG_NAME}")
+    # stdout is the Markdown, to be redirected into a file: the confirmation goes beside it.
+    print(f"wrote {args.out / CSV_NAME} and {args.out / PNG_NAME}", file=sys.stderr)
 
     failed = [row for row in comparison.rows if row.status not in (RunStatus.ARRIVED, "planned")]
     if not failed:

@@ -11,7 +11,14 @@ import numpy as np
 import planner
 from sim.core.scenario import Scenario
 
-__all__ = ["plural", "render_comparison", "render_plan", "segment_points"]
+__all__ = [
+    "comparison_figure",
+    "plan_figure",
+    "plural",
+    "render_comparison",
+    "render_plan",
+    "segment_points",
+]
 
 
 #: Largest angle [rad] between two drawn points of an arc: under a degree, arcs look round.
@@ -94,7 +101,12 @@ def _aspect(limits) -> float:
 
 
 def render_plan(scenario: Scenario, plan: planner.Plan, dpi: int = 150, walls=None) -> bytes:
-    """Draw `plan` of `scenario` and return the PNG.
+    """Draw `plan` of `scenario` (see `plan_figure`) and return the PNG."""
+    return _png(plan_figure(scenario, plan, walls), dpi)
+
+
+def plan_figure(scenario: Scenario, plan: planner.Plan, walls=None):
+    """The matplotlib figure of `plan` of `scenario`, like the paper's Figs. 5-7.
 
     Real obstacles are filled, inflated ones dashed; every edge of the searched tree is a
     thin line, the chosen path is bold, the start (with its heading) and goal are marked.
@@ -107,15 +119,13 @@ def render_plan(scenario: Scenario, plan: planner.Plan, dpi: int = 150, walls=No
         Where the obstacles, start heading and name come from.
     plan : planner.Plan
         A found plan or one with no path (then only the tree is drawn).
-    dpi : int
-        Resolution [dots per inch] of the 8 inch wide figure.
     walls : sequence of float, optional
         The field's walls (xmin, ymin, xmax, ymax) [m]: drawn, and the axes framed to them.
 
     Returns
     -------
-    bytes
-        The PNG image.
+    matplotlib.figure.Figure
+        8 inches wide, as tall as the field needs.
     """
     from matplotlib.collections import LineCollection, PatchCollection
     from matplotlib.figure import Figure
@@ -187,7 +197,7 @@ def render_plan(scenario: Scenario, plan: planner.Plan, dpi: int = 150, walls=No
         handles=legend, loc="outside lower center", ncols=min(len(legend), 4),
         fontsize="small", frameon=False,
     )  # fmt: skip
-    return _png(figure, dpi)
+    return figure
 
 
 def _png(figure, dpi: int) -> bytes:
@@ -215,7 +225,12 @@ _TREE_METHODS = ("tangent-graph", "shortest-distance")
 
 
 def render_comparison(comparison, dpi: int = 110, walls=None) -> bytes:
-    """Draw `comparison` as the paper's Fig. 8 and return the PNG.
+    """Draw `comparison` (see `comparison_figure`) and return the PNG."""
+    return _png(comparison_figure(comparison, walls), dpi)
+
+
+def comparison_figure(comparison, walls=None):
+    """The matplotlib figure of `comparison`, like the paper's Fig. 8.
 
     The field: obstacles, the start, the numbered targets and every method's path, wider
     lines under narrower ones so that paths which coincide all show. Then, per target: path
@@ -227,15 +242,13 @@ def render_comparison(comparison, dpi: int = 110, walls=None) -> bytes:
     ----------
     comparison : sim.experiments.compare.Comparison
         The rows to draw.
-    dpi : int
-        Resolution [dots per inch].
     walls : sequence of float, optional
         The field's walls (xmin, ymin, xmax, ymax) [m]: drawn, and the field framed to them.
 
     Returns
     -------
-    bytes
-        The PNG image.
+    matplotlib.figure.Figure
+        15 inches wide, or as wide as a field on the left needs.
     """
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
@@ -369,4 +382,4 @@ def render_comparison(comparison, dpi: int = 110, walls=None) -> bytes:
     for axes in (length_axes, time_axes, paths_axes, nodes_axes):
         axes.grid(True, axis="y", lw=0.3, alpha=0.6)
         axes.set_xticks(numbers, labels)
-    return _png(figure, dpi)
+    return figure

@@ -18,6 +18,7 @@ from sim.media.camera import Camera
 
 __all__ = [
     "CONTACT_RGB",
+    "GOAL_RGB",
     "PATH_RGB",
     "ROBOT_RGB",
     "TRACE_RGB",
@@ -39,10 +40,11 @@ TRACE_RGB: tuple[int, int, int] = (0, 150, 70)
 CONTACT_RGB: tuple[int, int, int] = (235, 20, 20)
 #: Colour of the robot marker.
 ROBOT_RGB: tuple[int, int, int] = (20, 60, 200)
+#: Colour of the goal marker.
+GOAL_RGB: tuple[int, int, int] = (240, 140, 0)
 #: Colour of the field's walls.
 WALL_RGB: tuple[int, int, int] = (60, 45, 30)
 _TRACE_ALPHA = 150
-_GOAL_RGB = (240, 140, 0)
 _START_RGB = (70, 70, 70)
 _HEADING_RGB = (255, 255, 255)
 _GROUND_RGB = (238, 238, 232)
@@ -279,11 +281,11 @@ class Overlay:
 
     def _goal(self, draw, camera: Camera, radius: float) -> None:
         goal = self.scene.goal
-        self._polyline(draw, camera, _circle(goal, radius), _GOAL_RGB, self._thin + 1)
+        self._polyline(draw, camera, _circle(goal, radius), GOAL_RGB, self._thin + 1)
         arm = 0.5 * radius
         for dx, dy in ((arm, 0.0), (0.0, arm)):
             line = [(goal[0] - dx, goal[1] - dy), (goal[0] + dx, goal[1] + dy)]
-            self._polyline(draw, camera, line, _GOAL_RGB, self._thin + 1)
+            self._polyline(draw, camera, line, GOAL_RGB, self._thin + 1)
 
     def _robot(self, draw, camera: Camera, pose) -> None:
         """A disc of the footprint, at least `_MIN_ROBOT_PX` across, with a heading wedge."""
@@ -308,14 +310,14 @@ class Overlay:
             fill=(*ROBOT_RGB, alpha), outline=ROBOT_RGB, width=self._thin,
         )  # fmt: skip
 
-        # An arrowhead, notched at the back, so that it reads as a direction at 14 px.
+        # An arrowhead in the front half, notched, so that it reads as a direction at 14 px.
         def at(along: float, across: float) -> tuple[float, float]:
             return (
                 u + radius * (along * dx - across * dy),
                 v + radius * (along * dy + across * dx),
             )
 
-        wedge = [at(0.95, 0.0), at(-0.6, 0.45), at(-0.25, 0.0), at(-0.6, -0.45)]
+        wedge = [at(0.95, 0.0), at(-0.2, 0.62), at(0.1, 0.0), at(-0.2, -0.62)]
         draw.polygon(wedge, fill=_HEADING_RGB)
 
     def _caption(self, draw, state: FrameState) -> None:
@@ -350,7 +352,7 @@ class Overlay:
         left = pad
         swatch = 1.6 * small
         entries = [("plan", "line", PATH_RGB), ("trace", "band", (*TRACE_RGB, _TRACE_ALPHA)),
-                   ("start", "ring", _START_RGB), ("goal", "ring", _GOAL_RGB),
+                   ("start", "ring", _START_RGB), ("goal", "ring", GOAL_RGB),
                    ("robot", "robot", ROBOT_RGB), ("contact", "dot", CONTACT_RGB)]  # fmt: skip
         if self.scene.walls is not None:
             entries.append(("wall", "line", WALL_RGB))

@@ -322,9 +322,11 @@ class VideoWriter:
                 writer.close()
             elif self._gif:
                 first, *rest = self._gif
+                # The palette given: one global colour table, none per frame.
                 first.save(
                     self._pending.temporary, format="GIF", save_all=True, append_images=rest,
                     duration=self._gif_delays(), loop=0, optimize=False,
+                    palette=bytes(first.getpalette()),
                 )  # fmt: skip
                 self._gif = []
         except BaseException:

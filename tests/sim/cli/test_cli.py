@@ -146,7 +146,7 @@ def test_bad_arguments_exit_2_with_one_line(world, capsys):
 @pytest.mark.parametrize("method", planner.METHODS)
 def test_plot_writes_a_png(world, capsys, method):
     assert main(["plot", "world.toml", "--out", "tree.png", "--method", method]) == 0
-    assert capsys.readouterr() == ("", "")
+    assert capsys.readouterr() == ("wrote tree.png\n", "")
     png = (world.parent / "tree.png").read_bytes()
     assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 20_000
     assert sorted(p.name for p in world.parent.iterdir()) == ["tree.png", "world.toml"]

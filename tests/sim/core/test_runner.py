@@ -43,7 +43,7 @@ LENGTH_TOLERANCE = 0.001  # relative
 RESULT_KEYS = {
     "scenario", "method", "status", "arrival_time", "ideal_time", "planned_length",
     "driven_length", "contacts", "min_clearance", "max_cross_track_error",
-    "rms_cross_track_error", "steps", "wall_time", "realtime_factor", "plan_time_s", "renderer",
+    "rms_cross_track_error", "steps", "wall_time", "realtime_factor", "plan_time_s",
     "max_lag", "max_overspeed", "wheel_slip", "cruise_speed", "warnings", "nav_metric",
     "corners", "plan_checked",
 }  # fmt: skip
@@ -237,7 +237,7 @@ def test_the_json_holds_every_result_field():
     document = result.to_json()
     assert set(document) == RESULT_KEYS
     assert document["status"] in STATUSES
-    assert document["plan_time_s"] > 0 and document["renderer"] is None
+    assert document["plan_time_s"] > 0
     assert json.loads(json.dumps(document, allow_nan=False)) == document
 
 
