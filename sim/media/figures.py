@@ -54,7 +54,7 @@ def plural(count: int, noun: str) -> str:
 
 def _field_limits(points, disks, walls) -> tuple[float, float, float, float]:
     """(xmin, ymin, xmax, ymax) [m] of a field's figure: the walls if given, else every point
-    (n, 2) and disk (center, radius), with a margin of 4 % of the larger side."""
+    (n, 2) and disk (center, radius), with a margin of 5 cm and 3 % of each side."""
     if walls is not None:
         xmin, ymin, xmax, ymax = (float(v) for v in walls)
     else:
@@ -64,8 +64,9 @@ def _field_limits(points, disks, walls) -> tuple[float, float, float, float]:
             low = np.minimum(low, np.subtract(center, radius))
             high = np.maximum(high, np.add(center, radius))
         (xmin, ymin), (xmax, ymax) = low, high
-    pad = 0.04 * max(xmax - xmin, ymax - ymin, 0.1)
-    return (xmin - pad, ymin - pad, xmax + pad, ymax + pad)
+    # Per axis: a narrow field keeps a narrow margin along its short side.
+    pad_x, pad_y = 0.05 + 0.03 * (xmax - xmin), 0.05 + 0.03 * (ymax - ymin)
+    return (xmin - pad_x, ymin - pad_y, xmax + pad_x, ymax + pad_y)
 
 
 def _frame_field(axes, limits, walls) -> None:
