@@ -18,7 +18,7 @@ import pytest
 import planner
 from planner import Line, Plan, PlanStatus, SearchTree, Trajectory
 from sim.core.robot import load_robot_geometry
-from sim.core.runner import run
+from sim.core.runner import Contact, run
 from sim.core.scenario import parse_scenario
 from sim.core.world import World
 from sim.media.camera import Camera, follow_camera
@@ -335,6 +335,7 @@ def test_cli_run_writes_a_video_and_names_the_renderer(tmp_path, capsys):
         [
             "run", str(scenario_file), "--video", str(video), "--video-size", "96x72",
             "--fps", "8", "--camera", "follow", "--renderer", "tiny", "--out", str(out),
+            "--no-progress",
         ]
     )  # fmt: skip
     assert code == 1  # timed out
@@ -344,8 +345,22 @@ def test_cli_run_writes_a_video_and_names_the_renderer(tmp_path, capsys):
     assert frames.shape[1:] == (72, 96, 3)
     assert len(frames) == math.floor(data["steps"] / 240.0 * 8 + 1e-9) + 1
     captured = capsys.readouterr()
-    assert "tiny" in captured.out and str(video.name) in captured.out
-    assert "GL_" not in captured.out
+    assert f"video {video} ({len(frames)} frames, 96x72 at 8 fps; tiny renderer: asked for)" in (
+        captured.out
+    )
+    assert "GL_" not in captured.out and captured.err == ""
+
+
+def test_the_summary_prints_the_digits_a_number_needs(scenario, plan):
+    from sim.cli.run import summary
+
+    result = run(scenario, plan=plan)
+    slow = dataclasses.replace(result, realtime_factor=0.2498)
+    assert summary(slow).endswith(f"{result.steps} steps at 0.25x real time")
+    assert summary(dataclasses.replace(result, realtime_factor=3.14159)).endswith(" 3.1x real time")
+    assert summary(dataclasses.replace(result, realtime_factor=187.6)).endswith(" 188x real time")
+    touched = dataclasses.replace(result, contacts=(Contact(0.5, 0, (1.0, 0.2, 0.1)),))
+    assert "touched obstacle [0]" in summary(touched)
 
 
 @pytest.mark.parametrize(
