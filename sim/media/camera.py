@@ -146,6 +146,34 @@ class Camera:
             pieces.append(self._to_pixels(np.array(current)))
         return pieces
 
+    def crop(self, box: Sequence[int]) -> Camera:
+        """The camera that renders only the pixels `box` (left, top, right, bottom) of this
+        one's image, the right and bottom edges excluded: the same view through an off-centre
+        frustum, so its image is that part of this camera's.
+
+        Examples
+        --------
+        >>> camera = top_camera((0.0, 0.0, 4.0, 3.0), 640, 480)
+        >>> part = camera.crop((300, 200, 340, 260))
+        >>> (part.width, part.height), (camera.project([(2.2, 1.7)]) - (300, 200)).round(2)
+        ((40, 60), array([[49.13,  9.87]]))
+        >>> part.project([(2.2, 1.7)]).round(2)
+        array([[49.13,  9.87]])
+        """
+        left, top, right, bottom = (int(v) for v in box)
+        if not (0 <= left < right <= self.width and 0 <= top < bottom <= self.height):
+            raise ValueError(f"box: must lie in the {self.width}x{self.height} image, got {box}")
+        # The box in normalised device coordinates, mapped onto [-1, 1] in clip space.
+        x0, x1 = 2.0 * left / self.width - 1.0, 2.0 * right / self.width - 1.0
+        y0, y1 = 1.0 - 2.0 * bottom / self.height, 1.0 - 2.0 * top / self.height
+        sx, sy = 2.0 / (x1 - x0), 2.0 / (y1 - y0)
+        window = np.array(
+            [[sx, 0, 0, -sx * 0.5 * (x0 + x1)], [0, sy, 0, -sy * 0.5 * (y0 + y1)],
+             [0, 0, 1, 0], [0, 0, 0, 1]]
+        )  # fmt: skip
+        projection = window @ np.asarray(self.projection, dtype=float).reshape(4, 4).T
+        return Camera(right - left, bottom - top, self.view, tuple(projection.T.ravel()))
+
     def pixels_per_metre(self, point=(0.0, 0.0)) -> float:
         """Image scale [px/m] on the ground at `point` (x, y) [m], along x."""
         x, y = point

@@ -230,31 +230,30 @@ class Overlay:
         self._pad = _pad(small)
         self._big = _font(big)
         self._small = _font(small)
+        self._cached = None  # (camera, its layer of what stands still)
 
     def draw(self, image, camera: Camera, state: FrameState) -> np.ndarray:
-        """`image` (a PIL RGB image, changed in place) with everything drawn, as an array."""
+        """`image` (a PIL RGB image, changed in place) with everything drawn, as an array.
+
+        What does not change while the camera stands still (path, start, goal, walls, the
+        bands with legend and scale bar) is drawn once per camera into a transparent layer.
+        """
         from PIL import ImageDraw
 
         draw = ImageDraw.Draw(image, "RGBA")
         scene = self.scene
-        thin = self._thin
-        if scene.walls is not None:
-            xmin, ymin, xmax, ymax = scene.walls
-            box = [(xmin, ymin), (xmax, ymin), (xmax, ymax), (xmin, ymax), (xmin, ymin)]
-            self._polyline(draw, camera, box, WALL_RGB, thin + 2)
         for index in sorted({c.obstacle for c in state.contacts}):
             if 0 <= index < len(scene.obstacles):
                 obstacle = scene.obstacles[index]
                 ring = _circle(obstacle.center, obstacle.radius, obstacle.height)
-                self._polyline(draw, camera, ring, CONTACT_RGB, thin + 1)
+                self._polyline(draw, camera, ring, CONTACT_RGB, self._thin + 1)
         # The driven trace is a translucent band under the planned path, so both stay visible.
         if len(state.trace) > 1:
             band = (*TRACE_RGB, _TRACE_ALPHA)
             self._polyline(draw, camera, state.trace, band, self._trace_width)
-        self._polyline(draw, camera, scene.path, PATH_RGB, self._path_width)
-        radius = max(scene.robot_radius, 0.05)
-        self._polyline(draw, camera, _circle(scene.start, radius), _START_RGB, thin)
-        self._goal(draw, camera, radius)
+        layer = self._layer(camera, state)
+        image.paste(layer, (0, 0), layer)
+        draw = ImageDraw.Draw(image, "RGBA")
         self._robot(draw, camera, state.pose)
         dot = max(3.0, self._path_width + 1.0)
         for contact in state.contacts:
@@ -262,15 +261,35 @@ class Overlay:
             if math.isfinite(u) and math.isfinite(v):
                 self._dot(draw, (u, v), dot, CONTACT_RGB)
         self._caption(draw, state)
+        return np.asarray(image)
+
+    def _layer(self, camera: Camera, state: FrameState):
+        if self._cached is not None and self._cached[0] is camera:
+            return self._cached[1]
+        from PIL import Image, ImageDraw
+
+        layer = Image.new("RGBA", (self.width, self.height), (0, 0, 0, 0))
+        draw = ImageDraw.Draw(layer, "RGBA")
+        scene = self.scene
+        if scene.walls is not None:
+            xmin, ymin, xmax, ymax = scene.walls
+            box = [(xmin, ymin), (xmax, ymin), (xmax, ymax), (xmin, ymax), (xmin, ymin)]
+            self._polyline(draw, camera, box, WALL_RGB, self._thin + 2)
+        self._polyline(draw, camera, scene.path, PATH_RGB, self._path_width)
+        radius = max(scene.robot_radius, 0.05)
+        self._polyline(draw, camera, _circle(scene.start, radius), _START_RGB, self._thin)
+        self._goal(draw, camera, radius)
+        draw.rectangle((0, 0, self.width, self.header), fill=_BAND_RGBA)
         if self.footer:
             self._footer(draw, camera, state)
-        return np.asarray(image)
+        self._cached = (camera, layer)
+        return layer
 
     # --- pieces -------------------------------------------------------------------------------
 
     def _polyline(self, draw, camera: Camera, points, colour, width: int) -> None:
         for piece in camera.polylines(points):
-            draw.line([tuple(q) for q in piece], fill=colour, width=width)
+            draw.line(piece.ravel().tolist(), fill=colour, width=width)
 
     def _dot(self, draw, at, radius: float, colour) -> None:
         u, v = at
@@ -322,7 +341,6 @@ class Overlay:
 
     def _caption(self, draw, state: FrameState) -> None:
         pad = self._pad
-        draw.rectangle((0, 0, self.width, self.header), fill=_BAND_RGBA)
         draw.text((pad, pad), f"t = {format_time(state.time, self.fps)}", font=self._big,
                   fill=_TEXT_RGB)  # fmt: skip
         label = f"{self.scene.name}  frame {state.number}"

@@ -168,6 +168,8 @@ class FrameRenderer:
             self.reason = self._load_egl(renderer)
         self.name = "egl" if self._plugin >= 0 else "tiny"
         self._copies: list[tuple[int, int]] = []
+        # The robot's links and colours, to hide it for a background and show it again.
+        self._robot_colours = [(entry[1], entry[7]) for entry in visuals[self._robot]]
         if self.name == "egl":
             world.add_visuals(obstacle_rgba)
             self._copy_robot(visuals[self._robot])
@@ -257,8 +259,11 @@ class FrameRenderer:
     def render_raw(self, camera: Camera) -> tuple[np.ndarray, np.ndarray]:
         """PyBullet's RGBA image (height, width, 4) uint8 and depth buffer (height, width),
         as ``getCameraImage`` returns them."""
-        p = self._p
         self._sync_copies()
+        return self._camera_image(camera)
+
+    def _camera_image(self, camera: Camera) -> tuple[np.ndarray, np.ndarray]:
+        p = self._p
         call = contextlib.nullcontext() if not self._first else silenced(1)
         with call:
             _, _, rgba, depth, _ = p.getCameraImage(
@@ -273,6 +278,44 @@ class FrameRenderer:
             np.asarray(rgba, dtype=np.uint8).reshape(*shape, 4),
             np.asarray(depth, dtype=np.float32).reshape(shape),
         )
+
+    def robot_box(self, camera: Camera, pad: int = 2) -> tuple[int, int, int, int] | None:
+        """The pixels (left, top, right, bottom) of `camera`'s image the robot can cover: its
+        bounding box's corners projected, `pad` px around; None when it is out of view."""
+        p, client = self._p, self._client
+        links = range(-1, p.getNumJoints(self._robot, physicsClientId=client))
+        boxes = np.array([p.getAABB(self._robot, link, physicsClientId=client) for link in links])
+        low, high = boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)
+        corners = np.array(np.meshgrid(*zip(low, high, strict=True))).reshape(3, -1).T
+        pixels = camera.project(corners)
+        if not np.isfinite(pixels).all():
+            return None
+        left, top = np.floor(pixels.min(axis=0)).astype(int) - pad
+        right, bottom = np.ceil(pixels.max(axis=0)).astype(int) + pad + 1
+        left, top = max(left, 0), max(top, 0)
+        right, bottom = min(right, camera.width), min(bottom, camera.height)
+        if left >= right or top >= bottom:
+            return None
+        return (int(left), int(top), int(right), int(bottom))
+
+    def render_background(self, camera: Camera) -> tuple[np.ndarray, np.ndarray]:
+        """As `render_raw`, with the robot left out: the part of a top view that stands
+        still, for the robot's window (see `Camera.crop`) to be pasted into."""
+        p, client = self._p, self._client
+        if self._copies:
+            for _, body in self._copies:  # out of view, back at the next render_raw
+                p.resetBasePositionAndOrientation(body, (0, 0, -1e3), (0, 0, 0, 1),
+                                                  physicsClientId=client)  # fmt: skip
+            rgba, depth = self._camera_image(camera)
+            return rgba, depth
+        for link, rgba in self._robot_colours:
+            p.changeVisualShape(self._robot, link, rgbaColor=(*rgba[:3], 0.0),
+                                physicsClientId=client)  # fmt: skip
+        try:
+            return self._camera_image(camera)
+        finally:
+            for link, rgba in self._robot_colours:
+                p.changeVisualShape(self._robot, link, rgbaColor=rgba, physicsClientId=client)
 
     def render(self, camera: Camera) -> tuple[np.ndarray, np.ndarray]:
         """The image (height, width, 3) uint8, a copy of its own, and a mask (height,

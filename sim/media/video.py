@@ -42,6 +42,7 @@ __all__ = [
     "CAMERAS",
     "DEFAULT_FPS",
     "DEFAULT_LONG_SIDE",
+    "FOLLOW_SIZE",
     "FORMATS",
     "FramePacer",
     "VideoError",
@@ -173,10 +174,6 @@ def check_video_options(
 # --- framing ------------------------------------------------------------------------------------
 
 
-def _view_bounds(scenario, trajectory, robot_radius: float, walls) -> tuple[float, ...]:
-    return scenario_bounds(scenario, trajectory, robot_radius, walls)
-
-
 def frame_size(
     scenario, trajectory, robot_radius: float, walls: Sequence[float] | None = None
 ) -> tuple[int, int]:
@@ -185,7 +182,7 @@ def frame_size(
     The field's longer side gets `DEFAULT_LONG_SIDE` px and the other side what the field's
     aspect gives it, plus the caption and legend bands: the field fills the frame.
     """
-    bounds = _view_bounds(scenario, trajectory, robot_radius, walls)
+    bounds = scenario_bounds(scenario, trajectory, robot_radius, walls)
     header, footer = bands(DEFAULT_LONG_SIDE, DEFAULT_LONG_SIDE)
     return fitted_size(bounds, DEFAULT_LONG_SIDE, header + footer, _MIN_SIDE)
 
@@ -216,7 +213,7 @@ def overview_camera(
     tallest = max((o.height for o in scenario.obstacles), default=0.0)
     header, footer = bands(width, height)
     return top_camera(
-        _view_bounds(scenario, trajectory, robot_radius, walls), width, height,
+        scenario_bounds(scenario, trajectory, robot_radius, walls), width, height,
         top=max(tallest, 0.3) + 0.5, header=header, footer=footer,
     )  # fmt: skip
 
@@ -372,6 +369,16 @@ class VideoInfo:
     reason: str
 
 
+def _ground_under(raw, ground):
+    """The rendered image `raw` (rgba, depth) with the PIL image `ground` wherever the depth
+    is the far plane."""
+    from PIL import Image
+
+    rgba, depth = raw
+    mask = Image.fromarray((depth >= FAR_DEPTH).view(np.uint8) * np.uint8(255), "L")
+    return Image.composite(ground, Image.fromarray(rgba, "RGBA").convert("RGB"), mask)
+
+
 @dataclass(slots=True)
 class _Frame:
     """A rendered frame waiting for its overlay."""
@@ -462,9 +469,10 @@ class VideoRecorder:
             scenario, trajectory, robot_radius, self.width, self.height, self._walls
         )
         self._ground_center, self._ground_reach = self._top_ground_extent(
-            _view_bounds(scenario, trajectory, robot_radius, self._walls)
+            scenario_bounds(scenario, trajectory, robot_radius, self._walls)
         )
         self._top_ground = None
+        self._top_background = None
         self.pacer = FramePacer(self.fps)
         self._renderer: FrameRenderer | None = None
         self._writer: VideoWriter | None = None
@@ -517,7 +525,11 @@ class VideoRecorder:
         for contact in world.obstacle_contacts():
             self._contacts.append(Contact(t, contact.obstacle, tuple(contact.point)))
         camera = self.camera_for(state.x, state.y)
-        image = self._ground_under(self._renderer.render_raw(camera), camera, (state.x, state.y))
+        if camera is self.top:
+            image = self._top_frame()
+        else:
+            raw = self._renderer.render_raw(camera)
+            image = _ground_under(raw, self._ground_for(camera, (state.x, state.y)))
         frame_state = FrameState(
             time=t, pose=(state.x, state.y, state.heading), trace=np.array(self._trace),
             contacts=tuple(self._contacts), number=self.pacer.due - copies,
@@ -547,14 +559,19 @@ class VideoRecorder:
         if self._bar is not None:
             self._bar.update(round(t - self._bar.n, 6))
 
-    def _ground_under(self, raw, camera: Camera, at: tuple[float, float]):
-        """The rendered image with the ground painted wherever the depth is the far plane."""
-        from PIL import Image
-
-        rgba, depth = raw
-        mask = Image.fromarray((depth >= FAR_DEPTH).view(np.uint8) * np.uint8(255), "L")
-        rendered = Image.fromarray(rgba, "RGBA").convert("RGB")
-        return Image.composite(self._ground_for(camera, at), rendered, mask)
+    def _top_frame(self):
+        """A top view: the still background rendered once, and each frame only the window
+        around the robot rendered anew and pasted in (the rest of the scene stands still)."""
+        ground = self._ground_for(self.top, None)
+        if self._top_background is None:
+            raw = self._renderer.render_background(self.top)
+            self._top_background = _ground_under(raw, ground)
+        image = self._top_background.copy()
+        box = self._renderer.robot_box(self.top)
+        if box is not None:
+            raw = self._renderer.render_raw(self.top.crop(box))
+            image.paste(_ground_under(raw, ground.crop(box)), box[:2])
+        return image
 
     def _ground_for(self, camera: Camera, at: tuple[float, float]):
         if camera is self.top:

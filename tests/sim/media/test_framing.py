@@ -216,3 +216,35 @@ def test_a_tall_field_gets_a_tall_frame():
 
     width, height = frame_size(tall, plan.trajectory, 0.1)
     assert height == 640 and width < 0.6 * height and width % 2 == 0
+
+
+@pytest.mark.parametrize("renderer", ["tiny", "egl"])
+def test_the_robot_s_window_matches_the_full_render(renderer):
+    if renderer == "egl" and probe_egl() is None:
+        pytest.skip("PyBullet's EGL plugin does not load here")
+    scenario = _small()
+    with World(obstacles=scenario.obstacles) as world:
+        world.add_robot(load_robot_geometry(), (0.7, 0.45), 0.4)
+        frames = FrameRenderer(world, renderer)
+        camera = overview_camera(scenario, None, 0.1, 320, 200)
+        background, _ = frames.render_background(camera)
+        full, _ = frames.render_raw(camera)
+        box = frames.robot_box(camera)
+        window, _ = frames.render_raw(camera.crop(box))
+    left, top, right, bottom = box
+    assert window.shape == (bottom - top, right - left, 4)
+
+    def blue(rgb) -> np.ndarray:
+        rgb = rgb[..., :3].astype(int)
+        return (rgb[..., 2] > rgb[..., 0] + 60) & (rgb[..., 2] > rgb[..., 1] + 40)
+
+    # The robot's blue shell is in the window as in the full image, and wholly inside it.
+    assert blue(window).sum() > 20
+    assert blue(full).sum() == blue(full[top:bottom, left:right]).sum()
+    difference = np.abs(window[..., :3].astype(int) - full[top:bottom, left:right, :3])
+    assert (difference.max(axis=-1) > 40).mean() < 0.03
+    # The background leaves the robot out and keeps the rest.
+    assert blue(background).sum() == 0
+    outside = np.ones(full.shape[:2], bool)
+    outside[top:bottom, left:right] = False
+    assert np.abs(background[outside].astype(int) - full[outside]).max() <= 1
