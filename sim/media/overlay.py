@@ -194,6 +194,8 @@ class FrameState:
         Frame number, from 0.
     status : str or None
         The run's status on its final frames (the outcome is then shown), else None.
+    status_time : float or None
+        When the outcome came [s]: the arrival time, or the run's end; None with no status.
     """
 
     time: float
@@ -202,6 +204,7 @@ class FrameState:
     contacts: tuple
     number: int
     status: str | None = None
+    status_time: float | None = None
 
 
 class Overlay:
@@ -348,7 +351,8 @@ class Overlay:
         draw.text((self.width - pad - box[2], pad), label, font=self._small, fill=_TEXT_RGB)
         parts = []
         if state.status is not None:
-            outcome = f"{state.status} at {format_time(state.time, self.fps)}"
+            when = state.time if state.status_time is None else state.status_time
+            outcome = f"{state.status} at {format_time(when, self.fps)}"
             parts.append((outcome, _STATUS_RGB.get(state.status, _TEXT_RGB)))
         if state.contacts:
             first = min(state.contacts, key=lambda c: c.time)

@@ -8,6 +8,10 @@ and the simulated time are projected through the same camera matrices and drawn 
 ffmpeg); GIF is written by Pillow, every frame mapped onto one palette made from the first.
 The file goes through `sim.core.output.PendingFile`: written whole or not at all.
 
+A top view renders the scene without the robot once, and then at each frame only the
+window of pixels the robot can cover (`Camera.crop`), pasted in: everything else stands
+still, and the window is a few hundred pixels where the frame is a few hundred thousand.
+
 The ground is not rendered: the renderers leave it as background (EGL does not show bodies
 made before its plugin loaded, and TinyRenderer's checkered plane costs most of its frame
 time), and a flat ground with a metric grid is painted wherever the depth buffer holds the
@@ -319,10 +323,11 @@ class VideoWriter:
                 writer.close()
             elif self._gif:
                 first, *rest = self._gif
-                # The palette given: one global colour table, none per frame.
+                # The palette given: one global colour table, none per frame. optimize: each
+                # frame stores only what changed, the rest transparent (a fifth of the size).
                 first.save(
                     self._pending.temporary, format="GIF", save_all=True, append_images=rest,
-                    duration=self._gif_delays(), loop=0, optimize=False,
+                    duration=self._gif_delays(), loop=0, optimize=True,
                     palette=bytes(first.getpalette()),
                 )  # fmt: skip
                 self._gif = []
@@ -601,8 +606,9 @@ class VideoRecorder:
     def finish(self, result) -> VideoInfo | None:
         """Write the last frames, and the file whole.
 
-        The final frames show the run's outcome and every contact of `result`, stamped with
-        the time the run ended, and follow to that time: the video has
+        The final frames show the run's outcome (with the arrival time if the robot arrived)
+        and every contact of `result`, stamped with the time the run ended, and follow to
+        that time: the video has
         ``floor(end * fps) + 1`` frames.
 
         Parameters
@@ -629,7 +635,8 @@ class VideoRecorder:
             frame = self._pending
             self._pending = dataclasses.replace(
                 frame, state=dataclasses.replace(
-                    frame.state, time=end, status=result.status,
+                    frame.state, time=end, status=str(result.status),
+                    status_time=end if result.arrival_time is None else result.arrival_time,
                     contacts=tuple(self._contacts) + tuple(result.contacts),
                     number=self.pacer.due - frame.copies,
                 ),

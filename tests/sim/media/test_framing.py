@@ -25,7 +25,6 @@ from sim.media.overlay import (
     WALL_RGB,
     Overlay,
     bands,
-    format_time,
 )
 from sim.media.renderer import FrameRenderer, is_software_gl, probe_egl
 from sim.media.video import overview_camera, record
@@ -150,7 +149,8 @@ def test_the_last_frame_is_stamped_with_the_end_of_the_run(tmp_path, monkeypatch
     assert result.status == "arrived" and len(drawn) == video.frames
     end = result.steps * scenario.sim.timestep
     assert drawn[-1].time == pytest.approx(end) and drawn[-1].status == "arrived"
-    assert format_time(drawn[-1].time, 5.0) == format_time(result.arrival_time, 5.0)
+    # The outcome's time is the arrival, which the last frame's stamp does not precede.
+    assert drawn[-1].status_time == result.arrival_time <= drawn[-1].time
     assert all(state.status is None and state.time <= end for state in drawn[:-1])
     assert [state.number for state in drawn] == list(range(video.frames))
     assert video.frames == math.floor(end * 5.0 + 1e-9) + 1
