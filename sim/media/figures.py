@@ -10,11 +10,11 @@ import numpy as np
 
 import planner
 from sim.core.scenario import Scenario
+from sim.core.text import plural
 
 __all__ = [
     "comparison_figure",
     "plan_figure",
-    "plural",
     "render_comparison",
     "render_plan",
     "segment_points",
@@ -41,15 +41,6 @@ def segment_points(segment: planner.Line | planner.Arc) -> np.ndarray:
         return np.array([segment.start, segment.end])
     count = max(math.ceil(abs(segment.sweep) / _ARC_STEP), 1) + 1
     return segment.poses(np.linspace(0.0, segment.length, count))[:, :2]
-
-
-def plural(count: int, noun: str) -> str:
-    """``1 path``, ``2 paths``.
-
-    >>> plural(1, "path"), plural(3, "method")
-    ('1 path', '3 methods')
-    """
-    return f"{count} {noun}" if count == 1 else f"{count} {noun}s"
 
 
 def _field_limits(points, disks, walls) -> tuple[float, float, float, float]:

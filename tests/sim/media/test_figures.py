@@ -13,7 +13,7 @@ from scipy import ndimage
 
 from sim.core.scenario import load_scenario, parse_scenario
 from sim.experiments.compare import compare
-from sim.media.figures import comparison_figure, plan_figure, plural, segment_points
+from sim.media.figures import comparison_figure, plan_figure, segment_points
 from tests import ROOT
 
 CORRIDOR = ROOT / "examples" / "corridor.toml"
@@ -175,9 +175,3 @@ def test_every_compare_panel_has_its_legend_and_exact_is_not_a_tree(shared):
         # One bar per target, of tangent-graph only.
         assert len(axes.patches) == len(comparison.targets)
     assert figure.get_suptitle().startswith("shared: 2 methods to 2 targets")
-
-
-def test_plural():
-    assert plural(1, "path") == "1 path"
-    assert plural(0, "node") == "0 nodes"
-    assert plural(8674, "path") == "8674 paths"
