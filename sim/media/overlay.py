@@ -356,9 +356,13 @@ class Overlay:
             parts.append((outcome, _STATUS_RGB.get(state.status, _TEXT_RGB)))
         if state.contacts:
             first = min(state.contacts, key=lambda c: c.time)
-            touched = sorted({c.obstacle for c in state.contacts})
-            noun = "obstacle" if len(touched) == 1 else "obstacles"
-            text = f"contact: {noun} {', '.join(map(str, touched))}, first at "
+            # The runner numbers the field's walls below 0.
+            touched = sorted({c.obstacle for c in state.contacts if c.obstacle >= 0})
+            what = [f"{'obstacle' if len(touched) == 1 else 'obstacles'} "
+                    f"{', '.join(map(str, touched))}"] if touched else []  # fmt: skip
+            if any(c.obstacle < 0 for c in state.contacts):
+                what.append("wall")
+            text = f"contact: {' and '.join(what)}, first at "
             parts.append((text + format_time(first.time, self.fps), CONTACT_RGB))
         left = pad
         top = self.header - pad - self._small.size
