@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> ExitCode:
     comparison = compare(
         scenario, args.methods, simulate=not args.no_sim, repeats=args.repeat, progress=True
     )
-    image = render_comparison(comparison)
+    image = render_comparison(comparison, walls=scenario.field.bounds)
     try:
         args.out.mkdir(parents=True, exist_ok=True)
     except OSError as err:

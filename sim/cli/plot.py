@@ -40,7 +40,7 @@ def run(args: argparse.Namespace) -> ExitCode:
 
     scenario = load_scenario(args.scenario)
     plan = scenario.plan(args.method)
-    atomic_write_bytes(args.out, render_plan(scenario, plan))
+    atomic_write_bytes(args.out, render_plan(scenario, plan, walls=scenario.field.bounds))
     print(f"wrote {args.out}")
     require_path(scenario, plan)
     return ExitCode.OK

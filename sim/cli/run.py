@@ -159,7 +159,7 @@ def run(args: argparse.Namespace) -> ExitCode:
         try:
             result, info = record(
                 scenario, video, args.method, size=args.video_size, fps=args.fps,
-                camera=args.camera, renderer=args.renderer,
+                camera=args.camera, renderer=args.renderer, walls=scenario.field.bounds,
                 progress=False if args.no_progress else None,
             )  # fmt: skip
         except RendererUnavailableError as err:
