@@ -3,7 +3,8 @@ against each renderer.
 
 Part 1 renders the paper's shortest-path scene from the ``top`` camera with each renderer
 (PyBullet's EGL plugin when it loads, and TinyRenderer) at 320x240 and 640x480: frames/s of
-``getCameraImage`` alone, and of a whole video frame (render, ground, overlay, encoding).
+``getCameraImage`` of the whole image alone, and of a whole video frame as a run makes it
+(only the robot's window rendered into a still background, ground, overlay, H.264).
 It first prints the OpenGL renderer the EGL plugin reports, which is what ``auto`` decides by.
 
 Part 2 drives whole runs without a video and then with one at the default size (fitted to
