@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> ExitCode:
     comparison = compare(
         scenario, args.methods, simulate=not args.no_sim, repeats=args.repeat, progress=True
     )
-    image = render_comparison(comparison)
+    image = render_comparison(comparison, walls=scenario.field.bounds)
     try:
         args.out.mkdir(parents=True, exist_ok=True)
     except OSError as err:
@@ -107,6 +107,7 @@ def run(args: argparse.Namespace) -> ExitCode:
     if all(method in comparison.methods for method in PAPER_METHODS):
         print()
         print(findings_markdown(paper_findings(comparison)), end="")
+    # stdout is the Markdown, to be redirected into a file: the confirmation goes beside it.
     print(f"wrote {args.out / CSV_NAME} and {args.out / PNG_NAME}", file=sys.stderr)
 
     failed = [row for row in comparison.rows if row.status not in (RunStatus.ARRIVED, "planned")]
