@@ -8,7 +8,7 @@ from sim.core.controller import Reference, StopAndTurnReference, reference_for
 from sim.core.robot import RobotGeometry, load_robot_geometry
 from sim.core.text import plural
 
-__all__ = ["drive_warnings", "planned_warnings", "scenario_reference"]
+__all__ = ["drive_warnings", "planned_reference", "planned_warnings", "scenario_reference"]
 
 
 def scenario_reference(
@@ -63,13 +63,25 @@ def drive_warnings(
     return tuple(warnings)
 
 
-def planned_warnings(scenario, plan: Plan, stop_and_turn: bool | None = None) -> tuple[str, ...]:
-    """The warnings a run of `scenario` along `plan` will give (see `drive_warnings`), known
-    from the plan alone; `stop_and_turn` defaults to whether the path has corners."""
+def planned_reference(
+    scenario, plan: Plan, stop_and_turn: bool | None = None
+) -> tuple[RobotGeometry, Reference | StopAndTurnReference] | None:
+    """The robot of `scenario` and the reference it will follow along `plan`; None without a
+    path. `stop_and_turn` defaults to whether the path has corners."""
     if plan.trajectory is None:
-        return ()
+        return None
     if stop_and_turn is None:
         stop_and_turn = not plan.trajectory.is_g1()
     geometry = load_robot_geometry(scenario.robot.urdf)
     reference = scenario_reference(scenario, plan.trajectory, geometry, stop_and_turn=stop_and_turn)
+    return geometry, reference
+
+
+def planned_warnings(scenario, plan: Plan, stop_and_turn: bool | None = None) -> tuple[str, ...]:
+    """The warnings a run of `scenario` along `plan` will give (see `drive_warnings`), known
+    from the plan alone."""
+    planned = planned_reference(scenario, plan, stop_and_turn)
+    if planned is None:
+        return ()
+    geometry, reference = planned
     return drive_warnings(scenario, geometry, reference, scenario.sim.max_time)

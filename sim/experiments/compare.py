@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import planner
 from planner.trajectory import Trajectory
-from sim.core.limits import planned_warnings
+from sim.core.limits import drive_warnings, planned_reference
 from sim.core.scenario import Scenario, ScenarioError
 from sim.core.status import STATUSES as RUN_STATUSES
 from sim.core.status import RunStatus
@@ -85,6 +85,9 @@ class ComparisonRow:
     warnings : tuple of str
         Limits that cut what the scenario asks of the robot on this path (see
         `sim.core.limits.drive_warnings`): the run's, or, not simulated, the plan's.
+    cruise_speed : float or None
+        The cruise speed [m/s] driven: ``robot.speed``, or less where the wheels cap it;
+        None if no path was found.
     """
 
     target: int
@@ -101,6 +104,7 @@ class ComparisonRow:
     contacts: int | None
     trajectory: Trajectory | None
     warnings: tuple[str, ...] = ()
+    cruise_speed: float | None = None
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -171,6 +175,13 @@ class Comparison:
     methods: tuple[str, ...]
     rows: tuple[ComparisonRow, ...]
     simulated: bool
+
+    @property
+    def cruise_speed(self) -> float:
+        """The cruise speed [m/s] the robot drives: the scenario's, or less where the wheels
+        cap it (the same on every path)."""
+        speeds = [row.cruise_speed for row in self.rows if row.cruise_speed is not None]
+        return min(speeds) if speeds else self.scenario.robot.speed
 
     def row(self, target: int, method: str) -> ComparisonRow:
         """The row of `method` at target number `target` (from 1).
@@ -381,8 +392,13 @@ def _row(scenario, problem, number, method, repeats, run) -> ComparisonRow:
         plan_time = min(plan_time, planner.plan(problem, method, **options).plan_time)
     counts = plan.tree.counts()
     status = "planned" if plan.found else RunStatus.NO_PATH.value
-    arrival = ideal = contacts = None
-    warnings = planned_warnings(scenario, plan)
+    arrival = ideal = contacts = cruise = None
+    warnings: tuple[str, ...] = ()
+    planned = planned_reference(scenario, plan)
+    if planned is not None:
+        geometry, reference = planned
+        warnings = drive_warnings(scenario, geometry, reference, scenario.sim.max_time)
+        cruise = reference.profile.cruise_speed
     if run is not None:
         result = run(scenario, plan=plan)
         status, arrival, ideal = result.status, result.arrival_time, result.ideal_time
@@ -403,6 +419,7 @@ def _row(scenario, problem, number, method, repeats, run) -> ComparisonRow:
         contacts=contacts,
         trajectory=plan.trajectory,
         warnings=warnings,
+        cruise_speed=cruise,
     )
 
 

@@ -221,6 +221,14 @@ def render_comparison(comparison, dpi: int = 110, walls=None) -> bytes:
     return _png(comparison_figure(comparison, walls), dpi)
 
 
+def _speed_text(comparison) -> str:
+    """The speed driven, and the one asked for where the wheels cut it."""
+    driven, asked = comparison.cruise_speed, comparison.scenario.robot.speed
+    if driven < asked:
+        return f"{driven:.3g} m/s (asked {asked:g} m/s, beyond the wheels)"
+    return f"{driven:g} m/s"
+
+
 def comparison_figure(comparison, walls=None):
     """The matplotlib figure of `comparison`, like the paper's Fig. 8.
 
@@ -282,7 +290,7 @@ def comparison_figure(comparison, walls=None):
     nodes_axes = figure.add_subplot(cells[3], sharex=length_axes)
     figure.suptitle(
         f"{scenario.name}: {plural(len(methods), 'method')} to "
-        f"{plural(len(targets), 'target')}, robot speed {scenario.robot.speed:g} m/s",
+        f"{plural(len(targets), 'target')}, robot speed {_speed_text(comparison)}",
         weight="bold",
     )
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from sim.cli import main
 from sim.core.robot import load_robot_geometry
 from tests.conftest import SMALL_SCENARIO
@@ -55,3 +57,16 @@ def test_sweep_counts_the_runs_that_drove_with_a_limit_cut(scenario_file, tmp_pa
     (line,) = _warnings(capsys.readouterr().err)
     assert line.startswith(f"testbed sweep: warning: {out}: 1 run drove with a limit cut")
     assert "robot.speed 5 m/s is beyond" in line
+
+
+def test_the_compare_chart_names_the_speed_driven_not_the_one_asked(scenario_file):
+    from sim.core.scenario import load_scenario
+    from sim.experiments.compare import compare
+    from sim.media.figures import comparison_figure
+
+    path = scenario_file(FAST + '\n[compare]\ntargets = [[2.0, 0.0]]\nmethods = ["exact"]\n')
+    comparison = compare(load_scenario(path), simulate=False)
+    cruise = 0.9 * load_robot_geometry().max_wheel_rim_speed
+    assert comparison.cruise_speed == pytest.approx(cruise)
+    title = comparison_figure(comparison).get_suptitle()
+    assert f"robot speed {cruise:.3g} m/s (asked 5 m/s, beyond the wheels)" in title
