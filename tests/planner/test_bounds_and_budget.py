@@ -103,7 +103,11 @@ def test_a_disk_crossing_a_wall_seals_the_gap_to_it(method):
         ({"bounds": (0, 0, math.nan, 1)}, "bounds", "must be finite"),
         ({"bounds": (0, 0, 1)}, "bounds", "expected"),
         ({"bounds": (0.0, -1.0, 10.0, 1.0), "start": (-0.5, 0.0)}, "start", "beyond the field"),
-        ({"bounds": (-1.0, -1.0, 10.0, 1.0), "goal": (5.0, 0.95), "inflation": 0.1}, "goal", ""),
+        (
+            {"bounds": (-1.0, -1.0, 10.0, 1.0), "goal": (5.0, 0.95), "inflation": 0.1},
+            "goal",
+            "0.05 m beyond the field bounds",
+        ),
     ],
 )
 def test_bad_bounds_and_endpoints_outside_them_are_refused_naming_the_field(kwargs, field, message):
