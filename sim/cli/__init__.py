@@ -1,7 +1,7 @@
 """The ``testbed`` command line: one subcommand per module of this package.
 
-Each command module exposes ``register(subparsers)``, which adds its parser and sets
-``handler``; heavy imports (pybullet, matplotlib) wait inside the handlers.
+Each command module exposes ``register(subparsers)``, which adds its parser with its
+``handle(args)`` as the handler; heavy imports (pybullet, matplotlib) wait inside the handlers.
 """
 
 from __future__ import annotations

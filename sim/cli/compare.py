@@ -81,10 +81,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="plan each target and method N times and report the fastest planning time "
         "(default: 3)",
     )
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=handle)
 
 
-def run(args: argparse.Namespace) -> ExitCode:
+def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed compare``."""
     from sim.experiments.compare import PAPER_METHODS, compare, findings_markdown, paper_findings
     from sim.media.figures import render_comparison

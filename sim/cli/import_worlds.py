@@ -63,14 +63,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--cover-shapes", action="store_true", help="cover boxes and spheres by disks"
     )
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=handle)
 
 
 def _reading(path) -> None:
     print(f"reading {path}", file=sys.stderr)
 
 
-def run(args: argparse.Namespace) -> ExitCode:
+def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed import``."""
     from sim.errors import BadInputError
     from sim.experiments.barn import BarnProtocol

@@ -36,7 +36,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "method", nargs="?", type=method_name, metavar="METHOD", help="describe one method"
     )
     parser.add_argument("--json", action="store_true", help="print the list as JSON")
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=handle)
 
 
 def option_docs(info: MethodInfo) -> dict[str, str]:
@@ -104,7 +104,7 @@ def _options_text(entry: dict[str, Any]) -> str:
     )
 
 
-def run(args: argparse.Namespace) -> ExitCode:
+def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed methods``."""
     names = [args.method] if args.method else list(planner.methods())
     entries = [describe(name) for name in names]

@@ -36,7 +36,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_method_argument(parser)
     parser.add_argument("--json", action="store_true", help="print the plan as JSON")
     add_output_argument(parser, "--out", help="also write the plan's JSON to FILE")
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=handle)
 
 
 def plan_document(scenario: Scenario, plan: planner.Plan) -> dict[str, Any]:
@@ -58,7 +58,7 @@ def summary(scenario: Scenario, plan: planner.Plan) -> str:
     )
 
 
-def run(args: argparse.Namespace) -> ExitCode:
+def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed plan``."""
     scenario = load_scenario(args.scenario)
     plan = scenario.plan(args.method)

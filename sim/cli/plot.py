@@ -31,10 +31,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_scenario_argument(parser)
     add_output_argument(parser, "--out", help="the PNG file to write", required=True, suffix=".png")
     add_method_argument(parser)
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=handle)
 
 
-def run(args: argparse.Namespace) -> ExitCode:
+def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed plot``."""
     from sim.media.figures import render_plan
 

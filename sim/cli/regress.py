@@ -89,14 +89,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="also write the verdicts as JUnit XML, one test case per scenario and method",
         suffix=".xml",
     )
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=handle)
 
 
 def _warn(message: str) -> None:
     print(f"testbed: warning: {message}", file=sys.stderr)
 
 
-def run(args: argparse.Namespace) -> ExitCode:
+def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed regress``."""
     baseline_path: Path = args.baseline
     scenarios = args.scenario or [DEFAULT_SCENARIOS]

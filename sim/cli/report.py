@@ -40,10 +40,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         suffix=".db")  # fmt: skip
     parser.add_argument("--worst", type=int, default=6, metavar="N",
                         help="how many of the worst worlds to draw (default: 6)")  # fmt: skip
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=handle)
 
 
-def run(args: argparse.Namespace) -> ExitCode:
+def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed report``."""
     from sim.core.output import atomic_write_text
     from sim.errors import BadInputError

@@ -75,7 +75,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="no progress bar on stderr while the video renders (it is shown only on a "
         "terminal anyway)",
     )
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=handle)
 
 
 def _video_size(text: str) -> tuple[int, int]:
@@ -134,7 +134,7 @@ def summary(result, video=None) -> str:
     return line
 
 
-def run(args: argparse.Namespace) -> ExitCode:
+def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed run``."""
     video = args.video
     if video is not None:
@@ -142,11 +142,11 @@ def run(args: argparse.Namespace) -> ExitCode:
         if args.out is not None and os.path.realpath(args.out) == os.path.realpath(video):
             raise BadInputError(f"--out and --video both name {video}")
     scenario = load_scenario(args.scenario)
-    from sim.core.runner import run as run_scenario
+    from sim.core.runner import run
 
     info = None
     if video is None:
-        result = run_scenario(scenario, args.method)
+        result = run(scenario, args.method)
     else:
         from sim.media.video import record
 

@@ -36,10 +36,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="print instead the bundled robots (robot.model) and their limits: wheels, "
         "mass, top and cruise speed, motor torques, acceleration (markdown)",
     )
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=handle)
 
 
-def run(args: argparse.Namespace) -> ExitCode:
+def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed schema``."""
     if args.robots:
         print(robots_markdown(), end="")

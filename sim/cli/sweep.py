@@ -118,7 +118,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     generated.add_argument(
         "--generate", type=integer_at_least(1), metavar="N", help="add N random worlds"
     )
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=handle)
 
 
 def add_random_world_arguments(parser: argparse.ArgumentParser) -> argparse._ArgumentGroup:
@@ -200,7 +200,7 @@ def _jobs(args: argparse.Namespace):
     return make_jobs(worlds, methods)
 
 
-def run(args: argparse.Namespace) -> ExitCode:
+def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed sweep``."""
     from sim.experiments.sweep import summary_table, sweep, world_of
 

@@ -46,7 +46,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     results = generate.add_argument_group("from a sweep's results")
     results.add_argument("--from", dest="results", metavar="RESULTS", help="a results file")
     results.add_argument("--world", metavar="NAME", help="a generated world's name in it")
-    generate.set_defaults(handler=run)
+    generate.set_defaults(handler=handle)
 
 
 def _spec_and_index(args: argparse.Namespace):
@@ -69,7 +69,7 @@ def _spec_and_index(args: argparse.Namespace):
     return random_world_spec(args), args.index
 
 
-def run(args: argparse.Namespace) -> ExitCode:
+def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed world generate``."""
     from sim.core.output import atomic_write_text
 
