@@ -70,18 +70,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     line ``testbed: <message>`` on stderr; anything else is a bug and keeps its traceback.
     """
     # SIGTERM (a CI job cancelled, a container stopped) unwinds like Ctrl-C, so that worker
-    # processes are shut down and temporary files removed on the way out. It is caught from
+    # processes are shut down and temporary files removed on the way out. Both are caught from
     # the first moment: the commands' imports (numpy, scipy, pybullet) take a while.
-    previous = signal.getsignal(signal.SIGTERM)
+    previous = {number: signal.getsignal(number) for number in _STOP_SIGNALS}
     try:
-        signal.signal(signal.SIGTERM, _interrupt)
+        for number in _STOP_SIGNALS:
+            signal.signal(number, _interrupt)
         return _run_command(argv)
     except KeyboardInterrupt as stop:
         detail = f"; {stop}" if str(stop) else ""
         print(f"testbed: interrupted{detail}", file=sys.stderr)
         return ExitCode.INTERRUPTED
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for number, handler in previous.items():
+            signal.signal(number, handler)
 
 
 def _run_command(argv: Sequence[str] | None) -> int:
@@ -107,5 +109,14 @@ def _run_command(argv: Sequence[str] | None) -> int:
         return code
 
 
+_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class _Interrupted(KeyboardInterrupt):
+    """Ctrl-C or SIGTERM. A subclass, not KeyboardInterrupt itself: Python marks a bare
+    KeyboardInterrupt that ends code an extension module runs at import (as pybullet's does)
+    as unhandled, and then kills itself with SIGINT at exit even after it was caught."""
+
+
 def _interrupt(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt
+    raise _Interrupted
