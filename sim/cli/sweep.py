@@ -12,6 +12,7 @@ from sim.cli._common import (
     add_output_argument,
     integer_at_least,
     method_name,
+    number_at_least,
     print_warnings,
 )
 from sim.core.text import plural
@@ -31,8 +32,10 @@ Worlds are the scenario files that SOURCES name (files, folders searched for *.t
 quoted glob patterns) and --generate N random worlds. Each line holds the job's id
 (<world>#<method>), the world and the run's results as 'testbed run' reports them. A run
 that raises is recorded as {"id", "world", "method", "status": "error", "error"} and the
-sweep goes on. A killed sweep keeps every line it wrote: the same command with --resume
-does only the rest. Exit code 1 if some run raised an error."""
+sweep goes on; so is a run stopped by --run-timeout. Ctrl-C or SIGTERM ends the sweep and
+its workers within a few seconds, even mid-run; a stopped or killed sweep keeps every line
+it wrote, and the same command with --resume does only the rest: the runs not yet done
+and those recorded as errors. Exit code 1 if some run raised an error."""
 
 _EXAMPLES = """\
 examples:
@@ -96,6 +99,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="skip the runs already in --out (a truncated last line is dropped); without "
         "it, an --out that holds results is refused",
+    )
+    parser.add_argument(
+        "--run-timeout",
+        type=number_at_least(0.001),
+        metavar="SECONDS",
+        help="stop a run that takes longer than SECONDS of wall time and record it as an "
+        "error, which --resume runs again (default: no limit; local workers only)",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
 
@@ -212,6 +222,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
             scheduler=args.scheduler,
             resume=args.resume,
             progress=not args.no_progress,
+            run_timeout=args.run_timeout,
         )
     except KeyboardInterrupt as stop:
         raise KeyboardInterrupt(

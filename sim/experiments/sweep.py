@@ -10,6 +10,7 @@ import glob
 import json
 import multiprocessing
 import os
+import signal
 import sys
 import uuid
 from collections import Counter, deque
@@ -37,6 +38,7 @@ __all__ = [
     "GeneratedWorld",
     "Job",
     "MethodSummary",
+    "RunTimeoutError",
     "SourceError",
     "SweepError",
     "SweepReport",
@@ -75,6 +77,10 @@ class SweepError(FailureError):
 
 class SourceError(BadInputError):
     """A source, method or results file that the sweep cannot use."""
+
+
+class RunTimeoutError(Exception):
+    """A run that took longer than the sweep's per-run time limit; its record is an error."""
 
 
 # --- worlds and jobs ---------------------------------------------------------------------
@@ -233,16 +239,19 @@ def _error_record(job: Job, message: str) -> dict[str, Any]:
     }
 
 
-def run_job(job: Job) -> dict[str, Any]:
+def run_job(job: Job, timeout: float | None = None) -> dict[str, Any]:
     """Run `job` and return its JSON record: ``id``, ``world`` and `RunResult.to_json`.
 
     Never raises for a failing run: the record is then ``{"id", "world", "method",
-    "status": "error", "error": "<ExceptionType>: <message>"}``.
+    "status": "error", "error": "<ExceptionType>: <message>"}``. With `timeout` [s], a run
+    still going after that long is stopped by ``SIGALRM`` and recorded as a
+    `RunTimeoutError`; this needs the main thread of the process, as in a local worker.
     """
     try:
-        from sim.core.runner import run
+        from sim.core.runner import run  # a worker's first import is not part of a run
 
-        result = run(job.world.load(), job.method)
+        with _time_limit(timeout):
+            result = run(job.world.load(), job.method)
         record = {"id": job.id, "world": job.world.name, **world_origin(job.world)}
         record |= result.to_json()
         json.dumps(record, allow_nan=False)  # refuse NaN here, where the job is known
@@ -251,12 +260,65 @@ def run_job(job: Job) -> dict[str, Any]:
         return _error_record(job, _describe(error))
 
 
-def _silence_stdout() -> None:
-    """Send a pool worker's stdout to /dev/null: its results return by value, and nothing it
-    prints (pybullet's C code writes there) may mix into the summary on stdout."""
+@contextlib.contextmanager
+def _time_limit(seconds: float | None):
+    """Raise `RunTimeoutError` in the body once it has run for `seconds` of wall time."""
+    if seconds is None:
+        yield
+        return
+
+    def expire(signum: int, frame: object) -> None:
+        raise RunTimeoutError(f"the run took longer than the time limit of {seconds:g} s")
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+# Ctrl-C reaches the whole process group and SIGTERM may too; only the sweep's own process
+# acts on them, by killing its workers, so a worker never prints a traceback of its own.
+_STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
+
+
+def _start_worker() -> None:
+    """Set up a pool worker: ignore the stop signals (held since its spawn, see `_held`) and
+    send its stdout to /dev/null, since its results return by value and nothing it prints
+    (pybullet's C code writes there) may mix into the summary on stdout."""
+    for signum in _STOP_SIGNALS:
+        signal.signal(signum, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
     devnull = os.open(os.devnull, os.O_WRONLY)
     os.dup2(devnull, sys.stdout.fileno())
     os.close(devnull)
+
+
+@contextlib.contextmanager
+def _held():
+    """Hold the stop signals back while the body runs; one that came is acted on after it.
+
+    A pool spawns its workers inside `submit`, and a spawned process starts with the mask of
+    its parent: the worker thus cannot be interrupted while it imports, before
+    `_start_worker` makes it ignore those signals.
+    """
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+def _kill_workers(pool: concurrent.futures.ProcessPoolExecutor) -> None:
+    """End every worker of `pool` now, busy or not: a sweep that stops waits for no run.
+
+    The executor has no public way to do this before Python 3.14 (``terminate_workers``).
+    """
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        with contextlib.suppress(OSError, ValueError):
+            process.kill()
 
 
 # --- executors -----------------------------------------------------------------------------
@@ -264,12 +326,15 @@ def _silence_stdout() -> None:
 Record = Callable[[dict[str, Any]], None]
 
 
-def _run_local(jobs: Sequence[Job], workers: int, record: Record) -> None:
+def _run_local(
+    jobs: Sequence[Job], workers: int, record: Record, run_timeout: float | None = None
+) -> None:
     """Run `jobs` in a spawned process pool, passing each record to `record` as it finishes.
 
     A worker that dies (killed, out of memory, a crash in pybullet) breaks the pool. The jobs
     in flight then are retried in a new pool, first one at a time, so that a job that kills
-    its worker again is recorded as an error and every other job still runs.
+    its worker again is recorded as an error and every other job still runs. Any exception
+    here, such as the `KeyboardInterrupt` of Ctrl-C or SIGTERM, kills the workers at once.
     """
     queue = deque(jobs)
     suspects: deque[Job] = deque()
@@ -277,9 +342,10 @@ def _run_local(jobs: Sequence[Job], workers: int, record: Record) -> None:
         pool = concurrent.futures.ProcessPoolExecutor(
             max_workers=max(1, min(workers, len(queue) + len(suspects))),
             mp_context=_POOL_CONTEXT,
-            initializer=_silence_stdout,
+            initializer=_start_worker,
         )
         in_flight: dict[concurrent.futures.Future, Job] = {}
+
         isolated = False
         broken = False
         try:
@@ -287,11 +353,9 @@ def _run_local(jobs: Sequence[Job], workers: int, record: Record) -> None:
                 if not in_flight:
                     isolated = bool(suspects)
                 if isolated and not in_flight:
-                    job = suspects.popleft()
-                    in_flight[pool.submit(run_job, job)] = job
+                    _submit(pool, suspects.popleft(), run_timeout, in_flight)
                 while not isolated and queue and len(in_flight) < _JOBS_PER_WORKER * workers:
-                    job = queue.popleft()
-                    in_flight[pool.submit(run_job, job)] = job
+                    _submit(pool, queue.popleft(), run_timeout, in_flight)
                 done, _ = concurrent.futures.wait(
                     in_flight, return_when=concurrent.futures.FIRST_COMPLETED
                 )
@@ -300,8 +364,21 @@ def _run_local(jobs: Sequence[Job], workers: int, record: Record) -> None:
             # A broken pool fails every future it still holds, but some may have finished first.
             for future in concurrent.futures.wait(in_flight).done:
                 _collect(future, in_flight[future], isolated, suspects, record)
+        except BaseException:
+            _kill_workers(pool)
+            raise
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _submit(
+    pool: concurrent.futures.ProcessPoolExecutor,
+    job: Job,
+    run_timeout: float | None,
+    in_flight: dict[concurrent.futures.Future, Job],
+) -> None:
+    with _held():
+        in_flight[pool.submit(run_job, job, run_timeout)] = job
 
 
 def _collect(
@@ -394,7 +471,8 @@ def read_results(path: str | os.PathLike[str], *, repair: bool = False) -> list[
 
 
 def _finished(path: Path, resume: bool) -> dict[str, dict[str, Any]]:
-    """Records already in `path` by id; refuses to mix a new sweep into an old file."""
+    """Records already in `path` by id, but for errors, which a resumed sweep runs again;
+    refuses to mix a new sweep into an old file. The last line of a job is its record."""
     if not path.exists() or path.stat().st_size == 0:
         return {}
     if not resume:
@@ -402,10 +480,8 @@ def _finished(path: Path, resume: bool) -> dict[str, dict[str, Any]]:
             f"{path}: already holds results; pass --resume to complete that sweep, "
             "or choose another --out"
         )
-    finished: dict[str, dict[str, Any]] = {}
-    for record in read_results(path, repair=True):
-        finished.setdefault(record["id"], record)
-    return finished
+    last = {record["id"]: record for record in read_results(path, repair=True)}
+    return {job_id: record for job_id, record in last.items() if record.get("status") != ERROR}
 
 
 # --- the summary -------------------------------------------------------------------------------
@@ -602,6 +678,7 @@ def sweep(
     scheduler: str | None = None,
     resume: bool = False,
     progress: bool = True,
+    run_timeout: float | None = None,
 ) -> SweepReport:
     """Run `jobs` and append one JSON line per result to `out` as each finishes.
 
@@ -620,10 +697,14 @@ def sweep(
         Address of a Dask scheduler (``tcp://host:8786``) whose workers run the jobs instead.
         The workers need this package installed, and one thread each.
     resume : bool
-        Skip the jobs whose id is already in `out`, after dropping a truncated last line.
-        Without it, a non-empty `out` is refused.
+        Skip the jobs whose id is already in `out` with a result that is not an error, after
+        dropping a truncated last line; the jobs recorded as errors run again, and their new
+        line follows the old one. Without it, a non-empty `out` is refused.
     progress : bool
         Show a progress bar with an ETA on stderr.
+    run_timeout : float, optional
+        Time limit [s] of one run on a local worker; a run stopped by it is recorded as an
+        error (``RunTimeoutError``), which `resume` retries. Not with `scheduler`.
 
     Returns
     -------
@@ -633,7 +714,7 @@ def sweep(
     ------
     SourceError
         If `out` holds results and `resume` is false or cannot be read, if two jobs share
-        an id, or if `workers` < 1.
+        an id, if `workers` < 1, or if `run_timeout` is not > 0 or comes with `scheduler`.
     SweepError
         If `out` cannot be written, dask is missing or the scheduler cannot be reached.
     """
@@ -641,6 +722,12 @@ def sweep(
         workers = os.cpu_count() or 1
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise SourceError(f"workers: must be an integer >= 1, got {workers!r}")
+    if run_timeout is not None:
+        number = isinstance(run_timeout, int | float) and not isinstance(run_timeout, bool)
+        if not (number and 0 < run_timeout < float("inf")):
+            raise SourceError(f"run timeout: must be a number of seconds > 0, got {run_timeout!r}")
+        if scheduler is not None:
+            raise SourceError("run timeout: applies to local workers only, not to --scheduler")
     if len({job.id for job in jobs}) < len(jobs):
         raise SourceError("jobs: two jobs have one id; build the job list with make_jobs")
     path = Path(out)
@@ -686,7 +773,7 @@ def sweep(
                 if scheduler is not None:
                     _run_dask(todo, scheduler, record)
                 else:
-                    _run_local(todo, workers, record)
+                    _run_local(todo, workers, record, run_timeout)
     except BaseException:
         # A sweep that fails before its first result (a scheduler out of reach) leaves no
         # empty results file behind.

@@ -25,6 +25,7 @@ from sim.experiments.sweep import (
     FileWorld,
     GeneratedWorld,
     Job,
+    RunTimeoutError,
     SourceError,
     SweepError,
     expand_sources,
@@ -365,6 +366,18 @@ def _children(pid: int) -> list[int]:
     return found
 
 
+def _workers(pid: int) -> list[int]:
+    """The pool workers among the children of `pid`."""
+    found = []
+    for child in _children(pid):
+        try:
+            if b"spawn_main" in Path(f"/proc/{child}/cmdline").read_bytes():
+                found.append(child)
+        except OSError:  # it ended meanwhile
+            continue
+    return found
+
+
 def test_a_killed_sweep_loses_nothing_and_resume_completes_it(tmp_path):
     out = tmp_path / "results.jsonl"
     process = _sweep_process(out, 16)
@@ -387,17 +400,144 @@ def test_a_sweep_whose_worker_is_killed_completes_by_itself(tmp_path):
     out = tmp_path / "results.jsonl"
     process = _sweep_process(out, 10)
     _wait_for_lines(out, 2, process)
-    workers = [
-        pid
-        for pid in _children(process.pid)
-        if b"spawn_main" in Path(f"/proc/{pid}/cmdline").read_bytes()
-    ]
+    workers = _workers(process.pid)
     assert workers, "no worker process found"
     os.kill(workers[0], signal.SIGKILL)
     assert process.wait(timeout=120) == 0
     ids = _ids(out)
     assert len(ids) == len(set(ids)) == 10
     assert {r["status"] for r in read_results(out)} == {"arrived"}
+
+
+# A run that takes hours: the robot creeps at 1 mm/s towards a goal 1.2 m away and the time
+# limit is a day, so only a stop signal or --run-timeout ends it.
+SLOW_WORLD = WORLD.replace("start = [0, 0]", "start = [0, 0]\nspeed = 0.001") + (
+    "[sim]\nmax_time = 86400.0\n"
+)
+
+
+def test_a_run_over_the_time_limit_is_an_error_that_resume_runs_again(tmp_path):
+    (tmp_path / "world.toml").write_text(SLOW_WORLD)
+    slow = FileWorld("world.toml", load_scenario(tmp_path / "world.toml"))
+    jobs = make_jobs([slow, *generated_worlds(SMALL, 2)], ["exact"])
+    out = tmp_path / "results.jsonl"
+
+    report = sweep(jobs, out, workers=2, progress=False, run_timeout=3)
+
+    assert report.errors == 1
+    stopped = report.records[0]
+    assert stopped["id"] == "world.toml#exact" and stopped["status"] == ERROR
+    assert stopped["error"] == (
+        f"{RunTimeoutError.__name__}: the run took longer than the time limit of 3 s"
+    )
+    assert [r["status"] for r in report.records[1:]] == ["arrived", "arrived"]
+    first = _ids(out)
+
+    # The same job id, now with a scenario that ends: only the timed-out run runs again.
+    (tmp_path / "world.toml").write_text(WORLD)
+    fixed = make_jobs([FileWorld("world.toml", load_scenario(tmp_path / "world.toml"))])
+    resumed = sweep([*fixed, *jobs[1:]], out, workers=2, progress=False, resume=True)
+
+    assert resumed.resumed == 2 and resumed.errors == 0
+    assert resumed.records[0]["status"] == "arrived"
+    assert resumed.records[1:] == report.records[1:]
+    lines = read_results(out)
+    assert [r["id"] for r in lines] == [*first, "world.toml#exact"]
+    assert [r["status"] for r in lines if r["id"] == "world.toml#exact"] == [ERROR, "arrived"]
+
+
+@pytest.mark.parametrize("timeout", [0, -1.0, math.nan, math.inf, True, "5"])
+def test_a_run_timeout_must_be_a_positive_number_of_seconds(tmp_path, timeout):
+    jobs = make_jobs(generated_worlds(SMALL, 1))
+    with pytest.raises(SourceError, match="run timeout: must be a number of seconds > 0"):
+        sweep(jobs, tmp_path / "results.jsonl", run_timeout=timeout, progress=False)
+    assert not (tmp_path / "results.jsonl").exists()
+
+
+def test_a_run_timeout_is_refused_with_a_scheduler(tmp_path):
+    jobs = make_jobs(generated_worlds(SMALL, 1))
+    with pytest.raises(SourceError, match="local workers only"):
+        sweep(jobs, tmp_path / "r.jsonl", scheduler="tcp://x:1", run_timeout=5, progress=False)
+
+
+def _slow_sweep_process(tmp_path: Path, out: Path) -> subprocess.Popen:
+    """``testbed sweep`` of the slow world and 6 small ones, in its own process group."""
+    (tmp_path / "slow.toml").write_text(SLOW_WORLD)
+    command = [sys.executable, "-m", "sim", "sweep", str(tmp_path / "slow.toml")]
+    command += ["--generate", "6", *SMALL_FLAGS, "--workers", "2", "--no-progress"]
+    return subprocess.Popen(
+        [*command, "--out", str(out)],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+
+
+def _assert_stopped_cleanly(process: subprocess.Popen, signalled: float) -> None:
+    """The sweep ended within a few seconds with exit code 130, one line and no traceback,
+    and took every worker with it."""
+    _, stderr = process.communicate(timeout=60)
+    took = time.monotonic() - signalled
+    assert took < 5, f"the sweep took {took:.1f} s to stop"
+    assert process.returncode == 130
+    assert "Traceback" not in stderr and "KeyboardInterrupt" not in stderr
+    assert stderr.strip().splitlines()[-1].startswith("testbed: interrupted; the finished runs")
+    assert _alive_in_group(process.pid) == []
+
+
+def _alive_in_group(pgid: int) -> list[int]:
+    """Processes of group `pgid` still running (not zombies, which are dead but unreaped)."""
+    alive = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                state, _, group = (entry / "stat").read_text().rsplit(")", 1)[1].split()[:3]
+            except OSError:
+                continue
+            if int(group) == pgid and state != "Z":
+                alive.append(int(entry.name))
+    return alive
+
+
+@pytest.mark.parametrize(
+    ("signum", "to_group"),
+    [(signal.SIGINT, True), (signal.SIGTERM, False)],
+    ids=["ctrl-c-to-the-group", "sigterm-to-the-sweep"],
+)
+def test_a_stop_signal_ends_a_sweep_with_a_busy_worker_and_keeps_its_lines(
+    tmp_path, signum, to_group
+):
+    out = tmp_path / "results.jsonl"
+    process = _slow_sweep_process(tmp_path, out)
+    _wait_for_lines(out, 2, process)  # the slow run keeps one worker busy meanwhile
+    before = out.read_text()
+    (os.killpg if to_group else os.kill)(process.pid, signum)
+    signalled = time.monotonic()
+
+    _assert_stopped_cleanly(process, signalled)
+
+    after = out.read_text()
+    assert after.startswith(before) and after.endswith("\n")
+    ids = _ids(out)
+    assert 2 <= len(ids) <= 6 and not any(i.endswith("slow.toml#exact") for i in ids)
+    assert {r["status"] for r in read_results(out)} == {"arrived"}
+
+
+def test_ctrl_c_while_the_workers_start_ends_the_sweep_without_a_traceback(tmp_path):
+    out = tmp_path / "results.jsonl"
+    process = _slow_sweep_process(tmp_path, out)
+    deadline = time.monotonic() + 60
+    while not any(
+        b"spawn_main" in Path(f"/proc/{pid}/cmdline").read_bytes() for pid in _children(process.pid)
+    ):
+        assert process.poll() is None and time.monotonic() < deadline, "no worker started"
+        time.sleep(0.005)
+    os.killpg(process.pid, signal.SIGINT)  # as Ctrl-C does: the sweep and its workers
+    signalled = time.monotonic()
+
+    _assert_stopped_cleanly(process, signalled)
 
 
 # --- the summary ---------------------------------------------------------------------------------
