@@ -233,8 +233,20 @@ def test_shortest_distance_never_teleports_onto_an_obstacle_off_its_line():
     five = tuple(
         Disk((2 * math.cos(a), 2 * math.sin(a)), 1.0) for a in np.arange(1, 6) * math.pi / 3
     )
-    result = plan(Problem((0, 0), (-4, -3.2), five), "shortest-distance", turn_radius=0.05)
-    assert not result.found or result.trajectory.is_g1(), result.trajectory.g1_gaps()
+    problem = Problem((0, 0), (-4, -3.2), five)
+    result = plan(problem, "shortest-distance", turn_radius=0.05)
+    assert result.found, "the ring is open towards +x: there is a way out"
+    trajectory = result.trajectory
+    assert trajectory.is_g1(), trajectory.g1_gaps()
+    assert trajectory.start == pytest.approx(problem.start, abs=1e-9)
+    assert trajectory.end == pytest.approx(problem.goal, abs=1e-9)
+    assert _clearance(problem, trajectory) >= -1e-9
+    # Out through the gap and round the ring: here the tree holds the shortest path, so the
+    # length lies between the polygon bounds that shapely computes independently.
+    lower = _polygon_shortest_path(problem, 96, circumscribed=False)
+    upper = _polygon_shortest_path(problem, 96, circumscribed=True)
+    assert lower - 1e-7 <= result.length <= upper + 1e-7
+    assert result.length == pytest.approx(plan(problem, "exact").length, rel=1e-12)
 
 
 @pytest.mark.parametrize("method", METHODS)

@@ -65,18 +65,30 @@ def test_dda_line_follows_the_papers_increments():
 
 
 @given(st.floats(0.01, 5.0), st.floats(-2 * math.pi, 2 * math.pi).filter(lambda s: abs(s) > 0.01))
-def test_dda_arc_stays_within_half_a_step_of_the_circle(radius, sweep):
+def test_dda_arc_steps_are_one_resolution_long_and_stay_within_half_a_step(radius, sweep):
     resolution = 0.005
-    points = dda_arc(Arc((0.3, -0.2), radius, 0.4, sweep), resolution)
-    radial_error = np.abs(np.hypot(*(points - (0.3, -0.2)).T) - radius)
-    dtheta = abs(sweep) / (len(points) - 1)
-    step = dtheta * radius
+    arc = Arc((0.3, -0.2), radius, 0.4, sweep)
+    points = dda_arc(arc, resolution)
+    # The fewest steps of at most one resolution along the arc's length r·|sweep|: the
+    # count comes from the length, never from the angle or from the output itself.
+    length = radius * abs(sweep)
+    steps = len(points) - 1
+    assert (steps - 1) * resolution < length <= steps * resolution + 1e-9
+    dtheta = abs(sweep) / steps
     # Eqs. (8)-(9) conserve x² + y² - dθ·x·y about the centre: an ellipse whose radius
     # stays within r·(sqrt((1 + dθ/2) / (1 - dθ/2)) - 1) of the circle's, about step/2.
     bound = radius * (math.sqrt((1 + dtheta / 2) / (1 - dtheta / 2)) - 1)
+    radial_error = np.abs(np.hypot(*(points - (0.3, -0.2)).T) - radius)
     assert radial_error.max() <= bound + 1e-12
-    # The last point is snapped to the true end, so the last step may be half a step longer.
-    assert np.hypot(*np.diff(points, axis=0).T).max() <= 1.5 * step + 1e-12
+    assert bound <= 0.5 * resolution * (1 + dtheta)  # "half a step", for dθ = resolution/r
+    # Each step turns by dθ on that ellipse, so it is r·dθ long to within the same relative
+    # error; the last one, snapped to the true end, may be up to half a step longer.
+    step_lengths = np.hypot(*np.diff(points, axis=0).T)
+    relative = bound / radius + dtheta
+    assert step_lengths[:-1] == pytest.approx(radius * dtheta, rel=relative)
+    assert step_lengths[-1] <= 1.5 * radius * dtheta * (1 + relative)
+    assert points[-1] == pytest.approx(arc.end, abs=1e-12)
+    assert points[0] == pytest.approx(arc.start, abs=1e-12)
 
 
 def test_dda_of_a_trajectory_is_continuous_and_keeps_the_length():

@@ -14,6 +14,7 @@ import signal
 import stat
 import subprocess
 import sys
+import tempfile
 import time
 import venv
 from pathlib import Path
@@ -320,6 +321,31 @@ def test_atomic_write_replaces_whole(tmp_path):
     mask = os.umask(0)
     os.umask(mask)
     assert target.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_atomic_write_goes_through_a_temporary_file_beside_the_target(tmp_path, monkeypatch):
+    # Beside it, so that the final rename stays on one file system and is atomic; the
+    # system's temporary folder (often another file system, a tmpfs) must stay unused.
+    folder, elsewhere = tmp_path / "out", tmp_path / "tmp"
+    folder.mkdir()
+    elsewhere.mkdir()
+    monkeypatch.setenv("TMPDIR", str(elsewhere))
+    monkeypatch.setattr(tempfile, "tempdir", str(elsewhere))
+    seen: list[tuple[list[str], list[str]]] = []
+    fsync = os.fsync
+
+    def look(descriptor):
+        seen.append((sorted(p.name for p in folder.iterdir()), list(os.listdir(elsewhere))))
+        fsync(descriptor)
+
+    monkeypatch.setattr(os, "fsync", look)
+    atomic_write_bytes(folder / "out.bin", b"new")
+
+    ((beside, in_tmp),) = seen  # the data is synced once, before the rename
+    assert in_tmp == []
+    assert len(beside) == 1 and beside[0].startswith(".out.bin.") and beside[0].endswith(".part")
+    assert sorted(p.name for p in folder.iterdir()) == ["out.bin"]
+    assert (folder / "out.bin").read_bytes() == b"new"
 
 
 def test_atomic_write_failure_leaves_the_old_file(tmp_path, monkeypatch):

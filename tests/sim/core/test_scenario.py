@@ -344,3 +344,50 @@ def test_every_field_has_a_documented_unit_or_none():
     literal = [f for f in FIELDS if f.kind == "number" and isinstance(f.default_value, float)]
     assert all(math.isfinite(f.default_value) for f in literal)
     assert {f.name for f in literal} >= {"robot.speed", "sim.timestep", "obstacles[].height"}
+
+
+# --- number bounds, on and next to every limit ----------------------------------------------------
+
+
+def _bound_cases():
+    """(field, value, accepted) on every limit of every bounded number, and one float beyond
+    it on each side: an off-by-one bound shows only there."""
+    for field in FIELDS:
+        if field.kind != "number" or not field.bound:
+            continue
+        for clause in field.bound.split(" and "):
+            operator, text = clause.split()
+            limit = float(text)
+            inward = math.inf if operator.startswith(">") else -math.inf
+            cases = (
+                ("on", limit, "=" in operator),
+                ("inside", math.nextafter(limit, inward), True),
+                ("outside", math.nextafter(limit, -inward), False),
+            )
+            for where, value, accepted in cases:
+                case_id = f"{field.name} {operator} {text}: {where}"
+                yield pytest.param(field, value, accepted, id=case_id)
+
+
+def _with_value(field, value) -> dict:
+    """The smallest valid scenario with `field` set to `value`."""
+    obstacle = {"center": [5.0, 5.0], "radius": 0.2}
+    data = {"robot": {"start": [0, 0]}, "goal": {"position": [1, 0]}, "obstacles": [obstacle]}
+    if field.section == "obstacles":
+        obstacle[field.key] = value
+    else:
+        data.setdefault(field.section, {})[field.key] = value
+    return data
+
+
+@pytest.mark.parametrize(("field", "value", "accepted"), _bound_cases())
+def test_every_bound_holds_exactly_at_its_limit(field, value, accepted):
+    data = _with_value(field, value)
+    if accepted:
+        parse_scenario(data, "w.toml")
+        return
+    with pytest.raises(ScenarioError) as caught:
+        parse_scenario(data, "w.toml")
+    assert caught.value.field.startswith(field.section)
+    assert caught.value.field.endswith(f".{field.key}")
+    assert caught.value.reason == f"must be {field.bound}, got {value}"

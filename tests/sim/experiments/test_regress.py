@@ -4,6 +4,7 @@ committed baseline of the bundled scenarios."""
 from __future__ import annotations
 
 import json
+import math
 import xml.etree.ElementTree as ET
 
 import pytest
@@ -323,3 +324,34 @@ def test_the_committed_baseline_covers_every_bundled_run():
     assert sorted((case.key, case.method) for case in cases) == sorted(baseline.outcomes)
     assert all(outcome.arrived and outcome.contacts == 0 for outcome in baseline.outcomes.values())
     assert path.read_text() == regress.baseline_json(baseline)
+
+
+def _compared_row(baseline_time: float, new_time: float, rel_tol: float) -> regress.Row:
+    case = regress.Case("s.toml", "exact", scenario=None)
+    baseline = regress.Baseline({("s.toml", "exact"): regress.Outcome("arrived", baseline_time, 0)})
+    (row,) = regress.compare([case], [_result("arrived", new_time)], baseline, rel_tol=rel_tol)
+    return row
+
+
+@pytest.mark.parametrize(
+    ("baseline_time", "new_time", "change", "verdict", "cause"),
+    [
+        # Times whose ratio is exact in binary, so that the change is exact too.
+        (8.0, 10.0, 0.25, "slower", "slower by 25.0% (tolerance 2.0%)"),
+        (8.0, 6.0, -0.25, "improved", "faster by 25.0%"),
+        (4.0, 4.125, 0.03125, "slower", "slower by 3.1% (tolerance 2.0%)"),
+        (16.0, 16.0, 0.0, "ok", ""),
+    ],
+)
+def test_the_change_is_new_over_baseline_minus_one(baseline_time, new_time, change, verdict, cause):
+    row = _compared_row(baseline_time, new_time, rel_tol=0.02)
+    assert row.change == change  # exact: n/b - 1 of binary-exact times, not 1 - b/n
+    assert (row.verdict, row.cause) == (verdict, cause)
+
+
+@pytest.mark.parametrize("sign", [1, -1])
+def test_a_change_exactly_at_the_tolerance_is_ok_and_one_ulp_more_is_not(sign):
+    new_time = 8.0 * (1 + sign * 0.03125)  # a change of exactly ±3.125 %
+    assert _compared_row(8.0, new_time, rel_tol=0.03125).verdict == "ok"
+    beyond = _compared_row(8.0, new_time, rel_tol=math.nextafter(0.03125, 0.0)).verdict
+    assert beyond == ("slower" if sign > 0 else "improved")

@@ -275,10 +275,11 @@ def test_a_sweep_streams_every_job_once_and_a_failing_run_does_not_stop_it(tmp_p
     assert {r["status"] for r in report.records if r is not failed} == {"arrived"}
 
 
-def test_resume_runs_only_the_missing_jobs(tmp_path):
-    jobs = make_jobs(generated_worlds(SMALL, 4), ["exact"])
+def test_resume_runs_only_the_missing_jobs_whichever_finished_first(tmp_path):
+    jobs = make_jobs(generated_worlds(SMALL, 5), ["exact"])
     out = tmp_path / "results.jsonl"
-    sweep(jobs[:2], out, workers=1, progress=False)
+    # Finished out of job order, as a parallel sweep leaves them: the 4th, then the 2nd.
+    sweep([jobs[3], jobs[1]], out, workers=1, progress=False)
     kept = out.read_text()
     with out.open("a") as handle:
         handle.write('{"id": "' + jobs[2].id + '", "status": "arr')  # as a kill leaves it
@@ -289,7 +290,10 @@ def test_resume_runs_only_the_missing_jobs(tmp_path):
 
     assert report.resumed == 2 and report.errors == 0
     assert out.read_text().startswith(kept)  # earlier results untouched, not run again
-    assert sorted(_ids(out)) == sorted(job.id for job in jobs)
+    ids = _ids(out)
+    assert ids[:2] == [jobs[3].id, jobs[1].id]
+    assert sorted(ids[2:]) == sorted(job.id for job in (jobs[0], jobs[2], jobs[4]))
+    assert [r["id"] for r in report.records] == [job.id for job in jobs]
     assert all(r["status"] == "arrived" for r in read_results(out))
 
 
