@@ -484,6 +484,12 @@ def _finished(path: Path, resume: bool) -> dict[str, dict[str, Any]]:
     return {job_id: record for job_id, record in last.items() if record.get("status") != ERROR}
 
 
+def _unfinished(jobs: Sequence[Job], finished: dict[str, dict[str, Any]]) -> list[Job]:
+    """The jobs without a record in `finished`, in job order; matched by id, since a parallel
+    sweep finishes its jobs out of order."""
+    return [job for job in jobs if job.id not in finished]
+
+
 # --- the summary -------------------------------------------------------------------------------
 
 
@@ -732,7 +738,7 @@ def sweep(
         raise SourceError("jobs: two jobs have one id; build the job list with make_jobs")
     path = Path(out)
     finished = _finished(path, resume)
-    todo = [job for job in jobs if job.id not in finished]
+    todo = _unfinished(jobs, finished)
     new: dict[str, dict[str, Any]] = {}
     statuses: Counter[str] = Counter(
         finished[job.id].get("status", ERROR) for job in jobs if job.id in finished

@@ -42,5 +42,11 @@ def pytest_command(tests: Sequence[str]) -> list[str]:
 
 def environment(copy: Path) -> dict[str, str]:
     """The environment of a test run in `copy`: its packages first on the path, not the
-    installed ones."""
-    return {**os.environ, "PYTHONPATH": str(copy), "PYTHONDONTWRITEBYTECODE": "1"}
+    installed ones, and no third-party pytest plugins, whose loading doubles the time of a
+    short run (the tests need none; hypothesis runs without its plugin)."""
+    return {
+        **os.environ,
+        "PYTHONPATH": str(copy),
+        "PYTHONDONTWRITEBYTECODE": "1",
+        "PYTEST_DISABLE_PLUGIN_AUTOLOAD": "1",
+    }

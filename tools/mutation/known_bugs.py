@@ -50,8 +50,8 @@ BUGS: tuple[KnownBug, ...] = (
     KnownBug(
         "resume-skips-the-first-jobs",
         "sim/experiments/sweep.py",
-        "todo = [job for job in jobs if job.id not in finished]",
-        "todo = list(jobs[len(finished) :])",
+        "return [job for job in jobs if job.id not in finished]",
+        "return list(jobs[len(finished) :])",
         ("tests/sim/experiments/test_sweep.py", "-k", "resume_runs_only"),
     ),
     KnownBug(
@@ -84,12 +84,14 @@ def _apply(bug: KnownBug, copy: Path) -> bool:
     return True
 
 
-def check(bug: KnownBug, repeat: int) -> tuple[str, float]:
-    """("caught" | "SURVIVED k/n" | "NOT APPLICABLE", seconds) of `bug`, run `repeat` times."""
+def check(bug: KnownBug, repeat: int) -> tuple[str, float, set[str]]:
+    """("caught" | "SURVIVED k/n" | "NOT APPLICABLE", seconds, failing tests) of `bug`, its
+    tests run `repeat` times."""
     started = time.monotonic()
+    failing: set[str] = set()
     with repository_copy() as copy:
         if not _apply(bug, copy):
-            return "NOT APPLICABLE: original line not found once", 0.0
+            return "NOT APPLICABLE: original line not found once", 0.0, failing
         survived = 0
         for _ in range(repeat):
             tests = pytest_command(bug.tests)
@@ -98,8 +100,10 @@ def check(bug: KnownBug, repeat: int) -> tuple[str, float]:
             )
             # Exit code 1 is "tests failed"; 2-5 (an import error, no tests) do not count.
             survived += done.returncode != 1
+            lines = done.stdout.decode(errors="replace").splitlines()
+            failing.update(line.split()[1] for line in lines if line.startswith("FAILED "))
     verdict = "caught" if survived == 0 else f"SURVIVED {survived}/{repeat}"
-    return verdict, time.monotonic() - started
+    return verdict, time.monotonic() - started, failing
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -114,6 +118,9 @@ def main(argv: list[str] | None = None) -> int:
         "--repeat", type=int, default=1, help="test runs per bug; all must fail (default 1)"
     )
     parser.add_argument("--list", action="store_true", help="list the bugs and exit")
+    parser.add_argument(
+        "--verbose", "-v", action="store_true", help="name the tests that failed on each bug"
+    )
     args = parser.parse_args(argv)
     chosen = [bug for bug in BUGS if not args.names or bug.name in args.names]
     unknown = set(args.names) - {bug.name for bug in BUGS}
@@ -128,9 +135,12 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{'bug':<{width}}  {'file':<28}  {'result':<12}  time [s]")
     missed = 0
     for bug in chosen:
-        verdict, seconds = check(bug, args.repeat)
+        verdict, seconds, failing = check(bug, args.repeat)
         missed += verdict != "caught"
         print(f"{bug.name:<{width}}  {bug.path:<28}  {verdict:<12}  {seconds:8.1f}", flush=True)
+        if args.verbose:
+            for test in sorted(failing):
+                print(f"    failed: {test}", flush=True)
     print(f"{len(chosen) - missed} of {len(chosen)} caught")
     return 1 if missed else 0
 

@@ -1,0 +1,309 @@
+"""Mutation testing of the critical modules with cosmic-ray: each module of modules.toml is
+mutated in a copy of the repository, one mutant at a time, and its own tests run against
+every mutant; prints killed/survived/timeout per module, the score and the survivors."""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import os
+import re
+import shlex
+import shutil
+import subprocess
+import sys
+import tomllib
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from _workspace import ROOT, environment, pytest_command, repository_copy
+
+HERE = Path(__file__).resolve().parent
+MODULES = HERE / "modules.toml"
+EQUIVALENT = HERE / "equivalent.toml"
+#: Where finished sessions are kept, so that --report reprints them without a run.
+SESSIONS = ROOT / ".mutation"
+
+
+@dataclass(frozen=True, slots=True)
+class Module:
+    name: str
+    path: str
+    tests: tuple[str, ...]
+    functions: tuple[str, ...]
+    timeout: float
+    stable: bool
+
+
+@dataclass(frozen=True, slots=True)
+class Mutant:
+    """One mutant's outcome; `original` and `mutated` are its changed source line, stripped."""
+
+    module: str
+    line: int
+    operator: str
+    original: str
+    mutated: str
+    outcome: str  # killed, timeout, survived, skipped, incompetent, pending
+
+
+def load_modules() -> dict[str, Module]:
+    table = tomllib.loads(MODULES.read_text())
+    return {
+        name: Module(
+            name,
+            entry["path"],
+            tuple(entry["tests"]),
+            tuple(entry.get("functions", ())),
+            float(entry["timeout"]),
+            bool(entry.get("stable", False)),
+        )
+        for name, entry in table.items()
+    }
+
+
+def load_equivalents() -> dict[tuple[str, str, str], str]:
+    """(module name, original line, mutated line) -> why that mutant is equivalent."""
+    entries = tomllib.loads(EQUIVALENT.read_text()).get("equivalent", [])
+    return {(e["module"], e["original"], e["mutated"]): e["reason"] for e in entries}
+
+
+# --- which lines are mutated --------------------------------------------------------------------
+
+
+def _line_ranges(source: str, names: Sequence[str]) -> list[tuple[int, int]]:
+    """Line ranges of the top-level definitions, ``Class.method``s and assignments `names`."""
+    ranges = []
+    found = set()
+    for node in ast.parse(source).body:
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+            candidates = [(node.name, node)]
+            if isinstance(node, ast.ClassDef):
+                candidates += [
+                    (f"{node.name}.{item.name}", item)
+                    for item in node.body
+                    if isinstance(item, ast.FunctionDef | ast.AsyncFunctionDef)
+                ]
+        elif isinstance(node, ast.Assign | ast.AnnAssign):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            candidates = [(t.id, node) for t in targets if isinstance(t, ast.Name)]
+        else:
+            continue
+        for name, item in candidates:
+            if name in names:
+                found.add(name)
+                ranges.append((item.lineno, item.end_lineno or item.lineno))
+    missing = set(names) - found
+    if missing:
+        raise SystemExit(f"modules.toml: no definition named {sorted(missing)}")
+    return ranges
+
+
+#: Operators left out, to keep a run within hours on two shared cores: arithmetic is
+#: replaced only by the other three of + - * /. Turned into a bitwise or shift operator it
+#: only raises a TypeError on the floats these modules compute with, which any test running
+#: the line catches; //, % and ** mostly repeat what / and * show.
+_LEFT_OUT = re.compile(
+    r"ReplaceBinaryOperator_\w+_(BitOr|BitAnd|BitXor|LShift|RShift|FloorDiv|Mod|Pow)$"
+)
+
+
+def _skip_outside(session: Path, ranges: list[tuple[int, int]] | None) -> int:
+    """Mark the mutants of `session` outside `ranges` (None: the whole module), or of a left
+    out operator, as skipped; how many remain."""
+    from cosmic_ray.work_db import WorkDB, use_db
+    from cosmic_ray.work_item import WorkerOutcome, WorkResult
+
+    remaining = 0
+    with use_db(str(session), WorkDB.Mode.open) as db:
+        for item in db.pending_work_items:
+            spec = item.mutations[0]
+            line = spec.start_pos[0]
+            inside = ranges is None or any(first <= line <= last for first, last in ranges)
+            if inside and not _LEFT_OUT.search(spec.operator_name):
+                remaining += 1
+            else:
+                db.set_result(item.job_id, WorkResult(worker_outcome=WorkerOutcome.SKIPPED))
+    return remaining
+
+
+# --- running a module ---------------------------------------------------------------------------
+
+
+def _cosmic_ray(*args: str, cwd: Path) -> None:
+    command = [sys.executable, "-m", "cosmic_ray.cli", *args]
+    subprocess.run(command, cwd=cwd, env=environment(cwd), check=True)
+
+
+def run_module(module: Module) -> Path:
+    """Mutate `module` in a copy of the repository; the path of the kept session."""
+    SESSIONS.mkdir(exist_ok=True)
+    kept = SESSIONS / f"{module.name}.sqlite"
+    with repository_copy() as copy:
+        baseline = subprocess.run(
+            pytest_command(module.tests), cwd=copy, env=environment(copy), check=False,
+            capture_output=True,
+        )  # fmt: skip
+        if baseline.returncode != 0:
+            tail = baseline.stdout.decode(errors="replace")[-3000:]
+            raise SystemExit(f"{tail}\n{module.name}: the tests fail without a mutant")
+        config = copy / "cosmic-ray.toml"
+        config.write_text(
+            "[cosmic-ray]\n"
+            f"module-path = {module.path!r}\n"
+            f"timeout = {module.timeout}\n"
+            "excluded-modules = []\n"
+            f"test-command = {shlex.join(pytest_command(module.tests))!r}\n"
+            "[cosmic-ray.distributor]\n"
+            'name = "local"\n'
+        )
+        session = copy / "session.sqlite"
+        _cosmic_ray("init", str(config), str(session), cwd=copy)
+        ranges = None
+        if module.functions:
+            ranges = _line_ranges((copy / module.path).read_text(), module.functions)
+        remaining = _skip_outside(session, ranges)
+        print(f"{module.name}: {remaining} mutants to test", file=sys.stderr, flush=True)
+        _cosmic_ray("exec", str(config), str(session), cwd=copy)
+        shutil.copy2(session, kept)
+    return kept
+
+
+# --- the report ---------------------------------------------------------------------------------
+
+
+def _changed_lines(diff: str | None) -> tuple[str, str]:
+    if not diff:
+        return "", ""
+    lines = diff.splitlines()
+    removed = [ln[1:].strip() for ln in lines if ln.startswith("-") and not ln.startswith("---")]
+    added = [ln[1:].strip() for ln in lines if ln.startswith("+") and not ln.startswith("+++")]
+    return " / ".join(removed), " / ".join(added)
+
+
+def read_session(module: Module, session: Path) -> list[Mutant]:
+    from cosmic_ray.work_db import WorkDB, use_db
+    from cosmic_ray.work_item import TestOutcome, WorkerOutcome
+
+    with use_db(str(session), WorkDB.Mode.open) as db:
+        results = dict(db.results)
+        mutants = []
+        for item in db.work_items:
+            spec = item.mutations[0]
+            result = results.get(item.job_id)
+            if result is None:
+                outcome, diff = "pending", None
+            elif result.worker_outcome == WorkerOutcome.SKIPPED:
+                outcome, diff = "skipped", None
+            elif result.test_outcome == TestOutcome.INCOMPETENT:
+                outcome, diff = "incompetent", result.diff
+            elif result.test_outcome == TestOutcome.SURVIVED:
+                outcome, diff = "survived", result.diff
+            elif (result.output or "").strip() == "timeout":
+                outcome, diff = "timeout", result.diff
+            else:
+                outcome, diff = "killed", result.diff
+            original, mutated = _changed_lines(diff)
+            mutants.append(
+                Mutant(module.name, spec.start_pos[0], spec.operator_name.rsplit("/", 1)[-1],
+                       original, mutated, outcome)
+            )  # fmt: skip
+    return sorted(mutants, key=lambda m: (m.line, m.operator, m.mutated))
+
+
+def report(modules: Iterable[Module]) -> bool:
+    """Print the table and the survivors of every module with a kept session; True if the
+    score of each is at least 90 %."""
+    equivalents = load_equivalents()
+    heads = ("module", "mutants", "killed", "timeout", "survived", "equivalent", "score")
+    rows, survivors, judged, passed = [heads], [], [], True
+    totals = [0] * 5
+    for module in modules:
+        session = SESSIONS / f"{module.name}.sqlite"
+        if not session.exists():
+            rows.append((module.name, "-", "-", "-", "-", "-", "not run"))
+            continue
+        mutants = [m for m in read_session(module, session) if m.outcome != "skipped"]
+        counts = {key: 0 for key in ("killed", "timeout", "survived", "equivalent", "other")}
+        for mutant in mutants:
+            reason = equivalents.get((module.name, mutant.original, mutant.mutated))
+            if mutant.outcome == "survived" and reason:
+                counts["equivalent"] += 1
+                judged.append((mutant, reason))
+            elif mutant.outcome == "survived":
+                counts["survived"] += 1
+                survivors.append(mutant)
+            elif mutant.outcome in ("killed", "timeout"):
+                counts[mutant.outcome] += 1
+            else:
+                counts["other"] += 1
+        caught = counts["killed"] + counts["timeout"]
+        scored = caught + counts["survived"]
+        score = caught / scored if scored else 1.0
+        passed &= score >= 0.9 and counts["other"] == 0
+        pending = f" ({counts['other']} pending)" if counts["other"] else ""
+        rows.append(
+            (module.name, str(len(mutants)), str(counts["killed"]), str(counts["timeout"]),
+             str(counts["survived"]), str(counts["equivalent"]), f"{100 * score:.1f}%{pending}")
+        )  # fmt: skip
+        for k, key in enumerate(("killed", "timeout", "survived", "equivalent")):
+            totals[k] += counts[key]
+        totals[4] += len(mutants)
+    caught, scored = totals[0] + totals[1], totals[0] + totals[1] + totals[2]
+    rows.append(
+        ("all", str(totals[4]), *map(str, totals[:4]),
+         f"{100 * caught / scored:.1f}%" if scored else "-")
+    )  # fmt: skip
+    widths = [max(len(row[k]) for row in rows) for k in range(len(heads))]
+    for row in rows:
+        print("  ".join(c.ljust(w) if k == 0 else c.rjust(w) for k, (c, w) in
+                        enumerate(zip(row, widths, strict=True))).rstrip())  # fmt: skip
+    print("\nscore = (killed + timeout) / (killed + timeout + survived); equivalent excluded")
+    print(f"\nsurvivors ({len(survivors)}):")
+    for m in survivors:
+        print(f"  {m.module} line {m.line} [{m.operator}]\n    - {m.original}\n    + {m.mutated}")
+    print(f"\njudged equivalent ({len(judged)}):")
+    for m, reason in judged:
+        print(f"  {m.module} line {m.line}: {m.original}  ->  {m.mutated}\n    {reason}")
+    return passed
+
+
+def main(argv: list[str] | None = None) -> int:
+    modules = load_modules()
+    listing = "\n".join(
+        f"  {'*' if m.stable else ' '} {m.name:<28} {m.path}" for m in modules.values()
+    )
+    parser = argparse.ArgumentParser(
+        description=f"{__doc__}\n\nmodules (* = stable, measured by --stable):\n{listing}\n\n"
+        "Runs niced (19), one test run at a time; sessions are kept in .mutation/. "
+        "Exit code 0 if every module reported scores at least 90 %.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("names", nargs="*", metavar="MODULE", help="modules to mutate")
+    parser.add_argument("--stable", action="store_true", help="mutate the stable modules")
+    parser.add_argument("--all", action="store_true", help="mutate every module")
+    parser.add_argument(
+        "--report", action="store_true", help="only print the kept sessions' results"
+    )
+    args = parser.parse_args(argv)
+    unknown = set(args.names) - set(modules)
+    if unknown:
+        parser.error(f"unknown module {sorted(unknown)}; choose from {sorted(modules)}")
+    chosen = [
+        m for m in modules.values()
+        if args.all or m.name in args.names or (args.stable and m.stable)
+    ]  # fmt: skip
+    if not chosen:
+        chosen = list(modules.values()) if args.report else []
+    if not chosen:
+        parser.error("name modules, or pass --stable, --all or --report")
+    if not args.report:
+        os.nice(19)
+        for module in chosen:
+            run_module(module)
+    return 0 if report(chosen) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
