@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -131,6 +132,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{bug.name}: {bug.path}\n  - {bug.original}\n  + {bug.mutated}")
         return 0
     os.nice(19)
+    # SIGTERM unwinds like Ctrl-C, so that the repository copy is removed on the way out.
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
     width = max(len(bug.name) for bug in chosen)
     print(f"{'bug':<{width}}  {'file':<28}  {'result':<12}  time [s]")
     missed = 0

@@ -10,6 +10,7 @@ import os
 import re
 import shlex
 import shutil
+import signal
 import subprocess
 import sys
 import tomllib
@@ -290,9 +291,10 @@ def main(argv: list[str] | None = None) -> int:
     unknown = set(args.names) - set(modules)
     if unknown:
         parser.error(f"unknown module {sorted(unknown)}; choose from {sorted(modules)}")
-    chosen = [
+    chosen = [modules[name] for name in dict.fromkeys(args.names)]  # in the order named
+    chosen += [
         m for m in modules.values()
-        if args.all or m.name in args.names or (args.stable and m.stable)
+        if m not in chosen and (args.all or (args.stable and m.stable))
     ]  # fmt: skip
     if not chosen:
         chosen = list(modules.values()) if args.report else []
@@ -300,6 +302,8 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("name modules, or pass --stable, --all or --report")
     if not args.report:
         os.nice(19)
+        # SIGTERM unwinds like Ctrl-C, so that the repository copy is removed on the way out.
+        signal.signal(signal.SIGTERM, signal.default_int_handler)
         for module in chosen:
             run_module(module)
     return 0 if report(chosen) else 1
