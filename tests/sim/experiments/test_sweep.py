@@ -602,6 +602,13 @@ def test_the_command_sweeps_files_and_generated_worlds_and_prints_the_summary(
         (["--generate", "2", "--disks", "5", "1"], "disks: must be 0 <= least <= most"),
         (["nothing/*.toml"], "nothing/*.toml: no file matches"),
         (["--generate", "2", "--workers", "0"], "must be an integer >= 1, got '0'"),
+        (["--generate", "2", "--run-timeout", "0"], "must be finite and >= 0.001, got 0"),
+        (["--generate", "2", "--run-timeout", "nan"], "must be finite and >= 0.001, got nan"),
+        (["--generate", "2", "--run-timeout", "soon"], "must be a number, got 'soon'"),
+        (
+            ["--generate", "2", "--run-timeout", "5", "--scheduler", "tcp://localhost:1"],
+            "run timeout: applies to local workers only",
+        ),
     ],
 )
 def test_bad_input_is_one_line_and_exit_code_2(tmp_path, capsys, argv, message):
