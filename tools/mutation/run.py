@@ -42,7 +42,7 @@ class Mutant:
     """One mutant's outcome; `original` and `mutated` are its changed source line, stripped."""
 
     module: str
-    line: int
+    position: tuple[int, int]
     operator: str
     original: str
     mutated: str
@@ -110,9 +110,41 @@ _LEFT_OUT = re.compile(
 )
 
 
-def _skip_outside(session: Path, ranges: list[tuple[int, int]] | None) -> int:
-    """Mark the mutants of `session` outside `ranges` (None: the whole module), or of a left
-    out operator, as skipped; how many remain."""
+def _annotation_spans(source: str) -> list[tuple[tuple[int, int], tuple[int, int]]]:
+    """(start, end) positions of every annotation, if the module never evaluates them
+    (``from __future__ import annotations``): a mutant there is equivalent."""
+    tree = ast.parse(source)
+    postponed = any(
+        isinstance(node, ast.ImportFrom) and node.module == "__future__"
+        and any(alias.name == "annotations" for alias in node.names)
+        for node in tree.body
+    )  # fmt: skip
+    if not postponed:
+        return []
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            found.append(node.returns)
+            arguments = node.args
+            every = [*arguments.posonlyargs, *arguments.args, *arguments.kwonlyargs]
+            every += [a for a in (arguments.vararg, arguments.kwarg) if a is not None]
+            found += [a.annotation for a in every]
+        elif isinstance(node, ast.AnnAssign):
+            found.append(node.annotation)
+    return [
+        ((n.lineno, n.col_offset), (n.end_lineno or n.lineno, n.end_col_offset or 0))
+        for n in found
+        if n is not None
+    ]
+
+
+def _in_annotation(position: tuple[int, int], spans) -> bool:
+    return any(start <= tuple(position) < end for start, end in spans)
+
+
+def _skip_outside(session: Path, ranges: list[tuple[int, int]] | None, annotations) -> int:
+    """Mark the mutants of `session` outside `ranges` (None: the whole module), of a left
+    out operator or in an annotation, as skipped; how many remain."""
     from cosmic_ray.work_db import WorkDB, use_db
     from cosmic_ray.work_item import WorkerOutcome, WorkResult
 
@@ -122,7 +154,8 @@ def _skip_outside(session: Path, ranges: list[tuple[int, int]] | None) -> int:
             spec = item.mutations[0]
             line = spec.start_pos[0]
             inside = ranges is None or any(first <= line <= last for first, last in ranges)
-            if inside and not _LEFT_OUT.search(spec.operator_name):
+            left_out = _LEFT_OUT.search(spec.operator_name)
+            if inside and not left_out and not _in_annotation(spec.start_pos, annotations):
                 remaining += 1
             else:
                 db.set_result(item.job_id, WorkResult(worker_outcome=WorkerOutcome.SKIPPED))
@@ -161,10 +194,9 @@ def run_module(module: Module) -> Path:
         )
         session = copy / "session.sqlite"
         _cosmic_ray("init", str(config), str(session), cwd=copy)
-        ranges = None
-        if module.functions:
-            ranges = _line_ranges((copy / module.path).read_text(), module.functions)
-        remaining = _skip_outside(session, ranges)
+        source = (copy / module.path).read_text()
+        ranges = _line_ranges(source, module.functions) if module.functions else None
+        remaining = _skip_outside(session, ranges, _annotation_spans(source))
         print(f"{module.name}: {remaining} mutants to test", file=sys.stderr, flush=True)
         _cosmic_ray("exec", str(config), str(session), cwd=copy)
         shutil.copy2(session, kept)
@@ -207,10 +239,10 @@ def read_session(module: Module, session: Path) -> list[Mutant]:
                 outcome, diff = "killed", result.diff
             original, mutated = _changed_lines(diff)
             mutants.append(
-                Mutant(module.name, spec.start_pos[0], spec.operator_name.rsplit("/", 1)[-1],
+                Mutant(module.name, tuple(spec.start_pos), spec.operator_name.rsplit("/", 1)[-1],
                        original, mutated, outcome)
             )  # fmt: skip
-    return sorted(mutants, key=lambda m: (m.line, m.operator, m.mutated))
+    return sorted(mutants, key=lambda m: (m.position, m.operator, m.mutated))
 
 
 def report(modules: Iterable[Module]) -> bool:
@@ -225,10 +257,13 @@ def report(modules: Iterable[Module]) -> bool:
         if not session.exists():
             rows.append((module.name, "-", "-", "-", "-", "-", "not run"))
             continue
+        annotations = _annotation_spans((ROOT / module.path).read_text())
         mutants = [m for m in read_session(module, session) if m.outcome != "skipped"]
         counts = {key: 0 for key in ("killed", "timeout", "survived", "equivalent", "other")}
         for mutant in mutants:
             reason = equivalents.get((module.name, mutant.original, mutant.mutated))
+            if _in_annotation(mutant.position, annotations):
+                reason = "an annotation, never evaluated (from __future__ import annotations)"
             if mutant.outcome == "survived" and reason:
                 counts["equivalent"] += 1
                 judged.append((mutant, reason))
@@ -263,10 +298,11 @@ def report(modules: Iterable[Module]) -> bool:
     print("\nscore = (killed + timeout) / (killed + timeout + survived); equivalent excluded")
     print(f"\nsurvivors ({len(survivors)}):")
     for m in survivors:
-        print(f"  {m.module} line {m.line} [{m.operator}]\n    - {m.original}\n    + {m.mutated}")
+        line = m.position[0]
+        print(f"  {m.module} line {line} [{m.operator}]\n    - {m.original}\n    + {m.mutated}")
     print(f"\njudged equivalent ({len(judged)}):")
     for m, reason in judged:
-        print(f"  {m.module} line {m.line}: {m.original}  ->  {m.mutated}\n    {reason}")
+        print(f"  {m.module} line {m.position[0]}: {m.original}  ->  {m.mutated}\n    {reason}")
     return passed
 
 
