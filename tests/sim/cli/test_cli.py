@@ -24,7 +24,7 @@ import pytest
 import planner
 from sim.cli import COMMANDS, _common, build_parser, main
 from sim.cli._common import ExitCode
-from sim.core.output import atomic_write_bytes, atomic_write_text
+from sim.core.output import PendingFile, atomic_write_bytes, atomic_write_text
 from sim.core.scenario import FIELDS, SECTIONS, json_schema, schema_markdown
 from sim.errors import OutputError
 from tests import ROOT
@@ -346,6 +346,47 @@ def test_atomic_write_goes_through_a_temporary_file_beside_the_target(tmp_path, 
     assert len(beside) == 1 and beside[0].startswith(".out.bin.") and beside[0].endswith(".part")
     assert sorted(p.name for p in folder.iterdir()) == ["out.bin"]
     assert (folder / "out.bin").read_bytes() == b"new"
+
+
+def test_atomic_write_to_a_device_stages_in_the_temporary_folder_and_cleans_up(
+    tmp_path, monkeypatch
+):
+    # A device cannot be replaced by a rename: the data is staged in the system's temporary
+    # folder, copied onto the device, and the staging file removed.
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    staged: list[list[str]] = []
+    fsync = os.fsync
+
+    def look(descriptor):
+        staged.append(sorted(os.listdir(tmp_path)))
+        fsync(descriptor)
+
+    monkeypatch.setattr(os, "fsync", look)
+    before = os.stat(os.devnull)
+    atomic_write_bytes(os.devnull, b"ignored")
+    after = os.stat(os.devnull)
+    assert (after.st_ino, after.st_rdev) == (before.st_ino, before.st_rdev)
+    ((name,),) = staged
+    assert name.startswith(".null.") and name.endswith(".part")
+    assert os.listdir(tmp_path) == []
+
+
+def test_atomic_write_pending_file_commits_once_and_discards_idempotently(tmp_path):
+    target = tmp_path / "out.mp4"
+    with PendingFile(target, suffix=".mp4") as pending:
+        assert pending.temporary.parent == tmp_path and pending.temporary.suffix == ".mp4"
+        pending.temporary.write_bytes(b"video")
+        pending.commit()
+        assert pending.temporary is None
+        with pytest.raises(RuntimeError, match="already committed or discarded"):
+            pending.commit()
+        pending.discard()  # after a commit: nothing to do, the target stays
+    assert target.read_bytes() == b"video"
+    with PendingFile(target) as abandoned:  # a block that never commits changes nothing
+        abandoned.temporary.write_bytes(b"half")
+    assert abandoned.temporary is None
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.mp4"]
+    assert target.read_bytes() == b"video"
 
 
 def test_atomic_write_failure_leaves_the_old_file(tmp_path, monkeypatch):
