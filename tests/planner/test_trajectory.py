@@ -91,6 +91,52 @@ def test_dda_arc_steps_are_one_resolution_long_and_stay_within_half_a_step(radiu
     assert points[0] == pytest.approx(arc.start, abs=1e-12)
 
 
+@pytest.mark.parametrize(
+    ("segment", "steps"),
+    [
+        # Lengths that are exact multiples of the 0.125 m step in binary: no extra step.
+        (Line((0, 0), (0.5, 0)), 4),
+        (Line((0, 0), (-0.375, 0.5)), 4),  # the larger of |dx|, |dy| sets the count (eq. 3)
+        (Arc((0, 0), 0.5, 0.0, 1.0), 4),
+        (Arc((0, 0), 0.5, 0.0, -1.0), 4),
+        # A segment shorter than a step, or of no length, still has one step.
+        (Arc((0, 0), 1.0, 0.3, 1e-4), 1),
+        (Arc((0, 0), 1.0, 0.3, 0.0), 1),
+        (Line((0.2, 0.1), (0.2, 0.1)), 1),
+    ],
+)
+def test_dda_step_counts_on_exact_multiples_and_degenerate_segments(segment, steps):
+    points = dda_line(segment, 0.125) if isinstance(segment, Line) else dda_arc(segment, 0.125)
+    assert len(points) == steps + 1
+    assert points[0] == pytest.approx(segment.start, abs=1e-15)
+    assert points[-1] == pytest.approx(segment.end, abs=1e-15)
+
+
+@pytest.mark.parametrize("resolution", [0.0, -0.005, math.nan, math.inf])
+@pytest.mark.parametrize("discretise", [dda_line, dda_arc, dda])
+def test_dda_refuses_a_resolution_that_is_not_a_positive_number(discretise, resolution):
+    segment = {dda_line: QUARTER.segments[0], dda_arc: QUARTER.segments[1], dda: QUARTER}
+    with pytest.raises(InvalidTrajectoryError, match="resolution") as caught:
+        discretise(segment[discretise], resolution)
+    assert caught.value.field == "resolution"
+
+
+def test_dda_path_counts_steps_per_segment_with_their_lengths_and_headings():
+    path = dda(QUARTER, resolution=0.005)
+    # 1 m of line in 5 mm steps, then ceil((π/2) / 0.005) = 315 steps of the unit arc.
+    assert np.bincount(path.segment_index).tolist() == [200, 315]
+    line, arc = path.segment_index == 0, path.segment_index == 1
+    assert path.step_lengths[line] == pytest.approx(np.full(200, 0.005), abs=1e-15)
+    assert path.headings[line] == pytest.approx(np.zeros(200), abs=1e-15)
+    # Along the arc the heading turns by dθ = (π/2) / 315 a step; the points lie on an
+    # ellipse whose axes differ by about dθ (see dda_arc), so a turn varies by up to dθ/2.
+    dtheta = math.pi / 2 / 315
+    turns = np.diff(path.headings[arc])
+    assert turns[:-1] == pytest.approx(np.full(313, dtheta), rel=dtheta / 2 + 1e-6)
+    assert path.arc_length == pytest.approx(np.concatenate([[0], np.cumsum(path.step_lengths)]))
+    assert path.arc_length[200] == pytest.approx(1.0, abs=1e-12)
+
+
 def test_dda_of_a_trajectory_is_continuous_and_keeps_the_length():
     path = dda(QUARTER, resolution=0.005)
     assert path.points[0] == pytest.approx([0, 0])
