@@ -303,7 +303,8 @@ def _result(status: str, arrival_time: float | None = None, contacts: int = 0) -
         (regress.Outcome("no_path", None, 0), _result("timeout"), "changed"),
         (regress.Outcome("timeout", None, 0), _result("no_path"), "changed"),
         # A robot that started at its goal and still does: no change, not infinitely slower.
-        (regress.Outcome("arrived", 0.0, 0), _result("arrived", 0.0), "ok"),
+        # (Two zeros that are equal but not one object, as a file and a run give them.)
+        (regress.Outcome("arrived", 0.0, 0), _result("arrived", float("0")), "ok"),
         # A status read from a baseline file is an equal string, not the same object.
         (regress.Outcome("".join(["no_", "path"]), None, 0), _result("no_path"), "ok"),
         (regress.Outcome("arrived", 10.0, 0), _result("no_path"), "not arriving"),
