@@ -253,6 +253,48 @@ def test_a_corrupt_complete_line_is_refused_with_its_number(tmp_path):
         read_results(path)
 
 
+def test_a_corrupt_line_is_found_by_its_number_past_blank_lines(tmp_path):
+    path = tmp_path / "results.jsonl"
+    path.write_text('{"id": "a"}\n\n  \n{"id": "d"}\n')
+    assert [r["id"] for r in read_results(path)] == ["a", "d"]  # blank lines are skipped
+    path.write_text('{"id": "a"}\n\n{"id": 3}\n')
+    with pytest.raises(SourceError, match=r"results\.jsonl: line 3: not a result: it has no id"):
+        read_results(path)
+    with pytest.raises(SourceError, match=r"missing\.jsonl: cannot read: No such file"):
+        read_results(tmp_path / "missing.jsonl")
+
+
+def test_needs_resume_only_when_the_file_holds_results(tmp_path):
+    empty = tmp_path / "empty.jsonl"
+    empty.write_text("")
+    assert sweep([], empty, progress=False).jobs == 0  # an empty file is a new sweep
+    assert empty.read_text() == ""
+    held = tmp_path / "held.jsonl"
+    held.write_text('{"id": "x#exact", "status": "arrived"}\n')
+    with pytest.raises(SourceError, match=r"held\.jsonl: already holds results; pass --resume"):
+        sweep([], held, progress=False)
+    assert sweep([], held, resume=True, progress=False).resumed == 0
+
+
+def test_resume_runs_only_jobs_whose_last_line_is_not_an_error(tmp_path):
+    jobs = make_jobs(generated_worlds(SMALL, 2), ["exact"])
+    first, second = (job.id for job in jobs)
+    lines = [
+        {"id": first, "status": ERROR, "error": "RunTimeoutError: ..."},
+        {"id": first, "status": "arrived", "arrival_time": 1.5},  # retried: this one counts
+        {"id": second, "status": "collided"},
+    ]
+    out = tmp_path / "results.jsonl"
+    out.write_text("".join(json.dumps(line) + "\n" for line in lines))
+    before = out.read_text()
+
+    report = sweep(jobs, out, resume=True, progress=False)  # nothing left to run
+
+    assert (report.jobs, report.resumed, report.errors) == (2, 2, 0)
+    assert list(report.records) == lines[1:]
+    assert out.read_text() == before
+
+
 # --- sweeps --------------------------------------------------------------------------------------
 
 
