@@ -355,9 +355,8 @@ def _bound_cases():
     for field in FIELDS:
         if field.kind != "number" or not field.bound:
             continue
-        for clause in field.bound.split(" and "):
-            operator, text = clause.split()
-            limit = float(text)
+        for operator, limit in _limits(field):
+            text = f"{limit:g}"
             inward = math.inf if operator.startswith(">") else -math.inf
             cases = (
                 ("on", limit, "=" in operator),
@@ -369,14 +368,29 @@ def _bound_cases():
                 yield pytest.param(field, value, accepted, id=case_id)
 
 
+def _limits(field) -> list[tuple[str, float]]:
+    return [(op, float(limit)) for op, limit in map(str.split, field.bound.split(" and "))]
+
+
+def _valid_number(field) -> float:
+    """A value well inside the bounds of `field`: its lower limit + 1 or mid-range."""
+    lower = [limit for op, limit in _limits(field) if op.startswith(">")]
+    upper = [limit for op, limit in _limits(field) if op.startswith("<")]
+    if lower and upper:
+        return (lower[0] + upper[0]) / 2
+    return lower[0] + 1.0 if lower else upper[0] - 1.0
+
+
 def _with_value(field, value) -> dict:
-    """The smallest valid scenario with `field` set to `value`."""
+    """The smallest valid scenario with `field` set to `value` (and any other key that its
+    section requires set inside its bounds)."""
     obstacle = {"center": [5.0, 5.0], "radius": 0.2}
     data = {"robot": {"start": [0, 0]}, "goal": {"position": [1, 0]}, "obstacles": [obstacle]}
-    if field.section == "obstacles":
-        obstacle[field.key] = value
-    else:
-        data.setdefault(field.section, {})[field.key] = value
+    table = obstacle if field.section == "obstacles" else data.setdefault(field.section, {})
+    for other in FIELDS:
+        if other.section == field.section and other.required and other.kind == "number":
+            table.setdefault(other.key, _valid_number(other))
+    table[field.key] = value
     return data
 
 

@@ -335,7 +335,9 @@ def test_the_committed_baseline_covers_every_bundled_run():
 def _compared_row(baseline_time: float, new_time: float, rel_tol: float) -> regress.Row:
     case = regress.Case("s.toml", "exact", scenario=None)
     baseline = regress.Baseline({("s.toml", "exact"): regress.Outcome("arrived", baseline_time, 0)})
-    (row,) = regress.compare([case], [_result("arrived", new_time)], baseline, rel_tol=rel_tol)
+    (row,) = regress.compare_with_baseline(
+        [case], [_result("arrived", new_time)], baseline, rel_tol=rel_tol
+    )
     return row
 
 
