@@ -405,3 +405,26 @@ def test_every_bound_holds_exactly_at_its_limit(field, value, accepted):
     assert caught.value.field.startswith(field.section)
     assert caught.value.field.endswith(f".{field.key}")
     assert caught.value.reason == f"must be {field.bound}, got {value}"
+
+
+@pytest.mark.parametrize(
+    ("bound", "accepted", "refused"),
+    [
+        ("> 1", [math.nextafter(1.0, 2.0), 5.0], [1.0, 0.5]),
+        (">= 1", [1.0, 5.0], [math.nextafter(1.0, 0.0), -3.0]),
+        ("< 1", [math.nextafter(1.0, 0.0), -5.0], [1.0, 1.5]),
+        ("<= 1", [1.0, -5.0], [math.nextafter(1.0, 2.0), 3.0]),
+    ],
+)
+def test_every_bound_operator_of_the_grammar_holds_at_its_limit(bound, accepted, refused):
+    # No bundled field uses every operator (none has "< x"), so each is checked here on a
+    # field made for the test, through the checker that reads the fields.
+    from sim.core import scenario
+    from sim.core.fields import FieldError
+
+    field = scenario.Field("sim", "probe", "number", 1.0, "", bound)
+    for value in accepted:
+        assert scenario._check_number(field, value, "sim.probe", Path(".")) == value
+    for value in refused:
+        with pytest.raises(FieldError, match=f"must be {bound}, got {value}"):
+            scenario._check_number(field, value, "sim.probe", Path("."))
