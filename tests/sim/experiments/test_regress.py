@@ -349,6 +349,8 @@ def _compared_row(baseline_time: float, new_time: float, rel_tol: float) -> regr
         (8.0, 6.0, -0.25, "improved", "faster by 25.0%"),
         (4.0, 4.125, 0.03125, "slower", "slower by 3.1% (tolerance 2.0%)"),
         (16.0, 16.0, 0.0, "ok", ""),
+        # A baseline under a second is still a ratio, not the started-at-the-goal case.
+        (0.5, 0.625, 0.25, "slower", "slower by 25.0% (tolerance 2.0%)"),
     ],
 )
 def test_the_change_is_new_over_baseline_minus_one(baseline_time, new_time, change, verdict, cause):
@@ -363,3 +365,12 @@ def test_a_change_exactly_at_the_tolerance_is_ok_and_one_ulp_more_is_not(sign):
     assert _compared_row(8.0, new_time, rel_tol=0.03125).verdict == "ok"
     beyond = _compared_row(8.0, new_time, rel_tol=math.nextafter(0.03125, 0.0)).verdict
     assert beyond == ("slower" if sign > 0 else "improved")
+
+
+def test_a_new_contact_names_the_first_of_the_contacts():
+    case = regress.Case("s.toml", "exact", scenario=None)
+    baseline = regress.Baseline({("s.toml", "exact"): regress.Outcome("collided", None, 1)})
+    result = _result("collided", None, contacts=3)  # obstacles 0, 1 and 2, in that order
+    (row,) = regress.compare_with_baseline([case], [result], baseline, rel_tol=0.02)
+    assert row.verdict == "new contact"
+    assert row.cause == "new contact: 3 (baseline 1), first with obstacle 0 at 1.000 s"
