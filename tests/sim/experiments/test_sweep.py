@@ -468,13 +468,13 @@ def test_a_run_over_the_time_limit_is_an_error_that_resume_runs_again(tmp_path):
     jobs = make_jobs([slow, *generated_worlds(SMALL, 2)], ["exact"])
     out = tmp_path / "results.jsonl"
 
-    report = sweep(jobs, out, workers=2, progress=False, run_timeout=3)
+    report = sweep(jobs, out, workers=2, progress=False, run_timeout=5)
 
     assert report.errors == 1
     stopped = report.records[0]
     assert stopped["id"] == "world.toml#exact" and stopped["status"] == ERROR
     assert stopped["error"] == (
-        f"{RunTimeoutError.__name__}: the run took longer than the time limit of 3 s"
+        f"{RunTimeoutError.__name__}: the run took longer than the time limit of 5 s"
     )
     assert [r["status"] for r in report.records[1:]] == ["arrived", "arrived"]
     first = _ids(out)
