@@ -9,7 +9,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from planner import Arc, InvalidTrajectoryError, Line, Trajectory
-from planner.dda import dda, dda_arc, dda_line
+from planner.dda import DEFAULT_RESOLUTION, dda, dda_arc, dda_line
 
 QUARTER = Trajectory([Line((0, 0), (1, 0)), Arc((1, 1), 1.0, -math.pi / 2, math.pi / 2)])
 
@@ -135,6 +135,19 @@ def test_dda_path_counts_steps_per_segment_with_their_lengths_and_headings():
     assert turns[:-1] == pytest.approx(np.full(313, dtheta), rel=dtheta / 2 + 1e-6)
     assert path.arc_length == pytest.approx(np.concatenate([[0], np.cumsum(path.step_lengths)]))
     assert path.arc_length[200] == pytest.approx(1.0, abs=1e-12)
+
+
+def test_the_default_resolution_is_the_documented_5_mm():
+    assert DEFAULT_RESOLUTION == 0.005
+    assert len(dda_line(Line((0, 0), (1, 0)))) == 201  # 1 m in 200 steps of 5 mm
+    assert len(dda(QUARTER).points) == 1 + 200 + 315  # and ceil((π/2) / 0.005) on the arc
+
+
+def test_a_dda_path_is_a_value_with_slots():
+    path = dda(QUARTER)
+    assert not hasattr(path, "__dict__")  # frozen, and no per-instance dictionary
+    with pytest.raises(AttributeError):
+        path.points = path.points
 
 
 def test_dda_of_a_trajectory_is_continuous_and_keeps_the_length():
