@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planner import Arc, InvalidTrajectoryError, Line, Trajectory
@@ -64,6 +64,7 @@ def test_dda_line_follows_the_papers_increments():
     assert np.diff(points, axis=0) == pytest.approx(np.tile([0.01, -0.004], (5, 1)))
 
 
+@settings(deadline=None)  # a 30 m arc at 5 mm is 6000 steps of a Python loop
 @given(st.floats(0.01, 5.0), st.floats(-2 * math.pi, 2 * math.pi).filter(lambda s: abs(s) > 0.01))
 def test_dda_arc_steps_are_one_resolution_long_and_stay_within_half_a_step(radius, sweep):
     resolution = 0.005
