@@ -522,15 +522,17 @@ def _slow_sweep_process(tmp_path: Path, out: Path) -> subprocess.Popen:
 
 
 def _assert_stopped_cleanly(process: subprocess.Popen, signalled: float) -> None:
-    """The sweep ended within a few seconds with exit code 130, one line and no traceback,
-    and took every worker with it."""
+    """The sweep and every process of its group ended within a few seconds, with exit code
+    130, one line and no traceback."""
     _, stderr = process.communicate(timeout=60)
+    # Killed workers and multiprocessing's resource tracker go a moment after the sweep.
+    while _alive_in_group(process.pid) and time.monotonic() - signalled < 5:
+        time.sleep(0.05)
     took = time.monotonic() - signalled
-    assert took < 5, f"the sweep took {took:.1f} s to stop"
+    assert took < 5, f"the sweep took {took:.1f} s to stop: {_alive_in_group(process.pid)}"
     assert process.returncode == 130
     assert "Traceback" not in stderr and "KeyboardInterrupt" not in stderr
     assert stderr.strip().splitlines()[-1].startswith("testbed: interrupted; the finished runs")
-    assert _alive_in_group(process.pid) == []
 
 
 def _alive_in_group(pgid: int) -> list[int]:
