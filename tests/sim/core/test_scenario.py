@@ -344,3 +344,87 @@ def test_every_field_has_a_documented_unit_or_none():
     literal = [f for f in FIELDS if f.kind == "number" and isinstance(f.default_value, float)]
     assert all(math.isfinite(f.default_value) for f in literal)
     assert {f.name for f in literal} >= {"robot.speed", "sim.timestep", "obstacles[].height"}
+
+
+# --- number bounds, on and next to every limit ----------------------------------------------------
+
+
+def _bound_cases():
+    """(field, value, accepted) on every limit of every bounded number, and one float beyond
+    it on each side: an off-by-one bound shows only there."""
+    for field in FIELDS:
+        if field.kind != "number" or not field.bound:
+            continue
+        for operator, limit in _limits(field):
+            text = f"{limit:g}"
+            inward = math.inf if operator.startswith(">") else -math.inf
+            cases = (
+                ("on", limit, "=" in operator),
+                ("inside", math.nextafter(limit, inward), True),
+                ("outside", math.nextafter(limit, -inward), False),
+            )
+            for where, value, accepted in cases:
+                case_id = f"{field.name} {operator} {text}: {where}"
+                yield pytest.param(field, value, accepted, id=case_id)
+
+
+def _limits(field) -> list[tuple[str, float]]:
+    return [(op, float(limit)) for op, limit in map(str.split, field.bound.split(" and "))]
+
+
+def _valid_number(field) -> float:
+    """A value well inside the bounds of `field`: its lower limit + 1 or mid-range."""
+    lower = [limit for op, limit in _limits(field) if op.startswith(">")]
+    upper = [limit for op, limit in _limits(field) if op.startswith("<")]
+    if lower and upper:
+        return (lower[0] + upper[0]) / 2
+    return lower[0] + 1.0 if lower else upper[0] - 1.0
+
+
+def _with_value(field, value) -> dict:
+    """The smallest valid scenario with `field` set to `value` (and any other key that its
+    section requires set inside its bounds)."""
+    obstacle = {"center": [5.0, 5.0], "radius": 0.2}
+    data = {"robot": {"start": [0, 0]}, "goal": {"position": [1, 0]}, "obstacles": [obstacle]}
+    table = obstacle if field.section == "obstacles" else data.setdefault(field.section, {})
+    for other in FIELDS:
+        if other.section == field.section and other.required and other.kind == "number":
+            table.setdefault(other.key, _valid_number(other))
+    table[field.key] = value
+    return data
+
+
+@pytest.mark.parametrize(("field", "value", "accepted"), _bound_cases())
+def test_every_bound_holds_exactly_at_its_limit(field, value, accepted):
+    data = _with_value(field, value)
+    if accepted:
+        parse_scenario(data, "w.toml")
+        return
+    with pytest.raises(ScenarioError) as caught:
+        parse_scenario(data, "w.toml")
+    assert caught.value.field.startswith(field.section)
+    assert caught.value.field.endswith(f".{field.key}")
+    assert caught.value.reason == f"must be {field.bound}, got {value}"
+
+
+@pytest.mark.parametrize(
+    ("bound", "accepted", "refused"),
+    [
+        ("> 1", [math.nextafter(1.0, 2.0), 5.0], [1.0, 0.5]),
+        (">= 1", [1.0, 5.0], [math.nextafter(1.0, 0.0), -3.0]),
+        ("< 1", [math.nextafter(1.0, 0.0), -5.0], [1.0, 1.5]),
+        ("<= 1", [1.0, -5.0], [math.nextafter(1.0, 2.0), 3.0]),
+    ],
+)
+def test_every_bound_operator_of_the_grammar_holds_at_its_limit(bound, accepted, refused):
+    # No bundled field uses every operator (none has "< x"), so each is checked here on a
+    # field made for the test, through the checker that reads the fields.
+    from sim.core import scenario
+    from sim.core.fields import FieldError
+
+    field = scenario.Field("sim", "probe", "number", 1.0, "", bound)
+    for value in accepted:
+        assert scenario._check_number(field, value, "sim.probe", Path(".")) == value
+    for value in refused:
+        with pytest.raises(FieldError, match=f"must be {bound}, got {value}"):
+            scenario._check_number(field, value, "sim.probe", Path("."))

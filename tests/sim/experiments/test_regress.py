@@ -4,6 +4,7 @@ committed baseline of the bundled scenarios."""
 from __future__ import annotations
 
 import json
+import math
 import xml.etree.ElementTree as ET
 
 import pytest
@@ -300,6 +301,12 @@ def _result(status: str, arrival_time: float | None = None, contacts: int = 0) -
         (regress.Outcome("collided", None, 1), _result("collided", None, 2), "new contact"),
         (regress.Outcome("collided", None, 1), _result("arrived", 12.0), "improved"),
         (regress.Outcome("no_path", None, 0), _result("timeout"), "changed"),
+        (regress.Outcome("timeout", None, 0), _result("no_path"), "changed"),
+        # A robot that started at its goal and still does: no change, not infinitely slower.
+        # (Two zeros that are equal but not one object, as a file and a run give them.)
+        (regress.Outcome("arrived", 0.0, 0), _result("arrived", float("0")), "ok"),
+        # A status read from a baseline file is an equal string, not the same object.
+        (regress.Outcome("".join(["no_", "path"]), None, 0), _result("no_path"), "ok"),
         (regress.Outcome("arrived", 10.0, 0), _result("no_path"), "not arriving"),
         (None, _result("arrived", 10.0), "not in baseline"),
     ],
@@ -323,3 +330,47 @@ def test_the_committed_baseline_covers_every_bundled_run():
     assert sorted((case.key, case.method) for case in cases) == sorted(baseline.outcomes)
     assert all(outcome.arrived and outcome.contacts == 0 for outcome in baseline.outcomes.values())
     assert path.read_text() == regress.baseline_json(baseline)
+
+
+def _compared_row(baseline_time: float, new_time: float, rel_tol: float) -> regress.Row:
+    case = regress.Case("s.toml", "exact", scenario=None)
+    baseline = regress.Baseline({("s.toml", "exact"): regress.Outcome("arrived", baseline_time, 0)})
+    (row,) = regress.compare_with_baseline(
+        [case], [_result("arrived", new_time)], baseline, rel_tol=rel_tol
+    )
+    return row
+
+
+@pytest.mark.parametrize(
+    ("baseline_time", "new_time", "change", "verdict", "cause"),
+    [
+        # Times whose ratio is exact in binary, so that the change is exact too.
+        (8.0, 10.0, 0.25, "slower", "slower by 25.0% (tolerance 2.0%)"),
+        (8.0, 6.0, -0.25, "improved", "faster by 25.0%"),
+        (4.0, 4.125, 0.03125, "slower", "slower by 3.1% (tolerance 2.0%)"),
+        (16.0, 16.0, 0.0, "ok", ""),
+        # A baseline under a second is still a ratio, not the started-at-the-goal case.
+        (0.5, 0.625, 0.25, "slower", "slower by 25.0% (tolerance 2.0%)"),
+    ],
+)
+def test_the_change_is_new_over_baseline_minus_one(baseline_time, new_time, change, verdict, cause):
+    row = _compared_row(baseline_time, new_time, rel_tol=0.02)
+    assert row.change == change  # exact: n/b - 1 of binary-exact times, not 1 - b/n
+    assert (row.verdict, row.cause) == (verdict, cause)
+
+
+@pytest.mark.parametrize("sign", [1, -1])
+def test_a_change_exactly_at_the_tolerance_is_ok_and_one_ulp_more_is_not(sign):
+    new_time = 8.0 * (1 + sign * 0.03125)  # a change of exactly ±3.125 %
+    assert _compared_row(8.0, new_time, rel_tol=0.03125).verdict == "ok"
+    beyond = _compared_row(8.0, new_time, rel_tol=math.nextafter(0.03125, 0.0)).verdict
+    assert beyond == ("slower" if sign > 0 else "improved")
+
+
+def test_a_new_contact_names_the_first_of_the_contacts():
+    case = regress.Case("s.toml", "exact", scenario=None)
+    baseline = regress.Baseline({("s.toml", "exact"): regress.Outcome("collided", None, 1)})
+    result = _result("collided", None, contacts=3)  # obstacles 0, 1 and 2, in that order
+    (row,) = regress.compare_with_baseline([case], [result], baseline, rel_tol=0.02)
+    assert row.verdict == "new contact"
+    assert row.cause == "new contact: 3 (baseline 1), first with obstacle 0 at 1.000 s"

@@ -25,6 +25,7 @@ from sim.experiments.sweep import (
     FileWorld,
     GeneratedWorld,
     Job,
+    RunTimeoutError,
     SourceError,
     SweepError,
     expand_sources,
@@ -252,6 +253,48 @@ def test_a_corrupt_complete_line_is_refused_with_its_number(tmp_path):
         read_results(path)
 
 
+def test_a_corrupt_line_is_found_by_its_number_past_blank_lines(tmp_path):
+    path = tmp_path / "results.jsonl"
+    path.write_text('{"id": "a"}\n\n  \n{"id": "d"}\n')
+    assert [r["id"] for r in read_results(path)] == ["a", "d"]  # blank lines are skipped
+    path.write_text('{"id": "a"}\n\n{"id": 3}\n')
+    with pytest.raises(SourceError, match=r"results\.jsonl: line 3: not a result: it has no id"):
+        read_results(path)
+    with pytest.raises(SourceError, match=r"missing\.jsonl: cannot read: No such file"):
+        read_results(tmp_path / "missing.jsonl")
+
+
+def test_needs_resume_only_when_the_file_holds_results(tmp_path):
+    empty = tmp_path / "empty.jsonl"
+    empty.write_text("")
+    assert sweep([], empty, progress=False).jobs == 0  # an empty file is a new sweep
+    assert empty.read_text() == ""
+    held = tmp_path / "held.jsonl"
+    held.write_text('{"id": "x#exact", "status": "arrived"}\n')
+    with pytest.raises(SourceError, match=r"held\.jsonl: already holds results; pass --resume"):
+        sweep([], held, progress=False)
+    assert sweep([], held, resume=True, progress=False).resumed == 0
+
+
+def test_resume_runs_only_jobs_whose_last_line_is_not_an_error(tmp_path):
+    jobs = make_jobs(generated_worlds(SMALL, 2), ["exact"])
+    first, second = (job.id for job in jobs)
+    lines = [
+        {"id": first, "status": ERROR, "error": "RunTimeoutError: ..."},
+        {"id": first, "status": "arrived", "arrival_time": 1.5},  # retried: this one counts
+        {"id": second, "status": "collided"},
+    ]
+    out = tmp_path / "results.jsonl"
+    out.write_text("".join(json.dumps(line) + "\n" for line in lines))
+    before = out.read_text()
+
+    report = sweep(jobs, out, resume=True, progress=False)  # nothing left to run
+
+    assert (report.jobs, report.resumed, report.errors) == (2, 2, 0)
+    assert list(report.records) == lines[1:]
+    assert out.read_text() == before
+
+
 # --- sweeps --------------------------------------------------------------------------------------
 
 
@@ -274,10 +317,11 @@ def test_a_sweep_streams_every_job_once_and_a_failing_run_does_not_stop_it(tmp_p
     assert {r["status"] for r in report.records if r is not failed} == {"arrived"}
 
 
-def test_resume_runs_only_the_missing_jobs(tmp_path):
-    jobs = make_jobs(generated_worlds(SMALL, 4), ["exact"])
+def test_resume_runs_only_the_missing_jobs_whichever_finished_first(tmp_path):
+    jobs = make_jobs(generated_worlds(SMALL, 5), ["exact"])
     out = tmp_path / "results.jsonl"
-    sweep(jobs[:2], out, workers=1, progress=False)
+    # Finished out of job order, as a parallel sweep leaves them: the 4th, then the 2nd.
+    sweep([jobs[3], jobs[1]], out, workers=1, progress=False)
     kept = out.read_text()
     with out.open("a") as handle:
         handle.write('{"id": "' + jobs[2].id + '", "status": "arr')  # as a kill leaves it
@@ -288,7 +332,10 @@ def test_resume_runs_only_the_missing_jobs(tmp_path):
 
     assert report.resumed == 2 and report.errors == 0
     assert out.read_text().startswith(kept)  # earlier results untouched, not run again
-    assert sorted(_ids(out)) == sorted(job.id for job in jobs)
+    ids = _ids(out)
+    assert ids[:2] == [jobs[3].id, jobs[1].id]
+    assert sorted(ids[2:]) == sorted(job.id for job in (jobs[0], jobs[2], jobs[4]))
+    assert [r["id"] for r in report.records] == [job.id for job in jobs]
     assert all(r["status"] == "arrived" for r in read_results(out))
 
 
@@ -365,6 +412,18 @@ def _children(pid: int) -> list[int]:
     return found
 
 
+def _workers(pid: int) -> list[int]:
+    """The pool workers among the children of `pid`."""
+    found = []
+    for child in _children(pid):
+        try:
+            if b"spawn_main" in Path(f"/proc/{child}/cmdline").read_bytes():
+                found.append(child)
+        except OSError:  # it ended meanwhile
+            continue
+    return found
+
+
 def test_a_killed_sweep_loses_nothing_and_resume_completes_it(tmp_path):
     out = tmp_path / "results.jsonl"
     process = _sweep_process(out, 16)
@@ -387,17 +446,146 @@ def test_a_sweep_whose_worker_is_killed_completes_by_itself(tmp_path):
     out = tmp_path / "results.jsonl"
     process = _sweep_process(out, 10)
     _wait_for_lines(out, 2, process)
-    workers = [
-        pid
-        for pid in _children(process.pid)
-        if b"spawn_main" in Path(f"/proc/{pid}/cmdline").read_bytes()
-    ]
+    workers = _workers(process.pid)
     assert workers, "no worker process found"
     os.kill(workers[0], signal.SIGKILL)
     assert process.wait(timeout=120) == 0
     ids = _ids(out)
     assert len(ids) == len(set(ids)) == 10
     assert {r["status"] for r in read_results(out)} == {"arrived"}
+
+
+# A run that takes hours: the robot creeps at 1 mm/s towards a goal 1.2 m away and the time
+# limit is a day, so only a stop signal or --run-timeout ends it.
+SLOW_WORLD = WORLD.replace("start = [0, 0]", "start = [0, 0]\nspeed = 0.001") + (
+    "[sim]\nmax_time = 86400.0\n"
+)
+
+
+def test_a_run_over_the_time_limit_is_an_error_that_resume_runs_again(tmp_path):
+    (tmp_path / "world.toml").write_text(SLOW_WORLD)
+    slow = FileWorld("world.toml", load_scenario(tmp_path / "world.toml"))
+    jobs = make_jobs([slow, *generated_worlds(SMALL, 2)], ["exact"])
+    out = tmp_path / "results.jsonl"
+
+    report = sweep(jobs, out, workers=2, progress=False, run_timeout=5)
+
+    assert report.errors == 1
+    stopped = report.records[0]
+    assert stopped["id"] == "world.toml#exact" and stopped["status"] == ERROR
+    assert stopped["error"] == (
+        f"{RunTimeoutError.__name__}: the run took longer than the time limit of 5 s"
+    )
+    assert [r["status"] for r in report.records[1:]] == ["arrived", "arrived"]
+    first = _ids(out)
+
+    # The same job id, now with a scenario that ends: only the timed-out run runs again.
+    (tmp_path / "world.toml").write_text(WORLD)
+    fixed = make_jobs([FileWorld("world.toml", load_scenario(tmp_path / "world.toml"))])
+    resumed = sweep([*fixed, *jobs[1:]], out, workers=2, progress=False, resume=True)
+
+    assert resumed.resumed == 2 and resumed.errors == 0
+    assert resumed.records[0]["status"] == "arrived"
+    assert resumed.records[1:] == report.records[1:]
+    lines = read_results(out)
+    assert [r["id"] for r in lines] == [*first, "world.toml#exact"]
+    assert [r["status"] for r in lines if r["id"] == "world.toml#exact"] == [ERROR, "arrived"]
+
+
+@pytest.mark.parametrize("timeout", [0, -1.0, math.nan, math.inf, True, "5"])
+def test_a_run_timeout_must_be_a_positive_number_of_seconds(tmp_path, timeout):
+    jobs = make_jobs(generated_worlds(SMALL, 1))
+    with pytest.raises(SourceError, match="run timeout: must be a number of seconds > 0"):
+        sweep(jobs, tmp_path / "results.jsonl", run_timeout=timeout, progress=False)
+    assert not (tmp_path / "results.jsonl").exists()
+
+
+def test_a_run_timeout_is_refused_with_a_scheduler(tmp_path):
+    jobs = make_jobs(generated_worlds(SMALL, 1))
+    with pytest.raises(SourceError, match="local workers only"):
+        sweep(jobs, tmp_path / "r.jsonl", scheduler="tcp://x:1", run_timeout=5, progress=False)
+
+
+def _slow_sweep_process(tmp_path: Path, out: Path) -> subprocess.Popen:
+    """``testbed sweep`` of the slow world and 6 small ones, in its own process group."""
+    (tmp_path / "slow.toml").write_text(SLOW_WORLD)
+    command = [sys.executable, "-m", "sim", "sweep", str(tmp_path / "slow.toml")]
+    command += ["--generate", "6", *SMALL_FLAGS, "--workers", "2", "--no-progress"]
+    return subprocess.Popen(
+        [*command, "--out", str(out)],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+
+
+def _assert_stopped_cleanly(process: subprocess.Popen, signalled: float) -> None:
+    """The sweep and every process of its group ended within a few seconds, with exit code
+    130, one line and no traceback."""
+    _, stderr = process.communicate(timeout=60)
+    # Killed workers and multiprocessing's resource tracker go a moment after the sweep.
+    while _alive_in_group(process.pid) and time.monotonic() - signalled < 5:
+        time.sleep(0.05)
+    took = time.monotonic() - signalled
+    assert took < 5, f"the sweep took {took:.1f} s to stop: {_alive_in_group(process.pid)}"
+    assert process.returncode == 130
+    assert "Traceback" not in stderr and "KeyboardInterrupt" not in stderr
+    assert stderr.strip().splitlines()[-1].startswith("testbed: interrupted; the finished runs")
+
+
+def _alive_in_group(pgid: int) -> list[int]:
+    """Processes of group `pgid` still running (not zombies, which are dead but unreaped)."""
+    alive = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                state, _, group = (entry / "stat").read_text().rsplit(")", 1)[1].split()[:3]
+            except OSError:
+                continue
+            if int(group) == pgid and state != "Z":
+                alive.append(int(entry.name))
+    return alive
+
+
+@pytest.mark.parametrize(
+    ("signum", "to_group"),
+    [(signal.SIGINT, True), (signal.SIGTERM, False)],
+    ids=["ctrl-c-to-the-group", "sigterm-to-the-sweep"],
+)
+def test_a_stop_signal_ends_a_sweep_with_a_busy_worker_and_keeps_its_lines(
+    tmp_path, signum, to_group
+):
+    out = tmp_path / "results.jsonl"
+    process = _slow_sweep_process(tmp_path, out)
+    _wait_for_lines(out, 2, process)  # the slow run keeps one worker busy meanwhile
+    before = out.read_text()
+    (os.killpg if to_group else os.kill)(process.pid, signum)
+    signalled = time.monotonic()
+
+    _assert_stopped_cleanly(process, signalled)
+
+    after = out.read_text()
+    assert after.startswith(before) and after.endswith("\n")
+    ids = _ids(out)
+    assert 2 <= len(ids) <= 6 and not any(i.endswith("slow.toml#exact") for i in ids)
+    assert {r["status"] for r in read_results(out)} == {"arrived"}
+
+
+def test_ctrl_c_while_the_workers_start_ends_the_sweep_without_a_traceback(tmp_path):
+    out = tmp_path / "results.jsonl"
+    process = _slow_sweep_process(tmp_path, out)
+    deadline = time.monotonic() + 60
+    while not any(
+        b"spawn_main" in Path(f"/proc/{pid}/cmdline").read_bytes() for pid in _children(process.pid)
+    ):
+        assert process.poll() is None and time.monotonic() < deadline, "no worker started"
+        time.sleep(0.005)
+    os.killpg(process.pid, signal.SIGINT)  # as Ctrl-C does: the sweep and its workers
+    signalled = time.monotonic()
+
+    _assert_stopped_cleanly(process, signalled)
 
 
 # --- the summary ---------------------------------------------------------------------------------
@@ -458,6 +646,13 @@ def test_the_command_sweeps_files_and_generated_worlds_and_prints_the_summary(
         (["--generate", "2", "--disks", "5", "1"], "disks: must be 0 <= least <= most"),
         (["nothing/*.toml"], "nothing/*.toml: no file matches"),
         (["--generate", "2", "--workers", "0"], "must be an integer >= 1, got '0'"),
+        (["--generate", "2", "--run-timeout", "0"], "must be finite and >= 0.001, got 0"),
+        (["--generate", "2", "--run-timeout", "nan"], "must be finite and >= 0.001, got nan"),
+        (["--generate", "2", "--run-timeout", "soon"], "must be a number, got 'soon'"),
+        (
+            ["--generate", "2", "--run-timeout", "5", "--scheduler", "tcp://localhost:1"],
+            "run timeout: applies to local workers only",
+        ),
     ],
 )
 def test_bad_input_is_one_line_and_exit_code_2(tmp_path, capsys, argv, message):
