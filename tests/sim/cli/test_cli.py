@@ -349,26 +349,29 @@ def test_atomic_write_goes_through_a_temporary_file_beside_the_target(tmp_path, 
 
 
 def test_atomic_write_to_a_device_stages_in_the_temporary_folder_and_cleans_up(
-    tmp_path, monkeypatch
+    tmp_path, null_device, monkeypatch
 ):
     # A device cannot be replaced by a rename: the data is staged in the system's temporary
     # folder, copied onto the device, and the staging file removed.
-    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    staging = tmp_path / "staging"
+    staging.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(staging))
     staged: list[list[str]] = []
     fsync = os.fsync
 
     def look(descriptor):
-        staged.append(sorted(os.listdir(tmp_path)))
+        staged.append(sorted(os.listdir(staging)))
         fsync(descriptor)
 
     monkeypatch.setattr(os, "fsync", look)
-    before = os.stat(os.devnull)
-    atomic_write_bytes(os.devnull, b"ignored")
-    after = os.stat(os.devnull)
+    before = os.stat(null_device)
+    atomic_write_bytes(null_device, b"ignored")
+    after = os.stat(null_device)
+    assert stat.S_ISCHR(after.st_mode)
     assert (after.st_ino, after.st_rdev) == (before.st_ino, before.st_rdev)
     ((name,),) = staged
     assert name.startswith(".null.") and name.endswith(".part")
-    assert os.listdir(tmp_path) == []
+    assert os.listdir(staging) == []
 
 
 def test_atomic_write_pending_file_commits_once_and_discards_idempotently(tmp_path):
