@@ -24,13 +24,15 @@ from __future__ import annotations
 
 import math
 import re
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from planner import Disk, Problem
+from sim.experiments.barn import GOAL as BARN_GOAL
+from sim.experiments.barn import START as BARN_START
+from sim.experiments.gazebo import read_sdf
 
 __all__ = [
     "BARN_GOAL",
@@ -188,33 +190,15 @@ def regular_polygon(
     return np.asarray(disk.center) + disk.radius * scale * offsets
 
 
-#: The BARN challenge's start and goal in the world frame [m] (its ``run.py``).
-BARN_START = (-2.25, 3.0)
-BARN_GOAL = (-2.25, 13.0)
-
-
 def barn_world(path: str | Path, inflation: float = 0.2) -> World:
-    """The cylinders of a BARN Gazebo world file (models ``unit_cylinder_N``, their
-    ``<pose>`` and ``<cylinder><radius>``), with the challenge's start and goal.
-
-    A reader for these benchmark files only, not a general SDF importer. The world's
-    number (``world_49.world`` gives 49) is its seed.
-    """
-    root = ET.parse(path).getroot()
-    disks = []
-    for model in root.iter("model"):
-        if not (model.get("name") or "").startswith("unit_cylinder"):
-            continue
-        pose = model.find("pose")
-        radius = model.find(".//cylinder/radius")
-        if pose is None or radius is None or pose.text is None or radius.text is None:
-            continue
-        x, y = (float(v) for v in pose.text.split()[:2])
-        disks.append(Disk((x, y), float(radius.text)))
+    """The cylinders of a BARN Gazebo world file, read by the testbed's importer, with the
+    challenge's start and goal. The world's number (``world_49.world`` gives 49) is its
+    seed."""
+    disks = tuple(Disk(c.center, c.radius) for c in read_sdf(path).cylinders)
     if not disks:
-        raise ValueError(f"{path}: no unit_cylinder models")
+        raise ValueError(f"{path}: no cylinders")
     number = re.search(r"(\d+)", Path(path).stem)
     centers = np.array([d.center for d in disks])
     field = tuple(float(v) for v in (*centers.min(axis=0), *centers.max(axis=0)))
     seed = int(number[1]) if number else 0
-    return World("barn", seed, tuple(disks), inflation, BARN_START, BARN_GOAL, field)
+    return World("barn", seed, disks, inflation, BARN_START, BARN_GOAL, field)

@@ -28,20 +28,18 @@ import argparse
 import math
 import statistics
 import sys
-import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from _worlds import World  # also makes planner importable
+from _worlds import BARN_GOAL, BARN_START, World, barn_world
 
 from planner import METHODS, Disk, InvalidProblemError, Problem, plan
+from sim.experiments.generate import CellularSpec
 
 CELL = 0.15
 GRID = 30
 CYLINDER_RADIUS = 0.075
-BARN_START = (-2.25, 3.0)
-BARN_GOAL = (-2.25, 13.0)
 #: Relative tolerance of the length comparison with exact.
 LENGTH_RTOL = 1e-7
 
@@ -61,46 +59,17 @@ class NamedWorld:
         return Problem(self.start, self.goal, self.disks, inflation)
 
 
-def sdf_cylinders(path: Path) -> tuple[Disk, ...]:
-    """The static cylinders of a Gazebo SDF world: each model's pose and collision radius."""
-    world = ElementTree.parse(path).getroot().find("world")
-    disks = []
-    for model in world.findall("model"):
-        radius = model.find("link/collision/geometry/cylinder/radius")
-        pose = model.find("pose")
-        if radius is None or pose is None:
-            continue
-        x, y = (float(v) for v in pose.text.split()[:2])
-        disks.append(Disk((x, y), float(radius.text)))
-    return tuple(disks)
-
-
 def barn_worlds(directory: Path) -> list[NamedWorld]:
     paths = sorted(directory.glob("world_*.world"), key=lambda p: int(p.stem.split("_")[1]))
-    return [NamedWorld(p.stem, sdf_cylinders(p), BARN_START, BARN_GOAL) for p in paths]
-
-
-def cellular_grid(rng: np.random.Generator, fill: float, smooth: int) -> np.ndarray:
-    """A GRID x GRID boolean grid: random fill, then `smooth` rounds of the 4-5 rule."""
-    grid = rng.random((GRID, GRID)) < fill
-    for _ in range(smooth):
-        padded = np.pad(grid, 1).astype(np.int64)
-        neighbours = sum(
-            padded[1 + dy : 1 + dy + GRID, 1 + dx : 1 + dx + GRID]
-            for dy in (-1, 0, 1)
-            for dx in (-1, 0, 1)
-            if dy or dx
-        )
-        grid = np.where(neighbours >= 5, True, np.where(neighbours <= 3, False, grid))
-    return grid
+    return [NamedWorld(p.stem, barn_world(p).disks, BARN_START, BARN_GOAL) for p in paths]
 
 
 def generated_world(index: int, seed: int) -> NamedWorld:
     """World `index` of the generated set: its fill and smoothing vary with the index."""
-    rng = np.random.default_rng(np.random.SeedSequence([seed, index]))
     fill = (0.15, 0.2, 0.25, 0.3, 0.35)[index % 5]
     smooth = (0, 1, 2, 3, 4)[(index // 5) % 5]
-    grid = cellular_grid(rng, fill, smooth)
+    spec = CellularSpec(seed=seed, fill=fill, smoothing=smooth, columns=GRID, rows=GRID, cell=CELL)
+    grid = spec.grid(index).copy()
     grid[:2, :] = False  # the rows next to the start and the goal
     grid[-2:, :] = False
     rows, cols = np.nonzero(grid)
