@@ -75,6 +75,25 @@ def test_a_line_through_the_touching_point_of_two_disks_is_blocked(method):
 
 
 @pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("offset", [0.0, 1e-4, 5e-4, 1e-3])
+def test_an_arc_along_a_disk_does_not_slip_through_its_touching_point(method, offset):
+    # Unit disks touching at (1, 0); start and goal straight above and below the pinch,
+    # `offset` to its left, so that hugging the left disk through the pinch (length about
+    # 4) would be shortest. The walk along the left disk stops about 5e-4 rad before the
+    # pinch: the way must go around that disk's far side instead, which `exact` finds and
+    # the paper's heuristics may beat by nothing.
+    start, goal = (1.0 - offset, 2.0), (1.0 - offset, -2.0)
+    result = plan(Problem(start, goal, (Disk((0, 0), 1.0), Disk((2, 0), 1.0))), method)
+    distance = math.hypot(*start)
+    tangent_angle = math.atan2(start[1], start[0]) + math.acos(1.0 / distance)
+    around = 2.0 * math.sqrt(distance**2 - 1.0) + 2.0 * (math.pi - tangent_angle)
+    assert result.found
+    assert result.length > around * (1.0 - 1e-9)
+    if method == "exact":
+        assert result.length == pytest.approx(around, rel=1e-9)
+
+
+@pytest.mark.parametrize("method", METHODS)
 def test_a_gap_in_a_wall_of_overlapping_disks_is_found(method):
     wall = tuple(Disk((0, y), 0.3) for y in np.arange(-3, 3.01, 0.4) if abs(y) > 0.5)
     result = plan(Problem((-2, 0.2), (2, -0.2), wall, inflation=0.05), method)
