@@ -24,7 +24,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from planner.budget import Budget, checked_budget_options
-from planner.geometry import TAU, segments_enter_disks, tangent_segment
+from planner.geometry import TAU, segments_enter_disks, tangent_normals, tangent_points
 from planner.obstacles import ObstacleField
 from planner.problem import Problem, SearchTree
 from planner.trajectory import Line, Trajectory
@@ -32,6 +32,7 @@ from planner.trajectory import Line, Trajectory
 __all__ = ["Options", "solve"]
 
 SIDES = (1, -1)
+_SIDES = np.array(SIDES)
 
 
 @dataclass(frozen=True, slots=True)
@@ -227,11 +228,20 @@ class _Search:
         goal_seen = goal_seen or bool(_in_gaps(goal_angle, np.array([goal_width]), gaps)[0])
         return circles, goal_seen
 
-    def _locally_clear(self, starts, ends, near_start, near_end) -> np.ndarray:
+    def _locally_clear(self, origin: int, c1, starts, ends, circles) -> np.ndarray:
         """False for tangents that enter one of the disks nearest either end."""
         if self.n == 0 or len(starts) == 0:
             return np.ones(len(starts), dtype=bool)
-        local = np.concatenate([near_start, near_end], axis=1)
+        k = min(LOCAL_DISKS, self.n)
+        near_origin = (
+            self.neighbours[origin]
+            if origin >= 0
+            else np.asarray(self.kdtree.query(c1, k=k)[1]).reshape(k)
+        )
+        near_end = np.where(
+            (circles >= 0)[:, None], self.neighbours[np.maximum(circles, 0)], near_origin
+        )
+        local = np.concatenate([np.broadcast_to(near_origin, near_end.shape), near_end], axis=1)
         disks = self.field.disks
         return ~segments_enter_disks(
             starts, ends, disks.centers[local], disks.radii[local], self.field.tol
@@ -246,56 +256,60 @@ class _Search:
             c1, r1 = field.center(origin), field.radius(origin)
         else:
             c1, r1 = self.start, 0.0
-        circles, reach_goal = self._targets(c1, r1, side, origin) if n else (self.alive, True)
+        targets, reach_goal = self._targets(c1, r1, side, origin) if n else (self.alive, True)
         if origin >= 0:
-            circles = circles[circles != origin]
-        # Every tangent to both sides of each circle, then the goal (radius 0, circle -1).
-        circles = np.repeat(circles, 2)
-        sides = np.tile(np.array(SIDES), len(circles) // 2)
-        if reach_goal:
-            circles, sides = np.append(circles, -1), np.append(sides, 1)
-        on_circle = circles >= 0
-        centers = np.tile(self.goal, (len(circles), 1))
-        centers[on_circle] = field.disks.centers[circles[on_circle]]
-        radii = np.zeros(len(circles))
-        radii[on_circle] = field.disks.radii[circles[on_circle]]
-        starts, ends, ok = tangent_segment(c1, r1, side, centers, radii, sides, field.tol)
+            targets = targets[targets != origin]
+        # Every tangent to each circle, on both sides: (targets, 2) arrays, then flattened.
+        nx, ny, ok = tangent_normals(
+            c1,
+            r1,
+            side,
+            field.disks.centers[targets, None],
+            field.disks.radii[targets, None],
+            _SIDES,
+            field.tol,
+        )
+        circles = np.repeat(targets, 2)
+        sides = np.tile(_SIDES, len(targets))
+        nx, ny = nx.reshape(-1), ny.reshape(-1)
         # Filter from the cheapest test on, so that only the few tangents that survive get
-        # their angles and lengths.
-        rows = np.flatnonzero(ok & on_circle)
-        to_p2 = (ends[rows] - centers[rows]) / radii[rows, None]
-        rows = rows[~field.directions_blocked(circles[rows], to_p2[:, 0], to_p2[:, 1])]
-        if reach_goal and ok[-1]:
-            rows = np.append(rows, len(circles) - 1)
+        # their angles and lengths. The tangent touches circle k where its direction from
+        # the centre is -side_k * normal.
+        rows = np.flatnonzero(ok.reshape(-1))
+        rows = rows[
+            ~field.directions_blocked(
+                circles[rows], -sides[rows] * nx[rows], -sides[rows] * ny[rows]
+            )
+        ]
         if origin >= 0:
-            to_p1 = (starts[rows] - c1) / r1
-            rows = rows[~field.directions_blocked(np.full(len(rows), origin), *to_p1.T)]
-        if n:
-            k = min(LOCAL_DISKS, n)
-            near_origin = (
-                self.neighbours[origin]
-                if origin >= 0
-                else np.asarray(self.kdtree.query(c1, k=k)[1]).reshape(k)
-            )
-            targets = circles[rows]
-            near_end = np.where(
-                (targets >= 0)[:, None], self.neighbours[np.maximum(targets, 0)], near_origin
-            )
-            near_start = np.broadcast_to(near_origin, near_end.shape)
-            rows = rows[self._locally_clear(starts[rows], ends[rows], near_start, near_end)]
-        starts, ends, circles = starts[rows], ends[rows], circles[rows]
-        on_circle = circles >= 0
-        arrival = np.zeros(len(rows))
-        arrival[on_circle] = field.angles_of(circles[on_circle], ends[on_circle])
+            rows = rows[~field.directions_blocked_on(origin, -side * nx[rows], -side * ny[rows])]
+        starts = c1 + r1 * np.stack([-side * nx[rows], -side * ny[rows]], axis=1)
+        arrival = np.arctan2(-sides[rows] * ny[rows], -sides[rows] * nx[rows])
+        ends = field.disks.centers[circles[rows]] + (
+            field.disks.radii[circles[rows]] * -sides[rows]
+        )[:, None] * np.stack([nx[rows], ny[rows]], axis=1)
+        circles, sides = circles[rows], sides[rows]
+        if reach_goal:
+            start, _, ok = tangent_points(c1, r1, side, self.goal, 0.0, 1, field.tol)
+            if ok and not (
+                origin >= 0 and field.point_blocked(origin, field.angle_of(origin, start))
+            ):
+                circles, sides = np.append(circles, -1), np.append(sides, 1)
+                starts, ends = np.vstack([starts, start]), np.vstack([ends, self.goal])
+                arrival = np.append(arrival, 0.0)
+        keep = self._locally_clear(origin, c1, starts, ends, circles)
+        starts, ends, circles, sides, arrival = (
+            a[keep] for a in (starts, ends, circles, sides, arrival)
+        )
         departure = (
-            field.angles_of(np.full(len(rows), origin), starts)
+            field.angles_of(np.full(len(circles), origin), starts)
             if origin >= 0
-            else np.zeros(len(rows))
+            else np.zeros(len(circles))
         )
         fan = _Fan(
-            offset=self._grow(len(rows)),
+            offset=self._grow(len(circles)),
             circles=circles,
-            sides=sides[rows],
+            sides=sides,
             departure_angles=departure,
             arrival_angles=arrival,
             starts=starts,
@@ -305,7 +319,7 @@ class _Search:
         )
         self.fans.append(fan)
         self.fan_index[key] = len(self.fans) - 1
-        self.fan_of[fan.offset : fan.offset + len(rows)] = self.fan_index[key]
+        self.fan_of[fan.offset : fan.offset + len(circles)] = self.fan_index[key]
         return self.fan_index[key]
 
     def _arrival(self, node: int) -> tuple[int, int, float]:

@@ -25,6 +25,7 @@ __all__ = [
     "free_sweep",
     "segment_distances",
     "segments_enter_disks",
+    "tangent_normals",
     "tangent_points",
     "tangent_segment",
     "walk_reaches",
@@ -183,37 +184,32 @@ class _SizeGroup:
         self.xs = centers[self.by_x, 0]
 
 
-def tangent_segment(c1, r1, s1, c2, r2, s2, tol: float = CONTACT_TOL):
-    """Directed common tangents from circle 1 to circle 2, vectorised over any argument.
+def tangent_normals(c1, r1, s1, c2, r2, s2, tol: float = CONTACT_TOL):
+    """Directed common tangents from circle 1 to circle 2, vectorised over any argument, as
+    the left normal of each tangent's direction of travel.
 
     `s` is the side of travel: +1 when the circle lies to the left of the direction of
     motion (counter-clockwise around it), -1 when it lies to the right. A radius of zero makes
     the circle a point, where `s` does not matter. For each combination there is at most one
     tangent that leaves circle 1 on side `s1` and reaches circle 2 on side `s2`; the outer
-    tangents have ``s1 == s2``, the inner ones ``s1 != s2``.
+    tangents have ``s1 == s2``, the inner ones ``s1 != s2``. The tangent touches circle k at
+    ``c_k - s_k * r_k * normal``.
 
     Returns
     -------
-    p1, p2 : ndarray, shape (..., 2)
-        Tangent points on circle 1 and circle 2 [m].
+    nx, ny : ndarray
+        The components of the unit normal.
     valid : ndarray of bool
         False where that tangent does not exist (one circle inside the other, or the inner
         tangent of circles that touch or overlap).
-
-    Examples
-    --------
-    >>> p1, p2, ok = tangent_segment((0, 0), 1, 1, (4, 0), 1, 1)
-    >>> p1.round(6).tolist(), p2.round(6).tolist(), bool(ok)
-    ([0.0, -1.0], [4.0, -1.0], True)
     """
     c1 = np.asarray(c1, dtype=float)
     c2 = np.asarray(c2, dtype=float)
     r1 = np.asarray(r1, dtype=float)
     r2 = np.asarray(r2, dtype=float)
-    s1 = np.asarray(s1, dtype=float)
-    s2 = np.asarray(s2, dtype=float)
-    delta = c2 - c1
-    dist = np.hypot(delta[..., 0], delta[..., 1])
+    dx = c2[..., 0] - c1[..., 0]
+    dy = c2[..., 1] - c1[..., 1]
+    dist = np.hypot(dx, dy)
     offset = s2 * r2 - s1 * r1
     safe = np.where(dist > 0, dist, 1.0)
     k = offset / safe
@@ -221,17 +217,40 @@ def tangent_segment(c1, r1, s1, c2, r2, s2, tol: float = CONTACT_TOL):
     point_on_circle = ((r1 == 0) | (r2 == 0)) & (np.abs(offset) <= dist + tol)
     valid = (dist > 0) & ((np.abs(k) < 1.0) | point_on_circle)
     # Inner tangents of touching disks degenerate to the touching point: treat as a wall.
-    inner = (s1 != s2) & (r1 > 0) & (r2 > 0)
+    inner = (np.asarray(s1) != s2) & (r1 > 0) & (r2 > 0)
     valid &= ~(inner & (dist <= r1 + r2 + tol))
     k = np.clip(k, -1.0, 1.0)
     m = np.sqrt(1.0 - k * k)
-    ux, uy = delta[..., 0] / safe, delta[..., 1] / safe
-    # n is the left normal of the travel direction: n = k*u + m*perp(u).
-    nx = k * ux - m * uy
-    ny = k * uy + m * ux
+    ux, uy = dx / safe, dy / safe
+    return k * ux - m * uy, k * uy + m * ux, valid
+
+
+def tangent_segment(c1, r1, s1, c2, r2, s2, tol: float = CONTACT_TOL):
+    """The tangents of `tangent_normals` as segments.
+
+    Returns
+    -------
+    p1, p2 : ndarray, shape (..., 2)
+        Tangent points on circle 1 and circle 2 [m].
+    valid : ndarray of bool
+        False where that tangent does not exist.
+
+    Examples
+    --------
+    >>> p1, p2, ok = tangent_segment((0, 0), 1, 1, (4, 0), 1, 1)
+    >>> p1.round(6).tolist(), p2.round(6).tolist(), bool(ok)
+    ([0.0, -1.0], [4.0, -1.0], True)
+    """
+    nx, ny, valid = tangent_normals(c1, r1, s1, c2, r2, s2, tol)
     normal = np.stack([nx, ny], axis=-1)
-    p1 = c1 - (s1 * r1)[..., None] * normal
-    p2 = c2 - (s2 * r2)[..., None] * normal
+    p1 = (
+        np.asarray(c1, dtype=float)
+        - (np.asarray(s1) * np.asarray(r1, dtype=float))[..., None] * normal
+    )
+    p2 = (
+        np.asarray(c2, dtype=float)
+        - (np.asarray(s2) * np.asarray(r2, dtype=float))[..., None] * normal
+    )
     return p1, p2, valid
 
 

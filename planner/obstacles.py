@@ -133,6 +133,26 @@ def merge_near_duplicates(disks, tol: float = DUPLICATE_TOL) -> list[Disk]:
     return [Disk(tuple(c), float(r)) for c, r in zip(centers, radii, strict=True)]
 
 
+#: Blocked arcs kept per circle in the padded table of `_padded_intervals`.
+PADDED_ARCS = 8
+
+
+def _padded_intervals(first, ax, ay, cos_inner):
+    """The blocked arcs of every circle as rows of an (n, PADDED_ARCS) table, for one
+    gather per query: mid directions (ax, ay), the cosine of the half width (2 in unused
+    slots: never reached), and which circles have more arcs than the table holds."""
+    n = len(first) - 1
+    counts = np.diff(first)
+    width = min(PADDED_ARCS, int(counts.max(initial=0)))
+    rank = np.arange(first[-1]) - np.repeat(first[:-1], counts)
+    owner = np.repeat(np.arange(n), counts)
+    kept = rank < width
+    table = [np.zeros((n, width)), np.zeros((n, width)), np.full((n, width), 2.0)]
+    for column, values in zip(table, (ax, ay, cos_inner), strict=True):
+        column[owner[kept], rank[kept]] = values[kept]
+    return (*table, counts > width)
+
+
 def _wall_intervals(centers, radii, box, tol):
     """The arcs of each circle beyond the walls of `box` (xmin, ymin, xmax, ymax): circle
     indices, mid angle, half width with the tolerance and half width beyond it."""
@@ -175,6 +195,7 @@ class ObstacleField:
         "_inner_half",
         "_mid",
         "_owner",
+        "_padded",
         "_pinch_x",
         "alive",
         "box",
@@ -256,7 +277,9 @@ class ObstacleField:
         )
         self._ax, self._ay = np.cos(self._mid), np.sin(self._mid)
         self._cos_inner = np.where(self._inner_half >= 0, np.cos(self._inner_half), 2.0)
-        self._first = np.concatenate([[0], np.cumsum(np.bincount(circle, minlength=n))])
+        counts = np.bincount(circle, minlength=n)
+        self._first = np.concatenate([[0], np.cumsum(counts)])
+        self._padded = _padded_intervals(self._first, self._ax, self._ay, self._cos_inner)
         self.alive = np.bincount(circle, weights=half >= math.pi, minlength=n) == 0
         by_x = np.argsort(pinches[:, 0], kind="stable")
         self.pinches = pinches[by_x]
@@ -306,11 +329,28 @@ class ObstacleField:
         dot = math.cos(angle) * self._ax[span] + math.sin(angle) * self._ay[span]
         return bool((dot > self._cos_inner[span]).any())
 
+    def directions_blocked_on(self, i: int, ux, uy) -> np.ndarray:
+        """`directions_blocked` for many points of one circle, `i`."""
+        span = slice(self._first[i], self._first[i + 1])
+        dot = np.multiply.outer(ux, self._ax[span]) + np.multiply.outer(uy, self._ay[span])
+        return (dot > self._cos_inner[span]).any(axis=-1)
+
     def directions_blocked(self, circles, ux, uy) -> np.ndarray:
         """`boundary_blocked` for points given by their unit directions from the centre."""
         circles = np.asarray(circles, dtype=np.int64).reshape(-1)
         ux = np.broadcast_to(np.asarray(ux, dtype=float).reshape(-1), circles.shape)
         uy = np.broadcast_to(np.asarray(uy, dtype=float).reshape(-1), circles.shape)
+        ax, ay, cos_inner, crowded = self._padded
+        blocked = (ux[:, None] * ax[circles] + uy[:, None] * ay[circles] > cos_inner[circles]).any(
+            axis=1
+        )
+        rows = np.flatnonzero(crowded[circles])
+        if len(rows):
+            blocked[rows] = self._directions_blocked(circles[rows], ux[rows], uy[rows])
+        return blocked
+
+    def _directions_blocked(self, circles, ux, uy) -> np.ndarray:
+        """`directions_blocked` for circles of any number of blocked arcs."""
         first = self._first[circles]
         counts = self._first[circles + 1] - first
         row = np.repeat(np.arange(len(circles)), counts)
