@@ -24,7 +24,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from planner.budget import Budget, checked_budget_options
-from planner.geometry import TAU, segments_enter_disks, tangent_normals, tangent_points
+from planner.geometry import TAU, segments_enter_disks, tangent_normals
 from planner.obstacles import ObstacleField
 from planner.problem import Problem, SearchTree
 from planner.trajectory import Line, Trajectory
@@ -79,20 +79,18 @@ class _Fan:
 #: tangents are blocked there, and the rest are checked lazily when popped.
 LOCAL_DISKS = 8
 
-#: How many of the nearest disks `_sight` tries, in turn, to shadow every direction.
-SHADOW_DISKS = (40, 160)
+#: How many of the nearest disks `_sight` tries to shadow every direction with.
+SHADOW_DISKS = 160
 
 #: In worlds of fewer disks than this, a fan to every disk costs less than finding which
 #: ones are in sight.
 SIGHT_FROM_DISKS = 1000
 
 
-def _shadow_gaps(center, radius: float, side: int, centers, radii, blocked):
+def _shadows(center, radius: float, side: int, centers, radii):
     """The directions [rad] in which a tangent ray leaving the circle (`center`, `radius`)
-    on `side` (a point when radius is 0) enters none of the disks `centers`, `radii`
-    (already shrunk by the tolerance) and does not leave from a point of the circle that is
-    `blocked` (intervals ``(start, width)`` of ray directions): (starts, ends), empty when
-    every direction is shadowed.
+    on `side` (a point when radius is 0) enters each of the disks `centers`, `radii`
+    (already shrunk by the tolerance): intervals (start, width), of width 0 for none.
 
     The ray leaving in direction theta starts at ``center - side * radius * n(theta)``
     (n the left normal); it enters disk k when the disk's centre lies ahead of it and its
@@ -102,32 +100,63 @@ def _shadow_gaps(center, radius: float, side: int, centers, radii, blocked):
     d = np.hypot(rel[:, 0], rel[:, 1])
     phi = np.arctan2(rel[:, 1], rel[:, 0])
     safe = np.where(d > 0, d, 1.0)
-    lo = np.clip((-radii - side * radius) / safe, -1.0, 1.0)
-    hi = np.clip((radii - side * radius) / safe, -1.0, 1.0)
-    keep = (d > 0) & (hi > lo)
-    begin = np.concatenate([np.mod(phi[keep] - np.arcsin(hi[keep]), TAU), blocked[0] % TAU])
-    end = begin + np.concatenate([np.arcsin(hi[keep]) - np.arcsin(lo[keep]), blocked[1]])
+    lo = np.arcsin(np.clip((-radii - side * radius) / safe, -1.0, 1.0))
+    hi = np.arcsin(np.clip((radii - side * radius) / safe, -1.0, 1.0))
+    width = np.where(d > 0, np.maximum(hi - lo, 0.0), 0.0)
+    return np.mod(phi - hi, TAU), width
+
+
+def _open_directions(begin, width):
+    """The directions [rad] that none of the intervals (`begin`, `width`) covers:
+    (starts, ends), empty when they cover every direction."""
+    keep = width > 0
+    begin, width = begin[keep] % TAU, width[keep]
     if not len(begin):
         return np.array([0.0]), np.array([TAU])
     order = np.argsort(begin)
     begin = np.concatenate([begin[order], begin[order] + TAU])
-    end = np.concatenate([end[order], end[order] + TAU])
-    reach = np.maximum.accumulate(end)
+    end = begin + np.concatenate([width[order], width[order]])
+    # Coverage carried over from the turn before counts too (an arc wrapping past 2 pi).
+    reach = np.maximum(np.maximum.accumulate(end), end[: len(order)].max() - TAU)
     count = int(np.searchsorted(begin, begin[0] + TAU, side="right"))
     # A gap of zero width counts: the ray along it grazes two disks at most.
     gaps = begin[1:count] > reach[: count - 1] - 1e-12
     return reach[: count - 1][gaps] - 1e-12, begin[1:count][gaps]
 
 
+#: Directions sampled to guess how many of the nearest disks shadow every direction.
+COVER_SAMPLES = np.linspace(0.0, TAU, 128, endpoint=False)
+
+
+def _covering_count(begin, width, blocked) -> int:
+    """How many of the intervals (`begin`, `width`), taken in order, are needed with the
+    `blocked` ones to cover each of `COVER_SAMPLES` (all of them when they do not): a
+    guess at the prefix that covers every direction, to be checked exactly."""
+    inside = (COVER_SAMPLES[None, :] - begin[:, None]) % TAU < width[:, None]
+    free = ~((COVER_SAMPLES[None, :] - blocked[0][:, None]) % TAU < blocked[1][:, None]).any(0)
+    inside = inside[:, free]
+    if not inside.shape[1]:
+        return 0
+    if not inside.any(axis=0).all():
+        return len(begin)
+    return int(inside.argmax(axis=0).max()) + 1
+
+
 def _in_gaps(phi, width, gaps) -> np.ndarray:
     """Which directions ``phi ± width`` [rad] meet one of the intervals `gaps`."""
     starts, ends = gaps
+    # Two arcs meet where one starts within the other (angles taken modulo a turn).
     low = (phi - width)[:, None]
-    high = (phi + width)[:, None]
-    hit = np.zeros(len(phi), dtype=bool)
-    for shift in (-TAU, 0.0, TAU, 2 * TAU):
-        hit |= ((low < ends + shift) & (high > starts + shift)).any(axis=1)
-    return hit
+    gap_in_range = (starts - low) % TAU <= 2.0 * width[:, None]
+    range_in_gap = (low - starts) % TAU <= ends - starts
+    return (gap_in_range | range_in_gap).any(axis=1)
+
+
+def _local_disks(field: ObstacleField, idx: np.ndarray):
+    """The disks `idx` as the tables `segments_enter_disks` takes: x, y and squared reach."""
+    centers = field.disks.centers[idx]
+    reach = np.maximum(field.disks.radii[idx] - field.tol, 0.0)
+    return centers[..., 0], centers[..., 1], reach * reach
 
 
 class _Search:
@@ -152,11 +181,16 @@ class _Search:
         self.expanded = 0
         self.verified = 0
         self.shrunk = np.maximum(field.disks.radii - field.tol, 0.0)
+        # Circle -1 is the goal: a circle of radius 0 in the last row of these tables.
+        centers = np.vstack([field.disks.centers, self.goal])
+        self.centers = centers
+        self.radii = np.append(field.disks.radii, 0.0)
         if n:
             self.kdtree = cKDTree(field.disks.centers)
             k = min(LOCAL_DISKS, n)
-            _, idx = self.kdtree.query(field.disks.centers, k=k)
-            self.neighbours = np.asarray(idx).reshape(n, k)
+            _, idx = self.kdtree.query(centers, k=k)
+            # Each circle's nearest disks, as coordinates and squared reaches.
+            self.local_disks = _local_disks(field, np.asarray(idx).reshape(n + 1, k))
         self.alive = np.flatnonzero(field.alive)
 
     def _grow(self, count: int) -> int:
@@ -189,15 +223,25 @@ class _Search:
         # A tangent leaving from a blocked point of the circle is never taken.
         blocked = self.field.blocked_arcs(origin) if origin >= 0 else (np.empty(0),) * 2
         blocked = (blocked[0] + side * 0.5 * math.pi, blocked[1])
-        for count in SHADOW_DISKS:
-            k = min(count + 1, self.n)
-            dist, idx = self.kdtree.query(center, k=k)
-            keep = np.atleast_1d(idx) != origin
-            dist, idx = np.atleast_1d(dist)[keep], np.atleast_1d(idx)[keep]
-            centers, shrunk = self.field.disks.centers[idx], self.shrunk[idx]
-            gaps = _shadow_gaps(center, radius, side, centers, shrunk, blocked)
-            if not len(gaps[0]) or k == self.n:
-                break
+        k = min(SHADOW_DISKS + 1, self.n)
+        dist, idx = self.kdtree.query(center, k=k)
+        keep = np.atleast_1d(idx) != origin
+        dist, idx = np.atleast_1d(dist)[keep], np.atleast_1d(idx)[keep]
+        begin, width = _shadows(
+            center, radius, side, self.field.disks.centers[idx], self.shrunk[idx]
+        )
+        # The sight is the distance of the last disk needed to shadow every direction.
+        count = _covering_count(begin, width, blocked)
+        if count < len(begin):
+            gaps = _open_directions(
+                np.concatenate([begin[:count], blocked[0]]),
+                np.concatenate([width[:count], blocked[1]]),
+            )
+            if not len(gaps[0]):
+                return (float(dist[count - 1]) if count else 0.0), gaps
+        gaps = _open_directions(
+            np.concatenate([begin, blocked[0]]), np.concatenate([width, blocked[1]])
+        )
         return (float(dist[-1]) if len(dist) else 0.0), gaps
 
     def _targets(self, center, radius: float, side: int, origin: int):
@@ -230,82 +274,59 @@ class _Search:
 
     def _locally_clear(self, origin: int, c1, starts, ends, circles) -> np.ndarray:
         """False for tangents that enter one of the disks nearest either end."""
-        if self.n == 0 or len(starts) == 0:
-            return np.ones(len(starts), dtype=bool)
-        k = min(LOCAL_DISKS, self.n)
-        near_origin = (
-            self.neighbours[origin]
-            if origin >= 0
-            else np.asarray(self.kdtree.query(c1, k=k)[1]).reshape(k)
+        if self.n == 0:
+            return np.ones(len(circles), dtype=bool)
+        if origin >= 0:
+            near_origin = tuple(table[origin] for table in self.local_disks)
+        else:
+            _, idx = self.kdtree.query(c1, k=min(LOCAL_DISKS, self.n))
+            near_origin = _local_disks(self.field, np.atleast_1d(idx))
+        near_end = (table[circles] for table in self.local_disks)
+        local = (
+            np.concatenate([np.broadcast_to(mine, (len(circles), len(mine))), theirs], axis=1)
+            for mine, theirs in zip(near_origin, near_end, strict=True)
         )
-        near_end = np.where(
-            (circles >= 0)[:, None], self.neighbours[np.maximum(circles, 0)], near_origin
-        )
-        local = np.concatenate([np.broadcast_to(near_origin, near_end.shape), near_end], axis=1)
-        disks = self.field.disks
-        return ~segments_enter_disks(
-            starts, ends, disks.centers[local], disks.radii[local], self.field.tol
-        )
+        return ~segments_enter_disks(*starts, *ends, *local)
 
     def _fan(self, origin: int, side: int) -> int:
         key = (origin, side)
         if key in self.fan_index:
             return self.fan_index[key]
-        field, n = self.field, self.n
+        field = self.field
         if origin >= 0:
             c1, r1 = field.center(origin), field.radius(origin)
         else:
             c1, r1 = self.start, 0.0
-        targets, reach_goal = self._targets(c1, r1, side, origin) if n else (self.alive, True)
+        targets, reach_goal = self._targets(c1, r1, side, origin) if self.n else (self.alive, True)
         if origin >= 0:
             targets = targets[targets != origin]
-        # Every tangent to each circle, on both sides: (targets, 2) arrays, then flattened.
+        if reach_goal:
+            targets = np.append(targets, -1)
+        # The tangents to each target on both sides, as (targets, 2) arrays; a point has one.
         nx, ny, ok = tangent_normals(
-            c1,
-            r1,
-            side,
-            field.disks.centers[targets, None],
-            field.disks.radii[targets, None],
-            _SIDES,
-            field.tol,
+            c1, r1, side, self.centers[targets, None], self.radii[targets, None], _SIDES, field.tol
         )
-        circles = np.repeat(targets, 2)
-        sides = np.tile(_SIDES, len(targets))
-        nx, ny = nx.reshape(-1), ny.reshape(-1)
+        if reach_goal:
+            ok[-1, 1] = False
         # Filter from the cheapest test on, so that only the few tangents that survive get
         # their angles and lengths. The tangent touches circle k where its direction from
         # the centre is -side_k * normal.
-        rows = np.flatnonzero(ok.reshape(-1))
-        rows = rows[
-            ~field.directions_blocked(
-                circles[rows], -sides[rows] * nx[rows], -sides[rows] * ny[rows]
-            )
-        ]
+        rows = np.flatnonzero(ok)
+        circles, sides = targets[rows >> 1], _SIDES[rows & 1]
+        nx, ny = nx.reshape(-1)[rows], ny.reshape(-1)[rows]
+        keep = ~field.directions_blocked(circles, -sides * nx, -sides * ny)
         if origin >= 0:
-            rows = rows[~field.directions_blocked_on(origin, -side * nx[rows], -side * ny[rows])]
-        starts = c1 + r1 * np.stack([-side * nx[rows], -side * ny[rows]], axis=1)
-        arrival = np.arctan2(-sides[rows] * ny[rows], -sides[rows] * nx[rows])
-        ends = field.disks.centers[circles[rows]] + (
-            field.disks.radii[circles[rows]] * -sides[rows]
-        )[:, None] * np.stack([nx[rows], ny[rows]], axis=1)
-        circles, sides = circles[rows], sides[rows]
-        if reach_goal:
-            start, _, ok = tangent_points(c1, r1, side, self.goal, 0.0, 1, field.tol)
-            if ok and not (
-                origin >= 0 and field.point_blocked(origin, field.angle_of(origin, start))
-            ):
-                circles, sides = np.append(circles, -1), np.append(sides, 1)
-                starts, ends = np.vstack([starts, start]), np.vstack([ends, self.goal])
-                arrival = np.append(arrival, 0.0)
+            keep[keep] = ~field.directions_blocked_on(origin, -side * nx[keep], -side * ny[keep])
+        circles, sides, nx, ny = circles[keep], sides[keep], nx[keep], ny[keep]
+        starts = (c1[0] - side * r1 * nx, c1[1] - side * r1 * ny)
+        reach = -sides * self.radii[circles]
+        ends = (self.centers[circles, 0] + reach * nx, self.centers[circles, 1] + reach * ny)
         keep = self._locally_clear(origin, c1, starts, ends, circles)
-        starts, ends, circles, sides, arrival = (
-            a[keep] for a in (starts, ends, circles, sides, arrival)
-        )
-        departure = (
-            field.angles_of(np.full(len(circles), origin), starts)
-            if origin >= 0
-            else np.zeros(len(circles))
-        )
+        circles, sides, nx, ny = circles[keep], sides[keep], nx[keep], ny[keep]
+        starts = np.column_stack([starts[0][keep], starts[1][keep]])
+        ends = np.column_stack([ends[0][keep], ends[1][keep]])
+        departure = np.arctan2(-side * ny, -side * nx) if origin >= 0 else np.zeros(len(nx))
+        arrival = np.where(circles >= 0, np.arctan2(-sides * ny, -sides * nx), 0.0)
         fan = _Fan(
             offset=self._grow(len(circles)),
             circles=circles,

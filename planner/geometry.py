@@ -205,23 +205,24 @@ def tangent_normals(c1, r1, s1, c2, r2, s2, tol: float = CONTACT_TOL):
     """
     c1 = np.asarray(c1, dtype=float)
     c2 = np.asarray(c2, dtype=float)
-    r1 = np.asarray(r1, dtype=float)
-    r2 = np.asarray(r2, dtype=float)
     dx = c2[..., 0] - c1[..., 0]
     dy = c2[..., 1] - c1[..., 1]
     dist = np.hypot(dx, dy)
     offset = s2 * r2 - s1 * r1
-    safe = np.where(dist > 0, dist, 1.0)
-    k = offset / safe
-    # A point on the circle (as a start or goal may be) has one tangent: the point itself.
-    point_on_circle = ((r1 == 0) | (r2 == 0)) & (np.abs(offset) <= dist + tol)
-    valid = (dist > 0) & ((np.abs(k) < 1.0) | point_on_circle)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k = offset / dist
+        ux, uy = dx / dist, dy / dist
+    # NaN and inf (coincident centres) fail every comparison: no tangent.
+    valid = np.abs(k) < 1.0
+    if np.any(np.equal(r1, 0)) or np.any(np.equal(r2, 0)):
+        # A point on the circle (as a start or goal may be) has one tangent: the point.
+        point_on_circle = (np.equal(r1, 0) | np.equal(r2, 0)) & (np.abs(offset) <= dist + tol)
+        valid |= point_on_circle & (dist > 0)
+        k = np.clip(k, -1.0, 1.0)
     # Inner tangents of touching disks degenerate to the touching point: treat as a wall.
-    inner = (np.asarray(s1) != s2) & (r1 > 0) & (r2 > 0)
+    inner = np.not_equal(s1, s2) & np.greater(r1, 0) & np.greater(r2, 0)
     valid &= ~(inner & (dist <= r1 + r2 + tol))
-    k = np.clip(k, -1.0, 1.0)
-    m = np.sqrt(1.0 - k * k)
-    ux, uy = dx / safe, dy / safe
+    m = np.sqrt(np.maximum(1.0 - k * k, 0.0))
     return k * ux - m * uy, k * uy + m * ux, valid
 
 
@@ -300,22 +301,23 @@ def segment_distances(p, q, centers) -> np.ndarray:
     return np.hypot(diff[..., 0], diff[..., 1])
 
 
-def segments_enter_disks(starts, ends, centers, radii, tol: float = CONTACT_TOL) -> np.ndarray:
-    """For m segments and k disks each, which segments enter the interior of any of them.
+def segments_enter_disks(px, py, qx, qy, cx, cy, reach2) -> np.ndarray:
+    """Which of m segments, from (`px`, `py`) to (`qx`, `qy`) (each of shape (m,)), come
+    closer than the reach to one of their disks: centres (`cx`, `cy`) and squared reaches
+    `reach2`, of shape (m, k), or (k,) for disks that every segment is tested against.
 
-    `starts`, `ends` have shape (m, 2); `centers` (m, k, 2) and `radii` (m, k). The hot loop
-    of the exact planner, so it works on squared distances with few temporaries.
+    The hot loop of the exact planner, so it works on squared distances with few temporaries.
     """
-    dx = (ends[:, 0] - starts[:, 0])[:, None]
-    dy = (ends[:, 1] - starts[:, 1])[:, None]
-    wx = centers[..., 0] - starts[:, 0, None]
-    wy = centers[..., 1] - starts[:, 1, None]
+    dx = (qx - px)[:, None]
+    dy = (qy - py)[:, None]
+    wx = cx - px[:, None]
+    wy = cy - py[:, None]
     dd = dx * dx + dy * dy
-    t = np.clip((wx * dx + wy * dy) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    # A segment of length zero is its start point (t = 0).
+    t = np.clip((wx * dx + wy * dy) / np.maximum(dd, 1e-300), 0.0, 1.0)
     wx -= t * dx
     wy -= t * dy
-    reach = np.maximum(radii - tol, 0.0)
-    return (wx * wx + wy * wy < reach * reach).any(axis=1)
+    return (wx * wx + wy * wy < reach2).any(axis=1)
 
 
 def segment_entry(p, q, centers, radii) -> np.ndarray:

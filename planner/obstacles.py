@@ -138,7 +138,7 @@ PADDED_ARCS = 8
 
 
 def _padded_intervals(first, ax, ay, cos_inner):
-    """The blocked arcs of every circle as rows of an (n, PADDED_ARCS) table, for one
+    """The blocked arcs of every circle as rows of an (n + 1, PADDED_ARCS) table, for one
     gather per query: mid directions (ax, ay), the cosine of the half width (2 in unused
     slots: never reached), and which circles have more arcs than the table holds."""
     n = len(first) - 1
@@ -147,10 +147,11 @@ def _padded_intervals(first, ax, ay, cos_inner):
     rank = np.arange(first[-1]) - np.repeat(first[:-1], counts)
     owner = np.repeat(np.arange(n), counts)
     kept = rank < width
-    table = [np.zeros((n, width)), np.zeros((n, width)), np.full((n, width), 2.0)]
+    # One row more than circles: index -1, a point (the exact search's goal), has none.
+    table = [np.zeros((n + 1, width)), np.zeros((n + 1, width)), np.full((n + 1, width), 2.0)]
     for column, values in zip(table, (ax, ay, cos_inner), strict=True):
         column[owner[kept], rank[kept]] = values[kept]
-    return (*table, counts > width)
+    return (*table, np.append(counts > width, False))
 
 
 def _wall_intervals(centers, radii, box, tol):
@@ -336,10 +337,12 @@ class ObstacleField:
         return (dot > self._cos_inner[span]).any(axis=-1)
 
     def directions_blocked(self, circles, ux, uy) -> np.ndarray:
-        """`boundary_blocked` for points given by their unit directions from the centre."""
+        """`boundary_blocked` for points given by their unit directions from the centre;
+        circle -1 stands for a point, where nothing is blocked."""
         circles = np.asarray(circles, dtype=np.int64).reshape(-1)
-        ux = np.broadcast_to(np.asarray(ux, dtype=float).reshape(-1), circles.shape)
-        uy = np.broadcast_to(np.asarray(uy, dtype=float).reshape(-1), circles.shape)
+        if np.shape(ux) != circles.shape:
+            ux = np.broadcast_to(np.asarray(ux, dtype=float).reshape(-1), circles.shape)
+            uy = np.broadcast_to(np.asarray(uy, dtype=float).reshape(-1), circles.shape)
         ax, ay, cos_inner, crowded = self._padded
         blocked = (ux[:, None] * ax[circles] + uy[:, None] * ay[circles] > cos_inner[circles]).any(
             axis=1
