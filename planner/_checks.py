@@ -14,6 +14,10 @@ from planner.errors import PlannerError
 
 def finite(value: Any, field: str, error: type[PlannerError] = PlannerError) -> float:
     """`value` as a finite float; booleans and strings are refused, not converted."""
+    if isinstance(value, float):  # the common case, without the slower ABC check below
+        if not math.isfinite(value):
+            raise error(f"must be finite, got {value!r}", field)
+        return float(value)
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise error(f"expected a number, got {value!r}", field)
     number = float(value)

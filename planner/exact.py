@@ -79,8 +79,10 @@ class _Fan:
 #: tangents are blocked there, and the rest are checked lazily when popped.
 LOCAL_DISKS = 8
 
-#: How many of the nearest disks `_sight` tries to shadow every direction with.
+#: How many of the nearest disks `_sight` tries to shadow every direction with, and how
+#: many further ones shadow the directions those leave open.
 SHADOW_DISKS = 160
+FAR_SHADOW_DISKS = 1280
 
 #: In worlds of fewer disks than this, a fan to every disk costs less than finding which
 #: ones are in sight.
@@ -215,30 +217,29 @@ class _Search:
         fan, row = self._node(node)
         return bool(fan.circles[row] < 0)
 
-    def _sight(self, center, radius: float, side: int, origin: int):
-        """How long a free tangent leaving (`center`, `radius`) on `side` can be, at most:
-        the distance within which the nearest disks shadow every direction (a ray enters
-        a disk no further than its centre's distance), and the directions they leave open
-        (empty when none)."""
+    def _sight(self, center, radius: float, side: int, origin: int, count: int):
+        """How long a free tangent leaving (`center`, `radius`) on `side` can be, at most,
+        judged from the `count` nearest disks: the distance within which they shadow every
+        direction (a ray enters a disk no further than its centre's distance), and the
+        directions they leave open (empty when none)."""
         # A tangent leaving from a blocked point of the circle is never taken.
         blocked = self.field.blocked_arcs(origin) if origin >= 0 else (np.empty(0),) * 2
         blocked = (blocked[0] + side * 0.5 * math.pi, blocked[1])
-        k = min(SHADOW_DISKS + 1, self.n)
-        dist, idx = self.kdtree.query(center, k=k)
+        dist, idx = self.kdtree.query(center, k=min(count + 1, self.n))
         keep = np.atleast_1d(idx) != origin
         dist, idx = np.atleast_1d(dist)[keep], np.atleast_1d(idx)[keep]
         begin, width = _shadows(
             center, radius, side, self.field.disks.centers[idx], self.shrunk[idx]
         )
         # The sight is the distance of the last disk needed to shadow every direction.
-        count = _covering_count(begin, width, blocked)
-        if count < len(begin):
+        needed = _covering_count(begin, width, blocked) if count <= SHADOW_DISKS else len(begin)
+        if needed < len(begin):
             gaps = _open_directions(
-                np.concatenate([begin[:count], blocked[0]]),
-                np.concatenate([width[:count], blocked[1]]),
+                np.concatenate([begin[:needed], blocked[0]]),
+                np.concatenate([width[:needed], blocked[1]]),
             )
             if not len(gaps[0]):
-                return (float(dist[count - 1]) if count else 0.0), gaps
+                return (float(dist[needed - 1]) if needed else 0.0), gaps
         gaps = _open_directions(
             np.concatenate([begin, blocked[0]]), np.concatenate([width, blocked[1]])
         )
@@ -247,30 +248,40 @@ class _Search:
     def _targets(self, center, radius: float, side: int, origin: int):
         """The live circles a tangent from here could reach free (each to be taken on both
         sides), and whether the goal could be: those within sight, and beyond it those in
-        a direction no near disk shadows."""
+        a direction no near disk shadows, up to where further disks shadow those too."""
         if self.n <= SIGHT_FROM_DISKS:
             return self.alive, True
-        sight, gaps = self._sight(center, radius, side, origin)
         field = self.field
+        sight, gaps = self._sight(center, radius, side, origin, SHADOW_DISKS)
         near = field.disks.near(center, sight + radius)
+        near = near[field.alive[near]]
         goal_rel = self.goal - center
         goal_distance = math.hypot(*goal_rel)
-        goal_seen = goal_distance <= sight + radius
         if not len(gaps[0]):
-            return near[field.alive[near]], goal_seen
+            return near, goal_distance <= sight + radius
+        far_sight, far_gaps = math.inf, gaps
+        if self.n > FAR_SHADOW_DISKS:
+            far_sight, far_gaps = self._sight(center, radius, side, origin, FAR_SHADOW_DISKS)
+        if len(far_gaps[0]):
+            far_sight, candidates = math.inf, self.alive
+        else:
+            candidates = field.disks.near(center, far_sight + radius)
+            candidates = candidates[field.alive[candidates]]
         # Beyond the sight, a tangent toward circle j leaves within asin((r + r_j) / d_j)
         # of the direction of its centre.
-        rel = field.disks.centers[self.alive] - center
+        rel = field.disks.centers[candidates] - center
         d = np.hypot(rel[:, 0], rel[:, 1])
         width = np.arcsin(
-            np.clip((radius + field.disks.radii[self.alive]) / np.maximum(d, 1e-300), 0, 1)
+            np.clip((radius + field.disks.radii[candidates]) / np.maximum(d, 1e-300), 0, 1)
         )
-        far = _in_gaps(np.arctan2(rel[:, 1], rel[:, 0]), width, gaps)
-        circles = np.union1d(near[field.alive[near]], self.alive[far])
+        far = candidates[_in_gaps(np.arctan2(rel[:, 1], rel[:, 0]), width, gaps)]
         goal_width = math.asin(min(radius / max(goal_distance, 1e-300), 1.0))
         goal_angle = np.array([math.atan2(goal_rel[1], goal_rel[0])])
-        goal_seen = goal_seen or bool(_in_gaps(goal_angle, np.array([goal_width]), gaps)[0])
-        return circles, goal_seen
+        goal_seen = goal_distance <= sight + radius or (
+            goal_distance <= far_sight + radius
+            and bool(_in_gaps(goal_angle, np.array([goal_width]), gaps)[0])
+        )
+        return np.union1d(near, far), goal_seen
 
     def _locally_clear(self, origin: int, c1, starts, ends, circles) -> np.ndarray:
         """False for tangents that enter one of the disks nearest either end."""

@@ -11,10 +11,11 @@ from planner import Disk, Problem, exact, plan
 from tests.strategies import problems
 
 
-def plans_with_and_without_sight(problem: Problem, shadow_disks: int):
+def plans_with_and_without_sight(problem: Problem, shadow_disks: int, far_shadow_disks: int):
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(exact, "SIGHT_FROM_DISKS", 0)
         patch.setattr(exact, "SHADOW_DISKS", shadow_disks)
+        patch.setattr(exact, "FAR_SHADOW_DISKS", far_shadow_disks)
         pruned = plan(problem, "exact")
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(exact, "SIGHT_FROM_DISKS", math.inf)
@@ -25,16 +26,17 @@ def plans_with_and_without_sight(problem: Problem, shadow_disks: int):
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(problems(max_disks=40))
 def test_sight_pruning_never_changes_the_shortest_path(problem):
-    # Few shadowing disks leave directions open, which reaches the far-disk branch too.
-    for shadow_disks in (3, 12):
-        pruned, full = plans_with_and_without_sight(problem, shadow_disks)
+    # Few shadowing disks leave directions open, which reaches the further stages too:
+    # disks further out that shadow those, and every disk when they do not.
+    for shadow_disks, far_shadow_disks in ((3, 12), (12, 30)):
+        pruned, full = plans_with_and_without_sight(problem, shadow_disks, far_shadow_disks)
         assert pruned.found == full.found
         if full.found:
             assert pruned.length == pytest.approx(full.length, rel=1e-12)
 
 
-@pytest.mark.parametrize("shadow_disks", [4, 20, 160])
-def test_sight_pruning_keeps_the_way_through_a_dense_field(shadow_disks):
+@pytest.mark.parametrize(("shadow_disks", "far_shadow_disks"), [(4, 16), (20, 60), (160, 1280)])
+def test_sight_pruning_keeps_the_way_through_a_dense_field(shadow_disks, far_shadow_disks):
     # A jittered lattice of touching and overlapping disks with gaps between some.
     rng = np.random.default_rng(7)
     disks = tuple(
@@ -43,7 +45,7 @@ def test_sight_pruning_keeps_the_way_through_a_dense_field(shadow_disks):
         for y in range(12)
     )
     problem = Problem((-2, 5.5), (13, 5.5), disks, inflation=0.05)
-    pruned, full = plans_with_and_without_sight(problem, shadow_disks)
+    pruned, full = plans_with_and_without_sight(problem, shadow_disks, far_shadow_disks)
     assert full.found and pruned.found
     assert pruned.length == pytest.approx(full.length, rel=1e-12)
     assert pruned.tree.counts()["nodes"] <= full.tree.counts()["nodes"]
