@@ -125,12 +125,24 @@ def disjoint_world(
     side = _field_side(radii, inflation, coverage)
     big = radii + inflation
     centers = np.empty((n, 2))
+    # Placed disks by grid cell: a disk that keeps a new one too close lies in one of the
+    # 3 x 3 cells around it, so each draw is checked against those only.
+    cell = 2.0 * float(big.max(initial=0.0)) + gap
+    placed: dict[tuple[int, int], list[int]] = {}
     for k in range(n):
         for _ in range(max_tries):
             c = rng.uniform(0.0, side, size=2)
-            d = np.hypot(*(centers[:k] - c).T)
-            if (d >= big[:k] + big[k] + gap).all():
+            i, j = int(c[0] // cell), int(c[1] // cell)
+            near = [
+                m
+                for di in (-1, 0, 1)
+                for dj in (-1, 0, 1)
+                for m in placed.get((i + di, j + dj), ())
+            ]
+            d = np.hypot(*(centers[near] - c).T)
+            if (d >= big[near] + big[k] + gap).all():
                 centers[k] = c
+                placed.setdefault((i, j), []).append(k)
                 break
         else:
             raise RuntimeError(f"could not place disk {k} of {n} (coverage {coverage} too high)")

@@ -137,6 +137,19 @@ class DiskSet:
         idx = np.sort(np.concatenate([np.empty(0, dtype=np.int64), *found]).astype(np.int64))
         return idx[np.hypot(*(self.centers[idx] - point).T) <= distance + self.radii[idx]]
 
+    def around_segment(self, p, q) -> np.ndarray:
+        """Indices of the disks that may meet the segment p-q (a superset: those that come
+        within their size group's largest radius of the ball around it)."""
+        mid = 0.5 * (np.asarray(p, dtype=float) + np.asarray(q, dtype=float))
+        half = 0.5 * math.dist(p, q)
+        found = [
+            group.members[
+                np.asarray(group.tree.query_ball_point(mid, half + group.reach), dtype=np.int64)
+            ]
+            for group in self.groups()
+        ]
+        return np.concatenate([np.empty(0, dtype=np.int64), *found])
+
     def reaching_x(self, lo: float, hi: float) -> np.ndarray:
         """Indices of the disks whose x-extent may meet [lo, hi] [m] (a superset)."""
         parts = []

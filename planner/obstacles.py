@@ -406,7 +406,7 @@ class ObstacleField:
         """True if the segment p-q enters no disk, slips through no pinch and stays in the
         field's bounds.
 
-        Only the disks whose x-range meets the segment's are tested: this runs once per
+        Only the disks near the ball around the segment are tested: this runs once per
         node the exact search pops, so it is written for one segment and few disks.
         """
         if self.outside_box(p) or self.outside_box(q):
@@ -414,7 +414,7 @@ class ObstacleField:
         px, py = float(p[0]), float(p[1])
         dx, dy = float(q[0]) - px, float(q[1]) - py
         lo, hi = min(px, px + dx), max(px, px + dx)
-        idx = self.disks.reaching_x(lo, hi)
+        idx = self.disks.around_segment(p, q)
         reach = np.maximum(self.disks.radii[idx] - self.tol, 0.0)
         if _segment_enters(px, py, dx, dy, self.disks.centers[idx], reach):
             return False
