@@ -127,7 +127,7 @@ def _open_directions(begin, width):
 
 
 #: Directions sampled to guess how many of the nearest disks shadow every direction.
-COVER_SAMPLES = np.linspace(0.0, TAU, 128, endpoint=False)
+COVER_SAMPLES = np.linspace(0.0, TAU, 64, endpoint=False)
 
 
 def _covering_count(begin, width, blocked) -> int:
@@ -194,6 +194,7 @@ class _Search:
             # Each circle's nearest disks, as coordinates and squared reaches.
             self.local_disks = _local_disks(field, np.asarray(idx).reshape(n + 1, k))
         self.alive = np.flatnonzero(field.alive)
+        self.largest_radius = float(field.disks.radii.max(initial=0.0))
 
     def _grow(self, count: int) -> int:
         """Room for `count` more nodes; the id of the first."""
@@ -225,7 +226,8 @@ class _Search:
         # A tangent leaving from a blocked point of the circle is never taken.
         blocked = self.field.blocked_arcs(origin) if origin >= 0 else (np.empty(0),) * 2
         blocked = (blocked[0] + side * 0.5 * math.pi, blocked[1])
-        dist, idx = self.kdtree.query(center, k=min(count + 1, self.n))
+        k = min(count + 1, self.n)
+        dist, idx = self.kdtree.query(center, k=k)
         keep = np.atleast_1d(idx) != origin
         dist, idx = np.atleast_1d(dist)[keep], np.atleast_1d(idx)[keep]
         begin, width = _shadows(
@@ -239,11 +241,25 @@ class _Search:
                 np.concatenate([width[:needed], blocked[1]]),
             )
             if not len(gaps[0]):
-                return (float(dist[needed - 1]) if needed else 0.0), gaps
+                sight = float(dist[needed - 1]) if needed else 0.0
+                return sight, gaps, self._near(center, sight + radius, dist, idx, k == self.n)
         gaps = _open_directions(
             np.concatenate([begin, blocked[0]]), np.concatenate([width, blocked[1]])
         )
-        return (float(dist[-1]) if len(dist) else 0.0), gaps
+        sight = float(dist[-1]) if len(dist) else 0.0
+        return sight, gaps, self._near(center, sight + radius, dist, idx, k == self.n)
+
+    def _near(self, center, distance: float, dist, idx, complete: bool) -> np.ndarray:
+        """The live disks that come within `distance` of `center`, ascending, found among
+        the nearest ones just queried (`dist`, `idx`, `complete` if they are all but the
+        origin) when they are sure to hold them all."""
+        disks = self.field.disks
+        if complete or (len(dist) and distance + self.largest_radius < dist[-1]):
+            rel = disks.centers[idx] - center
+            near = np.sort(idx[np.hypot(rel[:, 0], rel[:, 1]) <= distance + disks.radii[idx]])
+        else:
+            near = disks.near(center, distance)
+        return near[self.field.alive[near]]
 
     def _targets(self, center, radius: float, side: int, origin: int):
         """The live circles a tangent from here could reach free (each to be taken on both
@@ -252,21 +268,18 @@ class _Search:
         if self.n <= SIGHT_FROM_DISKS:
             return self.alive, True
         field = self.field
-        sight, gaps = self._sight(center, radius, side, origin, SHADOW_DISKS)
-        near = field.disks.near(center, sight + radius)
-        near = near[field.alive[near]]
+        sight, gaps, near = self._sight(center, radius, side, origin, SHADOW_DISKS)
         goal_rel = self.goal - center
         goal_distance = math.hypot(*goal_rel)
         if not len(gaps[0]):
             return near, goal_distance <= sight + radius
-        far_sight, far_gaps = math.inf, gaps
+        far_sight, far_gaps, candidates = math.inf, gaps, self.alive
         if self.n > FAR_SHADOW_DISKS:
-            far_sight, far_gaps = self._sight(center, radius, side, origin, FAR_SHADOW_DISKS)
+            far_sight, far_gaps, candidates = self._sight(
+                center, radius, side, origin, FAR_SHADOW_DISKS
+            )
         if len(far_gaps[0]):
             far_sight, candidates = math.inf, self.alive
-        else:
-            candidates = field.disks.near(center, far_sight + radius)
-            candidates = candidates[field.alive[candidates]]
         # Beyond the sight, a tangent toward circle j leaves within asin((r + r_j) / d_j)
         # of the direction of its centre.
         rel = field.disks.centers[candidates] - center
