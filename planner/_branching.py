@@ -13,10 +13,12 @@ import itertools
 from collections import deque
 from collections.abc import Callable, Hashable
 from dataclasses import dataclass
+from enum import Enum
 
 import networkx as nx
 import numpy as np
 
+from planner._boundary import UNBLOCKED, BoundaryTable, Walk, sweep_between
 from planner.budget import Budget
 from planner.obstacles import ObstacleField
 from planner.problem import SearchTree
@@ -28,7 +30,6 @@ __all__ = [
     "Origin",
     "TreeBuilder",
     "grow_tree",
-    "notch_blocker",
     "tangent_branch",
 ]
 
@@ -40,13 +41,15 @@ SIDES = (1, -1)
 @dataclass(frozen=True, slots=True)
 class Origin:
     """Where a branch continues from: the start point, or a point on circle `circle`
-    reached while travelling on `side` (+1 counter-clockwise) at `angle` [rad]."""
+    reached while travelling on `side` (+1 counter-clockwise) at `angle` [rad], from where
+    the boundary is free for `walk`."""
 
     key: Hashable
     point: np.ndarray
     circle: int = -1
     side: int = 0
     angle: float = 0.0
+    walk: Walk = UNBLOCKED
 
     @property
     def on_circle(self) -> bool:
@@ -56,6 +59,37 @@ class Origin:
     def node_id(self) -> Hashable:
         """What fixes the point a branch from here lands on: the circle and side, or start."""
         return (self.circle, self.side) if self.on_circle else START
+
+
+class Verdict(Enum):
+    """What becomes of a branch along a tangent that it can take."""
+
+    LANDS = "lands"  # on its obstacle, where it can walk on
+    FAILS = "fails"  # its arrival lies beyond the field's bounds
+    MOVES = "moves"  # aim at `other` on the same side: the arrival is in it, or in its notch
+    SPLITS = "splits"  # `other` blocks the line: aim at both its sides
+
+
+@dataclass(frozen=True, slots=True)
+class Tangent:
+    """The tangent line from `p1` (at `departure` [rad] on its circle, if it leaves one)
+    to `p2` (at `arrival` [rad] on its obstacle), and its `verdict`."""
+
+    p1: np.ndarray
+    p2: np.ndarray
+    departure: float
+    arrival: float
+    verdict: Verdict
+    other: int = -1
+
+
+@dataclass(frozen=True, slots=True)
+class Exit:
+    """Where the tangent toward the goal leaves a circle walked on one side: `point`, at
+    `angle` [rad] on the circle."""
+
+    point: np.ndarray
+    angle: float
 
 
 class TreeBuilder:
@@ -72,9 +106,15 @@ class TreeBuilder:
         self.origins: dict[Hashable, Origin] = {START: start}
         self.queue: deque[Origin] = deque([start])
         self.truncated = False
+        self.table = BoundaryTable(field)
         # Whether a tangent branch from an origin to (obstacle, side) was added: asked again
         # and again as branches retry from further up the tree.
         self.branched: dict[tuple[Hashable, int, int], bool] = {}
+        # Every origin on one circle and side shares its tangents to each obstacle and its
+        # line toward the goal: keyed by `Origin.node_id`.
+        self._tangents: dict[tuple[Hashable, int, int], Tangent | None] = {}
+        self._goal_lines: dict[Hashable, int | None] = {}
+        self._exits: dict[tuple[int, int], Exit | None] = {}
 
     def add_edge(self, origin: Origin, key: Hashable, segments: list[Segment], state=None) -> bool:
         """Add the branch `origin` -> `key`; `state` (circle, side, angle) for a new node.
@@ -90,12 +130,67 @@ class TreeBuilder:
             circle, side, angle = state
             point = self.field.point_on(circle, angle)
             self.graph.add_node(key, pos=tuple(point), kind="tangent")
-            self.origins[key] = Origin(key, point, circle, side, angle)
+            walk = self.table.walk(circle, angle, side)
+            self.origins[key] = Origin(key, point, circle, side, angle, walk)
             self.queue.append(self.origins[key])
         old = self.graph.get_edge_data(origin.key, key)
         if old is None or length < old["length"]:
             self.graph.add_edge(origin.key, key, segments=tuple(segments), length=length)
         return True
+
+    def tangent(self, origin: Origin, obstacle: int, side: int) -> Tangent | None:
+        """The tangent from `origin` to `obstacle` arriving on `side`; None if there is
+        none, or if it leaves from a blocked point of the origin's circle."""
+        asked = (origin.node_id, obstacle, side)
+        if asked not in self._tangents:
+            self._tangents[asked] = _tangent(self, origin, obstacle, side)
+        return self._tangents[asked]
+
+    def exit_toward_goal(self, circle: int, side: int) -> Exit | None:
+        """Where the tangent toward the goal leaves `circle` on `side`; None if the goal is
+        inside the circle."""
+        asked = (circle, side)
+        if asked not in self._exits:
+            field = self.field
+            leave = field.leave_toward(circle, 0.0, side, self.goal)
+            self._exits[asked] = (
+                None if leave is None else Exit(leave.point, field.angle_of(circle, leave.point))
+            )
+        return self._exits[asked]
+
+    def goal_line_blocker(self, origin: Origin, line_start) -> int | None:
+        """None if the line from `line_start` (where `origin` leaves toward the goal) to the
+        goal is clear; else the first obstacle it hits (-1: it leaves the bounds)."""
+        if origin.node_id not in self._goal_lines:
+            field = self.field
+            clear = field.segment_clear(line_start, self.goal)
+            self._goal_lines[origin.node_id] = (
+                None if clear else field.first_hit(line_start, self.goal)
+            )
+        return self._goal_lines[origin.node_id]
+
+    def notch_blocker(self, circle: int, side: int, angle: float) -> int:
+        """-1 if a branch landing on `circle` at `angle` can walk on; else the neighbour
+        that traps it in the notch between two overlapping disks, where the branch should
+        aim instead.
+
+        A branch can walk on if its walk reaches the tangent toward the goal, or reaches the
+        outer tangent that hops onto the neighbour it runs into.
+        """
+        exit_ = self.exit_toward_goal(circle, side)
+        if exit_ is None:
+            return -1
+        walk = self.table.walk(circle, angle, side)
+        if sweep_between(angle, exit_.angle, side) <= walk.sweep + 1e-12:
+            return -1
+        if walk.blocker < 0:
+            return -1  # the walk ends at a wall: a dead end, but no neighbour to aim at
+        p1, _, ok = self.field.bitangent(circle, side, walk.blocker, side)
+        if ok:
+            departure = self.field.angle_of(circle, p1)
+            if sweep_between(angle, departure, side) <= walk.sweep + 1e-12:
+                return -1
+        return walk.blocker
 
     def predecessors(self, origin: Origin) -> list[Origin]:
         return [self.origins[key] for key in self.graph.predecessors(origin.key)]
@@ -172,24 +267,24 @@ def _branch_or_retry(builder: TreeBuilder, origin: Origin, obstacle: int, side: 
 def _expand(builder: TreeBuilder, origin: Origin, avoid: Avoid) -> None:
     field, goal = builder.field, builder.goal
     if origin.on_circle:
-        leave = field.leave_toward(origin.circle, origin.angle, origin.side, goal)
-        if leave is None:
+        exit_ = builder.exit_toward_goal(origin.circle, origin.side)
+        if exit_ is None:
             return
-        if not field.walk_clear(leave):
+        sweep = sweep_between(origin.angle, exit_.angle, origin.side)
+        if sweep > origin.walk.sweep + 1e-12:
             # The boundary runs into an overlapping neighbour: hop onto it by their outer
             # tangent, as a wall of overlapping disks is walked around its outside.
-            blocker = field.first_blocker_of_walk(origin.circle, origin.angle, origin.side)
-            if blocker >= 0:
-                _branch_or_retry(builder, origin, blocker, origin.side)
+            if origin.walk.blocker >= 0:
+                _branch_or_retry(builder, origin, origin.walk.blocker, origin.side)
             return
-        prefix = leave.segments(field)[:-1]
-        line_start = leave.point
+        prefix = [field.arc(origin.circle, origin.angle, origin.side * sweep)] if sweep > 0 else []
+        line_start = exit_.point
     else:
         prefix, line_start = [], origin.point
-    if field.segment_clear(line_start, goal):
+    blocker = builder.goal_line_blocker(origin, line_start)
+    if blocker is None:
         builder.add_edge(origin, GOAL, [*prefix, Line(line_start, goal)])
         return
-    blocker = field.first_hit(line_start, goal)
     for side in SIDES:
         if not avoid(builder, origin, prefix, line_start, blocker, side) and origin.on_circle:
             _retry_upstream(builder, origin, blocker, side)
@@ -205,32 +300,43 @@ def grow_tree(
     return builder.result()
 
 
-def notch_blocker(field: ObstacleField, circle: int, side: int, angle: float, goal) -> int:
-    """-1 if a branch landing on `circle` at `angle` can walk on; else the neighbour that
-    traps it in the notch between two overlapping disks, where the branch should aim instead.
-
-    A branch can walk on if its walk reaches the tangent toward the goal, or reaches the
-    outer tangent that hops onto the neighbour it runs into.
-    """
-    leave = field.leave_toward(circle, angle, side, goal)
-    if leave is None or field.walk_clear(leave):
-        return -1
-    blocker = field.first_blocker_of_walk(circle, angle, side)
-    if blocker < 0:
-        return -1  # the walk ends at a wall: a dead end, but no neighbour to aim at
-    p1, _, ok = field.bitangent(circle, side, blocker, side)
-    if ok:
-        departure = field.angle_of(circle, p1)
-        sweep = float(field.sweep_between(angle, departure, side))
-        if sweep <= field.free_sweep(circle, angle, side) + 1e-12:
-            return -1
-    return blocker
-
-
 def _containing_neighbour(field: ObstacleField, circle: int, point) -> int:
     distances = field.disks.signed_distances(point)
     distances[circle] = np.inf
     return int(np.argmin(distances))
+
+
+def _verdict(builder: TreeBuilder, obstacle: int, side: int, p1, p2, arrival: float):
+    """(verdict, other) of the tangent p1-p2 arriving on `obstacle` at `arrival`."""
+    field = builder.field
+    if builder.table.point_blocked(obstacle, arrival):
+        if field.outside_box(p2):
+            return Verdict.FAILS, -1
+        return Verdict.MOVES, _containing_neighbour(field, obstacle, p2)
+    if not field.segment_clear(p1, p2):
+        return Verdict.SPLITS, field.first_hit(p1, p2)
+    notch = builder.notch_blocker(obstacle, side, arrival)
+    if notch >= 0:
+        return Verdict.MOVES, notch
+    return Verdict.LANDS, -1
+
+
+def _tangent(builder: TreeBuilder, origin: Origin, obstacle: int, side: int) -> Tangent | None:
+    field = builder.field
+    if origin.on_circle:
+        p1, p2, ok = field.bitangent(origin.circle, origin.side, obstacle, side)
+        if not ok:
+            return None
+        departure = field.angle_of(origin.circle, p1)
+        if builder.table.point_blocked(origin.circle, departure):
+            return None
+    else:
+        p1, departure = origin.point, 0.0
+        p2, ok = field.tangent_from_point(p1, obstacle, side)
+        if not ok:
+            return None
+    arrival = field.angle_of(obstacle, p2)
+    return Tangent(p1, p2, departure, arrival, *_verdict(builder, obstacle, side, p1, p2, arrival))
 
 
 def tangent_branch(
@@ -251,39 +357,26 @@ def tangent_branch(
     if (obstacle, side) in tried or depth > len(builder.field) or builder.budget.out_of_time():
         return False
     tried.add((obstacle, side))
-    field = builder.field
+    tangent = builder.tangent(origin, obstacle, side)
+    if tangent is None:
+        return False
     if origin.on_circle:
-        p1, p2, ok = field.bitangent(origin.circle, origin.side, obstacle, side)
-        if not ok:
+        sweep = sweep_between(origin.angle, tangent.departure, origin.side)
+        if sweep > origin.walk.sweep + 1e-12:
             return False
-        departure = field.angle_of(origin.circle, p1)
-        sweep = float(field.sweep_between(origin.angle, departure, origin.side))
-        if sweep > field.free_sweep(origin.circle, origin.angle, origin.side) + 1e-12:
+    match tangent.verdict:
+        case Verdict.FAILS:
             return False
-        if field.point_blocked(origin.circle, departure):
-            return False
-        prefix = [field.arc(origin.circle, origin.angle, origin.side * sweep)]
-    else:
-        p1 = origin.point
-        p2, ok = field.tangent_from_point(p1, obstacle, side)
-        if not ok:
-            return False
-        prefix = []
-    arrival = field.angle_of(obstacle, p2)
-    if field.point_blocked(obstacle, arrival):
-        if field.outside_box(p2):
-            return False
-        neighbour = _containing_neighbour(field, obstacle, p2)
-        return tangent_branch(builder, origin, neighbour, side, depth + 1, tried)
-    if not field.segment_clear(p1, p2):
-        blocker = field.first_hit(p1, p2)
-        added = [
-            tangent_branch(builder, origin, blocker, blocker_side, depth + 1, tried)
-            for blocker_side in SIDES
-        ]
-        return any(added)
-    notch = notch_blocker(field, obstacle, side, arrival, builder.goal)
-    if notch >= 0:
-        return tangent_branch(builder, origin, notch, side, depth + 1, tried)
+        case Verdict.MOVES:
+            return tangent_branch(builder, origin, tangent.other, side, depth + 1, tried)
+        case Verdict.SPLITS:
+            added = [
+                tangent_branch(builder, origin, tangent.other, blocker_side, depth + 1, tried)
+                for blocker_side in SIDES
+            ]
+            return any(added)
     key = ("tangent", origin.node_id, obstacle, side)
-    return builder.add_edge(origin, key, [*prefix, Line(p1, p2)], state=(obstacle, side, arrival))
+    segments = [Line(tangent.p1, tangent.p2)]
+    if origin.on_circle:
+        segments.insert(0, builder.field.arc(origin.circle, origin.angle, origin.side * sweep))
+    return builder.add_edge(origin, key, segments, state=(obstacle, side, tangent.arrival))

@@ -520,3 +520,19 @@ class ObstacleField:
             self.center(i), self.radius(i), side_i, self.center(j), self.radius(j), side_j, self.tol
         )
         return p1, p2, bool(ok)
+
+    # ---- plain values, for queries on one point of one circle ---------------------------
+
+    def blocked_arc_rows(
+        self, i: int
+    ) -> list[tuple[float, float, float, int, float, float, float]]:
+        """The blocked arcs of circle `i` as plain Python numbers, one row per arc in the
+        order `free_sweep` and `point_blocked` scan them: mid angle, half width, inner half
+        width [rad], owner (-1: a wall), cos and sin of the mid angle, cos of the inner half
+        width (2 when no part of the arc is inside by more than the tolerance)."""
+        span = slice(self._first[i], self._first[i + 1])
+        columns = (
+            self._mid, self._half, self._inner_half, self._owner,
+            self._ax, self._ay, self._cos_inner,
+        )  # fmt: skip
+        return list(zip(*(column[span].tolist() for column in columns), strict=True))

@@ -15,7 +15,7 @@ from functools import partial
 
 import numpy as np
 
-from planner._branching import Origin, TreeBuilder, grow_tree, notch_blocker, tangent_branch
+from planner._branching import Origin, TreeBuilder, grow_tree, tangent_branch
 from planner._checks import positive_float
 from planner.budget import Budget, checked_budget_options
 from planner.obstacles import ObstacleField
@@ -128,9 +128,9 @@ def _turn_branch(
         blocker = field.arc_blocker(turn, touching=obstacle)
         return any([retry(blocker, blocker_side) for blocker_side in (1, -1)])
     arrival = field.angle_of(obstacle, turn.end)
-    if field.point_blocked(obstacle, arrival):
+    if builder.table.point_blocked(obstacle, arrival):
         return False
-    notch = notch_blocker(field, obstacle, side, arrival, builder.goal)
+    notch = builder.notch_blocker(obstacle, side, arrival)
     if notch >= 0:
         return retry(notch, side)
     key = ("turn", origin.node_id, obstacle, side)

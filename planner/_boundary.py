@@ -1,0 +1,95 @@
+"""Each circle's blocked arcs as plain floats, for the walks of the branching methods.
+
+`tangent-graph` and `shortest-distance` ask thousands of times where a walk along one circle
+stops and whether one point of it is blocked, each time for a circle of a few blocked arcs,
+where numpy's cost per call is many times the arithmetic. `BoundaryTable` answers as
+`ObstacleField.free_sweep`, `first_blocker_of_walk` and `point_blocked` do, with the same
+floating-point operations in the same order, so the answers are identical.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from planner.geometry import TAU
+from planner.obstacles import ObstacleField
+
+__all__ = ["UNBLOCKED", "BlockedArc", "BoundaryTable", "Walk", "sweep_between"]
+
+
+@dataclass(frozen=True, slots=True)
+class BlockedArc:
+    """The arc ``mid ± half`` [rad] of a circle that `owner` blocks (-1: a wall); the part
+    ``mid ± inner_half`` lies inside it by more than the tolerance. `ux`, `uy` are the
+    mid direction and `cos_inner` the cosine of `inner_half` (2 when negative)."""
+
+    mid: float
+    half: float
+    inner_half: float
+    owner: int
+    ux: float
+    uy: float
+    cos_inner: float
+
+    def reach(self, angle: float, side: int) -> float:
+        """How far [rad] a walk from `angle` on `side` gets before this arc stops it
+        (`geometry.walk_reaches`)."""
+        past_edge = (side * (angle - (self.mid - side * self.half))) % TAU
+        if past_edge > 2.0 * self.half:
+            return TAU - past_edge
+        leaving = past_edge > self.half + max(self.inner_half, 0.0)
+        return math.inf if leaving else 0.0
+
+
+@dataclass(frozen=True, slots=True)
+class Walk:
+    """A walk along a circle: how far [rad] it gets (2 pi when nothing stops it) and, when
+    something does, the neighbour it runs into (-1 for a wall)."""
+
+    sweep: float
+    blocker: int
+
+
+#: The walk around a circle that nothing blocks.
+UNBLOCKED = Walk(TAU, -1)
+
+
+def sweep_between(from_angle: float, to_angle: float, side: int) -> float:
+    """`ObstacleField.sweep_between` for one pair of angles."""
+    sweep = (side * (to_angle - from_angle)) % TAU
+    return 0.0 if sweep > TAU - 1e-9 else sweep
+
+
+class BoundaryTable:
+    """The blocked arcs of the field's circles, read from the field once per circle."""
+
+    __slots__ = ("_arcs", "_field")
+
+    def __init__(self, field: ObstacleField) -> None:
+        self._field = field
+        self._arcs: dict[int, tuple[BlockedArc, ...]] = {}
+
+    def arcs(self, i: int) -> tuple[BlockedArc, ...]:
+        if i not in self._arcs:
+            self._arcs[i] = tuple(BlockedArc(*row) for row in self._field.blocked_arc_rows(i))
+        return self._arcs[i]
+
+    def walk(self, i: int, angle: float, side: int) -> Walk:
+        """The walk along circle `i` from `angle` on `side`; its blocker is the first arc
+        of least reach, as `numpy.argmin` picks it."""
+        arcs = self.arcs(i)
+        if not arcs:
+            return UNBLOCKED
+        best, blocker = arcs[0].reach(angle, side), arcs[0].owner
+        for arc in arcs[1:]:
+            reach = arc.reach(angle, side)
+            if reach < best:
+                best, blocker = reach, arc.owner
+        return Walk(min(best, TAU), blocker)
+
+    def point_blocked(self, i: int, angle: float) -> bool:
+        """True where the point at `angle` on circle `i` lies in a neighbour (or beyond a
+        wall) by more than the tolerance."""
+        ux, uy = math.cos(angle), math.sin(angle)
+        return any(ux * arc.ux + uy * arc.uy > arc.cos_inner for arc in self.arcs(i))
