@@ -27,8 +27,10 @@ from planner.trajectory import Line, Segment, Trajectory
 __all__ = [
     "GOAL",
     "START",
+    "Fate",
     "Origin",
     "TreeBuilder",
+    "Verdict",
     "grow_tree",
     "tangent_branch",
 ]
@@ -62,25 +64,48 @@ class Origin:
 
 
 class Verdict(Enum):
-    """What becomes of a branch along a tangent that it can take."""
+    """What becomes of a branch that reaches an obstacle."""
 
-    LANDS = "lands"  # on its obstacle, where it can walk on
-    FAILS = "fails"  # its arrival lies beyond the field's bounds
+    LANDS = "lands"  # on the obstacle, where it can walk on
+    FAILS = "fails"  # nowhere: it is blocked where no other obstacle can be aimed at
     MOVES = "moves"  # aim at `other` on the same side: the arrival is in it, or in its notch
-    SPLITS = "splits"  # `other` blocks the line: aim at both its sides
+    SPLITS = "splits"  # `other` blocks the way: aim at both its sides
+
+
+@dataclass(frozen=True, slots=True)
+class Fate:
+    """A `verdict` on a branch, and the obstacle it sends the branch to (-1: none)."""
+
+    verdict: Verdict
+    other: int = -1
+
+    def follow(self, side: int, aim: Callable[[int, int], bool], land: Callable[[], bool]):
+        """True if a branch was added: by `land()`, or by `aim(obstacle, side)` at the
+        obstacles the verdict names."""
+        match self.verdict:
+            case Verdict.LANDS:
+                return land()
+            case Verdict.MOVES:
+                return aim(self.other, side)
+            case Verdict.SPLITS:
+                return any([aim(self.other, other_side) for other_side in SIDES])
+        return False
+
+
+FAILS = Fate(Verdict.FAILS)
+LANDS = Fate(Verdict.LANDS)
 
 
 @dataclass(frozen=True, slots=True)
 class Tangent:
     """The tangent line from `p1` (at `departure` [rad] on its circle, if it leaves one)
-    to `p2` (at `arrival` [rad] on its obstacle), and its `verdict`."""
+    to `p2` (at `arrival` [rad] on its obstacle), and the `fate` of a branch along it."""
 
     p1: np.ndarray
     p2: np.ndarray
     departure: float
     arrival: float
-    verdict: Verdict
-    other: int = -1
+    fate: Fate
 
 
 @dataclass(frozen=True, slots=True)
@@ -169,28 +194,28 @@ class TreeBuilder:
             )
         return self._goal_lines[origin.node_id]
 
-    def notch_blocker(self, circle: int, side: int, angle: float) -> int:
-        """-1 if a branch landing on `circle` at `angle` can walk on; else the neighbour
-        that traps it in the notch between two overlapping disks, where the branch should
-        aim instead.
+    def landing(self, circle: int, side: int, angle: float) -> Fate:
+        """Of a branch that lands on `circle` at `angle`: it lands if it can walk on,
+        else it moves to the neighbour that traps it in the notch between two overlapping
+        disks.
 
         A branch can walk on if its walk reaches the tangent toward the goal, or reaches the
         outer tangent that hops onto the neighbour it runs into.
         """
         exit_ = self.exit_toward_goal(circle, side)
         if exit_ is None:
-            return -1
+            return LANDS
         walk = self.table.walk(circle, angle, side)
         if sweep_between(angle, exit_.angle, side) <= walk.sweep + 1e-12:
-            return -1
+            return LANDS
         if walk.blocker < 0:
-            return -1  # the walk ends at a wall: a dead end, but no neighbour to aim at
+            return LANDS  # the walk ends at a wall: a dead end, but no neighbour to aim at
         p1, _, ok = self.field.bitangent(circle, side, walk.blocker, side)
         if ok:
             departure = self.field.angle_of(circle, p1)
             if sweep_between(angle, departure, side) <= walk.sweep + 1e-12:
-                return -1
-        return walk.blocker
+                return LANDS
+        return Fate(Verdict.MOVES, walk.blocker)
 
     def predecessors(self, origin: Origin) -> list[Origin]:
         return [self.origins[key] for key in self.graph.predecessors(origin.key)]
@@ -306,19 +331,16 @@ def _containing_neighbour(field: ObstacleField, circle: int, point) -> int:
     return int(np.argmin(distances))
 
 
-def _verdict(builder: TreeBuilder, obstacle: int, side: int, p1, p2, arrival: float):
-    """(verdict, other) of the tangent p1-p2 arriving on `obstacle` at `arrival`."""
+def _fate(builder: TreeBuilder, obstacle: int, side: int, p1, p2, arrival: float) -> Fate:
+    """Of a branch along the tangent p1-p2 that arrives on `obstacle` at `arrival`."""
     field = builder.field
     if builder.table.point_blocked(obstacle, arrival):
         if field.outside_box(p2):
-            return Verdict.FAILS, -1
-        return Verdict.MOVES, _containing_neighbour(field, obstacle, p2)
+            return FAILS
+        return Fate(Verdict.MOVES, _containing_neighbour(field, obstacle, p2))
     if not field.segment_clear(p1, p2):
-        return Verdict.SPLITS, field.first_hit(p1, p2)
-    notch = builder.notch_blocker(obstacle, side, arrival)
-    if notch >= 0:
-        return Verdict.MOVES, notch
-    return Verdict.LANDS, -1
+        return Fate(Verdict.SPLITS, field.first_hit(p1, p2))
+    return builder.landing(obstacle, side, arrival)
 
 
 def _tangent(builder: TreeBuilder, origin: Origin, obstacle: int, side: int) -> Tangent | None:
@@ -336,7 +358,7 @@ def _tangent(builder: TreeBuilder, origin: Origin, obstacle: int, side: int) -> 
         if not ok:
             return None
     arrival = field.angle_of(obstacle, p2)
-    return Tangent(p1, p2, departure, arrival, *_verdict(builder, obstacle, side, p1, p2, arrival))
+    return Tangent(p1, p2, departure, arrival, _fate(builder, obstacle, side, p1, p2, arrival))
 
 
 def tangent_branch(
@@ -364,19 +386,15 @@ def tangent_branch(
         sweep = sweep_between(origin.angle, tangent.departure, origin.side)
         if sweep > origin.walk.sweep + 1e-12:
             return False
-    match tangent.verdict:
-        case Verdict.FAILS:
-            return False
-        case Verdict.MOVES:
-            return tangent_branch(builder, origin, tangent.other, side, depth + 1, tried)
-        case Verdict.SPLITS:
-            added = [
-                tangent_branch(builder, origin, tangent.other, blocker_side, depth + 1, tried)
-                for blocker_side in SIDES
-            ]
-            return any(added)
-    key = ("tangent", origin.node_id, obstacle, side)
-    segments = [Line(tangent.p1, tangent.p2)]
-    if origin.on_circle:
-        segments.insert(0, builder.field.arc(origin.circle, origin.angle, origin.side * sweep))
-    return builder.add_edge(origin, key, segments, state=(obstacle, side, tangent.arrival))
+
+    def land() -> bool:
+        key = ("tangent", origin.node_id, obstacle, side)
+        segments = [Line(tangent.p1, tangent.p2)]
+        if origin.on_circle:
+            segments.insert(0, builder.field.arc(origin.circle, origin.angle, origin.side * sweep))
+        return builder.add_edge(origin, key, segments, state=(obstacle, side, tangent.arrival))
+
+    def aim(other: int, other_side: int) -> bool:
+        return tangent_branch(builder, origin, other, other_side, depth + 1, tried)
+
+    return tangent.fate.follow(side, aim, land)

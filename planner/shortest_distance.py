@@ -11,11 +11,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import partial
 
 import numpy as np
 
-from planner._branching import Origin, TreeBuilder, grow_tree, tangent_branch
+from planner._branching import Fate, Origin, TreeBuilder, Verdict, grow_tree, tangent_branch
 from planner._checks import positive_float
 from planner.budget import Budget, checked_budget_options
 from planner.obstacles import ObstacleField
@@ -93,64 +92,87 @@ def turn_onto(field, line_start, goal, obstacle: int, side: int, turn_radius: fl
     return Line(p, turn_start), turn
 
 
-def _turn_branch(
-    builder: TreeBuilder,
-    origin: Origin,
-    prefix,
-    line_start,
-    obstacle: int,
-    side: int,
-    turn_radius: float,
-    depth: int = 0,
-    tried=None,
-) -> bool:
-    """Branch off the line by a turn onto `obstacle` on `side`; True if a branch was added.
+@dataclass(frozen=True, slots=True)
+class Turn:
+    """The way off a line onto an obstacle: the `approach` along the line, the turning
+    arc `turn`, where it arrives on the obstacle (`arrival` [rad]) and the branch's `fate`."""
 
-    A turn that clips another obstacle, or lands in the notch between two overlapping
-    obstacles, is aimed at that obstacle instead.
-    """
-    tried = set() if tried is None else tried
-    if (obstacle, side) in tried or depth > len(builder.field):
-        return False
-    tried.add((obstacle, side))
-    field = builder.field
-    pieces = turn_onto(field, line_start, builder.goal, obstacle, side, turn_radius)
-    if pieces is None:
-        return False
-    approach, turn = pieces
-    if not field.segment_clear(approach.start, approach.end):
-        return False
-    retry = partial(
-        _turn_branch, builder, origin, prefix, line_start,
-        turn_radius=turn_radius, depth=depth + 1, tried=tried,
-    )  # fmt: skip
-    if not field.arc_clear(turn, touching=obstacle):
-        blocker = field.arc_blocker(turn, touching=obstacle)
-        return any([retry(blocker, blocker_side) for blocker_side in (1, -1)])
-    arrival = field.angle_of(obstacle, turn.end)
-    if builder.table.point_blocked(obstacle, arrival):
-        return False
-    notch = builder.notch_blocker(obstacle, side, arrival)
-    if notch >= 0:
-        return retry(notch, side)
-    key = ("turn", origin.node_id, obstacle, side)
-    return builder.add_edge(origin, key, [*prefix, approach, turn], state=(obstacle, side, arrival))
+    approach: Line
+    turn: Arc
+    arrival: float
+    fate: Fate
 
 
-def _avoid(
-    builder: TreeBuilder, origin: Origin, prefix, line_start, obstacle: int, side: int,
-    *, turn_radius: float,
-) -> bool:  # fmt: skip
-    # Where no turn off the line fits (a wall bends back toward the robot), the paper's
-    # underlying tangent path is kept unmodified for that branch.
-    return _turn_branch(
-        builder, origin, prefix, line_start, obstacle, side, turn_radius
-    ) or tangent_branch(builder, origin, obstacle, side)
+class TurnOff:
+    """The `avoid` step of `shortest-distance`, with the turns off each line toward the
+    goal, found once: every origin on one circle and side leaves by the same line."""
+
+    __slots__ = ("_turns", "turn_radius")
+
+    def __init__(self, turn_radius: float) -> None:
+        self.turn_radius = turn_radius
+        self._turns: dict[tuple, Turn | None] = {}
+
+    def __call__(
+        self, builder: TreeBuilder, origin: Origin, prefix, line_start, obstacle: int, side: int
+    ) -> bool:
+        # Where no turn off the line fits (a wall bends back toward the robot), the paper's
+        # underlying tangent path is kept unmodified for that branch.
+        return self._branch(
+            builder, origin, prefix, line_start, obstacle, side, 0, set()
+        ) or tangent_branch(builder, origin, obstacle, side)
+
+    def _turn(self, builder: TreeBuilder, line_start, obstacle: int, side: int) -> Turn | None:
+        field = builder.field
+        pieces = turn_onto(field, line_start, builder.goal, obstacle, side, self.turn_radius)
+        if pieces is None:
+            return None
+        approach, turn = pieces
+        if not field.segment_clear(approach.start, approach.end):
+            return None
+        if not field.arc_clear(turn, touching=obstacle):
+            blocker = field.arc_blocker(turn, touching=obstacle)
+            return Turn(approach, turn, math.nan, Fate(Verdict.SPLITS, blocker))
+        arrival = field.angle_of(obstacle, turn.end)
+        if builder.table.point_blocked(obstacle, arrival):
+            return None
+        return Turn(approach, turn, arrival, builder.landing(obstacle, side, arrival))
+
+    def _branch(
+        self, builder: TreeBuilder, origin: Origin, prefix, line_start, obstacle: int,
+        side: int, depth: int, tried: set,
+    ) -> bool:  # fmt: skip
+        """Branch off the line by a turn onto `obstacle` on `side`; True if a branch was
+        added.
+
+        A turn that clips another obstacle, or lands in the notch between two overlapping
+        obstacles, is aimed at that obstacle instead.
+        """
+        if (obstacle, side) in tried or depth > len(builder.field):
+            return False
+        tried.add((obstacle, side))
+        asked = (origin.node_id, obstacle, side)
+        if asked not in self._turns:
+            self._turns[asked] = self._turn(builder, line_start, obstacle, side)
+        turn = self._turns[asked]
+        if turn is None:
+            return False
+
+        def land() -> bool:
+            key = ("turn", origin.node_id, obstacle, side)
+            segments = [*prefix, turn.approach, turn.turn]
+            return builder.add_edge(origin, key, segments, state=(obstacle, side, turn.arrival))
+
+        def aim(other: int, other_side: int) -> bool:
+            return self._branch(
+                builder, origin, prefix, line_start, other, other_side, depth + 1, tried
+            )
+
+        return turn.fate.follow(side, aim, land)
 
 
 def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, SearchTree]:
     """Shortest path in the shortest-distance tree of paths; None when no branch arrives."""
     budget = Budget.of(options)
     field = ObstacleField(problem)
-    avoid = partial(_avoid, turn_radius=options.turn_radius / field.frame.scale)
-    return grow_tree(field, avoid, budget)
+    return grow_tree(field, TurnOff(options.turn_radius / field.frame.scale), budget)
