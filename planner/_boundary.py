@@ -22,7 +22,9 @@ __all__ = ["UNBLOCKED", "BlockedArc", "BoundaryTable", "Walk", "sweep_between"]
 class BlockedArc:
     """The arc ``mid ± half`` [rad] of a circle that `owner` blocks (-1: a wall); the part
     ``mid ± inner_half`` lies inside it by more than the tolerance. `ux`, `uy` are the
-    mid direction and `cos_inner` the cosine of `inner_half` (2 when negative)."""
+    mid direction and `cos_inner` the cosine of `inner_half` (2 when negative). `pinch`
+    says that the owner is a disk that touches the circle: the arc is the tolerance band
+    round their touching point."""
 
     mid: float
     half: float
@@ -31,6 +33,7 @@ class BlockedArc:
     ux: float
     uy: float
     cos_inner: float
+    pinch: bool = False
 
     def reach(self, angle: float, side: int) -> float:
         """How far [rad] a walk from `angle` on `side` gets before this arc stops it
@@ -72,8 +75,20 @@ class BoundaryTable:
 
     def arcs(self, i: int) -> tuple[BlockedArc, ...]:
         if i not in self._arcs:
-            self._arcs[i] = tuple(BlockedArc(*row) for row in self._field.blocked_arc_rows(i))
+            self._arcs[i] = tuple(
+                BlockedArc(*row, pinch=self._touching(i, row[3]))
+                for row in self._field.blocked_arc_rows(i)
+            )
         return self._arcs[i]
+
+    def _touching(self, i: int, j: int) -> bool:
+        """Whether disks `i` and `j` touch (-1 is a wall), as `ObstacleField` finds its
+        pinches: overlapping by no more than three times the tolerance."""
+        if j < 0:
+            return False
+        field = self._field
+        spacing = math.dist(field.center(i), field.center(j))
+        return spacing >= field.radius(i) + field.radius(j) - 3 * field.tol
 
     def walk(self, i: int, angle: float, side: int) -> Walk:
         """The walk along circle `i` from `angle` on `side`; its blocker is the first arc
@@ -93,3 +108,11 @@ class BoundaryTable:
         wall) by more than the tolerance."""
         ux, uy = math.cos(angle), math.sin(angle)
         return any(ux * arc.ux + uy * arc.uy > arc.cos_inner for arc in self.arcs(i))
+
+    def pinching(self, i: int, angle: float) -> int:
+        """The disk that touches circle `i` where the point at `angle` lies, within the
+        tolerance of their touching point; -1 if none does."""
+        for arc in self.arcs(i):
+            if arc.pinch and abs((angle - arc.mid + math.pi) % TAU - math.pi) <= arc.half:
+                return arc.owner
+        return -1

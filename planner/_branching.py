@@ -74,21 +74,30 @@ class Verdict(Enum):
 
 @dataclass(frozen=True, slots=True)
 class Fate:
-    """A `verdict` on a branch, and the obstacle it sends the branch to (-1: none)."""
+    """A `verdict` on a branch and the obstacle it sends the branch to (-1: none); for
+    a line that ends in a pinch, `beside` is the pinch's other disk (-1: none)."""
 
     verdict: Verdict
     other: int = -1
+    beside: int = -1
 
     def follow(self, side: int, aim: Callable[[int, int], bool], land: Callable[[], bool]):
         """True if a branch was added: by `land()`, or by `aim(obstacle, side)` at the
-        obstacles the verdict names."""
+        obstacle the verdict names."""
         match self.verdict:
             case Verdict.LANDS:
                 return land()
             case Verdict.MOVES:
                 return aim(self.other, side)
             case Verdict.SPLITS:
-                return any([aim(self.other, other_side) for other_side in SIDES])
+                added = any([aim(self.other, other_side) for other_side in SIDES])
+                if self.beside >= 0:
+                    # Branches around the pinch's other disk join the tree without standing
+                    # in for this one: where the split finds no way, the search still goes
+                    # up the tree as before, and finds what it found before.
+                    for other_side in SIDES:
+                        aim(self.beside, other_side)
+                return added
         return False
 
 
@@ -339,7 +348,11 @@ def _fate(builder: TreeBuilder, obstacle: int, side: int, p1, p2, arrival: float
             return FAILS
         return Fate(Verdict.MOVES, _containing_neighbour(field, obstacle, p2))
     if not field.segment_clear(p1, p2):
-        return Fate(Verdict.SPLITS, field.first_hit(p1, p2))
+        blocker = field.first_hit(p1, p2)
+        # A tangent that arrives at the touching point of two disks is blocked by that pinch,
+        # and the first hit may be either disk; the way on may be around the other one.
+        pinching = builder.table.pinching(obstacle, arrival)
+        return Fate(Verdict.SPLITS, blocker, pinching if pinching != blocker else -1)
     return builder.landing(obstacle, side, arrival)
 
 

@@ -265,11 +265,9 @@ def test_shortest_distance_never_teleports_onto_an_obstacle_off_its_line():
 
 
 # The tangent from the ring's centre to each of its disks lands exactly on a pinch where two
-# disks touch. Since tolerances became relative to the world and a point within tolerance of
-# a neighbour counts as on its edge, both paper methods leave through the far side of the
-# ring (13.3 m instead of 9.37 m); before, they found the shortest path. Kept as a strict
-# expected failure so that the fix shows up as one.
-@pytest.mark.xfail(strict=True, reason="branching methods miss the pinch tangent on a ring")
+# disks touch, and a point within tolerance of a neighbour counts as on its edge: unless the
+# pinch's other disk is aimed at too, both paper methods leave through the far side of the
+# ring (13.3 m instead of 9.37 m).
 @pytest.mark.parametrize("method", ["tangent-graph", "shortest-distance"])
 def test_the_paper_methods_find_the_way_out_of_a_ring_of_touching_disks(method):
     five = tuple(
