@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from planner.geometry import TAU
 from planner.obstacles import ObstacleField
@@ -18,8 +19,7 @@ from planner.obstacles import ObstacleField
 __all__ = ["UNBLOCKED", "BlockedArc", "BoundaryTable", "Walk", "sweep_between"]
 
 
-@dataclass(frozen=True, slots=True)
-class BlockedArc:
+class BlockedArc(NamedTuple):
     """The arc ``mid ± half`` [rad] of a circle that `owner` blocks (-1: a wall); the part
     ``mid ± inner_half`` lies inside it by more than the tolerance. `ux`, `uy` are the
     mid direction and `cos_inner` the cosine of `inner_half` (2 when negative). `pinch`
@@ -33,7 +33,7 @@ class BlockedArc:
     ux: float
     uy: float
     cos_inner: float
-    pinch: bool = False
+    pinch: bool
 
     def reach(self, angle: float, side: int) -> float:
         """How far [rad] a walk from `angle` on `side` gets before this arc stops it
@@ -65,30 +65,21 @@ def sweep_between(from_angle: float, to_angle: float, side: int) -> float:
 
 
 class BoundaryTable:
-    """The blocked arcs of the field's circles, read from the field once per circle."""
+    """The blocked arcs of the field's circles, read from the field once."""
 
-    __slots__ = ("_arcs", "_field")
+    __slots__ = ("_arcs", "_first", "_rows")
 
     def __init__(self, field: ObstacleField) -> None:
-        self._field = field
-        self._arcs: dict[int, tuple[BlockedArc, ...]] = {}
+        first, rows = field.blocked_arc_rows()
+        self._first = first
+        # Named tuples: thousands are made per plan, at a fraction of a frozen dataclass's cost.
+        self._rows = list(map(BlockedArc._make, rows))
+        self._arcs: dict[int, list[BlockedArc]] = {}
 
-    def arcs(self, i: int) -> tuple[BlockedArc, ...]:
+    def arcs(self, i: int) -> list[BlockedArc]:
         if i not in self._arcs:
-            self._arcs[i] = tuple(
-                BlockedArc(*row, pinch=self._touching(i, row[3]))
-                for row in self._field.blocked_arc_rows(i)
-            )
+            self._arcs[i] = self._rows[self._first[i] : self._first[i + 1]]
         return self._arcs[i]
-
-    def _touching(self, i: int, j: int) -> bool:
-        """Whether disks `i` and `j` touch (-1 is a wall), as `ObstacleField` finds its
-        pinches: overlapping by no more than three times the tolerance."""
-        if j < 0:
-            return False
-        field = self._field
-        spacing = math.dist(field.center(i), field.center(j))
-        return spacing >= field.radius(i) + field.radius(j) - 3 * field.tol
 
     def walk(self, i: int, angle: float, side: int) -> Walk:
         """The walk along circle `i` from `angle` on `side`; its blocker is the first arc

@@ -523,16 +523,22 @@ class ObstacleField:
 
     # ---- plain values, for queries on one point of one circle ---------------------------
 
-    def blocked_arc_rows(
-        self, i: int
-    ) -> list[tuple[float, float, float, int, float, float, float]]:
-        """The blocked arcs of circle `i` as plain Python numbers, one row per arc in the
-        order `free_sweep` and `point_blocked` scan them: mid angle, half width, inner half
-        width [rad], owner (-1: a wall), cos and sin of the mid angle, cos of the inner half
-        width (2 when no part of the arc is inside by more than the tolerance)."""
-        span = slice(self._first[i], self._first[i + 1])
+    def blocked_arc_rows(self) -> tuple[list[int], list[tuple]]:
+        """Every circle's blocked arcs as plain Python numbers: ``(first, rows)``, where
+        circle i has ``rows[first[i]:first[i + 1]]``, in the order `free_sweep` and
+        `point_blocked` scan them. A row is (mid angle, half width, inner half width [rad],
+        owner (-1: a wall), cos and sin of the mid angle, cos of the inner half width (2
+        when no part of the arc is inside by more than the tolerance), and whether the
+        owner is a disk that touches the circle, within three tolerances as pinches are)."""
+        circle = np.repeat(np.arange(len(self)), np.diff(self._first))
+        owner = self._owner
+        centers, radii = self.disks.centers, self.disks.radii
+        other = np.maximum(owner, 0)
+        spacing = np.hypot(*(centers[other] - centers[circle]).T)
+        touching = (owner >= 0) & (spacing >= radii[circle] + radii[other] - 3 * self.tol)
         columns = (
-            self._mid, self._half, self._inner_half, self._owner,
-            self._ax, self._ay, self._cos_inner,
+            self._mid, self._half, self._inner_half, owner,
+            self._ax, self._ay, self._cos_inner, touching,
         )  # fmt: skip
-        return list(zip(*(column[span].tolist() for column in columns), strict=True))
+        rows = list(zip(*(column.tolist() for column in columns), strict=True))
+        return self._first.tolist(), rows
