@@ -1,10 +1,11 @@
-"""Each circle's blocked arcs as plain floats, for the walks of the branching methods.
+"""Each circle's centre and blocked arcs as plain floats, for the branching methods.
 
 `tangent-graph` and `shortest-distance` ask thousands of times where a walk along one circle
-stops and whether one point of it is blocked, each time for a circle of a few blocked arcs,
-where numpy's cost per call is many times the arithmetic. `BoundaryTable` answers as
-`ObstacleField.free_sweep`, `first_blocker_of_walk` and `point_blocked` do, with the same
-floating-point operations in the same order, so the answers are identical.
+stops, whether one point of it is blocked and at what angle a point lies on it, each time
+for a circle of a few blocked arcs, where numpy's cost per call is many times the
+arithmetic. `BoundaryTable` answers as `ObstacleField.free_sweep`, `first_blocker_of_walk`,
+`point_blocked` and `angle_of` do, with the same floating-point operations in the same
+order, so the answers are identical.
 """
 
 from __future__ import annotations
@@ -65,12 +66,13 @@ def sweep_between(from_angle: float, to_angle: float, side: int) -> float:
 
 
 class BoundaryTable:
-    """The blocked arcs of the field's circles, read from the field once."""
+    """The centres and blocked arcs of the field's circles, read from the field once."""
 
-    __slots__ = ("_arcs", "_first", "_rows")
+    __slots__ = ("_arcs", "_centers", "_first", "_rows")
 
     def __init__(self, field: ObstacleField) -> None:
         first, rows = field.blocked_arc_rows()
+        self._centers = field.disks.centers.tolist()
         self._first = first
         # Named tuples: thousands are made per plan, at a fraction of a frozen dataclass's cost.
         self._rows = list(map(BlockedArc._make, rows))
@@ -80,6 +82,11 @@ class BoundaryTable:
         if i not in self._arcs:
             self._arcs[i] = self._rows[self._first[i] : self._first[i + 1]]
         return self._arcs[i]
+
+    def angle_of(self, i: int, point) -> float:
+        """`ObstacleField.angle_of`: the angle [rad] of `point` seen from the centre of `i`."""
+        x, y = self._centers[i]
+        return math.atan2(float(point[1]) - y, float(point[0]) - x)
 
     def walk(self, i: int, angle: float, side: int) -> Walk:
         """The walk along circle `i` from `angle` on `side`; its blocker is the first arc

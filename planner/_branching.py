@@ -185,11 +185,11 @@ class TreeBuilder:
         inside the circle."""
         asked = (circle, side)
         if asked not in self._exits:
-            field = self.field
-            leave = field.leave_toward(circle, 0.0, side, self.goal)
-            self._exits[asked] = (
-                None if leave is None else Exit(leave.point, field.angle_of(circle, leave.point))
-            )
+            leave = self.field.leave_toward(circle, 0.0, side, self.goal)
+            if leave is None:
+                self._exits[asked] = None
+            else:
+                self._exits[asked] = Exit(leave.point, self.table.angle_of(circle, leave.point))
         return self._exits[asked]
 
     def goal_line_blocker(self, origin: Origin, line_start) -> int | None:
@@ -221,7 +221,7 @@ class TreeBuilder:
             return LANDS  # the walk ends at a wall: a dead end, but no neighbour to aim at
         p1, _, ok = self.field.bitangent(circle, side, walk.blocker, side)
         if ok:
-            departure = self.field.angle_of(circle, p1)
+            departure = self.table.angle_of(circle, p1)
             if sweep_between(angle, departure, side) <= walk.sweep + 1e-12:
                 return LANDS
         return Fate(Verdict.MOVES, walk.blocker)
@@ -362,7 +362,7 @@ def _tangent(builder: TreeBuilder, origin: Origin, obstacle: int, side: int) -> 
         p1, p2, ok = field.bitangent(origin.circle, origin.side, obstacle, side)
         if not ok:
             return None
-        departure = field.angle_of(origin.circle, p1)
+        departure = builder.table.angle_of(origin.circle, p1)
         if builder.table.point_blocked(origin.circle, departure):
             return None
     else:
@@ -370,7 +370,7 @@ def _tangent(builder: TreeBuilder, origin: Origin, obstacle: int, side: int) -> 
         p2, ok = field.tangent_from_point(p1, obstacle, side)
         if not ok:
             return None
-    arrival = field.angle_of(obstacle, p2)
+    arrival = builder.table.angle_of(obstacle, p2)
     return Tangent(p1, p2, departure, arrival, _fate(builder, obstacle, side, p1, p2, arrival))
 
 

@@ -133,7 +133,7 @@ class TurnOff:
         if not field.arc_clear(turn, touching=obstacle):
             blocker = field.arc_blocker(turn, touching=obstacle)
             return Turn(approach, turn, math.nan, Fate(Verdict.SPLITS, blocker))
-        arrival = field.angle_of(obstacle, turn.end)
+        arrival = builder.table.angle_of(obstacle, turn.end)
         if builder.table.point_blocked(obstacle, arrival):
             return None
         return Turn(approach, turn, arrival, builder.landing(obstacle, side, arrival))

@@ -17,15 +17,17 @@ angles = st.lists(st.floats(-4 * math.pi, 4 * math.pi), min_size=1, max_size=8)
 
 @SETTINGS
 @given(problems(), angles)
-def test_walks_and_blocked_points_are_those_of_the_field(problem, angles):
+def test_walks_blocked_points_and_angles_are_those_of_the_field(problem, angles):
     field = ObstacleField(problem)
     table = BoundaryTable(field)
-    # The arcs' own edges are where a float comparison can tip either way.
-    edges = [a.mid + s * width for i in range(len(field)) for a in table.arcs(i)
-             for width in (a.half, a.inner_half) for s in (1, -1)]  # fmt: skip
     for i in range(len(field)):
+        # The arcs' own edges are where a float comparison can tip either way.
+        edges = [arc.mid + s * width for arc in table.arcs(i)
+                 for width in (arc.half, arc.inner_half) for s in (1, -1)]  # fmt: skip
         for angle in [*angles, *edges]:
             assert table.point_blocked(i, angle) == field.point_blocked(i, angle)
+            point = field.point_on(i, angle)
+            assert table.angle_of(i, point) == field.angle_of(i, point)
             for side in (1, -1):
                 walk = table.walk(i, angle, side)
                 assert walk.sweep == field.free_sweep(i, angle, side)
