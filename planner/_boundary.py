@@ -68,11 +68,13 @@ def sweep_between(from_angle: float, to_angle: float, side: int) -> float:
 class BoundaryTable:
     """The centres and blocked arcs of the field's circles, read from the field once."""
 
-    __slots__ = ("_arcs", "_centers", "_first", "_rows")
+    __slots__ = ("_arcs", "_centers", "_first", "_radii", "_rows", "_tol")
 
     def __init__(self, field: ObstacleField) -> None:
         first, rows = field.blocked_arc_rows()
         self._centers = field.disks.centers.tolist()
+        self._radii = field.disks.radii.tolist()
+        self._tol = field.tol
         self._first = first
         # Named tuples: thousands are made per plan, at a fraction of a frozen dataclass's cost.
         self._rows = list(map(BlockedArc._make, rows))
@@ -114,3 +116,20 @@ class BoundaryTable:
             if arc.pinch and abs((angle - arc.mid + math.pi) % TAU - math.pi) <= arc.half:
                 return arc.owner
         return -1
+
+    def deepest_neighbour(self, i: int, point) -> int:
+        """The disk that holds `point`, a point of circle `i`, most deeply (the first such
+        on a tie), if one holds it by more than twice the tolerance; else -1.
+
+        Any disk that holds a point of the circle that deeply overlaps the circle and does
+        not lie inside it, so it blocks an arc of the circle: only those few are measured.
+        """
+        x, y = float(point[0]), float(point[1])
+        deepest, depth = -1, -2 * self._tol
+        for arc in self.arcs(i):
+            if arc.owner >= 0:
+                cx, cy = self._centers[arc.owner]
+                distance = math.hypot(x - cx, y - cy) - self._radii[arc.owner]
+                if distance < depth or (distance == depth and arc.owner < deepest):
+                    deepest, depth = arc.owner, distance
+        return deepest

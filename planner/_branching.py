@@ -334,8 +334,12 @@ def grow_tree(
     return builder.result()
 
 
-def _containing_neighbour(field: ObstacleField, circle: int, point) -> int:
-    distances = field.disks.signed_distances(point)
+def _containing_neighbour(builder: TreeBuilder, circle: int, point) -> int:
+    """The disk other than `circle` that holds `point`, a point of it, most deeply."""
+    deepest = builder.table.deepest_neighbour(circle, point)
+    if deepest >= 0:
+        return deepest
+    distances = builder.field.disks.signed_distances(point)
     distances[circle] = np.inf
     return int(np.argmin(distances))
 
@@ -346,7 +350,7 @@ def _fate(builder: TreeBuilder, obstacle: int, side: int, p1, p2, arrival: float
     if builder.table.point_blocked(obstacle, arrival):
         if field.outside_box(p2):
             return FAILS
-        return Fate(Verdict.MOVES, _containing_neighbour(field, obstacle, p2))
+        return Fate(Verdict.MOVES, _containing_neighbour(builder, obstacle, p2))
     if not field.segment_clear(p1, p2):
         blocker = field.first_hit(p1, p2)
         # A tangent that arrives at the touching point of two disks is blocked by that pinch,

@@ -1,8 +1,11 @@
 """The plain-float table of blocked arcs that the branching methods walk on gives exactly
-the answers of the obstacle field's array queries, and finds the pinches of touching disks."""
+the answers of the obstacle field's array queries, finds the disk that holds a blocked point
+most deeply among the few that block its circle, and finds the pinches of touching disks."""
 
 import math
 
+import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -28,6 +31,11 @@ def test_walks_blocked_points_and_angles_are_those_of_the_field(problem, angles)
             assert table.point_blocked(i, angle) == field.point_blocked(i, angle)
             point = field.point_on(i, angle)
             assert table.angle_of(i, point) == field.angle_of(i, point)
+            deepest = table.deepest_neighbour(i, point)
+            if deepest >= 0:
+                distances = field.disks.signed_distances(point)
+                distances[i] = np.inf
+                assert distances[deepest] == pytest.approx(distances.min(), abs=1e-15)
             for side in (1, -1):
                 walk = table.walk(i, angle, side)
                 assert walk.sweep == field.free_sweep(i, angle, side)
