@@ -141,6 +141,8 @@ class TreeBuilder:
         self.queue: deque[Origin] = deque([start])
         self.truncated = False
         self.table = BoundaryTable(field)
+        # A chain of retargeted branches longer than the number of disks is going round.
+        self.depth_limit = len(field)
         # Whether a tangent branch from an origin to (obstacle, side) was added: asked again
         # and again as branches retry from further up the tree.
         self.branched: dict[tuple[Hashable, int, int], bool] = {}
@@ -393,7 +395,7 @@ def tangent_branch(
         if asked not in builder.branched:
             builder.branched[asked] = tangent_branch(builder, origin, obstacle, side, 0, set())
         return builder.branched[asked]
-    if (obstacle, side) in tried or depth > len(builder.field) or builder.budget.out_of_time():
+    if (obstacle, side) in tried or depth > builder.depth_limit or builder.budget.out_of_time():
         return False
     tried.add((obstacle, side))
     tangent = builder.tangent(origin, obstacle, side)

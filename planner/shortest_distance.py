@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner._boundary import sweep_between
 from planner._branching import Fate, Origin, TreeBuilder, Verdict, grow_tree, tangent_branch
 from planner._checks import positive_float
 from planner.budget import Budget, checked_budget_options
@@ -57,13 +58,16 @@ def turn_onto(field, line_start, goal, obstacle: int, side: int, turn_radius: fl
 
     Returns ``(approach, turn)`` or None when no turn of positive radius fits. Travelling on
     `side` around the obstacle (+1 counter-clockwise) means turning the other way first.
+    In plain floats: it runs once for each turn the tree tries.
     """
-    p = np.asarray(line_start, dtype=float)
-    direction = np.asarray(goal, dtype=float) - p
-    u = direction / np.hypot(*direction)
-    normal = np.array([-u[1], u[0]])
-    rel = field.center(obstacle) - p
-    cx, cy = float(rel @ u), float(rel @ normal)
+    px, py = float(line_start[0]), float(line_start[1])
+    dx, dy = float(goal[0]) - px, float(goal[1]) - py
+    length = float(np.hypot(dx, dy))
+    ux, uy = dx / length, dy / length  # along the line; its left normal is (-uy, ux)
+    ox, oy = (float(v) for v in field.center(obstacle))
+    # numpy's dot products, as BLAS rounds them, keep the turns those of the array version.
+    rel = np.array([ox - px, oy - py])
+    cx, cy = float(rel @ np.array([ux, uy])), float(rel @ np.array([-uy, ux]))
     radius = field.radius(obstacle)
     denominator = 2.0 * (radius - side * cy)
     if denominator <= 0:
@@ -78,18 +82,18 @@ def turn_onto(field, line_start, goal, obstacle: int, side: int, turn_radius: fl
     along = cx - math.sqrt(reach)
     if along < -1e-12:
         return None
-    turn_start = p + max(along, 0.0) * u
-    turn_center = turn_start + offset * normal
-    if abs(math.dist(turn_center, field.center(obstacle)) - (radius + rho)) > 1e-9:
+    along = max(along, 0.0)
+    sx, sy = px + along * ux, py + along * uy
+    tx, ty = sx + offset * -uy, sy + offset * ux
+    if abs(math.dist((tx, ty), (ox, oy)) - (radius + rho)) > 1e-9:
         return None
-    contact = field.center(obstacle) + radius * (turn_center - field.center(obstacle)) / (
-        radius + rho
-    )
-    start_angle = math.atan2(*(turn_start - turn_center)[::-1])
-    end_angle = math.atan2(*(contact - turn_center)[::-1])
-    sweep = float(field.sweep_between(start_angle, end_angle, -side))
-    turn = Arc(tuple(turn_center), rho, start_angle, -side * sweep)
-    return Line(p, turn_start), turn
+    kx = ox + radius * (tx - ox) / (radius + rho)
+    ky = oy + radius * (ty - oy) / (radius + rho)
+    start_angle = math.atan2(sy - ty, sx - tx)
+    end_angle = math.atan2(ky - ty, kx - tx)
+    sweep = sweep_between(start_angle, end_angle, -side)
+    turn = Arc((tx, ty), rho, start_angle, -side * sweep)
+    return Line((px, py), (sx, sy)), turn
 
 
 @dataclass(frozen=True, slots=True)
@@ -148,7 +152,7 @@ class TurnOff:
         A turn that clips another obstacle, or lands in the notch between two overlapping
         obstacles, is aimed at that obstacle instead.
         """
-        if (obstacle, side) in tried or depth > len(builder.field):
+        if (obstacle, side) in tried or depth > builder.depth_limit:
             return False
         tried.add((obstacle, side))
         asked = (origin.node_id, obstacle, side)
