@@ -135,6 +135,8 @@ class TurnOff:
         if not field.segment_clear(approach.start, approach.end):
             return None
         if not field.arc_clear(turn, touching=obstacle):
+            if not len(field.disks.near(turn.center, turn.radius)):
+                return None  # it only leaves the bounds: no obstacle to aim at instead
             blocker = field.arc_blocker(turn, touching=obstacle)
             return Turn(approach, turn, math.nan, Fate(Verdict.SPLITS, blocker))
         arrival = builder.table.angle_of(obstacle, turn.end)
