@@ -75,14 +75,14 @@ class BoundaryTable:
         self._centers = field.disks.centers.tolist()
         self._radii = field.disks.radii.tolist()
         self._tol = field.tol
-        self._first = first
-        # Named tuples: thousands are made per plan, at a fraction of a frozen dataclass's cost.
-        self._rows = list(map(BlockedArc._make, rows))
+        self._first, self._rows = first, rows
         self._arcs: dict[int, list[BlockedArc]] = {}
 
     def arcs(self, i: int) -> list[BlockedArc]:
         if i not in self._arcs:
-            self._arcs[i] = self._rows[self._first[i] : self._first[i + 1]]
+            # Named tuples: thousands per plan, at a fraction of a frozen dataclass's cost.
+            rows = self._rows[self._first[i] : self._first[i + 1]]
+            self._arcs[i] = list(map(BlockedArc._make, rows))
         return self._arcs[i]
 
     def angle_of(self, i: int, point) -> float:
