@@ -151,6 +151,8 @@ class TreeBuilder:
         self._tangents: dict[tuple[Hashable, int, int], Tangent | None] = {}
         self._goal_lines: dict[Hashable, int | None] = {}
         self._exits: dict[tuple[int, int], Exit | None] = {}
+        # The origins of the branches into each node, in the order the graph has them.
+        self._predecessors: dict[Hashable, list[Origin]] = {}
 
     def add_edge(self, origin: Origin, key: Hashable, segments: list[Segment], state=None) -> bool:
         """Add the branch `origin` -> `key`; `state` (circle, side, angle) for a new node.
@@ -170,6 +172,8 @@ class TreeBuilder:
             self.origins[key] = Origin(key, point, circle, side, angle, walk)
             self.queue.append(self.origins[key])
         old = self.graph.get_edge_data(origin.key, key)
+        if old is None:
+            self._predecessors.setdefault(key, []).append(origin)
         if old is None or length < old["length"]:
             self.graph.add_edge(origin.key, key, segments=tuple(segments), length=length)
         return True
@@ -229,7 +233,7 @@ class TreeBuilder:
         return Fate(Verdict.MOVES, walk.blocker)
 
     def predecessors(self, origin: Origin) -> list[Origin]:
-        return [self.origins[key] for key in self.graph.predecessors(origin.key)]
+        return list(self._predecessors.get(origin.key, ()))
 
     def count_paths(self) -> int:
         """Start-to-goal paths; cycles (rare) are broken by discovery order."""
