@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import partial
 
 import numpy as np
 
-from planner._branching import Origin, TreeBuilder, grow_tree, notch_blocker, tangent_branch
+from planner._boundary import sweep_between
+from planner._branching import Fate, Origin, TreeBuilder, Verdict, grow_tree, tangent_branch
 from planner._checks import positive_float
 from planner.budget import Budget, checked_budget_options
 from planner.obstacles import ObstacleField
@@ -58,13 +58,16 @@ def turn_onto(field, line_start, goal, obstacle: int, side: int, turn_radius: fl
 
     Returns ``(approach, turn)`` or None when no turn of positive radius fits. Travelling on
     `side` around the obstacle (+1 counter-clockwise) means turning the other way first.
+    In plain floats: it runs once for each turn the tree tries.
     """
-    p = np.asarray(line_start, dtype=float)
-    direction = np.asarray(goal, dtype=float) - p
-    u = direction / np.hypot(*direction)
-    normal = np.array([-u[1], u[0]])
-    rel = field.center(obstacle) - p
-    cx, cy = float(rel @ u), float(rel @ normal)
+    px, py = float(line_start[0]), float(line_start[1])
+    dx, dy = float(goal[0]) - px, float(goal[1]) - py
+    length = float(np.hypot(dx, dy))
+    ux, uy = dx / length, dy / length  # along the line; its left normal is (-uy, ux)
+    ox, oy = (float(v) for v in field.center(obstacle))
+    # numpy's dot products, as BLAS rounds them, keep the turns those of the array version.
+    rel = np.array([ox - px, oy - py])
+    cx, cy = float(rel @ np.array([ux, uy])), float(rel @ np.array([-uy, ux]))
     radius = field.radius(obstacle)
     denominator = 2.0 * (radius - side * cy)
     if denominator <= 0:
@@ -79,78 +82,103 @@ def turn_onto(field, line_start, goal, obstacle: int, side: int, turn_radius: fl
     along = cx - math.sqrt(reach)
     if along < -1e-12:
         return None
-    turn_start = p + max(along, 0.0) * u
-    turn_center = turn_start + offset * normal
-    if abs(math.dist(turn_center, field.center(obstacle)) - (radius + rho)) > 1e-9:
+    along = max(along, 0.0)
+    sx, sy = px + along * ux, py + along * uy
+    tx, ty = sx + offset * -uy, sy + offset * ux
+    if abs(math.dist((tx, ty), (ox, oy)) - (radius + rho)) > 1e-9:
         return None
-    contact = field.center(obstacle) + radius * (turn_center - field.center(obstacle)) / (
-        radius + rho
-    )
-    start_angle = math.atan2(*(turn_start - turn_center)[::-1])
-    end_angle = math.atan2(*(contact - turn_center)[::-1])
-    sweep = float(field.sweep_between(start_angle, end_angle, -side))
-    turn = Arc(tuple(turn_center), rho, start_angle, -side * sweep)
-    return Line(p, turn_start), turn
+    kx = ox + radius * (tx - ox) / (radius + rho)
+    ky = oy + radius * (ty - oy) / (radius + rho)
+    start_angle = math.atan2(sy - ty, sx - tx)
+    end_angle = math.atan2(ky - ty, kx - tx)
+    sweep = sweep_between(start_angle, end_angle, -side)
+    turn = Arc((tx, ty), rho, start_angle, -side * sweep)
+    return Line((px, py), (sx, sy)), turn
 
 
-def _turn_branch(
-    builder: TreeBuilder,
-    origin: Origin,
-    prefix,
-    line_start,
-    obstacle: int,
-    side: int,
-    turn_radius: float,
-    depth: int = 0,
-    tried=None,
-) -> bool:
-    """Branch off the line by a turn onto `obstacle` on `side`; True if a branch was added.
+@dataclass(frozen=True, slots=True)
+class Turn:
+    """The way off a line onto an obstacle: the `approach` along the line, the turning
+    arc `turn`, where it arrives on the obstacle (`arrival` [rad]) and the branch's `fate`."""
 
-    A turn that clips another obstacle, or lands in the notch between two overlapping
-    obstacles, is aimed at that obstacle instead.
-    """
-    tried = set() if tried is None else tried
-    if (obstacle, side) in tried or depth > len(builder.field):
-        return False
-    tried.add((obstacle, side))
-    field = builder.field
-    pieces = turn_onto(field, line_start, builder.goal, obstacle, side, turn_radius)
-    if pieces is None:
-        return False
-    approach, turn = pieces
-    if not field.segment_clear(approach.start, approach.end):
-        return False
-    retry = partial(
-        _turn_branch, builder, origin, prefix, line_start,
-        turn_radius=turn_radius, depth=depth + 1, tried=tried,
-    )  # fmt: skip
-    if not field.arc_clear(turn, touching=obstacle):
-        blocker = field.arc_blocker(turn, touching=obstacle)
-        return any([retry(blocker, blocker_side) for blocker_side in (1, -1)])
-    arrival = field.angle_of(obstacle, turn.end)
-    if field.point_blocked(obstacle, arrival):
-        return False
-    notch = notch_blocker(field, obstacle, side, arrival, builder.goal)
-    if notch >= 0:
-        return retry(notch, side)
-    key = ("turn", origin.node_id, obstacle, side)
-    return builder.add_edge(origin, key, [*prefix, approach, turn], state=(obstacle, side, arrival))
+    approach: Line
+    turn: Arc
+    arrival: float
+    fate: Fate
 
 
-def _avoid(
-    builder: TreeBuilder, origin: Origin, prefix, line_start, obstacle: int, side: int,
-    *, turn_radius: float,
-) -> bool:  # fmt: skip
-    # Where no turn off the line fits (a wall bends back toward the robot), the paper's
-    # underlying tangent path is kept unmodified for that branch.
-    return _turn_branch(
-        builder, origin, prefix, line_start, obstacle, side, turn_radius
-    ) or tangent_branch(builder, origin, obstacle, side)
+class TurnOff:
+    """The `avoid` step of `shortest-distance`, with the turns off each line toward the
+    goal, found once: every origin on one circle and side leaves by the same line."""
+
+    __slots__ = ("_turns", "turn_radius")
+
+    def __init__(self, turn_radius: float) -> None:
+        self.turn_radius = turn_radius
+        self._turns: dict[tuple, Turn | None] = {}
+
+    def __call__(
+        self, builder: TreeBuilder, origin: Origin, prefix, line_start, obstacle: int, side: int
+    ) -> bool:
+        # Where no turn off the line fits (a wall bends back toward the robot), the paper's
+        # underlying tangent path is kept unmodified for that branch.
+        return self._branch(
+            builder, origin, prefix, line_start, obstacle, side, 0, set()
+        ) or tangent_branch(builder, origin, obstacle, side)
+
+    def _turn(self, builder: TreeBuilder, line_start, obstacle: int, side: int) -> Turn | None:
+        field = builder.field
+        pieces = turn_onto(field, line_start, builder.goal, obstacle, side, self.turn_radius)
+        if pieces is None:
+            return None
+        approach, turn = pieces
+        if not field.segment_clear(approach.start, approach.end):
+            return None
+        if not field.arc_clear(turn, touching=obstacle):
+            if not len(field.disks.near(turn.center, turn.radius)):
+                return None  # it only leaves the bounds: no obstacle to aim at instead
+            blocker = field.arc_blocker(turn, touching=obstacle)
+            return Turn(approach, turn, math.nan, Fate(Verdict.SPLITS, blocker))
+        arrival = builder.table.angle_of(obstacle, turn.end)
+        if builder.table.point_blocked(obstacle, arrival):
+            return None
+        return Turn(approach, turn, arrival, builder.landing(obstacle, side, arrival))
+
+    def _branch(
+        self, builder: TreeBuilder, origin: Origin, prefix, line_start, obstacle: int,
+        side: int, depth: int, tried: set,
+    ) -> bool:  # fmt: skip
+        """Branch off the line by a turn onto `obstacle` on `side`; True if a branch was
+        added.
+
+        A turn that clips another obstacle, or lands in the notch between two overlapping
+        obstacles, is aimed at that obstacle instead.
+        """
+        if (obstacle, side) in tried or depth > builder.depth_limit:
+            return False
+        tried.add((obstacle, side))
+        asked = (origin.node_id, obstacle, side)
+        if asked not in self._turns:
+            self._turns[asked] = self._turn(builder, line_start, obstacle, side)
+        turn = self._turns[asked]
+        if turn is None:
+            return False
+
+        def land() -> bool:
+            key = ("turn", origin.node_id, obstacle, side)
+            segments = [*prefix, turn.approach, turn.turn]
+            return builder.add_edge(origin, key, segments, state=(obstacle, side, turn.arrival))
+
+        def aim(other: int, other_side: int) -> bool:
+            return self._branch(
+                builder, origin, prefix, line_start, other, other_side, depth + 1, tried
+            )
+
+        return turn.fate.follow(side, aim, land)
 
 
 def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, SearchTree]:
     """Shortest path in the shortest-distance tree of paths; None when no branch arrives."""
     budget = Budget.of(options)
     field = ObstacleField(problem)
-    avoid = partial(_avoid, turn_radius=options.turn_radius / field.frame.scale)
-    return grow_tree(field, avoid, budget)
+    return grow_tree(field, TurnOff(options.turn_radius / field.frame.scale), budget)
