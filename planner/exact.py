@@ -24,7 +24,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from planner.budget import Budget, checked_budget_options
-from planner.geometry import TAU, segments_enter_disks, tangent_normals
+from planner.geometry import TAU, distances_around_disk, segments_enter_disks, tangent_normals
 from planner.obstacles import ObstacleField
 from planner.problem import Problem, SearchTree
 from planner.trajectory import Line, Trajectory
@@ -154,6 +154,23 @@ def _in_gaps(phi, width, gaps) -> np.ndarray:
     return (gap_in_range | range_in_gap).any(axis=1)
 
 
+#: Disks this many times larger than the median are planned around in the heuristic too.
+LARGE_DISK_RATIO = 8.0
+#: At most this many of them, the largest.
+LARGE_DISKS = 8
+
+
+def _large_disks(field: ObstacleField) -> np.ndarray:
+    """The live disks that `_Search._to_goal` goes around: the largest few, if they are
+    much larger than the median disk (one giant disk among small ones makes the straight
+    line to the goal a poor guide, and the search would visit every small disk)."""
+    radii = field.disks.radii
+    if len(radii) < 2:
+        return np.empty(0, dtype=np.int64)
+    large = np.flatnonzero((radii >= LARGE_DISK_RATIO * np.median(radii)) & field.alive)
+    return large[np.argsort(-radii[large], kind="stable")][:LARGE_DISKS]
+
+
 def _local_disks(field: ObstacleField, idx: np.ndarray):
     """The disks `idx` as the tables `segments_enter_disks` takes: x, y and squared reach."""
     centers = field.disks.centers[idx]
@@ -195,6 +212,20 @@ class _Search:
             self.local_disks = _local_disks(field, np.asarray(idx).reshape(n + 1, k))
         self.alive = np.flatnonzero(field.alive)
         self.largest_radius = float(field.disks.radii.max(initial=0.0))
+        self.large = _large_disks(field)
+
+    def _to_goal(self, points) -> np.ndarray:
+        """A lower bound on the length [m] of the way from each of `points` to the goal, the
+        search's heuristic: the straight line, or the way around a disk much larger than
+        the rest where that is longer. Each is a true distance in a world of fewer
+        obstacles, so their maximum is consistent and the search stays optimal."""
+        bound = np.hypot(*(points - self.goal).T)
+        for k in self.large:
+            around = distances_around_disk(
+                points, self.goal, self.field.disks.centers[k], self.shrunk[k]
+            )
+            bound = np.maximum(bound, around)
+        return bound
 
     def _grow(self, count: int) -> int:
         """Room for `count` more nodes; the id of the first."""
@@ -360,7 +391,7 @@ class _Search:
             starts=starts,
             ends=ends,
             lengths=np.hypot(*(ends - starts).T),
-            to_goal=np.hypot(*(ends - self.goal).T),
+            to_goal=self._to_goal(ends),
         )
         self.fans.append(fan)
         self.fan_index[key] = len(self.fans) - 1

@@ -22,6 +22,7 @@ __all__ = [
     "DiskSet",
     "arc_min_distances",
     "covered_arcs",
+    "distances_around_disk",
     "free_sweep",
     "segment_distances",
     "segments_enter_disks",
@@ -291,6 +292,35 @@ def tangent_points(c1, r1: float, s1: int, c2, r2: float, s2: int, tol: float = 
     p1 = np.array([c1[0] - s1 * r1 * nx, c1[1] - s1 * r1 * ny], dtype=float)
     p2 = np.array([c2[0] - s2 * r2 * nx, c2[1] - s2 * r2 * ny], dtype=float)
     return p1, p2, valid
+
+
+def distances_around_disk(points, goal, center, radius: float) -> np.ndarray:
+    """Length [m] of the shortest way from each of `points` (m, 2) to `goal` that does not
+    enter the one disk (`center`, `radius`): the straight line where it misses the disk,
+    else a tangent, an arc and a tangent. Points inside the disk get the straight line.
+
+    Examples
+    --------
+    >>> around = distances_around_disk([[-2.0, 0.0]], (2.0, 0.0), (0.0, 0.0), 1.0)
+    >>> bool(abs(around[0] - (2 * math.sqrt(3) + math.pi / 3)) < 1e-12)
+    True
+    """
+    points = np.asarray(points, dtype=float)
+    goal = np.asarray(goal, dtype=float)
+    straight = np.hypot(*(points - goal).T)
+    to_point = points - np.asarray(center, dtype=float)
+    to_goal = goal - np.asarray(center, dtype=float)
+    d_point = np.hypot(to_point[:, 0], to_point[:, 1])
+    d_goal = math.hypot(to_goal[0], to_goal[1])
+    if d_goal <= radius:
+        return straight
+    outside = d_point > radius
+    safe = np.where(outside, d_point, 2.0 * radius)
+    # The angle at the centre between point and goal, less the parts the tangents cover.
+    between = np.arccos(np.clip((to_point @ to_goal) / (safe * d_goal), -1.0, 1.0))
+    arc = between - np.arccos(radius / safe) - math.acos(radius / d_goal)
+    around = np.sqrt(safe * safe - radius * radius) + math.sqrt(d_goal**2 - radius**2)
+    return np.where(outside & (arc > 0), around + radius * arc, straight)
 
 
 def segment_distances(p, q, centers) -> np.ndarray:
