@@ -79,9 +79,9 @@ class Disk:
 class DiskSet:
     """Disks as arrays, for vectorised queries: `centers` (n, 2) and `radii` (n,) [m].
 
-    Neighbour queries group the disks by size (radii within a factor of eight), each group
-    with its own k-d tree and x order, so that one large disk does not make every query
-    reach as far as it does.
+    Neighbour queries group the disks by size (from the smallest up, radii within a factor
+    of eight of the group's smallest), each group with its own k-d tree and x order, so that
+    one large disk does not make every query reach as far as it does.
     """
 
     __slots__ = ("_groups", "centers", "radii")
@@ -113,11 +113,14 @@ class DiskSet:
     def groups(self) -> list[_SizeGroup]:
         """The disks by size, smallest first."""
         if self._groups is None:
-            octave = np.floor(np.log2(np.maximum(self.radii, 1e-300)) / 3).astype(np.int64)
-            self._groups = [
-                _SizeGroup(self.centers, self.radii, np.flatnonzero(octave == value))
-                for value in np.unique(octave)
-            ]
+            order = np.argsort(self.radii, kind="stable")
+            radii = self.radii[order]
+            self._groups, first = [], 0
+            while first < len(order):
+                end = int(np.searchsorted(radii, 8.0 * radii[first], side="left"))
+                end = max(end, first + 1)
+                self._groups.append(_SizeGroup(self.centers, self.radii, np.sort(order[first:end])))
+                first = end
         return self._groups
 
     def signed_distances(self, point) -> np.ndarray:
@@ -141,15 +144,13 @@ class DiskSet:
     def around_segment(self, p, q) -> np.ndarray:
         """Indices of the disks that may meet the segment p-q (a superset: those that come
         within their size group's largest radius of the ball around it)."""
-        mid = 0.5 * (np.asarray(p, dtype=float) + np.asarray(q, dtype=float))
+        mid = (0.5 * (float(p[0]) + float(q[0])), 0.5 * (float(p[1]) + float(q[1])))
         half = 0.5 * math.dist(p, q)
         found = [
-            group.members[
-                np.asarray(group.tree.query_ball_point(mid, half + group.reach), dtype=np.int64)
-            ]
+            group.members[group.tree.query_ball_point(mid, half + group.reach, return_sorted=False)]
             for group in self.groups()
         ]
-        return np.concatenate([np.empty(0, dtype=np.int64), *found])
+        return found[0] if len(found) == 1 else np.concatenate([np.empty(0, np.int64), *found])
 
     def reaching_x(self, lo: float, hi: float) -> np.ndarray:
         """Indices of the disks whose x-extent may meet [lo, hi] [m] (a superset)."""
