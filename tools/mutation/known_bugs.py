@@ -69,6 +69,28 @@ BUGS: tuple[KnownBug, ...] = (
         '"<=": (lambda value, limit: value < limit, "maximum"),',
         ("tests/sim/core/test_scenario.py", "-k", "bound"),
     ),
+    KnownBug(
+        "contact-episodes-never-end",
+        "sim/core/runner.py",
+        "self._closed.append((obstacle, open_.pop(obstacle)))",
+        "self._closed.append((obstacle, open_.get(obstacle)))",
+        ("tests/sim/core/test_runner.py",),
+    ),
+    KnownBug(
+        "speed-profile-full-track",
+        "sim/core/controller.py",
+        "limit = np.minimum(speed, rim_limit / (1.0 + np.abs(curvature) * 0.5"
+        " * geometry.track_width))",
+        "limit = np.minimum(speed, rim_limit / (1.0 + np.abs(curvature) * geometry.track_width))",
+        ("tests/sim/core/test_controller.py",),
+    ),
+    KnownBug(
+        "wheels-clipped-alone",
+        "sim/core/controller.py",
+        "peak = max(abs(left), abs(right))",
+        "left, right, peak = (max(-self._limit, min(s, self._limit)) for s in (left, right, 0.0))",
+        ("tests/sim/core/test_controller.py",),
+    ),
 )
 
 
