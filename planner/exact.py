@@ -130,13 +130,21 @@ def _open_directions(begin, width):
 COVER_SAMPLES = np.linspace(0.0, TAU, 64, endpoint=False)
 
 
+def _samples_inside(begin, width) -> np.ndarray:
+    """Which of `COVER_SAMPLES` lie in each interval (`begin` in [0, 2 pi), `width`): a
+    sample lies ahead of the start by less than the width, or by less than it less a turn
+    (without a floating-point modulo, which costs as much as the rest together)."""
+    ahead = COVER_SAMPLES[None, :] - begin[:, None]
+    width = width[:, None]
+    return (ahead < width - TAU) | ((ahead >= 0.0) & (ahead < width))
+
+
 def _covering_count(begin, width, blocked) -> int:
     """How many of the intervals (`begin`, `width`), taken in order, are needed with the
     `blocked` ones to cover each of `COVER_SAMPLES` (all of them when they do not): a
     guess at the prefix that covers every direction, to be checked exactly."""
-    inside = (COVER_SAMPLES[None, :] - begin[:, None]) % TAU < width[:, None]
-    free = ~((COVER_SAMPLES[None, :] - blocked[0][:, None]) % TAU < blocked[1][:, None]).any(0)
-    inside = inside[:, free]
+    inside = _samples_inside(begin, width)
+    inside = inside[:, ~_samples_inside(blocked[0] % TAU, blocked[1]).any(axis=0)]
     if not inside.shape[1]:
         return 0
     if not inside.any(axis=0).all():
