@@ -179,6 +179,16 @@ def _large_disks(field: ObstacleField) -> np.ndarray:
     return large[np.argsort(-radii[large], kind="stable")][:LARGE_DISKS]
 
 
+@dataclass(frozen=True, slots=True)
+class _Nearest:
+    """Disks nearest a point, nearest first: centre distances, indices, and whether they
+    are every disk (but the one the point is on)."""
+
+    dist: np.ndarray
+    idx: np.ndarray
+    complete: bool
+
+
 def _local_disks(field: ObstacleField, idx: np.ndarray):
     """The disks `idx` as the tables `segments_enter_disks` takes: x, y and squared reach."""
     centers = field.disks.centers[idx]
@@ -257,43 +267,40 @@ class _Search:
         fan, row = self._node(node)
         return bool(fan.circles[row] < 0)
 
-    def _sight(self, center, radius: float, side: int, origin: int, count: int):
-        """How long a free tangent leaving (`center`, `radius`) on `side` can be, at most,
-        judged from the `count` nearest disks: the distance within which they shadow every
-        direction (a ray enters a disk no further than its centre's distance), and the
-        directions they leave open (empty when none)."""
-        # A tangent leaving from a blocked point of the circle is never taken.
-        blocked = self.field.blocked_arcs(origin) if origin >= 0 else (np.empty(0),) * 2
-        blocked = (blocked[0] + side * 0.5 * math.pi, blocked[1])
-        k = min(count + 1, self.n)
-        dist, idx = self.kdtree.query(center, k=k)
+    def _nearest(self, center, origin: int, count: int) -> _Nearest:
+        """The `count` disks nearest `center`, other than `origin`."""
+        dist, idx = self.kdtree.query(center, k=min(count + 1, self.n))
         keep = np.atleast_1d(idx) != origin
-        dist, idx = np.atleast_1d(dist)[keep], np.atleast_1d(idx)[keep]
+        return _Nearest(np.atleast_1d(dist)[keep], np.atleast_1d(idx)[keep], count + 1 >= self.n)
+
+    def _sight(self, center, radius: float, side: int, blocked, nearest: _Nearest, prefixes):
+        """How long a free tangent leaving (`center`, `radius`) on `side` can be, at most,
+        judged from the `nearest` disks: the distance within which they shadow every
+        direction (a ray enters a disk no further than its centre's distance), and the
+        directions they leave open (empty when none). The first of the counts of nearest
+        disks that `prefixes` guesses from their shadows (ascending) that shadows every
+        direction gives the distance."""
+        dist, idx = nearest.dist, nearest.idx
         begin, width = _shadows(
             center, radius, side, self.field.disks.centers[idx], self.shrunk[idx]
         )
-        # The sight is the distance of the last disk needed to shadow every direction.
-        needed = _covering_count(begin, width, blocked) if count <= SHADOW_DISKS else len(begin)
-        if needed < len(begin):
+        for count in (c for c in prefixes(begin, width) if c < len(begin)):
             gaps = _open_directions(
-                np.concatenate([begin[:needed], blocked[0]]),
-                np.concatenate([width[:needed], blocked[1]]),
+                np.concatenate([begin[:count], blocked[0]]),
+                np.concatenate([width[:count], blocked[1]]),
             )
             if not len(gaps[0]):
-                sight = float(dist[needed - 1]) if needed else 0.0
-                return sight, gaps, self._near(center, sight + radius, dist, idx, k == self.n)
+                return (float(dist[count - 1]) if count else 0.0), gaps
         gaps = _open_directions(
             np.concatenate([begin, blocked[0]]), np.concatenate([width, blocked[1]])
         )
-        sight = float(dist[-1]) if len(dist) else 0.0
-        return sight, gaps, self._near(center, sight + radius, dist, idx, k == self.n)
+        return (float(dist[-1]) if len(dist) else 0.0), gaps
 
-    def _near(self, center, distance: float, dist, idx, complete: bool) -> np.ndarray:
-        """The live disks that come within `distance` of `center`, ascending, found among
-        the nearest ones just queried (`dist`, `idx`, `complete` if they are all but the
-        origin) when they are sure to hold them all."""
-        disks = self.field.disks
-        if complete or (len(dist) and distance + self.largest_radius < dist[-1]):
+    def _within(self, center, distance: float, nearest: _Nearest) -> np.ndarray:
+        """The live disks that come within `distance` of `center`, ascending, read from
+        `nearest` when they are sure to hold them all."""
+        disks, dist, idx = self.field.disks, nearest.dist, nearest.idx
+        if nearest.complete or (len(dist) and distance + self.largest_radius < dist[-1]):
             rel = disks.centers[idx] - center
             near = np.sort(idx[np.hypot(rel[:, 0], rel[:, 1]) <= distance + disks.radii[idx]])
         else:
@@ -306,25 +313,34 @@ class _Search:
         a direction no near disk shadows, up to where further disks shadow those too."""
         if self.n <= SIGHT_FROM_DISKS:
             return self.alive, True
-        field = self.field
-        sight, gaps, near = self._sight(center, radius, side, origin, SHADOW_DISKS)
+        # A tangent leaving from a blocked point of the circle is never taken.
+        blocked = self.field.blocked_arcs(origin) if origin >= 0 else (np.empty(0),) * 2
+        blocked = (blocked[0] + side * 0.5 * math.pi, blocked[1])
+        nearest = self._nearest(center, origin, SHADOW_DISKS)
+        sight, gaps = self._sight(
+            center, radius, side, blocked, nearest, lambda b, w: [_covering_count(b, w, blocked)]
+        )
         goal_rel = self.goal - center
         goal_distance = math.hypot(*goal_rel)
         if not len(gaps[0]):
-            return near, goal_distance <= sight + radius
-        far_sight, far_gaps, candidates = math.inf, gaps, self.alive
-        if self.n > FAR_SHADOW_DISKS:
-            far_sight, far_gaps, candidates = self._sight(
-                center, radius, side, origin, FAR_SHADOW_DISKS
+            return self._within(center, sight + radius, nearest), goal_distance <= sight + radius
+        far_sight, far_gaps = math.inf, gaps
+        if not nearest.complete:
+            nearest = self._nearest(center, origin, FAR_SHADOW_DISKS)
+            far_sight, far_gaps = self._sight(
+                center, radius, side, blocked, nearest, lambda b, w: [len(b) // 4, len(b) // 2]
             )
+        near = self._within(center, sight + radius, nearest)
         if len(far_gaps[0]):
             far_sight, candidates = math.inf, self.alive
+        else:
+            candidates = self._within(center, far_sight + radius, nearest)
         # Beyond the sight, a tangent toward circle j leaves within asin((r + r_j) / d_j)
         # of the direction of its centre.
-        rel = field.disks.centers[candidates] - center
+        rel = self.field.disks.centers[candidates] - center
         d = np.hypot(rel[:, 0], rel[:, 1])
         width = np.arcsin(
-            np.clip((radius + field.disks.radii[candidates]) / np.maximum(d, 1e-300), 0, 1)
+            np.clip((radius + self.field.disks.radii[candidates]) / np.maximum(d, 1e-300), 0, 1)
         )
         far = candidates[_in_gaps(np.arctan2(rel[:, 1], rel[:, 0]), width, gaps)]
         goal_width = math.asin(min(radius / max(goal_distance, 1e-300), 1.0))
