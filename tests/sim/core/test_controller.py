@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -10,10 +11,14 @@ import pytest
 from planner import Arc, Line, Trajectory
 from planner.dda import dda
 from sim.core.controller import (
+    HEADING_TOLERANCE,
     WHEEL_SPEED_HEADROOM,
     Gains,
     Reference,
+    StopAndTurnReference,
     TrackingController,
+    TurnProfile,
+    g1_pieces,
     reference_for,
     speed_profile,
 )
@@ -252,3 +257,202 @@ def test_invalid_limits_are_refused(name, value):
     limits = {"speed": 0.8, "accel": 1.0, name: value}
     with pytest.raises(ValueError, match=name):
         speed_profile(line, dda(line), GEOMETRY, **limits)
+
+
+def test_the_turn_time_follows_the_rims_trapezoid_at_any_acceleration():
+    # At 2 m/s² the wheels' 0.8 m/s would need 0.16 m of rim travel to reach and leave: a
+    # quarter turn's rim arc is shorter, so it is a triangle, 2 sqrt(d / a).
+    line = Trajectory([Line((0, 0), (0, 2))])
+    rim = math.pi / 2 * HALF_TRACK
+    short = speed_profile(line, dda(line), GEOMETRY, 0.8, 2.0, start_heading=0.0)
+    assert short.turn.duration == pytest.approx(2 * math.sqrt(rim / 2.0), rel=1e-12)
+    # At 0.1 m/s and 0.5 m/s² it cruises: d / v to cover it, plus v / a lost on the ramps.
+    long = speed_profile(line, dda(line), GEOMETRY, 0.1, 0.5, start_heading=0.0)
+    assert long.turn.duration == pytest.approx(rim / 0.1 + 0.1 / 0.5, rel=1e-12)
+    assert long.turn.rate == pytest.approx(0.1 / HALF_TRACK, rel=1e-12)
+    assert long.turn.accel == pytest.approx(0.5 / HALF_TRACK, rel=1e-12)
+    assert long.turn_time == long.turn.duration
+    assert long.time[0] == long.turn.duration
+    assert speed_profile(line, dda(line), GEOMETRY, 0.1, 0.5).turn_time == 0.0
+
+
+def test_a_short_clockwise_turn_is_a_triangle_of_yaw_rate():
+    # 2 rad clockwise from 1 rad at 2 rad/s²: the peak rate of 3 rad/s is never reached, so
+    # the turn takes 2 sqrt(2 / 2) = 2 s, each half at constant yaw acceleration.
+    turn = TurnProfile(start_heading=1.0, angle=-2.0, rate=3.0, accel=2.0, duration=2.0)
+    assert turn.heading_at(-1.0) == 1.0
+    assert turn.heading_at(0.5) == pytest.approx(1.0 - 0.25, rel=1e-15)
+    assert turn.heading_at(1.0) == pytest.approx(0.0, abs=1e-15)
+    assert turn.heading_at(1.5) == pytest.approx(1.0 - 1.75, rel=1e-15)
+    assert turn.heading_at(5.0) == -1.0
+
+
+def test_a_long_clockwise_turn_ramps_cruises_and_ramps():
+    # 2 rad clockwise at 1 rad/s peak and 2 rad/s²: 0.5 s ramps and 2 / 1 + 1 / 2 = 2.5 s.
+    turn = TurnProfile(start_heading=1.0, angle=-2.0, rate=1.0, accel=2.0, duration=2.5)
+    assert turn.heading_at(0.25) == pytest.approx(1.0 - 0.0625, rel=1e-15)
+    assert turn.heading_at(1.0) == pytest.approx(1.0 - (0.25 + 0.5), rel=1e-15)
+    assert turn.heading_at(2.25) == pytest.approx(1.0 - (2.0 - 0.0625), rel=1e-15)
+    assert turn.heading_at(2.5) == -1.0
+
+
+def test_a_heading_error_within_the_tolerance_plans_no_turn():
+    line = Trajectory([Line((0, 0), (1, 0))])
+    path = dda(line)
+    # wrap_angle's sum with pi leaves steps of 2**-51 rad, so go one thousand of them either side.
+    within = speed_profile(line, path, GEOMETRY, 0.8, 1.0, start_heading=-HEADING_TOLERANCE + 1e-12)
+    assert within.turn is None
+    past = speed_profile(line, path, GEOMETRY, 0.8, 1.0, start_heading=-HEADING_TOLERANCE - 1e-12)
+    assert past.turn is not None
+    assert past.turn.angle == pytest.approx(HEADING_TOLERANCE + 1e-12, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("headroom", "refused"),
+    [(0.0, True), (-0.5, True), (1e-3, False), (1.0, False),
+     (math.nextafter(1.0, 2.0), True)],
+)  # fmt: skip
+def test_the_headroom_must_lie_in_0_exclusive_to_1_inclusive(headroom, refused):
+    line = Trajectory([Line((0, 0), (1, 0))])
+    if refused:
+        with pytest.raises(ValueError, match="headroom"):
+            speed_profile(line, dda(line), GEOMETRY, 0.8, 1.0, headroom=headroom)
+    else:
+        profile = speed_profile(line, dda(line), GEOMETRY, 0.8, 1.0, headroom=headroom)
+        rim = headroom * GEOMETRY.max_wheel_rim_speed
+        assert profile.cruise_speed == min(0.8, rim)
+
+
+def test_the_reference_moves_at_constant_acceleration_then_cruise_then_braking():
+    # 3 m at 0.5 m/s and 0.25 m/s²: 2 s and 0.5 m to reach cruise, 4 s cruising, 2 s braking.
+    line = Trajectory([Line((0, 0), (3, 0))])
+    reference = reference_for(line, GEOMETRY, 0.5, 0.25, 0.005)
+    assert reference.duration == pytest.approx(8.0, rel=1e-12)
+    expected = {
+        0.0: 0.0, 0.3: 0.5 * 0.25 * 0.3**2, 1.234: 0.5 * 0.25 * 1.234**2,
+        2.0: 0.5, 3.3: 0.5 + 0.5 * 1.3, 7.1: 3.0 - 0.5 * 0.25 * 0.9**2,
+    }  # fmt: skip
+    for t, s in expected.items():
+        sample = reference.sample(t)
+        assert sample.arc_length == pytest.approx(s, rel=1e-9, abs=1e-12), t
+        assert (sample.x, sample.y) == pytest.approx((s, 0.0), rel=1e-9, abs=1e-12), t
+        assert sample.heading == 0.0 and not sample.finished
+    end = reference.sample(8.0)
+    assert end.finished and (end.x, end.y, end.arc_length) == pytest.approx((3.0, 0.0, 3.0))
+
+
+def test_during_the_turn_the_reference_stands_at_the_start_and_turns():
+    reference = reference_for(Trajectory([Line((1, 2), (1, 4))]), GEOMETRY, 0.8, 1.0, 0.005, 0.0)
+    turn = reference.profile.turn
+    for t in (0.0, 0.3 * turn.duration, math.nextafter(turn.duration, 0.0)):
+        sample = reference.sample(t)
+        assert (sample.x, sample.y, sample.arc_length) == (1.0, 2.0, 0.0)
+        assert sample.heading == turn.heading_at(t) and not sample.finished
+    assert reference.sample(turn.duration).heading == pytest.approx(math.pi / 2, rel=1e-12)
+
+
+def test_on_an_arc_the_reference_heading_is_interpolated_between_increment_midpoints():
+    arc = Trajectory([Arc((0.0, 1.0), 1.0, -math.pi / 2, math.pi / 2)])
+    reference = reference_for(arc, GEOMETRY, 0.3, 1.0, 0.005)
+    points = reference.path.points
+    increments = np.diff(points, axis=0)
+    direction = np.unwrap(np.arctan2(increments[:, 1], increments[:, 0]))
+    half = 0.5 * np.hypot(*increments.T)
+    times, speed = reference.profile.time, reference.profile.speed
+    cruising = np.nonzero((speed[:-1] == 0.3) & (speed[1:] == 0.3))[0]
+    for i in cruising[:: len(cruising) // 7]:
+        # At an increment's midpoint, its own direction; at a DDA point, the directions on
+        # either side weighted by the distance from their midpoints.
+        midpoint = reference.sample(times[i] + half[i] / 0.3)
+        assert midpoint.heading == pytest.approx(direction[i], abs=1e-12)
+        weight = half[i - 1] / (half[i - 1] + half[i])
+        between = direction[i - 1] + weight * (direction[i] - direction[i - 1])
+        assert reference.sample(times[i]).heading == pytest.approx(between, abs=1e-12)
+    # Before the first increment's midpoint and past the last's, the heading is theirs.
+    assert reference.sample(0.5 * times[1]).heading == direction[0]
+    assert reference.sample(times[-1] - 1e-6).heading == direction[-1]
+
+
+def test_the_target_reuses_the_sample_one_control_period_ahead():
+    controller = _controller(Trajectory([Line((0, 0), (4, 0))]))
+    period = controller.control_period
+    now = controller.reference.sample(2.0)
+    controller.wheel_speeds(2.0, now.x, now.y, 0.0)
+    ahead = controller.reference.sample(2.0 + period)
+    # Within 1e-9 s of the period ahead, the sample taken then; farther, a fresh one.
+    assert controller.target(2.0 + period + 5e-10) == ahead
+    assert ahead != controller.reference.sample(2.0 + period + 5e-10)
+    later = 2.0 + period + 2e-9
+    assert controller.target(later) == controller.reference.sample(later) != ahead
+
+
+def test_off_the_reference_the_command_is_the_tracking_law():
+    # 2 mm behind, 1 mm left of the path and 0.01 rad off its heading, on a left arc.
+    arc = Trajectory([Arc((0.0, 1.0), 1.0, -math.pi / 2, math.pi)])
+    controller = _controller(arc)
+    t = 1.5
+    now = controller.reference.sample(t)
+    later = controller.reference.sample(t + 1 / 240)
+    x, y, heading = now.x - 0.002, now.y + 0.001, now.heading + 0.01
+    left, right = controller.wheel_speeds(t, x, y, heading)
+    v_ref = (later.arc_length - now.arc_length) * 240
+    w_ref = (later.heading - now.heading) * 240
+    dx, dy = now.x - x, now.y - y
+    e_x = math.cos(heading) * dx + math.sin(heading) * dy
+    e_y = -math.sin(heading) * dx + math.cos(heading) * dy
+    v = v_ref * math.cos(-0.01) + 8.0 * e_x
+    w = w_ref + v_ref * (150.0 * e_y + 25.0 * math.sin(-0.01)) + 8.0 * math.sin(-0.01)
+    assert max(abs(left), abs(right)) < GEOMETRY.max_wheel_speed
+    assert left == pytest.approx((v - w * HALF_TRACK) / GEOMETRY.wheel_radius, rel=1e-12)
+    assert right == pytest.approx((v + w * HALF_TRACK) / GEOMETRY.wheel_radius, rel=1e-12)
+
+
+@pytest.mark.parametrize("period", [0.0, -0.01, math.inf, math.nan])
+def test_an_invalid_control_period_is_refused(period):
+    reference = reference_for(Trajectory([Line((0, 0), (1, 0))]), GEOMETRY, 0.8, 1.0, 0.005)
+    with pytest.raises(ValueError, match="control_period"):
+        TrackingController(reference, GEOMETRY, period)
+
+
+def _left_square(side: float = 1.0) -> Trajectory:
+    """Four sides of a square turning left at each corner: headings 0, pi/2, pi, -pi/2."""
+    corners = [(0.0, 0.0), (side, 0.0), (side, side), (0.0, side), (0.0, 0.0)]
+    return Trajectory([Line(a, b) for a, b in itertools.pairwise(corners)])
+
+
+def test_a_path_is_split_at_its_corners_only():
+    square = _left_square()
+    assert g1_pieces(square) == [Trajectory([segment]) for segment in square.segments]
+    # A line and the arc it meets tangentially are one piece; the corner after them is not.
+    first = Line((0.0, 0.0), (1.0, 0.0))
+    arc = Arc((1.0, 1.0), 1.0, -math.pi / 2, math.pi / 2)
+    away = Line((2.0, 1.0), (3.0, 1.0))
+    back = Line((3.0, 1.0), (3.0, 0.0))
+    pieces = g1_pieces(Trajectory([first, arc, away, back]))
+    assert pieces == [Trajectory([first, arc]), Trajectory([away]), Trajectory([back])]
+
+
+def test_stop_and_turn_drives_each_side_then_turns_in_place_with_one_heading():
+    reference = reference_for(_left_square(), GEOMETRY, 0.8, 1.0, 0.005, 0.0, stop_and_turn=True)
+    assert isinstance(reference, StopAndTurnReference) and len(reference.pieces) == 4
+    # Each side: 1 m at 0.8 m/s and 1 m/s², 1 / 0.8 + 0.8 s; each corner: a quarter turn
+    # whose rims cover pi/2 * track/2 from rest to rest, a triangle at these limits.
+    side = 1.0 / 0.8 + 0.8
+    turn = 2 * math.sqrt(math.pi / 2 * HALF_TRACK / 1.0)
+    assert reference.duration == pytest.approx(4 * side + 3 * turn, rel=1e-9)
+    assert reference.profile is reference.pieces[0].profile
+    for k in range(4):
+        start = k * (side + turn)  # where side k's turn starts, or side 0 itself
+        heading = k * math.pi / 2
+        if k:
+            turning = reference.sample(start - 0.5 * turn)
+            assert (turning.x, turning.y) == pytest.approx(_left_square().segments[k].start)
+            assert turning.heading == pytest.approx(heading - math.pi / 4, rel=1e-9)
+            assert turning.arc_length == pytest.approx(k, rel=1e-12)
+        driving = reference.sample(start + side / 2)  # mid-side, at cruise speed
+        assert driving.heading == pytest.approx(heading, abs=1e-12)
+        assert driving.arc_length == pytest.approx(k + 0.5, rel=1e-9)
+        assert not driving.finished
+    end = reference.sample(reference.duration)
+    assert end.finished and end.arc_length == pytest.approx(4.0, rel=1e-12)
+    assert end.heading == pytest.approx(3 * math.pi / 2, abs=1e-12)
