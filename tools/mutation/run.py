@@ -170,18 +170,23 @@ def _cosmic_ray(*args: str, cwd: Path) -> None:
     subprocess.run(command, cwd=cwd, env=environment(cwd), check=True)
 
 
+def _check_baseline(module: Module, copy: Path) -> None:
+    """Exit if the tests of `module` fail in `copy` without a mutant."""
+    baseline = subprocess.run(
+        pytest_command(module.tests), cwd=copy, env=environment(copy), check=False,
+        capture_output=True,
+    )  # fmt: skip
+    if baseline.returncode != 0:
+        tail = baseline.stdout.decode(errors="replace")[-3000:]
+        raise SystemExit(f"{tail}\n{module.name}: the tests fail without a mutant")
+
+
 def run_module(module: Module) -> Path:
     """Mutate `module` in a copy of the repository; the path of the kept session."""
     SESSIONS.mkdir(exist_ok=True)
     kept = SESSIONS / f"{module.name}.sqlite"
     with repository_copy() as copy:
-        baseline = subprocess.run(
-            pytest_command(module.tests), cwd=copy, env=environment(copy), check=False,
-            capture_output=True,
-        )  # fmt: skip
-        if baseline.returncode != 0:
-            tail = baseline.stdout.decode(errors="replace")[-3000:]
-            raise SystemExit(f"{tail}\n{module.name}: the tests fail without a mutant")
+        _check_baseline(module, copy)
         config = copy / "cosmic-ray.toml"
         config.write_text(
             "[cosmic-ray]\n"
@@ -200,6 +205,48 @@ def run_module(module: Module) -> Path:
         print(f"{module.name}: {remaining} mutants to test", file=sys.stderr, flush=True)
         _cosmic_ray("exec", str(config), str(session), cwd=copy)
         shutil.copy2(session, kept)
+    return kept
+
+
+def recheck_survivors(module: Module) -> Path:
+    """Test the survivors of the kept session of `module` again, against the tests as they
+    are now, in a fresh copy of the repository; their new outcomes replace the old ones.
+
+    Mutants that were killed stay killed while tests are only added, so this is how a
+    session catches up with tests written for its survivors without a whole new run."""
+    from cosmic_ray.mutating import mutate_and_test
+    from cosmic_ray.work_db import WorkDB, use_db
+    from cosmic_ray.work_item import TestOutcome
+
+    kept = SESSIONS / f"{module.name}.sqlite"
+    if not kept.exists():
+        raise SystemExit(f"{module.name}: no kept session to recheck; run the module first")
+    command = shlex.join(pytest_command(module.tests))
+    with repository_copy() as copy, use_db(str(kept), WorkDB.Mode.open) as db:
+        _check_baseline(module, copy)
+        results = dict(db.results)
+        survivors = [
+            item for item in db.work_items
+            if item.job_id in results and results[item.job_id].test_outcome == TestOutcome.SURVIVED
+        ]  # fmt: skip
+        print(f"{module.name}: {len(survivors)} survivors to test again", file=sys.stderr)
+        # cosmic-ray mutates the module path relative to the working directory and runs the
+        # tests with this process's environment.
+        saved = (Path.cwd(), dict(os.environ))
+        os.chdir(copy)
+        os.environ.update(environment(copy))
+        try:
+            for item in survivors:
+                result = mutate_and_test(item.mutations, command, module.timeout)
+                if result.diff != results[item.job_id].diff:
+                    raise SystemExit(
+                        f"{module.name}: {module.path} changed since the session; run it again"
+                    )
+                db.set_result(item.job_id, result)
+        finally:
+            os.chdir(saved[0])
+            os.environ.clear()
+            os.environ.update(saved[1])
     return kept
 
 
@@ -323,6 +370,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--report", action="store_true", help="only print the kept sessions' results"
     )
+    parser.add_argument(
+        "--recheck", action="store_true",
+        help="test only the kept sessions' survivors again, against the current tests",
+    )  # fmt: skip
     args = parser.parse_args(argv)
     unknown = set(args.names) - set(modules)
     if unknown:
@@ -341,7 +392,10 @@ def main(argv: list[str] | None = None) -> int:
         # SIGTERM unwinds like Ctrl-C, so that the repository copy is removed on the way out.
         signal.signal(signal.SIGTERM, signal.default_int_handler)
         for module in chosen:
-            run_module(module)
+            if args.recheck:
+                recheck_survivors(module)
+            else:
+                run_module(module)
     return 0 if report(chosen) else 1
 
 

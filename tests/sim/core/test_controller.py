@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 
@@ -15,6 +16,7 @@ from sim.core.controller import (
     WHEEL_SPEED_HEADROOM,
     Gains,
     Reference,
+    ReferenceSample,
     StopAndTurnReference,
     TrackingController,
     TurnProfile,
@@ -251,7 +253,11 @@ def test_a_long_slow_turn_holds_its_peak_yaw_rate_between_the_ramps():
     assert turn.heading_at(turn.duration) == pytest.approx(math.pi / 2)
 
 
-@pytest.mark.parametrize(("name", "value"), [("speed", 0.0), ("accel", -1.0), ("speed", math.nan)])
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [("speed", 0.0), ("speed", math.nan), ("speed", math.inf), ("accel", 0.0), ("accel", -1.0),
+     ("accel", math.inf)],
+)  # fmt: skip
 def test_invalid_limits_are_refused(name, value):
     line = Trajectory([Line((0, 0), (1, 0))])
     limits = {"speed": 0.8, "accel": 1.0, name: value}
@@ -371,6 +377,7 @@ def test_on_an_arc_the_reference_heading_is_interpolated_between_increment_midpo
     # Before the first increment's midpoint and past the last's, the heading is theirs.
     assert reference.sample(0.5 * times[1]).heading == direction[0]
     assert reference.sample(times[-1] - 1e-6).heading == direction[-1]
+    assert reference.sample(times[-1]).heading == direction[-1]
 
 
 def test_the_target_reuses_the_sample_one_control_period_ahead():
@@ -414,9 +421,10 @@ def test_an_invalid_control_period_is_refused(period):
         TrackingController(reference, GEOMETRY, period)
 
 
-def _left_square(side: float = 1.0) -> Trajectory:
-    """Four sides of a square turning left at each corner: headings 0, pi/2, pi, -pi/2."""
-    corners = [(0.0, 0.0), (side, 0.0), (side, side), (0.0, side), (0.0, 0.0)]
+def _left_square(loops: int = 1) -> Trajectory:
+    """The sides of a 1 m square, driven `loops` times round, turning left at each corner:
+    headings 0, pi/2, pi, -pi/2, 0, ..."""
+    corners = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)] * loops + [(0.0, 0.0)]
     return Trajectory([Line(a, b) for a, b in itertools.pairwise(corners)])
 
 
@@ -433,26 +441,74 @@ def test_a_path_is_split_at_its_corners_only():
 
 
 def test_stop_and_turn_drives_each_side_then_turns_in_place_with_one_heading():
-    reference = reference_for(_left_square(), GEOMETRY, 0.8, 1.0, 0.005, 0.0, stop_and_turn=True)
-    assert isinstance(reference, StopAndTurnReference) and len(reference.pieces) == 4
+    # Four times round: past 3 turns the shifts that keep the heading continuous are
+    # rounded from more than one whole turn.
+    square = _left_square(loops=4)
+    reference = reference_for(square, GEOMETRY, 0.8, 1.0, 0.005, 0.0, stop_and_turn=True)
+    assert isinstance(reference, StopAndTurnReference) and len(reference.pieces) == 16
     # Each side: 1 m at 0.8 m/s and 1 m/s², 1 / 0.8 + 0.8 s; each corner: a quarter turn
     # whose rims cover pi/2 * track/2 from rest to rest, a triangle at these limits.
     side = 1.0 / 0.8 + 0.8
     turn = 2 * math.sqrt(math.pi / 2 * HALF_TRACK / 1.0)
-    assert reference.duration == pytest.approx(4 * side + 3 * turn, rel=1e-9)
+    assert reference.duration == pytest.approx(16 * side + 15 * turn, rel=1e-9)
     assert reference.profile is reference.pieces[0].profile
-    for k in range(4):
+    for k in range(16):
         start = k * (side + turn)  # where side k's turn starts, or side 0 itself
         heading = k * math.pi / 2
         if k:
             turning = reference.sample(start - 0.5 * turn)
-            assert (turning.x, turning.y) == pytest.approx(_left_square().segments[k].start)
+            assert (turning.x, turning.y) == pytest.approx(square.segments[k].start)
             assert turning.heading == pytest.approx(heading - math.pi / 4, rel=1e-9)
             assert turning.arc_length == pytest.approx(k, rel=1e-12)
+            assert not turning.finished
         driving = reference.sample(start + side / 2)  # mid-side, at cruise speed
-        assert driving.heading == pytest.approx(heading, abs=1e-12)
+        assert driving.heading == pytest.approx(heading, abs=1e-9)
         assert driving.arc_length == pytest.approx(k + 0.5, rel=1e-9)
         assert not driving.finished
-    end = reference.sample(reference.duration)
-    assert end.finished and end.arc_length == pytest.approx(4.0, rel=1e-12)
-    assert end.heading == pytest.approx(3 * math.pi / 2, abs=1e-12)
+    # Just past the end: the duration is a sum of 16 pieces' and may round below the last's.
+    end = reference.sample(reference.duration + 1e-9)
+    assert end.finished and end.arc_length == pytest.approx(16.0, rel=1e-12)
+    assert end.heading == pytest.approx(15 * math.pi / 2, abs=1e-9)
+
+
+@pytest.mark.parametrize(
+    "value",
+    [
+        TurnProfile(0.0, 1.0, 1.0, 1.0, 2.0),
+        speed_profile(Trajectory([Line((0, 0), (1, 0))]), dda(Trajectory([Line((0, 0), (1, 0))])),
+                      GEOMETRY, 0.8, 1.0),
+        ReferenceSample(0.0, 0.0, 0.0, 0.0, False),
+        Gains(),
+    ],
+    ids=lambda value: type(value).__name__,
+)  # fmt: skip
+def test_profiles_samples_and_gains_are_values_with_slots(value):
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        setattr(value, dataclasses.fields(value)[0].name, 1.0)
+    assert not hasattr(value, "__dict__")
+
+
+def test_a_profile_at_its_requested_speed_is_not_capped_however_the_speeds_were_computed():
+    profile = speed_profile(
+        Trajectory([Line((0, 0), (1, 0))]),
+        dda(Trajectory([Line((0, 0), (1, 0))])),
+        GEOMETRY,
+        0.5,
+        1.0,
+    )
+    # Equal speeds held in two float objects.
+    equal = dataclasses.replace(profile, requested_speed=0.5, cruise_speed=float("0.5"))
+    assert not equal.speed_capped
+    assert dataclasses.replace(profile, cruise_speed=math.nextafter(0.5, 0.0)).speed_capped
+
+
+def test_a_zero_length_segment_costs_no_time():
+    through = Trajectory([Line((0, 0), (1, 0)), Line((1, 0), (1, 0)), Line((1, 0), (2, 0))])
+    path = dda(through)
+    assert (path.step_lengths == 0).sum() == 1
+    profile = speed_profile(through, path, GEOMETRY, 0.8, 1.0)
+    # 2 m at 0.8 m/s, plus 0.8 s lost ramping up and down at 1 m/s².
+    assert profile.ideal_time == pytest.approx(2.0 / 0.8 + 0.8, rel=1e-9)
+    reference = Reference(path, profile)
+    middle = reference.sample(0.5 * profile.ideal_time)
+    assert (middle.x, middle.y, middle.arc_length) == pytest.approx((1.0, 0.0, 1.0), rel=1e-9)

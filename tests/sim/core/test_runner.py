@@ -19,6 +19,7 @@ from sim.core.robot import load_robot_geometry
 from sim.core.runner import (
     CONTACT_CLEAR_HOLD,
     STATUSES,
+    Contact,
     ContactEpisodes,
     GoalSettle,
     RunResult,
@@ -262,3 +263,77 @@ def test_a_start_facing_away_turns_in_place_first():
 def test_invalid_max_time_is_refused():
     with pytest.raises(ValueError, match="max_time"):
         run(_scenario([], goal=(1.0, 0.0)), max_time=-1.0)
+
+
+def test_a_contact_is_a_value_whose_forces_default_to_a_graze():
+    contact = Contact(1.5, -2, (0.0, 1.0, 0.1))
+    assert (contact.peak_penetration, contact.impulse) == (0.0, 0.0)
+    assert contact == Contact(1.5, -2, (0.0, 1.0, 0.1), 0.0, 0.0)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        contact.time = 2.0
+    assert not hasattr(contact, "__dict__")
+    assert contact.to_json() == {
+        "time": 1.5, "obstacle": -2, "point": [0.0, 1.0, 0.1], "peak_penetration": 0.0,
+        "impulse": 0.0,
+    }  # fmt: skip
+
+
+def test_a_clear_spell_of_the_hold_ends_an_episode_despite_round_off():
+    touch = (ObstacleContact(0, (1.0, 0.0, 0.1), -0.001, 1.0),)
+    # 0.3 - 0.2 is 0.09999999999999998 in floats: still the whole 0.1 s hold.
+    ended = ContactEpisodes(0.01, clear_hold=0.1)
+    assert [ended.observe(t, seen) for t, seen in [(0.2, touch), (0.3, ()), (0.31, touch)]] == [
+        True, False, True,
+    ]  # fmt: skip
+    assert [c.time for c in ended.episodes()] == [0.2, 0.31]
+    # One step short of the hold, touching again continues the episode.
+    held = ContactEpisodes(0.01, clear_hold=0.1)
+    assert [held.observe(t, seen) for t, seen in [(0.2, touch), (0.29, ()), (0.3, touch)]] == [
+        True, False, False,
+    ]  # fmt: skip
+    assert [(c.time, c.impulse) for c in held.episodes()] == [(0.2, pytest.approx(0.02))]
+
+
+def test_episodes_keep_their_first_point_deepest_overlap_and_summed_impulse_in_start_order():
+    def seen(obstacle, distance, force):
+        return ObstacleContact(obstacle, (float(obstacle), distance, 0.1), distance, force)
+
+    schedule = {
+        0: [seen(3, -0.001, 2.0)],
+        1: [seen(3, -0.004, 1.0), seen(1, 0.0005, 0.0)],
+        2: [seen(1, -0.003, 3.0)],
+        5: [seen(6, 0.0008, 0.5)],  # near, never overlapping: a graze
+        10: [seen(3, -0.002, 4.0)],
+        20: [seen(3, 0.0, 0.0), seen(5, -0.001, 1.0), seen(4, -0.002, 1.0)],
+    }
+    episodes = ContactEpisodes(0.01, clear_hold=0.1)
+    started = [k for k in range(21) if episodes.observe(k * 0.01, tuple(schedule.get(k, ())))]
+    assert started == [0, 1, 5, 20]
+    # Obstacles 1 and 6 were clear for the hold by steps 12 and 15; 3, 4 and 5 are still in
+    # touch. Ties in start time go by obstacle index.
+    expected = [
+        (3, 0.0, (3.0, -0.001, 0.1), 0.004, (2.0 + 1.0 + 4.0) * 0.01),
+        (1, 0.01, (1.0, 0.0005, 0.1), 0.003, 3.0 * 0.01),
+        (6, 0.05, (6.0, 0.0008, 0.1), 0.0, 0.5 * 0.01),
+        (4, 0.2, (4.0, -0.002, 0.1), 0.002, 0.01),
+        (5, 0.2, (5.0, -0.001, 0.1), 0.001, 0.01),
+    ]
+    assert [
+        (c.obstacle, c.time, c.point, c.peak_penetration, pytest.approx(c.impulse, rel=1e-12))
+        for c in episodes.episodes()
+    ] == expected
+
+
+def test_the_goal_tolerance_and_the_settle_limits_include_their_bounds():
+    settle = GoalSettle((1.0, 2.0), 0.5, speed=0.01, yaw_rate=0.05, hold=0.1)
+    for x, y in [(1.5, 2.0), (0.5, 2.0), (1.0, 2.5), (1.0, 1.5)]:
+        assert settle.inside(x, y)
+    for x, y in [(math.nextafter(1.5, 2.0), 2.0), (1.0, math.nextafter(1.5, 1.0))]:
+        assert not settle.inside(x, y)
+    # At the speed and yaw rate limits, either way round, the robot counts as still.
+    assert settle.update(0.0, 1.5, 2.0, 0.01, -0.05) is None
+    assert settle.update(0.1, 1.0, 2.5, 0.01, 0.05) == 0.0
+    assert settle.update(0.2, 1.0, 2.5, math.nextafter(0.01, 1.0), 0.0) is None
+    assert settle.update(0.3, 1.0, 2.0, 0.0, math.nextafter(-0.05, -1.0)) is None
+    assert settle.update(0.4, 1.0, 2.0, 0.0, 0.0) is None
+    assert settle.update(0.5, 1.0, 2.0, 0.0, 0.0) == 0.4
