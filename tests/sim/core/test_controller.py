@@ -512,3 +512,60 @@ def test_a_zero_length_segment_costs_no_time():
     reference = Reference(path, profile)
     middle = reference.sample(0.5 * profile.ideal_time)
     assert (middle.x, middle.y, middle.arc_length) == pytest.approx((1.0, 0.0, 1.0), rel=1e-9)
+
+
+def test_a_short_last_increment_brakes_the_point_before_it():
+    # A 5 mm step, then a 0.1 mm one to the goal: the middle point may go no faster than
+    # braking to rest over 0.1 mm allows, sqrt(2 a 0.0001).
+    short = Trajectory([Line((0, 0), (0.005, 0)), Line((0.005, 0), (0.0051, 0))])
+    path = dda(short)
+    profile = speed_profile(short, path, GEOMETRY, 0.8, 1.0)
+    assert path.step_lengths == pytest.approx([0.005, 0.0001], rel=1e-9)
+    assert profile.speed.tolist() == [0.0, pytest.approx(math.sqrt(2 * 0.0001), rel=1e-9), 0.0]
+
+
+def test_between_increments_of_different_lengths_the_heading_is_interpolated_in_distance():
+    # Two 3.75 mm steps of a line, then 5 mm steps of an arc: at each distance `along` into
+    # increment i the heading runs linearly from the midpoint of one increment to the next.
+    joint = Trajectory([Line((0, 0), (0.0075, 0)), Arc((0.0075, 1.0), 1.0, -math.pi / 2, 0.05)])
+    reference = reference_for(joint, GEOMETRY, 0.3, 1.0, 0.005)
+    points = reference.path.points
+    increments = np.diff(points, axis=0)
+    direction = np.arctan2(increments[:, 1], increments[:, 0])
+    length = np.hypot(*increments.T)
+    midpoints = np.concatenate([[0.0], np.cumsum(length)])[:-1] + 0.5 * length
+    times = reference.profile.time
+    for i in range(len(length)):
+        for fraction in (0.2, 0.5, 0.8):
+            sample = reference.sample(times[i] + fraction * (times[i + 1] - times[i]))
+            heading = np.interp(sample.arc_length, midpoints, direction)
+            assert sample.heading == pytest.approx(heading, abs=1e-12), (i, fraction)
+    assert length[1] == pytest.approx(0.00375) and length[2] == pytest.approx(0.005, rel=1e-3)
+
+
+def test_a_start_turn_across_pi_keeps_one_continuous_heading_into_the_path():
+    # Facing 3 rad, the path heads -3 rad: the shorter way is 2 pi - 6 rad to the left, so
+    # the path is driven at -3 + 2 pi, where the turn ended, not at -3.
+    corner = Trajectory(
+        [
+            Line((0, 0), (math.cos(-3.0), math.sin(-3.0))),
+            Line((math.cos(-3.0), math.sin(-3.0)), (math.cos(-3.0), 1.0)),
+        ]
+    )
+    reference = reference_for(corner, GEOMETRY, 0.8, 1.0, 0.005, 3.0, stop_and_turn=True)
+    first = reference.pieces[0]
+    assert first.profile.turn.angle == pytest.approx(2 * math.pi - 6.0, rel=1e-12)
+    driving = reference.sample(first.profile.turn.duration + 0.5)
+    assert driving.heading == pytest.approx(2 * math.pi - 3.0, abs=1e-9)
+
+
+def test_a_u_turn_continues_the_heading_it_turned_through():
+    # Out along +x and back: the corner turns by -pi (wrap_angle's [-pi, pi)), clockwise,
+    # so the way back is driven at heading -pi, not +pi.
+    there_and_back = Trajectory([Line((0, 0), (1, 0)), Line((1, 0), (0, 0))])
+    reference = reference_for(there_and_back, GEOMETRY, 0.8, 1.0, 0.005, 0.0, stop_and_turn=True)
+    back = reference.pieces[1]
+    assert back.profile.turn.angle == -math.pi
+    driving = reference.sample(reference.duration - 0.5 * (1 / 0.8 + 0.8))
+    assert driving.heading == pytest.approx(-math.pi, abs=1e-9)
+    assert driving.x == pytest.approx(0.5, rel=1e-9)
