@@ -11,6 +11,7 @@ import pytest
 
 from planner import Arc, Line, Trajectory
 from planner.dda import dda
+from planner.trajectory import G1_POSITION_TOL
 from sim.core.controller import (
     HEADING_TOLERANCE,
     WHEEL_SPEED_HEADROOM,
@@ -273,6 +274,9 @@ def test_the_turn_time_follows_the_rims_trapezoid_at_any_acceleration():
     short = speed_profile(line, dda(line), GEOMETRY, 0.8, 2.0, start_heading=0.0)
     assert short.turn.duration == pytest.approx(2 * math.sqrt(rim / 2.0), rel=1e-12)
     # At 0.1 m/s and 0.5 m/s² it cruises: d / v to cover it, plus v / a lost on the ramps.
+    # At 0.3 m/s and 2 m/s² too, since 0.3² / 2 m are less than the rim arc.
+    cruising = speed_profile(line, dda(line), GEOMETRY, 0.3, 2.0, start_heading=0.0)
+    assert cruising.turn.duration == pytest.approx(rim / 0.3 + 0.3 / 2.0, rel=1e-12)
     long = speed_profile(line, dda(line), GEOMETRY, 0.1, 0.5, start_heading=0.0)
     assert long.turn.duration == pytest.approx(rim / 0.1 + 0.1 / 0.5, rel=1e-12)
     assert long.turn.rate == pytest.approx(0.1 / HALF_TRACK, rel=1e-12)
@@ -544,19 +548,68 @@ def test_between_increments_of_different_lengths_the_heading_is_interpolated_in_
 
 
 def test_a_start_turn_across_pi_keeps_one_continuous_heading_into_the_path():
-    # Facing 3 rad, the path heads -3 rad: the shorter way is 2 pi - 6 rad to the left, so
-    # the path is driven at -3 + 2 pi, where the turn ended, not at -3.
-    corner = Trajectory(
-        [
-            Line((0, 0), (math.cos(-3.0), math.sin(-3.0))),
-            Line((math.cos(-3.0), math.sin(-3.0)), (math.cos(-3.0), 1.0)),
-        ]
+    # Facing -3 rad, the path heads 0.5 rad: the shorter way is 2.78 rad clockwise, through
+    # -pi, so the path is driven at 0.5 - 2 pi, where the turn ended, not at 0.5.
+    end = (math.cos(0.5), math.sin(0.5))
+    corner = Trajectory([Line((0, 0), end), Line(end, (end[0], 2.0))])
+    reference = reference_for(corner, GEOMETRY, 0.8, 1.0, 0.005, -3.0, stop_and_turn=True)
+    turn = reference.pieces[0].profile.turn
+    assert turn.angle == pytest.approx(3.5 - 2 * math.pi, rel=1e-12)
+    driving = reference.sample(turn.duration + 0.5)
+    assert driving.heading == pytest.approx(0.5 - 2 * math.pi, abs=1e-9)
+
+
+def test_a_corner_after_an_arc_turns_from_the_arcs_last_heading():
+    # A line, a quarter arc to heading pi/2, then a corner to heading pi: the turn starts
+    # from the last DDA increment's direction, half an arc step short of pi/2.
+    arc = Arc((1.0, 1.0), 1.0, -math.pi / 2, math.pi / 2)
+    path = Trajectory([Line((0, 0), (1, 0)), arc, Line(arc.end, (0.0, 1.0))])
+    reference = reference_for(path, GEOMETRY, 0.8, 1.0, 0.005, 0.0, stop_and_turn=True)
+    points = reference.pieces[0].path.points
+    last = math.atan2(*(points[-1] - points[-2])[::-1])
+    turn = reference.pieces[1].profile.turn
+    assert turn.start_heading == last and last == pytest.approx(math.pi / 2, abs=0.01)
+    assert turn.angle == pytest.approx(math.pi - last, rel=1e-12)
+
+
+def test_a_joint_is_a_corner_only_past_the_position_tolerance():
+    before = Line((-1.0, 0.0), (0.0, 0.0))
+    at_the_limit = Line((G1_POSITION_TOL, 0.0), (1.0, 0.0))
+    assert len(g1_pieces(Trajectory([before, at_the_limit]))) == 1
+    past = Line((math.nextafter(G1_POSITION_TOL, 1.0), 0.0), (1.0, 0.0))
+    assert g1_pieces(Trajectory([before, past])) == [Trajectory([before]), Trajectory([past])]
+
+
+def test_a_piece_after_a_gap_in_position_alone_starts_without_a_turn():
+    # 1 cm apart, the same heading: a second piece with no turn, which runs on round a tight
+    # arc of 1.9 pi, its heading continuing from the first piece's.
+    line = Line((-1.0, 0.0), (0.0, 0.0))
+    ahead = Line((0.01, 0.0), (0.02, 0.0))
+    arc = Arc((0.02, 0.05), 0.05, -math.pi / 2, 1.9 * math.pi)
+    trajectory = Trajectory([line, ahead, arc])
+    reference = reference_for(trajectory, GEOMETRY, 0.8, 1.0, 0.005, 0.0, stop_and_turn=True)
+    first, second = reference.pieces
+    assert second.profile.turn is None
+    start = reference.sample(first.duration)
+    assert (start.x, start.y, start.arc_length) == pytest.approx((0.01, 0.0, 1.0))
+    assert start.heading == 0.0
+    # At the end, the last increment's direction, counted on from 0 without a jump.
+    increments = np.diff(second.path.points, axis=0)
+    directions = np.unwrap(np.arctan2(increments[:, 1], increments[:, 0]))
+    assert directions[0] == 0.0 and directions[-1] > 1.5 * math.pi
+    end = reference.sample(reference.duration)
+    assert end.heading == pytest.approx(directions[-1], abs=1e-12)
+    assert reference.duration == pytest.approx(first.duration + second.duration, rel=1e-15)
+
+
+def test_only_the_last_of_hundreds_of_pieces_finishes():
+    # 260 sides: more pieces than CPython keeps small integers for.
+    reference = reference_for(
+        _left_square(loops=65), GEOMETRY, 0.8, 1.0, 0.05, 0.0, stop_and_turn=True
     )
-    reference = reference_for(corner, GEOMETRY, 0.8, 1.0, 0.005, 3.0, stop_and_turn=True)
-    first = reference.pieces[0]
-    assert first.profile.turn.angle == pytest.approx(2 * math.pi - 6.0, rel=1e-12)
-    driving = reference.sample(first.profile.turn.duration + 0.5)
-    assert driving.heading == pytest.approx(2 * math.pi - 3.0, abs=1e-9)
+    assert len(reference.pieces) == 260
+    assert reference.sample(reference.duration + 1e-9).finished
+    assert not reference.sample(reference.duration - 1.0).finished
 
 
 def test_a_u_turn_continues_the_heading_it_turned_through():
@@ -566,6 +619,9 @@ def test_a_u_turn_continues_the_heading_it_turned_through():
     reference = reference_for(there_and_back, GEOMETRY, 0.8, 1.0, 0.005, 0.0, stop_and_turn=True)
     back = reference.pieces[1]
     assert back.profile.turn.angle == -math.pi
+    # Its rims cover pi * track/2 from rest to rest: a triangle at these limits.
+    u_turn = 2 * math.sqrt(math.pi * HALF_TRACK / 1.0)
+    assert reference.duration == pytest.approx(2 * (1 / 0.8 + 0.8) + u_turn, rel=1e-9)
     driving = reference.sample(reference.duration - 0.5 * (1 / 0.8 + 0.8))
     assert driving.heading == pytest.approx(-math.pi, abs=1e-9)
     assert driving.x == pytest.approx(0.5, rel=1e-9)
