@@ -298,12 +298,12 @@ def test_a_short_clockwise_turn_is_a_triangle_of_yaw_rate():
 
 
 def test_a_long_clockwise_turn_ramps_cruises_and_ramps():
-    # 2 rad clockwise at 1 rad/s peak and 2 rad/s²: 0.5 s ramps and 2 / 1 + 1 / 2 = 2.5 s.
-    turn = TurnProfile(start_heading=1.0, angle=-2.0, rate=1.0, accel=2.0, duration=2.5)
-    assert turn.heading_at(0.25) == pytest.approx(1.0 - 0.0625, rel=1e-15)
-    assert turn.heading_at(1.0) == pytest.approx(1.0 - (0.25 + 0.5), rel=1e-15)
-    assert turn.heading_at(2.25) == pytest.approx(1.0 - (2.0 - 0.0625), rel=1e-15)
-    assert turn.heading_at(2.5) == -1.0
+    # 2 rad clockwise at 0.5 rad/s peak and 2 rad/s²: 0.25 s ramps and 2 / 0.5 + 0.5 / 2 s.
+    turn = TurnProfile(start_heading=1.0, angle=-2.0, rate=0.5, accel=2.0, duration=4.25)
+    assert turn.heading_at(0.125) == pytest.approx(1.0 - 0.015625, rel=1e-15)
+    assert turn.heading_at(1.0) == pytest.approx(1.0 - (0.0625 + 0.375), rel=1e-15)
+    assert turn.heading_at(4.125) == pytest.approx(1.0 - (2.0 - 0.015625), rel=1e-15)
+    assert turn.heading_at(4.25) == -1.0
 
 
 def test_a_heading_error_within_the_tolerance_plans_no_turn():
@@ -548,15 +548,50 @@ def test_between_increments_of_different_lengths_the_heading_is_interpolated_in_
 
 
 def test_a_start_turn_across_pi_keeps_one_continuous_heading_into_the_path():
-    # Facing -3 rad, the path heads 0.5 rad: the shorter way is 2.78 rad clockwise, through
-    # -pi, so the path is driven at 0.5 - 2 pi, where the turn ended, not at 0.5.
-    end = (math.cos(0.5), math.sin(0.5))
-    corner = Trajectory([Line((0, 0), end), Line(end, (end[0], 2.0))])
-    reference = reference_for(corner, GEOMETRY, 0.8, 1.0, 0.005, -3.0, stop_and_turn=True)
+    # Facing -2.5 rad, the path heads 2 rad: the shorter way is 1.78 rad clockwise, through
+    # -pi, so the path is driven at 2 - 2 pi, where the turn ended, not at 2; after its
+    # corner, 1 rad to the left, at 3 - 2 pi.
+    end = (math.cos(2.0), math.sin(2.0))
+    corner = Trajectory(
+        [Line((0, 0), end), Line(end, (end[0] + math.cos(3.0), end[1] + math.sin(3.0)))]
+    )
+    reference = reference_for(corner, GEOMETRY, 0.8, 1.0, 0.005, -2.5, stop_and_turn=True)
     turn = reference.pieces[0].profile.turn
-    assert turn.angle == pytest.approx(3.5 - 2 * math.pi, rel=1e-12)
+    assert turn.angle == pytest.approx(4.5 - 2 * math.pi, rel=1e-12)
     driving = reference.sample(turn.duration + 0.5)
-    assert driving.heading == pytest.approx(0.5 - 2 * math.pi, abs=1e-9)
+    assert driving.heading == pytest.approx(2.0 - 2 * math.pi, abs=1e-9)
+    corner_turn = reference.pieces[1].profile.turn
+    assert corner_turn.angle == pytest.approx(1.0, rel=1e-9)
+    assert reference.sample(reference.duration).heading == pytest.approx(
+        3.0 - 2 * math.pi, abs=1e-9
+    )
+
+
+def test_corners_are_driven_through_unless_stop_and_turn_is_asked_for():
+    square = _left_square()
+    assert isinstance(reference_for(square, GEOMETRY, 0.8, 1.0, 0.005), Reference)
+    stopping = reference_for(square, GEOMETRY, 0.8, 1.0, 0.005, stop_and_turn=True)
+    assert isinstance(stopping, StopAndTurnReference)
+
+
+def test_the_start_heading_and_headroom_are_keyword_only_the_rest_by_name_too():
+    line = Trajectory([Line((0, 0), (1, 0))])
+    with pytest.raises(TypeError):
+        speed_profile(line, dda(line), GEOMETRY, 0.8, 1.0, 0.0)
+    by_name = speed_profile(
+        trajectory=line, path=dda(line), geometry=GEOMETRY, speed=0.8, accel=1.0
+    )
+    assert by_name.ideal_time == pytest.approx(1 / 0.8 + 0.8, rel=1e-9)
+
+
+def test_a_path_of_one_increment_takes_a_finite_time():
+    short = Trajectory([Line((0, 0), (0.003, 0))])
+    path = dda(short)
+    assert len(path.step_lengths) == 1
+    reference = Reference(path, speed_profile(short, path, GEOMETRY, 0.8, 1.0))
+    assert 0 < reference.duration < math.inf
+    end = reference.sample(reference.duration)
+    assert end.finished and (end.x, end.y) == (0.003, 0.0)
 
 
 def test_a_corner_after_an_arc_turns_from_the_arcs_last_heading():
