@@ -256,7 +256,8 @@ def test_a_long_slow_turn_holds_its_peak_yaw_rate_between_the_ramps():
 
 @pytest.mark.parametrize(
     ("name", "value"),
-    [("speed", 0.0), ("speed", math.nan), ("speed", math.inf), ("accel", 0.0), ("accel", -1.0),
+    [("speed", 0.0), ("speed", -0.5), ("speed", math.nan), ("speed", math.inf), ("accel", 0.0),
+     ("accel", -1.0),
      ("accel", math.inf)],
 )  # fmt: skip
 def test_invalid_limits_are_refused(name, value):
@@ -548,22 +549,22 @@ def test_between_increments_of_different_lengths_the_heading_is_interpolated_in_
 
 
 def test_a_start_turn_across_pi_keeps_one_continuous_heading_into_the_path():
-    # Facing -2.5 rad, the path heads 2 rad: the shorter way is 1.78 rad clockwise, through
-    # -pi, so the path is driven at 2 - 2 pi, where the turn ended, not at 2; after its
-    # corner, 1 rad to the left, at 3 - 2 pi.
-    end = (math.cos(2.0), math.sin(2.0))
+    # Facing -2 rad, the path heads 2.5 rad: the shorter way is 1.78 rad clockwise, through
+    # -pi, so the path is driven at 2.5 - 2 pi, where the turn ended, not at 2.5; after its
+    # corner, 1 rad to the left, at 3.5 - 2 pi.
+    end = (math.cos(2.5), math.sin(2.5))
     corner = Trajectory(
-        [Line((0, 0), end), Line(end, (end[0] + math.cos(3.0), end[1] + math.sin(3.0)))]
+        [Line((0, 0), end), Line(end, (end[0] + math.cos(3.5), end[1] + math.sin(3.5)))]
     )
-    reference = reference_for(corner, GEOMETRY, 0.8, 1.0, 0.005, -2.5, stop_and_turn=True)
+    reference = reference_for(corner, GEOMETRY, 0.8, 1.0, 0.005, -2.0, stop_and_turn=True)
     turn = reference.pieces[0].profile.turn
     assert turn.angle == pytest.approx(4.5 - 2 * math.pi, rel=1e-12)
     driving = reference.sample(turn.duration + 0.5)
-    assert driving.heading == pytest.approx(2.0 - 2 * math.pi, abs=1e-9)
+    assert driving.heading == pytest.approx(2.5 - 2 * math.pi, abs=1e-9)
     corner_turn = reference.pieces[1].profile.turn
     assert corner_turn.angle == pytest.approx(1.0, rel=1e-9)
     assert reference.sample(reference.duration).heading == pytest.approx(
-        3.0 - 2 * math.pi, abs=1e-9
+        3.5 - 2 * math.pi, abs=1e-9
     )
 
 
@@ -590,6 +591,8 @@ def test_a_path_of_one_increment_takes_a_finite_time():
     assert len(path.step_lengths) == 1
     reference = Reference(path, speed_profile(short, path, GEOMETRY, 0.8, 1.0))
     assert 0 < reference.duration < math.inf
+    # Both of its points are at rest, so the reference waits at the start, then arrives.
+    assert not reference.sample(0.5 * reference.duration).finished
     end = reference.sample(reference.duration)
     assert end.finished and (end.x, end.y) == (0.003, 0.0)
 
