@@ -559,8 +559,10 @@ def test_a_start_turn_across_pi_keeps_one_continuous_heading_into_the_path():
     reference = reference_for(corner, GEOMETRY, 0.8, 1.0, 0.005, -2.0, stop_and_turn=True)
     turn = reference.pieces[0].profile.turn
     assert turn.angle == pytest.approx(4.5 - 2 * math.pi, rel=1e-12)
-    driving = reference.sample(turn.duration + 0.5)
-    assert driving.heading == pytest.approx(2.5 - 2 * math.pi, abs=1e-9)
+    for t in (0.0, 0.5 * turn.duration):
+        assert reference.sample(t).heading == turn.heading_at(t)
+    for t in (turn.duration, turn.duration + 0.5):
+        assert reference.sample(t).heading == pytest.approx(2.5 - 2 * math.pi, abs=1e-9)
     corner_turn = reference.pieces[1].profile.turn
     assert corner_turn.angle == pytest.approx(1.0, rel=1e-9)
     assert reference.sample(reference.duration).heading == pytest.approx(
@@ -605,6 +607,7 @@ def test_a_corner_after_an_arc_turns_from_the_arcs_last_heading():
     reference = reference_for(path, GEOMETRY, 0.8, 1.0, 0.005, 0.0, stop_and_turn=True)
     points = reference.pieces[0].path.points
     last = math.atan2(*(points[-1] - points[-2])[::-1])
+    assert reference.pieces[0].profile.turn is None
     turn = reference.pieces[1].profile.turn
     assert turn.start_heading == last and last == pytest.approx(math.pi / 2, abs=0.01)
     assert turn.angle == pytest.approx(math.pi - last, rel=1e-12)
@@ -663,3 +666,14 @@ def test_a_u_turn_continues_the_heading_it_turned_through():
     driving = reference.sample(reference.duration - 0.5 * (1 / 0.8 + 0.8))
     assert driving.heading == pytest.approx(-math.pi, abs=1e-9)
     assert driving.x == pytest.approx(0.5, rel=1e-9)
+
+
+def test_stop_and_turn_takes_the_sum_of_its_sides_and_corners():
+    # Sides of 1 m and 2 m cruise at 0.8 m/s (L / 0.8 + 0.8 s); 0.5 m is too short to,
+    # 2 sqrt(0.5 / 1) s; each left corner is a quarter turn, a triangle at these limits.
+    corners = [(0.0, 0.0), (1.0, 0.0), (1.0, 2.0), (0.5, 2.0)]
+    sides = Trajectory([Line(a, b) for a, b in itertools.pairwise(corners)])
+    reference = reference_for(sides, GEOMETRY, 0.8, 1.0, 0.005, 0.0, stop_and_turn=True)
+    turn = 2 * math.sqrt(math.pi / 2 * HALF_TRACK / 1.0)
+    driving = (1 / 0.8 + 0.8) + (2 / 0.8 + 0.8) + 2 * math.sqrt(0.5)
+    assert reference.duration == pytest.approx(driving + 2 * turn, rel=1e-9)
