@@ -677,3 +677,20 @@ def test_stop_and_turn_takes_the_sum_of_its_sides_and_corners():
     turn = 2 * math.sqrt(math.pi / 2 * HALF_TRACK / 1.0)
     driving = (1 / 0.8 + 0.8) + (2 / 0.8 + 0.8) + 2 * math.sqrt(0.5)
     assert reference.duration == pytest.approx(driving + 2 * turn, rel=1e-9)
+
+
+def test_a_turn_just_long_enough_to_cruise_does_so_between_its_ramps():
+    # 3 rad at 2 rad/s peak and 2 rad/s²: 1 s ramps cover 2 rad, so 0.5 s cruises between
+    # them (2.5 s in all), and at half time it has turned half the angle.
+    turn = TurnProfile(start_heading=0.0, angle=3.0, rate=2.0, accel=2.0, duration=2.5)
+    assert turn.heading_at(1.25) == pytest.approx(1.5, rel=1e-15)
+    assert turn.heading_at(1.1) == pytest.approx(1.0 + 2.0 * 0.1, rel=1e-15)
+
+
+def test_the_start_turn_faces_the_first_increment_of_an_arc():
+    arc = Trajectory([Arc((0.0, 1.0), 1.0, -math.pi / 2, math.pi / 2)])
+    path = dda(arc)
+    first = math.atan2(*(path.points[1] - path.points[0])[::-1])
+    assert 0 < first < 0.01  # half an arc step left of the tangent at the start
+    turn = speed_profile(arc, path, GEOMETRY, 0.8, 1.0, start_heading=-0.5).turn
+    assert turn.angle == pytest.approx(first + 0.5, rel=1e-12)
