@@ -337,3 +337,10 @@ def test_the_goal_tolerance_and_the_settle_limits_include_their_bounds():
     assert settle.update(0.3, 1.0, 2.0, 0.0, math.nextafter(-0.05, -1.0)) is None
     assert settle.update(0.4, 1.0, 2.0, 0.0, 0.0) is None
     assert settle.update(0.5, 1.0, 2.0, 0.0, 0.0) == 0.4
+
+
+def test_the_settle_limits_are_keyword_only_the_goal_and_tolerance_by_name_too():
+    with pytest.raises(TypeError):
+        GoalSettle((1.0, 2.0), 0.5, 0.01, 0.05, 0.1)
+    settle = GoalSettle(goal=(1.0, 2.0), tolerance=0.5, speed=0.01, yaw_rate=0.05, hold=0.1)
+    assert settle.inside(1.5, 2.0) and not settle.inside(1.0, 2.6)
