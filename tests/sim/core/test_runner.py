@@ -296,7 +296,8 @@ def test_a_clear_spell_of_the_hold_ends_an_episode_despite_round_off():
 
 def test_episodes_keep_their_first_point_deepest_overlap_and_summed_impulse_in_start_order():
     def seen(obstacle, distance, force):
-        return ObstacleContact(obstacle, (float(obstacle), distance, 0.1), distance, force)
+        # Points ordered against the obstacles, so that only the index can break a tie.
+        return ObstacleContact(obstacle, (-float(obstacle), distance, 0.1), distance, force)
 
     schedule = {
         0: [seen(3, -0.001, 2.0)],
@@ -312,11 +313,11 @@ def test_episodes_keep_their_first_point_deepest_overlap_and_summed_impulse_in_s
     # Obstacles 1 and 6 were clear for the hold by steps 12 and 15; 3, 4 and 5 are still in
     # touch. Ties in start time go by obstacle index.
     expected = [
-        (3, 0.0, (3.0, -0.001, 0.1), 0.004, (2.0 + 1.0 + 4.0) * 0.01),
-        (1, 0.01, (1.0, 0.0005, 0.1), 0.003, 3.0 * 0.01),
-        (6, 0.05, (6.0, 0.0008, 0.1), 0.0, 0.5 * 0.01),
-        (4, 0.2, (4.0, -0.002, 0.1), 0.002, 0.01),
-        (5, 0.2, (5.0, -0.001, 0.1), 0.001, 0.01),
+        (3, 0.0, (-3.0, -0.001, 0.1), 0.004, (2.0 + 1.0 + 4.0) * 0.01),
+        (1, 0.01, (-1.0, 0.0005, 0.1), 0.003, 3.0 * 0.01),
+        (6, 0.05, (-6.0, 0.0008, 0.1), 0.0, 0.5 * 0.01),
+        (4, 0.2, (-4.0, -0.002, 0.1), 0.002, 0.01),
+        (5, 0.2, (-5.0, -0.001, 0.1), 0.001, 0.01),
     ]
     assert [
         (c.obstacle, c.time, c.point, c.peak_penetration, pytest.approx(c.impulse, rel=1e-12))
