@@ -295,6 +295,29 @@ def test_resume_runs_only_jobs_whose_last_line_is_not_an_error(tmp_path):
     assert out.read_text() == before
 
 
+def test_resume_counts_every_status_but_error_as_finished(tmp_path):
+    jobs = make_jobs(generated_worlds(SMALL, 3), ["exact"])
+    statuses = ["timeout", "no_path", ERROR]
+    lines = [{"id": job.id, "status": status} for job, status in zip(jobs, statuses, strict=True)]
+    out = tmp_path / "results.jsonl"
+    out.write_text("".join(json.dumps(line) + "\n" for line in lines))
+
+    report = sweep(jobs, out, workers=1, resume=True, progress=False)
+
+    assert (report.jobs, report.resumed) == (3, 2)
+    assert _ids(out) == [job.id for job in jobs] + [jobs[2].id]  # only the error ran again
+    assert [r["status"] for r in report.records] == ["timeout", "no_path", "arrived"]
+
+
+def test_repair_is_keyword_only(tmp_path):
+    path = tmp_path / "results.jsonl"
+    path.write_text('{"id": "a"}\n{"id": "b"')
+    with pytest.raises(TypeError):
+        read_results(path, True)
+    assert read_results(path=path, repair=True) == [{"id": "a"}]
+    assert path.read_text() == '{"id": "a"}\n'
+
+
 # --- sweeps --------------------------------------------------------------------------------------
 
 
