@@ -197,21 +197,10 @@ def test_feedback_steers_back_towards_the_path():
     assert sum(behind) > sum(on_time)
 
 
-def test_wheel_commands_stay_within_the_limit_and_keep_the_curvature():
-    # A left arc of radius 0.5 m; the robot sits on it, far behind the reference, so the
-    # along-track term asks for far more than the wheels can give.
-    arc = Trajectory([Arc((0.0, 0.5), 0.5, -math.pi / 2, math.pi)])
-    controller = _controller(arc)
-    t = 1.0
-    now = controller.reference.sample(t)
-    later = controller.reference.sample(t + 1 / 240)
-    behind = 0.3  # [rad] along the arc
-    angle = math.atan2(now.y - 0.5, now.x) - behind
-    x, y, heading = 0.5 * math.cos(angle), 0.5 + 0.5 * math.sin(angle), angle + math.pi / 2
-    left, right = controller.wheel_speeds(t, x, y, heading)
-    assert max(abs(left), abs(right)) == pytest.approx(GEOMETRY.max_wheel_speed)
-    # The unclipped command, from the tracking law written out here.
-    gains = Gains()
+def _tracking_law(reference, t: float, pose, gains: Gains) -> tuple[float, float]:
+    """The unclipped speed and yaw rate of the tracking law, written out here."""
+    x, y, heading = pose
+    now, later = reference.sample(t), reference.sample(t + 1 / 240)
     v_ref = (later.arc_length - now.arc_length) * 240
     w_ref = (later.heading - now.heading) * 240
     dx, dy = now.x - x, now.y - y
@@ -220,7 +209,22 @@ def test_wheel_commands_stay_within_the_limit_and_keep_the_curvature():
     e_h = math.remainder(now.heading - heading, 2 * math.pi)
     v = v_ref * math.cos(e_h) + gains.along * e_x
     w = w_ref + v_ref * (gains.lateral * e_y + gains.heading * math.sin(e_h))
-    w += gains.heading_rate * math.sin(e_h)
+    return v, w + gains.heading_rate * math.sin(e_h)
+
+
+def test_wheel_commands_stay_within_the_limit_and_keep_the_curvature():
+    # A left arc of radius 0.5 m; the robot sits on it, far behind the reference, so the
+    # along-track term asks for far more than the wheels can give.
+    arc = Trajectory([Arc((0.0, 0.5), 0.5, -math.pi / 2, math.pi)])
+    controller = _controller(arc)
+    t = 1.0
+    now = controller.reference.sample(t)
+    behind = 0.3  # [rad] along the arc
+    angle = math.atan2(now.y - 0.5, now.x) - behind
+    x, y, heading = 0.5 * math.cos(angle), 0.5 + 0.5 * math.sin(angle), angle + math.pi / 2
+    left, right = controller.wheel_speeds(t, x, y, heading)
+    assert max(abs(left), abs(right)) == pytest.approx(GEOMETRY.max_wheel_speed)
+    v, w = _tracking_law(controller.reference, t, (x, y, heading), Gains())
     peak = max(abs(v - w * HALF_TRACK), abs(v + w * HALF_TRACK))
     assert peak > 1.5 * GEOMETRY.max_wheel_rim_speed
     # Both wheels scaled by one factor: the commanded curvature w / v is kept.
@@ -404,16 +408,10 @@ def test_off_the_reference_the_command_is_the_tracking_law():
     controller = _controller(arc)
     t = 1.5
     now = controller.reference.sample(t)
-    later = controller.reference.sample(t + 1 / 240)
     x, y, heading = now.x - 0.002, now.y + 0.001, now.heading + 0.01
     left, right = controller.wheel_speeds(t, x, y, heading)
-    v_ref = (later.arc_length - now.arc_length) * 240
-    w_ref = (later.heading - now.heading) * 240
-    dx, dy = now.x - x, now.y - y
-    e_x = math.cos(heading) * dx + math.sin(heading) * dy
-    e_y = -math.sin(heading) * dx + math.cos(heading) * dy
-    v = v_ref * math.cos(-0.01) + 8.0 * e_x
-    w = w_ref + v_ref * (150.0 * e_y + 25.0 * math.sin(-0.01)) + 8.0 * math.sin(-0.01)
+    # The default gains spelled out, so that a changed default shows.
+    v, w = _tracking_law(controller.reference, t, (x, y, heading), Gains(8.0, 150.0, 25.0, 8.0))
     assert max(abs(left), abs(right)) < GEOMETRY.max_wheel_speed
     assert left == pytest.approx((v - w * HALF_TRACK) / GEOMETRY.wheel_radius, rel=1e-12)
     assert right == pytest.approx((v + w * HALF_TRACK) / GEOMETRY.wheel_radius, rel=1e-12)
