@@ -296,6 +296,7 @@ def test_a_short_clockwise_turn_is_a_triangle_of_yaw_rate():
     # the turn takes 2 sqrt(2 / 2) = 2 s, each half at constant yaw acceleration.
     turn = TurnProfile(start_heading=1.0, angle=-2.0, rate=3.0, accel=2.0, duration=2.0)
     assert turn.heading_at(-1.0) == 1.0
+    assert turn.heading_at(0.4) == pytest.approx(1.0 - 0.16, rel=1e-15)
     assert turn.heading_at(0.5) == pytest.approx(1.0 - 0.25, rel=1e-15)
     assert turn.heading_at(1.0) == pytest.approx(0.0, abs=1e-15)
     assert turn.heading_at(1.5) == pytest.approx(1.0 - 1.75, rel=1e-15)
@@ -546,26 +547,26 @@ def test_between_increments_of_different_lengths_the_heading_is_interpolated_in_
     assert length[1] == pytest.approx(0.00375) and length[2] == pytest.approx(0.005, rel=1e-3)
 
 
-def test_a_start_turn_across_pi_keeps_one_continuous_heading_into_the_path():
+@pytest.mark.parametrize("side", [1.0, -1.0], ids=["clockwise", "counter-clockwise"])
+def test_a_start_turn_across_pi_keeps_one_continuous_heading_into_the_path(side):
     # Facing -2 rad, the path heads 2.5 rad: the shorter way is 1.78 rad clockwise, through
     # -pi, so the path is driven at 2.5 - 2 pi, where the turn ended, not at 2.5; after its
-    # corner, 1 rad to the left, at 3.5 - 2 pi.
-    end = (math.cos(2.5), math.sin(2.5))
-    corner = Trajectory(
-        [Line((0, 0), end), Line(end, (end[0] + math.cos(3.5), end[1] + math.sin(3.5)))]
-    )
-    reference = reference_for(corner, GEOMETRY, 0.8, 1.0, 0.005, -2.0, stop_and_turn=True)
+    # corner, 1 rad to the left, at 3.5 - 2 pi. Mirrored (side -1), the same through +pi.
+    end = (math.cos(2.5 * side), math.sin(2.5 * side))
+    after = (end[0] + math.cos(3.5 * side), end[1] + math.sin(3.5 * side))
+    corner = Trajectory([Line((0, 0), end), Line(end, after)])
+    reference = reference_for(corner, GEOMETRY, 0.8, 1.0, 0.005, -2.0 * side, stop_and_turn=True)
     turn = reference.pieces[0].profile.turn
-    assert turn.angle == pytest.approx(4.5 - 2 * math.pi, rel=1e-12)
+    assert turn.angle == pytest.approx((4.5 - 2 * math.pi) * side, rel=1e-12)
     for t in (0.0, 0.5 * turn.duration):
         assert reference.sample(t).heading == turn.heading_at(t)
     for t in (turn.duration, turn.duration + 0.5):
-        assert reference.sample(t).heading == pytest.approx(2.5 - 2 * math.pi, abs=1e-9)
+        heading = reference.sample(t).heading
+        assert heading == pytest.approx((2.5 - 2 * math.pi) * side, abs=1e-9)
     corner_turn = reference.pieces[1].profile.turn
-    assert corner_turn.angle == pytest.approx(1.0, rel=1e-9)
-    assert reference.sample(reference.duration).heading == pytest.approx(
-        3.5 - 2 * math.pi, abs=1e-9
-    )
+    assert corner_turn.angle == pytest.approx(side, rel=1e-9)
+    heading = reference.sample(reference.duration).heading
+    assert heading == pytest.approx((3.5 - 2 * math.pi) * side, abs=1e-9)
 
 
 def test_corners_are_driven_through_unless_stop_and_turn_is_asked_for():
@@ -575,7 +576,7 @@ def test_corners_are_driven_through_unless_stop_and_turn_is_asked_for():
     assert isinstance(stopping, StopAndTurnReference)
 
 
-def test_the_start_heading_and_headroom_are_keyword_only_the_rest_by_name_too():
+def test_the_start_heading_headroom_and_stop_and_turn_are_keyword_only():
     line = Trajectory([Line((0, 0), (1, 0))])
     with pytest.raises(TypeError):
         speed_profile(line, dda(line), GEOMETRY, 0.8, 1.0, 0.0)
@@ -583,6 +584,8 @@ def test_the_start_heading_and_headroom_are_keyword_only_the_rest_by_name_too():
         trajectory=line, path=dda(line), geometry=GEOMETRY, speed=0.8, accel=1.0
     )
     assert by_name.ideal_time == pytest.approx(1 / 0.8 + 0.8, rel=1e-9)
+    with pytest.raises(TypeError):
+        reference_for(line, GEOMETRY, 0.8, 1.0, 0.005, 0.0, True)
 
 
 def test_a_path_of_one_increment_takes_a_finite_time():
