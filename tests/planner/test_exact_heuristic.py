@@ -32,7 +32,9 @@ def giant_among_small(count: int, seed: int) -> tuple[Disk, ...]:
     rng = np.random.default_rng(seed)
     small = [
         Disk((float(x), float(y)), float(r))
-        for x, y, r in zip(*rng.uniform(-12, 12, size=(2, count)), rng.uniform(0.05, 0.2, count))
+        for x, y, r in zip(
+            *rng.uniform(-12, 12, size=(2, count)), rng.uniform(0.05, 0.2, count), strict=True
+        )
         if math.hypot(x, y) > 8.4
     ]
     return (Disk((0.0, 0.0), 8.0), *small)
