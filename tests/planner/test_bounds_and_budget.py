@@ -151,8 +151,8 @@ def test_a_time_limit_is_a_hard_bound(method):
     limit = 0.05
     full = plan(tangle(), method)
     result = plan(tangle(), method, time_limit=limit)
-    if full.plan_time <= limit:
-        pytest.skip("this machine plans the tangle within the limit")
+    # The tangle takes every method several times the limit, or the test proves nothing.
+    assert full.plan_time > 2 * limit
     assert result.cut == f"time_limit {limit:g} s reached"
     assert result.plan_time <= 1.1 * limit
     if result.found:
