@@ -2,6 +2,7 @@
 method (time_limit, max_nodes, and the plan's `cut`), and `check_trajectory` on analytic
 cases."""
 
+import gc
 import math
 
 import numpy as np
@@ -150,13 +151,18 @@ def test_a_search_that_completes_is_not_cut(method):
 def test_a_time_limit_is_a_hard_bound(method):
     limit = 0.05
     full = plan(tangle(), method)
+    full_time, full_length = full.plan_time, full.length
+    # The full tree of tangent-graph holds millions of paths: collect it now, or the
+    # collector's pause falls inside the timed plan, which cannot help that.
+    del full
+    gc.collect()
     result = plan(tangle(), method, time_limit=limit)
     # The tangle takes every method several times the limit, or the test proves nothing.
-    assert full.plan_time > 2 * limit
+    assert full_time > 2 * limit
     assert result.cut == f"time_limit {limit:g} s reached"
     assert result.plan_time <= 1.1 * limit
     if result.found:
-        assert result.length >= full.length - 1e-9
+        assert result.length >= full_length - 1e-9
 
 
 @pytest.mark.parametrize("value", [0, -1.0, math.nan, "1"])
