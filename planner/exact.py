@@ -3,14 +3,15 @@
 The graph's nodes are tangent points with a direction of travel around their circle, so every
 path in it is G1 by construction. Its edges (an arc along a circle, then a tangent line) are
 never built in full: that would be O(n²) tangents each checked against n disks. Instead A*
-with the Euclidean distance to the goal (consistent, so the result is still optimal) expands
-only promising nodes, and the collision check of a tangent is deferred until its far end is
-popped. All edges into a node share that node's tangent line, so one failed check removes the
-node for good and laziness costs no optimality.
+expands only promising nodes, and the collision check of a tangent is deferred until its far
+end is popped. All edges into a node share that node's tangent line, so one failed check
+removes the node for good and laziness costs no optimality. The heuristic is the distance to
+the goal, around any disk much larger than the rest (`_Search._to_goal`): consistent, so the
+result is still optimal.
 
-A node's tangents are only generated toward disks it could see: the nearest disks shadow
-every direction a tangent can leave in beyond some distance (`_sight`), and no tangent
-longer than that can be free. In a dense world this keeps each expansion local.
+In worlds of many disks, a node's tangents are only generated toward disks it could see: the
+nearest disks shadow every direction a tangent can leave in beyond some distance (`_sight`),
+and no tangent longer than that can be free. In a dense world this keeps each expansion local.
 """
 
 from __future__ import annotations
