@@ -12,8 +12,10 @@ from planner.geometry import (
     Disk,
     arc_min_distances,
     covered_arcs,
+    distances_around_disk,
     segment_distances,
     segment_entry,
+    segments_enter_disks,
     tangent_segment,
 )
 from planner.obstacles import ObstacleField
@@ -116,3 +118,54 @@ def test_segment_entry_of_a_small_disk_on_a_long_line_is_exact(radius):
     assert entry[0] == pytest.approx((2.0 - radius) / 4.0, abs=1e-15)
     off_line = segment_entry((0.0, 0.0), (4.0, 0.0), [(2.0, 1.01 * radius)], [radius])
     assert off_line[0] == np.inf
+
+
+def test_covered_arcs_of_a_concentric_disk_are_all_or_nothing():
+    _, half = covered_arcs((1.0, 2.0), 1.0, [[1.0, 2.0], [1.0, 2.0]], [2.0, 0.5], tol=0.0)
+    assert half.tolist() == [math.pi, -1.0]
+
+
+def test_segments_enter_disks_at_their_reach_and_not_on_it():
+    # The segment (0, 0)-(4, 0) against disks given by centre and squared reach: one it
+    # crosses, one it touches (not entered: strictly closer counts), one beyond its end,
+    # one round its start.
+    start, end = np.zeros(4), np.array([4.0, 4.0, 4.0, 4.0])
+    cx = np.array([[2.0], [2.0], [5.0], [-0.5]])
+    cy = np.array([[0.5], [0.6], [0.0], [0.0]])
+    reach2 = np.array([[0.36], [0.36], [0.81], [0.36]])
+    entered = segments_enter_disks(start, np.zeros(4), end, np.zeros(4), cx, cy, reach2)
+    assert entered.tolist() == [True, False, False, True]
+    # A segment of length zero is its point.
+    x, y = np.array([1.0]), np.array([0.0])
+    near, far = ([[1.3]], [[0.0]], [[0.1]]), ([[1.4]], [[0.0]], [[0.1]])
+    assert segments_enter_disks(x, y, x, y, *near).tolist() == [True]
+    assert segments_enter_disks(x, y, x, y, *far).tolist() == [False]
+
+
+def test_tangents_from_a_point_on_the_circle_and_between_touching_circles():
+    # From a point on the circle the one tangent is the point itself, on either side.
+    for side in (1, -1):
+        _, p2, ok = tangent_segment((1.0, 0.0), 0.0, 1, (0.0, 0.0), 1.0, side)
+        assert bool(ok) and p2.tolist() == pytest.approx([1.0, 0.0], abs=1e-12)
+    # Coincident centres have none; touching circles have no inner tangent, only outer.
+    assert not tangent_segment((0, 0), 1.0, 1, (0, 0), 2.0, 1)[2]
+    assert not tangent_segment((0, 0), 1.0, 1, (2, 0), 1.0, -1)[2]
+    assert tangent_segment((0, 0), 1.0, 1, (2, 0), 1.0, 1)[2]
+    assert tangent_segment((0, 0), 1.0, 1, (2.001, 0), 1.0, -1)[2]
+
+
+def test_the_way_around_a_disk_is_the_straight_line_where_that_misses_it():
+    points = np.array([[-2.0, 3.0], [0.5, 0.0], [-2.0, 0.0]])
+    goal = (2.0, 0.5)
+    around = distances_around_disk(points, goal, (0.0, 0.0), 1.0)
+    # Clear of the disk (the line passes 1.48 from its centre); inside it; and the closed
+    # form round it from (-2, 0), whose straight line passes 0.25 from the centre.
+    assert around[0] == pytest.approx(math.hypot(4.0, 2.5), abs=1e-15)
+    assert around[1] == pytest.approx(math.hypot(1.5, 0.5), abs=1e-15)
+    d_goal = math.hypot(*goal)
+    between = math.pi - math.atan2(goal[1], goal[0])
+    arc = between - math.acos(1 / 2) - math.acos(1 / d_goal)
+    assert around[2] == pytest.approx(math.sqrt(3) + math.sqrt(d_goal**2 - 1) + arc, rel=1e-12)
+    # A goal inside the disk leaves only the straight line.
+    inside = distances_around_disk(points, (0.2, 0.0), (0.0, 0.0), 1.0)
+    assert inside == pytest.approx(np.hypot(*(points - (0.2, 0.0)).T), abs=1e-15)
