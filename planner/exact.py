@@ -190,13 +190,6 @@ class _Nearest:
     complete: bool
 
 
-def _local_disks(field: ObstacleField, idx: np.ndarray):
-    """The disks `idx` as the tables `segments_enter_disks` takes: x, y and squared reach."""
-    centers = field.disks.centers[idx]
-    reach = np.maximum(field.disks.radii[idx] - field.tol, 0.0)
-    return centers[..., 0], centers[..., 1], reach * reach
-
-
 class _Search:
     def __init__(self, field: ObstacleField, budget: Budget) -> None:
         self.field = field
@@ -228,10 +221,16 @@ class _Search:
             k = min(LOCAL_DISKS, n)
             _, idx = self.kdtree.query(centers, k=k)
             # Each circle's nearest disks, as coordinates and squared reaches.
-            self.local_disks = _local_disks(field, np.asarray(idx).reshape(n + 1, k))
+            self.local_disks = self._local_disks(np.asarray(idx).reshape(n + 1, k))
         self.alive = np.flatnonzero(field.alive)
         self.largest_radius = float(field.disks.radii.max(initial=0.0))
         self.large = _large_disks(field)
+
+    def _local_disks(self, idx: np.ndarray):
+        """The disks `idx` as the tables `segments_enter_disks` takes: x, y and squared
+        reach (the radius shrunk by the tolerance)."""
+        centers = self.field.disks.centers[idx]
+        return centers[..., 0], centers[..., 1], self.shrunk[idx] ** 2
 
     def _to_goal(self, points) -> np.ndarray:
         """A lower bound on the length [m] of the way from each of `points` to the goal, the
@@ -360,7 +359,7 @@ class _Search:
             near_origin = tuple(table[origin] for table in self.local_disks)
         else:
             _, idx = self.kdtree.query(c1, k=min(LOCAL_DISKS, self.n))
-            near_origin = _local_disks(self.field, np.atleast_1d(idx))
+            near_origin = self._local_disks(np.atleast_1d(idx))
         near_end = (table[circles] for table in self.local_disks)
         local = (
             np.concatenate([np.broadcast_to(mine, (len(circles), len(mine))), theirs], axis=1)
