@@ -118,10 +118,11 @@ def test_bad_bounds_and_endpoints_outside_them_are_refused_naming_the_field(kwar
     assert caught.value.field == field
 
 
-def tangle() -> Problem:
-    """Rings of touching disks around the goal with one gap each: a deep search."""
+def tangle(outer: float = 6.0) -> Problem:
+    """Rings of touching disks out to `outer` m around the goal, with one gap each: a deep
+    search."""
     disks = []
-    for k, ring_radius in enumerate(np.arange(1.0, 6.0, 0.5)):
+    for k, ring_radius in enumerate(np.arange(1.0, outer, 0.5)):
         count = int(2 * math.pi * ring_radius / 0.3)
         for i in range(count):
             angle = 2 * math.pi * i / count + k
@@ -129,7 +130,7 @@ def tangle() -> Problem:
                 disks.append(
                     Disk((ring_radius * math.cos(angle), ring_radius * math.sin(angle)), 0.1)
                 )
-    return Problem((7.0, 0.0), (0.0, 0.0), tuple(disks), 0.05)
+    return Problem((outer + 1.0, 0.0), (0.0, 0.0), tuple(disks), 0.05)
 
 
 @pytest.mark.parametrize("method", METHODS)
@@ -150,13 +151,15 @@ def test_a_search_that_completes_is_not_cut(method):
 @pytest.mark.parametrize("method", METHODS)
 def test_a_time_limit_is_a_hard_bound(method):
     limit = 0.05
-    full = plan(tangle(), method)
+    # exact solves the default tangle in about 0.1 s on a fast machine: give it more rings.
+    world = tangle(12.0 if method == "exact" else 6.0)
+    full = plan(world, method)
     full_time, full_length = full.plan_time, full.length
     # The full tree of tangent-graph holds millions of paths: collect it now, or the
     # collector's pause falls inside the timed plan, which cannot help that.
     del full
     gc.collect()
-    result = plan(tangle(), method, time_limit=limit)
+    result = plan(world, method, time_limit=limit)
     # The tangle takes every method several times the limit, or the test proves nothing.
     assert full_time > 2 * limit
     assert result.cut == f"time_limit {limit:g} s reached"
