@@ -12,6 +12,7 @@ import multiprocessing
 import os
 import signal
 import sys
+import threading
 import uuid
 from collections import Counter, deque
 from collections.abc import Callable, Iterable, Sequence
@@ -300,15 +301,31 @@ def _start_worker() -> None:
 def _held():
     """Hold the stop signals back while the body runs; one that came is acted on after it.
 
-    A pool spawns its workers inside `submit`, and a spawned process starts with the mask of
-    its parent: the worker thus cannot be interrupted while it imports, before
-    `_start_worker` makes it ignore those signals.
+    A pool spawns its workers inside `submit`, and a spawned process starts with the signal
+    mask of the thread that spawned it: blocked here, a worker cannot be interrupted while it
+    imports, before `_start_worker` makes it ignore those signals. The mask alone does not
+    hold this process back, though: another thread (numpy's BLAS threads) may take the signal,
+    and Python then runs its handler in the main thread all the same, in the middle of a
+    spawn, leaving a worker to read its start-up data from a closed pipe. So the handlers only
+    note the signal until the body ends.
     """
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+    caught: list[int] = []
+    previous_handlers = {}
+    if threading.current_thread() is threading.main_thread():
+        previous_handlers = {
+            signum: signal.signal(signum, lambda signum, frame: caught.append(signum))
+            for signum in _STOP_SIGNALS
+        }
+    previous_mask = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous_mask)
+        for signum, handler in previous_handlers.items():
+            # None: a handler set outside Python, which cannot be put back.
+            signal.signal(signum, signal.SIG_DFL if handler is None else handler)
+        if caught:
+            signal.raise_signal(caught[0])
 
 
 def _kill_workers(pool: concurrent.futures.ProcessPoolExecutor) -> None:

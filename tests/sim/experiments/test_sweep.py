@@ -9,6 +9,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -37,6 +38,7 @@ from sim.experiments.sweep import (
     summary_table,
     sweep,
 )
+from sim.experiments.sweep import _held as held_while_spawning
 from tests import ROOT
 
 # Small, quick worlds: a few disks and a goal about a metre away (a run takes ~0.1 s).
@@ -594,6 +596,27 @@ def test_a_stop_signal_ends_a_sweep_with_a_busy_worker_and_keeps_its_lines(
     ids = _ids(out)
     assert 2 <= len(ids) <= 6 and not any(i.endswith("slow.toml#exact") for i in ids)
     assert {r["status"] for r in read_results(out)} == {"arrived"}
+
+
+def test_a_stop_signal_another_thread_takes_waits_for_the_spawn_to_end():
+    # numpy's BLAS threads do not block the signals, and Python runs the handler of a signal
+    # any thread takes in the main thread: interrupted in the middle of a spawn, a worker is
+    # left reading its start-up data from a closed pipe, and prints a traceback.
+    waiting, release = threading.Event(), threading.Event()
+    other = threading.Thread(target=lambda: (waiting.set(), release.wait()))
+    other.start()
+    waiting.wait()
+    body = []
+    try:
+        with pytest.raises(KeyboardInterrupt), held_while_spawning():
+            signal.pthread_kill(other.ident, signal.SIGINT)
+            time.sleep(0.1)  # Python acts on a signal between bytecodes, several times here
+            body.append("ran to its end")
+    finally:
+        release.set()
+        other.join()
+    assert body == ["ran to its end"]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
 def test_ctrl_c_while_the_workers_start_ends_the_sweep_without_a_traceback(tmp_path):
