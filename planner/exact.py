@@ -11,7 +11,9 @@ result is still optimal.
 
 In worlds of many disks, a node's tangents are only generated toward disks it could see: the
 nearest disks shadow every direction a tangent can leave in beyond some distance (`_sight`),
-and no tangent longer than that can be free. In a dense world this keeps each expansion local.
+and no tangent longer than that can be free. Of the circles in sight, those hidden behind the
+nearest disks are left out too: every tangent toward them would enter a nearer disk first
+(`_hidden`). In a dense world this keeps each expansion local.
 """
 
 from __future__ import annotations
@@ -84,6 +86,9 @@ LOCAL_DISKS = 8
 #: many further ones shadow the directions those leave open.
 SHADOW_DISKS = 160
 FAR_SHADOW_DISKS = 1280
+
+#: How many k-d queries of `_Search._nearest` are kept for reuse, at most.
+NEAREST_KEPT = 4096
 
 #: In worlds of fewer disks than this, a fan to every disk costs less than finding which
 #: ones are in sight.
@@ -163,6 +168,65 @@ def _in_gaps(phi, width, gaps) -> np.ndarray:
     return (gap_in_range | range_in_gap).any(axis=1)
 
 
+#: How many of the nearest disks decide which circles are hidden from a fan (`_hidden`).
+HIDING_DISKS = 32
+#: Shadows are narrowed, and cones of departure widened, by this angle [rad] before a circle
+#: is judged hidden: far more than the round-off of the angles, so that only circles surely
+#: hidden are left out.
+HIDDEN_SLACK = 1e-9
+
+
+def _nearest_cover(begin, width, dist):
+    """The lower envelope of the shadows (`begin`, `width`) [rad] of disks at centre
+    distances `dist` (ascending): the directions split into cells at the shadows' ends, as
+    the cells' first directions (ascending, from 0) and, per cell, the distance of the
+    nearest disk whose shadow covers it (inf for none).
+
+    Each shadow is narrowed by `HIDDEN_SLACK` at both ends first: a direction on the edge
+    of two cells then lies inside every shadow that covers either of them.
+    """
+    keep = width > 2.0 * HIDDEN_SLACK
+    if not keep.any():
+        return np.zeros(1), np.full(1, np.inf)
+    first = (begin[keep] + HIDDEN_SLACK) % TAU
+    last = (first + (width[keep] - 2.0 * HIDDEN_SLACK)) % TAU
+    starts = np.unique(np.concatenate([[0.0], first, last]))
+    count = len(starts)
+    # A shadow is narrower than a half turn, so it never covers every cell.
+    lo = np.searchsorted(starts, first)
+    span = (np.searchsorted(starts, last) - lo) % count
+    inside = (np.arange(count)[:, None] - lo) % count < span
+    cover = np.where(inside.any(axis=1), dist[keep][inside.argmax(axis=1)], np.inf)
+    return starts, cover
+
+
+def _hidden(cells, phi, half_width, reach) -> np.ndarray:
+    """Which targets are hidden behind the disks of `cells` (from `_nearest_cover`): every
+    direction a tangent toward the target can leave in (``phi ± half_width`` [rad]) enters
+    a disk nearer than the target's `reach`, the least length such a tangent can have."""
+    starts, cover = cells
+    count = len(starts)
+    twice = np.concatenate([starts, starts + TAU])
+    lo = (phi - half_width - HIDDEN_SLACK) % TAU
+    hi = lo + 2.0 * (half_width + HIDDEN_SLACK)
+    first = np.searchsorted(twice, lo, side="right") - 1
+    last = np.searchsorted(twice, hi, side="right") - 1
+    # The largest cover over cells first..last, for every target at once.
+    padded = np.concatenate([cover, cover, [np.inf]])
+    bounds = np.column_stack([first, np.minimum(last + 1, 2 * count)]).reshape(-1)
+    farthest = np.maximum.reduceat(padded, bounds)[::2]
+    return farthest < reach
+
+
+def _cone_half_widths(reach, distance) -> np.ndarray:
+    """How far [rad] from the direction of a circle's centre, at `distance`, a tangent from
+    a circle toward it can leave, for the sum of both radii `reach`: asin(reach /
+    distance), a half turn's half where the circles touch or nearly do (there asin's
+    round-off grows without bound)."""
+    ratio = np.clip(reach / np.maximum(distance, 1e-300), 0.0, 1.0)
+    return np.where(ratio > 1.0 - 1e-6, 0.5 * math.pi, np.arcsin(ratio))
+
+
 #: Disks this many times larger than the median are planned around in the heuristic too.
 LARGE_DISK_RATIO = 8.0
 #: At most this many of them, the largest.
@@ -211,6 +275,7 @@ class _Search:
         self.fan_index: dict[tuple[int, int], int] = {}
         self.expanded = 0
         self.verified = 0
+        self.nearest_kept: dict[tuple[int, int], _Nearest] = {}
         self.shrunk = np.maximum(field.disks.radii - field.tol, 0.0)
         # Circle -1 is the goal: a circle of radius 0 in the last row of these tables.
         centers = np.vstack([field.disks.centers, self.goal])
@@ -268,22 +333,36 @@ class _Search:
         return bool(fan.circles[row] < 0)
 
     def _nearest(self, center, origin: int, count: int) -> _Nearest:
-        """The `count` disks nearest `center`, other than `origin`."""
+        """The `count` disks nearest `center`, other than `origin`.
+
+        Each is kept for the fan of the circle's other side, its only other use, and handed
+        out once (the oldest are dropped beyond `NEAREST_KEPT`)."""
+        kept = self.nearest_kept.pop((origin, count), None)
+        if kept is not None:
+            return kept
         dist, idx = self.kdtree.query(center, k=min(count + 1, self.n))
         keep = np.atleast_1d(idx) != origin
-        return _Nearest(np.atleast_1d(dist)[keep], np.atleast_1d(idx)[keep], count + 1 >= self.n)
+        nearest = _Nearest(np.atleast_1d(dist)[keep], np.atleast_1d(idx)[keep], count + 1 >= self.n)
+        if len(self.nearest_kept) >= NEAREST_KEPT:
+            del self.nearest_kept[next(iter(self.nearest_kept))]
+        self.nearest_kept[(origin, count)] = nearest
+        return nearest
 
-    def _sight(self, center, radius: float, side: int, blocked, nearest: _Nearest, prefixes):
-        """How long a free tangent leaving (`center`, `radius`) on `side` can be, at most,
-        judged from the `nearest` disks: the distance within which they shadow every
-        direction (a ray enters a disk no further than its centre's distance), and the
-        directions they leave open (empty when none). The first of the counts of nearest
-        disks that `prefixes` guesses from their shadows (ascending) that shadows every
-        direction gives the distance."""
-        dist, idx = nearest.dist, nearest.idx
-        begin, width = _shadows(
-            center, radius, side, self.field.disks.centers[idx], self.shrunk[idx]
-        )
+    def _shadows_of(self, center, radius: float, side: int, nearest: _Nearest):
+        """The shadows of the `nearest` disks for tangents leaving (`center`, `radius`) on
+        `side`, as `_shadows` gives them."""
+        idx = nearest.idx
+        return _shadows(center, radius, side, self.field.disks.centers[idx], self.shrunk[idx])
+
+    def _sight(self, shadows, blocked, nearest: _Nearest, prefixes):
+        """How long a free tangent can be, at most, judged from the `nearest` disks and
+        their `shadows`: the distance within which they shadow every direction (a ray
+        enters a disk no further than its centre's distance), and the directions they leave
+        open (empty when none). The first of the counts of nearest disks that `prefixes`
+        guesses from their shadows (ascending) that shadows every direction gives the
+        distance."""
+        dist = nearest.dist
+        begin, width = shadows
         for count in (c for c in prefixes(begin, width) if c < len(begin)):
             gaps = _open_directions(
                 np.concatenate([begin[:count], blocked[0]]),
@@ -309,32 +388,64 @@ class _Search:
 
     def _targets(self, center, radius: float, side: int, origin: int):
         """The live circles a tangent from here could reach free (each to be taken on both
-        sides), and whether the goal could be: those within sight, and beyond it those in
-        a direction no near disk shadows, up to where further disks shadow those too."""
+        sides), and whether the goal could be: in large worlds those within sight, and
+        beyond it those in a direction no near disk shadows, up to where further disks
+        shadow those too; of those, every one not hidden behind the nearest disks."""
         if self.n <= SIGHT_FROM_DISKS:
             return self.alive, True
+        nearest = self._nearest(center, origin, SHADOW_DISKS)
+        shadows = self._shadows_of(center, radius, side, nearest)
+        targets, goal_seen = self._in_sight(center, radius, side, origin, nearest, shadows)
+        count = min(HIDING_DISKS, len(nearest.dist))
+        cells = _nearest_cover(shadows[0][:count], shadows[1][:count], nearest.dist[:count])
+        rel = self.field.disks.centers[targets] - center
+        d = np.hypot(rel[:, 0], rel[:, 1])
+        hidden = _hidden(
+            cells,
+            np.arctan2(rel[:, 1], rel[:, 0]),
+            _cone_half_widths(radius + self.field.disks.radii[targets], d),
+            d - radius - self.field.disks.radii[targets] - self.field.tol,
+        )
+        if goal_seen:
+            goal_rel = self.goal - center
+            goal_distance = np.array([math.hypot(*goal_rel)])
+            goal_seen = not _hidden(
+                cells,
+                np.array([math.atan2(goal_rel[1], goal_rel[0])]),
+                _cone_half_widths(np.array([radius]), goal_distance),
+                goal_distance - radius - self.field.tol,
+            )[0]
+        return targets[~hidden], goal_seen
+
+    def _in_sight(self, center, radius: float, side: int, origin: int, nearest, shadows):
+        """The live circles within sight of a fan, and beyond it those in a direction the
+        `nearest` disks do not shadow, up to where further disks shadow those too; and
+        whether the goal is among them."""
         # A tangent leaving from a blocked point of the circle is never taken.
         blocked = self.field.blocked_arcs(origin) if origin >= 0 else (np.empty(0),) * 2
         blocked = (blocked[0] + side * 0.5 * math.pi, blocked[1])
-        nearest = self._nearest(center, origin, SHADOW_DISKS)
         sight, gaps = self._sight(
-            center, radius, side, blocked, nearest, lambda b, w: [_covering_count(b, w, blocked)]
+            shadows, blocked, nearest, lambda b, w: [_covering_count(b, w, blocked)]
         )
         goal_rel = self.goal - center
         goal_distance = math.hypot(*goal_rel)
         if not len(gaps[0]):
             return self._within(center, sight + radius, nearest), goal_distance <= sight + radius
         far_sight, far_gaps = math.inf, gaps
+        far = nearest
         if not nearest.complete:
-            nearest = self._nearest(center, origin, FAR_SHADOW_DISKS)
+            far = self._nearest(center, origin, FAR_SHADOW_DISKS)
             far_sight, far_gaps = self._sight(
-                center, radius, side, blocked, nearest, lambda b, w: [len(b) // 4, len(b) // 2]
+                self._shadows_of(center, radius, side, far),
+                blocked,
+                far,
+                lambda b, w: [len(b) // 4, len(b) // 2],
             )
-        near = self._within(center, sight + radius, nearest)
+        near = self._within(center, sight + radius, far)
         if len(far_gaps[0]):
             far_sight, candidates = math.inf, self.alive
         else:
-            candidates = self._within(center, far_sight + radius, nearest)
+            candidates = self._within(center, far_sight + radius, far)
         # Beyond the sight, a tangent toward circle j leaves within asin((r + r_j) / d_j)
         # of the direction of its centre.
         rel = self.field.disks.centers[candidates] - center
@@ -342,14 +453,14 @@ class _Search:
         width = np.arcsin(
             np.clip((radius + self.field.disks.radii[candidates]) / np.maximum(d, 1e-300), 0, 1)
         )
-        far = candidates[_in_gaps(np.arctan2(rel[:, 1], rel[:, 0]), width, gaps)]
+        beyond = candidates[_in_gaps(np.arctan2(rel[:, 1], rel[:, 0]), width, gaps)]
         goal_width = math.asin(min(radius / max(goal_distance, 1e-300), 1.0))
         goal_angle = np.array([math.atan2(goal_rel[1], goal_rel[0])])
         goal_seen = goal_distance <= sight + radius or (
             goal_distance <= far_sight + radius
             and bool(_in_gaps(goal_angle, np.array([goal_width]), gaps)[0])
         )
-        return np.union1d(near, far), goal_seen
+        return np.union1d(near, beyond), goal_seen
 
     def _locally_clear(self, origin: int, c1, starts, ends, circles) -> np.ndarray:
         """False for tangents that enter one of the disks nearest either end."""
@@ -491,8 +602,8 @@ class _Search:
             circle, side, angle = self._arrival(parent)
             segments.append(self.field.arc(circle, angle, side * sweep))
         fan, row = self._node(node)
-        start, end = fan.starts[row], fan.ends[row]
-        if math.dist(start, end) > 0:
+        start, end = fan.starts[row].tolist(), fan.ends[row].tolist()
+        if start != end:
             segments.append(Line(start, end))
         return segments
 
@@ -513,7 +624,7 @@ class _Search:
         for node in verified:
             fan, row = self._node(node)
             kind = "goal" if fan.circles[row] < 0 else "tangent"
-            graph.add_node(node, pos=tuple(fan.ends[row]), kind=kind)
+            graph.add_node(node, pos=tuple(fan.ends[row].tolist()), kind=kind)
         for node in verified:
             segments = tuple(self._edge_segments(node))
             length = sum(s.length for s in segments)

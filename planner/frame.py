@@ -49,8 +49,11 @@ class Frame:
         return np.asarray(points, dtype=float) * self.scale + self.origin
 
     def _point(self, p) -> tuple[float, float]:
-        x, y = self.to_world(p)
-        return (float(x), float(y))
+        # In plain floats: the same arithmetic as `to_world`, without numpy's cost per call.
+        return (
+            float(p[0]) * self.scale + self.origin[0],
+            float(p[1]) * self.scale + self.origin[1],
+        )
 
     def segment_to_world(self, segment: Segment) -> Segment:
         if isinstance(segment, Line):

@@ -394,7 +394,7 @@ class ObstacleField:
         return np.where(sweep > TAU - 1e-9, 0.0, sweep)
 
     def arc(self, i: int, start_angle: float, signed_sweep: float) -> Arc:
-        return Arc(tuple(self.disks.centers[i]), self.radius(i), start_angle, signed_sweep)
+        return Arc(self.disks.centers[i].tolist(), self.radius(i), start_angle, signed_sweep)
 
     # ---- segment and arc queries --------------------------------------------------------
 

@@ -151,16 +151,19 @@ def test_a_search_that_completes_is_not_cut(method):
 @pytest.mark.parametrize("method", METHODS)
 def test_a_time_limit_is_a_hard_bound(method):
     limit = 0.05
-    # exact solves the default tangle in about 0.1 s on a fast machine: give it more rings.
-    world = tangle(12.0 if method == "exact" else 6.0)
-    full = plan(world, method)
+    # More rings until the full search takes several times the limit on this machine, or
+    # the test proves nothing (tangent-graph takes seconds on the first).
+    for outer in (6.0, 9.0, 12.0, 15.0):
+        world = tangle(outer)
+        full = plan(world, method)
+        if full.plan_time > 5 * limit:
+            break
     full_time, full_length = full.plan_time, full.length
     # The full tree of tangent-graph holds millions of paths: collect it now, or the
     # collector's pause falls inside the timed plan, which cannot help that.
     del full
     gc.collect()
     result = plan(world, method, time_limit=limit)
-    # The tangle takes every method several times the limit, or the test proves nothing.
     assert full_time > 2 * limit
     assert result.cut == f"time_limit {limit:g} s reached"
     assert result.plan_time <= 1.1 * limit

@@ -8,6 +8,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 from planner import Disk, Problem, exact, plan
+from planner.budget import Budget
+from planner.geometry import tangent_normals
+from planner.obstacles import ObstacleField
 from tests.strategies import problems
 
 
@@ -35,20 +38,75 @@ def test_sight_pruning_never_changes_the_shortest_path(problem):
             assert pruned.length == pytest.approx(full.length, rel=1e-12)
 
 
+def jittered_lattice(side: int, radii: tuple[float, float], seed: int) -> Problem:
+    """A `side` x `side` lattice of disks 1 m apart, jittered, of radii in `radii`: they
+    touch and overlap, with gaps between some; the start and goal lie on either side."""
+    rng = np.random.default_rng(seed)
+    disks = tuple(
+        Disk((x + rng.uniform(-0.1, 0.1), y + rng.uniform(-0.1, 0.1)), rng.uniform(*radii))
+        for x in range(side)
+        for y in range(side)
+    )
+    middle = (side - 1) / 2
+    return Problem((-2, middle), (side + 1, middle), disks, inflation=0.05)
+
+
 @pytest.mark.parametrize(("shadow_disks", "far_shadow_disks"), [(4, 16), (20, 60), (160, 1280)])
 def test_sight_pruning_keeps_the_way_through_a_dense_field(shadow_disks, far_shadow_disks):
-    # A jittered lattice of touching and overlapping disks with gaps between some.
-    rng = np.random.default_rng(7)
-    disks = tuple(
-        Disk((x + rng.uniform(-0.1, 0.1), y + rng.uniform(-0.1, 0.1)), rng.uniform(0.3, 0.5))
-        for x in range(12)
-        for y in range(12)
-    )
-    problem = Problem((-2, 5.5), (13, 5.5), disks, inflation=0.05)
+    problem = jittered_lattice(12, (0.3, 0.5), seed=7)
     pruned, full = plans_with_and_without_sight(problem, shadow_disks, far_shadow_disks)
     assert full.found and pruned.found
     assert pruned.length == pytest.approx(full.length, rel=1e-12)
     assert pruned.tree.counts()["nodes"] <= full.tree.counts()["nodes"]
+
+
+def hidden_tangents(problem: Problem) -> tuple[int, list[str]]:
+    """How many circles (and the goal) the nearest disks hide from some fan of the
+    large-world search, and the tangents toward them that are free all the same."""
+    field = ObstacleField(problem)
+    search = exact._Search(field, Budget.of(exact.Options()))
+    hidden, free = 0, []
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(exact, "SIGHT_FROM_DISKS", 0)
+        origins = [(-1, 1)] + [(i, side) for i in search.alive.tolist() for side in (1, -1)]
+        for origin, side in origins:
+            if origin < 0:
+                center, radius = field.start, 0.0
+            else:
+                center, radius = field.center(origin), field.radius(origin)
+            patch.setattr(exact, "HIDING_DISKS", 0)
+            every, goal_every = search._targets(center, radius, side, origin)
+            patch.setattr(exact, "HIDING_DISKS", 32)
+            shown, goal_shown = search._targets(center, radius, side, origin)
+            assert set(shown.tolist()) <= set(every.tolist())
+            gone = [j for j in set(every.tolist()) - set(shown.tolist()) if j != origin]
+            targets = [(field.center(j), field.radius(j), s) for j in gone for s in (1, -1)]
+            if goal_every and not goal_shown:
+                targets.append((field.goal, 0.0, 1))
+            hidden += len(gone) + (goal_every and not goal_shown)
+            for target, target_radius, target_side in targets:
+                nx, ny, ok = tangent_normals(
+                    center, radius, side, target, target_radius, target_side, field.tol
+                )
+                start = center - side * radius * np.array([nx, ny])
+                end = np.asarray(target) - target_side * target_radius * np.array([nx, ny])
+                if ok and field.segment_clear(start, end):
+                    free.append(f"{origin}/{side} -> {target} on {target_side}")
+    return hidden, free
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(problems(max_disks=40))
+def test_a_circle_hidden_behind_the_nearest_disks_has_no_free_tangent(problem):
+    _, free = hidden_tangents(problem)
+    assert free == []
+
+
+def test_the_nearest_disks_hide_most_circles_of_a_dense_field():
+    hidden, free = hidden_tangents(jittered_lattice(10, (0.2, 0.35), seed=3))
+    assert free == []
+    # 201 fans each see at most the other 100 circles and the goal.
+    assert hidden > 0.5 * 201 * 100
 
 
 def test_open_directions_count_an_arc_that_wraps_past_a_full_turn():
