@@ -395,26 +395,31 @@ class _Search:
             return self.alive, True
         nearest = self._nearest(center, origin, SHADOW_DISKS)
         shadows = self._shadows_of(center, radius, side, nearest)
-        targets, goal_seen = self._in_sight(center, radius, side, origin, nearest, shadows)
         count = min(HIDING_DISKS, len(nearest.dist))
         cells = _nearest_cover(shadows[0][:count], shadows[1][:count], nearest.dist[:count])
-        rel = self.field.disks.centers[targets] - center
+        if np.isfinite(cells[1]).all():
+            # The nearest disks alone shadow every direction within this distance.
+            sight = float(cells[1].max()) + radius
+            targets = self._within(center, sight, nearest)
+            goal_seen = math.dist(self.goal, center) <= sight
+        else:
+            targets, goal_seen = self._in_sight(center, radius, side, origin, nearest, shadows)
+        # The goal, if in sight, is the last row: a circle of radius 0.
+        rows = np.append(targets, -1) if goal_seen else targets
+        rel = self.centers[rows] - center
         d = np.hypot(rel[:, 0], rel[:, 1])
+        reach = radius + self.radii[rows]
+        # A tangent toward a circle is no shorter than sqrt(d² - (r + r_j)²): the distance
+        # of the centres along it.
+        shortest = np.sqrt(np.maximum(d * d - reach * reach, 0.0))
         hidden = _hidden(
             cells,
             np.arctan2(rel[:, 1], rel[:, 0]),
-            _cone_half_widths(radius + self.field.disks.radii[targets], d),
-            d - radius - self.field.disks.radii[targets] - self.field.tol,
+            _cone_half_widths(reach, d),
+            shortest - self.field.tol,
         )
         if goal_seen:
-            goal_rel = self.goal - center
-            goal_distance = np.array([math.hypot(*goal_rel)])
-            goal_seen = not _hidden(
-                cells,
-                np.array([math.atan2(goal_rel[1], goal_rel[0])]),
-                _cone_half_widths(np.array([radius]), goal_distance),
-                goal_distance - radius - self.field.tol,
-            )[0]
+            goal_seen, hidden = not hidden[-1], hidden[:-1]
         return targets[~hidden], goal_seen
 
     def _in_sight(self, center, radius: float, side: int, origin: int, nearest, shadows):

@@ -60,30 +60,32 @@ def test_sight_pruning_keeps_the_way_through_a_dense_field(shadow_disks, far_sha
     assert pruned.tree.counts()["nodes"] <= full.tree.counts()["nodes"]
 
 
-def hidden_tangents(problem: Problem) -> tuple[int, list[str]]:
-    """How many circles (and the goal) the nearest disks hide from some fan of the
-    large-world search, and the tangents toward them that are free all the same."""
+def unseen_tangents(
+    problem: Problem, shadow_disks: int = 160, hiding_disks: int = exact.HIDING_DISKS
+) -> tuple[int, list[str]]:
+    """How many circles (and the goal) the fans of the large-world search leave out, as out
+    of sight or hidden behind the nearest disks, and the tangents toward them that are free
+    all the same."""
     field = ObstacleField(problem)
     search = exact._Search(field, Budget.of(exact.Options()))
-    hidden, free = 0, []
+    every = set(search.alive.tolist())
+    unseen, free = 0, []
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(exact, "SIGHT_FROM_DISKS", 0)
-        origins = [(-1, 1)] + [(i, side) for i in search.alive.tolist() for side in (1, -1)]
-        for origin, side in origins:
+        patch.setattr(exact, "SHADOW_DISKS", shadow_disks)
+        patch.setattr(exact, "FAR_SHADOW_DISKS", 4 * shadow_disks)
+        patch.setattr(exact, "HIDING_DISKS", hiding_disks)
+        for origin, side in [(-1, 1)] + [(i, side) for i in sorted(every) for side in (1, -1)]:
             if origin < 0:
                 center, radius = field.start, 0.0
             else:
                 center, radius = field.center(origin), field.radius(origin)
-            patch.setattr(exact, "HIDING_DISKS", 0)
-            every, goal_every = search._targets(center, radius, side, origin)
-            patch.setattr(exact, "HIDING_DISKS", 32)
             shown, goal_shown = search._targets(center, radius, side, origin)
-            assert set(shown.tolist()) <= set(every.tolist())
-            gone = [j for j in set(every.tolist()) - set(shown.tolist()) if j != origin]
+            gone = every - set(shown.tolist()) - {origin}
             targets = [(field.center(j), field.radius(j), s) for j in gone for s in (1, -1)]
-            if goal_every and not goal_shown:
+            if not goal_shown:
                 targets.append((field.goal, 0.0, 1))
-            hidden += len(gone) + (goal_every and not goal_shown)
+            unseen += len(gone) + (not goal_shown)
             for target, target_radius, target_side in targets:
                 nx, ny, ok = tangent_normals(
                     center, radius, side, target, target_radius, target_side, field.tol
@@ -92,21 +94,27 @@ def hidden_tangents(problem: Problem) -> tuple[int, list[str]]:
                 end = np.asarray(target) - target_side * target_radius * np.array([nx, ny])
                 if ok and field.segment_clear(start, end):
                     free.append(f"{origin}/{side} -> {target} on {target_side}")
-    return hidden, free
+    return unseen, free
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(problems(max_disks=40))
-def test_a_circle_hidden_behind_the_nearest_disks_has_no_free_tangent(problem):
-    _, free = hidden_tangents(problem)
-    assert free == []
+def test_a_circle_a_fan_leaves_out_has_no_free_tangent_from_it(problem):
+    # 12 shadowing disks leave directions open, which reaches every stage of the sight.
+    for shadow_disks in (12, 160):
+        _, free = unseen_tangents(problem, shadow_disks)
+        assert free == []
 
 
-def test_the_nearest_disks_hide_most_circles_of_a_dense_field():
-    hidden, free = hidden_tangents(jittered_lattice(10, (0.2, 0.35), seed=3))
+def test_the_fans_of_a_dense_field_leave_out_most_circles_and_no_free_tangent():
+    problem = jittered_lattice(10, (0.2, 0.35), seed=3)
+    unseen, free = unseen_tangents(problem)
     assert free == []
     # 201 fans each see at most the other 100 circles and the goal.
-    assert hidden > 0.5 * 201 * 100
+    assert unseen > 0.5 * 201 * 100
+    # Without the hiding disks, only the sight leaves circles out: far fewer.
+    out_of_sight, _ = unseen_tangents(problem, hiding_disks=0)
+    assert out_of_sight < 0.5 * unseen
 
 
 def test_open_directions_count_an_arc_that_wraps_past_a_full_turn():
