@@ -476,12 +476,14 @@ class _Search:
         else:
             _, idx = self.kdtree.query(c1, k=min(LOCAL_DISKS, self.n))
             near_origin = self._local_disks(np.atleast_1d(idx))
-        near_end = (table[circles] for table in self.local_disks)
-        local = (
-            np.concatenate([np.broadcast_to(mine, (len(circles), len(mine))), theirs], axis=1)
-            for mine, theirs in zip(near_origin, near_end, strict=True)
+        clear = ~segments_enter_disks(*starts, *ends, *near_origin)
+        # Only the tangents that pass the disks near their start meet those near their end.
+        rows = np.flatnonzero(clear)
+        near_end = (table[circles[rows]] for table in self.local_disks)
+        clear[rows] = ~segments_enter_disks(
+            starts[0][rows], starts[1][rows], ends[0][rows], ends[1][rows], *near_end
         )
-        return ~segments_enter_disks(*starts, *ends, *local)
+        return clear
 
     def _fan(self, origin: int, side: int) -> int:
         key = (origin, side)
