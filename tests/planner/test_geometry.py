@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from planner import Problem
@@ -16,7 +16,9 @@ from planner.geometry import (
     segment_distances,
     segment_entry,
     segments_enter_disks,
+    tangent_normals,
     tangent_segment,
+    walk_reaches,
 )
 from planner.obstacles import ObstacleField
 from planner.trajectory import Arc
@@ -39,6 +41,7 @@ def bitangents(a: Disk, b: Disk):
         (Disk((1.5, 0), 1), 2),  # overlapping
         (Disk((2, 0), 1), 2),  # touching: the inner tangents degenerate into a wall
         (Disk((0.2, 0), 0.5), 0),  # inside
+        (Disk((0.5, 0), 0.5), 0),  # inside, touching from within: the tangent is a point
         (Disk((0, 0), 1), 0),  # identical
     ],
 )
@@ -169,3 +172,149 @@ def test_the_way_around_a_disk_is_the_straight_line_where_that_misses_it():
     # A goal inside the disk leaves only the straight line.
     inside = distances_around_disk(points, (0.2, 0.0), (0.0, 0.0), 1.0)
     assert inside == pytest.approx(np.hypot(*(points - (0.2, 0.0)).T), abs=1e-15)
+
+
+def test_tangents_to_a_point_on_the_circle_and_inside_it():
+    # To a point on the circle (as a goal may be) the one tangent touches it, on either side.
+    for side in (1, -1):
+        p1, _, ok = tangent_segment((0.0, 0.0), 1.0, side, (1.0, 0.0), 0.0, 1)
+        assert bool(ok) and p1.tolist() == pytest.approx([1.0, 0.0], abs=1e-12)
+    # A point inside by more than the tolerance has none; a point and itself have none.
+    assert not tangent_normals((0.5, 0.0), 0.0, 1, (0.0, 0.0), 1.0, 1)[2]
+    assert not tangent_normals((1.0, 2.0), 0.0, 1, (1.0, 2.0), 0.0, 1)[2]
+
+
+@pytest.mark.parametrize("side", [1, -1])
+def test_a_point_inside_within_the_tolerance_is_on_the_circle(side):
+    # 0.5 inside the unit circle, with a tolerance of exactly 0.5 and one float less: the
+    # normal is then the unit direction to the centre, times the side.
+    nx, ny, ok = tangent_normals((0.25, 0.0), 0.0, 1, (-0.25, 0.0), 1.0, side, tol=0.5)
+    assert bool(ok) and [float(nx), float(ny)] == [-side, 0.0]
+    # 0.25 + (0.75 - ulp) is exactly 1 - ulp: within one float of the limit, and short of it.
+    tol = math.nextafter(0.75, 0.0)
+    assert tangent_normals((0.25, 0.0), 0.0, 1, (0.0, 0.0), 1.0, side, tol=0.75)[2]
+    assert not tangent_normals((0.25, 0.0), 0.0, 1, (0.0, 0.0), 1.0, side, tol=tol)[2]
+
+
+def test_inner_tangents_of_circles_within_the_tolerance_of_touching_are_a_wall():
+    # Radii 1 and 0.5 touch at a distance of 1.5; with a tolerance of 0.25 the inner
+    # tangents exist only beyond 1.75 (all exact in binary), the outer ones at both.
+    at_limit, beyond = 1.75, math.nextafter(1.75, 2.0)
+    for s1, s2 in ((1, -1), (-1, 1)):
+        assert not tangent_normals((0, 0), 1.0, s1, (at_limit, 0), 0.5, s2, tol=0.25)[2]
+        assert tangent_normals((0, 0), 1.0, s1, (beyond, 0), 0.5, s2, tol=0.25)[2]
+    assert tangent_normals((0, 0), 1.0, 1, (at_limit, 0), 0.5, 1, tol=0.25)[2]
+
+
+@given(circle, circle, st.sampled_from([0.0, 1e-7, 0.25]))
+def test_covered_arcs_end_at_the_reach_of_the_disk(a, b, tol):
+    (mid,), (half,) = covered_arcs(a.center, a.radius, [b.center], [b.radius], tol)
+    reach, d = b.radius + tol, math.dist(a.center, b.center)
+    if half == -1.0:  # none covered: the circle's nearest point is at the reach or beyond
+        assert abs(d - a.radius) >= reach * (1 - 1e-12)
+        return
+    if half == math.pi:  # all covered: its farthest point is within the reach
+        assert d + a.radius <= reach * (1 + 1e-12)
+        return
+    assert 0.0 <= half < math.pi
+    assert mid == pytest.approx(math.atan2(b.center[1] - a.center[1], b.center[0] - a.center[0]))
+
+    def distance_at(angle):
+        on_circle = np.add(a.center, a.radius * np.array([math.cos(angle), math.sin(angle)]))
+        return math.dist(on_circle, b.center)
+
+    # The arc's ends are where the circle crosses the reach: within 1e-14 of the radii over
+    # 200000 random pairs (an arccos error near 0 or pi moves an end along the reach).
+    scale = a.radius + b.radius + tol
+    assert distance_at(mid - half) == pytest.approx(reach, abs=1e-12 * scale)
+    assert distance_at(mid + half) == pytest.approx(reach, abs=1e-12 * scale)
+    assert distance_at(mid) <= reach
+
+
+def test_covered_arcs_of_touching_disks_and_of_the_circle_itself_are_empty():
+    # With no tolerance a disk touching the circle from outside or from within covers no
+    # arc (the touching point is on its boundary), nor does a disk whose boundary is the
+    # circle; a disk that touches it from around it covers all of it.
+    centers = [[2.0, 0.0], [0.5, 0.0], [0.0, 0.0], [1.0, 0.0]]
+    _, half = covered_arcs((0.0, 0.0), 1.0, centers, [1.0, 0.5, 1.0, 2.0], tol=0.0)
+    assert half.tolist() == [-1.0, -1.0, -1.0, math.pi]
+    # A tolerance widens the reach: 1.5 from a centre 2 away crosses at cos = 11/16.
+    _, half = covered_arcs((0.0, 0.0), 1.0, [[2.0, 0.0]], [1.0], tol=0.5)
+    assert half[0] == pytest.approx(math.acos(11 / 16), rel=1e-15)
+
+
+reach_point = st.tuples(st.floats(-3, 3), st.floats(-3, 3))
+
+
+@given(
+    st.lists(st.tuples(reach_point, reach_point), min_size=1, max_size=4),
+    st.lists(st.tuples(reach_point, st.floats(0.01, 2)), min_size=1, max_size=3),
+)
+def test_segments_enter_disks_as_their_distance_says(segments, disks):
+    p, q = (np.array(ends, dtype=float) for ends in zip(*segments, strict=True))
+    centers = np.array([c for c, _ in disks], dtype=float)
+    reach = np.array([r for _, r in disks])
+    distances = np.array([segment_distances(a, b, centers) for a, b in zip(p, q, strict=True)])
+    # Squared distances and the clamped projection round differently from the distance:
+    # leave out disks whose boundary the segment passes within round-off of.
+    assume(np.all(np.abs(distances - reach) > 1e-9))
+    entered = segments_enter_disks(*p.T, *q.T, *centers.T, reach**2)
+    assert entered.tolist() == (distances < reach).any(axis=1).tolist()
+    # The same, given as one table of disks per segment.
+    per_segment = (np.broadcast_to(a, (len(p), len(a))) for a in (*centers.T, reach**2))
+    assert segments_enter_disks(*p.T, *q.T, *per_segment).tolist() == entered.tolist()
+
+
+TAU = 2 * math.pi
+
+
+@pytest.mark.parametrize(
+    ("angle", "side", "inner_half", "reach"),
+    [
+        # Walking counter-clockwise into the interval [0.5, 1.5], deeper than the
+        # tolerance within [0.75, 1.25] (all exact in binary).
+        (0.25, 1, 0.25, 0.25),  # ahead: stopped at the near edge
+        (0.25 - TAU, 1, 0.25, 0.25),  # the same, written a turn down
+        (0.5, 1, 0.25, 0.0),  # on the near edge
+        (1.0, 1, 0.25, 0.0),  # in the middle
+        (1.25, 1, 0.25, 0.0),  # on the far edge of the deep part: still inside
+        (1.375, 1, 0.25, math.inf),  # in the band on the far side: leaving
+        (1.5, 1, 0.25, math.inf),  # on the far edge
+        (1.625, 1, 0.25, TAU - 1.125),  # just past it: ahead, all the way round
+        (1.0, 1, -1.0, 0.0),  # none of it deep: the near half stops the walk,
+        (1.125, 1, -1.0, math.inf),  # and the far half lets it leave
+        # Clockwise, the near edge is 1.5 and the far one 0.5.
+        (1.75, -1, 0.25, 0.25),
+        (0.75, -1, 0.25, 0.0),
+        (0.625, -1, 0.25, math.inf),
+        (0.25, -1, 0.25, TAU - 1.25),
+    ],
+)
+def test_walk_reaches_along_a_circle_past_one_interval(angle, side, inner_half, reach):
+    reaches = walk_reaches(angle, side, np.array([1.0]), np.array([0.5]), np.array([inner_half]))
+    # A quarter turn less a full one and the modulo round off by a few ulps of 2 pi.
+    assert reaches.tolist() == pytest.approx([reach], abs=4 * math.ulp(TAU))
+
+
+def test_the_way_around_a_disk_from_straight_behind_it():
+    # From 4 behind a disk of radius 2 to 4 beyond it: two tangents of sqrt(12) and the
+    # arc between their touching points, pi - 2 acos(1/2).
+    around = distances_around_disk([[-3.0, -1.0]], (5.0, -1.0), (1.0, -1.0), 2.0)
+    assert around[0] == pytest.approx(4 * math.sqrt(3) + 2 * math.pi / 3, rel=1e-15)
+    # Point, centre and goal in a line, where the cosine of the angle at the centre rounds
+    # to just below -1: the point is 3 times as far as the goal, on the other side.
+    center, goal, far_side = (-0.03, 0.96), (3.97, 3.08), (-12.03, -5.4)
+    around = distances_around_disk([far_side], goal, center, 1.0)
+    d_goal = math.dist(goal, center)
+    d_point = 3 * d_goal
+    arc = math.pi - math.acos(1 / d_point) - math.acos(1 / d_goal)
+    closed_form = math.sqrt(d_point**2 - 1) + math.sqrt(d_goal**2 - 1) + arc
+    assert around[0] == pytest.approx(closed_form, rel=1e-12)
+
+
+def test_the_way_around_a_disk_from_or_to_its_boundary_is_the_straight_line():
+    # Disks are closed: a point or a goal on the circle is in the disk, and gets the
+    # straight line like one inside it, though that line crosses the disk.
+    on_circle, behind = (1.0, 0.0), (-2.0, 0.0)
+    assert distances_around_disk([behind], on_circle, (0.0, 0.0), 1.0).tolist() == [3.0]
+    assert distances_around_disk([on_circle], behind, (0.0, 0.0), 1.0).tolist() == [3.0]
