@@ -310,6 +310,11 @@ def test_the_way_around_a_disk_from_straight_behind_it():
     arc = math.pi - math.acos(1 / d_point) - math.acos(1 / d_goal)
     closed_form = math.sqrt(d_point**2 - 1) + math.sqrt(d_goal**2 - 1) + arc
     assert around[0] == pytest.approx(closed_form, rel=1e-12)
+    # As far on the goal's side, where the cosine rounds to just above 1: the straight line.
+    same_side = (11.97, 7.32)
+    with np.errstate(all="raise"):
+        around = distances_around_disk([same_side], goal, center, 1.0)
+    assert around[0] == pytest.approx(math.dist(same_side, goal), abs=1e-15)
 
 
 def test_the_way_around_a_disk_from_or_to_its_boundary_is_the_straight_line():
@@ -318,3 +323,15 @@ def test_the_way_around_a_disk_from_or_to_its_boundary_is_the_straight_line():
     on_circle, behind = (1.0, 0.0), (-2.0, 0.0)
     assert distances_around_disk([behind], on_circle, (0.0, 0.0), 1.0).tolist() == [3.0]
     assert distances_around_disk([on_circle], behind, (0.0, 0.0), 1.0).tolist() == [3.0]
+
+
+def test_tangents_and_ways_around_that_do_not_exist_raise_no_floating_point_error():
+    # The planner asks for them by the thousand: circles inside each other have no
+    # tangent, and points inside a disk get the straight line, without a NaN on the way.
+    with np.errstate(all="raise"):
+        for s2 in (1, -1):
+            assert not tangent_normals((0, 0), 3.0, 1, [(0.5, 0.0)], 1.0, s2)[2].any()
+        points = np.array([[0.5, 0.0], [-6.0, 0.0]])
+        around = distances_around_disk(points, (6.0, 0.0), (0.0, 0.0), 3.0)
+    assert around[0] == 5.5
+    assert around[1] == pytest.approx(2 * math.sqrt(27) + 3.0 * math.pi / 3, rel=1e-15)
