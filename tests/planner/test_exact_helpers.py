@@ -3,6 +3,7 @@ shadows disks cast on the directions leaving a circle, the directions left open,
 sampled cover count, arcs meeting gaps, and the disks the heuristic goes around."""
 
 import math
+import warnings
 from types import SimpleNamespace
 
 import numpy as np
@@ -27,7 +28,8 @@ def test_the_shadow_of_a_disk_seen_from_a_point_is_centred_on_its_direction():
     # the directions around it; a disk centred on the point hides none.
     origin = np.array([1.0, -3.0])
     centers = origin + np.array([[2 * math.cos(2.5), 2 * math.sin(2.5)], [0.0, 0.0]])
-    begin, width = exact._shadows(origin, 0.0, 1, centers, np.array([1.0, 0.5]))
+    with np.errstate(all="raise"):
+        begin, width = exact._shadows(origin, 0.0, 1, centers, np.array([1.0, 0.5]))
     assert width.tolist() == pytest.approx([math.pi / 3, 0.0], abs=1e-15)
     assert begin[0] == pytest.approx(2.5 - math.pi / 6, abs=1e-15)
 
@@ -39,6 +41,14 @@ def test_the_shadow_of_a_disk_around_the_point_is_the_half_turn_facing_it(side):
     begin, width = exact._shadows(np.zeros(2), 0.0, side, np.array([[0.0, -0.5]]), np.array([2.0]))
     assert width.tolist() == [math.pi]
     assert begin[0] == pytest.approx(-0.5 * math.pi - 0.5 * math.pi + TAU, abs=1e-15)
+
+
+@pytest.mark.parametrize("side", [1, -1])
+def test_a_disk_inside_the_circle_casts_no_shadow(side):
+    # Every tangent line of the circle of radius 3 passes at least 3 - 1 - 1 = 1 from it.
+    with np.errstate(all="raise"):
+        _, width = exact._shadows(np.zeros(2), 3.0, side, np.array([[1.0, 0.0]]), np.array([1.0]))
+    assert width.tolist() == [0.0]
 
 
 def enters(center, radius, side, theta, disk_center, disk_radius) -> bool:
@@ -110,9 +120,11 @@ def test_open_directions_count_a_gap_of_zero_width_and_leave_out_empty_intervals
     assert ends.tolist() == [1.0, 0.5 + TAU]
     assert starts.tolist() == pytest.approx([1.0, 2.0], abs=2e-12)
     assert (starts < [1.0, 2.0]).all()
-    # Overlapping by more than the slack closes the gap.
-    starts, _ = exact._open_directions(np.array([0.5, 1.0]), np.array([0.5 + 3e-12, 1.0]))
-    assert starts.tolist() == pytest.approx([2.0], abs=2e-12)
+    # Overlapping by the slack closes the gap; by one float less, it does not.
+    overlapped = 1.0 - 1e-12
+    for second, gaps in ((overlapped, 1), (math.nextafter(overlapped, 2.0), 2)):
+        starts, _ = exact._open_directions(np.array([0.5, second]), np.array([0.5, 1.0]))
+        assert len(starts) == gaps
 
 
 @given(st.lists(st.tuples(st.floats(0, TAU, exclude_max=True), st.floats(0, 8)), max_size=5))
@@ -141,6 +153,9 @@ def test_samples_inside_an_interval_that_wraps_past_a_full_turn():
     begin = SAMPLES[62]
     inside = exact._samples_inside(np.array([begin]), np.array([SAMPLES[2] + TAU - begin - 1e-9]))
     assert np.flatnonzero(inside[0]).tolist() == [0, 1, 62, 63]
+    # From sample 33 to the full turn, which is sample 0 and is left out (exact in binary).
+    inside = exact._samples_inside(np.array([SAMPLES[33]]), np.array([TAU - SAMPLES[33]]))
+    assert np.flatnonzero(inside[0]).tolist() == list(range(33, 64))
 
 
 def quarters(offset=0.0):
@@ -203,8 +218,13 @@ def test_large_disks_are_those_eight_times_the_median_or_more():
     alive = np.ones(len(radii), dtype=bool)
     alive[20] = False
     assert exact._large_disks(stand_in(radii, alive)).tolist() == list(range(19, 11, -1))
-    # One disk is its own median, whatever its size.
-    assert exact._large_disks(stand_in([5.0])).tolist() == []
+    assert exact._large_disks(stand_in([2.0, 2.0, 2.0, 16.0, 15.99])).tolist() == [3]
+    # One disk is its own median, whatever its size; no disk has none (and no warning of
+    # the median of nothing).
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert exact._large_disks(stand_in([5.0])).tolist() == []
+        assert exact._large_disks(stand_in([])).tolist() == []
 
 
 def test_a_large_disk_inside_a_larger_one_is_not_planned_around():
