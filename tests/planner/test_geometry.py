@@ -128,6 +128,15 @@ def test_covered_arcs_of_a_concentric_disk_are_all_or_nothing():
     assert half.tolist() == [math.pi, -1.0]
 
 
+def test_covered_arcs_of_all_or_nothing_raise_no_floating_point_error():
+    # A disk around the circle, one far from it, and concentric ones larger and smaller:
+    # all or none of the circle, without a NaN on the way (they are asked for by the pair).
+    with np.errstate(all="raise"):
+        centers = [[0.1, 0.0], [5.0, 0.0], [0.0, 0.0], [0.0, 0.0]]
+        _, half = covered_arcs((0.0, 0.0), 1.0, centers, [5.0, 1.0, 2.0, 0.5])
+    assert half.tolist() == [math.pi, -1.0, math.pi, -1.0]
+
+
 def test_segments_enter_disks_at_their_reach_and_not_on_it():
     # The segment (0, 0)-(4, 0) against disks given by centre and squared reach: one it
     # crosses, one it touches (not entered: strictly closer counts), one beyond its end,
