@@ -208,8 +208,9 @@ def test_a_point_inside_within_the_tolerance_is_on_the_circle(side):
 def test_inner_tangents_of_circles_within_the_tolerance_of_touching_are_a_wall():
     # Radii 1 and 0.5 touch at a distance of 1.5; with a tolerance of 0.25 the inner
     # tangents exist only beyond 1.75 (all exact in binary), the outer ones at both.
-    at_limit, beyond = 1.75, math.nextafter(1.75, 2.0)
+    within, at_limit, beyond = 1.625, 1.75, math.nextafter(1.75, 2.0)
     for s1, s2 in ((1, -1), (-1, 1)):
+        assert not tangent_normals((0, 0), 1.0, s1, (within, 0), 0.5, s2, tol=0.25)[2]
         assert not tangent_normals((0, 0), 1.0, s1, (at_limit, 0), 0.5, s2, tol=0.25)[2]
         assert tangent_normals((0, 0), 1.0, s1, (beyond, 0), 0.5, s2, tol=0.25)[2]
     assert tangent_normals((0, 0), 1.0, 1, (at_limit, 0), 0.5, 1, tol=0.25)[2]
