@@ -172,6 +172,9 @@ def test_covering_count_is_the_prefix_that_covers_every_sample():
     # Blocked directions need no cover: [pi, 2 pi) written a turn down.
     blocked = (np.array([math.pi - TAU]), np.array([math.pi]))
     assert exact._covering_count(begin, width, blocked) == 2
+    assert exact._covering_count(begin, width, (np.array([math.pi]), np.array([math.pi]))) == 2
+    # Blocking [0, pi) instead leaves the last two intervals needed.
+    assert exact._covering_count(begin, width, (np.array([0.0]), np.array([math.pi]))) == 4
     # The first interval to cover a sample counts, not a later one covering it again.
     wide = (np.concatenate([begin, [0.0]]), np.concatenate([width, [TAU]]))
     assert exact._covering_count(*wide, NONE_BLOCKED) == 4
