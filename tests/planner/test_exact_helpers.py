@@ -173,7 +173,7 @@ def test_covering_count_is_the_prefix_that_covers_every_sample():
     blocked = (np.array([math.pi - TAU]), np.array([math.pi]))
     assert exact._covering_count(begin, width, blocked) == 2
     assert exact._covering_count(begin, width, (np.array([math.pi]), np.array([math.pi]))) == 2
-    # Blocking [0, pi) instead leaves the last two intervals needed.
+    # Blocking [0, pi) instead leaves [pi, 2 pi) to the last two: a prefix of all four.
     assert exact._covering_count(begin, width, (np.array([0.0]), np.array([math.pi]))) == 4
     # The first interval to cover a sample counts, not a later one covering it again.
     wide = (np.concatenate([begin, [0.0]]), np.concatenate([width, [TAU]]))
