@@ -40,7 +40,7 @@ def test_the_shadow_of_a_disk_around_the_point_is_the_half_turn_facing_it(side):
     # those with its centre ahead, a half turn centred on the centre's direction.
     begin, width = exact._shadows(np.zeros(2), 0.0, side, np.array([[0.0, -0.5]]), np.array([2.0]))
     assert width.tolist() == [math.pi]
-    assert begin[0] == pytest.approx(-0.5 * math.pi - 0.5 * math.pi + TAU, abs=1e-15)
+    assert begin[0] == pytest.approx(math.pi, abs=1e-15)  # -pi/2 less a quarter turn
 
 
 @pytest.mark.parametrize("side", [1, -1])

@@ -302,7 +302,7 @@ TAU = 2 * math.pi
 )
 def test_walk_reaches_along_a_circle_past_one_interval(angle, side, inner_half, reach):
     reaches = walk_reaches(angle, side, np.array([1.0]), np.array([0.5]), np.array([inner_half]))
-    # A quarter turn less a full one and the modulo round off by a few ulps of 2 pi.
+    # Angles written a turn down, and the modulo, round off by a few ulps of 2 pi.
     assert reaches.tolist() == pytest.approx([reach], abs=4 * math.ulp(TAU))
 
 
