@@ -236,3 +236,93 @@ def test_a_large_disk_inside_a_larger_one_is_not_planned_around():
     giant, inner = Disk((0.0, 0.0), 10.0), Disk((1.0, 1.0), 6.0)
     field = ObstacleField(Problem((-20.0, 0.0), (20.0, 0.0), (giant, inner, *small)))
     assert exact._large_disks(field).tolist() == [0]
+
+
+# ---- the circles the nearest disks hide -------------------------------------------------
+
+SLACK = exact.HIDDEN_SLACK
+
+
+def test_the_cover_of_one_shadow_is_its_distance_inside_it_narrowed_by_the_slack():
+    with np.errstate(all="raise"):
+        starts, cover = exact._nearest_cover(np.array([1.0]), np.array([0.5]), np.array([2.0]))
+    # Round-off of 1e-16 is far below the slack of 1e-9 the cells are narrowed by.
+    assert starts.tolist() == pytest.approx([0.0, 1.0 + SLACK, 1.5 - SLACK], abs=1e-15)
+    assert cover.tolist() == [math.inf, 2.0, math.inf]
+
+
+def test_the_cover_where_two_shadows_overlap_is_the_nearer_disk():
+    begin, width, dist = np.array([1.0, 1.2]), np.array([0.5, 0.5]), np.array([1.0, 3.0])
+    starts, cover = exact._nearest_cover(begin, width, dist)
+    expected = [0.0, 1.0 + SLACK, 1.2 + SLACK, 1.5 - SLACK, 1.7 - SLACK]
+    assert starts.tolist() == pytest.approx(expected, abs=1e-15)
+    assert cover.tolist() == [math.inf, 1.0, 1.0, 3.0, math.inf]
+
+
+def test_the_cover_of_a_shadow_past_a_full_turn_wraps_round_to_zero():
+    starts, cover = exact._nearest_cover(np.array([6.0]), np.array([0.6]), np.array([2.0]))
+    assert starts.tolist() == pytest.approx([0.0, 6.6 - SLACK - TAU, 6.0 + SLACK], abs=1e-15)
+    assert cover.tolist() == [2.0, math.inf, 2.0]
+
+
+def test_shadows_no_wider_than_the_slack_cover_nothing():
+    starts, cover = exact._nearest_cover(np.array([1.0, 2.0]), np.array([0.0, 2 * SLACK]),
+                                         np.array([1.0, 2.0]))  # fmt: skip
+    assert starts.tolist() == [0.0] and cover.tolist() == [math.inf]
+
+
+ONE_SHADOW = exact._nearest_cover(np.array([1.0]), np.array([0.5]), np.array([2.0]))
+
+
+@pytest.mark.parametrize(
+    ("phi", "half_width", "reach", "hidden"),
+    [
+        (1.25, 0.1, 2.5, True),  # the whole cone in the shadow, the disk nearer
+        (1.25, 0.1, 2.0, False),  # the disk as far as the shortest tangent: not before it
+        (1.45, 0.1, 9.0, False),  # the cone runs past the shadow's end
+        (1.0, 0.0, 9.0, False),  # the one direction on the shadow's edge, within the slack
+        # The cone from 1.5 slacks past the shadow's start: within it once widened by one.
+        (1.2, 0.2 - 1.5 * SLACK, 9.0, False),
+        (1.2, 0.2 - 2.5 * SLACK, 9.0, True),
+        (1.25 + TAU, 0.1, 2.5, True),  # directions written a turn off
+        (1.25 - TAU, 0.1, 2.5, True),
+    ],
+)
+def test_a_target_is_hidden_when_its_whole_cone_lies_in_nearer_shadows(
+    phi, half_width, reach, hidden
+):
+    result = exact._hidden(ONE_SHADOW, np.array([phi]), np.array([half_width]), np.array([reach]))
+    assert result.tolist() == [hidden]
+
+
+def test_a_cone_across_zero_is_hidden_by_a_shadow_across_zero():
+    cells = exact._nearest_cover(np.array([6.0]), np.array([0.6]), np.array([2.0]))
+    phi, half_width = np.array([0.05, 0.05, 0.3]), np.array([0.1, 0.1, 0.1])
+    reach = np.array([2.5, 1.5, 2.5])
+    # Only the first: the second's disk is beyond its shortest tangent, the third's cone
+    # runs past the shadow's end at 0.317 rad.
+    assert exact._hidden(cells, phi, half_width, reach).tolist() == [True, False, False]
+
+
+def test_nothing_is_hidden_where_no_disk_casts_a_shadow():
+    cells = exact._nearest_cover(np.empty(0), np.empty(0), np.empty(0))
+    phi = np.array([0.0, 3.0, 6.2])
+    assert not exact._hidden(cells, phi, np.full(3, 0.1), np.full(3, 1e9)).any()
+
+
+@pytest.mark.parametrize(
+    ("reach", "distance", "half_width"),
+    [
+        (1.0, 2.0, math.pi / 6),
+        (0.0, 2.0, 0.0),
+        (1.0 - 1e-6, 1.0, math.asin(1.0 - 1e-6)),  # the last ratio asin is trusted with
+        (1.0 - 1e-7, 1.0, math.pi / 2),  # beyond it, round-off: a half turn's half
+        (1.0, 1.0, math.pi / 2),  # touching
+        (3.0, 1.0, math.pi / 2),  # overlapping
+        (1.0, 0.0, math.pi / 2),  # concentric
+    ],
+)
+def test_a_tangent_leaves_within_asin_of_the_radii_over_the_distance(reach, distance, half_width):
+    with np.errstate(all="raise"):
+        result = exact._cone_half_widths(np.array([reach]), np.array([distance]))
+    assert result.tolist() == pytest.approx([half_width], abs=1e-15)
