@@ -205,15 +205,15 @@ def _hidden(cells, phi, half_width, reach) -> np.ndarray:
     direction a tangent toward the target can leave in (``phi ± half_width`` [rad]) enters
     a disk nearer than the target's `reach`, the least length such a tangent can have."""
     starts, cover = cells
-    count = len(starts)
     twice = np.concatenate([starts, starts + TAU])
     lo = (phi - half_width - HIDDEN_SLACK) % TAU
     hi = lo + 2.0 * (half_width + HIDDEN_SLACK)
     first = np.searchsorted(twice, lo, side="right") - 1
     last = np.searchsorted(twice, hi, side="right") - 1
-    # The largest cover over cells first..last, for every target at once.
+    # The largest cover over cells first..last, for every target at once: a cone is
+    # narrower than a turn, so last < len(twice), and the padding ends the last range.
     padded = np.concatenate([cover, cover, [np.inf]])
-    bounds = np.column_stack([first, np.minimum(last + 1, 2 * count)]).reshape(-1)
+    bounds = np.column_stack([first, last + 1]).ravel()
     farthest = np.maximum.reduceat(padded, bounds)[::2]
     return farthest < reach
 
@@ -223,7 +223,7 @@ def _cone_half_widths(reach, distance) -> np.ndarray:
     a circle toward it can leave, for the sum of both radii `reach`: asin(reach /
     distance), a half turn's half where the circles touch or nearly do (there asin's
     round-off grows without bound)."""
-    ratio = np.clip(reach / np.maximum(distance, 1e-300), 0.0, 1.0)
+    ratio = np.minimum(reach / np.maximum(distance, 1e-300), 1.0)
     return np.where(ratio > 1.0 - 1e-6, 0.5 * math.pi, np.arcsin(ratio))
 
 

@@ -265,6 +265,12 @@ def test_the_cover_of_a_shadow_past_a_full_turn_wraps_round_to_zero():
     assert cover.tolist() == [2.0, math.inf, 2.0]
 
 
+def test_a_shadow_a_little_wider_than_both_slacks_keeps_what_is_left_of_it():
+    starts, cover = exact._nearest_cover(np.array([1.0]), np.array([2.5 * SLACK]), np.array([2.0]))
+    assert starts.tolist() == pytest.approx([0.0, 1.0 + SLACK, 1.0 + 1.5 * SLACK], abs=1e-15)
+    assert cover.tolist() == [math.inf, 2.0, math.inf]
+
+
 def test_shadows_no_wider_than_the_slack_cover_nothing():
     starts, cover = exact._nearest_cover(np.array([1.0, 2.0]), np.array([0.0, 2 * SLACK]),
                                          np.array([1.0, 2.0]))  # fmt: skip
@@ -284,6 +290,8 @@ ONE_SHADOW = exact._nearest_cover(np.array([1.0]), np.array([0.5]), np.array([2.
         # The cone from 1.5 slacks past the shadow's start: within it once widened by one.
         (1.2, 0.2 - 1.5 * SLACK, 9.0, False),
         (1.2, 0.2 - 2.5 * SLACK, 9.0, True),
+        (1.4, 0.1 - 1.5 * SLACK, 9.0, False),  # the same at the shadow's end
+        (1.4, 0.1 - 2.5 * SLACK, 9.0, True),
         (1.25 + TAU, 0.1, 2.5, True),  # directions written a turn off
         (1.25 - TAU, 0.1, 2.5, True),
     ],
