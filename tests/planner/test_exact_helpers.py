@@ -265,7 +265,7 @@ def test_the_cover_of_a_shadow_past_a_full_turn_wraps_round_to_zero():
     assert cover.tolist() == [2.0, math.inf, 2.0]
 
 
-def test_a_shadow_a_little_wider_than_both_slacks_keeps_what_is_left_of_it():
+def test_the_cover_of_a_shadow_a_little_wider_than_both_slacks_is_what_is_left_of_it():
     starts, cover = exact._nearest_cover(np.array([1.0]), np.array([2.5 * SLACK]), np.array([2.0]))
     assert starts.tolist() == pytest.approx([0.0, 1.0 + SLACK, 1.0 + 1.5 * SLACK], abs=1e-15)
     assert cover.tolist() == [math.inf, 2.0, math.inf]
