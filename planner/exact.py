@@ -82,6 +82,10 @@ class _Fan:
 #: tangents are blocked there, and the rest are checked lazily when popped.
 LOCAL_DISKS = 8
 
+#: Blocked arcs a circle's row of the fan tables holds; circles of more are checked one by
+#: one, which costs more than a wider table (BARN's walls have up to 16).
+ROW_ARCS = 16
+
 #: How many of the nearest disks `_sight` tries to shadow every direction with, and how
 #: many further ones shadow the directions those leave open.
 SHADOW_DISKS = 160
@@ -290,6 +294,16 @@ class _Search:
         self.alive = np.flatnonzero(field.alive)
         self.largest_radius = float(field.disks.radii.max(initial=0.0))
         self.large = _large_disks(field)
+        # A fan's tangents end on rows of these tables, the same for every fan: each live
+        # circle on side +1 and side -1, then the goal (a point: one tangent).
+        self.row_circles = np.append(np.repeat(self.alive, 2), -1)
+        self.row_sides = np.append(np.tile(_SIDES, len(self.alive)), 1)
+        self.row_centers = self.centers[self.row_circles]
+        self.row_radii = self.radii[self.row_circles]
+        self.row_arcs = field.arc_tables(self.row_circles, ROW_ARCS)
+        # The first row of each live circle.
+        self.first_row = np.full(n, -1, dtype=np.int64)
+        self.first_row[self.alive] = 2 * np.arange(len(self.alive))
 
     def _local_disks(self, idx: np.ndarray):
         """The disks `idx` as the tables `segments_enter_disks` takes: x, y and squared
@@ -485,6 +499,14 @@ class _Search:
         )
         return clear
 
+    def _rows(self, targets, reach_goal: bool):
+        """The rows of the fan tables toward `targets` (both sides of each) and the goal,
+        if `reach_goal`: all of them, as a slice, when the targets are every live circle."""
+        if len(targets) == len(self.alive) and reach_goal:
+            return slice(None)
+        rows = (self.first_row[targets, None] + np.arange(2)).reshape(-1)
+        return np.append(rows, len(self.row_circles) - 1) if reach_goal else rows
+
     def _fan(self, origin: int, side: int) -> int:
         key = (origin, side)
         if key in self.fan_index:
@@ -495,25 +517,19 @@ class _Search:
         else:
             c1, r1 = self.start, 0.0
         targets, reach_goal = self._targets(c1, r1, side, origin) if self.n else (self.alive, True)
-        if origin >= 0:
-            targets = targets[targets != origin]
-        if reach_goal:
-            targets = np.append(targets, -1)
-        # The tangents to each target on both sides, as (targets, 2) arrays; a point has one.
+        rows = self._rows(targets, reach_goal)
+        circles, sides = self.row_circles[rows], self.row_sides[rows]
         nx, ny, ok = tangent_normals(
-            c1, r1, side, self.centers[targets, None], self.radii[targets, None], _SIDES, field.tol
+            c1, r1, side, self.row_centers[rows], self.row_radii[rows], sides, field.tol
         )
-        if reach_goal:
-            ok[-1, 1] = False
-        # Filter from the cheapest test on, so that only the few tangents that survive get
-        # their angles and lengths. The tangent touches circle k where its direction from
-        # the centre is -side_k * normal.
-        rows = np.flatnonzero(ok)
-        circles, sides = targets[rows >> 1], _SIDES[rows & 1]
-        nx, ny = nx.reshape(-1)[rows], ny.reshape(-1)[rows]
-        keep = ~field.directions_blocked(circles, -sides * nx, -sides * ny)
         if origin >= 0:
-            keep[keep] = ~field.directions_blocked_on(origin, -side * nx[keep], -side * ny[keep])
+            ok &= circles != origin
+        # The tangent touches circle k where its direction from the centre is
+        # -side_k * normal: there it must be on no other disk, nor where it leaves.
+        ok &= ~field.directions_blocked_at(self.row_arcs.take(rows), -sides * nx, -sides * ny)
+        if origin >= 0:
+            ok &= ~field.directions_blocked_on(origin, -side * nx, -side * ny)
+        keep = np.flatnonzero(ok)
         circles, sides, nx, ny = circles[keep], sides[keep], nx[keep], ny[keep]
         starts = (c1[0] - side * r1 * nx, c1[1] - side * r1 * ny)
         reach = -sides * self.radii[circles]

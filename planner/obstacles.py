@@ -133,25 +133,48 @@ def merge_near_duplicates(disks, tol: float = DUPLICATE_TOL) -> list[Disk]:
     return [Disk(tuple(c), float(r)) for c, r in zip(centers, radii, strict=True)]
 
 
-#: Blocked arcs kept per circle in the padded table of `_padded_intervals`.
+#: Blocked arcs kept per circle in the padded table of `ObstacleField.directions_blocked`.
 PADDED_ARCS = 8
 
 
-def _padded_intervals(first, ax, ay, cos_inner):
-    """The blocked arcs of every circle as rows of an (n + 1, PADDED_ARCS) table, for one
-    gather per query: mid directions (ax, ay), the cosine of the half width (2 in unused
-    slots: never reached), and which circles have more arcs than the table holds."""
-    n = len(first) - 1
-    counts = np.diff(first)
-    width = min(PADDED_ARCS, int(counts.max(initial=0)))
-    rank = np.arange(first[-1]) - np.repeat(first[:-1], counts)
-    owner = np.repeat(np.arange(n), counts)
+@dataclass(frozen=True, slots=True)
+class ArcTables:
+    """The blocked arcs of some circles, a row each, padded to one width: mid directions
+    (ax, ay), the cosines of the half widths (2 in unused slots: never reached), and which
+    circles have more arcs than a row holds (tested one by one)."""
+
+    circles: np.ndarray
+    ax: np.ndarray
+    ay: np.ndarray
+    cos_inner: np.ndarray
+    crowded: np.ndarray
+
+    def take(self, rows) -> ArcTables:
+        """The tables of the circles of `rows` (an index, a mask or a slice)."""
+        return ArcTables(
+            self.circles[rows],
+            self.ax[rows],
+            self.ay[rows],
+            self.cos_inner[rows],
+            self.crowded[rows],
+        )
+
+
+def _padded_intervals(first, ax, ay, cos_inner, circles, width: int) -> ArcTables:
+    """The blocked arcs of `circles` (-1: a point, which has none), of which circle i has
+    those ``first[i]:first[i + 1]`` of `ax`, `ay` and `cos_inner`, as tables `width` wide."""
+    circles = np.asarray(circles, dtype=np.int64)
+    counts = np.where(circles >= 0, first[circles + 1] - first[circles], 0)
+    width = min(width, int(counts.max(initial=0)))
+    row = np.repeat(np.arange(len(circles)), counts)
+    rank = np.arange(len(row)) - np.repeat(np.cumsum(counts) - counts, counts)
+    slot = np.repeat(first[circles], counts) + rank
     kept = rank < width
-    # One row more than circles: index -1, a point (the exact search's goal), has none.
-    table = [np.zeros((n + 1, width)), np.zeros((n + 1, width)), np.full((n + 1, width), 2.0)]
-    for column, values in zip(table, (ax, ay, cos_inner), strict=True):
-        column[owner[kept], rank[kept]] = values[kept]
-    return (*table, np.append(counts > width, False))
+    tables = [np.zeros((len(circles), width)), np.zeros((len(circles), width))]
+    tables.append(np.full((len(circles), width), 2.0))
+    for table, values in zip(tables, (ax, ay, cos_inner), strict=True):
+        table[row[kept], rank[kept]] = values[slot[kept]]
+    return ArcTables(circles, *tables, counts > width)
 
 
 def _wall_intervals(centers, radii, box, tol):
@@ -280,7 +303,8 @@ class ObstacleField:
         self._cos_inner = np.where(self._inner_half >= 0, np.cos(self._inner_half), 2.0)
         counts = np.bincount(circle, minlength=n)
         self._first = np.concatenate([[0], np.cumsum(counts)])
-        self._padded = _padded_intervals(self._first, self._ax, self._ay, self._cos_inner)
+        # One row more than circles: index -1, a point (the exact search's goal), has none.
+        self._padded = self.arc_tables(np.append(np.arange(n), -1), PADDED_ARCS)
         self.alive = np.bincount(circle, weights=half >= math.pi, minlength=n) == 0
         by_x = np.argsort(pinches[:, 0], kind="stable")
         self.pinches = pinches[by_x]
@@ -343,13 +367,19 @@ class ObstacleField:
         if np.shape(ux) != circles.shape:
             ux = np.broadcast_to(np.asarray(ux, dtype=float).reshape(-1), circles.shape)
             uy = np.broadcast_to(np.asarray(uy, dtype=float).reshape(-1), circles.shape)
-        ax, ay, cos_inner, crowded = self._padded
-        blocked = (ux[:, None] * ax[circles] + uy[:, None] * ay[circles] > cos_inner[circles]).any(
-            axis=1
-        )
-        rows = np.flatnonzero(crowded[circles])
+        return self.directions_blocked_at(self._padded.take(circles), ux, uy)
+
+    def arc_tables(self, circles, width: int) -> ArcTables:
+        """The blocked arcs of `circles` (-1: a point), at most `width` a row, for
+        `directions_blocked_at`: built once, they serve every query of the same circles."""
+        return _padded_intervals(self._first, self._ax, self._ay, self._cos_inner, circles, width)
+
+    def directions_blocked_at(self, tables: ArcTables, ux, uy) -> np.ndarray:
+        """`directions_blocked` for one direction per row of `tables`."""
+        blocked = (ux[:, None] * tables.ax + uy[:, None] * tables.ay > tables.cos_inner).any(axis=1)
+        rows = np.flatnonzero(tables.crowded)
         if len(rows):
-            blocked[rows] = self._directions_blocked(circles[rows], ux[rows], uy[rows])
+            blocked[rows] = self._directions_blocked(tables.circles[rows], ux[rows], uy[rows])
         return blocked
 
     def _directions_blocked(self, circles, ux, uy) -> np.ndarray:
