@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import argparse
 import ast
+import hashlib
+import math
 import os
 import re
 import shlex
@@ -46,7 +48,7 @@ class Mutant:
     operator: str
     original: str
     mutated: str
-    outcome: str  # killed, timeout, survived, skipped, incompetent, pending
+    outcome: str  # killed, timeout, survived, skipped, unsampled, incompetent, pending
 
 
 def load_modules() -> dict[str, Module]:
@@ -142,24 +144,46 @@ def _in_annotation(position: tuple[int, int], spans) -> bool:
     return any(start <= tuple(position) < end for start, end in spans)
 
 
-def _skip_outside(session: Path, ranges: list[tuple[int, int]] | None, annotations) -> int:
+#: The output a mutant left out of a sample is marked with, to tell it from the skipped.
+UNSAMPLED = "not in the sample"
+
+
+def _sampled(spec, fraction: float) -> bool:
+    """Whether the mutant `spec` is in a sample of `fraction` of a module's mutants: decided by
+    a hash of where and how it mutates, so one fraction always picks the same mutants."""
+    if fraction >= 1:
+        return True
+    key = f"{spec.operator_name}:{spec.occurrence}:{spec.start_pos}:{spec.end_pos}".encode()
+    draw = int.from_bytes(hashlib.sha256(key).digest()[:8], "big") / 2**64
+    return draw < fraction
+
+
+def _skip_outside(
+    session: Path, ranges: list[tuple[int, int]] | None, annotations, fraction: float = 1.0
+) -> tuple[int, int]:
     """Mark the mutants of `session` outside `ranges` (None: the whole module), of a left
-    out operator or in an annotation, as skipped; how many remain."""
+    out operator or in an annotation, as skipped, and those left out of a sample of
+    `fraction` of the rest as unsampled; how many remain to test, and how many were eligible."""
     from cosmic_ray.work_db import WorkDB, use_db
     from cosmic_ray.work_item import WorkerOutcome, WorkResult
 
-    remaining = 0
+    remaining = eligible = 0
     with use_db(str(session), WorkDB.Mode.open) as db:
         for item in db.pending_work_items:
             spec = item.mutations[0]
             line = spec.start_pos[0]
             inside = ranges is None or any(first <= line <= last for first, last in ranges)
             left_out = _LEFT_OUT.search(spec.operator_name)
-            if inside and not left_out and not _in_annotation(spec.start_pos, annotations):
+            if not inside or left_out or _in_annotation(spec.start_pos, annotations):
+                db.set_result(item.job_id, WorkResult(worker_outcome=WorkerOutcome.SKIPPED))
+                continue
+            eligible += 1
+            if _sampled(spec, fraction):
                 remaining += 1
             else:
-                db.set_result(item.job_id, WorkResult(worker_outcome=WorkerOutcome.SKIPPED))
-    return remaining
+                skipped = WorkResult(worker_outcome=WorkerOutcome.SKIPPED, output=UNSAMPLED)
+                db.set_result(item.job_id, skipped)
+    return remaining, eligible
 
 
 # --- running a module ---------------------------------------------------------------------------
@@ -181,8 +205,9 @@ def _check_baseline(module: Module, copy: Path) -> None:
         raise SystemExit(f"{tail}\n{module.name}: the tests fail without a mutant")
 
 
-def run_module(module: Module) -> Path:
-    """Mutate `module` in a copy of the repository; the path of the kept session."""
+def run_module(module: Module, fraction: float = 1.0) -> Path:
+    """Mutate `module`, or a sample of `fraction` of its mutants, in a copy of the
+    repository; the path of the kept session."""
     SESSIONS.mkdir(exist_ok=True)
     kept = SESSIONS / f"{module.name}.sqlite"
     with repository_copy() as copy:
@@ -201,8 +226,11 @@ def run_module(module: Module) -> Path:
         _cosmic_ray("init", str(config), str(session), cwd=copy)
         source = (copy / module.path).read_text()
         ranges = _line_ranges(source, module.functions) if module.functions else None
-        remaining = _skip_outside(session, ranges, _annotation_spans(source))
-        print(f"{module.name}: {remaining} mutants to test", file=sys.stderr, flush=True)
+        remaining, eligible = _skip_outside(session, ranges, _annotation_spans(source), fraction)
+        print(
+            f"{module.name}: {remaining} of {eligible} mutants to test", file=sys.stderr,
+            flush=True,
+        )  # fmt: skip
         _cosmic_ray("exec", str(config), str(session), cwd=copy)
         shutil.copy2(session, kept)
     return kept
@@ -275,7 +303,8 @@ def read_session(module: Module, session: Path) -> list[Mutant]:
             if result is None:
                 outcome, diff = "pending", None
             elif result.worker_outcome == WorkerOutcome.SKIPPED:
-                outcome, diff = "skipped", None
+                outcome = "unsampled" if result.output == UNSAMPLED else "skipped"
+                diff = None
             elif result.test_outcome == TestOutcome.INCOMPETENT:
                 outcome, diff = "incompetent", result.diff
             elif result.test_outcome == TestOutcome.SURVIVED:
@@ -292,6 +321,18 @@ def read_session(module: Module, session: Path) -> list[Mutant]:
     return sorted(mutants, key=lambda m: (m.position, m.operator, m.mutated))
 
 
+def _wilson_interval(caught: int, scored: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval of the score of a whole module, from a random sample of
+    `scored` mutants of which `caught` were killed (95 % for z = 1.96)."""
+    if scored == 0:
+        return 0.0, 1.0
+    share = caught / scored
+    shrink = 1 + z * z / scored
+    middle = (share + z * z / (2 * scored)) / shrink
+    half = z * math.sqrt(share * (1 - share) / scored + z * z / (4 * scored**2)) / shrink
+    return max(0.0, middle - half), min(1.0, middle + half)
+
+
 def report(modules: Iterable[Module]) -> bool:
     """Print the table and the survivors of every module with a kept session; True if the
     score of each is at least 90 %."""
@@ -306,6 +347,8 @@ def report(modules: Iterable[Module]) -> bool:
             continue
         annotations = _annotation_spans((ROOT / module.path).read_text())
         mutants = [m for m in read_session(module, session) if m.outcome != "skipped"]
+        unsampled = sum(m.outcome == "unsampled" for m in mutants)
+        mutants = [m for m in mutants if m.outcome != "unsampled"]
         counts = {key: 0 for key in ("killed", "timeout", "survived", "equivalent", "other")}
         for mutant in mutants:
             reason = equivalents.get((module.name, mutant.original, mutant.mutated))
@@ -326,6 +369,12 @@ def report(modules: Iterable[Module]) -> bool:
         score = caught / scored if scored else 1.0
         passed &= score >= 0.9 and counts["other"] == 0
         pending = f" ({counts['other']} pending)" if counts["other"] else ""
+        if unsampled:
+            low, high = _wilson_interval(caught, scored)
+            pending += (
+                f" (sample of {len(mutants)}/{len(mutants) + unsampled};"
+                f" 95% CI {100 * low:.1f}-{100 * high:.1f}%)"
+            )
         rows.append(
             (module.name, str(len(mutants)), str(counts["killed"]), str(counts["timeout"]),
              str(counts["survived"]), str(counts["equivalent"]), f"{100 * score:.1f}%{pending}")
@@ -353,6 +402,13 @@ def report(modules: Iterable[Module]) -> bool:
     return passed
 
 
+def _fraction(text: str) -> float:
+    value = float(text)
+    if not 0 < value <= 1:
+        raise argparse.ArgumentTypeError(f"must be in (0, 1], got {text}")
+    return value
+
+
 def main(argv: list[str] | None = None) -> int:
     modules = load_modules()
     listing = "\n".join(
@@ -369,6 +425,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--all", action="store_true", help="mutate every module")
     parser.add_argument(
         "--report", action="store_true", help="only print the kept sessions' results"
+    )
+    parser.add_argument(
+        "--sample",
+        type=_fraction,
+        default=1.0,
+        metavar="FRACTION",
+        help="mutate only this share (0 < FRACTION <= 1) of each module's mutants, picked by "
+        "a hash of each mutant so that one share always picks the same ones; the report "
+        "gives the score's 95%% confidence interval (default: 1, every mutant)",
     )
     parser.add_argument(
         "--recheck", action="store_true",
@@ -395,7 +460,7 @@ def main(argv: list[str] | None = None) -> int:
             if args.recheck:
                 recheck_survivors(module)
             else:
-                run_module(module)
+                run_module(module, args.sample)
     return 0 if report(chosen) else 1
 
 
