@@ -65,12 +65,11 @@ def _contained(centers: np.ndarray, radii: np.ndarray, margin: float) -> np.ndar
 
 def _point_segment_distances(a: np.ndarray, b: np.ndarray, points: np.ndarray) -> np.ndarray:
     """Distances from each of `points` (n, 2) to each segment a-b (m, 2), shape (m, n)."""
-    ab = b - a
-    length2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
-    ap = points[None, :, :] - a[:, None, :]
-    t = np.clip(np.einsum("mnk,mk->mn", ap, ab) / length2[:, None], 0.0, 1.0)
-    nearest = a[:, None, :] + t[..., None] * ab[:, None, :]
-    return np.hypot(*(points[None, :, :] - nearest).transpose(2, 0, 1))
+    dx, dy = (b - a).T[:, :, None]
+    length2 = np.maximum(dx * dx + dy * dy, 1e-300)
+    ex, ey = points[:, 0][None, :] - a[:, :1], points[:, 1][None, :] - a[:, 1:]
+    t = np.clip((ex * dx + ey * dy) / length2, 0.0, 1.0)
+    return np.hypot(ex - t * dx, ey - t * dy)
 
 
 def _inside_box(points: np.ndarray, box: np.ndarray | None, margin: float) -> np.ndarray:
