@@ -150,6 +150,15 @@ def _touching_wall() -> Case:
     return Case("touching-wall", Problem((-3.0, 1.0), (3.0, 1.0), wall, 0.0))
 
 
+def _pinch(offset: float) -> Case:
+    """Unit disks touching at (1, 0), start and goal straight above and below the pinch,
+    `offset` to its left: hugging the left disk through the pinch would be shortest, but
+    the way is round that disk's far side."""
+    pair = (Disk((0.0, 0.0), 1.0), Disk((2.0, 0.0), 1.0))
+    start, goal = (1.0 - offset, 2.0), (1.0 - offset, -2.0)
+    return Case(f"pinch-{offset:g}", Problem(start, goal, pair, 0.0))
+
+
 def _wrap() -> Case:
     """A wall from the side of a big disk: start and goal either side of it near the disk,
     so the way goes round the far side of the disk, more than half of it."""
@@ -214,6 +223,8 @@ CASES = [
     _near_disks(34),
     _nested(),
     _touching_wall(),
+    _pinch(1e-4),
+    _pinch(5e-4),
     _wrap(),
     _peanut(),
     _corridor(41),
