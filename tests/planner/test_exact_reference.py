@@ -159,6 +159,13 @@ def _pinch(offset: float) -> Case:
     return Case(f"pinch-{offset:g}", Problem(start, goal, pair, 0.0))
 
 
+def _tiny_arc() -> Case:
+    """A middle disk poking 3e-7 m above the common tangent of its neighbours: the path
+    bends round it by an arc of 3e-7 rad, which a G1 path cannot leave out."""
+    row = (Disk((-2.0, 0.0), 0.5), Disk((0.0, 0.0), 0.5 + 3e-7), Disk((2.0, 0.0), 0.5))
+    return Case("tiny-arc", Problem((-3.0, 0.3), (3.0, 0.3), row, 0.0))
+
+
 def _wrap() -> Case:
     """A wall from the side of a big disk: start and goal either side of it near the disk,
     so the way goes round the far side of the disk, more than half of it."""
@@ -225,6 +232,7 @@ CASES = [
     _touching_wall(),
     _pinch(1e-4),
     _pinch(5e-4),
+    _tiny_arc(),
     _wrap(),
     _peanut(),
     _corridor(41),
@@ -333,3 +341,11 @@ def test_exact_is_the_reference_shortest_path(case):
         assert len(trajectory.segments) == 1
     if case.shows == "wraps":
         assert max(abs(s.sweep) for s in trajectory.segments if isinstance(s, Arc)) > math.pi
+
+
+@pytest.mark.parametrize(("d", "radius"), [(3.0, 1.0), (2.0, 1.9)])
+def test_the_reference_gives_the_closed_form_round_one_disk(d, radius):
+    # Tangent, arc, tangent round a disk of radius R midway between points d from its centre.
+    problem = Problem((-d, 0.0), (d, 0.0), (Disk((0.0, 0.0), radius),))
+    expected = 2 * math.sqrt(d * d - radius**2) + radius * (math.pi - 2 * math.acos(radius / d))
+    assert shortest_length(problem) == pytest.approx(expected, rel=1e-12)
