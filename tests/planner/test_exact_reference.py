@@ -177,6 +177,17 @@ def _wrap() -> Case:
     )
 
 
+def _giant(seed: int) -> Case:
+    """One disk more than eight times the median among small ones, between start and goal:
+    `exact`'s heuristic then takes the way round it."""
+    rng = np.random.default_rng(seed)
+    small = [
+        d for d in _disks(rng, 30, -5, 5, radii=(0.1, 0.3)) if math.dist(d.center, (0, 0)) > 2.9
+    ]
+    disks = (Disk((0.0, 0.0), 2.5), *small)
+    return Case("giant-disk", Problem((-4.5, 0.3), (4.5, -0.2), disks, 0.05))
+
+
 def _peanut() -> Case:
     """Overlapping disks on the way: the path runs along both, joined by their outer tangent."""
     disks = (Disk((-0.7, 0.0), 1.0), Disk((0.7, 0.1), 1.0), Disk((0.0, -2.6), 0.5))
@@ -235,6 +246,7 @@ CASES = [
     _tiny_arc(),
     _wrap(),
     _peanut(),
+    _giant(35),
     _corridor(41),
     _corridor(42),
     _closed_corridor(),
