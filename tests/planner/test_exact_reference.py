@@ -13,7 +13,8 @@ import pytest
 from planner import Arc, Disk, Line, Problem, plan
 from tests.planner.reference import World, shortest_length
 
-#: Relative agreement of lengths: both solve the same geometry in floating point.
+#: Relative agreement of lengths: both solve the same geometry in floating point, and
+#: agree to about 1e-15 here; a wrong turn anywhere costs far more than 1e-9.
 LENGTH_REL = 1e-9
 #: Joints and ends, relative to the world's size, and the heading gap [rad] at a joint.
 POSITION_REL = 1e-9
@@ -35,6 +36,7 @@ class Case:
 
 
 def _disks(rng, count: int, low, high, radii=(0.15, 0.8)) -> list[Disk]:
+    """`count` disks with centres uniform in the square [low, high]²."""
     centers = rng.uniform(low, high, (count, 2))
     return [Disk(tuple(c), r) for c, r in zip(centers, rng.uniform(*radii, count), strict=True)]
 
@@ -100,6 +102,7 @@ def _clear_line(seed: int) -> Case:
 
 
 def _walled_in(seed: int, enclose: str) -> Case:
+    """The start or the goal inside a ring of overlapping disks, others scattered outside."""
     rng = np.random.default_rng(seed)
     wall = _ring((1.0, 0.5), 1.6, 14, 0.35)
     outside = [d for d in _disks(rng, 12, -5, 5) if math.dist(d.center, (1.0, 0.5)) > 3.0]
@@ -110,6 +113,7 @@ def _walled_in(seed: int, enclose: str) -> Case:
 
 
 def _ring_with_gap(seed: int) -> Case:
+    """The goal inside a ring of overlapping disks with one left out: the way is its gap."""
     rng = np.random.default_rng(seed)
     wall = _ring((0.0, 0.0), 2.0, 16, 0.45, skip=(5,))
     outside = [d for d in _disks(rng, 20, -6, 6) if math.dist(d.center, (0, 0)) > 3.4]
@@ -207,7 +211,7 @@ def _corridor(seed: int) -> Case:
 
 
 def _closed_corridor() -> Case:
-    """A disk reaching across the corridor between its walls: no way past it."""
+    """Two overlapping disks that reach from wall to wall: no way past them."""
     disks = (Disk((3.0, 1.0), 0.6), Disk((6.0, 0.3), 1.05), Disk((6.0, 2.2), 0.5))
     return Case(
         "corridor-closed",
@@ -217,7 +221,7 @@ def _closed_corridor() -> Case:
 
 
 def _narrow_corridor() -> Case:
-    """The corridor's only way is a gap between a wall and a disk that another disk hides."""
+    """Two disks that reach from the walls, 0.05 m apart: the way is between them."""
     disks = (Disk((3.0, 1.0), 0.6), Disk((6.0, 0.3), 0.95), Disk((6.0, 2.2), 0.5))
     return Case("corridor-gap", Problem((1.0, 1.0), (9.0, 1.5), disks, 0.2, (0.0, 0.0, 10.0, 3.0)))
 
