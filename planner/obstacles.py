@@ -191,8 +191,9 @@ def _wall_intervals(centers, radii, box, tol):
         ]
     )
     r = radii[:, None]
-    outer = np.where((h - tol) / r <= -1.0, math.pi, np.arccos(np.clip((h - tol) / r, -1, 1)))
-    inner = np.where((h + tol) / r <= -1.0, math.pi, np.arccos(np.clip((h + tol) / r, -1, 1)))
+    # A circle wholly beyond a wall has a half width of pi there (the clip makes it so).
+    outer = np.arccos(np.clip((h - tol) / r, -1, 1))
+    inner = np.arccos(np.clip((h + tol) / r, -1, 1))
     inner = np.where((h + tol) / r >= 1.0, -1.0, inner)
     crosses = (h - tol) / r < 1.0
     circle = np.broadcast_to(np.arange(n)[:, None], h.shape)[crosses]
@@ -364,9 +365,8 @@ class ObstacleField:
         """`boundary_blocked` for points given by their unit directions from the centre;
         circle -1 stands for a point, where nothing is blocked."""
         circles = np.asarray(circles, dtype=np.int64).reshape(-1)
-        if np.shape(ux) != circles.shape:
-            ux = np.broadcast_to(np.asarray(ux, dtype=float).reshape(-1), circles.shape)
-            uy = np.broadcast_to(np.asarray(uy, dtype=float).reshape(-1), circles.shape)
+        ux = np.broadcast_to(np.asarray(ux, dtype=float), circles.shape)
+        uy = np.broadcast_to(np.asarray(uy, dtype=float), circles.shape)
         return self.directions_blocked_at(self._padded.take(circles), ux, uy)
 
     def arc_tables(self, circles, width: int) -> ArcTables:

@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planner import METHODS, Disk, InvalidProblemError, Problem, check_trajectory, plan
+from planner.obstacles import merge_near_duplicates
 
 SETTINGS = settings(max_examples=25, deadline=None)
 
@@ -158,3 +159,17 @@ def test_coordinates_near_the_largest_float_plan_as_at_unit_scale(method, scale)
     huge = plan(gap_world(scale, 0.0), method, turn_radius=0.3 * scale)
     assert huge.found
     assert huge.length / scale == pytest.approx(unit.length, rel=1e-7)
+
+
+@pytest.mark.parametrize("offset", [1e-10, 4e-7])
+def test_near_duplicates_either_side_of_a_grid_line_are_one_disk(offset):
+    # Near-duplicates are found on a grid of `tol` cells: a pair straddling x = 0 lies in
+    # two cells, and is still one disk, centred on their mean and enclosing both.
+    tol = 1e-6
+    merged = merge_near_duplicates(
+        [Disk((-offset, 0), 1), Disk((offset, 0), 1), Disk((5, 0), 1)], tol
+    )
+    assert len(merged) == 2
+    assert merged[0].center == pytest.approx((0.0, 0.0), abs=1e-15)
+    assert merged[0].radius == pytest.approx(1 + offset, rel=1e-12)
+    assert merged[1] == Disk((5, 0), 1)
