@@ -2,6 +2,7 @@
 an arc tangent to the line where the approach ends, and to the obstacle where it ends."""
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -92,3 +93,19 @@ def test_a_turn_of_exactly_the_least_radius_is_taken():
     pieces = turn_onto(field, field.start, field.goal, 0, 1, MIN_TURN_RADIUS)
     assert check_turn(field, 0, 1, pieces)[1] == MIN_TURN_RADIUS
     assert turn_onto(field, field.start, field.goal, 0, 1, 0.5 * MIN_TURN_RADIUS) is None
+
+
+def test_an_obstacle_as_far_off_the_line_as_the_turn_reaches_is_touched_abeam():
+    # Turning right with radius 1/4 from a line along x, the turn's circle reaches 1/2
+    # below the line: a disk of radius 1 centred 3/2 below it is touched exactly there,
+    # at the bottom of the turn, half a turn after leaving the line. Every number is exact.
+    field = SimpleNamespace(
+        start=np.array([0.0, 0.0]),
+        goal=np.array([6.0, 0.0]),
+        center=lambda i: np.array([3.0, -1.5]),
+        radius=lambda i: 1.0,
+    )
+    pieces = turn_onto(field, field.start, field.goal, 0, 1, 0.25)
+    along, rho = check_turn(field, 0, 1, pieces)
+    assert (along, rho) == (3.0, 0.25)
+    assert abs(pieces[1].sweep) == pytest.approx(math.pi, abs=1e-12)
