@@ -191,11 +191,11 @@ class TreeBuilder:
         inside the circle."""
         asked = (circle, side)
         if asked not in self._exits:
-            leave = self.field.leave_toward(circle, 0.0, side, self.goal)
-            if leave is None:
+            point = self.field.departure_toward(circle, side, self.goal)
+            if point is None:
                 self._exits[asked] = None
             else:
-                self._exits[asked] = Exit(leave.point, self.table.angle_of(circle, leave.point))
+                self._exits[asked] = Exit(point, self.table.angle_of(circle, point))
         return self._exits[asked]
 
     def goal_line_blocker(self, origin: Origin, line_start) -> int | None:

@@ -522,10 +522,10 @@ class _Search:
         nx, ny, ok = tangent_normals(
             c1, r1, side, self.row_centers[rows], self.row_radii[rows], sides, field.tol
         )
-        if origin >= 0:
-            ok &= circles != origin
         # The tangent touches circle k where its direction from the centre is
-        # -side_k * normal: there it must be on no other disk, nor where it leaves.
+        # -side_k * normal: there it must be on no other disk, nor where it leaves. (The
+        # origin's own rows have no tangent: `tangent_normals` finds none between
+        # circles of one centre.)
         ok &= ~field.directions_blocked_at(self.row_arcs.take(rows), -sides * nx, -sides * ny)
         if origin >= 0:
             ok &= ~field.directions_blocked_on(origin, -side * nx, -side * ny)
@@ -621,7 +621,7 @@ class _Search:
         parent = int(self.parent[node])
         sweep = float(self.parent_sweep[node])
         segments = []
-        if parent != self.start_id and sweep > 0:
+        if sweep > 0:  # never from the start: a point
             circle, side, angle = self._arrival(parent)
             segments.append(self.field.arc(circle, angle, side * sweep))
         fan, row = self._node(node)

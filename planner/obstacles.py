@@ -27,13 +27,12 @@ from planner.geometry import (
     walk_reaches,
 )
 from planner.problem import Problem
-from planner.trajectory import Arc, Line
+from planner.trajectory import Arc
 
 __all__ = [
     "CONTACT_TOL",
     "DUPLICATE_TOL",
     "PINCH_TOL",
-    "Leave",
     "ObstacleField",
     "merge_near_duplicates",
 ]
@@ -48,26 +47,6 @@ DUPLICATE_TOL = 4 * CONTACT_TOL
 
 #: Outward normals of the field's walls: x <= xmax, y <= ymax, x >= xmin, y >= ymin.
 _WALL_ANGLES = np.array([0.0, 0.5 * math.pi, math.pi, -0.5 * math.pi])
-
-
-@dataclass(frozen=True, slots=True)
-class Leave:
-    """A tangent leaving circle `circle` on `side` after an arc of `sweep` [rad] from `angle`."""
-
-    circle: int
-    side: int
-    angle: float
-    sweep: float
-    point: np.ndarray
-    end: np.ndarray
-
-    def segments(self, field: ObstacleField) -> list[Arc | Line]:
-        """The arc on the circle, then the tangent line."""
-        out: list[Arc | Line] = []
-        if self.sweep > 0:
-            out.append(field.arc(self.circle, self.angle, self.side * self.sweep))
-        out.append(Line(self.point, self.end))
-        return out
 
 
 def _segment_enters(px, py, dx, dy, centers, reach) -> bool:
@@ -520,21 +499,11 @@ class ObstacleField:
 
     # ---- tangents -----------------------------------------------------------------------
 
-    def leave_toward(self, i: int, angle: float, side: int, target) -> Leave | None:
-        """The tangent from circle `i` (walked on `side` from `angle`) to point `target`.
-
-        None when the tangent does not exist (target inside the circle).
-        """
+    def departure_toward(self, i: int, side: int, target) -> np.ndarray | None:
+        """Where the tangent from circle `i`, left on `side`, to point `target` leaves the
+        circle; None when the tangent does not exist (target inside the circle)."""
         p1, _, ok = tangent_points(self.center(i), self.radius(i), side, target, 0.0, 1, self.tol)
-        if not ok:
-            return None
-        departure = self.angle_of(i, p1)
-        sweep = float(self.sweep_between(angle, departure, side))
-        return Leave(i, side, angle, sweep, p1, np.asarray(target, dtype=float))
-
-    def walk_clear(self, leave: Leave) -> bool:
-        """True if the arc of `leave` stays on free boundary."""
-        return leave.sweep <= self.free_sweep(leave.circle, leave.angle, leave.side) + 1e-12
+        return p1 if ok else None
 
     def tangent_from_point(self, point, j: int, side: int):
         """Tangent from `point` to circle `j`, arriving on `side`: (arrival point, ok)."""

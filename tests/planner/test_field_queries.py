@@ -1,0 +1,61 @@
+"""The obstacle field's queries at the walls and the pinches, at their tolerance: points
+beyond a wall, arcs that bulge past one, and the first pinch a segment slips through."""
+
+import math
+
+import numpy as np
+import pytest
+
+from planner import Disk, Problem
+from planner.obstacles import ObstacleField
+from planner.trajectory import Arc
+
+BOUNDS = (-2.0, -1.0, 3.0, 2.0)
+
+
+@pytest.fixture(scope="module")
+def walled():
+    return ObstacleField(Problem((0, 0), (1, 1), (Disk((0.5, -0.5), 0.2),), 0.1, BOUNDS))
+
+
+# Right, top, left, bottom: the wall's outward normal and the box column it bounds (an
+# even column bounds x, an odd one y).
+WALLS = [((1, 0), 2), ((0, 1), 3), ((-1, 0), 0), ((0, -1), 1)]
+
+
+@pytest.mark.parametrize(("normal", "column"), WALLS)
+def test_a_point_is_beyond_a_wall_only_past_the_tolerance(walled, normal, column):
+    box, tol = walled.box, walled.tol
+    middle = np.array([0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3])])
+    normal = np.array(normal, dtype=float)
+    on_wall = middle + normal * abs(box[column] - middle[column % 2])
+    assert not walled.outside_box(on_wall)
+    assert not walled.outside_box(on_wall + 0.5 * tol * normal)
+    assert walled.outside_box(on_wall + 2 * tol * normal)
+    assert not walled.outside_box(middle)
+
+
+@pytest.mark.parametrize(("normal", "column"), WALLS)
+@pytest.mark.parametrize("turn", [1, -1])
+def test_an_arc_leaves_the_box_where_its_bulge_passes_a_wall(walled, normal, column, turn):
+    # An arc round the box's centre, one radian long and centred on the wall's normal: its
+    # ends stay well inside, and it spreads too little to reach the other walls, so only
+    # its bulge can reach this one.
+    box, tol = walled.box, walled.tol
+    centre = np.array([0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3])])
+    gap = abs(box[column] - centre[column % 2])
+    start = math.atan2(normal[1], normal[0]) - turn * 0.5
+    assert not walled.arc_leaves_box(Arc(tuple(centre), gap - 2 * tol, start, turn * 1.0))
+    assert walled.arc_leaves_box(Arc(tuple(centre), gap + 2 * tol, start, turn * 1.0))
+    assert not walled.outside_box(centre + (gap + 2 * tol) * math.cos(0.5) * np.array(normal))
+
+
+def test_the_first_pinch_along_a_segment_names_a_disk_of_its_pair():
+    # Two pairs of touching disks pinch the line y = 2 at x = 3 and x = 1; a segment along
+    # it from x = 4 (far from the origin) to x = 0 slips through x = 3 first.
+    disks = (Disk((1, 3), 1), Disk((1, 1), 1), Disk((3, 3), 1), Disk((3, 1), 1))
+    field = ObstacleField(Problem((5, 2), (-1, 2), disks))
+    p, q = field.frame.to_frame([(4, 2), (0, 2)])
+    assert field.first_hit(p, q) in (2, 3)
+    assert field.first_hit(q, p) in (0, 1)
+    assert not field.segment_clear(p, q)
