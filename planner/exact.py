@@ -469,15 +469,12 @@ class _Search:
         # of the direction of its centre.
         rel = self.field.disks.centers[candidates] - center
         d = np.hypot(rel[:, 0], rel[:, 1])
-        width = np.arcsin(
-            np.clip((radius + self.field.disks.radii[candidates]) / np.maximum(d, 1e-300), 0, 1)
-        )
+        width = _cone_half_widths(radius + self.field.disks.radii[candidates], d)
         beyond = candidates[_in_gaps(np.arctan2(rel[:, 1], rel[:, 0]), width, gaps)]
-        goal_width = math.asin(min(radius / max(goal_distance, 1e-300), 1.0))
+        goal_width = _cone_half_widths(np.array([radius]), np.array([goal_distance]))
         goal_angle = np.array([math.atan2(goal_rel[1], goal_rel[0])])
         goal_seen = goal_distance <= sight + radius or (
-            goal_distance <= far_sight + radius
-            and bool(_in_gaps(goal_angle, np.array([goal_width]), gaps)[0])
+            goal_distance <= far_sight + radius and bool(_in_gaps(goal_angle, goal_width, gaps)[0])
         )
         return np.union1d(near, beyond), goal_seen
 
