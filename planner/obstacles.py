@@ -75,9 +75,7 @@ def _merged(centers: np.ndarray, radii: np.ndarray, tol: float):
     cell_of = cell_of.reshape(-1)
     # Disks in one cell, or in neighbouring cells and close enough, are one group.
     spots = spots[first]
-    pairs = cKDTree(spots).query_pairs(2.0 * tol, output_type="ndarray")
-    close = np.abs(spots[pairs[:, 0]] - spots[pairs[:, 1]]).sum(axis=1) <= tol
-    pairs = pairs[close]
+    pairs = cKDTree(spots).query_pairs(tol, p=1, output_type="ndarray")
     graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(cells),) * 2)
     _, group_of_cell = connected_components(graph, directed=False)
     group = group_of_cell[cell_of]
@@ -475,23 +473,20 @@ class ObstacleField:
         )
         return bool((reach > limit + self.tol).any())
 
-    def arc_clear(self, arc: Arc, touching: int = -1) -> bool:
-        """True if `arc` (not on an obstacle circle) enters no disk and no pinch, and stays
-        in the field's bounds. The disk `touching` may be touched at the arc's end."""
+    def arc_clear(self, arc: Arc) -> bool:
+        """True if `arc` (not on an obstacle circle, but ending on one) enters no disk and
+        slips through no pinch before its end, and stays in the field's bounds."""
         _, depth = self._arc_depths(arc)
         if (depth < -self.tol).any() or self.arc_leaves_box(arc):
             return False
         if len(self.pinches):
             dp = arc_min_distances(arc.center, arc.radius, arc.start_angle, arc.sweep, self.pinches)
-            near = dp < PINCH_TOL
-            if touching >= 0 and near.any():
-                rel = self.pinches[near] - arc.end
-                near_end = np.hypot(rel[:, 0], rel[:, 1]) < 50 * self.tol
-                return bool(near_end.all())
-            return not near.any()
+            rel = self.pinches[dp < PINCH_TOL] - arc.end
+            # A pinch at the end is the touching point it lands on.
+            return bool((np.hypot(rel[:, 0], rel[:, 1]) < 50 * self.tol).all())
         return True
 
-    def arc_blocker(self, arc: Arc, touching: int = -1) -> int:
+    def arc_blocker(self, arc: Arc, touching: int) -> int:
         """The disk `arc` enters most deeply (other than `touching`, which it may graze)."""
         idx, depth = self._arc_depths(arc)
         depth = np.where(idx == touching, np.maximum(depth, 0.0), depth)

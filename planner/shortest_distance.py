@@ -134,7 +134,7 @@ class TurnOff:
         approach, turn = pieces
         if not field.segment_clear(approach.start, approach.end):
             return None
-        if not field.arc_clear(turn, touching=obstacle):
+        if not field.arc_clear(turn):
             if not len(field.disks.near(turn.center, turn.radius)):
                 return None  # it only leaves the bounds: no obstacle to aim at instead
             blocker = field.arc_blocker(turn, touching=obstacle)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from planner import Disk, Problem
-from planner.obstacles import ObstacleField
+from planner.obstacles import PADDED_ARCS, ObstacleField
 from planner.trajectory import Arc
 
 BOUNDS = (-2.0, -1.0, 3.0, 2.0)
@@ -59,3 +59,42 @@ def test_the_first_pinch_along_a_segment_names_a_disk_of_its_pair():
     assert field.first_hit(p, q) in (2, 3)
     assert field.first_hit(q, p) in (0, 1)
     assert not field.segment_clear(p, q)
+
+
+def test_a_walk_names_the_disk_or_the_wall_it_runs_into():
+    # Disk 0 crosses the top wall; disk 1 overlaps it on the left. Walking counter-clockwise
+    # from its bottom, the walk meets the wall first; clockwise, disk 1.
+    field = ObstacleField(
+        Problem((0, -0.5), (2.5, -0.5), (Disk((0, 1.5), 1), Disk((-1.5, 1.5), 1)), 0.0, BOUNDS)
+    )
+    bottom = -0.5 * math.pi
+    assert field.first_blocker_of_walk(0, bottom, 1) == -1
+    assert field.first_blocker_of_walk(0, bottom, -1) == 1
+    # The wall, 0.5 above the centre, crosses the circle 30 degrees above its right side.
+    assert field.free_sweep(0, bottom, 1) == pytest.approx(2 * math.pi / 3, abs=1e-6)
+
+
+def test_blocked_arcs_are_where_a_neighbour_overlaps_and_none_where_it_touches():
+    # Unit circles 1.2 apart cover each other over half an angle of acos(0.6) either side of
+    # the line of centres; circles 2 apart only touch.
+    overlapping = ObstacleField(Problem((0, 3), (1, 3), (Disk((0, 0), 1), Disk((1.2, 0), 1))))
+    begin, width = overlapping.blocked_arcs(0)
+    half = math.acos(0.6)
+    assert len(begin) == 1
+    assert begin[0] == pytest.approx(-half, abs=1e-6)
+    assert width[0] == pytest.approx(2 * half, abs=1e-6)
+    assert overlapping.boundary_blocked([0, 0], [0.9 * half, 1.1 * half]).tolist() == [True, False]
+    touching = ObstacleField(Problem((0, 3), (1, 3), (Disk((0, 0), 1), Disk((2, 0), 1))))
+    assert len(touching.blocked_arcs(0)[0]) == 0
+    assert not touching.boundary_blocked([0], [0.0])[0]
+
+
+def test_a_circle_of_more_blocked_arcs_than_a_row_holds_answers_like_its_points():
+    # Twelve disks round a central one each cover an arc of it: more than PADDED_ARCS.
+    ring = [Disk((1.6 * math.cos(a), 1.6 * math.sin(a)), 0.65) for a in np.arange(12) * math.pi / 6]
+    field = ObstacleField(Problem((0, 5), (0, -5), (Disk((0, 0), 1), *ring)))
+    assert len(field.blocked_arcs(0)[0]) > PADDED_ARCS
+    angles = np.linspace(-math.pi, math.pi, 361)
+    expected = [field.point_blocked(0, float(a)) for a in angles]
+    assert 0 < sum(expected) < len(angles)
+    assert field.boundary_blocked(np.zeros(len(angles), dtype=int), angles).tolist() == expected
