@@ -7,9 +7,10 @@ catches one that stops working."""
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 
-from planner import exact
+from planner import Disk, Problem, exact, plan
 from planner.budget import Budget
 from planner.geometry import segment_distances
 from planner.obstacles import ObstacleField
@@ -88,3 +89,55 @@ def test_the_fans_of_a_dense_field_are_sound():
     field, search = searched(problem)
     assert len(search.fans) > 5
     assert misfits(field, search) == []
+
+
+def test_the_disks_within_a_distance_are_those_whatever_the_nearest_list_holds():
+    # Many small disks round the origin, and one large disk further out whose edge comes
+    # within the distance though its centre is beyond every disk of the nearest list.
+    rng = np.random.default_rng(2)
+    small = [Disk(tuple(rng.uniform(-1.5, 1.5, 2)), 0.05) for _ in range(40)]
+    problem = Problem((-4, -4), (4, -4), (*small, Disk((3.5, 0), 1.5)), 0.0)
+    field = ObstacleField(problem)
+    search = exact._Search(field, Budget.of(exact.Options()))
+    centre = np.zeros(2)
+    reach = np.hypot(*(field.disks.centers - centre).T) - field.disks.radii
+    for count in (5, 20, 60):
+        nearest = search._nearest(centre, -1, count)
+        for distance in (0.3, 1.0, 2.2, 2.6):
+            expected = np.flatnonzero((reach <= distance) & field.alive)
+            assert search._within(centre, distance, nearest).tolist() == expected.tolist()
+
+
+def test_a_fan_inside_a_ring_of_disks_sees_the_goal_inside_it():
+    # Twelve disks 3 from the fan's circle (radius 0.5) shadow the right half of its
+    # directions, and sixteen 5 from it the left half: the nearest twelve leave the left
+    # open, which the further ones close. The goal, 2.55 from the centre between two of the
+    # near ring's disks, is within the near ring's distance of the circle: in sight.
+    near = [(3.0, 0.45, math.radians(-82.5 + 15 * k)) for k in range(12)]
+    far = [(5.0, 0.6, math.radians(95.625 + 11.25 * k)) for k in range(16)]
+    ring = [Disk((d * math.cos(a), d * math.sin(a)), r) for d, r, a in near + far]
+    goal = (2.55 * math.cos(math.pi / 24), 2.55 * math.sin(math.pi / 24))
+    problem = Problem((-1.0, -1.5), goal, (Disk((0, 0), 0.5), *ring), 0.0)
+    field = ObstacleField(problem)
+    search = exact._Search(field, Budget.of(exact.Options()))
+    with pytest.MonkeyPatch.context() as patch:
+        # The sight of a small world, with too few hiding disks to cover every direction.
+        patch.setattr(exact, "SIGHT_FROM_DISKS", 0)
+        patch.setattr(exact, "SHADOW_DISKS", 12)
+        patch.setattr(exact, "FAR_SHADOW_DISKS", 40)
+        patch.setattr(exact, "HIDING_DISKS", 2)
+        for side in (1, -1):
+            _, goal_seen = search._targets(field.center(0), field.radius(0), side, 0)
+            assert goal_seen
+    assert plan(problem, "exact").found
+
+
+def test_the_tree_of_a_plan_has_one_start_and_one_goal_where_they_are():
+    problem = jittered_lattice(6, (0.3, 0.5), seed=1)
+    tree = plan(problem, "exact").tree.graph
+    kinds = [data["kind"] for _, data in tree.nodes(data=True)]
+    assert kinds.count("start") == 1 and kinds.count("goal") == 1
+    assert kinds.count("tangent") == len(kinds) - 2 > 0
+    positions = {data["kind"]: data["pos"] for _, data in tree.nodes(data=True)}
+    assert positions["start"] == pytest.approx(problem.start, abs=1e-12)
+    assert positions["goal"] == pytest.approx(problem.goal, abs=1e-9)

@@ -72,6 +72,8 @@ def test_a_walk_names_the_disk_or_the_wall_it_runs_into():
     assert field.first_blocker_of_walk(0, bottom, -1) == 1
     # The wall, 0.5 above the centre, crosses the circle 30 degrees above its right side.
     assert field.free_sweep(0, bottom, 1) == pytest.approx(2 * math.pi / 3, abs=1e-6)
+    # Its top lies beyond the wall, its bottom inside the field.
+    assert field.boundary_blocked([0, 0], [0.5 * math.pi, bottom]).tolist() == [True, False]
 
 
 def test_blocked_arcs_are_where_a_neighbour_overlaps_and_none_where_it_touches():
@@ -98,3 +100,19 @@ def test_a_circle_of_more_blocked_arcs_than_a_row_holds_answers_like_its_points(
     expected = [field.point_blocked(0, float(a)) for a in angles]
     assert 0 < sum(expected) < len(angles)
     assert field.boundary_blocked(np.zeros(len(angles), dtype=int), angles).tolist() == expected
+
+
+def test_the_blocker_of_an_arc_is_the_disk_it_enters_most_deeply_but_the_one_it_lands_on():
+    # A half turn of radius 1 from (1, 0) to (-1, 0), landing on disk 2 after passing
+    # through disk 1's centre and grazing into disk 0.
+    disks = (
+        Disk((0.8, 0.8), 0.2),  # the arc passes 0.13 from its centre: 0.07 deep
+        Disk((0.0, 1.0), 0.3),  # through its centre: 0.3 deep
+        Disk((-1.0, 0.0), 0.5),  # its centre is the arc's end: 0.5 deep, but landed on
+    )
+    field = ObstacleField(Problem((0, -3), (0, 3), disks))
+    centre, radius = field.frame.to_frame([0, 0]), 1 / field.frame.scale
+    arc = Arc(tuple(centre), radius, 0.0, math.pi)
+    assert not field.arc_clear(arc)
+    assert field.arc_blocker(arc, touching=2) == 1
+    assert field.arc_blocker(arc, touching=1) == 2
