@@ -116,3 +116,12 @@ def test_the_blocker_of_an_arc_is_the_disk_it_enters_most_deeply_but_the_one_it_
     assert not field.arc_clear(arc)
     assert field.arc_blocker(arc, touching=2) == 1
     assert field.arc_blocker(arc, touching=1) == 2
+
+
+def test_a_disk_wholly_beyond_a_wall_is_blocked_all_round_and_dead():
+    field = ObstacleField(
+        Problem((0, 0), (1, 1), (Disk((0, 4), 0.5), Disk((1, 0), 0.2)), 0.0, BOUNDS)
+    )
+    angles = np.linspace(-math.pi, math.pi, 12, endpoint=False) + 0.1
+    assert field.boundary_blocked(np.zeros(len(angles), dtype=int), angles).all()
+    assert field.alive.tolist() == [False, True]
