@@ -1,8 +1,16 @@
-"""Cases of the paper methods' tree of paths that random worlds once found."""
+"""The paper methods' tree of paths: cases that random worlds once found, and the tree
+builder's own rules (the shorter of two branches, where a stopped walk goes)."""
+
+import dataclasses
+import math
 
 import pytest
 
-from planner import Disk, PlanStatus, Problem, check_trajectory, plan
+from planner import Disk, Line, PlanStatus, Problem, check_trajectory, plan
+from planner._branching import START, Exit, Fate, Origin, Tangent, TreeBuilder, Verdict
+from planner.budget import Budget
+from planner.obstacles import ObstacleField
+from planner.tangent_graph import Options as TangentGraphOptions
 
 
 @pytest.mark.parametrize("method", ["tangent-graph", "shortest-distance"])
@@ -19,3 +27,47 @@ def test_a_turn_that_only_leaves_the_bounds_is_no_way_and_no_error(method):
     result = plan(problem, method)
     assert result.status is PlanStatus.FOUND
     assert check_trajectory(problem, result.trajectory, 1e-6) == []
+
+
+def builder_of(problem: Problem) -> TreeBuilder:
+    return TreeBuilder(ObstacleField(problem), Budget.of(TangentGraphOptions()))
+
+
+@pytest.mark.parametrize("lengths", [(2.0, 1.0), (1.0, 2.0)])
+def test_of_two_branches_into_one_node_the_tree_keeps_the_shorter(lengths):
+    builder = builder_of(Problem((-3, 0), (3, 0), (Disk((0, 0), 1),)))
+    start = builder.origins[START]
+    for length in lengths:
+        line = Line(tuple(builder.field.start), (builder.field.start[0], length))
+        assert builder.add_edge(start, "there", [line], (0, 1, 0.5 * math.pi))
+    assert builder.graph.edges[START, "there"]["length"] == pytest.approx(1.0)
+    assert builder.graph.number_of_edges() == 1
+
+
+def test_a_branch_that_cannot_walk_on_moves_to_the_neighbour_it_runs_into():
+    # Unit disks 1.5 apart cross at 41.4 degrees on the first. Walking clockwise from 60
+    # degrees runs into the second there, short of both the tangent toward the goal below
+    # and the outer tangent onto the second at the top (90 degrees): the branch moves on.
+    builder = builder_of(Problem((-3, 3), (0, -4), (Disk((0, 0), 1), Disk((1.5, 0), 1))))
+    fate = builder.landing(0, -1, math.radians(60))
+    assert (fate.verdict, fate.other) == (Verdict.MOVES, 1)
+    # Walking counter-clockwise from there reaches the top tangent: it lands.
+    assert builder.landing(0, 1, math.radians(60)).verdict is Verdict.LANDS
+
+
+def test_a_branch_whose_walk_ends_at_a_wall_lands():
+    # The field's top wall cuts the disk 30 degrees above its right side; nothing else
+    # stops the walk, and no neighbour is there to move to.
+    problem = Problem((-2.5, -0.5), (-1.5, 1.5), (Disk((0, 1.5), 1),), 0.0, (-3, -1, 3, 2))
+    builder = builder_of(problem)
+    assert builder.table.walk(0, -0.5 * math.pi, 1).blocker == -1
+    assert builder.landing(0, 1, -0.5 * math.pi).verdict is Verdict.LANDS
+
+
+@pytest.mark.parametrize("value_type", [Fate, Tangent, Exit, Origin])
+def test_the_branches_values_are_frozen_with_slots(value_type):
+    fields = {f.name: f for f in dataclasses.fields(value_type)}
+    sample = value_type(**{name: 0 for name in fields})
+    assert not hasattr(sample, "__dict__")
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        setattr(sample, next(iter(fields)), 1)
