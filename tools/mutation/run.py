@@ -237,8 +237,9 @@ def run_module(module: Module, fraction: float = 1.0) -> Path:
 
 
 def recheck_survivors(module: Module) -> Path:
-    """Test the survivors of the kept session of `module` again, against the tests as they
-    are now, in a fresh copy of the repository; their new outcomes replace the old ones.
+    """Test the survivors of the kept session of `module` that are not judged equivalent
+    again, against the tests as they are now, in a fresh copy of the repository; their new
+    outcomes replace the old ones.
 
     Mutants that were killed stay killed while tests are only added, so this is how a
     session catches up with tests written for its survivors without a whole new run."""
@@ -253,11 +254,16 @@ def recheck_survivors(module: Module) -> Path:
     with repository_copy() as copy, use_db(str(kept), WorkDB.Mode.open) as db:
         _check_baseline(module, copy)
         results = dict(db.results)
+        equivalents = load_equivalents()
         survivors = [
             item for item in db.work_items
             if item.job_id in results and results[item.job_id].test_outcome == TestOutcome.SURVIVED
+            and (module.name, *_changed_lines(results[item.job_id].diff)) not in equivalents
         ]  # fmt: skip
-        print(f"{module.name}: {len(survivors)} survivors to test again", file=sys.stderr)
+        print(
+            f"{module.name}: {len(survivors)} survivors to test again (those judged equivalent"
+            " are left as they are)", file=sys.stderr,
+        )  # fmt: skip
         # cosmic-ray mutates the module path relative to the working directory and runs the
         # tests with this process's environment.
         saved = (Path.cwd(), dict(os.environ))
