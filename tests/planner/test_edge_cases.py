@@ -173,3 +173,9 @@ def test_near_duplicates_either_side_of_a_grid_line_are_one_disk(offset):
     assert merged[0].center == pytest.approx((0.0, 0.0), abs=1e-15)
     assert merged[0].radius == pytest.approx(1 + offset, rel=1e-12)
     assert merged[1] == Disk((5, 0), 1)
+
+
+def test_two_near_duplicates_alone_are_one_disk():
+    merged = merge_near_duplicates([Disk((0, 0), 1), Disk((1e-9, 0), 1)], 1e-6)
+    assert len(merged) == 1
+    assert merged[0].radius == pytest.approx(1 + 5e-10, rel=1e-12)

@@ -59,6 +59,11 @@ def test_the_first_pinch_along_a_segment_names_a_disk_of_its_pair():
     assert field.first_hit(p, q) in (2, 3)
     assert field.first_hit(q, p) in (0, 1)
     assert not field.segment_clear(p, q)
+    # With a disk entered after the pinches, the first pinch still comes first.
+    further = ObstacleField(Problem((5, 2), (-2, 2), (*disks, Disk((-0.5, 2), 0.3))))
+    p, q = further.frame.to_frame([(4, 2), (-1, 2)])
+    assert further.first_hit(p, q) in (2, 3)
+    assert further.first_hit(q, p) == 4
 
 
 def test_a_walk_names_the_disk_or_the_wall_it_runs_into():
@@ -125,3 +130,31 @@ def test_a_disk_wholly_beyond_a_wall_is_blocked_all_round_and_dead():
     angles = np.linspace(-math.pi, math.pi, 12, endpoint=False) + 0.1
     assert field.boundary_blocked(np.zeros(len(angles), dtype=int), angles).all()
     assert field.alive.tolist() == [False, True]
+
+
+def test_a_disk_touching_a_wall_pinches_there_and_blocks_none_of_its_circle():
+    field = ObstacleField(Problem((-2, 0), (2, 0), (Disk((0, 1.5), 0.5),), 0.0, BOUNDS))
+    touch = field.frame.to_frame([0, 2])
+    assert np.hypot(*(field.pinches - touch).T).min() < 1e-12
+    top = 0.5 * math.pi
+    assert not field.boundary_blocked([0, 0, 0], [top - 0.5, top, top + 0.5]).any()
+
+
+def test_a_disk_touching_its_holder_from_inside_blocks_none_of_its_circle():
+    field = ObstacleField(Problem((-2, 0), (2, 0.5), (Disk((0, 0), 1), Disk((0.5, 0), 0.5))))
+    assert len(field.blocked_arcs(0)[0]) == 0
+    for angle in (-1.0, 0.0, 1.0):
+        assert field.free_sweep(0, angle, 1) == field.free_sweep(0, angle, -1) == 2 * math.pi
+
+
+def test_every_pinch_blocks_the_segment_through_it_whatever_their_order():
+    # Three pairs of touching disks, pinching at points whose order in x is not their
+    # order in y.
+    points = [(0.0, 2.0), (1.0, 0.0), (2.0, 1.0)]
+    disks = [Disk((x + dx, y), 0.25) for x, y in points for dx in (-0.25, 0.25)]
+    field = ObstacleField(Problem((-1, -1), (3, 3), disks))
+    for x, y in points:
+        p, q = field.frame.to_frame([(x, y - 0.4), (x, y + 0.4)])
+        assert not field.segment_clear(p, q)
+        p, q = field.frame.to_frame([(x + 0.6, y - 0.4), (x + 0.6, y + 0.4)])
+        assert field.segment_clear(p, q)
