@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from planner import Disk, Problem
+from planner._boundary import BoundaryTable
 from planner.obstacles import PADDED_ARCS, ObstacleField
 from planner.trajectory import Arc
 
@@ -42,7 +43,8 @@ def test_an_arc_leaves_the_box_where_its_bulge_passes_a_wall(walled, normal, col
     # ends stay well inside, and it spreads too little to reach the other walls, so only
     # its bulge can reach this one.
     box, tol = walled.box, walled.tol
-    centre = np.array([0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3])])
+    # Off the box's centre, so that each wall's distance depends on the centre's sign.
+    centre = np.array([0.5 * (box[0] + box[2]) + 0.05, 0.5 * (box[1] + box[3]) + 0.05])
     gap = abs(box[column] - centre[column % 2])
     start = math.atan2(normal[1], normal[0]) - turn * 0.5
     assert not walled.arc_leaves_box(Arc(tuple(centre), gap - 2 * tol, start, turn * 1.0))
@@ -158,3 +160,16 @@ def test_every_pinch_blocks_the_segment_through_it_whatever_their_order():
         assert not field.segment_clear(p, q)
         p, q = field.frame.to_frame([(x + 0.6, y - 0.4), (x + 0.6, y + 0.4)])
         assert field.segment_clear(p, q)
+
+
+@pytest.mark.parametrize(("overlap", "pinches"), [(2.5, True), (3.5, False)])
+def test_the_walk_table_marks_a_pinch_where_the_field_has_one(overlap, pinches):
+    # Unit disks overlapping by `overlap` tolerances: within three they pinch.
+    def field_of(gap):
+        return ObstacleField(Problem((0, 3), (2, 3), (Disk((0, 0), 1), Disk((2 - gap, 0), 1))))
+
+    nominal = field_of(0.0)
+    field = field_of(overlap * nominal.tol * nominal.frame.scale)
+    assert (len(field.pinches) > 0) is pinches
+    arcs = BoundaryTable(field).arcs(0)
+    assert [arc.pinch for arc in arcs] == [pinches]
