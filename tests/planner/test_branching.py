@@ -7,7 +7,18 @@ import math
 import pytest
 
 from planner import Disk, Line, PlanStatus, Problem, check_trajectory, plan
-from planner._branching import START, Exit, Fate, Origin, Tangent, TreeBuilder, Verdict
+from planner._boundary import Walk
+from planner._branching import (
+    START,
+    Exit,
+    Fate,
+    Origin,
+    Tangent,
+    TreeBuilder,
+    Verdict,
+    _fate,
+    tangent_branch,
+)
 from planner.budget import Budget
 from planner.obstacles import ObstacleField
 from planner.tangent_graph import Options as TangentGraphOptions
@@ -71,3 +82,32 @@ def test_the_branches_values_are_frozen_with_slots(value_type):
     assert not hasattr(sample, "__dict__")
     with pytest.raises(dataclasses.FrozenInstanceError):
         setattr(sample, next(iter(fields)), 1)
+
+
+def test_a_tangent_arriving_inside_a_neighbour_moves_to_it_and_beyond_a_wall_fails():
+    # Disk 1 overlaps disk 0 on its right; the top wall cuts disk 0's top.
+    problem = Problem(
+        (-2.5, -0.5), (2.5, -0.5), (Disk((0, 0.5), 1), Disk((1.5, 0.5), 1)), 0.0, (-3, -1, 3, 1.2)
+    )
+    builder = builder_of(problem)
+    field = builder.field
+    start = field.frame.to_frame([-2.5, -0.5])
+    inside_neighbour, beyond_wall = 0.0, 0.5 * math.pi
+    cases = ((inside_neighbour, Verdict.MOVES, 1), (beyond_wall, Verdict.FAILS, -1))
+    for angle, verdict, other in cases:
+        p2 = field.point_on(0, angle)
+        fate = _fate(builder, 0, 1, start, p2, angle)
+        assert (fate.verdict, fate.other) == (verdict, other)
+
+
+@pytest.mark.parametrize(("free", "added"), [(0.3, False), (0.7, True)])
+def test_a_branch_walks_no_further_than_its_boundary_is_free(free, added):
+    # A branch on circle 0, half a radian (walking clockwise) before where its tangent to
+    # disk 1 leaves: it takes that tangent only if its walk is free that far.
+    builder = builder_of(Problem((-3, 0), (6, 0), (Disk((0, 0), 1), Disk((4, 1.5), 1))))
+    departure = builder.tangent(Origin("probe", None, 0, -1), 1, -1).departure
+    angle = departure + 0.5
+    point = builder.field.point_on(0, angle)
+    origin = Origin("here", point, 0, -1, angle, Walk(free, -1))
+    assert tangent_branch(builder, origin, 1, -1) is added
+    assert (("tangent", origin.node_id, 1, -1) in builder.graph) is added
