@@ -108,22 +108,32 @@ def test_the_disks_within_a_distance_are_those_whatever_the_nearest_list_holds()
             assert search._within(centre, distance, nearest).tolist() == expected.tolist()
 
 
-def test_a_fan_inside_a_ring_of_disks_sees_the_goal_inside_it():
-    # Twelve disks 3 from the fan's circle (radius 0.5) shadow the right half of its
-    # directions, and sixteen 5 from it the left half: the nearest twelve leave the left
-    # open, which the further ones close. The goal, 2.55 from the centre between two of the
-    # near ring's disks, is within the near ring's distance of the circle: in sight.
-    near = [(3.0, 0.45, math.radians(-82.5 + 15 * k)) for k in range(12)]
-    far = [(5.0, 0.6, math.radians(95.625 + 11.25 * k)) for k in range(16)]
-    ring = [Disk((d * math.cos(a), d * math.sin(a)), r) for d, r, a in near + far]
+#: Disks round a circle of radius 0.5 at the origin, as (distance, radius, angle): a ring of
+#: 24 overlapping disks 3 from it, all looked at for the sight; or 12 of them on its right
+#: and 16 further ones, 5 from it, on its left, where the sight looks at the near twelve
+#: first and finds the left open.
+RINGS = {
+    "closed": [(3.0, 0.45, math.radians(15 * k)) for k in range(24)],
+    "near and far": [(3.0, 0.45, math.radians(-82.5 + 15 * k)) for k in range(12)]
+    + [(5.0, 0.6, math.radians(95.625 + 11.25 * k)) for k in range(16)],
+}
+
+
+@pytest.mark.parametrize(("ring", "shadow_disks"), [("closed", 30), ("near and far", 12)])
+def test_a_fan_inside_a_ring_of_disks_sees_the_goal_inside_it(ring, shadow_disks):
+    # The nearest disks shadow every direction within their distance (3) of the circle,
+    # or the right half of them, and the further ones the rest. The goal, 2.55
+    # from the centre between two of the near disks, is within that distance of the
+    # circle: in sight.
+    disks = [Disk((d * math.cos(a), d * math.sin(a)), r) for d, r, a in RINGS[ring]]
     goal = (2.55 * math.cos(math.pi / 24), 2.55 * math.sin(math.pi / 24))
-    problem = Problem((-1.0, -1.5), goal, (Disk((0, 0), 0.5), *ring), 0.0)
+    problem = Problem((-1.0, -1.5), goal, (Disk((0, 0), 0.5), *disks), 0.0)
     field = ObstacleField(problem)
     search = exact._Search(field, Budget.of(exact.Options()))
     with pytest.MonkeyPatch.context() as patch:
         # The sight of a small world, with too few hiding disks to cover every direction.
         patch.setattr(exact, "SIGHT_FROM_DISKS", 0)
-        patch.setattr(exact, "SHADOW_DISKS", 12)
+        patch.setattr(exact, "SHADOW_DISKS", shadow_disks)
         patch.setattr(exact, "FAR_SHADOW_DISKS", 40)
         patch.setattr(exact, "HIDING_DISKS", 2)
         for side in (1, -1):
@@ -141,3 +151,12 @@ def test_the_tree_of_a_plan_has_one_start_and_one_goal_where_they_are():
     positions = {data["kind"]: data["pos"] for _, data in tree.nodes(data=True)}
     assert positions["start"] == pytest.approx(problem.start, abs=1e-12)
     assert positions["goal"] == pytest.approx(problem.goal, abs=1e-9)
+
+
+def test_the_heuristic_is_the_straight_distance_to_the_goal_among_disks_of_one_size():
+    problem = jittered_lattice(5, (0.3, 0.5), seed=4)
+    field = ObstacleField(problem)
+    search = exact._Search(field, Budget.of(exact.Options()))
+    points = np.random.default_rng(0).uniform(-1, 1, (50, 2))
+    expected = np.hypot(points[:, 0] - field.goal[0], points[:, 1] - field.goal[1])
+    assert search._to_goal(points) == pytest.approx(expected, rel=1e-15)
