@@ -9,6 +9,7 @@ import pytest
 from planner import Disk, Line, PlanStatus, Problem, check_trajectory, plan
 from planner._boundary import Walk
 from planner._branching import (
+    GOAL,
     START,
     Exit,
     Fate,
@@ -111,3 +112,39 @@ def test_a_branch_walks_no_further_than_its_boundary_is_free(free, added):
     origin = Origin("here", point, 0, -1, angle, Walk(free, -1))
     assert tangent_branch(builder, origin, 1, -1) is added
     assert (("tangent", origin.node_id, 1, -1) in builder.graph) is added
+
+
+def test_a_split_aims_at_the_blocker_and_at_the_pinchs_other_disk_even_disk_0():
+    aimed = []
+    fate = Fate(Verdict.SPLITS, 2, 0)
+    added = fate.follow(1, lambda other, side: aimed.append((other, side)) or other == 2, None)
+    assert added
+    assert sorted(aimed) == [(0, -1), (0, 1), (2, -1), (2, 1)]
+
+
+def test_a_branch_keeps_no_segment_of_zero_length():
+    builder = builder_of(Problem((-3, 0), (3, 0), (Disk((0, 0), 1),)))
+    start = builder.origins[START]
+    here = tuple(builder.field.start)
+    segments = [Line(here, here), Line(here, (here[0], here[1] + 1.0))]
+    assert builder.add_edge(start, "there", segments, (0, 1, 0.5 * math.pi))
+    assert len(builder.graph.edges[START, "there"]["segments"]) == 1
+
+
+def test_a_full_tree_drops_a_branch_to_a_new_node_and_says_so():
+    field = ObstacleField(Problem((-3, 0), (3, 0), (Disk((0, 0), 1),)))
+    builder = TreeBuilder(field, Budget.of(TangentGraphOptions(max_nodes=2)))
+    start = builder.origins[START]
+    line = Line(tuple(field.start), tuple(field.goal))
+    assert not builder.add_edge(start, "there", [line], (0, 1, 0.5 * math.pi))
+    assert builder.truncated and "there" not in builder.graph
+    # A branch into a node the tree has is still taken.
+    assert builder.add_edge(start, GOAL, [line])
+
+
+def test_the_paths_of_a_tree_are_counted_once_each():
+    builder = builder_of(Problem((-3, 0), (3, 0), (Disk((0, 0), 1),)))
+    for u, v in [(START, "a"), (START, "b"), ("a", "b"), ("a", GOAL), ("b", GOAL), ("b", "c")]:
+        builder.graph.add_edge(u, v)
+    # start-a-goal, start-b-goal, start-a-b-goal.
+    assert builder.count_paths() == 3
