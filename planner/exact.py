@@ -524,9 +524,9 @@ class _Search:
         # origin's own rows have no tangent: `tangent_normals` finds none between
         # circles of one centre.)
         ok &= ~field.directions_blocked_at(self.row_arcs.take(rows), -sides * nx, -sides * ny)
-        if origin >= 0:
-            ok &= ~field.directions_blocked_on(origin, -side * nx, -side * ny)
         keep = np.flatnonzero(ok)
+        if origin >= 0:
+            keep = keep[~field.directions_blocked_on(origin, -side * nx[keep], -side * ny[keep])]
         circles, sides, nx, ny = circles[keep], sides[keep], nx[keep], ny[keep]
         starts = (c1[0] - side * r1 * nx, c1[1] - side * r1 * ny)
         reach = -sides * self.radii[circles]
