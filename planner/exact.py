@@ -27,7 +27,13 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from planner.budget import Budget, checked_budget_options
-from planner.geometry import TAU, distances_around_disk, segments_enter_disks, tangent_normals
+from planner.geometry import (
+    TAU,
+    clipped,
+    distances_around_disk,
+    segments_enter_disks,
+    tangent_normals,
+)
 from planner.obstacles import ObstacleField
 from planner.problem import Problem, SearchTree
 from planner.trajectory import Line, Trajectory
@@ -112,8 +118,8 @@ def _shadows(center, radius: float, side: int, centers, radii):
     d = np.hypot(rel[:, 0], rel[:, 1])
     phi = np.arctan2(rel[:, 1], rel[:, 0])
     safe = np.where(d > 0, d, 1.0)
-    lo = np.arcsin(np.clip((-radii - side * radius) / safe, -1.0, 1.0))
-    hi = np.arcsin(np.clip((radii - side * radius) / safe, -1.0, 1.0))
+    lo = np.arcsin(clipped((-radii - side * radius) / safe, -1.0, 1.0))
+    hi = np.arcsin(clipped((radii - side * radius) / safe, -1.0, 1.0))
     width = np.where(d > 0, np.maximum(hi - lo, 0.0), 0.0)
     return np.mod(phi - hi, TAU), width
 

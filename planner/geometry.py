@@ -21,6 +21,7 @@ __all__ = [
     "Disk",
     "DiskSet",
     "arc_min_distances",
+    "clipped",
     "covered_arcs",
     "distances_around_disk",
     "free_sweep",
@@ -36,6 +37,12 @@ __all__ = [
 #: Distance [m] under which a point is taken to touch a disk.
 CONTACT_TOL = 1e-7
 TAU = 2.0 * math.pi
+
+
+def clipped(values, lo, hi):
+    """`values` limited to [lo, hi], as `np.clip` but without its overhead, which on the
+    small arrays of a search costs several times the arithmetic."""
+    return np.minimum(np.maximum(values, lo), hi)
 
 
 def wrap_angle(angle):
@@ -222,20 +229,20 @@ def tangent_normals(c1, r1, s1, c2, r2, s2, tol: float = CONTACT_TOL):
     c2 = np.asarray(c2, dtype=float)
     dx = c2[..., 0] - c1[..., 0]
     dy = c2[..., 1] - c1[..., 1]
+    # Coincident centres give NaN, which fails every comparison: no tangent.
     dist = np.hypot(dx, dy)
+    dist = np.where(dist > 0, dist, np.nan)
     offset = s2 * r2 - s1 * r1
-    with np.errstate(divide="ignore", invalid="ignore"):
-        k = offset / dist
-        ux, uy = dx / dist, dy / dist
-    # NaN and inf (coincident centres) fail every comparison: no tangent.
+    k = offset / dist
+    ux, uy = dx / dist, dy / dist
     valid = np.abs(k) < 1.0
-    if np.any(np.equal(r1, 0)) or np.any(np.equal(r2, 0)):
+    point1, point2 = np.equal(r1, 0), np.equal(r2, 0)
+    if point1.any() or point2.any():
         # A point on the circle (as a start or goal may be) has one tangent: the point.
-        point_on_circle = (np.equal(r1, 0) | np.equal(r2, 0)) & (np.abs(offset) <= dist + tol)
-        valid |= point_on_circle & (dist > 0)
-        k = np.clip(k, -1.0, 1.0)
+        valid |= (point1 | point2) & (np.abs(offset) <= dist + tol)
+        k = clipped(k, -1.0, 1.0)
     # Inner tangents of touching disks degenerate to the touching point: treat as a wall.
-    inner = np.not_equal(s1, s2) & np.greater(r1, 0) & np.greater(r2, 0)
+    inner = np.not_equal(s1, s2) & ~point1 & ~point2
     valid &= ~(inner & (dist <= r1 + r2 + tol))
     m = np.sqrt(np.maximum(1.0 - k * k, 0.0))
     return k * ux - m * uy, k * uy + m * ux, valid
@@ -318,7 +325,7 @@ def distances_around_disk(points, goal, center, radius: float) -> np.ndarray:
     outside = d_point > radius
     safe = np.where(outside, d_point, 2.0 * radius)
     # The angle at the centre between point and goal, less the parts the tangents cover.
-    between = np.arccos(np.clip((to_point @ to_goal) / (safe * d_goal), -1.0, 1.0))
+    between = np.arccos(clipped((to_point @ to_goal) / (safe * d_goal), -1.0, 1.0))
     arc = between - np.arccos(radius / safe) - math.acos(radius / d_goal)
     around = np.sqrt(safe * safe - radius * radius) + math.sqrt(d_goal**2 - radius**2)
     return np.where(outside & (arc > 0), around + radius * arc, straight)
@@ -339,7 +346,7 @@ def segment_distances(p, q, centers) -> np.ndarray:
     w = centers - p
     dd = (d * d).sum(axis=-1)
     t = np.where(dd > 0, (w * d).sum(axis=-1) / np.where(dd > 0, dd, 1.0), 0.0)
-    t = np.clip(t, 0.0, 1.0)
+    t = clipped(t, 0.0, 1.0)
     closest = p + t[..., None] * d
     diff = centers - closest
     return np.hypot(diff[..., 0], diff[..., 1])
@@ -358,7 +365,7 @@ def segments_enter_disks(px, py, qx, qy, cx, cy, reach2) -> np.ndarray:
     wy = cy - py[:, None]
     dd = dx * dx + dy * dy
     # A segment of length zero is its start point (t = 0).
-    t = np.clip((wx * dx + wy * dy) / np.maximum(dd, 1e-300), 0.0, 1.0)
+    t = clipped((wx * dx + wy * dy) / np.maximum(dd, 1e-300), 0.0, 1.0)
     wx -= t * dx
     wy -= t * dy
     return (wx * wx + wy * wy < reach2).any(axis=1)

@@ -20,6 +20,7 @@ from planner.geometry import (
     Disk,
     DiskSet,
     arc_min_distances,
+    clipped,
     covered_arcs,
     segment_distances,
     segment_entry,
@@ -45,19 +46,24 @@ PINCH_TOL = 10 * CONTACT_TOL
 #: around as one, their enclosing disk; it grows them by no more than this.
 DUPLICATE_TOL = 4 * CONTACT_TOL
 
+#: Fields of fewer disks and pinches than this test a segment against all of them: below it,
+#: finding the few near the segment costs more than testing them all.
+ALL_BLOCKERS_BELOW = 512
+
 #: Outward normals of the field's walls: x <= xmax, y <= ymax, x >= xmin, y >= ymin.
 _WALL_ANGLES = np.array([0.0, 0.5 * math.pi, math.pi, -0.5 * math.pi])
 
 
-def _segment_enters(px, py, dx, dy, centers, reach) -> bool:
-    """True if the segment from (px, py) along (dx, dy) comes closer than `reach` to a center."""
-    wx = centers[:, 0] - px
-    wy = centers[:, 1] - py
+def _segment_enters(px, py, dx, dy, cx, cy, reach2) -> bool:
+    """True if the segment from (px, py) along (dx, dy) comes closer to a centre (`cx`, `cy`)
+    than its reach, given squared (`reach2`)."""
+    wx = cx - px
+    wy = cy - py
     dd = dx * dx + dy * dy
-    t = np.clip((wx * dx + wy * dy) / dd, 0.0, 1.0) if dd > 0 else 0.0
+    t = clipped((wx * dx + wy * dy) / dd, 0.0, 1.0) if dd > 0 else 0.0
     wx -= t * dx
     wy -= t * dy
-    return bool((wx * wx + wy * wy < reach * reach).any())
+    return bool((wx * wx + wy * wy < reach2).any())
 
 
 def _merged(centers: np.ndarray, radii: np.ndarray, tol: float):
@@ -191,6 +197,7 @@ class ObstacleField:
         "_ax",
         "_ay",
         "_bitangents",
+        "_blockers",
         "_cos_inner",
         "_first",
         "_half",
@@ -199,6 +206,7 @@ class ObstacleField:
         "_owner",
         "_padded",
         "_pinch_x",
+        "_reach2",
         "alive",
         "box",
         "disks",
@@ -287,6 +295,14 @@ class ObstacleField:
         by_x = np.argsort(pinches[:, 0], kind="stable")
         self.pinches = pinches[by_x]
         self._pinch_x = self.pinches[:, 0]
+        self._reach2 = np.maximum(radii - tol, 0.0) ** 2
+        # What a segment must not come near: the disks, by their radii less the
+        # tolerance, and the pinches, by `PINCH_TOL`.
+        self._blockers = None
+        if n + len(pinches) < ALL_BLOCKERS_BELOW:
+            points = np.concatenate([centers, self.pinches])
+            reach2 = np.concatenate([self._reach2, np.full(len(pinches), PINCH_TOL**2)])
+            self._blockers = (points[:, 0].copy(), points[:, 1].copy(), reach2)
 
     def __len__(self) -> int:
         return len(self.disks)
@@ -413,20 +429,24 @@ class ObstacleField:
         """True if the segment p-q enters no disk, slips through no pinch and stays in the
         field's bounds.
 
-        Only the disks near the ball around the segment are tested: this runs once per
-        node the exact search pops, so it is written for one segment and few disks.
+        In large fields only the disks near the ball around the segment are tested: this
+        runs once per node the exact search pops, so it is written for one segment.
         """
         if self.outside_box(p) or self.outside_box(q):
             return False
         px, py = float(p[0]), float(p[1])
         dx, dy = float(q[0]) - px, float(q[1]) - py
-        lo, hi = min(px, px + dx), max(px, px + dx)
+        if self._blockers is not None:
+            return not _segment_enters(px, py, dx, dy, *self._blockers)
         idx = self.disks.around_segment(p, q)
-        reach = np.maximum(self.disks.radii[idx] - self.tol, 0.0)
-        if _segment_enters(px, py, dx, dy, self.disks.centers[idx], reach):
+        centers = self.disks.centers[idx]
+        if _segment_enters(px, py, dx, dy, centers[:, 0], centers[:, 1], self._reach2[idx]):
             return False
-        pinches = self._pinches_near(lo, hi)
-        return not (len(pinches) and _segment_enters(px, py, dx, dy, pinches, PINCH_TOL))
+        pinches = self._pinches_near(min(px, px + dx), max(px, px + dx))
+        return not (
+            len(pinches)
+            and _segment_enters(px, py, dx, dy, pinches[:, 0], pinches[:, 1], PINCH_TOL**2)
+        )
 
     def first_hit(self, p, q) -> int:
         """Index of the first disk the segment p-q enters (or slips past at a pinch), or -1."""

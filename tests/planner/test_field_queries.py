@@ -8,7 +8,8 @@ import pytest
 
 from planner import Disk, Problem
 from planner._boundary import BoundaryTable
-from planner.obstacles import PADDED_ARCS, ObstacleField
+from planner.geometry import segment_distances
+from planner.obstacles import PADDED_ARCS, PINCH_TOL, ObstacleField
 from planner.trajectory import Arc
 
 BOUNDS = (-2.0, -1.0, 3.0, 2.0)
@@ -173,3 +174,48 @@ def test_the_walk_table_marks_a_pinch_where_the_field_has_one(overlap, pinches):
     assert (len(field.pinches) > 0) is pinches
     arcs = BoundaryTable(field).arcs(0)
     assert [arc.pinch for arc in arcs] == [pinches]
+
+
+def _segment_clear_by_brute_force(field, p, q):
+    """`segment_clear` from its definition: the segment's distance to every disk and
+    pinch, and its ends against the box."""
+    if field.outside_box(p) or field.outside_box(q):
+        return False
+    reach = np.maximum(field.disks.radii - field.tol, 0.0)
+    if (segment_distances(p, q, field.disks.centers) < reach).any():
+        return False
+    return not (segment_distances(p, q, field.pinches) < PINCH_TOL).any()
+
+
+@pytest.mark.parametrize("count", [60, 700])
+def test_a_segment_is_clear_as_its_distances_to_every_disk_and_pinch_say(count):
+    # 60 disks and their pinches are tested all at once; 700 only near the segment.
+    rng = np.random.default_rng(count)
+    centers = rng.uniform(0, 10, (count, 2))
+    radii = rng.uniform(0.05, 0.25, count)
+    # Every other disk touches the one before it, so that the field has many pinches.
+    step = rng.normal(size=(count // 2, 2))
+    step /= np.hypot(*step.T)[:, None]
+    centers[1::2] = centers[::2] + step * (radii[::2] + radii[1::2])[:, None]
+    disks = [Disk(tuple(c), float(r)) for c, r in zip(centers, radii, strict=True)]
+    field = ObstacleField(Problem((-1, -1), (11, 11), disks, 0.0, (-1, -1, 11, 11)))
+    assert (field._blockers is None) == (count == 700)
+    assert len(field.pinches) >= count // 4
+    # Segments of every length, and some along the common tangent at a pinch, ending short
+    # of it by half or twice PINCH_TOL: only the pinch decides those.
+    ends = field.frame.to_frame(rng.uniform(-1.5, 11.5, (400, 2)))
+    starts = ends + rng.normal(size=(400, 2)) * rng.choice([0.01, 0.1, 1.0], (400, 1))
+    pinches = field.pinches[:100]
+    rel = field.disks.centers[None, :, :] - pinches[:, None, :]
+    nearest = field.disks.centers[np.argmin(np.hypot(rel[..., 0], rel[..., 1]), axis=1)]
+    along = (pinches - nearest)[:, ::-1] * (1, -1)
+    along /= np.hypot(*along.T)[:, None]
+    short = rng.choice([0.5, 2.0], (len(pinches), 1)) * PINCH_TOL
+    ends = np.concatenate([ends, pinches - short * along])
+    starts = np.concatenate([starts, pinches - (short + 0.05) * along])
+    verdicts = [field.segment_clear(p, q) for p, q in zip(starts, ends, strict=True)]
+    expected = [
+        _segment_clear_by_brute_force(field, p, q) for p, q in zip(starts, ends, strict=True)
+    ]
+    assert verdicts == expected
+    assert 0.1 < np.mean(verdicts) < 0.9
