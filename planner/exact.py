@@ -88,10 +88,6 @@ class _Fan:
 #: tangents are blocked there, and the rest are checked lazily when popped.
 LOCAL_DISKS = 8
 
-#: Blocked arcs a circle's row of the fan tables holds; circles of more are checked one by
-#: one, which costs more than a wider table (BARN's walls have up to 16).
-ROW_ARCS = 16
-
 #: How many of the nearest disks `_sight` tries to shadow every direction with, and how
 #: many further ones shadow the directions those leave open.
 SHADOW_DISKS = 160
@@ -295,8 +291,9 @@ class _Search:
             self.kdtree = cKDTree(field.disks.centers)
             k = min(LOCAL_DISKS, n)
             _, idx = self.kdtree.query(centers, k=k)
-            # Each circle's nearest disks, as coordinates and squared reaches.
-            self.local_disks = self._local_disks(np.asarray(idx).reshape(n + 1, k))
+            # Each circle's nearest disks, as coordinates and squared reaches: a column a
+            # circle.
+            self.local_disks = self._local_disks(np.asarray(idx).reshape(n + 1, k).T.copy())
         self.alive = np.flatnonzero(field.alive)
         self.largest_radius = float(field.disks.radii.max(initial=0.0))
         self.large = _large_disks(field)
@@ -306,16 +303,16 @@ class _Search:
         self.row_sides = np.append(np.tile(_SIDES, len(self.alive)), 1)
         self.row_centers = self.centers[self.row_circles]
         self.row_radii = self.radii[self.row_circles]
-        self.row_arcs = field.arc_tables(self.row_circles, ROW_ARCS)
+        self.row_arcs = field.arc_rows(self.row_circles)
         # The first row of each live circle.
         self.first_row = np.full(n, -1, dtype=np.int64)
         self.first_row[self.alive] = 2 * np.arange(len(self.alive))
 
     def _local_disks(self, idx: np.ndarray):
         """The disks `idx` as the tables `segments_enter_disks` takes: x, y and squared
-        reach (the radius shrunk by the tolerance)."""
-        centers = self.field.disks.centers[idx]
-        return centers[..., 0], centers[..., 1], self.shrunk[idx] ** 2
+        reach (the radius shrunk by the tolerance), each of the shape of `idx`."""
+        centers = self.field.disks.centers
+        return centers[idx, 0], centers[idx, 1], self.shrunk[idx] ** 2
 
     def _to_goal(self, points) -> np.ndarray:
         """A lower bound on the length [m] of the way from each of `points` to the goal, the
@@ -489,14 +486,14 @@ class _Search:
         if self.n == 0:
             return np.ones(len(circles), dtype=bool)
         if origin >= 0:
-            near_origin = tuple(table[origin] for table in self.local_disks)
+            near_origin = tuple(table[:, origin] for table in self.local_disks)
         else:
             _, idx = self.kdtree.query(c1, k=min(LOCAL_DISKS, self.n))
             near_origin = self._local_disks(np.atleast_1d(idx))
         clear = ~segments_enter_disks(*starts, *ends, *near_origin)
         # Only the tangents that pass the disks near their start meet those near their end.
         rows = np.flatnonzero(clear)
-        near_end = (table[circles[rows]] for table in self.local_disks)
+        near_end = (table[:, circles[rows]] for table in self.local_disks)
         clear[rows] = ~segments_enter_disks(
             starts[0][rows], starts[1][rows], ends[0][rows], ends[1][rows], *near_end
         )
@@ -529,7 +526,8 @@ class _Search:
         # -side_k * normal: there it must be on no other disk, nor where it leaves. (The
         # origin's own rows have no tangent: `tangent_normals` finds none between
         # circles of one centre.)
-        ok &= ~field.directions_blocked_at(self.row_arcs.take(rows), -sides * nx, -sides * ny)
+        arcs = self.row_arcs if isinstance(rows, slice) else field.arc_rows(circles)
+        ok &= ~field.directions_blocked_at(arcs, -sides * nx, -sides * ny)
         keep = np.flatnonzero(ok)
         if origin >= 0:
             keep = keep[~field.directions_blocked_on(origin, -side * nx[keep], -side * ny[keep])]

@@ -236,15 +236,15 @@ def tangent_normals(c1, r1, s1, c2, r2, s2, tol: float = CONTACT_TOL):
     k = offset / dist
     ux, uy = dx / dist, dy / dist
     valid = np.abs(k) < 1.0
+    k = clipped(k, -1.0, 1.0)
     point1, point2 = np.equal(r1, 0), np.equal(r2, 0)
     if point1.any() or point2.any():
         # A point on the circle (as a start or goal may be) has one tangent: the point.
         valid |= (point1 | point2) & (np.abs(offset) <= dist + tol)
-        k = clipped(k, -1.0, 1.0)
     # Inner tangents of touching disks degenerate to the touching point: treat as a wall.
     inner = np.not_equal(s1, s2) & ~point1 & ~point2
     valid &= ~(inner & (dist <= r1 + r2 + tol))
-    m = np.sqrt(np.maximum(1.0 - k * k, 0.0))
+    m = np.sqrt(1.0 - k * k)
     return k * ux - m * uy, k * uy + m * ux, valid
 
 
@@ -355,20 +355,24 @@ def segment_distances(p, q, centers) -> np.ndarray:
 def segments_enter_disks(px, py, qx, qy, cx, cy, reach2) -> np.ndarray:
     """Which of m segments, from (`px`, `py`) to (`qx`, `qy`) (each of shape (m,)), come
     closer than the reach to one of their disks: centres (`cx`, `cy`) and squared reaches
-    `reach2`, of shape (m, k), or (k,) for disks that every segment is tested against.
+    `reach2`, of shape (k, m) (disk i of segment j at [i, j]), or (k,) for disks that every
+    segment is tested against.
 
-    The hot loop of the exact planner, so it works on squared distances with few temporaries.
+    The hot loop of the exact planner, so it works on squared distances with few
+    temporaries, and the disks run along the first axis: numpy's inner loops then run
+    along the segments, which are many, not along a segment's few disks.
     """
-    dx = (qx - px)[:, None]
-    dy = (qy - py)[:, None]
-    wx = cx - px[:, None]
-    wy = cy - py[:, None]
-    dd = dx * dx + dy * dy
+    if np.ndim(cx) == 1:
+        cx, cy, reach2 = cx[:, None], cy[:, None], reach2[:, None]
+    dx = qx - px
+    dy = qy - py
+    wx = cx - px
+    wy = cy - py
     # A segment of length zero is its start point (t = 0).
-    t = clipped((wx * dx + wy * dy) / np.maximum(dd, 1e-300), 0.0, 1.0)
+    t = clipped((wx * dx + wy * dy) / np.maximum(dx * dx + dy * dy, 1e-300), 0.0, 1.0)
     wx -= t * dx
     wy -= t * dy
-    return (wx * wx + wy * wy < reach2).any(axis=1)
+    return (wx * wx + wy * wy < reach2).any(axis=0)
 
 
 def segment_entry(p, q, centers, radii) -> np.ndarray:

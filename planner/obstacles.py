@@ -116,48 +116,17 @@ def merge_near_duplicates(disks, tol: float = DUPLICATE_TOL) -> list[Disk]:
     return [Disk(tuple(c), float(r)) for c, r in zip(centers, radii, strict=True)]
 
 
-#: Blocked arcs kept per circle in the padded table of `ObstacleField.directions_blocked`.
-PADDED_ARCS = 8
-
-
 @dataclass(frozen=True, slots=True)
-class ArcTables:
-    """The blocked arcs of some circles, a row each, padded to one width: mid directions
-    (ax, ay), the cosines of the half widths (2 in unused slots: never reached), and which
-    circles have more arcs than a row holds (tested one by one)."""
+class ArcRows:
+    """The blocked arcs of some circles, one after another: for each arc its row (its
+    circle's place among those asked for), its mid direction (ax, ay) and the cosine of its
+    inner half width (2 where none of it is blocked beyond the tolerance: never reached)."""
 
-    circles: np.ndarray
+    count: int
+    rows: np.ndarray
     ax: np.ndarray
     ay: np.ndarray
     cos_inner: np.ndarray
-    crowded: np.ndarray
-
-    def take(self, rows) -> ArcTables:
-        """The tables of the circles of `rows` (an index, a mask or a slice)."""
-        return ArcTables(
-            self.circles[rows],
-            self.ax[rows],
-            self.ay[rows],
-            self.cos_inner[rows],
-            self.crowded[rows],
-        )
-
-
-def _padded_intervals(first, ax, ay, cos_inner, circles, width: int) -> ArcTables:
-    """The blocked arcs of `circles` (-1: a point, which has none), of which circle i has
-    those ``first[i]:first[i + 1]`` of `ax`, `ay` and `cos_inner`, as tables `width` wide."""
-    circles = np.asarray(circles, dtype=np.int64)
-    counts = np.where(circles >= 0, first[circles + 1] - first[circles], 0)
-    width = min(width, int(counts.max(initial=0)))
-    row = np.repeat(np.arange(len(circles)), counts)
-    rank = np.arange(len(row)) - np.repeat(np.cumsum(counts) - counts, counts)
-    slot = np.repeat(first[circles], counts) + rank
-    kept = rank < width
-    tables = [np.zeros((len(circles), width)), np.zeros((len(circles), width))]
-    tables.append(np.full((len(circles), width), 2.0))
-    for table, values in zip(tables, (ax, ay, cos_inner), strict=True):
-        table[row[kept], rank[kept]] = values[slot[kept]]
-    return ArcTables(circles, *tables, counts > width)
 
 
 def _wall_intervals(centers, radii, box, tol):
@@ -204,7 +173,6 @@ class ObstacleField:
         "_inner_half",
         "_mid",
         "_owner",
-        "_padded",
         "_pinch_x",
         "_reach2",
         "alive",
@@ -289,8 +257,6 @@ class ObstacleField:
         self._cos_inner = np.where(self._inner_half >= 0, np.cos(self._inner_half), 2.0)
         counts = np.bincount(circle, minlength=n)
         self._first = np.concatenate([[0], np.cumsum(counts)])
-        # One row more than circles: index -1, a point (the exact search's goal), has none.
-        self._padded = self.arc_tables(np.append(np.arange(n), -1), PADDED_ARCS)
         self.alive = np.bincount(circle, weights=half >= math.pi, minlength=n) == 0
         by_x = np.argsort(pinches[:, 0], kind="stable")
         self.pinches = pinches[by_x]
@@ -360,29 +326,26 @@ class ObstacleField:
         circles = np.asarray(circles, dtype=np.int64).reshape(-1)
         ux = np.broadcast_to(np.asarray(ux, dtype=float), circles.shape)
         uy = np.broadcast_to(np.asarray(uy, dtype=float), circles.shape)
-        return self.directions_blocked_at(self._padded.take(circles), ux, uy)
+        return self.directions_blocked_at(self.arc_rows(circles), ux, uy)
 
-    def arc_tables(self, circles, width: int) -> ArcTables:
-        """The blocked arcs of `circles` (-1: a point), at most `width` a row, for
+    def arc_rows(self, circles) -> ArcRows:
+        """The blocked arcs of `circles` (-1: a point, which has none), for
         `directions_blocked_at`: built once, they serve every query of the same circles."""
-        return _padded_intervals(self._first, self._ax, self._ay, self._cos_inner, circles, width)
-
-    def directions_blocked_at(self, tables: ArcTables, ux, uy) -> np.ndarray:
-        """`directions_blocked` for one direction per row of `tables`."""
-        blocked = (ux[:, None] * tables.ax + uy[:, None] * tables.ay > tables.cos_inner).any(axis=1)
-        rows = np.flatnonzero(tables.crowded)
-        if len(rows):
-            blocked[rows] = self._directions_blocked(tables.circles[rows], ux[rows], uy[rows])
-        return blocked
-
-    def _directions_blocked(self, circles, ux, uy) -> np.ndarray:
-        """`directions_blocked` for circles of any number of blocked arcs."""
+        circles = np.asarray(circles, dtype=np.int64)
         first = self._first[circles]
-        counts = self._first[circles + 1] - first
-        row = np.repeat(np.arange(len(circles)), counts)
-        slot = np.repeat(first - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
-        dot = ux[row] * self._ax[slot] + uy[row] * self._ay[slot]
-        return np.bincount(row[dot > self._cos_inner[slot]], minlength=len(circles)) > 0
+        counts = np.where(circles >= 0, self._first[circles + 1] - first, 0)
+        rows = np.repeat(np.arange(len(circles)), counts)
+        slot = np.repeat(first - np.cumsum(counts) + counts, counts) + np.arange(len(rows))
+        return ArcRows(len(circles), rows, self._ax[slot], self._ay[slot], self._cos_inner[slot])
+
+    @staticmethod
+    def directions_blocked_at(arcs: ArcRows, ux, uy) -> np.ndarray:
+        """`directions_blocked` for one direction per row of `arcs`."""
+        rows = arcs.rows
+        hit = ux[rows] * arcs.ax + uy[rows] * arcs.ay > arcs.cos_inner
+        blocked = np.zeros(arcs.count, dtype=bool)
+        blocked[rows[hit]] = True
+        return blocked
 
     def _walk(self, i: int, angle: float, side: int) -> tuple[np.ndarray, slice]:
         span = slice(self._first[i], self._first[i + 1])

@@ -9,7 +9,7 @@ import pytest
 from planner import Disk, Problem
 from planner._boundary import BoundaryTable
 from planner.geometry import segment_distances
-from planner.obstacles import PADDED_ARCS, PINCH_TOL, ObstacleField
+from planner.obstacles import PINCH_TOL, ObstacleField
 from planner.trajectory import Arc
 
 BOUNDS = (-2.0, -1.0, 3.0, 2.0)
@@ -99,11 +99,11 @@ def test_blocked_arcs_are_where_a_neighbour_overlaps_and_none_where_it_touches()
     assert not touching.boundary_blocked([0], [0.0])[0]
 
 
-def test_a_circle_of_more_blocked_arcs_than_a_row_holds_answers_like_its_points():
-    # Twelve disks round a central one each cover an arc of it: more than PADDED_ARCS.
+def test_a_circle_of_many_blocked_arcs_answers_like_its_points():
+    # Twelve disks round a central one each cover an arc of it.
     ring = [Disk((1.6 * math.cos(a), 1.6 * math.sin(a)), 0.65) for a in np.arange(12) * math.pi / 6]
     field = ObstacleField(Problem((0, 5), (0, -5), (Disk((0, 0), 1), *ring)))
-    assert len(field.blocked_arcs(0)[0]) > PADDED_ARCS
+    assert len(field.blocked_arcs(0)[0]) == 12
     angles = np.linspace(-math.pi, math.pi, 361)
     expected = [field.point_blocked(0, float(a)) for a in angles]
     assert 0 < sum(expected) < len(angles)

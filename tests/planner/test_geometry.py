@@ -142,9 +142,9 @@ def test_segments_enter_disks_at_their_reach_and_not_on_it():
     # crosses, one it touches (not entered: strictly closer counts), one beyond its end,
     # one round its start.
     start, end = np.zeros(4), np.array([4.0, 4.0, 4.0, 4.0])
-    cx = np.array([[2.0], [2.0], [5.0], [-0.5]])
-    cy = np.array([[0.5], [0.6], [0.0], [0.0]])
-    reach2 = np.array([[0.36], [0.36], [0.81], [0.36]])
+    cx = np.array([[2.0, 2.0, 5.0, -0.5]])
+    cy = np.array([[0.5, 0.6, 0.0, 0.0]])
+    reach2 = np.array([[0.36, 0.36, 0.81, 0.36]])
     entered = segments_enter_disks(start, np.zeros(4), end, np.zeros(4), cx, cy, reach2)
     assert entered.tolist() == [True, False, False, True]
     # A segment of length zero is its point.
@@ -271,7 +271,7 @@ def test_segments_enter_disks_as_their_distance_says(segments, disks):
     entered = segments_enter_disks(*p.T, *q.T, *centers.T, reach**2)
     assert entered.tolist() == (distances < reach).any(axis=1).tolist()
     # The same, given as one table of disks per segment.
-    per_segment = (np.broadcast_to(a, (len(p), len(a))) for a in (*centers.T, reach**2))
+    per_segment = (np.broadcast_to(a[:, None], (len(a), len(p))) for a in (*centers.T, reach**2))
     assert segments_enter_disks(*p.T, *q.T, *per_segment).tolist() == entered.tolist()
 
 
