@@ -13,7 +13,9 @@ Two sets of worlds, each planned at every inflation of ``--inflations``:
     goal above it, and the rows next to them are cleared.
 
 For each set, inflation and method the table gives how many worlds were planned and found,
-the median and the maximum planning time, and the world of the maximum; a check column
+the median and the maximum planning time, and the world of the maximum (each world's time
+is the least of ``--repeats`` plans, as `timeit` reports: on a shared machine other work
+only ever adds time); a check column
 says whether ``exact`` was never longer than another method. Progress goes to stderr.
 
 Examples
@@ -116,9 +118,14 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument(
         "--methods", nargs="+", choices=METHODS, default=list(METHODS), help="methods"
     )
+    parser.add_argument(
+        "--repeats", type=int, default=3, help="plans per world and method; the least time counts"
+    )
     args = parser.parse_args(argv)
     if args.count < 0:
         parser.error("--count must be >= 0")
+    if args.repeats < 1:
+        parser.error("--repeats must be >= 1")
     if args.worlds is not None and not args.worlds.is_dir():
         parser.error(f"--worlds {args.worlds}: not a directory")
     return args
@@ -160,7 +167,8 @@ def main(argv=None) -> int:
                     notes.append(f"{set_name} {world.name} inflation {inflation}: {err}")
                     continue
                 for method in args.methods:
-                    result = plan(problem, method, **options)
+                    runs = [plan(problem, method, **options) for _ in range(args.repeats)]
+                    result = min(runs, key=lambda r: r.plan_time)
                     cell = cells[method]
                     cell.times[world.name] = result.plan_time
                     cell.lengths[world.name] = result.length

@@ -26,7 +26,9 @@ import networkx as nx
 import numpy as np
 from scipy.spatial import cKDTree
 
+from planner._boundary import BoundaryTable
 from planner.budget import Budget, checked_budget_options
+from planner.frame import Frame
 from planner.geometry import (
     TAU,
     clipped,
@@ -36,7 +38,7 @@ from planner.geometry import (
 )
 from planner.obstacles import ObstacleField
 from planner.problem import Problem, SearchTree
-from planner.trajectory import Line, Trajectory
+from planner.trajectory import Arc, Line, Trajectory
 
 __all__ = ["Options", "solve"]
 
@@ -286,6 +288,7 @@ class _Search:
         # Circle -1 is the goal: a circle of radius 0 in the last row of these tables.
         centers = np.vstack([field.disks.centers, self.goal])
         self.centers = centers
+        self.center_x, self.center_y = centers[:, 0].copy(), centers[:, 1].copy()
         self.radii = np.append(field.disks.radii, 0.0)
         if n:
             self.kdtree = cKDTree(field.disks.centers)
@@ -295,6 +298,8 @@ class _Search:
             # circle.
             self.local_disks = self._local_disks(np.asarray(idx).reshape(n + 1, k).T.copy())
         self.alive = np.flatnonzero(field.alive)
+        # Where a walk along a circle stops, in plain floats: once per expansion.
+        self.boundary = BoundaryTable(field)
         self.largest_radius = float(field.disks.radii.max(initial=0.0))
         self.large = _large_disks(field)
         # A fan's tangents end on rows of these tables, the same for every fan: each live
@@ -302,6 +307,7 @@ class _Search:
         self.row_circles = np.append(np.repeat(self.alive, 2), -1)
         self.row_sides = np.append(np.tile(_SIDES, len(self.alive)), 1)
         self.row_centers = self.centers[self.row_circles]
+        self.row_flips = -self.row_sides
         self.row_radii = self.radii[self.row_circles]
         self.row_arcs = field.arc_rows(self.row_circles)
         # The first row of each live circle.
@@ -523,28 +529,30 @@ class _Search:
             c1, r1, side, self.row_centers[rows], self.row_radii[rows], sides, field.tol
         )
         # The tangent touches circle k where its direction from the centre is
-        # -side_k * normal: there it must be on no other disk, nor where it leaves. (The
-        # origin's own rows have no tangent: `tangent_normals` finds none between
-        # circles of one centre.)
+        # u = -side_k * normal, and leaves the origin where it is v = -side * normal: at
+        # neither may it be on another disk. (The origin's own rows have no tangent:
+        # `tangent_normals` finds none between circles of one centre.)
+        ux, uy = self.row_flips[rows] * nx, self.row_flips[rows] * ny
         arcs = self.row_arcs if isinstance(rows, slice) else field.arc_rows(circles)
-        ok &= ~field.directions_blocked_at(arcs, -sides * nx, -sides * ny)
-        keep = np.flatnonzero(ok)
+        keep = np.flatnonzero(ok & ~field.directions_blocked_at(arcs, ux, uy))
+        vx, vy = -side * nx[keep], -side * ny[keep]
         if origin >= 0:
-            keep = keep[~field.directions_blocked_on(origin, -side * nx[keep], -side * ny[keep])]
-        circles, sides, nx, ny = circles[keep], sides[keep], nx[keep], ny[keep]
-        starts = (c1[0] - side * r1 * nx, c1[1] - side * r1 * ny)
-        reach = -sides * self.radii[circles]
-        ends = (self.centers[circles, 0] + reach * nx, self.centers[circles, 1] + reach * ny)
-        keep = self._locally_clear(origin, c1, starts, ends, circles)
-        circles, sides, nx, ny = circles[keep], sides[keep], nx[keep], ny[keep]
-        starts = np.column_stack([starts[0][keep], starts[1][keep]])
-        ends = np.column_stack([ends[0][keep], ends[1][keep]])
-        departure = np.arctan2(-side * ny, -side * nx) if origin >= 0 else np.zeros(len(nx))
-        arrival = np.where(circles >= 0, np.arctan2(-sides * ny, -sides * nx), 0.0)
+            leaves = np.flatnonzero(~field.directions_blocked_on(origin, vx, vy))
+            keep, vx, vy = keep[leaves], vx[leaves], vy[leaves]
+        circles, ux, uy = circles[keep], ux[keep], uy[keep]
+        starts = (c1[0] + r1 * vx, c1[1] + r1 * vy)
+        radii = self.radii[circles]
+        ends = (self.center_x[circles] + radii * ux, self.center_y[circles] + radii * uy)
+        clear = self._locally_clear(origin, c1, starts, ends, circles)
+        keep, circles, ux, uy, vx, vy = (a[clear] for a in (keep, circles, ux, uy, vx, vy))
+        starts = np.column_stack([starts[0][clear], starts[1][clear]])
+        ends = np.column_stack([ends[0][clear], ends[1][clear]])
+        departure = np.arctan2(vy, vx) if origin >= 0 else np.zeros(len(vx))
+        arrival = np.where(circles >= 0, np.arctan2(uy, ux), 0.0)
         fan = _Fan(
             offset=self._grow(len(circles)),
             circles=circles,
-            sides=sides,
+            sides=sides[keep],
             departure_angles=departure,
             arrival_angles=arrival,
             starts=starts,
@@ -572,7 +580,7 @@ class _Search:
             circle, side, angle = self._arrival(node)
             fan = self.fans[self._fan(circle, side)]
             sweep = self.field.sweep_between(angle, fan.departure_angles, side)
-            reachable = sweep <= self.field.free_sweep(circle, angle, side) + 1e-12
+            reachable = sweep <= self.boundary.walk(circle, angle, side).sweep + 1e-12
             radius = self.field.radius(circle)
         cost = self.g_best[node] + radius * sweep + fan.lengths
         ids = fan.node_ids
@@ -618,17 +626,22 @@ class _Search:
 
     # ---- results ------------------------------------------------------------------------
 
-    def _edge_segments(self, node: int) -> list:
+    def _edge_segments(self, node: int, frame: Frame | None = None) -> list:
+        """The arc and the tangent line of the edge into `node`, in the field's frame, or in
+        metres when `frame` is given (the field's)."""
+        to = frame.point_to_world if frame else (lambda p: p.tolist())
+        scale = frame.scale if frame else 1.0
         parent = int(self.parent[node])
         sweep = float(self.parent_sweep[node])
         segments = []
         if sweep > 0:  # never from the start: a point
             circle, side, angle = self._arrival(parent)
-            segments.append(self.field.arc(circle, angle, side * sweep))
+            radius = float(self.radii[circle]) * scale
+            segments.append(Arc(to(self.centers[circle]), radius, angle, side * sweep))
         fan, row = self._node(node)
-        start, end = fan.starts[row].tolist(), fan.ends[row].tolist()
-        if start != end:
-            segments.append(Line(start, end))
+        start, end = fan.starts[row], fan.ends[row]
+        if (start != end).any():
+            segments.append(Line(to(start), to(end)))
         return segments
 
     def trajectory(self, goal_node: int) -> Trajectory:
@@ -639,18 +652,20 @@ class _Search:
         return Trajectory.from_segments(segments)
 
     def tree(self, found: bool) -> SearchTree:
-        """The verified part of the search: every node whose tangent passed its check."""
+        """The verified part of the search, in metres: every node whose tangent passed its
+        check."""
+        frame = self.field.frame
         graph = nx.DiGraph()
-        graph.add_node(self.start_id, pos=tuple(self.start), kind="start")
+        graph.add_node(self.start_id, pos=frame.point_to_world(self.start), kind="start")
         size = self.size
         verified = np.flatnonzero(self.closed[:size] & np.isfinite(self.g_best[:size]))
         verified = verified[verified != self.start_id].tolist()
         for node in verified:
             fan, row = self._node(node)
             kind = "goal" if fan.circles[row] < 0 else "tangent"
-            graph.add_node(node, pos=tuple(fan.ends[row].tolist()), kind=kind)
+            graph.add_node(node, pos=frame.point_to_world(fan.ends[row]), kind=kind)
         for node in verified:
-            segments = tuple(self._edge_segments(node))
+            segments = tuple(self._edge_segments(node, frame))
             length = sum(s.length for s in segments)
             graph.add_edge(int(self.parent[node]), node, segments=segments, length=length)
         return SearchTree(graph=graph, paths=1 if found else 0, cut=self.budget.cut)
@@ -664,7 +679,6 @@ def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, Search
     goal_node = search.run()
     found = goal_node is not None
     tree = search.tree(found)
-    field.frame.graph_to_world(tree.graph)
     if not found:
         return None, tree
     return field.frame.trajectory_to_world(search.trajectory(goal_node)), tree

@@ -48,8 +48,9 @@ class Frame:
     def to_world(self, points) -> np.ndarray:
         return np.asarray(points, dtype=float) * self.scale + self.origin
 
-    def _point(self, p) -> tuple[float, float]:
-        # In plain floats: the same arithmetic as `to_world`, without numpy's cost per call.
+    def point_to_world(self, p) -> tuple[float, float]:
+        """One point in metres, in plain floats: the arithmetic of `to_world`, without
+        numpy's cost per call."""
         return (
             float(p[0]) * self.scale + self.origin[0],
             float(p[1]) * self.scale + self.origin[1],
@@ -57,9 +58,9 @@ class Frame:
 
     def segment_to_world(self, segment: Segment) -> Segment:
         if isinstance(segment, Line):
-            return Line(self._point(segment.start), self._point(segment.end))
+            return Line(self.point_to_world(segment.start), self.point_to_world(segment.end))
         return Arc(
-            self._point(segment.center),
+            self.point_to_world(segment.center),
             segment.radius * self.scale,
             segment.start_angle,
             segment.sweep,
@@ -73,7 +74,7 @@ class Frame:
     def graph_to_world(self, graph: nx.DiGraph) -> nx.DiGraph:
         """The search graph with node positions, edge segments and lengths in metres."""
         for _, data in graph.nodes(data=True):
-            data["pos"] = self._point(data["pos"])
+            data["pos"] = self.point_to_world(data["pos"])
         for _, _, data in graph.edges(data=True):
             data["segments"] = tuple(self.segment_to_world(s) for s in data["segments"])
             data["length"] = data["length"] * self.scale

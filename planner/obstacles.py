@@ -163,6 +163,7 @@ class ObstacleField:
     """
 
     __slots__ = (
+        "_arc_counts",
         "_ax",
         "_ay",
         "_bitangents",
@@ -257,6 +258,8 @@ class ObstacleField:
         self._cos_inner = np.where(self._inner_half >= 0, np.cos(self._inner_half), 2.0)
         counts = np.bincount(circle, minlength=n)
         self._first = np.concatenate([[0], np.cumsum(counts)])
+        # One entry more than circles: index -1, a point (the exact search's goal), has none.
+        self._arc_counts = np.append(counts, 0)
         self.alive = np.bincount(circle, weights=half >= math.pi, minlength=n) == 0
         by_x = np.argsort(pinches[:, 0], kind="stable")
         self.pinches = pinches[by_x]
@@ -332,8 +335,7 @@ class ObstacleField:
         """The blocked arcs of `circles` (-1: a point, which has none), for
         `directions_blocked_at`: built once, they serve every query of the same circles."""
         circles = np.asarray(circles, dtype=np.int64)
-        first = self._first[circles]
-        counts = np.where(circles >= 0, self._first[circles + 1] - first, 0)
+        first, counts = self._first[circles], self._arc_counts[circles]
         rows = np.repeat(np.arange(len(circles)), counts)
         slot = np.repeat(first - np.cumsum(counts) + counts, counts) + np.arange(len(rows))
         return ArcRows(len(circles), rows, self._ax[slot], self._ay[slot], self._cos_inner[slot])

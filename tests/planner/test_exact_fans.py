@@ -4,8 +4,10 @@ near both its ends. The search would find the same paths if the check against th
 let a tangent through (the deferred check of each tangent is the arbiter), so only this
 catches one that stops working."""
 
+import itertools
 import math
 
+import networkx as nx
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -151,6 +153,22 @@ def test_the_tree_of_a_plan_has_one_start_and_one_goal_where_they_are():
     positions = {data["kind"]: data["pos"] for _, data in tree.nodes(data=True)}
     assert positions["start"] == pytest.approx(problem.start, abs=1e-12)
     assert positions["goal"] == pytest.approx(problem.goal, abs=1e-9)
+
+
+def test_the_tree_of_a_plan_is_in_metres_each_edge_from_its_parent_to_its_node():
+    problem = jittered_lattice(6, (0.3, 0.5), seed=1)
+    result = plan(problem, "exact")
+    tree = result.tree.graph
+    for parent, node, data in tree.edges(data=True):
+        segments = data["segments"]
+        assert segments[0].start == pytest.approx(tree.nodes[parent]["pos"], abs=1e-9)
+        assert segments[-1].end == pytest.approx(tree.nodes[node]["pos"], abs=1e-9)
+        assert data["length"] == pytest.approx(sum(s.length for s in segments), rel=1e-12)
+    goal = next(n for n, kind in tree.nodes(data="kind") if kind == "goal")
+    start = next(n for n, kind in tree.nodes(data="kind") if kind == "start")
+    way = nx.shortest_path(tree, start, goal)
+    length = sum(tree.edges[a, b]["length"] for a, b in itertools.pairwise(way))
+    assert length == pytest.approx(result.length, rel=1e-12)
 
 
 def test_the_heuristic_is_the_straight_distance_to_the_goal_among_disks_of_one_size():

@@ -219,3 +219,18 @@ def test_a_segment_is_clear_as_its_distances_to_every_disk_and_pinch_say(count):
     ]
     assert verdicts == expected
     assert 0.1 < np.mean(verdicts) < 0.9
+
+
+def test_blocked_directions_of_many_circles_at_once_are_each_circles_own():
+    # A chain of overlapping disks (each blocks arcs of its neighbours) and the point -1,
+    # asked for in any order and more than once.
+    disks = [Disk((0.8 * k, 0.1 * (k % 2)), 0.5) for k in range(6)]
+    field = ObstacleField(Problem((-2, 2), (6, 2), disks))
+    rng = np.random.default_rng(3)
+    circles = rng.choice([-1, 0, 1, 2, 3, 4, 5], 300)
+    angles = rng.uniform(-math.pi, math.pi, 300)
+    blocked = field.directions_blocked(circles, np.cos(angles), np.sin(angles))
+    expected = [c >= 0 and field.point_blocked(c, a) for c, a in zip(circles, angles, strict=True)]
+    assert blocked.tolist() == expected
+    assert 0.2 < np.mean(expected) < 0.8
+    assert not blocked[circles == -1].any()
