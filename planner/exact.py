@@ -86,8 +86,9 @@ class _Fan:
         return self.offset + np.arange(len(self.circles))
 
 
-#: Tangents are checked at once against the disks nearest both their ends; most blocked
-#: tangents are blocked there, and the rest are checked lazily when popped.
+#: Tangents are checked at once against the disks nearest the circle they leave; most
+#: blocked tangents are blocked there, and the rest are checked lazily when popped. (Those
+#: nearest their far end too would cost more than the pops they save.)
 LOCAL_DISKS = 8
 
 #: How many of the nearest disks `_sight` tries to shadow every direction with, and how
@@ -293,10 +294,10 @@ class _Search:
         if n:
             self.kdtree = cKDTree(field.disks.centers)
             k = min(LOCAL_DISKS, n)
-            _, idx = self.kdtree.query(centers, k=k)
+            _, idx = self.kdtree.query(field.disks.centers, k=k)
             # Each circle's nearest disks, as coordinates and squared reaches: a column a
             # circle.
-            self.local_disks = self._local_disks(np.asarray(idx).reshape(n + 1, k).T.copy())
+            self.local_disks = self._local_disks(np.asarray(idx).reshape(n, k).T.copy())
         self.alive = np.flatnonzero(field.alive)
         # Where a walk along a circle stops, in plain floats: once per expansion.
         self.boundary = BoundaryTable(field)
@@ -487,23 +488,17 @@ class _Search:
         )
         return np.union1d(near, beyond), goal_seen
 
-    def _locally_clear(self, origin: int, c1, starts, ends, circles) -> np.ndarray:
-        """False for tangents that enter one of the disks nearest either end."""
+    def _clear_near_origin(self, origin: int, c1, starts, ends) -> np.ndarray:
+        """False for tangents that enter one of the disks nearest the circle they leave (or
+        the start, `origin` -1, at `c1`)."""
         if self.n == 0:
-            return np.ones(len(circles), dtype=bool)
+            return np.ones(len(starts[0]), dtype=bool)
         if origin >= 0:
-            near_origin = tuple(table[:, origin] for table in self.local_disks)
+            near = tuple(table[:, origin] for table in self.local_disks)
         else:
             _, idx = self.kdtree.query(c1, k=min(LOCAL_DISKS, self.n))
-            near_origin = self._local_disks(np.atleast_1d(idx))
-        clear = ~segments_enter_disks(*starts, *ends, *near_origin)
-        # Only the tangents that pass the disks near their start meet those near their end.
-        rows = np.flatnonzero(clear)
-        near_end = (table[:, circles[rows]] for table in self.local_disks)
-        clear[rows] = ~segments_enter_disks(
-            starts[0][rows], starts[1][rows], ends[0][rows], ends[1][rows], *near_end
-        )
-        return clear
+            near = self._local_disks(np.atleast_1d(idx))
+        return ~segments_enter_disks(*starts, *ends, *near)
 
     def _rows(self, targets, reach_goal: bool):
         """The rows of the fan tables toward `targets` (both sides of each) and the goal,
@@ -543,7 +538,7 @@ class _Search:
         starts = (c1[0] + r1 * vx, c1[1] + r1 * vy)
         radii = self.radii[circles]
         ends = (self.center_x[circles] + radii * ux, self.center_y[circles] + radii * uy)
-        clear = self._locally_clear(origin, c1, starts, ends, circles)
+        clear = self._clear_near_origin(origin, c1, starts, ends)
         keep, circles, ux, uy, vx, vy = (a[clear] for a in (keep, circles, ux, uy, vx, vy))
         starts = np.column_stack([starts[0][clear], starts[1][clear]])
         ends = np.column_stack([ends[0][clear], ends[1][clear]])

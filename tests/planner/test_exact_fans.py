@@ -63,19 +63,15 @@ def misfits(field: ObstacleField, search) -> list[str]:
                 found.append(f"{name}: reaches a point inside another disk")
             if origin >= 0 and blocked_deep_inside(field, origin, fan.departure_angles[k]):
                 found.append(f"{name}: leaves from a point inside another disk")
-            # The disks surely among the LOCAL_DISKS nearest each end's centre.
-            for centre in (c1, c2):
-                distance = np.hypot(*(centers - centre).T)
-                if len(distance) > exact.LOCAL_DISKS:
-                    near = (
-                        distance
-                        < np.partition(distance, exact.LOCAL_DISKS - 1)[exact.LOCAL_DISKS - 1]
-                    )
-                else:
-                    near = np.ones(len(distance), dtype=bool)
-                gap = segment_distances(start, end, centers[near]) - radii[near]
-                if (gap < -REACH_MARGIN * tol).any():
-                    found.append(f"{name}: enters a disk near its ends")
+            # The disks surely among the LOCAL_DISKS nearest the centre it leaves.
+            distance = np.hypot(*(centers - c1).T)
+            near = np.ones(len(distance), dtype=bool)
+            if len(distance) > exact.LOCAL_DISKS:
+                nearest = np.partition(distance, exact.LOCAL_DISKS - 1)[exact.LOCAL_DISKS - 1]
+                near = distance < nearest
+            gap = segment_distances(start, end, centers[near]) - radii[near]
+            if (gap < -REACH_MARGIN * tol).any():
+                found.append(f"{name}: enters a disk near its start")
     return found
 
 
