@@ -167,6 +167,9 @@ class ObstacleField:
         "_ax",
         "_ay",
         "_bitangents",
+        "_blocker_reach2",
+        "_blocker_x",
+        "_blocker_y",
         "_blockers",
         "_cos_inner",
         "_first",
@@ -175,7 +178,6 @@ class ObstacleField:
         "_mid",
         "_owner",
         "_pinch_x",
-        "_reach2",
         "alive",
         "box",
         "disks",
@@ -264,14 +266,14 @@ class ObstacleField:
         by_x = np.argsort(pinches[:, 0], kind="stable")
         self.pinches = pinches[by_x]
         self._pinch_x = self.pinches[:, 0]
-        self._reach2 = np.maximum(radii - tol, 0.0) ** 2
-        # What a segment must not come near: the disks, by their radii less the
-        # tolerance, and the pinches, by `PINCH_TOL`.
-        self._blockers = None
-        if n + len(pinches) < ALL_BLOCKERS_BELOW:
-            points = np.concatenate([centers, self.pinches])
-            reach2 = np.concatenate([self._reach2, np.full(len(pinches), PINCH_TOL**2)])
-            self._blockers = (points[:, 0].copy(), points[:, 1].copy(), reach2)
+        # What a segment must not come near: the disks, by their radii less the tolerance
+        # (none for a disk no larger), and the pinches, by `PINCH_TOL`.
+        reach = np.maximum(radii - tol, 0.0)
+        reaches = np.concatenate([reach[reach > 0], np.full(len(pinches), PINCH_TOL)])
+        points = np.concatenate([centers[reach > 0], self.pinches])
+        self._blockers = DiskSet.of_arrays(points, reaches)
+        self._blocker_x, self._blocker_y = points[:, 0].copy(), points[:, 1].copy()
+        self._blocker_reach2 = reaches**2
 
     def __len__(self) -> int:
         return len(self.disks)
@@ -394,24 +396,19 @@ class ObstacleField:
         """True if the segment p-q enters no disk, slips through no pinch and stays in the
         field's bounds.
 
-        In large fields only the disks near the ball around the segment are tested: this
-        runs once per node the exact search pops, so it is written for one segment.
+        In large fields only the disks and pinches near the ball around the segment are
+        tested: this runs once per node the exact search pops, so it is written for one
+        segment.
         """
         if self.outside_box(p) or self.outside_box(q):
             return False
         px, py = float(p[0]), float(p[1])
         dx, dy = float(q[0]) - px, float(q[1]) - py
-        if self._blockers is not None:
-            return not _segment_enters(px, py, dx, dy, *self._blockers)
-        idx = self.disks.around_segment(p, q)
-        centers = self.disks.centers[idx]
-        if _segment_enters(px, py, dx, dy, centers[:, 0], centers[:, 1], self._reach2[idx]):
-            return False
-        pinches = self._pinches_near(min(px, px + dx), max(px, px + dx))
-        return not (
-            len(pinches)
-            and _segment_enters(px, py, dx, dy, pinches[:, 0], pinches[:, 1], PINCH_TOL**2)
-        )
+        near = slice(None)
+        if len(self._blockers) >= ALL_BLOCKERS_BELOW:
+            near = self._blockers.around_segment(p, q)
+        x, y, reach2 = self._blocker_x[near], self._blocker_y[near], self._blocker_reach2[near]
+        return not _segment_enters(px, py, dx, dy, x, y, reach2)
 
     def first_hit(self, p, q) -> int:
         """Index of the first disk the segment p-q enters (or slips past at a pinch), or -1."""

@@ -9,7 +9,7 @@ import pytest
 from planner import Disk, Problem
 from planner._boundary import BoundaryTable
 from planner.geometry import segment_distances
-from planner.obstacles import PINCH_TOL, ObstacleField
+from planner.obstacles import ALL_BLOCKERS_BELOW, PINCH_TOL, ObstacleField
 from planner.trajectory import Arc
 
 BOUNDS = (-2.0, -1.0, 3.0, 2.0)
@@ -199,7 +199,7 @@ def test_a_segment_is_clear_as_its_distances_to_every_disk_and_pinch_say(count):
     centers[1::2] = centers[::2] + step * (radii[::2] + radii[1::2])[:, None]
     disks = [Disk(tuple(c), float(r)) for c, r in zip(centers, radii, strict=True)]
     field = ObstacleField(Problem((-1, -1), (11, 11), disks, 0.0, (-1, -1, 11, 11)))
-    assert (field._blockers is None) == (count == 700)
+    assert (len(field._blockers) >= ALL_BLOCKERS_BELOW) == (count == 700)
     assert len(field.pinches) >= count // 4
     # Segments of every length, and some along the common tangent at a pinch, ending short
     # of it by half or twice PINCH_TOL: only the pinch decides those.
