@@ -68,20 +68,23 @@ def sweep_between(from_angle: float, to_angle: float, side: int) -> float:
 class BoundaryTable:
     """The centres and blocked arcs of the field's circles, read from the field once."""
 
-    __slots__ = ("_arcs", "_centers", "_first", "_radii", "_rows", "_tol")
+    __slots__ = ("_arcs", "_centers", "_columns", "_first", "_radii", "_tol")
 
     def __init__(self, field: ObstacleField) -> None:
-        first, rows = field.blocked_arc_rows()
+        first, self._columns = field.blocked_arc_columns()
+        self._first = first.tolist()
         self._centers = field.disks.centers.tolist()
         self._radii = field.disks.radii.tolist()
         self._tol = field.tol
-        self._first, self._rows = first, rows
         self._arcs: dict[int, list[BlockedArc]] = {}
 
     def arcs(self, i: int) -> list[BlockedArc]:
         if i not in self._arcs:
-            # Named tuples: thousands per plan, at a fraction of a frozen dataclass's cost.
-            rows = self._rows[self._first[i] : self._first[i + 1]]
+            # Read a circle's arcs as plain numbers only when it is first asked for: a
+            # search meets few of the circles of a large field. Named tuples: thousands
+            # per plan, at a fraction of a frozen dataclass's cost.
+            span = slice(self._first[i], self._first[i + 1])
+            rows = zip(*(column[span].tolist() for column in self._columns), strict=True)
             self._arcs[i] = list(map(BlockedArc._make, rows))
         return self._arcs[i]
 

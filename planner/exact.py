@@ -624,8 +624,8 @@ class _Search:
     def _edge_segments(self, node: int, frame: Frame | None = None) -> list:
         """The arc and the tangent line of the edge into `node`, in the field's frame, or in
         metres when `frame` is given (the field's)."""
-        to = frame.point_to_world if frame else (lambda p: p.tolist())
-        scale = frame.scale if frame else 1.0
+        to = frame.point_to_world if frame is not None else (lambda p: p.tolist())
+        scale = frame.scale if frame is not None else 1.0
         parent = int(self.parent[node])
         sweep = float(self.parent_sweep[node])
         segments = []

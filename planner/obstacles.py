@@ -502,13 +502,14 @@ class ObstacleField:
 
     # ---- plain values, for queries on one point of one circle ---------------------------
 
-    def blocked_arc_rows(self) -> tuple[list[int], list[tuple]]:
-        """Every circle's blocked arcs as plain Python numbers: ``(first, rows)``, where
-        circle i has ``rows[first[i]:first[i + 1]]``, in the order `free_sweep` and
-        `point_blocked` scan them. A row is (mid angle, half width, inner half width [rad],
-        owner (-1: a wall), cos and sin of the mid angle, cos of the inner half width (2
-        when no part of the arc is inside by more than the tolerance), and whether the
-        owner is a disk that touches the circle, within three tolerances as pinches are)."""
+    def blocked_arc_columns(self) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
+        """Every circle's blocked arcs as columns: ``(first, columns)``, where circle i has
+        rows ``first[i]:first[i + 1]`` of each column, in the order `free_sweep` and
+        `point_blocked` scan them. The columns are the mid angle, the half width and the
+        inner half width [rad], the owner (-1: a wall), the cos and sin of the mid angle,
+        the cos of the inner half width (2 when no part of the arc is inside by more than
+        the tolerance), and whether the owner is a disk that touches the circle, within
+        three tolerances as pinches are."""
         circle = np.repeat(np.arange(len(self)), np.diff(self._first))
         owner = self._owner
         centers, radii = self.disks.centers, self.disks.radii
@@ -519,5 +520,4 @@ class ObstacleField:
             self._mid, self._half, self._inner_half, owner,
             self._ax, self._ay, self._cos_inner, touching,
         )  # fmt: skip
-        rows = list(zip(*(column.tolist() for column in columns), strict=True))
-        return self._first.tolist(), rows
+        return self._first, columns
