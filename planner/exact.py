@@ -266,6 +266,7 @@ class _Nearest:
 class _Search:
     def __init__(self, field: ObstacleField, budget: Budget) -> None:
         self.field = field
+        self.frame = field.frame
         self.budget = budget
         self.start = field.start
         self.goal = field.goal
@@ -647,14 +648,24 @@ class _Search:
         return Trajectory.from_segments(segments)
 
     def tree(self, found: bool) -> SearchTree:
-        """The verified part of the search, in metres: every node whose tangent passed its
-        check."""
-        frame = self.field.frame
-        graph = nx.DiGraph()
-        graph.add_node(self.start_id, pos=frame.point_to_world(self.start), kind="start")
+        """The verified part of the search, drawn when first asked for: every node whose
+        tangent passed its check, and the edge into it."""
         size = self.size
         verified = np.flatnonzero(self.closed[:size] & np.isfinite(self.g_best[:size]))
         verified = verified[verified != self.start_id].tolist()
+        return SearchTree.deferred(
+            lambda: self._graph(verified),
+            nodes=len(verified) + 1,
+            edges=len(verified),
+            paths=1 if found else 0,
+            cut=self.budget.cut,
+        )
+
+    def _graph(self, verified: list[int]) -> nx.DiGraph:
+        """The tree of `verified` nodes, in metres."""
+        frame = self.frame
+        graph = nx.DiGraph()
+        graph.add_node(self.start_id, pos=frame.point_to_world(self.start), kind="start")
         for node in verified:
             fan, row = self._node(node)
             kind = "goal" if fan.circles[row] < 0 else "tangent"
@@ -663,7 +674,14 @@ class _Search:
             segments = tuple(self._edge_segments(node, frame))
             length = sum(s.length for s in segments)
             graph.add_edge(int(self.parent[node]), node, segments=segments, length=length)
-        return SearchTree(graph=graph, paths=1 if found else 0, cut=self.budget.cut)
+        return graph
+
+    def keep_only_nodes(self) -> None:
+        """Let go of what only the search used (the field's tables, the k-d tree, the fan
+        tables), keeping the nodes that a deferred tree is drawn from."""
+        self.field = self.kdtree = self.local_disks = self.boundary = None
+        self.row_circles = self.row_sides = self.row_centers = self.row_radii = None
+        self.row_flips = self.row_arcs = self.first_row = self.nearest_kept = None
 
 
 def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, SearchTree]:
@@ -674,6 +692,6 @@ def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, Search
     goal_node = search.run()
     found = goal_node is not None
     tree = search.tree(found)
-    if not found:
-        return None, tree
-    return field.frame.trajectory_to_world(search.trajectory(goal_node)), tree
+    trajectory = None if not found else search.trajectory(goal_node)
+    search.keep_only_nodes()
+    return field.frame.trajectory_to_world(trajectory), tree

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
@@ -115,7 +115,6 @@ class PlanStatus(StrEnum):
     NO_PATH = "no_path"
 
 
-@dataclass(frozen=True, slots=True)
 class SearchTree:
     """The candidate paths a method built or searched.
 
@@ -124,23 +123,72 @@ class SearchTree:
     the distinct start-to-goal paths it holds (the paper's "number of paths"). `truncated`
     is True when the tree reached its size bound and branches were dropped; `cut` says
     why the search stopped before it was complete (None when it was).
+
+    A method that knows its tree's size without drawing it gives `SearchTree.deferred` a
+    function that draws it: the graph is then built when first asked for (by a figure),
+    not while planning. Either way the tree pickles with its graph.
     """
 
-    graph: nx.DiGraph
-    paths: int
-    truncated: bool = False
-    cut: str | None = None
+    __slots__ = ("_build", "_counts", "_cut", "_graph", "_paths", "_truncated")
+
+    def __init__(
+        self, graph: nx.DiGraph, paths: int, truncated: bool = False, cut: str | None = None
+    ) -> None:
+        self._graph, self._build, self._counts = graph, None, None
+        self._paths, self._truncated, self._cut = paths, truncated, cut
+
+    @classmethod
+    def deferred(
+        cls,
+        build: Callable[[], nx.DiGraph],
+        nodes: int,
+        edges: int,
+        paths: int,
+        truncated: bool = False,
+        cut: str | None = None,
+    ) -> SearchTree:
+        """A tree of `nodes` nodes and `edges` edges whose graph ``build()`` draws."""
+        tree = cls(None, paths, truncated, cut)
+        tree._build, tree._counts = build, (nodes, edges)
+        return tree
+
+    @property
+    def graph(self) -> nx.DiGraph:
+        if self._graph is None:
+            self._graph, self._build = self._build(), None
+        return self._graph
+
+    @property
+    def paths(self) -> int:
+        return self._paths
+
+    @property
+    def truncated(self) -> bool:
+        return self._truncated
+
+    @property
+    def cut(self) -> str | None:
+        return self._cut
 
     @property
     def nodes(self) -> int:
-        return self.graph.number_of_nodes()
+        return self._counts[0] if self._graph is None else self._graph.number_of_nodes()
 
     @property
     def edges(self) -> int:
-        return self.graph.number_of_edges()
+        return self._counts[1] if self._graph is None else self._graph.number_of_edges()
 
     def counts(self) -> dict[str, int]:
         return {"paths": self.paths, "nodes": self.nodes, "edges": self.edges}
+
+    def __reduce__(self):
+        return (SearchTree, (self.graph, self.paths, self.truncated, self.cut))
+
+    def __repr__(self) -> str:
+        return (
+            f"SearchTree(<{self.nodes} nodes, {self.edges} edges>, paths={self.paths}, "
+            f"truncated={self.truncated}, cut={self.cut!r})"
+        )
 
 
 @dataclass(frozen=True, slots=True)

@@ -6,6 +6,7 @@ catches one that stops working."""
 
 import itertools
 import math
+import pickle
 
 import networkx as nx
 import numpy as np
@@ -174,3 +175,19 @@ def test_the_heuristic_is_the_straight_distance_to_the_goal_among_disks_of_one_s
     points = np.random.default_rng(0).uniform(-1, 1, (50, 2))
     expected = np.hypot(points[:, 0] - field.goal[0], points[:, 1] - field.goal[1])
     assert search._to_goal(points) == pytest.approx(expected, rel=1e-15)
+
+
+@pytest.mark.parametrize("options", [{}, {"max_nodes": 5}])
+@pytest.mark.parametrize("seed", [1, 2])
+def test_the_tree_of_a_plan_is_drawn_when_asked_for_and_has_the_size_it_said(seed, options):
+    problem = jittered_lattice(6, (0.3, 0.5), seed=seed)
+    result = plan(problem, "exact", **options)
+    said = result.tree.counts()
+    graph = result.tree.graph
+    assert said == {"paths": int(result.found), "nodes": len(graph), "edges": graph.size()}
+    assert result.tree.counts() == said
+    # A pickled plan carries its tree's graph, drawn.
+    again = pickle.loads(pickle.dumps(result))
+    assert again.tree.counts() == said
+    assert sorted(again.tree.graph.nodes) == sorted(graph.nodes)
+    assert (result.cut is not None) == bool(options)
