@@ -30,8 +30,8 @@ BUGS: tuple[KnownBug, ...] = (
     KnownBug(
         "free-sweep-slack",
         "planner/exact.py",
-        "reachable = sweep <= self.field.free_sweep(circle, angle, side) + 1e-12",
-        "reachable = sweep <= self.field.free_sweep(circle, angle, side) + 1e-3",
+        "reachable = sweep <= self.boundary.walk(circle, angle, side).sweep + 1e-12",
+        "reachable = sweep <= self.boundary.walk(circle, angle, side).sweep + 1e-3",
         ("tests/planner",),
     ),
     KnownBug(
