@@ -15,7 +15,8 @@ Two sets of worlds, each planned at every inflation of ``--inflations``:
 For each set, inflation and method the table gives how many worlds were planned and found,
 the median and the maximum planning time, and the world of the maximum (each world's time
 is the least of ``--repeats`` plans, as `timeit` reports: on a shared machine other work
-only ever adds time); a check column
+only ever adds time; and as in `timeit`, garbage is collected before each plan and not
+during it, so that no method pays for another's garbage: ``_timing.timed_plan``); a check column
 says whether ``exact`` was never longer than another method. Progress goes to stderr.
 
 Examples
@@ -34,6 +35,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from _timing import timed_plan
 from _worlds import BARN_GOAL, BARN_START, World, barn_world
 
 from planner import METHODS, Disk, InvalidProblemError, Problem, plan
@@ -167,7 +169,7 @@ def main(argv=None) -> int:
                     notes.append(f"{set_name} {world.name} inflation {inflation}: {err}")
                     continue
                 for method in args.methods:
-                    runs = [plan(problem, method, **options) for _ in range(args.repeats)]
+                    runs = [timed_plan(problem, method, **options) for _ in range(args.repeats)]
                     result = min(runs, key=lambda r: r.plan_time)
                     cell = cells[method]
                     cell.times[world.name] = result.plan_time

@@ -2,7 +2,8 @@
 
 For each size and each kind of world (disjoint, overlapping; see ``_worlds``) the script
 plans from the left to the right side of the field with every method of `planner` (median
-planning time of ``--repeats`` runs, path length, nodes of the searched tree), then solves
+planning time of ``--repeats`` runs, each with garbage collected before it and not during
+it, as `timeit` does; path length; nodes of the searched tree), then solves
 the same world with extremitypathfinder on the inflated disks drawn as circumscribed
 16-gons, and prints its preparation and query times beside ``exact`` with the time ratio
 and the path-length difference. The circumscribed polygons contain the disks, so the
@@ -36,6 +37,7 @@ import tracemalloc
 from dataclasses import dataclass, field
 
 import numpy as np
+from _timing import timed_plan
 from _worlds import KINDS, World, random_world, regular_polygon  # also makes planner importable
 
 from planner import METHODS, InvalidProblemError, Plan, plan
@@ -143,7 +145,7 @@ def polyline_points(vertices, ds: float = 0.01) -> np.ndarray:
 
 def run_method(world: World, method: str, repeats: int) -> MethodResult:
     problem = world.problem()
-    plans: list[Plan] = [plan(problem, method) for _ in range(repeats)]
+    plans: list[Plan] = [timed_plan(problem, method) for _ in range(repeats)]
     first = plans[0]
     clearance = math.inf
     if first.found:
