@@ -10,9 +10,11 @@ from planner import Plan, Problem, plan
 
 def timed_plan(problem: Problem, method: str, **options) -> Plan:
     """`planner.plan`, with garbage collected before it and none collected during it."""
+    was_enabled = gc.isenabled()
     gc.collect()
     gc.disable()
     try:
         return plan(problem, method, **options)
     finally:
-        gc.enable()
+        if was_enabled:
+            gc.enable()

@@ -1,11 +1,12 @@
-"""Each circle's centre and blocked arcs as plain floats, for the branching methods.
+"""Each circle's centre and blocked arcs as plain floats, for queries on one point of one
+circle.
 
 `tangent-graph` and `shortest-distance` ask thousands of times where a walk along one circle
-stops, whether one point of it is blocked and at what angle a point lies on it, each time
-for a circle of a few blocked arcs, where numpy's cost per call is many times the
-arithmetic. `BoundaryTable` answers as `ObstacleField.free_sweep`, `first_blocker_of_walk`,
-`point_blocked` and `angle_of` do, with the same floating-point operations in the same
-order, so the answers are identical.
+stops (`exact` asks once per node it expands), whether one point of it is blocked and at
+what angle a point lies on it, each time for a circle of a few blocked arcs, where numpy's
+cost per call is many times the arithmetic. `BoundaryTable` answers as
+`ObstacleField.free_sweep`, `first_blocker_of_walk`, `point_blocked` and `angle_of` do, with
+the same floating-point operations in the same order, so the answers are identical.
 """
 
 from __future__ import annotations

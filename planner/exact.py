@@ -18,6 +18,7 @@ nearest disks are left out too: every tangent toward them would enter a nearer d
 
 from __future__ import annotations
 
+import functools
 import heapq
 import math
 from dataclasses import dataclass
@@ -622,66 +623,97 @@ class _Search:
 
     # ---- results ------------------------------------------------------------------------
 
-    def _edge_segments(self, node: int, frame: Frame | None = None) -> list:
-        """The arc and the tangent line of the edge into `node`, in the field's frame, or in
-        metres when `frame` is given (the field's)."""
-        to = frame.point_to_world if frame is not None else (lambda p: p.tolist())
-        scale = frame.scale if frame is not None else 1.0
-        parent = int(self.parent[node])
-        sweep = float(self.parent_sweep[node])
-        segments = []
-        if sweep > 0:  # never from the start: a point
-            circle, side, angle = self._arrival(parent)
-            radius = float(self.radii[circle]) * scale
-            segments.append(Arc(to(self.centers[circle]), radius, angle, side * sweep))
-        fan, row = self._node(node)
-        start, end = fan.starts[row], fan.ends[row]
-        if (start != end).any():
-            segments.append(Line(to(start), to(end)))
-        return segments
+    def edges(self, nodes: list[int]) -> _Edges:
+        """The edges into `nodes` (the start has none), read out of the search."""
+        parents = self.parent[nodes].tolist()
+        sweeps = self.parent_sweep[nodes]
+        # The circle, side and angle at which each parent arrives (whole numbers as floats).
+        arcs = [
+            self._arrival(p) if s > 0 else (0, 1, 0.0) for p, s in zip(parents, sweeps, strict=True)
+        ]
+        arcs = np.array(arcs, dtype=float).reshape(-1, 3)
+        circles = arcs[:, 0].astype(np.int64)
+        rows = [self._node(node) for node in nodes]
+        return _Edges(
+            nodes=list(nodes),
+            parents=parents,
+            centers=self.centers[circles],
+            radii=self.radii[circles],
+            angles=arcs[:, 2],
+            sweeps=arcs[:, 1] * sweeps,
+            starts=np.array([fan.starts[row] for fan, row in rows]).reshape(-1, 2),
+            ends=np.array([fan.ends[row] for fan, row in rows]).reshape(-1, 2),
+            goal=np.array([fan.circles[row] < 0 for fan, row in rows], dtype=bool),
+        )
 
     def trajectory(self, goal_node: int) -> Trajectory:
         chain = [goal_node]
         while self.parent[chain[-1]] != self.start_id:
             chain.append(int(self.parent[chain[-1]]))
-        segments = [seg for node in reversed(chain) for seg in self._edge_segments(node)]
-        return Trajectory.from_segments(segments)
+        edges = self.edges(chain[::-1])
+        return Trajectory.from_segments(s for k in range(len(chain)) for s in edges.segments(k))
 
     def tree(self, found: bool) -> SearchTree:
         """The verified part of the search, drawn when first asked for: every node whose
         tangent passed its check, and the edge into it."""
         size = self.size
         verified = np.flatnonzero(self.closed[:size] & np.isfinite(self.g_best[:size]))
-        verified = verified[verified != self.start_id].tolist()
+        edges = self.edges(verified[verified != self.start_id].tolist())
+        start = (self.start_id, self.frame.point_to_world(self.start))
         return SearchTree.deferred(
-            lambda: self._graph(verified),
-            nodes=len(verified) + 1,
-            edges=len(verified),
+            functools.partial(edges.graph, start, self.frame),
+            nodes=len(edges.nodes) + 1,
+            edges=len(edges.nodes),
             paths=1 if found else 0,
             cut=self.budget.cut,
         )
 
-    def _graph(self, verified: list[int]) -> nx.DiGraph:
-        """The tree of `verified` nodes, in metres."""
-        frame = self.frame
-        graph = nx.DiGraph()
-        graph.add_node(self.start_id, pos=frame.point_to_world(self.start), kind="start")
-        for node in verified:
-            fan, row = self._node(node)
-            kind = "goal" if fan.circles[row] < 0 else "tangent"
-            graph.add_node(node, pos=frame.point_to_world(fan.ends[row]), kind=kind)
-        for node in verified:
-            segments = tuple(self._edge_segments(node, frame))
-            length = sum(s.length for s in segments)
-            graph.add_edge(int(self.parent[node]), node, segments=segments, length=length)
-        return graph
 
-    def keep_only_nodes(self) -> None:
-        """Let go of what only the search used (the field's tables, the k-d tree, the fan
-        tables), keeping the nodes that a deferred tree is drawn from."""
-        self.field = self.kdtree = self.local_disks = self.boundary = None
-        self.row_circles = self.row_sides = self.row_centers = self.row_radii = None
-        self.row_flips = self.row_arcs = self.first_row = self.nearest_kept = None
+@dataclass(frozen=True, slots=True)
+class _Edges:
+    """The edges into some nodes of a search, in the field's frame: for node k, its parent,
+    the arc it first turns along its parent's circle (`centers`, `radii`, start `angles`,
+    signed `sweeps`; a sweep of 0 for none), the tangent line it then runs (`starts`,
+    `ends`), and whether it is the goal."""
+
+    nodes: list[int]
+    parents: list[int]
+    centers: np.ndarray
+    radii: np.ndarray
+    angles: np.ndarray
+    sweeps: np.ndarray
+    starts: np.ndarray
+    ends: np.ndarray
+    goal: np.ndarray
+
+    def segments(self, k: int, frame: Frame | None = None) -> list:
+        """The arc and the line of edge k, in the field's frame or, through `frame`, in
+        metres."""
+        to = frame.point_to_world if frame is not None else (lambda p: p.tolist())
+        scale = frame.scale if frame is not None else 1.0
+        segments = []
+        if self.sweeps[k] != 0:  # never from the start: a point
+            radius = float(self.radii[k]) * scale
+            arc = Arc(to(self.centers[k]), radius, float(self.angles[k]), float(self.sweeps[k]))
+            segments.append(arc)
+        start, end = self.starts[k], self.ends[k]
+        if (start != end).any():
+            segments.append(Line(to(start), to(end)))
+        return segments
+
+    def graph(self, start: tuple[int, tuple[float, float]], frame: Frame) -> nx.DiGraph:
+        """The tree of these edges from the node `start` (its id and position [m]), in
+        metres."""
+        graph = nx.DiGraph()
+        graph.add_node(start[0], pos=start[1], kind="start")
+        for k, node in enumerate(self.nodes):
+            kind = "goal" if self.goal[k] else "tangent"
+            graph.add_node(node, pos=frame.point_to_world(self.ends[k]), kind=kind)
+        for k, node in enumerate(self.nodes):
+            segments = tuple(self.segments(k, frame))
+            length = sum(s.length for s in segments)
+            graph.add_edge(self.parents[k], node, segments=segments, length=length)
+        return graph
 
 
 def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, SearchTree]:
@@ -692,6 +724,6 @@ def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, Search
     goal_node = search.run()
     found = goal_node is not None
     tree = search.tree(found)
-    trajectory = None if not found else search.trajectory(goal_node)
-    search.keep_only_nodes()
-    return field.frame.trajectory_to_world(trajectory), tree
+    if not found:
+        return None, tree
+    return field.frame.trajectory_to_world(search.trajectory(goal_node)), tree

@@ -359,7 +359,8 @@ class ObstacleField:
         return reaches, span
 
     def free_sweep(self, i: int, angle: float, side: int) -> float:
-        """How far [rad] one can walk along circle `i` from `angle` on `side`."""
+        """How far [rad] one can walk along circle `i` from `angle` on `side` (in numpy:
+        the reference `BoundaryTable.walk` is tested against)."""
         reaches, _ = self._walk(i, angle, side)
         return float(min(reaches.min(), TAU)) if len(reaches) else TAU
 

@@ -155,7 +155,14 @@ class SearchTree:
     @property
     def graph(self) -> nx.DiGraph:
         if self._graph is None:
-            self._graph, self._build = self._build(), None
+            graph = self._build()
+            drawn = (graph.number_of_nodes(), graph.number_of_edges())
+            if drawn != self._counts:
+                raise RuntimeError(
+                    f"a deferred search tree drew {drawn[0]} nodes and {drawn[1]} edges, not "
+                    f"the {self._counts[0]} and {self._counts[1]} it was given"
+                )
+            self._graph, self._build = graph, None
         return self._graph
 
     @property
@@ -181,8 +188,17 @@ class SearchTree:
     def counts(self) -> dict[str, int]:
         return {"paths": self.paths, "nodes": self.nodes, "edges": self.edges}
 
+    def _fields(self) -> tuple:
+        return (self.graph, self.paths, self.truncated, self.cut)
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is type(self) and self._fields() == other._fields()
+
+    def __hash__(self) -> int:
+        return hash(self._fields())
+
     def __reduce__(self):
-        return (SearchTree, (self.graph, self.paths, self.truncated, self.cut))
+        return (type(self), self._fields())
 
     def __repr__(self) -> str:
         return (

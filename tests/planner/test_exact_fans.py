@@ -1,6 +1,6 @@
 """What `exact` keeps of a fan, checked tangent by tangent against the field's own scalar
 queries: each is a true tangent, leaves and reaches free boundary, and passes the disks
-near both its ends. The search would find the same paths if the check against those disks
+near the circle it leaves. The search would find the same paths if the check against those disks
 let a tangent through (the deferred check of each tangent is the arbiter), so only this
 catches one that stops working."""
 
@@ -191,3 +191,11 @@ def test_the_tree_of_a_plan_is_drawn_when_asked_for_and_has_the_size_it_said(see
     assert again.tree.counts() == said
     assert sorted(again.tree.graph.nodes) == sorted(graph.nodes)
     assert (result.cut is not None) == bool(options)
+
+
+def test_the_tree_of_a_start_walled_in_is_the_start_alone():
+    ring = [Disk((math.cos(a), math.sin(a)), 0.3) for a in np.arange(12) * math.pi / 6]
+    result = plan(Problem((0, 0), (3, 0), ring), "exact")
+    assert not result.found
+    assert result.tree.counts() == {"paths": 0, "nodes": 1, "edges": 0}
+    assert list(result.tree.graph.nodes(data="kind")) == [(0, "start")]
