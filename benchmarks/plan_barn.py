@@ -13,11 +13,12 @@ Two sets of worlds, each planned at every inflation of ``--inflations``:
     goal above it, and the rows next to them are cleared.
 
 For each set, inflation and method the table gives how many worlds were planned and found,
-the median and the maximum planning time, and the world of the maximum (each world's time
-is the least of ``--repeats`` plans, as `timeit` reports: on a shared machine other work
-only ever adds time; and as in `timeit`, garbage is collected before each plan and not
-during it, so that no method pays for another's garbage: ``_timing.timed_plan``); a check column
-says whether ``exact`` was never longer than another method. Progress goes to stderr.
+the median and the maximum planning time, and the world of the maximum. Each world's time
+is the least of ``--repeats`` plans (5 by default), as `timeit` reports, since on a shared
+machine other work only ever adds time; and as in `timeit`, garbage is collected before
+each plan and not during it, so that no method pays for another's garbage
+(``_timing.timed_plan``). A check column says whether ``exact`` was never longer than
+another method. Progress goes to stderr.
 
 Examples
 --------
@@ -121,7 +122,7 @@ def parse_args(argv=None) -> argparse.Namespace:
         "--methods", nargs="+", choices=METHODS, default=list(METHODS), help="methods"
     )
     parser.add_argument(
-        "--repeats", type=int, default=3, help="plans per world and method; the least time counts"
+        "--repeats", type=int, default=5, help="plans per world and method; the least time counts"
     )
     args = parser.parse_args(argv)
     if args.count < 0:

@@ -624,26 +624,30 @@ class _Search:
     # ---- results ------------------------------------------------------------------------
 
     def edges(self, nodes: list[int]) -> _Edges:
-        """The edges into `nodes` (the start has none), read out of the search."""
-        parents = self.parent[nodes].tolist()
-        sweeps = self.parent_sweep[nodes]
-        # The circle, side and angle at which each parent arrives (whole numbers as floats).
-        arcs = [
-            self._arrival(p) if s > 0 else (0, 1, 0.0) for p, s in zip(parents, sweeps, strict=True)
-        ]
-        arcs = np.array(arcs, dtype=float).reshape(-1, 3)
-        circles = arcs[:, 0].astype(np.int64)
-        rows = [self._node(node) for node in nodes]
+        """The edges into `nodes` (the start has none), read out of a search that has run."""
+
+        # Node n > 0 is row n - 1 of the fans' tables laid end to end in the order they were
+        # made, each taking the next ids; the start's fan is always made.
+        def column(name: str) -> np.ndarray:
+            return np.concatenate([getattr(fan, name) for fan in self.fans])
+
+        rows = np.asarray(nodes, dtype=np.int64) - 1
+        parents = self.parent[rows + 1]
+        sweeps = self.parent_sweep[rows + 1]
+        # The circle, side and angle at which each parent arrives (the start arrives at none).
+        turns = sweeps > 0
+        arrive = np.where(turns, parents - 1, 0)
+        circles = np.where(turns, column("circles")[arrive], 0)
         return _Edges(
             nodes=list(nodes),
-            parents=parents,
+            parents=parents.tolist(),
             centers=self.centers[circles],
             radii=self.radii[circles],
-            angles=arcs[:, 2],
-            sweeps=arcs[:, 1] * sweeps,
-            starts=np.array([fan.starts[row] for fan, row in rows]).reshape(-1, 2),
-            ends=np.array([fan.ends[row] for fan, row in rows]).reshape(-1, 2),
-            goal=np.array([fan.circles[row] < 0 for fan, row in rows], dtype=bool),
+            angles=np.where(turns, column("arrival_angles")[arrive], 0.0),
+            sweeps=np.where(turns, column("sides")[arrive], 1) * sweeps,
+            starts=column("starts")[rows],
+            ends=column("ends")[rows],
+            goal=column("circles")[rows] < 0,
         )
 
     def trajectory(self, goal_node: int) -> Trajectory:
