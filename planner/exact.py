@@ -637,7 +637,8 @@ class _Search:
         # The circle, side and angle at which each parent arrives (the start arrives at none).
         turns = sweeps > 0
         arrive = np.where(turns, parents - 1, 0)
-        circles = np.where(turns, column("circles")[arrive], 0)
+        every_circle = column("circles")
+        circles = np.where(turns, every_circle[arrive], 0)
         return _Edges(
             nodes=list(nodes),
             parents=parents.tolist(),
@@ -647,7 +648,7 @@ class _Search:
             sweeps=np.where(turns, column("sides")[arrive], 1) * sweeps,
             starts=column("starts")[rows],
             ends=column("ends")[rows],
-            goal=column("circles")[rows] < 0,
+            goal=every_circle[rows] < 0,
         )
 
     def trajectory(self, goal_node: int) -> Trajectory:
