@@ -4,7 +4,8 @@ The graph's nodes are tangent points with a direction of travel around their cir
 path in it is G1 by construction. Its edges (an arc along a circle, then a tangent line) are
 never built in full: that would be O(n²) tangents each checked against n disks. Instead A*
 expands only promising nodes, and the collision check of a tangent is deferred until its far
-end is popped. All edges into a node share that node's tangent line, so one failed check
+end is first pushed (in fields small enough to check many tangents at once against every
+disk) or popped. All edges into a node share that node's tangent line, so one failed check
 removes the node for good and laziness costs no optimality. The heuristic is the distance to
 the goal, around any disk much larger than the rest (`_Search._to_goal`): consistent, so the
 result is still optimal.
@@ -282,6 +283,10 @@ class _Search:
         self.parent = np.zeros(1024, dtype=np.int64)
         self.parent_sweep = np.zeros(1024)
         self.fan_of = np.zeros(1024, dtype=np.int64)
+        # Whether a node's tangent has been checked against the whole field (and found
+        # clear, if the node is still open): in small fields, when it is first pushed.
+        self.checked = np.zeros(1024, dtype=bool)
+        self.check_when_pushed = field.tests_all_blockers
         self.fans: list[_Fan] = []
         self.fan_index: dict[tuple[int, int], int] = {}
         self.expanded = 0
@@ -348,6 +353,7 @@ class _Search:
             self.parent = np.concatenate([self.parent, np.zeros(extra, dtype=np.int64)])
             self.parent_sweep = np.concatenate([self.parent_sweep, np.zeros(extra)])
             self.fan_of = np.concatenate([self.fan_of, np.zeros(extra, dtype=np.int64)])
+            self.checked = np.concatenate([self.checked, np.zeros(extra, dtype=bool)])
         return first
 
     def _node(self, node: int) -> tuple[_Fan, int]:
@@ -566,6 +572,20 @@ class _Search:
         fan, row = self._node(node)
         return int(fan.circles[row]), int(fan.sides[row]), float(fan.arrival_angles[row])
 
+    def _clear_of(self, fan: _Fan, rows: np.ndarray, nodes: np.ndarray):
+        """The `rows` of `fan` (its `nodes`) whose tangents are clear, checking at once
+        against the whole field each not checked yet: in a small field that costs little
+        more than checking one, as each would be when popped."""
+        unchecked = ~self.checked[nodes]
+        if unchecked.any():
+            fresh = rows[unchecked]
+            clear = self.field.segments_clear(fan.starts[fresh], fan.ends[fresh])
+            self.checked[nodes[unchecked]] = True
+            self.closed[nodes[unchecked][~clear]] = True
+            keep = ~self.closed[nodes]
+            rows, nodes = rows[keep], nodes[keep]
+        return rows, nodes
+
     def _expand(self, node: int, heap: list) -> None:
         self.expanded += 1
         if node == self.start_id:
@@ -585,6 +605,10 @@ class _Search:
         if len(rows) == 0:
             return
         targets = ids[rows]
+        if self.check_when_pushed:
+            rows, targets = self._clear_of(fan, rows, targets)
+            if len(rows) == 0:
+                return
         self.g_best[targets] = cost[rows]
         self.parent[targets] = node
         self.parent_sweep[targets] = sweep[rows]
@@ -610,7 +634,9 @@ class _Search:
                 continue
             self.closed[node] = True
             fan, row = self._node(node)
-            if not self.field.segment_clear(fan.starts[row], fan.ends[row]):
+            if not self.checked[node] and not self.field.segment_clear(
+                fan.starts[row], fan.ends[row]
+            ):
                 self.g_best[node] = np.inf
                 continue
             self.verified += 1

@@ -24,6 +24,7 @@ from planner.geometry import (
     covered_arcs,
     segment_distances,
     segment_entry,
+    segments_enter_disks,
     tangent_points,
     walk_reaches,
 )
@@ -410,6 +411,27 @@ class ObstacleField:
             near = self._blockers.around_segment(p, q)
         x, y, reach2 = self._blocker_x[near], self._blocker_y[near], self._blocker_reach2[near]
         return not _segment_enters(px, py, dx, dy, x, y, reach2)
+
+    @property
+    def tests_all_blockers(self) -> bool:
+        """True when `segment_clear` tests a segment against every disk and pinch: then
+        `segments_clear` tests many at once for little more than one."""
+        return len(self._blockers) < ALL_BLOCKERS_BELOW
+
+    def segments_clear(self, starts, ends) -> np.ndarray:
+        """`segment_clear` for each segment from a row of `starts` to the same row of
+        `ends` (each of shape (m, 2)), in a field that `tests_all_blockers`."""
+        if not self.tests_all_blockers:
+            raise ValueError("segments_clear is for fields that test all blockers at once")
+        px, py, qx, qy = starts[:, 0], starts[:, 1], ends[:, 0], ends[:, 1]
+        clear = ~segments_enter_disks(
+            px, py, qx, qy, self._blocker_x, self._blocker_y, self._blocker_reach2
+        )
+        if self.box is not None:
+            (x0, y0), (x1, y1) = self.box[:2] - self.tol, self.box[2:] + self.tol
+            for x, y in ((px, py), (qx, qy)):
+                clear &= ~((x < x0) | (y < y0) | (x > x1) | (y > y1))
+        return clear
 
     def first_hit(self, p, q) -> int:
         """Index of the first disk the segment p-q enters (or slips past at a pinch), or -1."""

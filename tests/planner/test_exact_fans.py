@@ -199,3 +199,19 @@ def test_the_tree_of_a_start_walled_in_is_the_start_alone():
     assert not result.found
     assert result.tree.counts() == {"paths": 0, "nodes": 1, "edges": 0}
     assert list(result.tree.graph.nodes(data="kind")) == [(0, "start")]
+
+
+@pytest.mark.parametrize("seed", [3, 4, 5])
+def test_checking_tangents_when_pushed_finds_the_search_checking_them_when_popped(
+    seed, monkeypatch
+):
+    # A small field checks the tangents it pushes all at once; a large one each as it is
+    # popped. Both must pop the same nodes in the same order, so give the same plan.
+    problem = jittered_lattice(7, (0.3, 0.5), seed=seed)
+    eager = plan(problem, "exact")
+    monkeypatch.setattr(ObstacleField, "tests_all_blockers", property(lambda field: False))
+    lazy = plan(problem, "exact")
+    assert eager.found and lazy.found
+    assert eager.trajectory.length == lazy.trajectory.length
+    assert eager.tree.counts() == lazy.tree.counts()
+    assert eager.trajectory.segments == lazy.trajectory.segments

@@ -213,12 +213,29 @@ def test_a_segment_is_clear_as_its_distances_to_every_disk_and_pinch_say(count):
     short = rng.choice([0.5, 2.0], (len(pinches), 1)) * PINCH_TOL
     ends = np.concatenate([ends, pinches - short * along])
     starts = np.concatenate([starts, pinches - (short + 0.05) * along])
+    # And segments that pass a disk just inside or just outside its reach.
+    grazed = rng.choice(count, 50, replace=False)
+    reach = field.disks.radii[grazed] - field.tol
+    across = rng.normal(size=(50, 2))
+    across /= np.hypot(*across.T)[:, None]
+    closest = (
+        field.disks.centers[grazed]
+        + across * (reach * (1.0 + rng.choice([-1e-4, 1e-4], 50)))[:, None]
+    )
+    along = across[:, ::-1] * (1, -1) * rng.uniform(0.01, 0.2, (50, 1))
+    starts = np.concatenate([starts, closest - along])
+    ends = np.concatenate([ends, closest + along])
     verdicts = [field.segment_clear(p, q) for p, q in zip(starts, ends, strict=True)]
     expected = [
         _segment_clear_by_brute_force(field, p, q) for p, q in zip(starts, ends, strict=True)
     ]
     assert verdicts == expected
     assert 0.1 < np.mean(verdicts) < 0.9
+    if field.tests_all_blockers:
+        assert field.segments_clear(starts, ends).tolist() == expected
+    else:
+        with pytest.raises(ValueError, match="test all blockers"):
+            field.segments_clear(starts, ends)
 
 
 def test_blocked_directions_of_many_circles_at_once_are_each_circles_own():
