@@ -107,6 +107,22 @@ def test_the_disks_within_a_distance_are_those_whatever_the_nearest_list_holds()
             assert search._within(centre, distance, nearest).tolist() == expected.tolist()
 
 
+def test_the_nearest_disks_are_the_nearest_and_complete_only_when_they_are_all():
+    rng = np.random.default_rng(4)
+    disks = [Disk(tuple(rng.uniform(-3, 3, 2)), 0.1) for _ in range(30)]
+    field = ObstacleField(Problem((-4, -4), (4, 4), disks, 0.0))
+    search = exact._Search(field, Budget.of(exact.Options()))
+    n = len(field.disks.radii)
+    for origin, centre in ((-1, field.start), (0, field.center(0))):
+        others = [j for j in range(n) if j != origin]
+        by_distance = sorted(others, key=lambda j: math.dist(field.center(j), centre))
+        for count in (1, 5, n - 2, n - 1, n, n + 5):
+            nearest = search._nearest(centre, origin, count)
+            assert nearest.idx.tolist() == by_distance[: len(nearest.idx)]
+            assert len(nearest.idx) >= min(count, len(others))
+            assert nearest.complete == (len(nearest.idx) == len(others))
+
+
 #: Disks round a circle of radius 0.5 at the origin, as (distance, radius, angle): a ring of
 #: 24 overlapping disks 3 from it, all looked at for the sight; or 12 of them on its right
 #: and 16 further ones, 5 from it, on its left, where the sight looks at the near twelve
@@ -118,23 +134,27 @@ RINGS = {
 }
 
 
-@pytest.mark.parametrize(("ring", "shadow_disks"), [("closed", 30), ("near and far", 12)])
-def test_a_fan_inside_a_ring_of_disks_sees_the_goal_inside_it(ring, shadow_disks):
+@pytest.mark.parametrize(
+    ("ring", "shadow_disks", "hiding_disks"),
+    [("closed", 30, 2), ("near and far", 12, 2), ("closed", 30, 32)],
+)
+def test_a_fan_inside_a_ring_of_disks_sees_the_goal_inside_it(ring, shadow_disks, hiding_disks):
     # The nearest disks shadow every direction within their distance (3) of the circle,
     # or the right half of them, and the further ones the rest. The goal, 2.55
     # from the centre between two of the near disks, is within that distance of the
-    # circle: in sight.
+    # circle: in sight. With enough hiding disks to cover every direction, their cover
+    # alone gives the sight.
     disks = [Disk((d * math.cos(a), d * math.sin(a)), r) for d, r, a in RINGS[ring]]
     goal = (2.55 * math.cos(math.pi / 24), 2.55 * math.sin(math.pi / 24))
     problem = Problem((-1.0, -1.5), goal, (Disk((0, 0), 0.5), *disks), 0.0)
     field = ObstacleField(problem)
     search = exact._Search(field, Budget.of(exact.Options()))
     with pytest.MonkeyPatch.context() as patch:
-        # The sight of a small world, with too few hiding disks to cover every direction.
+        # The sight of a small world.
         patch.setattr(exact, "SIGHT_FROM_DISKS", 0)
         patch.setattr(exact, "SHADOW_DISKS", shadow_disks)
         patch.setattr(exact, "FAR_SHADOW_DISKS", 40)
-        patch.setattr(exact, "HIDING_DISKS", 2)
+        patch.setattr(exact, "HIDING_DISKS", hiding_disks)
         for side in (1, -1):
             _, goal_seen = search._targets(field.center(0), field.radius(0), side, 0)
             assert goal_seen

@@ -107,6 +107,14 @@ def test_covered_arc_of_two_overlapping_unit_circles():
     assert not field.boundary_blocked([0], [1.2])[0]
 
 
+def test_covered_arc_of_a_larger_disk_is_more_than_half_the_circle():
+    # The unit circle crosses the circle of radius 2 round (1.5, 0) where x = -0.25: more
+    # than a half turn of it, acos(-0.25) either side of the direction of the centre.
+    mid, half = covered_arcs((0, 0), 1.0, [[1.5, 0.0]], [2.0], tol=0.0)
+    assert mid.tolist() == [0.0]
+    assert half.tolist() == pytest.approx([math.acos(-0.25)], abs=1e-15)
+
+
 def test_covered_arcs_of_contained_and_containing_disks():
     _, half = covered_arcs((0, 0), 1.0, [[0.1, 0.0], [0.2, 0.0]], [5.0, 0.1])
     assert half[0] >= math.pi  # the big disk covers the whole circle
