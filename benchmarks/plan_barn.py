@@ -18,9 +18,7 @@ is the least of ``--repeats`` plans (5 by default), as `timeit` reports, since o
 machine other work only ever adds time; and as in `timeit`, garbage is collected before
 each plan and not during it, so that no method pays for another's garbage
 (``_timing.timed_plan``). A check column says whether ``exact`` was never longer than
-another method. Before and after the table, the time of two fixed loops says how fast the
-machine ran (``_timing.machine_reference``): compare tables taken at like speeds. Progress
-goes to stderr.
+another method. Progress goes to stderr.
 
 Examples
 --------
@@ -38,7 +36,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from _timing import machine_reference, timed_plan
+from _timing import timed_plan
 from _worlds import BARN_GOAL, BARN_START, World, barn_world
 
 from planner import METHODS, Disk, InvalidProblemError, Problem, plan
@@ -155,7 +153,6 @@ def main(argv=None) -> int:
         f"Planning time on BARN-like worlds (cylinders r = {CYLINDER_RADIUS} m); "
         f"time_limit {args.time_limit or 'none'}"
     )
-    print(f"Before: {machine_reference()}")
     header = (
         f"{'worlds':<10} {'infl':>5} {'method':<18} {'planned':>7} {'found':>5} {'cut':>4}"
         f" {'median ms':>10} {'max ms':>10}  {'slowest world':<28} exact <= others"
@@ -204,7 +201,6 @@ def main(argv=None) -> int:
                     f" {fmt_ms(cell.times[slowest]):>10}  {slowest:<28} {check}",
                     flush=True,
                 )
-    print(f"After: {machine_reference()}")
     if notes:
         print()
         print("Not planned (invalid problems):")

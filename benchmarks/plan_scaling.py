@@ -37,7 +37,7 @@ import tracemalloc
 from dataclasses import dataclass, field
 
 import numpy as np
-from _timing import machine_reference, timed_plan
+from _timing import timed_plan
 from _worlds import KINDS, World, random_world, regular_polygon  # also makes planner importable
 
 from planner import METHODS, InvalidProblemError, Plan, plan
@@ -475,7 +475,6 @@ def main(argv=None) -> int:
         f"Planning time vs number of disks: median of {args.repeats} runs; "
         f"worlds random_world(kind, n, seed={args.seed})"
     )
-    out(f"Before: {machine_reference()}")
     epf_label = f"extremitypathfinder {epf_version}, {SIDES}-gons".strip()
     for line in header(epf_label, args.methods):
         out(line)
@@ -519,7 +518,6 @@ def main(argv=None) -> int:
             rows.append(row)
             out(row_line(row))
 
-    out(f"After: {machine_reference()}")
     out()
     out("Columns: ms = planning time [ms] (Plan.plan_time); length = path length [m];")
     out("nodes = nodes of the searched tree; exact peak MB = peak of what Python and numpy")
