@@ -15,9 +15,10 @@ Two sets of worlds, each planned at every inflation of ``--inflations``:
 For each set, inflation and method the table gives how many worlds were planned and found,
 the median and the maximum planning time, and the world of the maximum. Each world's time
 is the least of ``--repeats`` plans (5 by default), as `timeit` reports, since on a shared
-machine other work only ever adds time; and as in `timeit`, garbage is collected before
-each plan and not during it, so that no method pays for another's garbage
-(``_timing.timed_plan``). A check column says whether ``exact`` was never longer than
+machine other work only ever adds time; the repeats are rounds over all the worlds, so that
+a burst of other work slows one plan of a world, not all of them. As in `timeit`, garbage
+is collected before each plan and not during it, so that no method pays for another's
+garbage (``_timing.timed_plan``). A check column says whether ``exact`` was never longer than
 another method. Progress goes to stderr.
 
 Examples
@@ -32,7 +33,7 @@ import argparse
 import math
 import statistics
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -94,11 +95,18 @@ def generated_world(index: int, seed: int) -> NamedWorld:
 
 @dataclass
 class Cell:
-    """One (set, inflation, method) row: times [s] and lengths by world."""
+    """One (set, inflation, method) row: by world, the least time [s], the length, and
+    whether the plan of the least time was cut."""
 
-    times: dict[str, float]
-    lengths: dict[str, float]
-    cuts: int = 0
+    times: dict[str, float] = field(default_factory=dict)
+    lengths: dict[str, float] = field(default_factory=dict)
+    cut: dict[str, bool] = field(default_factory=dict)
+
+    def add(self, name: str, result) -> None:
+        if result.plan_time < self.times.get(name, math.inf):
+            self.times[name] = result.plan_time
+            self.cut[name] = result.cut is not None
+        self.lengths[name] = result.length
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -162,23 +170,24 @@ def main(argv=None) -> int:
     notes = []
     for set_name, worlds in sets:
         for inflation in args.inflations:
-            cells = {m: Cell({}, {}) for m in args.methods}
+            cells = {m: Cell() for m in args.methods}
+            problems = {}
             for world in worlds:
                 try:
-                    problem = world.problem(inflation)
+                    problems[world.name] = world.problem(inflation)
                 except InvalidProblemError as err:
                     notes.append(f"{set_name} {world.name} inflation {inflation}: {err}")
-                    continue
-                for method in args.methods:
-                    runs = [timed_plan(problem, method, **options) for _ in range(args.repeats)]
-                    result = min(runs, key=lambda r: r.plan_time)
-                    cell = cells[method]
-                    cell.times[world.name] = result.plan_time
-                    cell.lengths[world.name] = result.length
-                    cell.cuts += result.cut is not None
+            # The repeats run in rounds over every world, not back to back, so that a burst
+            # of other work on the machine costs a world one of its plans, not all of them.
+            for round_ in range(args.repeats):
+                for name, problem in problems.items():
+                    for method, cell in cells.items():
+                        cell.add(name, timed_plan(problem, method, **options))
+                log(f"  {set_name} @ {inflation}: round {round_ + 1} of {args.repeats} done")
+            for name in problems:
                 log(
-                    f"  {set_name} {world.name} @ {inflation}: "
-                    + ", ".join(f"{m} {fmt_ms(cells[m].times[world.name])} ms" for m in cells)
+                    f"  {set_name} {name} @ {inflation}: "
+                    + ", ".join(f"{m} {fmt_ms(cells[m].times[name])} ms" for m in cells)
                 )
             exact = cells.get("exact")
             for method, cell in cells.items():
@@ -197,7 +206,7 @@ def main(argv=None) -> int:
                 median = statistics.median(cell.times.values())
                 print(
                     f"{set_name:<10} {inflation:>5.2f} {method:<18} {len(cell.times):>7}"
-                    f" {found:>5} {cell.cuts:>4} {fmt_ms(median):>10}"
+                    f" {found:>5} {sum(cell.cut.values()):>4} {fmt_ms(median):>10}"
                     f" {fmt_ms(cell.times[slowest]):>10}  {slowest:<28} {check}",
                     flush=True,
                 )
