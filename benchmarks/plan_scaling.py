@@ -1,9 +1,10 @@
 """Planning time against the number of disks, for every method and for extremitypathfinder.
 
 For each size and each kind of world (disjoint, overlapping; see ``_worlds``) the script
-plans from the left to the right side of the field with every method of `planner` (median
+plans from the left to the right side of the field with every method of `planner` (least
 planning time of ``--repeats`` runs, each with garbage collected before it and not during
-it, as `timeit` does; path length; nodes of the searched tree), then solves
+it, as `timeit` does and reports, since on a shared machine other work only ever adds time;
+path length; nodes of the searched tree), then solves
 the same world with extremitypathfinder on the inflated disks drawn as circumscribed
 16-gons, and prints its preparation and query times beside ``exact`` with the time ratio
 and the path-length difference. The circumscribed polygons contain the disks, so the
@@ -13,7 +14,8 @@ disks leave open. Anything else is reported under "Checks".
 
 extremitypathfinder's preparation grows about quadratically with the number of vertices
 (about a minute for 100 disjoint disks), so it runs only up to ``--epf-max`` disks and
-the other cells say "skipped". Its preparation is timed once; its query is a median.
+the other cells say "skipped". Its preparation is timed once; its query is the least of
+``--repeats``.
 
 Progress goes to stderr, the table to stdout, row by row.
 
@@ -30,7 +32,6 @@ from __future__ import annotations
 import argparse
 import itertools
 import math
-import statistics
 import sys
 import time
 import tracemalloc
@@ -81,7 +82,7 @@ class MethodResult:
 
     @property
     def time(self) -> float:
-        return statistics.median(self.times)
+        return min(self.times)
 
 
 @dataclass
@@ -238,7 +239,7 @@ def run_epf(world: World, repeats: int) -> EpfResult:
         started = time.perf_counter()
         path, length = env.find_shortest_path(world.start, world.goal, verify=False)
         times.append(time.perf_counter() - started)
-    result.query = statistics.median(times)
+    result.query = min(times)
     if length is None:
         result.status = "no path"
         return result
@@ -420,7 +421,7 @@ def parse_args(argv=None) -> argparse.Namespace:
         "--sizes", type=int, nargs="+", default=[10, 30, 100, 300, 1000], help="disk counts"
     )
     parser.add_argument(
-        "--repeats", type=int, default=3, help="runs per method; the median time is shown"
+        "--repeats", type=int, default=3, help="runs per method; the least time is shown"
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of every world")
     parser.add_argument(
@@ -472,7 +473,7 @@ def main(argv=None) -> int:
         plan(warm, method)
 
     out(
-        f"Planning time vs number of disks: median of {args.repeats} runs; "
+        f"Planning time vs number of disks: least of {args.repeats} runs; "
         f"worlds random_world(kind, n, seed={args.seed})"
     )
     epf_label = f"extremitypathfinder {epf_version}, {SIDES}-gons".strip()
@@ -524,7 +525,7 @@ def main(argv=None) -> int:
     out("allocate while exact plans (tracemalloc, one untimed run).")
     out(f"extremitypathfinder: each inflated disk as a {SIDES}-gon circumscribed about it,")
     out("overlapping polygons merged (shapely), inside a")
-    out("far rectangle; prep s = store() including prepare(), one run; query ms = median of")
+    out("far rectangle; prep s = store() including prepare(), one run; query ms = least of")
     out(f"{args.repeats} find_shortest_path(); tot/ex = (prep + query) / exact, qry/ex = query /")
     out("exact; length - exact in m and relative. Polygon conversion time is not included.")
     epf_rows = [r for r in rows if r.epf is not None and r.epf.status in ("ok", "no path")]
