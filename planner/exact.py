@@ -578,10 +578,10 @@ class _Search:
         more than checking one, as each would be when popped."""
         unchecked = ~self.checked[nodes]
         if unchecked.any():
-            fresh = rows[unchecked]
+            fresh, fresh_nodes = rows[unchecked], nodes[unchecked]
             clear = self.field.segments_clear(fan.starts[fresh], fan.ends[fresh])
-            self.checked[nodes[unchecked]] = True
-            self.closed[nodes[unchecked][~clear]] = True
+            self.checked[fresh_nodes] = True
+            self.closed[fresh_nodes[~clear]] = True
             keep = ~self.closed[nodes]
             rows, nodes = rows[keep], nodes[keep]
         return rows, nodes
