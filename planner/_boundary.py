@@ -69,12 +69,14 @@ def sweep_between(from_angle: float, to_angle: float, side: int) -> float:
 class BoundaryTable:
     """The centres and blocked arcs of the field's circles, read from the field once."""
 
-    __slots__ = ("_arcs", "_centers", "_columns", "_first", "_radii", "_tol")
+    __slots__ = ("_arcs", "_columns", "_first", "_radii", "_tol", "_x", "_y")
 
     def __init__(self, field: ObstacleField) -> None:
         first, self._columns = field.blocked_arc_columns()
         self._first = first.tolist()
-        self._centers = field.disks.centers.tolist()
+        # Flat lists: a list of pairs takes five times as long to make.
+        self._x = field.disks.centers[:, 0].tolist()
+        self._y = field.disks.centers[:, 1].tolist()
         self._radii = field.disks.radii.tolist()
         self._tol = field.tol
         self._arcs: dict[int, list[BlockedArc]] = {}
@@ -91,7 +93,7 @@ class BoundaryTable:
 
     def angle_of(self, i: int, point) -> float:
         """`ObstacleField.angle_of`: the angle [rad] of `point` seen from the centre of `i`."""
-        x, y = self._centers[i]
+        x, y = self._x[i], self._y[i]
         return math.atan2(float(point[1]) - y, float(point[0]) - x)
 
     def walk(self, i: int, angle: float, side: int) -> Walk:
@@ -132,8 +134,8 @@ class BoundaryTable:
         deepest, depth = -1, -2 * self._tol
         for arc in self.arcs(i):
             if arc.owner >= 0:
-                cx, cy = self._centers[arc.owner]
-                distance = math.hypot(x - cx, y - cy) - self._radii[arc.owner]
+                owner = arc.owner
+                distance = math.hypot(x - self._x[owner], y - self._y[owner]) - self._radii[owner]
                 if distance < depth or (distance == depth and arc.owner < deepest):
                     deepest, depth = arc.owner, distance
         return deepest

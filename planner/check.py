@@ -75,8 +75,7 @@ def check_trajectory(
         return ["has no segments"]
     centers = np.array([d.center for d in problem.obstacles], dtype=float).reshape(-1, 2)
     radii = np.array([d.radius for d in problem.obstacles], dtype=float) + problem.inflation
-    corners = [] if problem.bounds is None else [problem.bounds[:2], problem.bounds[2:]]
-    scale = Frame.around([*centers, problem.start, problem.goal, *corners], radii).scale
+    scale = Frame.of_world(centers, radii, problem.start, problem.goal, problem.bounds).scale
     tol = CONTACT_TOL * scale
     position_tol = POSITION_TOL * scale
     problems: list[str] = []

@@ -42,6 +42,14 @@ class Frame:
             scale = max(float(np.abs(origin).max()), 1.0)
         return cls((float(origin[0]), float(origin[1])), scale)
 
+    @classmethod
+    def of_world(cls, centers, radii, start, goal, bounds=None) -> Frame:
+        """The frame of a world: disks of `centers` (n, 2) and inflated `radii`, the start,
+        the goal and the corners of `bounds` (xmin, ymin, xmax, ymax), if any [m]."""
+        corners = [] if bounds is None else [bounds[:2], bounds[2:]]
+        points = np.vstack([np.reshape(centers, (-1, 2)), [start, goal, *corners]])
+        return cls.around(points, radii)
+
     def to_frame(self, points) -> np.ndarray:
         return (np.asarray(points, dtype=float) - self.origin) / self.scale
 

@@ -130,6 +130,12 @@ class DiskSet:
                 first = end
         return self._groups
 
+    def tree(self) -> cKDTree:
+        """A k-d tree of every centre, its indices the disks': the size group's own when
+        all the disks are of one size."""
+        groups = self.groups()
+        return groups[0].tree if len(groups) == 1 else cKDTree(self.centers)
+
     def signed_distances(self, point) -> np.ndarray:
         """Distance [m] from `point` to each disk's boundary, negative inside."""
         return np.hypot(*(self.centers - np.asarray(point, float)).T) - self.radii
@@ -189,8 +195,10 @@ class DiskSet:
         pairs = np.concatenate(found).astype(np.int64)
         i, j = pairs[:, 0], pairs[:, 1]
         d = np.hypot(*(self.centers[i] - self.centers[j]).T)
-        pairs = np.sort(pairs[d <= self.radii[i] + self.radii[j] + tol], axis=1)
-        return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+        touch = d <= self.radii[i] + self.radii[j] + tol
+        i, j = np.minimum(i[touch], j[touch]), np.maximum(i[touch], j[touch])
+        order = np.argsort(i * len(self) + j)
+        return np.column_stack([i[order], j[order]])
 
 
 class _SizeGroup:

@@ -65,8 +65,7 @@ class Problem:
             object.__setattr__(self, "bounds", _checked_bounds(self.bounds, inflation))
         centers = np.array([d.center for d in obstacles], dtype=float).reshape(-1, 2)
         radii = np.array([d.radius for d in obstacles], dtype=float) + inflation
-        corners = [] if self.bounds is None else [self.bounds[:2], self.bounds[2:]]
-        tol = CONTACT_TOL * Frame.around([*centers, self.start, self.goal, *corners], radii).scale
+        tol = CONTACT_TOL * Frame.of_world(centers, radii, self.start, self.goal, self.bounds).scale
         if math.dist(self.start, self.goal) <= tol:
             raise InvalidProblemError(f"coincides with the start {list(self.start)}", "goal")
         for name, end in (("start", self.start), ("goal", self.goal)):
