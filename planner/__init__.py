@@ -108,8 +108,8 @@ def plan(problem: Problem, method: str = "exact", **options: Any) -> Plan:
         error (a plugin with ``**options`` in its signature is passed every option that is
         not a built-in's).
         Every built-in method takes the hard bounds ``time_limit`` [s] and ``max_nodes``; a
-        plan stopped by one says so in `Plan.cut`. The time limit bounds the search, not the
-        building of the world's field before it (about 15-20 µs a disk).
+        plan stopped by one says so in `Plan.cut`. The time limit bounds the building of the
+        world's field too, checked between its stages (each under about 0.6 µs a disk).
 
     Returns
     -------

@@ -140,7 +140,9 @@ class TreeBuilder:
         self.origins: dict[Hashable, Origin] = {START: start}
         self.queue: deque[Origin] = deque([start])
         self.truncated = False
+        budget.check_time()
         self.table = BoundaryTable(field)
+        budget.check_time()
         # A chain of retargeted branches longer than the number of disks is going round.
         self.depth_limit = len(field)
         # Whether a tangent branch from an origin to (obstacle, side) was added: asked again

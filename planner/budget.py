@@ -1,7 +1,8 @@
 """Hard bounds on a search, shared by every method: wall-clock time and the size of its tree.
 
 A search asks its `Budget` before each unit of work and stops once it is spent; the reason
-becomes the plan's `cut`.
+becomes the plan's `cut`. Building the field before the search has no partial result to
+return, so its stages raise `TimeLimitReached` instead (`Budget.check_time`).
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from typing import Any
 
 from planner._checks import count_at_least, positive_float
 
-__all__ = ["SEARCH_SHARE", "Budget", "checked_budget_options"]
+__all__ = ["SEARCH_SHARE", "Budget", "TimeLimitReached", "checked_budget_options"]
 
 #: Share of the time limit the search itself may use; the rest is left for building the
 #: tree and the trajectory from what was found.
@@ -23,6 +24,11 @@ def checked_budget_options(options: Any) -> None:
     if options.time_limit is not None:
         object.__setattr__(options, "time_limit", positive_float(options.time_limit, "time_limit"))
     count_at_least(options.max_nodes, 2, "max_nodes")
+
+
+class TimeLimitReached(Exception):
+    """The time limit ran out before the work that checked it had a result; the message is
+    the plan's `cut`."""
 
 
 class Budget:
@@ -50,6 +56,11 @@ class Budget:
             self._timed_out = True
             self.cut = f"time_limit {self.time_limit:g} s reached"
         return self._timed_out
+
+    def check_time(self) -> None:
+        """Raise `TimeLimitReached` once the time limit is reached."""
+        if self.out_of_time():
+            raise TimeLimitReached(self.cut)
 
     def full(self, nodes: int) -> bool:
         """True when a tree of `nodes` nodes may not grow; records the cut."""

@@ -26,7 +26,6 @@ from dataclasses import dataclass
 
 import networkx as nx
 import numpy as np
-from scipy.spatial import cKDTree
 
 from planner._boundary import BoundaryTable
 from planner.budget import Budget, checked_budget_options
@@ -100,6 +99,9 @@ FAR_SHADOW_DISKS = 1280
 
 #: How many k-d queries of `_Search._nearest` are kept for reuse, at most.
 NEAREST_KEPT = 4096
+
+#: How many disks' neighbours are found in one k-d query, between checks of the time limit.
+QUERY_CHUNK = 2048
 
 #: In worlds of fewer disks than this, a fan to every disk costs less than finding which
 #: ones are in sight.
@@ -299,15 +301,15 @@ class _Search:
         self.center_x, self.center_y = centers[:, 0].copy(), centers[:, 1].copy()
         self.radii = np.append(field.disks.radii, 0.0)
         if n:
-            self.kdtree = cKDTree(field.disks.centers)
-            k = min(LOCAL_DISKS, n)
-            _, idx = self.kdtree.query(field.disks.centers, k=k)
+            self.kdtree = field.disks.tree()
             # Each circle's nearest disks, as coordinates and squared reaches: a column a
             # circle.
-            self.local_disks = self._local_disks(np.asarray(idx).reshape(n, k).T.copy())
+            self.local_disks = self._local_disks(self._nearest_of_each(min(LOCAL_DISKS, n)))
         self.alive = np.flatnonzero(field.alive)
+        budget.check_time()
         # Where a walk along a circle stops, in plain floats: once per expansion.
         self.boundary = BoundaryTable(field)
+        budget.check_time()
         self.largest_radius = float(field.disks.radii.max(initial=0.0))
         self.large = _large_disks(field)
         # A fan's tangents end on rows of these tables, the same for every fan: each live
@@ -321,6 +323,17 @@ class _Search:
         # The first row of each live circle.
         self.first_row = np.full(n, -1, dtype=np.int64)
         self.first_row[self.alive] = 2 * np.arange(len(self.alive))
+
+    def _nearest_of_each(self, k: int) -> np.ndarray:
+        """The `k` disks nearest each disk's centre (itself among them), a column a disk;
+        queried in chunks, each after a check of the time limit."""
+        centers = self.field.disks.centers
+        idx = np.empty((k, self.n), dtype=np.int64)
+        for first in range(0, self.n, QUERY_CHUNK):
+            self.budget.check_time()
+            chunk = centers[first : first + QUERY_CHUNK]
+            idx[:, first : first + len(chunk)] = self.kdtree.query(chunk, k=k)[1].reshape(-1, k).T
+        return idx
 
     def _local_disks(self, idx: np.ndarray):
         """The disks `idx` as the tables `segments_enter_disks` takes: x, y and squared
@@ -750,7 +763,7 @@ class _Edges:
 def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, SearchTree]:
     """Shortest collision-free path for `problem`; None when the goal is unreachable."""
     budget = Budget.of(options)
-    field = ObstacleField(problem)
+    field = ObstacleField(problem, budget)
     search = _Search(field, budget)
     goal_node = search.run()
     found = goal_node is not None

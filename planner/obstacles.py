@@ -14,6 +14,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from planner.budget import Budget
 from planner.frame import CONTACT_TOL, Frame
 from planner.geometry import (
     TAU,
@@ -55,6 +56,10 @@ ALL_BLOCKERS_BELOW = 512
 _WALL_ANGLES = np.array([0.0, 0.5 * math.pi, math.pi, -0.5 * math.pi])
 
 
+def _no_limit() -> None:
+    """The time check of a field built without a budget."""
+
+
 def _segment_enters(px, py, dx, dy, cx, cy, reach2) -> bool:
     """True if the segment from (px, py) along (dx, dy) comes closer to a centre (`cx`, `cy`)
     than its reach, given squared (`reach2`)."""
@@ -71,7 +76,7 @@ def _merged(centers: np.ndarray, radii: np.ndarray, tol: float):
     """Groups of disks within `tol` of each other (centres and radii) as enclosing disks,
     in the order of each group's first member: (centers, radii)."""
     spots = np.column_stack([centers, radii])
-    if len(radii) < 2 or (cKDTree(spots).query(spots, k=2)[0][:, 1] > tol).all():
+    if len(radii) < 2 or not len(cKDTree(spots).query_pairs(tol, output_type="ndarray")):
         return centers, radii
     cells, first, cell_of = np.unique(
         np.floor(spots / tol).astype(np.int64),
@@ -189,11 +194,16 @@ class ObstacleField:
         "tol",
     )
 
-    def __init__(self, problem: Problem) -> None:
+    def __init__(self, problem: Problem, budget: Budget | None = None) -> None:
+        # Between its stages, building a large field checks the time limit (each stage
+        # takes well under a microsecond a disk).
+        check_time = budget.check_time if budget is not None else _no_limit
         raw = DiskSet(problem.obstacles)
+        check_time()
         inflated = raw.radii + problem.inflation
-        corners = [] if problem.bounds is None else [problem.bounds[:2], problem.bounds[2:]]
-        self.frame = Frame.around([*raw.centers, problem.start, problem.goal, *corners], inflated)
+        self.frame = Frame.of_world(
+            raw.centers, inflated, problem.start, problem.goal, problem.bounds
+        )
         scale = self.frame.scale
         self.tol = CONTACT_TOL
         self.start = self.frame.to_frame(problem.start)
@@ -203,17 +213,22 @@ class ObstacleField:
             lo = self.frame.to_frame(np.asarray(problem.bounds[:2]) + problem.inflation)
             hi = self.frame.to_frame(np.asarray(problem.bounds[2:]) - problem.inflation)
             self.box = np.concatenate([lo, hi])
+        check_time()
         centers, radii = _merged(self.frame.to_frame(raw.centers), inflated / scale, DUPLICATE_TOL)
         self.disks = DiskSet.of_arrays(centers, radii)
-        self._intervals()
+        check_time()
+        self._intervals(check_time)
         # The branching methods ask for the same bitangents from many points of a circle.
         self._bitangents: dict[tuple[int, int, int, int], tuple] = {}
 
-    def _intervals(self) -> None:
+    def _intervals(self, check_time) -> None:
         tol = self.tol
         n = len(self.disks)
         centers, radii = self.disks.centers, self.disks.radii
+        self.disks.groups()
+        check_time()
         pairs = self.disks.overlapping_pairs(tol)
+        check_time()
         i, j = pairs[:, 0], pairs[:, 1]
         d = np.hypot(*(centers[j] - centers[i]).T)
         # Each disk of a pair blocks the arc of the other's circle that it covers; a disk
@@ -228,10 +243,13 @@ class ObstacleField:
         touch = spacing[~inside] >= radii[circle] + radii[other] - 3 * tol
         edge_tol = np.where(touch, tol, 0.0)
         arcs_of = (centers[circle], radii[circle], centers[other], radii[other])
+        check_time()
         mid, half = covered_arcs(*arcs_of, edge_tol)
+        check_time()
         _, inner = covered_arcs(*arcs_of, -tol)
         covers = half >= 0
         circle, other, mid, half, inner = (a[covers] for a in (circle, other, mid, half, inner))
+        check_time()
         # Disks that overlap by up to 2 * tol still let a segment through their lens
         # without entering either by tol: they pinch, like disks that just touch.
         touching = d >= radii[i] + radii[j] - 3 * tol
@@ -253,6 +271,7 @@ class ObstacleField:
             k, wall = np.nonzero(grazing)
             normal = np.column_stack([np.cos(_WALL_ANGLES[wall]), np.sin(_WALL_ANGLES[wall])])
             pinches = np.concatenate([pinches, centers[k] + h[k, wall, None] * normal])
+        check_time()
         order = np.argsort(circle, kind="stable")
         self._owner, self._mid, self._half, self._inner_half = (
             a[order] for a in (other, mid, half, inner)

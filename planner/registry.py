@@ -19,6 +19,7 @@ from typing import Any
 import networkx as nx
 
 from planner import exact, shortest_distance, tangent_graph
+from planner.budget import TimeLimitReached
 from planner.errors import PlannerError, UnknownMethodError
 from planner.fillet import fillet_corners
 from planner.problem import Problem, SearchTree
@@ -331,13 +332,16 @@ def bind_options(info: MethodInfo, options: Mapping[str, Any]) -> tuple[Any, dic
     return bound, used
 
 
-def trivial_tree(problem: Problem, trajectory: Trajectory | None) -> SearchTree:
+def trivial_tree(
+    problem: Problem, trajectory: Trajectory | None, cut: str | None = None
+) -> SearchTree:
     """The search tree of a method that gives only its path: the path's joints in a chain
-    (a single start node when there is no path)."""
+    (a single start node when there is no path, as when the search was `cut` before it
+    began)."""
     graph = nx.DiGraph()
     graph.add_node(0, pos=problem.start)
     if trajectory is None:
-        return SearchTree(graph, paths=0)
+        return SearchTree(graph, paths=0, cut=cut)
     for index, segment in enumerate(trajectory.segments, start=1):
         graph.add_node(index, pos=segment.end)
         graph.add_edge(index - 1, index, length=segment.length, segments=(segment,))
@@ -351,8 +355,9 @@ def solve(
 
     A plugin that raises, or returns anything but a trajectory, None or a
     ``(trajectory or None, SearchTree)`` pair, is a `PluginError` naming it; a built-in
-    that raises keeps its traceback (that is a bug here). A ``stop-and-turn`` method's
-    corners are filleted when ``used["fillet"]`` is true.
+    that raises keeps its traceback (that is a bug here). A method whose time limit runs
+    out before its search begins (`TimeLimitReached`) has no path and says why. A
+    ``stop-and-turn`` method's corners are filleted when ``used["fillet"]`` is true.
     """
     method = info.method
     try:
@@ -360,6 +365,8 @@ def solve(
             result = method.solve(problem, **bound)
         else:
             result = method.solve(problem, bound)
+    except TimeLimitReached as reached:
+        return None, trivial_tree(problem, None, cut=str(reached))
     except PlannerError:
         raise
     except Exception as err:

@@ -180,5 +180,5 @@ class TurnOff:
 def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, SearchTree]:
     """Shortest path in the shortest-distance tree of paths; None when no branch arrives."""
     budget = Budget.of(options)
-    field = ObstacleField(problem)
+    field = ObstacleField(problem, budget)
     return grow_tree(field, TurnOff(options.turn_radius / field.frame.scale), budget)

@@ -46,4 +46,4 @@ def _avoid(
 def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, SearchTree]:
     """Shortest path in the paper's tangent visibility tree; None when no branch arrives."""
     budget = Budget.of(options)
-    return grow_tree(ObstacleField(problem), _avoid, budget)
+    return grow_tree(ObstacleField(problem, budget), _avoid, budget)

@@ -4,6 +4,7 @@ cases."""
 
 import gc
 import math
+import time
 
 import numpy as np
 import pytest
@@ -22,6 +23,7 @@ from planner import (
     check_trajectory,
     plan,
 )
+from planner.obstacles import ObstacleField
 
 disk = st.builds(Disk, st.tuples(st.floats(-4.0, 4.0), st.floats(-2.0, 2.0)), st.floats(0.1, 0.8))
 
@@ -169,6 +171,34 @@ def test_a_time_limit_is_a_hard_bound(method):
     assert result.plan_time <= 1.1 * limit
     if result.found:
         assert result.length >= full_length - 1e-9
+
+
+def scattered(count: int) -> Problem:
+    """`count` disks at random in a square, a fifth of them overlapping another: a field
+    that takes long to build."""
+    rng = np.random.default_rng(7)
+    side = 0.5 * math.sqrt(count)
+    disks = tuple(Disk((x, y), 0.1) for x, y in rng.uniform(0.0, side, (count, 2)).tolist())
+    return Problem((-1.0, side / 2), (side + 1.0, side / 2), disks, 0.05)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_time_limit_bounds_the_building_of_the_field_too(method):
+    limit = 0.1
+    # More disks until building the field alone takes longer than the limit; a plan
+    # without the limit takes longer still, as it builds the field and then searches.
+    for count in (10_000, 14_000, 20_000, 28_000, 40_000, 56_000, 80_000):
+        world = scattered(count)
+        started = time.perf_counter()
+        ObstacleField(world)
+        built = time.perf_counter() - started
+        if built > limit:
+            break
+    gc.collect()
+    result = plan(world, method, time_limit=limit)
+    assert built > limit
+    assert result.cut == f"time_limit {limit:g} s reached" and not result.found
+    assert result.plan_time <= 1.1 * limit
 
 
 @pytest.mark.parametrize("value", [0, -1.0, math.nan, "1"])
