@@ -196,7 +196,7 @@ class ObstacleField:
 
     def __init__(self, problem: Problem, budget: Budget | None = None) -> None:
         # Between its stages, building a large field checks the time limit (each stage
-        # takes well under a microsecond a disk).
+        # takes about half a microsecond a disk, or less).
         check_time = budget.check_time if budget is not None else _no_limit
         raw = DiskSet(problem.obstacles)
         check_time()
@@ -225,7 +225,7 @@ class ObstacleField:
         tol = self.tol
         n = len(self.disks)
         centers, radii = self.disks.centers, self.disks.radii
-        self.disks.groups()
+        self.disks.groups()  # their k-d trees: a stage of its own
         check_time()
         pairs = self.disks.overlapping_pairs(tol)
         check_time()
