@@ -23,6 +23,7 @@ from planner import (
     check_trajectory,
     plan,
 )
+from planner.budget import Budget, TimeLimitReached
 from planner.obstacles import ObstacleField
 
 disk = st.builds(Disk, st.tuples(st.floats(-4.0, 4.0), st.floats(-2.0, 2.0)), st.floats(0.1, 0.8))
@@ -199,6 +200,20 @@ def test_a_time_limit_bounds_the_building_of_the_field_too(method):
     assert built > limit
     assert result.cut == f"time_limit {limit:g} s reached" and not result.found
     assert result.plan_time <= 1.1 * limit
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_limit_spent_before_the_search_begins_is_a_cut_plan_without_a_path(method):
+    # The limit runs out before the first check, while the field is being built.
+    result = plan(Problem((0, 0), (4, 0), (Disk((2, 0), 0.5),), 0.1), method, time_limit=1e-9)
+    assert result.cut == "time_limit 1e-09 s reached" and not result.found
+    assert result.tree.nodes == 1 and result.to_json()["cut"] == result.cut
+
+
+def test_a_field_built_on_a_spent_budget_raises_the_cut():
+    world = Problem((0, 0), (4, 0), (Disk((2, 0), 0.5), Disk((2.9, 0), 0.5)), 0.1)
+    with pytest.raises(TimeLimitReached, match=r"^time_limit 1e-09 s reached$"):
+        ObstacleField(world, Budget(1e-9, 10))
 
 
 @pytest.mark.parametrize("value", [0, -1.0, math.nan, "1"])

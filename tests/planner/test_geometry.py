@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from planner import Problem
 from planner.geometry import (
     Disk,
+    DiskSet,
     arc_min_distances,
     covered_arcs,
     distances_around_disk,
@@ -353,3 +354,33 @@ def test_tangents_and_ways_around_that_do_not_exist_raise_no_floating_point_erro
         around = distances_around_disk(points, (6.0, 0.0), (0.0, 0.0), 3.0)
     assert around[0] == 5.5
     assert around[1] == pytest.approx(2 * math.sqrt(27) + 3.0 * math.pi / 3, rel=1e-15)
+
+
+def mixed_disks(seed: int) -> DiskSet:
+    """Small disks, some touching exactly, among a few of radius 4: two size groups."""
+    rng = np.random.default_rng(seed)
+    centers = rng.uniform(0.0, 20.0, (300, 2))
+    radii = np.concatenate([rng.uniform(0.2, 0.6, 290), np.full(10, 4.0)])
+    # Disk 1 touches disk 0, and disk 291 touches disk 290, exactly.
+    centers[1] = centers[0] + [radii[0] + radii[1], 0.0]
+    centers[291] = centers[290] + [0.0, 8.0]
+    return DiskSet.of_arrays(centers, radii)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_overlapping_pairs_are_every_touching_pair_in_order(seed):
+    disks = mixed_disks(seed)
+    assert len(disks.groups()) == 2
+    i, j = np.triu_indices(len(disks), 1)
+    d = np.hypot(*(disks.centers[i] - disks.centers[j]).T)
+    touch = d <= disks.radii[i] + disks.radii[j] + 1e-9
+    expected = np.column_stack([i[touch], j[touch]])
+    pairs = disks.overlapping_pairs(1e-9)
+    assert pairs.tolist() == expected.tolist()
+    assert [0, 1] in pairs.tolist() and [290, 291] in pairs.tolist()
+
+
+def test_the_tree_of_a_disk_set_holds_every_disk_under_its_own_index():
+    for disks in (mixed_disks(0), DiskSet.of_arrays(mixed_disks(0).centers, np.full(300, 0.3))):
+        dist, idx = disks.tree().query(disks.centers, k=1)
+        assert idx.tolist() == list(range(len(disks))) and not dist.any()
