@@ -91,7 +91,7 @@ class DiskSet:
     one large disk does not make every query reach as far as it does.
     """
 
-    __slots__ = ("_groups", "centers", "radii")
+    __slots__ = ("_groups", "_tree", "centers", "radii")
 
     def __init__(self, disks: tuple[Disk, ...] | list[Disk]) -> None:
         self._set(
@@ -110,6 +110,7 @@ class DiskSet:
         self.centers.setflags(write=False)
         self.radii.setflags(write=False)
         self._groups: list[_SizeGroup] | None = None
+        self._tree: cKDTree | None = None
 
     def __len__(self) -> int:
         return len(self.radii)
@@ -133,8 +134,10 @@ class DiskSet:
     def tree(self) -> cKDTree:
         """A k-d tree of every centre, its indices the disks': the size group's own when
         all the disks are of one size."""
-        groups = self.groups()
-        return groups[0].tree if len(groups) == 1 else cKDTree(self.centers)
+        if self._tree is None:
+            groups = self.groups()
+            self._tree = groups[0].tree if len(groups) == 1 else cKDTree(self.centers)
+        return self._tree
 
     def signed_distances(self, point) -> np.ndarray:
         """Distance [m] from `point` to each disk's boundary, negative inside."""

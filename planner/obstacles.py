@@ -72,12 +72,18 @@ def _segment_enters(px, py, dx, dy, cx, cy, reach2) -> bool:
     return bool((wx * wx + wy * wy < reach2).any())
 
 
-def _merged(centers: np.ndarray, radii: np.ndarray, tol: float):
-    """Groups of disks within `tol` of each other (centres and radii) as enclosing disks,
-    in the order of each group's first member: (centers, radii)."""
+def _merged(disks: DiskSet, tol: float) -> DiskSet:
+    """`disks` with each group of disks within `tol` of each other (centres and radii)
+    replaced by their enclosing disk, in the order of each group's first member; `disks`
+    itself, with the k-d trees its queries use, when no two are that close."""
+    centers, radii = disks.centers, disks.radii
+    if len(radii) < 2:
+        return disks
+    # Disks that close are as close in the plane, where the queries' k-d tree finds them.
+    i, j = disks.tree().query_pairs(tol, output_type="ndarray").T
+    if not (np.hypot(np.hypot(*(centers[i] - centers[j]).T), radii[i] - radii[j]) <= tol).any():
+        return disks
     spots = np.column_stack([centers, radii])
-    if len(radii) < 2 or not len(cKDTree(spots).query_pairs(tol, output_type="ndarray")):
-        return centers, radii
     cells, first, cell_of = np.unique(
         np.floor(spots / tol).astype(np.int64),
         axis=0,
@@ -92,7 +98,7 @@ def _merged(centers: np.ndarray, radii: np.ndarray, tol: float):
     _, group_of_cell = connected_components(graph, directed=False)
     group = group_of_cell[cell_of]
     if group.max() + 1 == len(radii):
-        return centers, radii
+        return disks
     groups, order = np.unique(group, return_index=True)
     rank = np.empty(len(groups), dtype=np.int64)
     rank[np.argsort(order, kind="stable")] = np.arange(len(groups))
@@ -104,7 +110,7 @@ def _merged(centers: np.ndarray, radii: np.ndarray, tol: float):
     reach = np.hypot(*(centers - center[label]).T) + radii
     radius = np.zeros(len(groups))
     np.maximum.at(radius, label, reach)
-    return center, radius
+    return DiskSet.of_arrays(center, radius)
 
 
 def merge_near_duplicates(disks, tol: float = DUPLICATE_TOL) -> list[Disk]:
@@ -117,9 +123,8 @@ def merge_near_duplicates(disks, tol: float = DUPLICATE_TOL) -> list[Disk]:
     >>> [(round(d.center[0], 6), round(d.radius, 6)) for d in merged]
     [(0.0, 1.0), (5.0, 1.0)]
     """
-    disks = DiskSet(list(disks))
-    centers, radii = _merged(disks.centers, disks.radii, tol)
-    return [Disk(tuple(c), float(r)) for c, r in zip(centers, radii, strict=True)]
+    merged = _merged(DiskSet(list(disks)), tol)
+    return [Disk(tuple(c), float(r)) for c, r in zip(merged.centers, merged.radii, strict=True)]
 
 
 @dataclass(frozen=True, slots=True)
@@ -214,8 +219,10 @@ class ObstacleField:
             hi = self.frame.to_frame(np.asarray(problem.bounds[2:]) - problem.inflation)
             self.box = np.concatenate([lo, hi])
         check_time()
-        centers, radii = _merged(self.frame.to_frame(raw.centers), inflated / scale, DUPLICATE_TOL)
-        self.disks = DiskSet.of_arrays(centers, radii)
+        unit_disks = DiskSet.of_arrays(self.frame.to_frame(raw.centers), inflated / scale)
+        unit_disks.tree()  # the k-d trees of its queries: a stage of its own
+        check_time()
+        self.disks = _merged(unit_disks, DUPLICATE_TOL)
         check_time()
         self._intervals(check_time)
         # The branching methods ask for the same bitangents from many points of a circle.
@@ -225,8 +232,6 @@ class ObstacleField:
         tol = self.tol
         n = len(self.disks)
         centers, radii = self.disks.centers, self.disks.radii
-        self.disks.groups()  # their k-d trees: a stage of its own
-        check_time()
         pairs = self.disks.overlapping_pairs(tol)
         check_time()
         i, j = pairs[:, 0], pairs[:, 1]
