@@ -77,11 +77,10 @@ def _merged(disks: DiskSet, tol: float) -> DiskSet:
     replaced by their enclosing disk, in the order of each group's first member; `disks`
     itself, with the k-d trees its queries use, when no two are that close."""
     centers, radii = disks.centers, disks.radii
-    if len(radii) < 2:
-        return disks
-    # Disks that close are as close in the plane, where the queries' k-d tree finds them.
-    i, j = disks.tree().query_pairs(tol, output_type="ndarray").T
-    if not (np.hypot(np.hypot(*(centers[i] - centers[j]).T), radii[i] - radii[j]) <= tol).any():
+    # Two disks that merge below lie within twice `tol` in the plane (in one cell, or each
+    # the first of its cell and within `tol`): without such a pair, found with the k-d
+    # tree of the disks' own queries, none merge.
+    if len(radii) < 2 or not len(disks.tree().query_pairs(2.0 * tol, output_type="ndarray")):
         return disks
     spots = np.column_stack([centers, radii])
     cells, first, cell_of = np.unique(

@@ -179,3 +179,13 @@ def test_two_near_duplicates_alone_are_one_disk():
     merged = merge_near_duplicates([Disk((0, 0), 1), Disk((1e-9, 0), 1)], 1e-6)
     assert len(merged) == 1
     assert merged[0].radius == pytest.approx(1 + 5e-10, rel=1e-12)
+
+
+def test_whether_two_disks_merge_does_not_depend_on_other_disks():
+    # One cell of the grid holds both, though they are 1.13 tol apart (centres and radii):
+    # one disk, alone or beside an unrelated pair of duplicates.
+    tol = 1e-6
+    pair = [Disk((0.1e-6, 0.1e-6), 1.0 + 0.1e-6), Disk((0.9e-6, 0.1e-6), 1.0 + 0.9e-6)]
+    others = [Disk((5, 0), 1), Disk((5, 1e-9), 1)]
+    assert len(merge_near_duplicates(pair, tol)) == 1
+    assert len(merge_near_duplicates(pair + others, tol)) == 2
