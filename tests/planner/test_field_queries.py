@@ -53,6 +53,52 @@ def test_an_arc_leaves_the_box_where_its_bulge_passes_a_wall(walled, normal, col
     assert not walled.outside_box(centre + (gap + 2 * tol) * math.cos(0.5) * np.array(normal))
 
 
+@pytest.mark.parametrize(("normal", "column"), WALLS)
+def test_a_circle_across_a_wall_is_blocked_beyond_it_and_free_inside(normal, column):
+    # A circle of radius 0.4 whose centre lies 0.2 inside the wall: the points of it
+    # beyond the wall are those within acos(0.5) of the wall's normal.
+    middle = np.array([0.5, 0.5])
+    normal = np.array(normal, dtype=float)
+    centre = middle + normal * (abs(BOUNDS[column] - middle[column % 2]) - 0.2)
+    field = ObstacleField(Problem((0, 0), (1, 0), (Disk(tuple(centre), 0.4),), 0.0, BOUNDS))
+    wall = math.atan2(normal[1], normal[0])
+    edge = math.acos(0.5)
+    angles = wall + np.array([0.0, edge - 0.01, -(edge - 0.01), edge + 0.01, math.pi])
+    assert field.boundary_blocked([0] * 5, angles).tolist() == [True] * 3 + [False] * 2
+    assert field.alive.tolist() == [True]
+
+
+@pytest.mark.parametrize(("normal", "column"), WALLS)
+def test_an_arc_past_a_wall_by_less_than_the_tolerance_stays_in_the_box(walled, normal, column):
+    box, tol = walled.box, walled.tol
+    centre = np.array([0.5 * (box[0] + box[2]) + 0.05, 0.5 * (box[1] + box[3]) + 0.05])
+    gap = abs(box[column] - centre[column % 2])
+    start = math.atan2(normal[1], normal[0]) - 0.5
+    assert not walled.arc_leaves_box(Arc(tuple(centre), gap + 0.5 * tol, start, 1.0))
+    assert not walled.arc_leaves_box(Arc(tuple(centre), gap - 0.5 * tol, start, 1.0))
+
+
+@pytest.mark.parametrize("height", [-1.0, 0.0, 3.0])
+def test_the_first_hit_is_found_near_either_end_whichever_way_a_segment_runs(height):
+    # One disk near the left end of a long segment, at heights that put the segment's
+    # frame y below, at and above the frame x of its left end.
+    field = ObstacleField(
+        Problem((5, height), (-2, height), (Disk((0, height + 0.05), 0.3),), 0.0, (-3, -2, 6, 4))
+    )
+    p, q = field.frame.to_frame([(4, height), (-1, height)])
+    assert field.first_hit(p, q) == field.first_hit(q, p) == 0
+
+
+def test_a_disk_entered_before_a_pinch_on_a_short_segment_is_hit_first():
+    # The pinch at x = 3 of two touching disks, and a disk across the line before it: on a
+    # segment far shorter than the field, the disk still comes first.
+    disks = (Disk((3, 3), 1), Disk((3, 1), 1), Disk((3.7, 2), 0.2), Disk((-20, 2), 1))
+    field = ObstacleField(Problem((25, 2), (-25, 2), disks))
+    p, q = field.frame.to_frame([(4.2, 2), (2.5, 2)])
+    assert float(np.hypot(*(q - p))) < 0.1
+    assert field.first_hit(p, q) == 2
+
+
 def test_the_first_pinch_along_a_segment_names_a_disk_of_its_pair():
     # Two pairs of touching disks pinch the line y = 2 at x = 3 and x = 1; a segment along
     # it from x = 4 (far from the origin) to x = 0 slips through x = 3 first.
