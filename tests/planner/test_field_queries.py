@@ -66,6 +66,11 @@ def test_a_circle_across_a_wall_is_blocked_beyond_it_and_free_inside(normal, col
     angles = wall + np.array([0.0, edge - 0.01, -(edge - 0.01), edge + 0.01, math.pi])
     assert field.boundary_blocked([0] * 5, angles).tolist() == [True] * 3 + [False] * 2
     assert field.alive.tolist() == [True]
+    # Beyond the wall, but by less than the tolerance: on it, not past it.
+    (c,), (r,), tol = field.disks.centers, field.disks.radii, field.tol
+    h = abs(field.box[column] - c[column % 2])
+    past = [wall + math.acos((h + depth) / r) for depth in (0.5 * tol, 2 * tol)]
+    assert field.boundary_blocked([0, 0], past).tolist() == [False, True]
 
 
 @pytest.mark.parametrize(("normal", "column"), WALLS)
@@ -87,6 +92,8 @@ def test_the_first_hit_is_found_near_either_end_whichever_way_a_segment_runs(hei
     )
     p, q = field.frame.to_frame([(4, height), (-1, height)])
     assert field.first_hit(p, q) == field.first_hit(q, p) == 0
+    p, q = field.frame.to_frame([(4, height + 1), (-1, height + 1)])
+    assert field.first_hit(p, q) == field.first_hit(q, p) == -1
 
 
 def test_a_disk_entered_before_a_pinch_on_a_short_segment_is_hit_first():
@@ -97,6 +104,16 @@ def test_a_disk_entered_before_a_pinch_on_a_short_segment_is_hit_first():
     p, q = field.frame.to_frame([(4.2, 2), (2.5, 2)])
     assert float(np.hypot(*(q - p))) < 0.1
     assert field.first_hit(p, q) == 2
+
+
+def test_an_arc_through_a_pinch_is_blocked_but_one_that_ends_there_is_clear():
+    # Disks touching at the origin, and a circle of radius 2 through it that holds the
+    # left one, touching it there from outside: its arc meets neither disk, but slips
+    # between them.
+    field = ObstacleField(Problem((0, 3), (0, -3), (Disk((-0.5, 0), 0.5), Disk((0.5, 0), 0.5))))
+    centre, radius = tuple(field.frame.to_frame([-2, 0])), 2 / field.frame.scale
+    assert not field.arc_clear(Arc(centre, radius, -0.3, 0.6))
+    assert field.arc_clear(Arc(centre, radius, -0.3, 0.3))
 
 
 def test_the_first_pinch_along_a_segment_names_a_disk_of_its_pair():
