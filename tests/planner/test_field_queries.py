@@ -206,6 +206,26 @@ def test_a_disk_touching_a_wall_pinches_there_and_blocks_none_of_its_circle():
     assert not field.boundary_blocked([0, 0, 0], [top - 0.5, top, top + 0.5]).any()
 
 
+@pytest.mark.parametrize(("gap", "pinches"), [(2.9, 1), (3.1, 0)])
+def test_a_disk_within_three_tolerances_of_a_wall_pinches_it(gap, pinches):
+    # The bounds span the frame, 2.5 m to its half width: the tolerance is 5e-8 m.
+    tol = 5e-8
+    disk = Disk((3 - 0.5 - gap * tol, 0.5), 0.5)
+    field = ObstacleField(Problem((-1, 0), (1, 0), (disk,), 0.0, BOUNDS))
+    assert field.tol * field.frame.scale == pytest.approx(tol)
+    assert len(field.pinches) == pinches
+
+
+def test_a_walk_stops_at_the_crossing_of_an_overlapping_circle_to_the_bit():
+    # Circles of radius 1, 1.5 apart, cross at (0.75, -sqrt(7) / 4) below: from the bottom
+    # of the first, the walk counter-clockwise ends there, with no tolerance taken off.
+    field = ObstacleField(Problem((0, -3), (0, 3), (Disk((0, 0), 1), Disk((1.5, 0), 1))))
+    crossing = math.atan2(-math.sqrt(7) / 4, 0.75)
+    assert field.free_sweep(0, -0.5 * math.pi, 1) == pytest.approx(
+        crossing + 0.5 * math.pi, abs=1e-12
+    )
+
+
 def test_a_disk_touching_its_holder_from_inside_blocks_none_of_its_circle():
     field = ObstacleField(Problem((-2, 0), (2, 0.5), (Disk((0, 0), 1), Disk((0.5, 0), 0.5))))
     assert len(field.blocked_arcs(0)[0]) == 0
