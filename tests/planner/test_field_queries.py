@@ -116,6 +116,16 @@ def test_an_arc_through_a_pinch_is_blocked_but_one_that_ends_there_is_clear():
     assert field.arc_clear(Arc(centre, radius, -0.3, 0.3))
 
 
+@pytest.mark.parametrize(("short", "clear"), [(9.5, False), (10.5, True)])
+def test_a_segment_that_stops_short_of_a_pinch_is_clear_beyond_ten_tolerances(short, clear):
+    # Along the common tangent of two disks touching at the origin, from far away to a
+    # point `short` tolerances before it: the disks stay outside, the pinch decides.
+    field = ObstacleField(Problem((0, 3), (0, -3), (Disk((-0.5, 0), 0.5), Disk((0.5, 0), 0.5))))
+    p, pinch = field.frame.to_frame([(0, 2), (0, 0)])
+    q = pinch + np.array([0.0, short * field.tol])
+    assert field.segment_clear(p, q) == clear
+
+
 def test_the_first_pinch_along_a_segment_names_a_disk_of_its_pair():
     # Two pairs of touching disks pinch the line y = 2 at x = 3 and x = 1; a segment along
     # it from x = 4 (far from the origin) to x = 0 slips through x = 3 first.
