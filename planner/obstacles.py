@@ -200,7 +200,7 @@ class ObstacleField:
 
     def __init__(self, problem: Problem, budget: Budget | None = None) -> None:
         # Between its stages, building a large field checks the time limit (each stage
-        # takes about half a microsecond a disk, or less).
+        # takes 0.7 µs a disk or less).
         check_time = budget.check_time if budget is not None else _no_limit
         raw = DiskSet(problem.obstacles)
         check_time()
