@@ -175,8 +175,8 @@ def test_a_time_limit_is_a_hard_bound(method):
 
 
 def scattered(count: int) -> Problem:
-    """`count` disks at random in a square, a fifth of them overlapping another: a field
-    that takes long to build."""
+    """`count` disks at random in a square, two thirds of them overlapping another once
+    inflated: a field that takes long to build."""
     rng = np.random.default_rng(7)
     side = 0.5 * math.sqrt(count)
     disks = tuple(Disk((x, y), 0.1) for x, y in rng.uniform(0.0, side, (count, 2)).tolist())
