@@ -136,6 +136,6 @@ class BoundaryTable:
             if arc.owner >= 0:
                 owner = arc.owner
                 distance = math.hypot(x - self._x[owner], y - self._y[owner]) - self._radii[owner]
-                if distance < depth or (distance == depth and arc.owner < deepest):
-                    deepest, depth = arc.owner, distance
+                if distance < depth or (distance == depth and owner < deepest):
+                    deepest, depth = owner, distance
         return deepest
