@@ -30,9 +30,9 @@ from pathlib import Path
 import numpy as np
 
 from planner import Disk, Problem
-from sim.experiments.barn import GOAL as BARN_GOAL
-from sim.experiments.barn import START as BARN_START
-from sim.experiments.gazebo import read_sdf
+from sim.experiments.worlds.barn import GOAL as BARN_GOAL
+from sim.experiments.worlds.barn import START as BARN_START
+from sim.experiments.worlds.gazebo import read_sdf
 
 __all__ = [
     "BARN_GOAL",

@@ -41,7 +41,7 @@ from _timing import timed_plan
 from _worlds import BARN_GOAL, BARN_START, World, barn_world
 
 from planner import METHODS, Disk, InvalidProblemError, Problem, plan
-from sim.experiments.generate import CellularSpec
+from sim.experiments.worlds.generate import CellularSpec
 
 CELL = 0.15
 GRID = 30

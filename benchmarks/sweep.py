@@ -22,8 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from sim.experiments.generate import WorldSpec
 from sim.experiments.sweep import TIMING_KEYS, generated_worlds, make_jobs, sweep
+from sim.experiments.worlds.generate import WorldSpec
 
 
 def _spin(iterations: int) -> float:

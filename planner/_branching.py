@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import itertools
 from collections import deque
-from collections.abc import Callable, Hashable
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass
 from enum import Enum
 
@@ -156,7 +156,9 @@ class TreeBuilder:
         # The origins of the branches into each node, in the order the graph has them.
         self._predecessors: dict[Hashable, list[Origin]] = {}
 
-    def add_edge(self, origin: Origin, key: Hashable, segments: list[Segment], state=None) -> bool:
+    def add_edge(
+        self, origin: Origin, key: Hashable, segments: Sequence[Segment], state=None
+    ) -> bool:
         """Add the branch `origin` -> `key`; `state` (circle, side, angle) for a new node.
 
         False if the tree is full and the branch was dropped.
@@ -319,17 +321,24 @@ def _expand(builder: TreeBuilder, origin: Origin, avoid: Avoid) -> None:
             if origin.walk.blocker >= 0:
                 _branch_or_retry(builder, origin, origin.walk.blocker, origin.side)
             return
-        prefix = [field.arc(origin.circle, origin.angle, origin.side * sweep)] if sweep > 0 else []
+        prefix: list[Segment] = (
+            [field.arc(origin.circle, origin.angle, origin.side * sweep)] if sweep > 0 else []
+        )
         line_start = exit_.point
     else:
         prefix, line_start = [], origin.point
     blocker = builder.goal_line_blocker(origin, line_start)
     if blocker is None:
-        builder.add_edge(origin, GOAL, [*prefix, Line(line_start, goal)])
+        builder.add_edge(origin, GOAL, [*prefix, Line(_xy(line_start), _xy(goal))])
         return
     for side in SIDES:
         if not avoid(builder, origin, prefix, line_start, blocker, side) and origin.on_circle:
             _retry_upstream(builder, origin, blocker, side)
+
+
+def _xy(point) -> tuple[float, float]:
+    """A point of the field (an array) as the (x, y) [m] a `Line` holds."""
+    return (float(point[0]), float(point[1]))
 
 
 def grow_tree(
@@ -414,7 +423,7 @@ def tangent_branch(
 
     def land() -> bool:
         key = ("tangent", origin.node_id, obstacle, side)
-        segments = [Line(tangent.p1, tangent.p2)]
+        segments: list[Segment] = [Line(_xy(tangent.p1), _xy(tangent.p2))]
         if origin.on_circle:
             segments.insert(0, builder.field.arc(origin.circle, origin.angle, origin.side * sweep))
         return builder.add_edge(origin, key, segments, state=(obstacle, side, tangent.arrival))

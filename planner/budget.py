@@ -10,7 +10,7 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from planner._checks import count_at_least, positive_float
+from planner.checks import count_at_least, positive_float
 
 __all__ = ["SEARCH_SHARE", "Budget", "TimeLimitReached", "checked_budget_options"]
 

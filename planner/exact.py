@@ -556,13 +556,13 @@ class _Search:
             leaves = np.flatnonzero(~field.directions_blocked_on(origin, vx, vy))
             keep, vx, vy = keep[leaves], vx[leaves], vy[leaves]
         circles, ux, uy = circles[keep], ux[keep], uy[keep]
-        starts = (c1[0] + r1 * vx, c1[1] + r1 * vy)
+        start_xy = (c1[0] + r1 * vx, c1[1] + r1 * vy)
         radii = self.radii[circles]
-        ends = (self.center_x[circles] + radii * ux, self.center_y[circles] + radii * uy)
-        clear = self._clear_near_origin(origin, c1, starts, ends)
+        end_xy = (self.center_x[circles] + radii * ux, self.center_y[circles] + radii * uy)
+        clear = self._clear_near_origin(origin, c1, start_xy, end_xy)
         keep, circles, ux, uy, vx, vy = (a[clear] for a in (keep, circles, ux, uy, vx, vy))
-        starts = np.column_stack([starts[0][clear], starts[1][clear]])
-        ends = np.column_stack([ends[0][clear], ends[1][clear]])
+        starts = np.column_stack([start_xy[0][clear], start_xy[1][clear]])
+        ends = np.column_stack([end_xy[0][clear], end_xy[1][clear]])
         departure = np.arctan2(vy, vx) if origin >= 0 else np.zeros(len(vx))
         arrival = np.where(circles >= 0, np.arctan2(uy, ux), 0.0)
         fan = _Fan(
@@ -735,7 +735,7 @@ class _Edges:
         metres."""
         to = frame.point_to_world if frame is not None else (lambda p: p.tolist())
         scale = frame.scale if frame is not None else 1.0
-        segments = []
+        segments: list[Line | Arc] = []
         if self.sweeps[k] != 0:  # never from the start: a point
             radius = float(self.radii[k]) * scale
             arc = Arc(to(self.centers[k]), radius, float(self.angles[k]), float(self.sweeps[k]))
@@ -766,8 +766,7 @@ def solve(problem: Problem, options: Options) -> tuple[Trajectory | None, Search
     field = ObstacleField(problem, budget)
     search = _Search(field, budget)
     goal_node = search.run()
-    found = goal_node is not None
-    tree = search.tree(found)
-    if not found:
+    tree = search.tree(goal_node is not None)
+    if goal_node is None:
         return None, tree
     return field.frame.trajectory_to_world(search.trajectory(goal_node)), tree

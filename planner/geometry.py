@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from planner._checks import finite, point
+from planner.checks import finite, point
 from planner.errors import InvalidProblemError
 
 __all__ = [
@@ -427,7 +427,7 @@ def arc_min_distances(center, radius, start_angle, sweep, centers) -> np.ndarray
     return np.where(covered, np.abs(dist - radius), to_ends.min(axis=1))
 
 
-def covered_arcs(center, radius, centers, radii, tol: float = CONTACT_TOL):
+def covered_arcs(center, radius, centers, radii, tol: float | np.ndarray = CONTACT_TOL):
     """The arc of each circle (`center`, `radius`) inside the matching disk; broadcasts.
 
     Returns

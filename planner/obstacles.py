@@ -429,7 +429,7 @@ class ObstacleField:
             return False
         px, py = float(p[0]), float(p[1])
         dx, dy = float(q[0]) - px, float(q[1]) - py
-        near = slice(None)
+        near: slice | np.ndarray = slice(None)
         if len(self._blockers) >= ALL_BLOCKERS_BELOW:
             near = self._blockers.around_segment(p, q)
         x, y, reach2 = self._blocker_x[near], self._blocker_y[near], self._blocker_reach2[near]

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner._checks import count_at_least, finite
+from planner.checks import count_at_least, finite
 from planner.errors import PlannerError
 from planner.geometry import CONTACT_TOL
 from planner.problem import Problem

@@ -11,7 +11,7 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
-from planner._checks import finite, point
+from planner.checks import finite, point
 from planner.errors import InvalidProblemError
 from planner.frame import CONTACT_TOL, Frame
 from planner.geometry import Disk
@@ -133,7 +133,9 @@ class SearchTree:
     def __init__(
         self, graph: nx.DiGraph, paths: int, truncated: bool = False, cut: str | None = None
     ) -> None:
-        self._graph, self._build, self._counts = graph, None, None
+        self._graph: nx.DiGraph | None = graph
+        self._build: Callable[[], nx.DiGraph] | None = None
+        self._counts: tuple[int, int] = (0, 0)
         self._paths, self._truncated, self._cut = paths, truncated, cut
 
     @classmethod
@@ -154,6 +156,7 @@ class SearchTree:
     @property
     def graph(self) -> nx.DiGraph:
         if self._graph is None:
+            assert self._build is not None  # a tree without its graph is deferred
             graph = self._build()
             drawn = (graph.number_of_nodes(), graph.number_of_edges())
             if drawn != self._counts:

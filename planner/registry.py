@@ -13,7 +13,8 @@ import importlib.metadata
 import inspect
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import MISSING, dataclass, fields, is_dataclass
+from dataclasses import MISSING, Field, dataclass, fields, is_dataclass
+from enum import StrEnum
 from typing import Any
 
 import networkx as nx
@@ -43,9 +44,18 @@ __all__ = [
 #: The entry-point group in which installed distributions register planning methods.
 ENTRY_POINT_GROUP = "diffbot_testbed.planners"
 
-#: How a method's paths are driven: ``none`` (G1, lines and arcs meeting tangentially) or
-#: ``stop-and-turn`` (polylines whose corners the robot drives as stop, turn in place, go).
-CORNER_MODES: tuple[str, ...] = ("none", "stop-and-turn")
+
+class Corners(StrEnum):
+    """How a method's paths are driven: ``none`` (G1, lines and arcs meeting tangentially)
+    or ``stop-and-turn`` (polylines whose corners the robot drives as stop, turn in place,
+    go)."""
+
+    NONE = "none"
+    STOP_AND_TURN = "stop-and-turn"
+
+
+#: The values of `Corners`, as a method declares them.
+CORNER_MODES: tuple[str, ...] = tuple(Corners)
 
 #: The option every ``stop-and-turn`` method takes: round each corner off with the largest
 #: clear arc (`planner.fillet.fillet_corners`) before the plan is returned.
@@ -137,7 +147,7 @@ class MethodInfo:
     def options(self) -> dict[str, Any]:
         """Every option with its default (`REQUIRED` when it has none)."""
         own = _declared_options(self.method)
-        if self.corners == "stop-and-turn":
+        if self.corners == Corners.STOP_AND_TURN:
             own.setdefault(FILLET_OPTION, False)
         return own
 
@@ -158,9 +168,7 @@ class MethodInfo:
 def _declared_options(method: Method) -> dict[str, Any]:
     if method.options is not None:
         return {
-            f.name: REQUIRED if f.default is MISSING and f.default_factory is MISSING else (
-                f.default if f.default is not MISSING else f.default_factory()
-            )
+            f.name: _field_default(f)
             for f in fields(method.options)
             if f.init
         }  # fmt: skip
@@ -173,8 +181,17 @@ def _declared_options(method: Method) -> dict[str, Any]:
     }
 
 
+def _field_default(f: Field) -> Any:
+    """The default of an options field; `REQUIRED` if it has none."""
+    if f.default is not MISSING:
+        return f.default
+    if f.default_factory is not MISSING:
+        return f.default_factory()
+    return REQUIRED
+
+
 def _builtin(module) -> Method:
-    summary = inspect.getdoc(module).splitlines()[0]
+    summary = (inspect.getdoc(module) or "").splitlines()[0]
     return Method(module.solve, module.Options, description=summary)
 
 
@@ -304,7 +321,7 @@ def bind_options(info: MethodInfo, options: Mapping[str, Any]) -> tuple[Any, dic
         for k, v in options.items()
         if k in declared or (info.accepts_any_option and k not in shared)
     }
-    corners = info.corners == "stop-and-turn"
+    corners = info.corners == Corners.STOP_AND_TURN
     fillet = chosen.pop(FILLET_OPTION, False) if corners else False
     if not isinstance(fillet, bool):
         raise PluginError(

@@ -16,8 +16,8 @@ import numpy as np
 
 from planner._boundary import sweep_between
 from planner._branching import Fate, Origin, TreeBuilder, Verdict, grow_tree, tangent_branch
-from planner._checks import positive_float
 from planner.budget import Budget, checked_budget_options
+from planner.checks import positive_float
 from planner.obstacles import ObstacleField
 from planner.problem import Problem, SearchTree
 from planner.trajectory import Arc, Line, Trajectory

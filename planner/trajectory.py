@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from planner._checks import finite, point
+from planner.checks import finite, point
 from planner.errors import InvalidTrajectoryError
 from planner.geometry import wrap_angle
 

@@ -176,6 +176,25 @@ def add_output_argument(
     )
 
 
+def add_executor_arguments(parser: argparse.ArgumentParser, default: str) -> None:
+    """Add ``--workers`` and ``--scheduler``, which say where the runs go (see
+    `sim.experiments.executor.Executor`); `default` says where they go without either."""
+    where = parser.add_argument_group("where the runs go").add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers",
+        "-j",
+        type=integer_at_least(1),
+        metavar="W",
+        help=f"local worker processes, each with its own PyBullet client (default: {default})",
+    )
+    where.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="send the runs to the Dask scheduler at ADDRESS, such as tcp://host:8786; its "
+        "workers need this package and one thread each (pip install .[dask])",
+    )
+
+
 def print_warnings(command: str, source, warnings) -> None:
     """Print each of `warnings` once on stderr, as ``testbed COMMAND: warning: SOURCE: ...``.
 

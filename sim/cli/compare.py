@@ -11,6 +11,7 @@ from pathlib import Path
 import planner
 from sim.cli._common import (
     ExitCode,
+    add_executor_arguments,
     add_scenario_argument,
     integer_at_least,
     method_name,
@@ -81,18 +82,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="plan each target and method N times and report the fastest planning time "
         "(default: 3)",
     )
+    add_executor_arguments(parser, "one after the other in this process")
     parser.set_defaults(handler=handle)
 
 
 def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed compare``."""
     from sim.experiments.compare import PAPER_METHODS, compare, findings_markdown, paper_findings
+    from sim.experiments.executor import Executor
     from sim.media.figures import render_comparison
 
     scenario = load_scenario(args.scenario)
     comparison = compare(
-        scenario, args.methods, simulate=not args.no_sim, repeats=args.repeat, progress=True
-    )
+        scenario, args.methods, simulate=not args.no_sim, repeats=args.repeat, progress=True,
+        executor=Executor(args.workers, args.scheduler),
+    )  # fmt: skip
     image = render_comparison(comparison, walls=scenario.field.bounds)
     try:
         args.out.mkdir(parents=True, exist_ok=True)

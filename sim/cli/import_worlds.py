@@ -73,8 +73,8 @@ def _reading(path) -> None:
 def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed import``."""
     from sim.errors import BadInputError
-    from sim.experiments.barn import BarnProtocol
-    from sim.experiments.gazebo import import_worlds
+    from sim.experiments.worlds.barn import BarnProtocol
+    from sim.experiments.worlds.gazebo import import_worlds
 
     try:
         protocol = BarnProtocol(args.clip_factor) if args.barn else None

@@ -7,7 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from sim.cli._common import ExitCode, add_output_argument, number_at_least
+from sim.cli._common import ExitCode, add_executor_arguments, add_output_argument, number_at_least
 from sim.core.output import atomic_write_bytes
 from sim.core.text import plural
 from sim.experiments import regress
@@ -89,6 +89,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="also write the verdicts as JUnit XML, one test case per scenario and method",
         suffix=".xml",
     )
+    add_executor_arguments(parser, "one after the other in this process")
     parser.set_defaults(handler=handle)
 
 
@@ -128,7 +129,9 @@ def handle(args: argparse.Namespace) -> ExitCode:
             listed = ", ".join(f"{key} {method}" for key, method in stale)
             _warn(f"{baseline_path} has entries that no run checks: {listed}")
 
-    results = regress.run_cases(cases)
+    from sim.experiments.executor import Executor
+
+    results = regress.run_cases(cases, executor=Executor(args.workers, args.scheduler))
     rows = regress.compare_with_baseline(cases, results, baseline, args.rel_tol)
     print(regress.table(rows, mark_failures=not args.update), end="")
     if args.update:

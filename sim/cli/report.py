@@ -55,7 +55,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
     if not records:
         raise BadInputError(f"{args.results}: no results in it")
     if args.out is not None:
-        from sim.experiments.report import report_csv, report_html
+        from sim.experiments.writers.report import report_csv, report_html
 
         text = report_html(
             args.results, worst=args.worst,
@@ -66,7 +66,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
         atomic_write_text(args.out, text)
         print(f"wrote {args.out} and {table}")
     if args.planner_arena is not None:
-        from sim.experiments.planner_arena import write_planner_arena
+        from sim.experiments.writers.planner_arena import write_planner_arena
 
         rows = write_planner_arena(records, args.planner_arena, Path(args.results).stem)
         print(f"wrote {rows} runs to {args.planner_arena}")

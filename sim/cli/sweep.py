@@ -9,6 +9,7 @@ import os
 import planner
 from sim.cli._common import (
     ExitCode,
+    add_executor_arguments,
     add_output_argument,
     integer_at_least,
     method_name,
@@ -17,7 +18,7 @@ from sim.cli._common import (
 )
 from sim.core.text import plural
 from sim.errors import FailureError
-from sim.experiments.generate import WorldSpec
+from sim.experiments.worlds.generate import WorldSpec
 
 __all__ = ["add_random_world_arguments", "random_world_spec", "register"]
 
@@ -109,20 +110,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
 
-    where = parser.add_argument_group("where the runs go").add_mutually_exclusive_group()
-    where.add_argument(
-        "--workers",
-        "-j",
-        type=integer_at_least(1),
-        metavar="W",
-        help=f"local worker processes (default: the number of cores, {os.cpu_count()})",
-    )
-    where.add_argument(
-        "--scheduler",
-        metavar="ADDRESS",
-        help="send the runs to the Dask scheduler at ADDRESS, such as tcp://host:8786; its "
-        "workers need this package and one thread each (pip install .[dask])",
-    )
+    add_executor_arguments(parser, f"the number of cores, {os.cpu_count()}")
 
     generated = add_random_world_arguments(parser)
     generated.add_argument(

@@ -51,8 +51,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _spec_and_index(args: argparse.Namespace):
     from sim.errors import BadInputError
-    from sim.experiments.generate import CellularSpec, spec_from_params
     from sim.experiments.sweep import read_results, world_of
+    from sim.experiments.worlds.generate import CellularSpec, spec_from_params
 
     if args.results is not None:
         if args.world is None:

@@ -404,7 +404,7 @@ class TrackingController:
 
     Parameters
     ----------
-    reference : Reference
+    reference : Reference or StopAndTurnReference
         The reference to follow.
     geometry : RobotGeometry
         Wheel radius, track and wheel speed limit.
@@ -426,7 +426,7 @@ class TrackingController:
 
     def __init__(
         self,
-        reference: Reference,
+        reference: Reference | StopAndTurnReference,
         geometry: RobotGeometry,
         control_period: float,
         gains: Gains | None = None,

@@ -3,20 +3,9 @@ file's name is attached."""
 
 from __future__ import annotations
 
-from typing import Any
+from planner.checks import is_number
 
 __all__ = ["FieldError", "is_number"]
-
-
-def is_number(value: Any) -> bool:
-    """True for an int or float read from a file; booleans are not numbers here.
-
-    Examples
-    --------
-    >>> is_number(3), is_number(0.5), is_number(True), is_number("1")
-    (True, True, False, False)
-    """
-    return isinstance(value, int | float) and not isinstance(value, bool)
 
 
 class FieldError(Exception):

@@ -3,16 +3,25 @@ along a plan, and the warnings of limits that cut the request, known before a ru
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from planner import Plan, Trajectory
 from sim.core.controller import Reference, StopAndTurnReference, reference_for
-from sim.core.robot import RobotGeometry, load_robot_geometry
+from sim.core.robot import RobotGeometry
 from sim.core.text import plural
+
+if TYPE_CHECKING:
+    from sim.core.scenario import Scenario
 
 __all__ = ["drive_warnings", "planned_reference", "planned_warnings", "scenario_reference"]
 
 
 def scenario_reference(
-    scenario, trajectory: Trajectory, geometry: RobotGeometry, *, stop_and_turn: bool = False
+    scenario: Scenario,
+    trajectory: Trajectory,
+    geometry: RobotGeometry,
+    *,
+    stop_and_turn: bool = False,
 ) -> Reference | StopAndTurnReference:
     """The reference the robot of `scenario` follows along `trajectory`: its DDA points at
     the scenario's resolution, walked by the speed profile of its speed and acceleration;
@@ -29,7 +38,10 @@ def scenario_reference(
 
 
 def drive_warnings(
-    scenario, geometry: RobotGeometry, reference: Reference, max_time: float
+    scenario: Scenario,
+    geometry: RobotGeometry,
+    reference: Reference | StopAndTurnReference,
+    max_time: float,
 ) -> tuple[str, ...]:
     """The limits that cut what `scenario` asks of its robot, one sentence each.
 
@@ -64,7 +76,7 @@ def drive_warnings(
 
 
 def planned_reference(
-    scenario, plan: Plan, stop_and_turn: bool | None = None
+    scenario: Scenario, plan: Plan, stop_and_turn: bool | None = None
 ) -> tuple[RobotGeometry, Reference | StopAndTurnReference] | None:
     """The robot of `scenario` and the reference it will follow along `plan`; None without a
     path. `stop_and_turn` defaults to whether the path has corners."""
@@ -72,12 +84,14 @@ def planned_reference(
         return None
     if stop_and_turn is None:
         stop_and_turn = not plan.trajectory.is_g1()
-    geometry = load_robot_geometry(scenario.robot.urdf)
+    geometry = scenario.robot.geometry
     reference = scenario_reference(scenario, plan.trajectory, geometry, stop_and_turn=stop_and_turn)
     return geometry, reference
 
 
-def planned_warnings(scenario, plan: Plan, stop_and_turn: bool | None = None) -> tuple[str, ...]:
+def planned_warnings(
+    scenario: Scenario, plan: Plan, stop_and_turn: bool | None = None
+) -> tuple[str, ...]:
     """The warnings a run of `scenario` along `plan` will give (see `drive_warnings`), known
     from the plan alone."""
     planned = planned_reference(scenario, plan, stop_and_turn)

@@ -109,8 +109,10 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
         If the file cannot be written.
     """
     with PendingFile(path) as pending:
+        temporary = pending.temporary
+        assert temporary is not None  # a new PendingFile is neither committed nor discarded
         try:
-            with open(pending.temporary, "wb") as handle:
+            with open(temporary, "wb") as handle:
                 handle.write(data)
                 handle.flush()
                 os.fsync(handle.fileno())

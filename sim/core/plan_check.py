@@ -3,28 +3,45 @@ start, goal, clearance, and G1 or corners declared to be driven as stop-and-turn
 
 from __future__ import annotations
 
+from enum import StrEnum
+from typing import TYPE_CHECKING
+
 import planner
+from planner.registry import Corners
 from sim.errors import PlanRefusedError
 
-__all__ = ["CORNER_DRIVING", "checked_corners"]
+if TYPE_CHECKING:
+    from sim.core.scenario import Scenario
 
-#: How a run drives the plan's joints, as its result's ``corners`` says: ``none`` (a G1
-#: path), ``stop-and-turn`` (stop, turn in place, go at each corner), or ``filleted`` (a
-#: polyline whose corners the planner rounded off with arcs).
-CORNER_DRIVING: tuple[str, ...] = ("none", "stop-and-turn", "filleted")
+__all__ = ["CORNER_DRIVING", "CornerDriving", "checked_corners"]
 
 
-def declared_corners(method: str) -> str:
+class CornerDriving(StrEnum):
+    """How a run drives the plan's joints, as its result's ``corners`` says."""
+
+    #: A G1 path: no corners.
+    NONE = "none"
+    #: Stop, turn in place and go at each corner.
+    STOP_AND_TURN = "stop-and-turn"
+    #: A polyline whose corners the planner rounded off with arcs.
+    FILLETED = "filleted"
+
+
+#: The values of `CornerDriving`.
+CORNER_DRIVING: tuple[str, ...] = tuple(CornerDriving)
+
+
+def declared_corners(method: str) -> Corners:
     """The corners a method declares (`planner.registry.CORNER_MODES`); ``none`` for a name
     no method has, such as a hand-made plan's."""
     if method not in planner.methods():
-        return "none"
-    return planner.registry.method_info(method).corners
+        return Corners.NONE
+    return Corners(planner.registry.method_info(method).corners)
 
 
 def checked_corners(
-    scenario, plan: planner.Plan, corners: str | None = None, *, check: bool = True
-) -> str:
+    scenario: Scenario, plan: planner.Plan, corners: str | None = None, *, check: bool = True
+) -> CornerDriving:
     """Check `plan` against `scenario` and say how its corners are driven.
 
     Parameters
@@ -41,8 +58,7 @@ def checked_corners(
 
     Returns
     -------
-    str
-        One of `CORNER_DRIVING`.
+    CornerDriving
 
     Raises
     ------
@@ -58,7 +74,7 @@ def checked_corners(
     trajectory = plan.trajectory
     assert trajectory is not None
     problem = scenario.problem(scenario.robot_radius())
-    allow = declared == "stop-and-turn"
+    allow = declared == Corners.STOP_AND_TURN
     problems = []
     if check:
         problems = planner.check_trajectory(
@@ -73,5 +89,5 @@ def checked_corners(
             f"{scenario.path}: plan of method {plan.method!r} refused: {problems[0]}{more}{hint}"
         )
     if not trajectory.is_g1():
-        return "stop-and-turn"
-    return "filleted" if plan.options.get("fillet") else "none"
+        return CornerDriving.STOP_AND_TURN
+    return CornerDriving.FILLETED if plan.options.get("fillet") else CornerDriving.NONE

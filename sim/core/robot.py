@@ -285,10 +285,10 @@ def _link_transforms(root: ET.Element, base: str, urdf) -> dict[str, np.ndarray]
     transforms = {base: np.eye(4)}
     pending = [base]
     while pending:
-        parent = pending.pop()
-        for child, origin in children.get(parent, []):
-            transforms[child] = transforms[parent] @ origin
-            pending.append(child)
+        above = pending.pop()
+        for below, origin in children.get(above, []):
+            transforms[below] = transforms[above] @ origin
+            pending.append(below)
     return transforms
 
 
@@ -580,18 +580,26 @@ def load_robot(
     Returns
     -------
     RobotBody
+
+    Raises
+    ------
+    RobotDescriptionError
+        If PyBullet cannot load the URDF (it may have changed or gone since it was read).
     """
     import pybullet
 
     height = geometry.wheel_radius
     orientation = pybullet.getQuaternionFromEuler((0.0, 0.0, heading))
-    body = pybullet.loadURDF(
-        os.fspath(geometry.urdf),
-        (position[0], position[1], height),
-        orientation,
-        flags=pybullet.URDF_USE_IMPLICIT_CYLINDER | pybullet.URDF_USE_INERTIA_FROM_FILE,
-        physicsClientId=client,
-    )
+    try:
+        body = pybullet.loadURDF(
+            os.fspath(geometry.urdf),
+            (position[0], position[1], height),
+            orientation,
+            flags=pybullet.URDF_USE_IMPLICIT_CYLINDER | pybullet.URDF_USE_INERTIA_FROM_FILE,
+            physicsClientId=client,
+        )
+    except pybullet.error as err:
+        raise _error(geometry.urdf, "robot", f"PyBullet cannot load it: {err}") from err
     joints_by_name: dict[str, int] = {}
     links_by_name: dict[str, int] = {}
     base_name = pybullet.getBodyInfo(body, physicsClientId=client)[0].decode()
@@ -619,11 +627,17 @@ def load_robot(
     # PyBullet's default damping is a drag no motor model accounts for.
     pybullet.changeDynamics(body, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=client)
     dynamics = pybullet.getDynamicsInfo(body, -1, physicsClientId=client)
+    offset, orientation = dynamics[3], dynamics[4]
     return RobotBody(
         client=client,
         body=body,
         wheel_joints=wheels,
         geometry=geometry,
-        inertial_offset=tuple(float(v) for v in dynamics[3]),
-        inertial_orientation=tuple(float(v) for v in dynamics[4]),
+        inertial_offset=(float(offset[0]), float(offset[1]), float(offset[2])),
+        inertial_orientation=(
+            float(orientation[0]),
+            float(orientation[1]),
+            float(orientation[2]),
+            float(orientation[3]),
+        ),
     )

@@ -10,212 +10,50 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
-from collections.abc import Callable
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 import planner
 from planner.geometry import arc_min_distances, segment_distances
 from planner.trajectory import Arc, Trajectory
-from sim.core.controller import (
-    Gains,
-    Reference,
-    TrackingController,
-)
+from sim.core.controller import Gains, Reference, StopAndTurnReference
 from sim.core.limits import drive_warnings, scenario_reference
-from sim.core.plan_check import checked_corners
-from sim.core.robot import RobotGeometry, load_robot_geometry
+from sim.core.loop import LoopOutcome, Navigator, RunObserver, Sensor, run_loop
+from sim.core.navigation import PathFollower
+from sim.core.observers import (
+    CONTACT_CLEAR_HOLD,
+    Contact,
+    ContactEpisodes,
+    ContactWatch,
+    GoalSettle,
+    GoalWatch,
+    Trace,
+    TraceRecorder,
+)
+from sim.core.plan_check import CornerDriving, checked_corners
+from sim.core.robot import RobotGeometry
 from sim.core.status import STATUSES, RunStatus
-from sim.core.world import ObstacleContact, World
+from sim.core.world import World
+
+if TYPE_CHECKING:
+    from sim.core.scenario import Scenario
 
 __all__ = [
     "CONTACT_CLEAR_HOLD",
     "STATUSES",
     "Contact",
     "ContactEpisodes",
+    "Drive",
     "GoalSettle",
-    "RobotState",
     "RunResult",
     "RunStatus",
     "cross_track_errors",
+    "drive",
     "run",
 ]
-
-#: Time [s] the robot must stay clear of an obstacle before touching it again is a new
-#: episode: a graze that Bullet resolves over a few steps is one touch, not many.
-CONTACT_CLEAR_HOLD = 0.1
-
-
-@dataclass(frozen=True, slots=True)
-class Contact:
-    """One episode of touching one obstacle.
-
-    Attributes
-    ----------
-    time : float
-        Simulated time [s] of the step after which the touch was first seen.
-    obstacle : int
-        Index of the obstacle in the scenario's ``[[obstacles]]``, or ``-1 - k`` for wall k
-        of `sim.core.world.WALLS` (-1 the wall at ``field.bounds``' xmin, ..., -4 at ymax).
-    point : tuple of float
-        First contact point on the obstacle's surface (x, y, z) [m].
-    peak_penetration : float
-        Deepest overlap [m] of robot and obstacle in the episode; 0 if they only grazed.
-    impulse : float
-        Normal impulse [N s] the obstacle gave the robot over the episode.
-    """
-
-    time: float
-    obstacle: int
-    point: tuple[float, float, float]
-    peak_penetration: float = 0.0
-    impulse: float = 0.0
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "time": self.time,
-            "obstacle": self.obstacle,
-            "point": list(self.point),
-            "peak_penetration": self.peak_penetration,
-            "impulse": self.impulse,
-        }
-
-
-class ContactEpisodes:
-    """Robot-obstacle contact points, step by step, gathered into episodes per obstacle.
-
-    An episode starts at the first contact with an obstacle and ends only once the robot has
-    been clear of it for `clear_hold` [s]; touching it again before then continues it.
-
-    Parameters
-    ----------
-    timestep : float
-        Physics time step [s], to turn forces into impulses.
-    clear_hold : float
-        Time [s] clear of an obstacle that ends an episode.
-
-    Examples
-    --------
-    >>> from sim.core.world import ObstacleContact
-    >>> touch = (ObstacleContact(2, (1.0, 0.0, 0.1), -0.001, 5.0),)
-    >>> episodes = ContactEpisodes(0.01)
-    >>> for k, seen in enumerate([touch, (), touch, (), *[()] * 20, touch]):
-    ...     _ = episodes.observe(k * 0.01, seen)
-    >>> [(round(c.time, 2), c.obstacle, round(c.impulse, 3)) for c in episodes.episodes()]
-    [(0.0, 2, 0.1), (0.24, 2, 0.05)]
-    """
-
-    __slots__ = ("_closed", "_hold", "_open", "_timestep")
-
-    def __init__(self, timestep: float, clear_hold: float = CONTACT_CLEAR_HOLD) -> None:
-        self._timestep = float(timestep)
-        self._hold = float(clear_hold)
-        # obstacle -> [start time, point, peak penetration, impulse, last time touched]
-        self._open: dict[int, list] = {}
-        self._closed: list[tuple[int, list]] = []
-
-    def observe(self, t: float, contacts: tuple[ObstacleContact, ...]) -> bool:
-        """Record the contact points seen after the step ending at `t` [s]; True if one of
-        them starts a new episode."""
-        started = False
-        open_ = self._open
-        for contact in contacts:
-            episode = open_.get(contact.obstacle)
-            if episode is None:
-                episode = [t, contact.point, 0.0, 0.0, t]
-                open_[contact.obstacle] = episode
-                started = True
-            episode[2] = max(episode[2], -contact.distance)
-            episode[3] += contact.normal_force * self._timestep
-            episode[4] = t
-        if open_:
-            for obstacle in [o for o, e in open_.items() if t - e[4] >= self._hold - 1e-12]:
-                self._closed.append((obstacle, open_.pop(obstacle)))
-        return started
-
-    def episodes(self) -> tuple[Contact, ...]:
-        """Every episode so far, ended or not, in the order they started."""
-        every = self._closed + list(self._open.items())
-        every.sort(key=lambda item: (item[1][0], item[0]))
-        return tuple(
-            Contact(start, obstacle, tuple(point), peak, impulse)
-            for obstacle, (start, point, peak, impulse, _) in every
-        )
-
-
-class GoalSettle:
-    """Arrival read from the robot's state: within `tolerance` [m] of `goal`, with its speed
-    below `speed` [m/s] and its yaw rate below `yaw_rate` [rad/s], without a break for
-    `hold` [s]. The arrival time is the start of that hold.
-
-    Examples
-    --------
-    >>> settle = GoalSettle((1.0, 0.0), 0.05, speed=0.01, yaw_rate=0.05, hold=0.1)
-    >>> [settle.update(t / 100, 1.0, 0.0, 0.0, 0.0) for t in range(12)][-3:]
-    [None, 0.0, 0.0]
-    """
-
-    __slots__ = ("_goal", "_hold", "_since", "_speed", "_tolerance", "_yaw_rate")
-
-    def __init__(
-        self,
-        goal: tuple[float, float],
-        tolerance: float,
-        *,
-        speed: float,
-        yaw_rate: float,
-        hold: float,
-    ) -> None:
-        self._goal = (float(goal[0]), float(goal[1]))
-        self._tolerance = float(tolerance)
-        self._speed = float(speed)
-        self._yaw_rate = float(yaw_rate)
-        self._hold = float(hold)
-        self._since: float | None = None
-
-    def inside(self, x: float, y: float) -> bool:
-        """True if (x, y) [m] lies within the goal tolerance."""
-        return math.hypot(x - self._goal[0], y - self._goal[1]) <= self._tolerance
-
-    def update(self, t: float, x: float, y: float, speed: float, yaw_rate: float) -> float | None:
-        """Feed the state at `t` [s]; returns the arrival time [s] once the hold is complete."""
-        still = self.inside(x, y) and speed <= self._speed and abs(yaw_rate) <= self._yaw_rate
-        if not still:
-            self._since = None
-            return None
-        if self._since is None:
-            self._since = t
-        return self._since if t - self._since >= self._hold - 1e-12 else None
-
-
-@dataclass(frozen=True, slots=True)
-class RobotState:
-    """What an observer sees at one control step.
-
-    Attributes
-    ----------
-    x, y : float
-        Robot position [m] (the wheel axle's midpoint).
-    heading : float
-        Robot heading [rad].
-    reference : tuple of float
-        Reference pose (x [m], y [m], heading [rad]) the controller steers towards.
-    wheel_speeds : tuple of float
-        Wheel speeds [rad/s] the motors are asked for.
-    """
-
-    x: float
-    y: float
-    heading: float
-    reference: tuple[float, float, float]
-    wheel_speeds: tuple[float, float]
-
-
-#: ``observer(world, t, state)``, called at every control step with simulated time [s].
-Observer = Callable[[World, float, RobotState], None]
 
 
 @dataclass(frozen=True, slots=True)
@@ -300,13 +138,14 @@ class RunResult:
     cruise_speed: float | None = None
     warnings: tuple[str, ...] = ()
     nav_metric: float | None = None
-    corners: str = "none"
+    corners: CornerDriving = CornerDriving.NONE
     plan_checked: bool = True
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
             raise ValueError(f"status: must be one of {', '.join(STATUSES)}, got {self.status!r}")
         object.__setattr__(self, "status", RunStatus(self.status))
+        object.__setattr__(self, "corners", CornerDriving(self.corners))
 
     @property
     def arrived(self) -> bool:
@@ -336,7 +175,7 @@ class RunResult:
             "cruise_speed": self.cruise_speed,
             "warnings": list(self.warnings),
             "nav_metric": self.nav_metric,
-            "corners": self.corners,
+            "corners": self.corners.value,
             "plan_checked": self.plan_checked,
         }
 
@@ -365,14 +204,14 @@ def cross_track_errors(trajectory: Trajectory, positions) -> np.ndarray:
 
 
 def run(
-    scenario,
+    scenario: Scenario,
     method: str | None = None,
     *,
     plan: planner.Plan | Trajectory | None = None,
     corners: str | None = None,
     check: bool = True,
     max_time: float | None = None,
-    observer: Observer | None = None,
+    observers: Sequence[RunObserver] = (),
     gains: Gains | None = None,
     stop_on_contact: bool = True,
 ) -> RunResult:
@@ -399,9 +238,9 @@ def run(
     max_time : float, optional
         Simulated time [s] after which the run times out; default the scenario's
         ``sim.max_time``.
-    observer : callable, optional
-        ``observer(world, t, state)``, called at every control step before the wheel speeds
-        are applied, with the simulated time `t` [s] and a `RobotState`.
+    observers : sequence of sim.core.loop.RunObserver
+        Watchers of the run loop, such as a video recorder, called after the run's own.
+        Each one's `finish` is called with the result, or its `abort` if the run raises.
     gains : Gains, optional
         Tracking gains; default `Gains()`.
     stop_on_contact : bool
@@ -415,14 +254,37 @@ def run(
     Raises
     ------
     sim.core.scenario.ScenarioError
-        If the robot's URDF cannot be read or the start or goal lies in an obstacle.
+        If the start or goal lies in an obstacle.
     planner.PlannerError
         If the method or a planner option is invalid.
     sim.errors.PlanRefusedError
         If the plan misses the start or the goal, enters an inflated obstacle, or has an
         undeclared corner.
     """
-    geometry = load_robot_geometry(scenario.robot.urdf)
+    try:
+        result = _run(scenario, method, plan, corners, check, max_time, observers, gains,
+                      stop_on_contact)  # fmt: skip
+        for observer in observers:
+            observer.finish(result)
+    except BaseException:
+        for observer in observers:
+            observer.abort()
+        raise
+    return result
+
+
+def _run(
+    scenario: Scenario,
+    method: str | None,
+    plan: planner.Plan | Trajectory | None,
+    corners: str | None,
+    check: bool,
+    max_time: float | None,
+    observers: Sequence[RunObserver],
+    gains: Gains | None,
+    stop_on_contact: bool,
+) -> RunResult:
+    geometry = scenario.robot.geometry
     planned_here = plan is None
     if plan is None:
         plan = scenario.plan(method)
@@ -442,10 +304,17 @@ def run(
     else:
         driving = checked_corners(scenario, plan, corners, check=check)
         reference = scenario_reference(
-            scenario, plan.trajectory, geometry, stop_and_turn=driving == "stop-and-turn"
+            scenario,
+            plan.trajectory,
+            geometry,
+            stop_and_turn=driving is CornerDriving.STOP_AND_TURN,
         )
-        trace = _drive(scenario, reference, geometry, limit, observer, gains, stop_on_contact)
-        result = _result(scenario, plan, geometry, reference, trace, limit)
+        navigator = PathFollower(reference, geometry, scenario.sim.timestep, gains)
+        driven = drive(
+            scenario, navigator, max_time=limit, observers=observers,
+            stop_on_contact=stop_on_contact,
+        )  # fmt: skip
+        result = _result(scenario, plan, geometry, reference, driven, limit)
         result = dataclasses.replace(result, corners=driving, plan_checked=check)
     if planned_here:
         result = dataclasses.replace(result, plan_time_s=plan.plan_time)
@@ -455,107 +324,77 @@ def run(
 
 
 @dataclass(frozen=True, slots=True)
-class _Trace:
-    """What the stepping loop recorded, one row per control step (plus the final pose)."""
+class Drive:
+    """What one drive of a scenario recorded, for its result.
 
-    poses: np.ndarray  # (n + 1, 3): x [m], y [m], heading [rad]
-    references: np.ndarray  # (n, 4): x [m], y [m], heading [rad], arc length [m]
-    wheel_angles: np.ndarray  # (n + 1, 2) [rad]
+    Attributes
+    ----------
+    loop : sim.core.loop.LoopOutcome
+        How the loop ended, its steps and wall time.
+    trace : sim.core.observers.Trace
+        The poses, wheel angles and references.
+    contacts : tuple of Contact
+        The contact episodes, in the order they started.
+    arrival_time : float or None
+        When the robot settled at the goal [s]; None if it did not.
+    clearance : ndarray, shape (n + 1,)
+        Distance [m] from the robot's footprint to the nearest obstacle surface at each
+        observation.
+    """
+
+    loop: LoopOutcome
+    trace: Trace
     contacts: tuple[Contact, ...]
     arrival_time: float | None
-    steps: int
-    wall_time: float
-    clearance: np.ndarray  # (n + 1,) footprint to the nearest obstacle surface [m]
+    clearance: np.ndarray
 
 
-def _drive(
-    scenario,
-    reference: Reference,
-    geometry: RobotGeometry,
+def drive(
+    scenario: Scenario,
+    navigator: Navigator,
+    *,
     max_time: float,
-    observer: Observer | None,
-    gains: Gains | None,
-    stop_on_contact: bool,
-) -> _Trace:
-    """The stepping loop: read the robot, command its wheels, step, look for contacts, until
-    it has settled at the goal, touched an obstacle (if `stop_on_contact`) or run out of
-    time."""
+    observers: Sequence[RunObserver] = (),
+    sensors: Sequence[Sensor] = (),
+    stop_on_contact: bool = True,
+) -> Drive:
+    """Build the world of `scenario` and drive its robot with `navigator` until it has
+    settled at the goal, touched an obstacle (if `stop_on_contact`) or run out of time.
+
+    The run's own observers (the trace, the contacts, the goal settle) watch first, then
+    `observers`.
+    """
     timestep = float(scenario.sim.timestep)
-    controller = TrackingController(reference, geometry, timestep, gains)
     goal = scenario.goal
     settle = GoalSettle(
         goal.position, goal.tolerance,
         speed=goal.settle_speed, yaw_rate=goal.settle_yaw_rate, hold=goal.settle_time,
     )  # fmt: skip
-    episodes = ContactEpisodes(timestep)
+    trace = TraceRecorder()
+    contacts = ContactWatch(timestep, stop_on_contact)
+    arrival = GoalWatch(settle)
     # The last step may start before max_time; a tiny slack keeps round-off from adding one.
     max_steps = math.ceil(max_time / timestep - 1e-9)
-
+    geometry = scenario.robot.geometry
     with World(timestep, scenario.obstacles, bounds=scenario.field.bounds) as world:
         world.add_robot(geometry, scenario.robot.start, scenario.robot.heading)
-        poses: list[tuple[float, float, float]] = []
-        references: list[tuple[float, float, float, float]] = []
-        angles: list[tuple[float, float]] = []
-        arrival_time = None
-        pose = world.robot_pose
-        velocity = world.robot_velocity
-        wheels = world.wheel_states
-        command = controller.wheel_speeds
-        target = controller.target
-        set_wheels = world.set_wheel_speeds
-        step = world.step
-        touching = world.obstacle_contacts
-        inside = settle.inside
-        started = time.perf_counter()
-        steps = 0
-        while True:
-            t = steps * timestep
-            x, y, heading = pose()
-            wheel_angles, wheel_speeds = wheels()
-            poses.append((x, y, heading))
-            angles.append(wheel_angles)
-            if inside(x, y):
-                vx, vy, yaw_rate = velocity()
-                arrival_time = settle.update(t, x, y, math.hypot(vx, vy), yaw_rate)
-                if arrival_time is not None:
-                    break
-            if steps >= max_steps:
-                break
-            sample = target(t)
-            references.append((sample.x, sample.y, sample.heading, sample.arc_length))
-            left, right = command(t, x, y, heading)
-            if observer is not None:
-                state = RobotState(
-                    x, y, heading, (sample.x, sample.y, sample.heading), (left, right)
-                )
-                observer(world, t, state)
-            set_wheels(left, right, wheel_speeds)
-            step()
-            steps += 1
-            found = touching((x, y))
-            if episodes.observe(steps * timestep, found) and stop_on_contact:
-                x, y, heading = pose()
-                poses.append((x, y, heading))
-                angles.append(wheels()[0])
-                break
-        wall_time = time.perf_counter() - started
-        pose_array = np.array(poses)
+        outcome = run_loop(
+            world, navigator, max_steps=max_steps,
+            observers=(trace, contacts, arrival, *observers), sensors=sensors,
+        )  # fmt: skip
+        recorded = trace.trace()
         # The footprint of the body that makes the contacts, whatever radius was planned for.
-        clearance = world.clearances(pose_array[:, :2]) - geometry.footprint_radius
-
-    return _Trace(
-        poses=pose_array,
-        references=np.array(references).reshape(-1, 4),
-        wheel_angles=np.array(angles),
-        contacts=episodes.episodes(),
-        arrival_time=arrival_time,
-        steps=steps,
-        wall_time=wall_time,
+        clearance = world.clearances(recorded.poses[:, :2]) - geometry.footprint_radius
+    return Drive(
+        loop=outcome,
+        trace=recorded,
+        contacts=contacts.episodes.episodes(),
+        arrival_time=arrival.arrival_time,
         clearance=clearance,
     )
 
 
-def _wheel_slip(trace: _Trace, geometry: RobotGeometry) -> float:
+def _wheel_slip(trace: Trace, geometry: RobotGeometry) -> float:
     """Slip [-] of the wheel that slipped most: distance rolled at its rim against distance
     its hub moved over the ground."""
     x, y, heading = trace.poses.T
@@ -572,21 +411,22 @@ def _wheel_slip(trace: _Trace, geometry: RobotGeometry) -> float:
 
 
 def _result(
-    scenario,
+    scenario: Scenario,
     plan: planner.Plan,
     geometry: RobotGeometry,
-    reference: Reference,
-    trace: _Trace,
+    reference: Reference | StopAndTurnReference,
+    driven: Drive,
     max_time: float,
 ) -> RunResult:
     """The run's metrics from what the loop recorded."""
     trajectory = plan.trajectory
     assert trajectory is not None
     timestep = float(scenario.sim.timestep)
+    trace = driven.trace
     positions = trace.poses[:, :2]
     errors = cross_track_errors(trajectory, positions)
     moves = np.hypot(*np.diff(positions, axis=0).T)
-    driven = float(moves.sum()) if len(positions) > 1 else 0.0
+    driven_length = float(moves.sum()) if len(positions) > 1 else 0.0
     refs = trace.references
     count = len(refs)
     if count:
@@ -599,32 +439,33 @@ def _result(
         max_overspeed = float(max(0.0, (robot_speed - reference_speed).max()))
     else:
         max_lag = max_overspeed = 0.0
-    if trace.contacts:
+    if driven.contacts:
         status = RunStatus.COLLIDED
-    elif trace.arrival_time is not None:
+    elif driven.arrival_time is not None:
         status = RunStatus.ARRIVED
     else:
         status = RunStatus.TIMEOUT
-    simulated = trace.steps * timestep
+    steps = driven.loop.steps
+    wall_time = driven.loop.wall_time
     return RunResult(
         scenario=scenario.name,
         method=plan.method,
         status=status,
-        arrival_time=trace.arrival_time if status is RunStatus.ARRIVED else None,
+        arrival_time=driven.arrival_time if status is RunStatus.ARRIVED else None,
         ideal_time=reference.duration,
         planned_length=trajectory.length,
-        driven_length=driven,
-        contacts=trace.contacts,
+        driven_length=driven_length,
+        contacts=driven.contacts,
         min_clearance=(
-            float(trace.clearance.min())
+            float(driven.clearance.min())
             if scenario.obstacles or scenario.field.bounds is not None
             else None
         ),
         max_cross_track_error=float(errors.max()),
         rms_cross_track_error=float(np.sqrt(np.mean(errors * errors))),
-        steps=trace.steps,
-        wall_time=trace.wall_time,
-        realtime_factor=simulated / trace.wall_time if trace.wall_time > 0 else None,
+        steps=steps,
+        wall_time=wall_time,
+        realtime_factor=steps * timestep / wall_time if wall_time > 0 else None,
         max_lag=max_lag,
         max_overspeed=max_overspeed,
         wheel_slip=_wheel_slip(trace, geometry),

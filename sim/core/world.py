@@ -11,6 +11,7 @@ import math
 import sys
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -63,6 +64,17 @@ _NEAR_SET_RADIUS = 0.25
 # tilting and moving during the step after its pose was read.
 _CONTACT_MARGIN = 0.01
 _OBSTACLE_RGBA = (0.55, 0.55, 0.6, 1.0)
+
+
+class Cylinder(Protocol):
+    """An obstacle as the world builds it: a `center` (x, y) [m] and a `radius` [m]; a
+    `height` [m] too, unless it is `DEFAULT_OBSTACLE_HEIGHT`."""
+
+    @property
+    def center(self) -> tuple[float, float]: ...
+
+    @property
+    def radius(self) -> float: ...
 
 
 @dataclass(frozen=True, slots=True)
@@ -149,7 +161,7 @@ class World:
     def __init__(
         self,
         timestep: float = DEFAULT_TIMESTEP,
-        obstacles: Iterable[object] = (),
+        obstacles: Iterable[Cylinder] = (),
         *,
         bounds: tuple[float, float, float, float] | None = None,
         gravity: float = GRAVITY,
@@ -220,7 +232,10 @@ class World:
             self._body_of[members] = body
         self._near_origin: tuple[float, float] | None = None
         self._near: list[tuple[float, float, float, int]] = []
-        self.bounds = None if bounds is None else tuple(float(v) for v in bounds)
+        self.bounds: tuple[float, float, float, float] | None = None
+        if bounds is not None:
+            xmin, ymin, xmax, ymax = (float(v) for v in bounds)
+            self.bounds = (xmin, ymin, xmax, ymax)
         #: The four wall bodies of `bounds`, in the order of `WALLS`; empty without bounds.
         self.wall_bodies: tuple[int, ...] = () if self.bounds is None else self._add_walls()
 
@@ -447,7 +462,7 @@ class World:
             if math.hypot(x - cx, y - cy) - radius <= reach and body not in bodies:
                 bodies.append(body)
         if self.wall_bodies:
-            xmin, ymin, xmax, ymax = self.bounds
+            xmin, ymin, xmax, ymax = self._walls_bounds()
             gaps = (x - xmin, y - ymin, xmax - x, ymax - y)
             bodies += [
                 wall for wall, gap in zip(self.wall_bodies, gaps, strict=True) if gap <= reach
@@ -457,7 +472,7 @@ class World:
     def _refresh_near_set(self, x: float, y: float) -> None:
         # Within _NEAR_SET_RADIUS of (x, y), no other cylinder can come within reach.
         self._near_origin = (x, y)
-        offset = self.obstacle_centers - (x, y)
+        offset = self.obstacle_centers - np.array((x, y))
         surface = np.hypot(offset[:, 0], offset[:, 1]) - self.obstacle_radii
         (close,) = np.nonzero(surface <= self._reach + _NEAR_SET_RADIUS)
         self._near = [
@@ -471,8 +486,13 @@ class World:
         gap = np.abs(np.hypot(offset[:, 0], offset[:, 1]) - self.obstacle_radii[candidates])
         return int(candidates[int(np.argmin(gap))])
 
+    def _walls_bounds(self) -> tuple[float, float, float, float]:
+        if self.bounds is None:
+            raise RuntimeError("this world has no walls")
+        return self.bounds
+
     def _add_walls(self) -> tuple[int, ...]:
-        xmin, ymin, xmax, ymax = self.bounds
+        xmin, ymin, xmax, ymax = self._walls_bounds()
         half_t = 0.5 * WALL_THICKNESS
         cx, cy = 0.5 * (xmin + xmax), 0.5 * (ymin + ymax)
         # Each wall reaches past the corners, so that the corners are closed.

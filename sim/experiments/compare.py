@@ -11,11 +11,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import planner
+from planner.checks import is_integer_at_least
 from planner.trajectory import Trajectory
 from sim.core.limits import drive_warnings, planned_reference
 from sim.core.scenario import Scenario, ScenarioError
 from sim.core.status import STATUSES as RUN_STATUSES
 from sim.core.status import RunStatus
+from sim.experiments.executor import Executor, execute
 
 __all__ = [
     "CSV_COLUMNS",
@@ -288,6 +290,7 @@ def compare(
     simulate: bool = True,
     repeats: int = 3,
     progress: bool = False,
+    executor: Executor | None = None,
 ) -> Comparison:
     """Plan every method to every target of `scenario`'s ``[compare]`` table, and drive it.
 
@@ -309,6 +312,8 @@ def compare(
         [s], so that one-off costs of the first call do not count; the plans are identical.
     progress : bool
         Show a progress bar on stderr (when it is a terminal).
+    executor : sim.experiments.executor.Executor, optional
+        Where the rows run: default one after the other in this process.
 
     Returns
     -------
@@ -350,45 +355,57 @@ def compare(
         raise planner.PlannerError("no method to compare")
     for method in chosen:
         planner.method_options(method)
-    if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
+    if not is_integer_at_least(repeats, 1):
         raise ValueError(f"repeats: must be an integer >= 1, got {repeats!r}")
-    if simulate:
-        # pybullet is imported only when a robot is driven.
-        from sim.core.runner import run
-    else:
-        run = None
-    radius = scenario.robot_radius()
-
+    tasks = [
+        _RowTask(scenario.with_goal(position), number, method, repeats, simulate)
+        for number, position in enumerate(spec.targets, start=1)
+        for method in chosen
+    ]
+    rows: list[ComparisonRow | None] = [None] * len(tasks)
     from tqdm import tqdm
 
-    rows = []
     with tqdm(
-        total=len(spec.targets) * len(chosen),
+        total=len(tasks),
         desc=f"compare {scenario.name}",
         unit="run" if simulate else "plan",
         disable=None if progress else True,
         file=sys.stderr,
     ) as bar:
-        for number, position in enumerate(spec.targets, start=1):
-            at_target = scenario.with_goal(position)
-            problem = at_target.problem(radius)
-            for method in chosen:
-                rows.append(_row(at_target, problem, number, method, repeats, run))
-                bar.update()
+
+        def record(index: int, row: ComparisonRow) -> None:
+            rows[index] = row
+            bar.update()
+
+        execute(_compare_row, tasks, record, executor)
     return Comparison(
         scenario=scenario,
         targets=spec.targets,
         methods=chosen,
-        rows=tuple(rows),
+        rows=tuple(row for row in rows if row is not None),
         simulated=simulate,
     )
 
 
-def _row(scenario, problem, number, method, repeats, run) -> ComparisonRow:
+@dataclass(frozen=True, slots=True)
+class _RowTask:
+    """One row of a comparison: `method` planned (`repeats` times) to target `number` of
+    `scenario`, whose goal is that target, and driven if `simulate`."""
+
+    scenario: Scenario
+    number: int
+    method: str
+    repeats: int
+    simulate: bool
+
+
+def _compare_row(task: _RowTask) -> ComparisonRow:
+    scenario, method = task.scenario, task.method
+    problem = scenario.problem(scenario.robot_radius())
     options = scenario.planner.options_for(method)
     plan = planner.plan(problem, method, **options)
     plan_time = plan.plan_time
-    for _ in range(1, repeats):
+    for _ in range(1, task.repeats):
         plan_time = min(plan_time, planner.plan(problem, method, **options).plan_time)
     counts = plan.tree.counts()
     status = "planned" if plan.found else RunStatus.NO_PATH.value
@@ -399,13 +416,16 @@ def _row(scenario, problem, number, method, repeats, run) -> ComparisonRow:
         geometry, reference = planned
         warnings = drive_warnings(scenario, geometry, reference, scenario.sim.max_time)
         cruise = reference.profile.cruise_speed
-    if run is not None:
+    if task.simulate:
+        # pybullet is imported only when a robot is driven.
+        from sim.core.runner import run
+
         result = run(scenario, plan=plan)
         status, arrival, ideal = result.status, result.arrival_time, result.ideal_time
         contacts = len(result.contacts)
         warnings = result.warnings
     return ComparisonRow(
-        target=number,
+        target=task.number,
         position=problem.goal,
         method=method,
         status=status,

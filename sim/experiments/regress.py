@@ -12,15 +12,18 @@ import sys
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
+from planner.checks import is_integer_at_least
 from sim.core.fields import FieldError, is_number
 from sim.core.output import atomic_write_text
 from sim.core.scenario import Scenario, ScenarioError, load_scenario
 from sim.core.status import STATUSES, RunStatus
 from sim.core.text import plural, text_table
 from sim.errors import InputFileError
+from sim.experiments.executor import Executor, execute
 
 __all__ = [
     "BASELINE_FORMAT",
@@ -31,6 +34,7 @@ __all__ = [
     "Case",
     "Outcome",
     "Row",
+    "Verdict",
     "baseline_json",
     "cases_for",
     "compare_with_baseline",
@@ -55,8 +59,23 @@ BASELINE_FORMAT = 1
 #: one set of versions; the slack absorbs the drift of another pybullet or numpy).
 DEFAULT_REL_TOL = 0.02
 
+
+class Verdict(StrEnum):
+    """What a run says against its baseline."""
+
+    OK = "ok"
+    SLOWER = "slower"
+    NEW_CONTACT = "new contact"
+    NOT_ARRIVING = "not arriving"
+    NOT_IN_BASELINE = "not in baseline"
+    IMPROVED = "improved"
+    CHANGED = "changed"
+
+
 #: Verdicts that fail the check; every other verdict (``ok``, ``improved``, ``changed``) passes.
-FAILING_VERDICTS: tuple[str, ...] = ("slower", "new contact", "not arriving", "not in baseline")
+FAILING_VERDICTS: tuple[Verdict, ...] = (
+    Verdict.SLOWER, Verdict.NEW_CONTACT, Verdict.NOT_ARRIVING, Verdict.NOT_IN_BASELINE,
+)  # fmt: skip
 
 #: The packages whose versions a baseline records, by distribution name.
 _RECORDED_PACKAGES: tuple[str, ...] = ("numpy", "pybullet")
@@ -161,7 +180,7 @@ class Row:
         What this run gave.
     change : float or None
         Relative change of arrival time, ``new / baseline - 1``; None unless both arrived.
-    verdict : str
+    verdict : Verdict
         ``ok``, ``improved`` (faster beyond the tolerance, or arriving where the baseline did
         not), ``changed`` (another non-arriving status), or one of `FAILING_VERDICTS`.
     cause : str
@@ -175,7 +194,7 @@ class Row:
     baseline: Outcome | None
     outcome: Outcome
     change: float | None
-    verdict: str
+    verdict: Verdict
     cause: str
     wall_time: float
 
@@ -258,25 +277,39 @@ def cases_for(paths: Iterable[str | os.PathLike[str]], root: str | os.PathLike[s
     return sorted(cases, key=lambda case: case.key)
 
 
-def run_cases(cases: Sequence[Case], progress: bool = True) -> list[Any]:
-    """Simulate every case, in order; `progress` shows a bar on stderr (on a terminal only).
+def run_cases(
+    cases: Sequence[Case], progress: bool = True, executor: Executor | None = None
+) -> list[Any]:
+    """Simulate every case on `executor` (default: one after the other in this process);
+    `progress` shows a bar on stderr (on a terminal only).
 
     Returns
     -------
     list of sim.core.runner.RunResult
+        In the order of `cases`.
     """
     from tqdm import tqdm
 
+    results: list[Any] = [None] * len(cases)
+    with tqdm(
+        total=len(cases), desc="regress", unit="run", file=sys.stderr,
+        disable=None if progress else True,
+    ) as bar:  # fmt: skip
+
+        def record(index: int, result: Any) -> None:
+            results[index] = result
+            case = cases[index]
+            bar.set_postfix_str(f"{case.key} {case.method}", refresh=False)
+            bar.update()
+
+        execute(_run_case, cases, record, executor)
+    return results
+
+
+def _run_case(case: Case) -> Any:
     from sim.core.runner import run
 
-    results = []
-    bar = tqdm(
-        cases, desc="regress", unit="run", file=sys.stderr, disable=None if progress else True
-    )
-    for case in bar:
-        bar.set_postfix_str(f"{case.key} {case.method}", refresh=False)
-        results.append(run(case.scenario, case.method))
-    return results
+    return run(case.scenario, case.method)
 
 
 # --- verdicts --------------------------------------------------------------------------------
@@ -284,33 +317,33 @@ def run_cases(cases: Sequence[Case], progress: bool = True) -> list[Any]:
 
 def _verdict(
     baseline: Outcome | None, outcome: Outcome, contacts: Sequence[Any], rel_tol: float
-) -> tuple[str, str, float | None]:
+) -> tuple[Verdict, str, float | None]:
     """(verdict, cause, relative change) of `outcome`, whose contacts are `contacts`, against
     `baseline`."""
     if baseline is None:
-        return "not in baseline", "not in the baseline (record it with --update)", None
+        return Verdict.NOT_IN_BASELINE, "not in the baseline (record it with --update)", None
     if outcome.contacts > baseline.contacts:
         first = contacts[0]
         return (
-            "new contact",
+            Verdict.NEW_CONTACT,
             f"new contact: {outcome.contacts} (baseline {baseline.contacts}), first with "
             f"obstacle {first.obstacle} at {first.time:.3f} s",
             None,
         )
     if baseline.arrived and not outcome.arrived:
-        return "not arriving", f"no longer arrives: {outcome.status}", None
+        return Verdict.NOT_ARRIVING, f"no longer arrives: {outcome.status}", None
     if not baseline.arrived:
         if outcome.arrived:
-            return "improved", f"arrives now (baseline {baseline.status})", None
+            return Verdict.IMPROVED, f"arrives now (baseline {baseline.status})", None
         if outcome.status != baseline.status:
-            return "changed", f"{outcome.status} (baseline {baseline.status})", None
-        return "ok", "", None
+            return Verdict.CHANGED, f"{outcome.status} (baseline {baseline.status})", None
+        return Verdict.OK, "", None
     change = _relative_change(baseline.arrival_time, outcome.arrival_time)
     if change > rel_tol:
-        return "slower", f"slower by {change:.1%} (tolerance {rel_tol:.1%})", change
+        return Verdict.SLOWER, f"slower by {change:.1%} (tolerance {rel_tol:.1%})", change
     if change < -rel_tol:
-        return "improved", f"faster by {-change:.1%}", change
-    return "ok", "", change
+        return Verdict.IMPROVED, f"faster by {-change:.1%}", change
+    return Verdict.OK, "", change
 
 
 def _relative_change(baseline: float, new: float) -> float:
@@ -545,7 +578,7 @@ def _parse_outcome(entry: Any) -> Outcome:
     elif arrival is not None:
         raise FieldError(".arrival_time", f"must be null for status {status}")
     contacts = entry.get("contacts")
-    if not isinstance(contacts, int) or isinstance(contacts, bool) or contacts < 0:
+    if not is_integer_at_least(contacts, 0):
         raise FieldError(".contacts", f"must be an integer >= 0, got {contacts!r}")
     return Outcome(status, arrival, contacts)
 
@@ -564,7 +597,7 @@ def _arrival_cell(outcome: Outcome | None) -> str:
 def _verdict_cell(row: Row, mark_failures: bool) -> str:
     if row.failed and mark_failures:
         return f"FAIL {row.cause}"
-    return row.cause if row.verdict != "ok" else "ok"
+    return row.cause if row.verdict is not Verdict.OK else "ok"
 
 
 def table(rows: Sequence[Row], mark_failures: bool = True) -> str:
@@ -591,7 +624,7 @@ def table(rows: Sequence[Row], mark_failures: bool = True) -> str:
 def summary(rows: Sequence[Row], rel_tol: float) -> str:
     """One line: how many runs passed and, if any failed, how many and why."""
     failed = [row for row in rows if row.failed]
-    improved = sum(row.verdict == "improved" for row in rows)
+    improved = sum(row.verdict is Verdict.IMPROVED for row in rows)
     extra = f", {improved} improved" if improved else ""
     if not failed:
         return f"OK: {plural(len(rows), 'run')}, no regression (rel-tol {rel_tol:.1%}){extra}"
@@ -627,7 +660,9 @@ def junit_xml(rows: Sequence[Row], made_with: Mapping[str, str] | None = None) -
             {"classname": row.key, "name": row.method, "time": f"{row.wall_time:.3f}"},
         )
         if row.failed:
-            failure = ET.SubElement(case, "failure", {"type": row.verdict, "message": row.cause})
+            failure = ET.SubElement(
+                case, "failure", {"type": row.verdict.value, "message": row.cause}
+            )
             recorded_contacts = row.baseline.contacts if row.baseline else "-"
             failure.text = (
                 f"arrival time [s]: baseline {_arrival_cell(row.baseline)}, new "

@@ -4,19 +4,15 @@ each result streamed as one JSON line to a file that a stopped sweep resumes fro
 
 from __future__ import annotations
 
-import concurrent.futures
 import contextlib
+import functools
 import glob
 import json
-import multiprocessing
 import os
 import signal
 import sys
-import threading
-import uuid
-from collections import Counter, deque
-from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures.process import BrokenProcessPool
+from collections import Counter
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -25,11 +21,13 @@ import numpy as np
 from tqdm import tqdm
 
 import planner
+from planner.checks import is_integer_at_least, is_number
 from sim.core.scenario import FIELDS, Scenario, load_scenario
 from sim.core.status import STATUSES, RunStatus
 from sim.core.text import text_table
 from sim.errors import BadInputError, FailureError
-from sim.experiments.generate import CellularSpec, WorldSpec
+from sim.experiments.executor import ExecutionError, Executor, describe_error, execute
+from sim.experiments.worlds.generate import CellularSpec, WorldSpec
 
 __all__ = [
     "ERROR",
@@ -64,16 +62,9 @@ TIMING_KEYS: tuple[str, ...] = ("wall_time", "realtime_factor", "plan_time_s")
 
 _DEFAULT_METHOD = next(f for f in FIELDS if f.name == "planner.method").default_value
 
-# Jobs kept queued per local worker, so that a worker never waits for the next one.
-_JOBS_PER_WORKER = 2
-
-# pybullet is safest in a fresh interpreter: forked copies of a process that has used it
-# can deadlock or crash.
-_POOL_CONTEXT = multiprocessing.get_context("spawn")
-
 
 class SweepError(FailureError):
-    """A sweep that cannot go on, such as an unreachable Dask scheduler."""
+    """A sweep that cannot go on, such as a results file that cannot be written."""
 
 
 class SourceError(BadInputError):
@@ -181,12 +172,12 @@ def generated_worlds(spec: WorldSpec, count: int) -> list[GeneratedWorld]:
 
     Raises
     ------
-    sim.experiments.generate.GenerateError
+    sim.experiments.worlds.generate.GenerateError
         If the first world cannot be drawn (later ones that fail become error results).
     SourceError
         If `count` is not a positive integer.
     """
-    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+    if not is_integer_at_least(count, 1):
         raise SourceError(f"generate: must be a number of worlds >= 1, got {count!r}")
     spec.scenario(0)
     return [GeneratedWorld(spec, index) for index in range(count)]
@@ -225,11 +216,6 @@ def make_jobs(worlds: Sequence[SweepWorld], methods: Sequence[str] | None = None
 # --- one job, in a worker ---------------------------------------------------------------------
 
 
-def _describe(error: BaseException) -> str:
-    """`error` as one line: ``<ExceptionType>: <message>``."""
-    return " ".join(f"{type(error).__name__}: {error}".split())
-
-
 def _error_record(job: Job, message: str) -> dict[str, Any]:
     return {
         "id": job.id,
@@ -258,7 +244,7 @@ def run_job(job: Job, timeout: float | None = None) -> dict[str, Any]:
         json.dumps(record, allow_nan=False)  # refuse NaN here, where the job is known
         return record
     except Exception as error:
-        return _error_record(job, _describe(error))
+        return _error_record(job, describe_error(error))
 
 
 @contextlib.contextmanager
@@ -278,175 +264,6 @@ def _time_limit(seconds: float | None):
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
-
-
-# Ctrl-C reaches the whole process group and SIGTERM may too; only the sweep's own process
-# acts on them, by killing its workers, so a worker never prints a traceback of its own.
-_STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
-
-
-def _start_worker() -> None:
-    """Set up a pool worker: ignore the stop signals (held since its spawn, see `_held`) and
-    send its stdout to /dev/null, since its results return by value and nothing it prints
-    (pybullet's C code writes there) may mix into the summary on stdout."""
-    for signum in _STOP_SIGNALS:
-        signal.signal(signum, signal.SIG_IGN)
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, sys.stdout.fileno())
-    os.close(devnull)
-
-
-@contextlib.contextmanager
-def _held():
-    """Hold the stop signals back while the body runs; one that came is acted on after it.
-
-    A pool spawns its workers inside `submit`, and a spawned process starts with the signal
-    mask of the thread that spawned it: blocked here, a worker cannot be interrupted while it
-    imports, before `_start_worker` makes it ignore those signals. The mask alone does not
-    hold this process back, though: another thread (numpy's BLAS threads) may take the signal,
-    and Python then runs its handler in the main thread all the same, in the middle of a
-    spawn, leaving a worker to read its start-up data from a closed pipe. So the handlers only
-    note the signal until the body ends.
-    """
-    caught: list[int] = []
-    previous_handlers = {}
-    if threading.current_thread() is threading.main_thread():
-        previous_handlers = {
-            signum: signal.signal(signum, lambda signum, frame: caught.append(signum))
-            for signum in _STOP_SIGNALS
-        }
-    previous_mask = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous_mask)
-        for signum, handler in previous_handlers.items():
-            # None: a handler set outside Python, which cannot be put back.
-            signal.signal(signum, signal.SIG_DFL if handler is None else handler)
-        if caught:
-            signal.raise_signal(caught[0])
-
-
-def _kill_workers(pool: concurrent.futures.ProcessPoolExecutor) -> None:
-    """End every worker of `pool` now, busy or not: a sweep that stops waits for no run.
-
-    The executor has no public way to do this before Python 3.14 (``terminate_workers``).
-    """
-    for process in list((getattr(pool, "_processes", None) or {}).values()):
-        with contextlib.suppress(OSError, ValueError):
-            process.kill()
-
-
-# --- executors -----------------------------------------------------------------------------
-
-Record = Callable[[dict[str, Any]], None]
-
-
-def _run_local(
-    jobs: Sequence[Job], workers: int, record: Record, run_timeout: float | None = None
-) -> None:
-    """Run `jobs` in a spawned process pool, passing each record to `record` as it finishes.
-
-    A worker that dies (killed, out of memory, a crash in pybullet) breaks the pool. The jobs
-    in flight then are retried in a new pool, first one at a time, so that a job that kills
-    its worker again is recorded as an error and every other job still runs. Any exception
-    here, such as the `KeyboardInterrupt` of Ctrl-C or SIGTERM, kills the workers at once.
-    """
-    queue = deque(jobs)
-    suspects: deque[Job] = deque()
-    while queue or suspects:
-        pool = concurrent.futures.ProcessPoolExecutor(
-            max_workers=max(1, min(workers, len(queue) + len(suspects))),
-            mp_context=_POOL_CONTEXT,
-            initializer=_start_worker,
-        )
-        in_flight: dict[concurrent.futures.Future, Job] = {}
-
-        isolated = False
-        broken = False
-        try:
-            while (queue or suspects or in_flight) and not broken:
-                if not in_flight:
-                    isolated = bool(suspects)
-                if isolated and not in_flight:
-                    _submit(pool, suspects.popleft(), run_timeout, in_flight)
-                while not isolated and queue and len(in_flight) < _JOBS_PER_WORKER * workers:
-                    _submit(pool, queue.popleft(), run_timeout, in_flight)
-                done, _ = concurrent.futures.wait(
-                    in_flight, return_when=concurrent.futures.FIRST_COMPLETED
-                )
-                for future in done:
-                    broken |= _collect(future, in_flight.pop(future), isolated, suspects, record)
-            # A broken pool fails every future it still holds, but some may have finished first.
-            for future in concurrent.futures.wait(in_flight).done:
-                _collect(future, in_flight[future], isolated, suspects, record)
-        except BaseException:
-            _kill_workers(pool)
-            raise
-        finally:
-            pool.shutdown(wait=True, cancel_futures=True)
-
-
-def _submit(
-    pool: concurrent.futures.ProcessPoolExecutor,
-    job: Job,
-    run_timeout: float | None,
-    in_flight: dict[concurrent.futures.Future, Job],
-) -> None:
-    with _held():
-        in_flight[pool.submit(run_job, job, run_timeout)] = job
-
-
-def _collect(
-    future: concurrent.futures.Future,
-    job: Job,
-    isolated: bool,
-    suspects: deque[Job],
-    record: Record,
-) -> bool:
-    """Record the finished `future` of `job`; True if its worker died and broke the pool."""
-    try:
-        result = future.result()
-    except BrokenProcessPool:
-        if isolated:
-            record(_error_record(job, "worker process died while running it, alone, twice"))
-        else:
-            suspects.append(job)
-        return True
-    except Exception as error:  # the job or its result could not be pickled
-        record(_error_record(job, _describe(error)))
-        return False
-    record(result)
-    return False
-
-
-def _run_dask(jobs: Sequence[Job], address: str, record: Record) -> None:
-    """Run `jobs` on the Dask cluster whose scheduler is at `address`."""
-    try:
-        from dask.distributed import Client, as_completed
-    except ImportError as error:
-        raise SweepError(
-            "--scheduler needs dask.distributed, an optional extra: pip install .[dask]"
-        ) from error
-    try:
-        client = Client(address)
-    except (OSError, TimeoutError, ValueError) as error:
-        message = " ".join(str(error).split())
-        raise SweepError(f"cannot reach the Dask scheduler at {address}: {message}") from error
-    with client:
-        # One key per job and sweep: readable on the dashboard, never shared with another sweep.
-        sweep_id = uuid.uuid4().hex[:8]
-        keys = [f"testbed-run-{sweep_id}-{job.id}" for job in jobs]
-        futures = client.map(run_job, jobs, key=keys, pure=False)
-        job_of = dict(zip((future.key for future in futures), jobs, strict=True))
-        for future in as_completed(futures):
-            job = job_of.pop(future.key)
-            try:
-                record(future.result())
-            except Exception as error:  # such as KilledWorker: the job took workers down
-                record(_error_record(job, _describe(error)))
-            future.release()
 
 
 # --- the results file -----------------------------------------------------------------------
@@ -512,7 +329,7 @@ def _unfinished(jobs: Sequence[Job], finished: dict[str, dict[str, Any]]) -> lis
 
 def world_origin(world: SweepWorld) -> dict[str, Any]:
     """What a record keeps of its world to draw it again: ``{"generator": {**params,
-    "index": k}}`` for a generated world (see `sim.experiments.generate.spec_from_params`),
+    "index": k}}`` for a generated world (see `sim.experiments.worlds.generate.spec_from_params`),
     nothing for a file, whose path is its name."""
     if isinstance(world, GeneratedWorld):
         return {"generator": {**world.spec.params(), "index": world.index}}
@@ -743,10 +560,10 @@ def sweep(
     """
     if workers is None:
         workers = os.cpu_count() or 1
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+    if not is_integer_at_least(workers, 1):
         raise SourceError(f"workers: must be an integer >= 1, got {workers!r}")
     if run_timeout is not None:
-        number = isinstance(run_timeout, int | float) and not isinstance(run_timeout, bool)
+        number = is_number(run_timeout)
         if not (number and 0 < run_timeout < float("inf")):
             raise SourceError(f"run timeout: must be a number of seconds > 0, got {run_timeout!r}")
         if scheduler is not None:
@@ -792,11 +609,12 @@ def sweep(
                 )
                 bar.update()
 
-            if todo:
-                if scheduler is not None:
-                    _run_dask(todo, scheduler, record)
-                else:
-                    _run_local(todo, workers, record, run_timeout)
+            executor = Executor(workers, scheduler, failed=_error_record, key=lambda job: job.id)
+            work = functools.partial(run_job, timeout=run_timeout)
+            try:
+                execute(work, todo, lambda index, result: record(result), executor)
+            except ExecutionError as error:
+                raise SweepError(str(error)) from error
     except BaseException:
         # A sweep that fails before its first result (a scheduler out of reach) leaves no
         # empty results file behind.

@@ -6,8 +6,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from sim.core.scenario import Scenario
 
 __all__ = ["Camera", "fitted_size", "follow_camera", "scenario_bounds", "top_camera"]
 
@@ -182,7 +186,10 @@ class Camera:
 
 
 def scenario_bounds(
-    scenario, trajectory=None, robot_radius: float = 0.0, walls: Sequence[float] | None = None
+    scenario: Scenario,
+    trajectory=None,
+    robot_radius: float = 0.0,
+    walls: Sequence[float] | None = None,
 ) -> tuple[float, float, float, float]:
     """Bounding box (xmin, ymin, xmax, ymax) [m] of what a view of `scenario` must show.
 

@@ -5,11 +5,15 @@ from __future__ import annotations
 
 import io
 from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 import planner
 from sim.media.figures import segment_points
+
+if TYPE_CHECKING:
+    from sim.core.scenario import Scenario
 
 __all__ = ["distribution_figure", "field_figure", "status_figure"]
 
@@ -87,7 +91,7 @@ def distribution_figure(
     return _png(figure)
 
 
-def field_figure(scenario, plans: Mapping[str, planner.Plan | None], title: str) -> bytes:
+def field_figure(scenario: Scenario, plans: Mapping[str, planner.Plan | None], title: str) -> bytes:
     """A scenario's field from above: walls, obstacles, start, goal and each method's path."""
     plt = _pyplot()
     figure, axes = plt.subplots(figsize=(4.5, 4.5))

@@ -32,15 +32,21 @@ import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from sim.core.loop import Observation, RunObserver, WheelCommand
+from sim.core.observers import Contact
 from sim.core.output import PendingFile
 from sim.core.quiet import silenced
 from sim.errors import BadInputError
 from sim.media.camera import Camera, fitted_size, follow_camera, scenario_bounds, top_camera
 from sim.media.overlay import FrameState, Overlay, Scene, bands, grid_step, ground_image
 from sim.media.renderer import FAR_DEPTH, RENDERERS, FrameRenderer
+
+if TYPE_CHECKING:
+    from sim.core.scenario import Scenario
 
 __all__ = [
     "CAMERAS",
@@ -179,7 +185,7 @@ def check_video_options(
 
 
 def frame_size(
-    scenario, trajectory, robot_radius: float, walls: Sequence[float] | None = None
+    scenario: Scenario, trajectory, robot_radius: float, walls: Sequence[float] | None = None
 ) -> tuple[int, int]:
     """The default frame size (width, height) [px] of a ``top`` video of `scenario`.
 
@@ -192,7 +198,7 @@ def frame_size(
 
 
 def overview_camera(
-    scenario,
+    scenario: Scenario,
     trajectory,
     robot_radius: float,
     width: int,
@@ -397,12 +403,12 @@ class _Frame:
 # --- the recorder ------------------------------------------------------------------------------
 
 
-class VideoRecorder:
-    """A `sim.core.runner.run` observer: frames at the video rate, drawn and encoded.
+class VideoRecorder(RunObserver):
+    """A run observer: frames at the video rate, drawn and encoded.
 
-    Pass it as ``observer=`` to `sim.core.runner.run`, then call `finish` with the result (or
-    `abort` on failure). A frame is composed one step late, so that the final one can show
-    the run's outcome.
+    Pass it in ``observers=`` to `sim.core.runner.run`, which calls `finish` with the
+    result (or `abort` on failure); `info` then says what was written. A frame is composed
+    one step late, so that the final one can show the run's outcome.
 
     Parameters
     ----------
@@ -438,7 +444,7 @@ class VideoRecorder:
     def __init__(
         self,
         path: str | os.PathLike[str],
-        scenario,
+        scenario: Scenario,
         trajectory,
         robot_radius: float,
         *,
@@ -486,6 +492,7 @@ class VideoRecorder:
         self._pending: _Frame | None = None
         self._last: _Frame | None = None
         self._finished = False
+        self.info: VideoInfo | None = None
         self._max_time = max_time
         self._timestep = 0.0
         self._progress = progress
@@ -514,17 +521,17 @@ class VideoRecorder:
 
     # --- the observer ---------------------------------------------------------------------
 
-    def __call__(self, world, t: float, state) -> None:
-        """Render a frame if simulated time `t` [s] has reached the next frame time."""
+    def before_step(self, world, observation: Observation, command: WheelCommand) -> None:
+        """Render a frame if the observation's time has reached the next frame time."""
         if self._finished:
             return
         if self._renderer is None:
             self._start(world)
+        t = observation.time
         copies = self.pacer.take(t)
         if copies == 0:
             return
-        from sim.core.runner import Contact
-
+        state = observation.state
         self._trace.append((state.x, state.y))
         # Seen at frame times only: what the run records at every step comes with the result.
         for contact in world.obstacle_contacts():
@@ -603,8 +610,8 @@ class VideoRecorder:
 
     # --- the end -------------------------------------------------------------------------------
 
-    def finish(self, result) -> VideoInfo | None:
-        """Write the last frames, and the file whole.
+    def finish(self, result) -> None:
+        """Write the last frames, and the file whole; `info` says what was written.
 
         The final frames show the run's outcome (with the arrival time if the robot arrived)
         and every contact of `result`, stamped with the time the run ended, and follow to
@@ -616,16 +623,13 @@ class VideoRecorder:
         result : sim.core.runner.RunResult
             The run's result.
 
-        Returns
-        -------
-        VideoInfo or None
-            None if nothing was simulated, in which case no file is written.
+        Nothing is written if nothing was simulated; `info` is then None.
         """
         if self._finished:
             raise RuntimeError("finish() was already called")
         if self._renderer is None or self._pending is None:
             self.abort()
-            return None
+            return
         try:
             end = result.steps * self._timestep
             extra = self.pacer.take(end)
@@ -648,7 +652,7 @@ class VideoRecorder:
             raise
         self._finished = True
         self._close_bar()
-        return VideoInfo(
+        self.info = VideoInfo(
             self.path, self._writer.frames, (self.width, self.height), self.fps,
             self._renderer.name, self._renderer.reason,
         )  # fmt: skip
@@ -659,7 +663,10 @@ class VideoRecorder:
             self._bar = None
 
     def abort(self) -> None:
-        """Stop, and remove the temporary file; `path` is left as it was. Idempotent."""
+        """Stop, and remove the temporary file; `path` is left as it was. Idempotent, and
+        nothing after a `finish` that wrote the file."""
+        if self.info is not None:
+            return
         self._finished = True
         self._pending = None
         if self._writer is not None:
@@ -668,7 +675,7 @@ class VideoRecorder:
 
 
 def record(
-    scenario,
+    scenario: Scenario,
     path: str | os.PathLike[str],
     method: str | None = None,
     *,
@@ -684,7 +691,8 @@ def record(
     check: bool = True,
     walls: Sequence[float] | None = None,
 ):
-    """Run `scenario` as `sim.core.runner.run` does, and write a video of it to `path`.
+    """Run `scenario` as `sim.core.runner.run` does, with a `VideoRecorder` watching the
+    run, and write the video to `path`.
 
     Parameters
     ----------
@@ -745,21 +753,15 @@ def record(
     options = {
         "max_time": max_time, "gains": gains, "stop_on_contact": stop_on_contact, "check": check,
     }  # fmt: skip
-    recorder = None
+    recorders = []
     if plan.found and plan.trajectory is not None:
-        recorder = VideoRecorder(
+        recorders.append(VideoRecorder(
             path, scenario, plan.trajectory, scenario.robot_radius(), size=size, fps=fps,
             camera=camera, renderer=renderer, progress=progress, walls=walls,
             max_time=float(scenario.sim.max_time if max_time is None else max_time),
-        )  # fmt: skip
-    try:
-        with silenced(1):
-            result = run(scenario, plan=plan, observer=recorder, **options)
-        video = recorder.finish(result) if recorder is not None else None
-    except BaseException:
-        if recorder is not None:
-            recorder.abort()
-        raise
+        ))  # fmt: skip
+    with silenced(1):
+        result = run(scenario, plan=plan, observers=recorders, **options)
     if planned_here:
         result = dataclasses.replace(result, plan_time_s=plan.plan_time)
-    return result, video
+    return result, (recorders[0].info if recorders else None)

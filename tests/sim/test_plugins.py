@@ -22,7 +22,7 @@ from sim.cli._common import ExitCode
 from sim.core.runner import run
 from sim.core.scenario import ScenarioError, load_scenario
 from sim.errors import PlanRefusedError
-from tests import PAPER, ROOT
+from tests import PAPER, ROOT, StepLog
 from tests.plugins import plugins_on_path, write_distribution
 
 EXAMPLE = ROOT / "examples" / "visibility_planner"
@@ -257,20 +257,17 @@ def test_declared_corners_are_driven_stop_turn_go(tmp_path):
     vertex = (1.5, -0.6)
     trajectory, _ = HAND_MADE["corner"]
     turn = trajectory.g1_gaps()[0][1]
-    states = []
-    result = run(
-        scenario, plan=trajectory, corners="stop-and-turn",
-        observer=lambda world, t, state: states.append(state),
-    )  # fmt: skip
+    log = StepLog()
+    result = run(scenario, plan=trajectory, corners="stop-and-turn", observers=[log])
     assert result.status == "arrived" and result.contacts == ()
     assert result.corners == "stop-and-turn"
     assert result.max_cross_track_error < 0.01
     # The physics: the robot turns by the corner's angle while it stands at the vertex.
-    at_vertex = [s for s in states if math.dist((s.x, s.y), vertex) < 0.01]
+    at_vertex = [(o.state, c) for o, c in log.steps if math.dist(o.state.position, vertex) < 0.01]
     assert at_vertex
-    turned = max(s.heading for s in at_vertex) - min(s.heading for s in at_vertex)
+    turned = max(s.heading for s, _ in at_vertex) - min(s.heading for s, _ in at_vertex)
     assert turned == pytest.approx(turn, abs=0.1)
-    spinning = [s for s in at_vertex if s.wheel_speeds[0] * s.wheel_speeds[1] < 0]
+    spinning = [s for s, command in at_vertex if command.left * command.right < 0]
     assert len(spinning) > 10  # wheels turning opposite ways: a turn in place
 
 

@@ -64,14 +64,14 @@ BUGS: tuple[KnownBug, ...] = (
     ),
     KnownBug(
         "upper-bound-made-exclusive",
-        "sim/core/scenario.py",
-        '"<=": (lambda value, limit: value <= limit, "maximum"),',
-        '"<=": (lambda value, limit: value < limit, "maximum"),',
+        "sim/core/scenario/schema.py",
+        "Comparison.AT_MOST: operator.le,",
+        "Comparison.AT_MOST: operator.lt,",
         ("tests/sim/core/test_scenario.py", "-k", "bound"),
     ),
     KnownBug(
         "contact-episodes-never-end",
-        "sim/core/runner.py",
+        "sim/core/observers.py",
         "self._closed.append((obstacle, open_.pop(obstacle)))",
         "self._closed.append((obstacle, open_.get(obstacle)))",
         ("tests/sim/core/test_runner.py",),

@@ -24,8 +24,9 @@ import pytest
 import planner
 from sim.cli import COMMANDS, _common, build_parser, main
 from sim.cli._common import ExitCode
+from sim.cli.schema import json_schema, schema_markdown
 from sim.core.output import PendingFile, atomic_write_bytes, atomic_write_text
-from sim.core.scenario import FIELDS, SECTIONS, json_schema, schema_markdown
+from sim.core.scenario import FIELDS, SECTIONS
 from sim.errors import OutputError
 from tests import ROOT
 
@@ -448,8 +449,8 @@ def test_wheel_ships_the_robot_and_the_scenarios(tmp_path):
     clean = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     where = subprocess.run(
         [str(python), "-c",
-         "import sim.cli, sim.core.scenario, scenarios.paper as p; from pathlib import Path; "
-         "print(Path(sim.core.scenario.__file__).parent); print(Path(p.__file__).parent)"],
+         "import sim.cli, sim.core.fields, scenarios.paper as p; from pathlib import Path; "
+         "print(Path(sim.core.fields.__file__).parent); print(Path(p.__file__).parent)"],
         cwd=elsewhere, env=clean, capture_output=True, text=True, check=True,
     ).stdout.split()  # fmt: skip
     site = environment.resolve()

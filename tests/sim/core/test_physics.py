@@ -15,7 +15,7 @@ from planner import Line, Plan, PlanStatus, SearchTree, Trajectory
 from sim.core.robot import DEFAULT_URDF, ROBOT_MODELS, load_robot_geometry
 from sim.core.runner import RunStatus, run
 from sim.core.scenario import load_scenario, parse_scenario
-from tests import PAPER
+from tests import PAPER, StepLog
 
 HERE = Path(__file__).parent
 FOOTPRINT = load_robot_geometry().footprint_radius
@@ -103,13 +103,12 @@ def test_a_dragging_caster_costs_time(tmp_path):
 
 def test_a_robot_still_moving_inside_the_tolerance_has_not_arrived(tmp_path):
     scenario = _scenario(urdf=_variant(tmp_path, "weak", torque=0.03))
-    seen = []
-
-    def observer(world, t, state):
-        vx, vy, w = world.robot_velocity()
-        seen.append((t, math.dist((state.x, state.y), (2.0, 0.0)), math.hypot(vx, vy), w))
-
-    result = run(scenario, plan=_line(scenario), observer=observer)
+    log = StepLog()
+    result = run(scenario, plan=_line(scenario), observers=[log])
+    seen = [
+        (o.time, math.dist(o.state.position, (2.0, 0.0)), o.state.speed, o.state.yaw_rate)
+        for o, _ in log.steps
+    ]
     assert result.status == "arrived"
     first_inside = next(row for row in seen if row[1] <= 0.05)
     # It enters the tolerance still driving, and is reported arrived only once settled.

@@ -28,7 +28,7 @@ from sim.core.runner import (
 )
 from sim.core.scenario import load_scenario, parse_scenario
 from sim.core.world import CONTACT_DISTANCE, ObstacleContact
-from tests import PAPER
+from tests import PAPER, StepLog
 
 SCENARIOS = sorted(PAPER.glob("*.toml"))
 
@@ -220,17 +220,15 @@ def test_two_runs_are_identical_but_for_the_wall_clock():
 
 
 def test_the_observer_sees_every_control_step():
-    seen = []
-
-    def observer(world, t, state):
-        seen.append((world.steps, t, state.x, state.reference))
-
-    result = run(_scenario([((1.5, 0.3), 0.2)], goal=(1.0, 0.0)), observer=observer)
+    log = StepLog()
+    result = run(_scenario([((1.5, 0.3), 0.2)], goal=(1.0, 0.0)), observers=[log])
     assert result.status == "arrived"
-    assert len(seen) == result.steps
-    assert [steps for steps, *_ in seen] == list(range(result.steps))
-    assert seen[0][1] == 0.0 and seen[-1][1] == pytest.approx((result.steps - 1) / 240)
-    assert seen[-1][3][0] == pytest.approx(1.0)
+    assert log.finished is result
+    assert len(log.steps) == result.steps
+    assert log.world_steps == list(range(result.steps))
+    times = [observation.time for observation, _ in log.steps]
+    assert times[0] == 0.0 and times[-1] == pytest.approx((result.steps - 1) / 240)
+    assert log.steps[-1][1].reference.x == pytest.approx(1.0)
 
 
 def test_the_json_holds_every_result_field():

@@ -250,7 +250,7 @@ def test_unreadable_urdf_is_refused(tmp_path, monkeypatch, capsys):
     (tmp_path / "robot.urdf").write_text("<robot name='r'>")
     code, out, err = _run_plan(tmp_path, capsys, edited("speed = 0.5", 'urdf = "robot.urdf"'))
     assert code == 2 and out == ""
-    assert err.startswith("testbed: world.toml: robot.urdf: cannot read the footprint: ")
+    assert err.startswith("testbed: world.toml: robot.urdf: cannot read the robot: ")
     assert err.count("\n") == 1
     assert not (tmp_path / "plan.json").exists()
 
@@ -419,12 +419,15 @@ def test_every_bound_holds_exactly_at_its_limit(field, value, accepted):
 def test_every_bound_operator_of_the_grammar_holds_at_its_limit(bound, accepted, refused):
     # No bundled field uses every operator (none has "< x"), so each is checked here on a
     # field made for the test, through the checker that reads the fields.
-    from sim.core import scenario
     from sim.core.fields import FieldError
+    from sim.core.scenario.schema import KINDS, Comparison, Field, FieldKind, Limit
 
-    field = scenario.Field("sim", "probe", "number", 1.0, "", bound)
+    operator, limit = bound.split()
+    field = Field("sim", "probe", "number", 1.0, "", (Limit(Comparison(operator), int(limit)),))
+    assert field.bound == bound
+    check = KINDS[FieldKind.NUMBER].check
     for value in accepted:
-        assert scenario._check_number(field, value, "sim.probe", Path(".")) == value
+        assert check(field, value, "sim.probe", Path(".")) == value
     for value in refused:
         with pytest.raises(FieldError, match=f"must be {bound}, got {value}"):
-            scenario._check_number(field, value, "sim.probe", Path("."))
+            check(field, value, "sim.probe", Path("."))

@@ -12,6 +12,7 @@ from sim.core.runner import run
 from sim.core.scenario import load_scenario
 from sim.core.status import RunStatus
 from sim.core.world import WALLS, World
+from tests import StepLog
 
 BOUNDS = (0.0, 0.0, 10.0, 2.6)
 
@@ -74,15 +75,12 @@ def test_every_method_plans_the_corridor_inside_and_drives_it_without_a_touch(co
     inflation = plan.problem.inflation
     # Sampled every 5 mm, the centre keeps the inflated footprint inside the walls.
     assert _beyond_walls(plan.trajectory.sample(0.005)[:, :2], inflation) >= -1e-9
-    xs = []
-
-    def observer(world, t, state):
-        xs.append((state.x, state.y))
-
-    result = run(corridor, plan=plan, observer=observer)
+    log = StepLog()
+    result = run(corridor, plan=plan, observers=[log])
+    xs = [observation.state.position for observation, _ in log.steps]
     assert result.status == RunStatus.ARRIVED, result.status
     assert result.contacts == ()
-    footprint = load_robot_geometry(corridor.robot.urdf).footprint_radius
+    footprint = corridor.robot.geometry.footprint_radius
     # From the physics' own poses: the body's footprint never reaches a wall.
     assert _beyond_walls(np.array(xs), footprint) > 0.0
     assert 0.0 < result.min_clearance <= corridor.planner.clearance + 0.02

@@ -12,8 +12,8 @@ import pytest
 
 from sim.core.scenario import load_scenario
 from sim.errors import InputFileError
-from sim.experiments.barn import BarnProtocol
-from sim.experiments.gazebo import SdfError, import_worlds, read_sdf
+from sim.experiments.worlds.barn import BarnProtocol
+from sim.experiments.worlds.gazebo import SdfError, import_worlds, read_sdf
 from tests import ROOT
 
 BARN = ROOT / "tests" / "data" / "barn"

@@ -15,10 +15,10 @@ import tomllib
 import pytest
 
 from sim.core.scenario import parse_scenario
-from sim.experiments.generate import CellularSpec, WorldSpec, spec_from_params
-from sim.experiments.planner_arena import STATUS_ENUM, write_planner_arena
-from sim.experiments.report import report_csv, report_html
 from sim.experiments.sweep import generated_worlds, make_jobs, run_job
+from sim.experiments.worlds.generate import CellularSpec, WorldSpec, spec_from_params
+from sim.experiments.writers.planner_arena import STATUS_ENUM, write_planner_arena
+from sim.experiments.writers.report import report_csv, report_html
 
 
 @pytest.fixture(scope="module")

@@ -19,7 +19,7 @@ import planner
 from sim.cli import main
 from sim.core.robot import DEFAULT_URDF
 from sim.core.scenario import ScenarioError, load_scenario
-from sim.experiments.generate import GenerateError, WorldSpec
+from sim.experiments.executor import _held as held_while_spawning
 from sim.experiments.sweep import (
     ERROR,
     TIMING_KEYS,
@@ -38,7 +38,7 @@ from sim.experiments.sweep import (
     summary_table,
     sweep,
 )
-from sim.experiments.sweep import _held as held_while_spawning
+from sim.experiments.worlds.generate import GenerateError, WorldSpec
 from tests import ROOT
 
 # Small, quick worlds: a few disks and a goal about a metre away (a run takes ~0.1 s).

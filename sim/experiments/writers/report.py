@@ -17,7 +17,6 @@ import planner
 from sim.core.scenario import Scenario, load_scenario
 from sim.core.status import STATUSES, RunStatus
 from sim.errors import BadInputError
-from sim.experiments.generate import spec_from_params
 from sim.experiments.sweep import (
     ERROR,
     MethodSummary,
@@ -26,6 +25,7 @@ from sim.experiments.sweep import (
     summarize,
     world_of,
 )
+from sim.experiments.worlds.generate import spec_from_params
 
 __all__ = ["CSV_COLUMNS", "find_world", "report_csv", "report_html", "worst_worlds"]
 

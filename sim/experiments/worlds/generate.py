@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from planner.checks import is_integer_at_least
 from sim.core.scenario import FIELDS, Scenario, parse_scenario, scenario_toml
 from sim.errors import BadInputError
 
@@ -96,7 +97,7 @@ class _Generator:
 
 
 def _check_index(index: int) -> None:
-    if isinstance(index, bool) or not isinstance(index, int) or index < 0:
+    if not is_integer_at_least(index, 0):
         raise GenerateError(f"index: must be an integer >= 0, got {index!r}")
 
 
@@ -154,7 +155,7 @@ class WorldSpec(_Generator):
     clearance: float = _DEFAULT_CLEARANCE
 
     def __post_init__(self) -> None:
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+        if not is_integer_at_least(self.seed, 0):
             raise GenerateError(f"seed: must be an integer >= 0, got {self.seed!r}")
         low, high = self.disks
         if not (0 <= low <= high):
@@ -316,14 +317,14 @@ class CellularSpec(_Generator):
     kind = "barn"
 
     def __post_init__(self) -> None:
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+        if not is_integer_at_least(self.seed, 0):
             raise GenerateError(f"seed: must be an integer >= 0, got {self.seed!r}")
         if not (0 <= self.fill < 1):
             raise GenerateError(f"fill: must be in [0, 1), got {self.fill}")
         for key in ("smoothing", "columns", "rows"):
             value = getattr(self, key)
             least = 0 if key == "smoothing" else 1
-            if isinstance(value, bool) or not isinstance(value, int) or value < least:
+            if not is_integer_at_least(value, least):
                 raise GenerateError(f"{key}: must be an integer >= {least}, got {value!r}")
         if not (0 < self.cell < math.inf):
             raise GenerateError(f"cell: must be > 0 and finite, got {self.cell}")

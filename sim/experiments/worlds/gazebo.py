@@ -16,7 +16,7 @@ import numpy as np
 from sim.core.output import atomic_write_text
 from sim.core.scenario import parse_scenario, scenario_toml
 from sim.errors import BadInputError, InputFileError
-from sim.experiments.barn import BarnProtocol
+from sim.experiments.worlds.barn import BarnProtocol
 
 __all__ = ["Cylinder", "SdfError", "SdfWorld", "expand_world_files", "import_worlds", "read_sdf"]
 

@@ -1,6 +1,8 @@
-"""Checks of caller input shared by the planner's value types and options.
+"""Checks of caller input, shared by the planner's value types and options, the scenario
+reader, the experiments and the command line.
 
-Each raises the given `PlannerError` subclass with one line that names the field.
+The predicates (`is_number`, `is_integer_at_least`) say whether a value is of a kind; the
+converters raise the given `PlannerError` subclass with one line that names the field.
 """
 
 from __future__ import annotations
@@ -10,6 +12,28 @@ import numbers
 from typing import Any
 
 from planner.errors import PlannerError
+
+
+def is_number(value: Any) -> bool:
+    """True for an int or float; booleans are not numbers here.
+
+    Examples
+    --------
+    >>> is_number(3), is_number(0.5), is_number(True), is_number("1")
+    (True, True, False, False)
+    """
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def is_integer_at_least(value: Any, minimum: int) -> bool:
+    """True for an int (not a bool) of at least `minimum`.
+
+    Examples
+    --------
+    >>> is_integer_at_least(2, 1), is_integer_at_least(0, 1), is_integer_at_least(True, 0)
+    (True, False, False)
+    """
+    return isinstance(value, int) and not isinstance(value, bool) and value >= minimum
 
 
 def finite(value: Any, field: str, error: type[PlannerError] = PlannerError) -> float:

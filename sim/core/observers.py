@@ -1,0 +1,274 @@
+"""What watches a run: contact episodes, the goal settle and the trace, as observers of the
+run loop (`sim.core.loop.RunObserver`).
+
+What they record comes from the physics: arrival from the robot's own state, contacts from
+every robot-obstacle point that carries force or nearly touches.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from sim.core.loop import Ending, Observation, RunObserver, StopReason, WheelCommand
+
+if TYPE_CHECKING:
+    from sim.core.world import ObstacleContact, World
+
+__all__ = [
+    "CONTACT_CLEAR_HOLD",
+    "Contact",
+    "ContactEpisodes",
+    "ContactWatch",
+    "GoalSettle",
+    "GoalWatch",
+    "Trace",
+    "TraceRecorder",
+]
+
+#: Time [s] the robot must stay clear of an obstacle before touching it again is a new
+#: episode: a graze that Bullet resolves over a few steps is one touch, not many.
+CONTACT_CLEAR_HOLD = 0.1
+
+
+@dataclass(frozen=True, slots=True)
+class Contact:
+    """One episode of touching one obstacle.
+
+    Attributes
+    ----------
+    time : float
+        Simulated time [s] of the step after which the touch was first seen.
+    obstacle : int
+        Index of the obstacle in the scenario's ``[[obstacles]]``, or ``-1 - k`` for wall k
+        of `sim.core.world.WALLS` (-1 the wall at ``field.bounds``' xmin, ..., -4 at ymax).
+    point : tuple of float
+        First contact point on the obstacle's surface (x, y, z) [m].
+    peak_penetration : float
+        Deepest overlap [m] of robot and obstacle in the episode; 0 if they only grazed.
+    impulse : float
+        Normal impulse [N s] the obstacle gave the robot over the episode.
+    """
+
+    time: float
+    obstacle: int
+    point: tuple[float, float, float]
+    peak_penetration: float = 0.0
+    impulse: float = 0.0
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "time": self.time,
+            "obstacle": self.obstacle,
+            "point": list(self.point),
+            "peak_penetration": self.peak_penetration,
+            "impulse": self.impulse,
+        }
+
+
+class ContactEpisodes:
+    """Robot-obstacle contact points, step by step, gathered into episodes per obstacle.
+
+    An episode starts at the first contact with an obstacle and ends only once the robot has
+    been clear of it for `clear_hold` [s]; touching it again before then continues it.
+
+    Parameters
+    ----------
+    timestep : float
+        Physics time step [s], to turn forces into impulses.
+    clear_hold : float
+        Time [s] clear of an obstacle that ends an episode.
+
+    Examples
+    --------
+    >>> from sim.core.world import ObstacleContact
+    >>> touch = (ObstacleContact(2, (1.0, 0.0, 0.1), -0.001, 5.0),)
+    >>> episodes = ContactEpisodes(0.01)
+    >>> for k, seen in enumerate([touch, (), touch, (), *[()] * 20, touch]):
+    ...     _ = episodes.observe(k * 0.01, seen)
+    >>> [(round(c.time, 2), c.obstacle, round(c.impulse, 3)) for c in episodes.episodes()]
+    [(0.0, 2, 0.1), (0.24, 2, 0.05)]
+    """
+
+    __slots__ = ("_closed", "_hold", "_open", "_timestep")
+
+    def __init__(self, timestep: float, clear_hold: float = CONTACT_CLEAR_HOLD) -> None:
+        self._timestep = float(timestep)
+        self._hold = float(clear_hold)
+        # obstacle -> [start time, point, peak penetration, impulse, last time touched]
+        self._open: dict[int, list] = {}
+        self._closed: list[tuple[int, list]] = []
+
+    def observe(self, t: float, contacts: tuple[ObstacleContact, ...]) -> bool:
+        """Record the contact points seen after the step ending at `t` [s]; True if one of
+        them starts a new episode."""
+        started = False
+        open_ = self._open
+        for contact in contacts:
+            episode = open_.get(contact.obstacle)
+            if episode is None:
+                episode = [t, contact.point, 0.0, 0.0, t]
+                open_[contact.obstacle] = episode
+                started = True
+            episode[2] = max(episode[2], -contact.distance)
+            episode[3] += contact.normal_force * self._timestep
+            episode[4] = t
+        if open_:
+            for obstacle in [o for o, e in open_.items() if t - e[4] >= self._hold - 1e-12]:
+                self._closed.append((obstacle, open_.pop(obstacle)))
+        return started
+
+    def episodes(self) -> tuple[Contact, ...]:
+        """Every episode so far, ended or not, in the order they started."""
+        every = self._closed + list(self._open.items())
+        every.sort(key=lambda item: (item[1][0], item[0]))
+        return tuple(
+            Contact(start, obstacle, tuple(point), peak, impulse)
+            for obstacle, (start, point, peak, impulse, _) in every
+        )
+
+
+class GoalSettle:
+    """Arrival read from the robot's state: within `tolerance` [m] of `goal`, with its speed
+    below `speed` [m/s] and its yaw rate below `yaw_rate` [rad/s], without a break for
+    `hold` [s]. The arrival time is the start of that hold.
+
+    Examples
+    --------
+    >>> settle = GoalSettle((1.0, 0.0), 0.05, speed=0.01, yaw_rate=0.05, hold=0.1)
+    >>> [settle.update(t / 100, 1.0, 0.0, 0.0, 0.0) for t in range(12)][-3:]
+    [None, 0.0, 0.0]
+    """
+
+    __slots__ = ("_goal", "_hold", "_since", "_speed", "_tolerance", "_yaw_rate")
+
+    def __init__(
+        self,
+        goal: tuple[float, float],
+        tolerance: float,
+        *,
+        speed: float,
+        yaw_rate: float,
+        hold: float,
+    ) -> None:
+        self._goal = (float(goal[0]), float(goal[1]))
+        self._tolerance = float(tolerance)
+        self._speed = float(speed)
+        self._yaw_rate = float(yaw_rate)
+        self._hold = float(hold)
+        self._since: float | None = None
+
+    def inside(self, x: float, y: float) -> bool:
+        """True if (x, y) [m] lies within the goal tolerance."""
+        return math.hypot(x - self._goal[0], y - self._goal[1]) <= self._tolerance
+
+    def update(self, t: float, x: float, y: float, speed: float, yaw_rate: float) -> float | None:
+        """Feed the state at `t` [s]; returns the arrival time [s] once the hold is complete."""
+        still = self.inside(x, y) and speed <= self._speed and abs(yaw_rate) <= self._yaw_rate
+        if not still:
+            self._since = None
+            return None
+        if self._since is None:
+            self._since = t
+        return self._since if t - self._since >= self._hold - 1e-12 else None
+
+
+class ContactWatch(RunObserver):
+    """Gathers the robot's contacts after every physics step into `ContactEpisodes`, and ends
+    the run at the first one if `stop_on_contact`.
+
+    Parameters
+    ----------
+    timestep : float
+        Physics time step [s].
+    stop_on_contact : bool
+        End the run when an episode starts.
+    """
+
+    def __init__(self, timestep: float, stop_on_contact: bool = True) -> None:
+        self.episodes = ContactEpisodes(timestep)
+        self._stop = stop_on_contact
+        self._near: tuple[float, float] | None = None
+
+    def before_step(self, world: World, observation: Observation, command: WheelCommand) -> None:
+        state = observation.state
+        self._near = (state.x, state.y)
+
+    def observe(self, world: World, observation: Observation) -> Ending | None:
+        if observation.step == 0:
+            return None  # no step has been taken, so no contact computed
+        # The pose before the step picks the nearby obstacles; the step moved it by far less.
+        found = world.obstacle_contacts(self._near)
+        if self.episodes.observe(observation.time, found) and self._stop:
+            return Ending(StopReason.CONTACT, observation.time)
+        return None
+
+
+class GoalWatch(RunObserver):
+    """Ends the run once the robot has settled at the goal (see `GoalSettle`)."""
+
+    def __init__(self, settle: GoalSettle) -> None:
+        self.settle = settle
+        self.arrival_time: float | None = None
+
+    def observe(self, world: World, observation: Observation) -> Ending | None:
+        state = observation.state
+        arrival = self.settle.update(
+            observation.time, state.x, state.y, state.speed, state.yaw_rate
+        )
+        if arrival is None:
+            return None
+        self.arrival_time = arrival
+        return Ending(StopReason.ARRIVED, arrival)
+
+
+@dataclass(frozen=True, slots=True)
+class Trace:
+    """What a run drove: one row per observation, and one reference row per command.
+
+    Attributes
+    ----------
+    poses : ndarray, shape (n + 1, 3)
+        x [m], y [m], heading [rad] of every observation.
+    wheel_angles : ndarray, shape (n + 1, 2)
+        Left and right wheel angles [rad] of every observation.
+    references : ndarray, shape (n, 4)
+        x [m], y [m], heading [rad] and arc length [m] of the reference each command
+        steered to.
+    """
+
+    poses: np.ndarray
+    wheel_angles: np.ndarray
+    references: np.ndarray
+
+
+class TraceRecorder(RunObserver):
+    """Records the pose and wheel angles of every observation and the reference of every
+    command, for the run's metrics."""
+
+    def __init__(self) -> None:
+        self._poses: list[tuple[float, float, float]] = []
+        self._angles: list[tuple[float, float]] = []
+        self._references: list[tuple[float, float, float, float]] = []
+
+    def observe(self, world: World, observation: Observation) -> Ending | None:
+        state = observation.state
+        self._poses.append((state.x, state.y, state.heading))
+        self._angles.append(state.wheel_angles)
+        return None
+
+    def before_step(self, world: World, observation: Observation, command: WheelCommand) -> None:
+        sample = command.reference
+        if sample is not None:
+            self._references.append((sample.x, sample.y, sample.heading, sample.arc_length))
+
+    def trace(self) -> Trace:
+        """The rows recorded so far, as arrays."""
+        return Trace(
+            poses=np.array(self._poses).reshape(-1, 3),
+            wheel_angles=np.array(self._angles).reshape(-1, 2),
+            references=np.array(self._references).reshape(-1, 4),
+        )

@@ -1,0 +1,264 @@
+"""Reading a scenario file: TOML in, every key checked against the schema, a `Scenario` out.
+
+The whole file is validated before anything uses it; the first problem is one
+`ScenarioError` that names the file, the key and what is wrong.
+"""
+
+from __future__ import annotations
+
+import difflib
+import importlib.util
+import os
+import re
+import tomllib
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import planner
+from sim.core.fields import FieldError
+from sim.core.scenario.schema import KINDS, SECTIONS, Derived, Section, fields_of
+from sim.core.scenario.specs import PlannerSpec, Scenario, ScenarioError, scenario_problem
+from sim.core.scenario.values import as_method, show
+
+__all__ = ["builtin_scenarios", "load_scenario", "parse_scenario"]
+
+
+# --- parsing a whole file ----------------------------------------------------------------------
+
+
+def _refuse_unknown_keys(table: Mapping[str, Any], known: list[str], prefix: str) -> None:
+    for key in table:
+        if key in known:
+            continue
+        where = f"{prefix}{key}"
+        close = difflib.get_close_matches(key, known, n=1)
+        if close:
+            raise FieldError(where, f"unknown key (did you mean {show(close[0])}?)")
+        raise FieldError(where, f"unknown key; known keys: {', '.join(known)}")
+
+
+def _read_fields(
+    table: Mapping[str, Any],
+    section: str,
+    prefix: str,
+    source: str,
+    base: Path,
+    extra: tuple[str, ...] = (),
+) -> dict[str, Any]:
+    """Check the keys of one table against the schema (and the `extra` keys it may also
+    hold, which are left to the caller); returns the values with defaults."""
+    fields = fields_of(section)
+    known = [f.key for f in fields]
+    if not section:
+        known += [s.name for s in SECTIONS]
+    _refuse_unknown_keys(table, known + list(extra), prefix)
+    values = {}
+    for field in fields:
+        where = f"{prefix}{field.key}"
+        if field.key in table:
+            check = KINDS[field.kind].check
+            values[field.key] = check(field, table[field.key], where, base)
+        elif field.required:
+            raise FieldError(where, "missing required key")
+        elif isinstance(field.default, Derived):
+            values[field.key] = field.default.compute(source)
+        else:
+            values[field.key] = field.default_value
+    return values
+
+
+def _table(value: Any, where: str) -> Mapping[str, Any]:
+    if not isinstance(value, Mapping):
+        raise FieldError(where, f"must be a table, got {show(value)}")
+    return value
+
+
+def _read_section(data: Mapping[str, Any], section: Section, source: str, base: Path) -> Any:
+    name = section.name
+    if name not in data and section.optional:
+        return None
+    raw = data.get(name, [] if section.array else {})
+    if section.array:
+        if not isinstance(raw, list):
+            raise FieldError(name, f"must be an array of tables [[{name}]], got {show(raw)}")
+        specs = []
+        for index, item in enumerate(raw):
+            where = f"{name}[{index}]"
+            table = _table(item, where)
+            specs.append(section.spec(**_read_fields(table, name, f"{where}.", source, base)))
+        return tuple(specs)
+    table = _table(raw, name)
+    if section.spec is PlannerSpec:
+        return _read_planner(table, source, base)
+    return section.spec(**_read_fields(table, name, f"{name}.", source, base))
+
+
+def _read_planner(table: Mapping[str, Any], source: str, base: Path) -> PlannerSpec:
+    """The ``[planner]`` table: the schema's keys, and any option of its method, checked by
+    the method (a plugin is loaded for it)."""
+    fields = {f.key: f for f in fields_of("planner")}
+    method = as_method(table.get("method", fields["method"].default), "planner.method")
+    extra = tuple(k for k in table if k not in fields)
+    takes: dict[str, Any] = {}
+    if extra:
+        try:
+            takes = planner.method_options(method)
+        except planner.PlannerError as err:
+            raise FieldError("planner.method", str(err)) from err
+    values = _read_fields(table, "planner", "planner.", source, base, tuple(takes))
+    options = {k: table[k] for k in extra}
+    if options:
+        try:
+            planner.check_options(method, **options)
+        except planner.PlannerError as err:
+            if err.field in options:
+                raise FieldError(f"planner.{err.field}", err.reason) from err
+            raise FieldError("planner", str(err)) from err
+    return PlannerSpec(**values, method_options=tuple(options.items()))
+
+
+def parse_scenario(data: Mapping[str, Any], path: str | os.PathLike[str]) -> Scenario:
+    """Validate the parsed TOML `data` of the scenario file at `path`.
+
+    Parameters
+    ----------
+    data : mapping
+        The TOML document as `tomllib` returns it.
+    path : str or path-like
+        Where it came from: relative paths in it (``robot.urdf``) are resolved from its
+        folder, its stem is the default name, and error messages name it as given.
+
+    Returns
+    -------
+    Scenario
+        With every default filled in.
+
+    Raises
+    ------
+    ScenarioError
+        On the first key that is unknown, missing, of the wrong type, out of range, or on a
+        start, goal or comparison target inside an inflated obstacle.
+
+    Examples
+    --------
+    >>> data = {"robot": {"start": [0, 0], "radius": 0.2}, "goal": {"position": [4, 0]},
+    ...         "obstacles": [{"center": [2, 0], "radius": -0.2}]}
+    >>> parse_scenario(data, "world.toml")
+    Traceback (most recent call last):
+    ...
+    sim.core.scenario.ScenarioError: world.toml: obstacles[0].radius: must be > 0, got -0.2
+    """
+    source = os.fspath(path)
+    base = Path(source).parent
+    try:
+        values = _read_fields(_table(data, ""), "", "", source, base)
+        sections = {s.name: _read_section(data, s, source, base) for s in SECTIONS}
+    except FieldError as err:
+        raise ScenarioError(source, err.field, err.reason) from err.__cause__
+    scenario = Scenario(path=Path(source), **values, **sections)
+    _check_reachable(scenario, source)
+    return scenario
+
+
+# tomllib (3.11) puts the position only in its message: "Reason (at line 3, column 9)".
+_TOML_POSITION = re.compile(
+    r"^(?P<reason>.*?)\s*\(at (?:line (?P<line>\d+), column (?P<column>\d+)|end of document)\)$"
+)
+
+
+def load_scenario(path: str | os.PathLike[str]) -> Scenario:
+    """Read and validate the scenario file at `path`.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A TOML scenario file; error messages name it as given here.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ScenarioError
+        If the file cannot be read, is not valid TOML (with its line and column), or
+        fails validation (see `parse_scenario`).
+    """
+    source = os.fspath(path)
+    try:
+        with open(source, "rb") as handle:
+            data = tomllib.load(handle)
+    except FileNotFoundError as err:
+        raise ScenarioError(source, None, "file not found") from err
+    except IsADirectoryError as err:
+        raise ScenarioError(source, None, "is a directory, not a scenario file") from err
+    except OSError as err:
+        raise ScenarioError(source, None, f"cannot read: {err.strerror}") from err
+    except UnicodeDecodeError as err:
+        raise ScenarioError(source, None, f"not UTF-8 text: {err.reason}") from err
+    except tomllib.TOMLDecodeError as err:
+        match = _TOML_POSITION.match(str(err))
+        if match is None:
+            raise ScenarioError(source, None, f"invalid TOML: {err}") from err
+        where = (
+            f"line {match['line']}, column {match['column']}" if match["line"] else "end of file"
+        )
+        raise ScenarioError(source, where, f"invalid TOML: {match['reason']}") from err
+    return parse_scenario(data, source)
+
+
+def _check_reachable(scenario: Scenario, source: str) -> None:
+    """Refuse a start, goal or comparison target inside an inflated obstacle."""
+    radius = scenario.robot_radius()
+    _check_inside_walls(scenario, radius + scenario.planner.clearance, source)
+    scenario_problem(scenario, radius, source, "goal.position")
+    if scenario.compare is not None:
+        for index, target in enumerate(scenario.compare.targets):
+            where = f"compare.targets[{index}]"
+            scenario_problem(scenario.with_goal(target), radius, source, where)
+
+
+def _check_inside_walls(scenario: Scenario, inflation: float, source: str) -> None:
+    """Refuse a start, goal or comparison target closer to a wall than the inflated robot,
+    and an obstacle centred outside the walls."""
+    bounds = scenario.field.bounds
+    if bounds is None:
+        return
+    xmin, ymin, xmax, ymax = bounds
+    targets = scenario.compare.targets if scenario.compare is not None else ()
+    points = [("robot.start", scenario.robot.start), ("goal.position", scenario.goal.position)]
+    points += [(f"compare.targets[{i}]", target) for i, target in enumerate(targets)]
+    for name, (x, y) in points:
+        if not (
+            xmin + inflation <= x <= xmax - inflation and ymin + inflation <= y <= ymax - inflation
+        ):
+            raise ScenarioError(
+                source,
+                "field.bounds",
+                f"{name} {show(list((x, y)))} is not inside the walls "
+                f"by the robot's inflated radius {inflation:.3g} m",
+            )
+    for index, obstacle in enumerate(scenario.obstacles):
+        x, y = obstacle.center
+        if not (xmin < x < xmax and ymin < y < ymax):
+            raise ScenarioError(
+                source,
+                "field.bounds",
+                f"obstacles[{index}].center {show(list((x, y)))} is outside the walls",
+            )
+
+
+def builtin_scenarios() -> Path:
+    """The folder of the scenarios shipped with the package (``paper/``, ``baselines.json``),
+    found from any working folder.
+
+    Examples
+    --------
+    >>> (builtin_scenarios() / "paper" / "shortest_path.toml").is_file()
+    True
+    """
+    spec = importlib.util.find_spec("scenarios")
+    if spec is None or not spec.submodule_search_locations:
+        raise ScenarioError("scenarios", None, "the bundled scenarios are not installed")
+    return Path(next(iter(spec.submodule_search_locations)))

@@ -1,0 +1,420 @@
+"""The schema table: every key of a scenario file declared once, with its kind, default, unit,
+limits and doc. Validation, the README's table, ``testbed schema`` and the JSON Schema read it.
+"""
+
+from __future__ import annotations
+
+import operator
+from collections.abc import Callable
+from dataclasses import dataclass
+from enum import StrEnum
+from fractions import Fraction
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import planner
+from planner.dda import DEFAULT_RESOLUTION
+from planner.registry import REQUIRED  # the default of a key that must be given
+from sim.core.fields import FieldError
+from sim.core.robot import ROBOT_MODELS
+from sim.core.scenario.specs import (
+    CompareSpec,
+    FieldSpec,
+    GoalSpec,
+    MetricSpec,
+    ObstacleSpec,
+    PlannerSpec,
+    RobotSpec,
+    SimSpec,
+)
+from sim.core.scenario.values import (
+    Point,
+    as_method,
+    as_point,
+    finite_number,
+    non_empty_list,
+    show,
+)
+
+__all__ = [
+    "FIELDS",
+    "KINDS",
+    "ROBOT_MODEL_NAMES",
+    "SECTIONS",
+    "Comparison",
+    "Derived",
+    "Field",
+    "FieldKind",
+    "Kind",
+    "Limit",
+    "Section",
+    "fields_of",
+    "section_named",
+]
+
+
+class FieldKind(StrEnum):
+    """What a key's value is, and so how it is checked and documented."""
+
+    NUMBER = "number"
+    POINT = "point"
+    POINTS = "points"
+    BOUNDS = "bounds"
+    STRING = "string"
+    PATH = "path"
+    METHOD = "method"
+    METHODS = "methods"
+    MODEL = "model"
+
+
+class Comparison(StrEnum):
+    """The operator of a number's `Limit`, written as in the docs."""
+
+    ABOVE = ">"
+    AT_LEAST = ">="
+    BELOW = "<"
+    AT_MOST = "<="
+
+    @property
+    def holds(self) -> Callable[[float, float], bool]:
+        """``holds(value, limit)``: whether `value` is within the limit."""
+        return _COMPARISON_TESTS[self]
+
+    @property
+    def json_keyword(self) -> str:
+        """The JSON Schema keyword of this limit."""
+        return _COMPARISON_JSON[self]
+
+
+_COMPARISON_TESTS = {
+    Comparison.ABOVE: operator.gt,
+    Comparison.AT_LEAST: operator.ge,
+    Comparison.BELOW: operator.lt,
+    Comparison.AT_MOST: operator.le,
+}
+_COMPARISON_JSON = {
+    Comparison.ABOVE: "exclusiveMinimum",
+    Comparison.AT_LEAST: "minimum",
+    Comparison.BELOW: "exclusiveMaximum",
+    Comparison.AT_MOST: "maximum",
+}
+
+
+@dataclass(frozen=True, slots=True)
+class Limit:
+    """One bound of a number, such as ``> 0``: `comparison` against `value`."""
+
+    comparison: Comparison
+    value: float
+
+    def __str__(self) -> str:
+        return f"{self.comparison} {self.value}"
+
+
+def _above(value: float) -> tuple[Limit, ...]:
+    return (Limit(Comparison.ABOVE, value),)
+
+
+def _at_least(value: float) -> tuple[Limit, ...]:
+    return (Limit(Comparison.AT_LEAST, value),)
+
+
+def _at_most(value: float) -> tuple[Limit, ...]:
+    return (Limit(Comparison.AT_MOST, value),)
+
+
+@dataclass(frozen=True, slots=True)
+class Derived:
+    """A default computed at load time from the scenario's path; `text` documents it."""
+
+    text: str
+    compute: Callable[[str], Any]
+
+
+#: The bundled robots, by `robot.model` name.
+ROBOT_MODEL_NAMES: tuple[str, ...] = tuple(ROBOT_MODELS)
+
+
+@dataclass(frozen=True, slots=True)
+class Field:
+    """One key of a scenario file.
+
+    Attributes
+    ----------
+    section : str
+        Its table, such as ``"robot"``; ``""`` for a top-level key.
+    key : str
+        Its name inside the table.
+    kind : FieldKind
+        What the value is (a string naming one is converted).
+    default : object
+        Its value when absent: a literal, `REQUIRED`, or a default derived at load time.
+        A `Fraction` is documented as one (``1/240``) and read as a float.
+    unit : str
+        SI unit of the value, ``""`` when it has none.
+    limits : tuple of Limit
+        The bounds a number must keep, all of them; empty for none.
+    doc : str
+        One line saying what the key is.
+    """
+
+    section: str
+    key: str
+    kind: FieldKind
+    default: Any
+    unit: str = ""
+    limits: tuple[Limit, ...] = ()
+    doc: str = ""
+
+    @property
+    def name(self) -> str:
+        """Dotted name as in error messages, ``obstacles[].radius`` for an array's keys."""
+        if not self.section:
+            return self.key
+        brackets = "[]" if section_named(self.section).array else ""
+        return f"{self.section}{brackets}.{self.key}"
+
+    @property
+    def required(self) -> bool:
+        return self.default is REQUIRED
+
+    @property
+    def bound(self) -> str:
+        """The limits as the docs and messages write them: ``> 0 and <= 0.02``; ``""``."""
+        return " and ".join(str(limit) for limit in self.limits)
+
+    @property
+    def range_text(self) -> str:
+        """The allowed values in words: ``> 0``, ``>= 0`` or the valid choices."""
+        if self.limits:
+            return self.bound
+        if self.kind in (FieldKind.METHOD, FieldKind.METHODS):
+            builtin = ", ".join(f"`{m}`" for m in planner.METHODS)
+            return f"one of {builtin}, or a name `testbed methods` lists"
+        if self.kind is FieldKind.MODEL:
+            return "one of " + ", ".join(f"`{m}`" for m in ROBOT_MODEL_NAMES)
+        return ""
+
+    @property
+    def default_text(self) -> str:
+        if self.required:
+            return "required"
+        if isinstance(self.default, Derived):
+            return self.default.text
+        return f"`{show(self.default)}`"
+
+    @property
+    def default_value(self) -> Any:
+        """The literal default as parsing fills it in (a `Fraction` becomes a float)."""
+        return float(self.default) if isinstance(self.default, Fraction) else self.default
+
+
+@dataclass(frozen=True, slots=True)
+class Section:
+    """A table of the scenario file and the value type its keys build.
+
+    `array` marks an array of tables (``[[obstacles]]``); an `optional` section may be
+    absent, and is then None, even though it has required keys.
+    """
+
+    name: str
+    spec: type
+    array: bool = False
+    optional: bool = False
+    doc: str = ""
+
+
+SECTIONS: tuple[Section, ...] = (
+    Section("robot", RobotSpec, doc="The robot and its start pose."),
+    Section("goal", GoalSpec, doc="Where the robot must arrive."),
+    Section("planner", PlannerSpec, doc="How the path is planned."),
+    Section("obstacles", ObstacleSpec, array=True, doc="Fixed cylinders, one table each."),
+    Section("sim", SimSpec, doc="The physics simulation."),
+    Section("field", FieldSpec, doc="The field's walls."),
+    Section("metric", MetricSpec, optional=True, doc="The BARN navigation metric of each run."),
+    Section("compare", CompareSpec, optional=True, doc="Planners compared over targets (Fig. 8)."),
+)
+_SECTION_BY_NAME = {section.name: section for section in SECTIONS}
+
+
+def section_named(name: str) -> Section:
+    """The section called `name`."""
+    return _SECTION_BY_NAME[name]
+
+
+_TURN_RADIUS = planner.method_options("shortest-distance")["turn_radius"]
+
+#: Every key of a scenario file: the one table validation, the README and the schema use.
+FIELDS: tuple[Field, ...] = (
+    # section, key, kind, default, unit, limits, doc
+    Field("", "name", FieldKind.STRING, Derived("file stem", lambda source: Path(source).stem),
+          "", (), "Scenario name, used in reports."),
+    Field("robot", "start", FieldKind.POINT, REQUIRED, "m", (), "Start position [x, y]."),
+    Field("robot", "heading", FieldKind.NUMBER, 0.0, "rad", (),
+          "Start heading, counter-clockwise from +x."),
+    Field("robot", "speed", FieldKind.NUMBER, 0.5, "m/s", _above(0), "Cruise speed."),
+    Field("robot", "accel", FieldKind.NUMBER, 1.0, "m/s²", _above(0), "Acceleration limit."),
+    Field("robot", "model", FieldKind.MODEL, "diffbot", "", (), "Bundled robot: its URDF, unless "
+          "`robot.urdf` is given (`testbed schema` lists each one's limits)."),
+    Field("robot", "urdf", FieldKind.PATH, Derived("the model's URDF", lambda source: None),
+          "", (), "Robot description, relative to the scenario file."),
+    Field("robot", "radius", FieldKind.NUMBER, Derived("URDF footprint", lambda source: None),
+          "m", _above(0), "Footprint radius the planner plans for, overriding the URDF's; "
+          "contacts and clearance in the simulation still come from the URDF's body."),
+    Field("goal", "position", FieldKind.POINT, REQUIRED, "m", (), "Goal position [x, y]."),
+    Field("goal", "tolerance", FieldKind.NUMBER, 0.05, "m", _above(0),
+          "Distance to the goal within which the robot may arrive."),
+    Field("goal", "settle_speed", FieldKind.NUMBER, 0.01, "m/s", _above(0),
+          "Speed the robot must stay below, within the tolerance, to have arrived."),
+    Field("goal", "settle_yaw_rate", FieldKind.NUMBER, 0.05, "rad/s", _above(0),
+          "Yaw rate the robot must stay below, within the tolerance, to have arrived."),
+    Field("goal", "settle_time", FieldKind.NUMBER, 0.1, "s", _at_least(0),
+          "How long it must stay settled; the arrival time is the start of that hold."),
+    Field("planner", "method", FieldKind.METHOD, "exact", "", (), "Planning method."),
+    Field("planner", "clearance", FieldKind.NUMBER, 0.02, "m", _at_least(0),
+          "Margin kept beyond the robot radius: obstacles grow by radius + clearance. At 0 "
+          "the path is tangent to the robot's footprint and the physics reports contacts."),
+    Field("planner", "turn_radius", FieldKind.NUMBER, _TURN_RADIUS, "m", _above(0),
+          "Turning radius of `shortest-distance`'s avoidance arcs."),
+    Field("planner", "resolution", FieldKind.NUMBER, DEFAULT_RESOLUTION, "m",
+          _at_least(0.0005) + _at_most(0.05), "DDA step of the controller's reference."),
+    Field("obstacles", "center", FieldKind.POINT, REQUIRED, "m", (),
+          "Cylinder axis position [x, y]."),
+    Field("obstacles", "radius", FieldKind.NUMBER, REQUIRED, "m", _above(0), "Cylinder radius."),
+    Field("obstacles", "height", FieldKind.NUMBER, 0.3, "m", _above(0), "Cylinder height."),
+    Field("sim", "timestep", FieldKind.NUMBER, Fraction(1, 240), "s", _above(0) + _at_most(0.02),
+          "Fixed physics time step; longer steps make the contact physics unstable."),
+    Field("sim", "max_time", FieldKind.NUMBER, 60.0, "s", _above(0),
+          "Simulated time after which a run times out."),
+    Field("field", "bounds", FieldKind.BOUNDS, Derived("none (open field)", lambda source: None),
+          "m", (), "Walls around the field, [xmin, ymin, xmax, ymax]: every method keeps "
+          "the inflated robot inside and the simulation builds the four walls."),
+    Field("metric", "reference_length", FieldKind.NUMBER, REQUIRED, "m", _above(0),
+          "Length of a reference path from start to goal (BARN's path file)."),
+    Field("metric", "reference_speed", FieldKind.NUMBER, 2.0, "m/s", _above(0),
+          "Speed that turns the reference length into the optimal time t_opt."),
+    Field("metric", "clip_factor", FieldKind.NUMBER, 8.0, "1", _at_least(2),
+          "Arrival times are scored against t_opt/clip(t, 2 t_opt, clip_factor t_opt); "
+          "older BARN scripts use 4."),
+    Field("compare", "targets", FieldKind.POINTS, REQUIRED, "m", (),
+          "Goal positions to compare the methods at."),
+    Field("compare", "methods", FieldKind.METHODS, Derived("all", lambda source: planner.METHODS),
+          "", (), "Methods to compare."),
+)  # fmt: skip
+
+
+def fields_of(section: str) -> tuple[Field, ...]:
+    """The keys of `section` (``""`` for the top level), in table order."""
+    return tuple(f for f in FIELDS if f.section == section)
+
+
+# --- validation of one value by its kind -----------------------------------------------------
+
+
+def _check_number(field: Field, value: Any, where: str, base: Path) -> float:
+    number = finite_number(value, where)
+    for limit in field.limits:
+        if not limit.comparison.holds(number, limit.value):
+            raise FieldError(where, f"must be {field.bound}, got {show(value)}")
+    return number
+
+
+def _check_point(field: Field, value: Any, where: str, base: Path) -> Point:
+    return as_point(value, where)
+
+
+def _check_points(field: Field, value: Any, where: str, base: Path) -> tuple[Point, ...]:
+    items = non_empty_list(value, where, "points [x, y]")
+    return tuple(as_point(item, f"{where}[{index}]") for index, item in enumerate(items))
+
+
+def _check_bounds(
+    field: Field, value: Any, where: str, base: Path
+) -> tuple[float, float, float, float]:
+    if not isinstance(value, list | tuple) or len(value) != 4:
+        raise FieldError(where, f"must be [xmin, ymin, xmax, ymax], 4 numbers, got {show(value)}")
+    xmin, ymin, xmax, ymax = (finite_number(v, f"{where}[{i}]") for i, v in enumerate(value))
+    if not (xmin < xmax and ymin < ymax):
+        raise FieldError(where, f"must have xmin < xmax and ymin < ymax, got {show(value)}")
+    return (xmin, ymin, xmax, ymax)
+
+
+def _check_string(field: Field, value: Any, where: str, base: Path) -> str:
+    if not isinstance(value, str) or not value.strip():
+        raise FieldError(where, f"must be a non-empty string, got {show(value)}")
+    return value
+
+
+def _check_path(field: Field, value: Any, where: str, base: Path) -> Path:
+    path = base / _check_string(field, value, where, base)
+    if not path.is_file():
+        raise FieldError(where, f"file not found: {show(value)}")
+    return path
+
+
+def _check_method(field: Field, value: Any, where: str, base: Path) -> str:
+    return as_method(value, where)
+
+
+def _check_model(field: Field, value: Any, where: str, base: Path) -> str:
+    if isinstance(value, str) and value in ROBOT_MODEL_NAMES:
+        return value
+    choices = ", ".join(show(m) for m in ROBOT_MODEL_NAMES)
+    raise FieldError(where, f"unknown robot model {show(value)}; choose one of {choices}")
+
+
+def _check_methods(field: Field, value: Any, where: str, base: Path) -> tuple[str, ...]:
+    items = non_empty_list(value, where, "method names")
+    methods = tuple(as_method(item, f"{where}[{index}]") for index, item in enumerate(items))
+    for index, method in enumerate(methods):
+        if method in methods[:index]:
+            raise FieldError(f"{where}[{index}]", f"{show(method)} is listed twice")
+    return methods
+
+
+_JSON_POINT: dict[str, Any] = {
+    "type": "array",
+    "items": {"type": "number"},
+    "minItems": 2,
+    "maxItems": 2,
+}
+
+
+# Plugins add methods, so the schema names the built-ins as examples rather than as an enum.
+_JSON_METHOD: dict[str, Any] = {
+    "type": "string",
+    "minLength": 1,
+    "examples": list(planner.METHODS),
+}
+
+
+def _json_number(field: Field) -> dict[str, Any]:
+    schema: dict[str, Any] = {"type": "number"}
+    for limit in field.limits:
+        schema[limit.comparison.json_keyword] = limit.value
+    return schema
+
+
+class Kind(NamedTuple):
+    """How the values of one `FieldKind` are named, checked and described."""
+
+    label: str  # the type as the README and `testbed schema` name it
+    check: Callable[[Field, Any, str, Path], Any]  # validates and converts a value from TOML
+    json: Callable[[Field], dict[str, Any]]  # the value's JSON Schema
+
+
+KINDS: dict[FieldKind, Kind] = {
+    FieldKind.NUMBER: Kind("number", _check_number, _json_number),
+    FieldKind.POINT: Kind("[x, y]", _check_point, lambda f: _JSON_POINT),
+    FieldKind.POINTS: Kind("list of [x, y]", _check_points,
+                           lambda f: {"type": "array", "items": _JSON_POINT, "minItems": 1}),
+    FieldKind.BOUNDS: Kind("[xmin, ymin, xmax, ymax]", _check_bounds, lambda f: {
+        "type": "array", "items": {"type": "number"}, "minItems": 4, "maxItems": 4}),
+    FieldKind.STRING: Kind("string", _check_string,
+                           lambda f: {"type": "string", "minLength": 1}),
+    FieldKind.PATH: Kind("path", _check_path, lambda f: {"type": "string", "minLength": 1}),
+    FieldKind.METHOD: Kind("string", _check_method, lambda f: _JSON_METHOD),
+    FieldKind.MODEL: Kind("string", _check_model, lambda f: {"enum": list(ROBOT_MODEL_NAMES)}),
+    FieldKind.METHODS: Kind("list of strings", _check_methods, lambda f: {
+        "type": "array", "items": _JSON_METHOD, "minItems": 1, "uniqueItems": True}),
+}  # fmt: skip

@@ -1,0 +1,290 @@
+"""The value types a scenario is made of, and the `Scenario` they build.
+
+Each is a frozen dataclass in SI units (metres, seconds, radians). `RobotSpec` resolves its
+robot once, when it is made: everything downstream reads `RobotSpec.geometry`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import planner
+from planner import Plan, Problem
+from sim.core.fields import FieldError
+from sim.core.robot import ROBOT_MODELS, RobotGeometry, load_robot_geometry
+from sim.core.scenario.values import Point, as_point
+from sim.core.status import RunStatus
+from sim.errors import InputFileError
+
+__all__ = [
+    "CompareSpec",
+    "FieldSpec",
+    "GoalSpec",
+    "MetricSpec",
+    "ObstacleSpec",
+    "PlannerSpec",
+    "RobotSpec",
+    "Scenario",
+    "ScenarioError",
+    "SimSpec",
+]
+
+
+class ScenarioError(InputFileError):
+    """A scenario file that cannot be used (see `InputFileError`)."""
+
+
+# --- the value types a scenario is made of -----------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class RobotSpec:
+    """The robot: start pose [m, rad], cruise speed [m/s], acceleration limit [m/s²], the
+    bundled model, its URDF (the model's unless given) and an optional footprint radius [m]
+    that overrides the URDF's.
+
+    Making one reads its URDF, once: `geometry` is the robot's wheels, footprint, mass and
+    motors, as every later stage uses them.
+
+    Raises
+    ------
+    sim.core.fields.FieldError
+        For ``robot.urdf``, if the URDF cannot be read or does not describe a robot with two
+        driven wheels.
+    """
+
+    start: Point
+    heading: float
+    speed: float
+    accel: float
+    model: str
+    urdf: Path | None
+    radius: float | None
+    geometry: RobotGeometry = dataclasses.field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        urdf = ROBOT_MODELS[self.model] if self.urdf is None else self.urdf
+        object.__setattr__(self, "urdf", urdf)
+        try:
+            geometry = load_robot_geometry(urdf)
+        except (OSError, ValueError, SyntaxError) as err:
+            # xml.etree's ParseError is a SyntaxError.
+            raise FieldError("robot.urdf", f"cannot read the robot: {err}") from err
+        object.__setattr__(self, "geometry", geometry)
+
+    @property
+    def footprint_radius(self) -> float:
+        """Footprint radius [m] the planner plans for: `radius` if given, else the URDF's."""
+        return self.geometry.footprint_radius if self.radius is None else self.radius
+
+
+@dataclass(frozen=True, slots=True)
+class GoalSpec:
+    """The goal `position` [m], the distance [m] within which the robot may arrive, and the
+    speed [m/s] and yaw rate [rad/s] it must stay below for `settle_time` [s] to have."""
+
+    position: Point
+    tolerance: float
+    settle_speed: float = 0.01
+    settle_yaw_rate: float = 0.05
+    settle_time: float = 0.1
+
+
+@dataclass(frozen=True, slots=True)
+class PlannerSpec:
+    """Planning method, clearance [m], turning radius [m] and DDA step [m], and the options
+    of `method` that are not keys of the schema (a plugin's, such as OMPL's ``time_limit``),
+    as ``(name, value)`` pairs."""
+
+    method: str
+    clearance: float
+    turn_radius: float
+    resolution: float
+    method_options: tuple[tuple[str, Any], ...] = ()
+
+    @property
+    def options(self) -> dict[str, Any]:
+        """Keyword options for `planner.plan` with `method`."""
+        return {"turn_radius": self.turn_radius, **dict(self.method_options)}
+
+    def options_for(self, method: str) -> dict[str, Any]:
+        """Keyword options for `planner.plan` with `method`, which may not be this table's:
+        ``turn_radius`` (every method ignores it but the one that turns), and those of
+        `method_options` that `method` takes too."""
+        if method == self.method:
+            return self.options
+        takes = planner.method_options(method) if self.method_options else {}
+        shared = {k: v for k, v in self.method_options if k in takes}
+        return {"turn_radius": self.turn_radius, **shared}
+
+
+@dataclass(frozen=True, slots=True)
+class ObstacleSpec:
+    """A fixed cylinder: `center` [m], `radius` [m] and `height` [m]."""
+
+    center: Point
+    radius: float
+    height: float
+
+
+@dataclass(frozen=True, slots=True)
+class SimSpec:
+    """Physics time step [s] and the simulated time [s] after which a run times out."""
+
+    timestep: float
+    max_time: float
+
+
+@dataclass(frozen=True, slots=True)
+class FieldSpec:
+    """The field's walls: `bounds` (xmin, ymin, xmax, ymax) [m] of the rectangle the robot
+    stays inside, or None for an open field."""
+
+    bounds: tuple[float, float, float, float] | None
+
+
+@dataclass(frozen=True, slots=True)
+class MetricSpec:
+    """The BARN challenge's navigation metric: a reference path's length [m], the speed [m/s]
+    that makes it the optimal time, and the factor that caps the time it is scored against.
+
+    Examples
+    --------
+    >>> metric = MetricSpec(reference_length=10.0, reference_speed=2.0, clip_factor=8.0)
+    >>> metric.optimal_time, metric.score(None), metric.score(5.0), metric.score(80.0)
+    (5.0, 0.0, 0.5, 0.125)
+    """
+
+    reference_length: float
+    reference_speed: float
+    clip_factor: float
+
+    @property
+    def optimal_time(self) -> float:
+        """``t_opt`` [s]: the reference length over the reference speed."""
+        return self.reference_length / self.reference_speed
+
+    def score(self, arrival_time: float | None) -> float:
+        """``success · t_opt / clip(t, 2 t_opt, clip_factor · t_opt)``; 0 without arrival.
+
+        Parameters
+        ----------
+        arrival_time : float or None
+            Arrival time [s] of a run that arrived; None for any other run.
+        """
+        if arrival_time is None:
+            return 0.0
+        optimal = self.optimal_time
+        return optimal / min(max(arrival_time, 2 * optimal), self.clip_factor * optimal)
+
+
+@dataclass(frozen=True, slots=True)
+class CompareSpec:
+    """Target positions [m] and methods for the comparison of planners (the paper's Fig. 8)."""
+
+    targets: tuple[Point, ...]
+    methods: tuple[str, ...]
+
+
+# --- the scenario --------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Scenario:
+    """A validated scenario file.
+
+    Attributes
+    ----------
+    name : str
+        Name used in reports.
+    path : pathlib.Path
+        The file it was read from.
+    robot, goal, planner, sim : RobotSpec, GoalSpec, PlannerSpec, SimSpec
+        Its tables.
+    obstacles : tuple of ObstacleSpec
+        Its ``[[obstacles]]``, in file order.
+    field : FieldSpec
+        Its ``[field]`` table: the walls, if it has any.
+    metric : MetricSpec or None
+        Its ``[metric]`` table, if it has one: runs then report the BARN metric.
+    compare : CompareSpec or None
+        Its ``[compare]`` table, if it has one.
+    """
+
+    name: str
+    path: Path
+    robot: RobotSpec
+    goal: GoalSpec
+    planner: PlannerSpec
+    obstacles: tuple[ObstacleSpec, ...]
+    sim: SimSpec
+    field: FieldSpec
+    metric: MetricSpec | None
+    compare: CompareSpec | None
+
+    def robot_radius(self) -> float:
+        """Footprint radius [m] the planner plans for (`RobotSpec.footprint_radius`)."""
+        return self.robot.footprint_radius
+
+    def problem(self, robot_radius: float) -> Problem:
+        """The planning problem for a robot of footprint `robot_radius` [m].
+
+        Obstacles are inflated by ``robot_radius + planner.clearance``.
+
+        Raises
+        ------
+        ScenarioError
+            If the start or the goal lies inside an inflated obstacle.
+        """
+        return scenario_problem(self, robot_radius, str(self.path), "goal.position")
+
+    def plan(self, method: str | None = None) -> Plan:
+        """Plan this scenario with `method` (default: its own) and its planner options.
+
+        Raises
+        ------
+        ScenarioError
+            If the start or goal lies inside an obstacle.
+        planner.PlannerError
+            If `method` is unknown.
+        """
+        problem = self.problem(self.robot_radius())
+        chosen = method or self.planner.method
+        return planner.plan(problem, chosen, **self.planner.options_for(chosen))
+
+    def nav_metric(self, status: str, arrival_time: float | None) -> float | None:
+        """The BARN navigation metric of a run that ended with `status` at `arrival_time` [s],
+        or None if the scenario has no ``[metric]`` table (see `MetricSpec.score`)."""
+        if self.metric is None:
+            return None
+        return self.metric.score(arrival_time if status == RunStatus.ARRIVED else None)
+
+    def with_goal(self, position: Point) -> Scenario:
+        """The same scenario with the goal moved to `position` [m], as a comparison does."""
+        try:
+            point = as_point(list(position), "goal.position")
+        except FieldError as err:
+            raise ScenarioError(str(self.path), err.field, err.reason) from None
+        return dataclasses.replace(self, goal=dataclasses.replace(self.goal, position=point))
+
+
+def scenario_problem(
+    scenario: Scenario, robot_radius: float, source: str, goal_field: str
+) -> Problem:
+    """`scenario`'s planning problem; an invalid start or goal is refused as `goal_field`."""
+    disks = tuple(planner.Disk(o.center, o.radius) for o in scenario.obstacles)
+    try:
+        return Problem(
+            start=scenario.robot.start,
+            goal=scenario.goal.position,
+            obstacles=disks,
+            inflation=robot_radius + scenario.planner.clearance,
+            bounds=scenario.field.bounds,
+        )
+    except planner.InvalidProblemError as err:
+        named = {"start": "robot.start", "goal": goal_field}
+        field = named.get(err.field, err.field) if err.field is not None else None
+        raise ScenarioError(source, field, err.reason) from err
