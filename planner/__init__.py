@@ -109,7 +109,8 @@ def plan(problem: Problem, method: str = "exact", **options: Any) -> Plan:
         not a built-in's).
         Every built-in method takes the hard bounds ``time_limit`` [s] and ``max_nodes``; a
         plan stopped by one says so in `Plan.cut`. The time limit bounds the building of the
-        world's field too, checked between its stages (each under about 0.7 µs a disk).
+        world's field too, checked between its stages (`benchmarks/plan_time_limit.py`
+        measures how far a limit is overshot).
 
     Returns
     -------

@@ -263,9 +263,8 @@ class TreeBuilder:
             truncated=self.truncated,
             cut=self.budget.cut,
         )
-        # networkx's Dijkstra is a rounding error here: 3.5 ms of a 1.5 s plan on a tree of
-        # 1227 nodes from 1000 disks, where scipy.sparse.csgraph needs 4.5 ms with the
-        # conversion to a sparse matrix.
+        # networkx's Dijkstra is a small share of a plan here (the tree is a few thousand
+        # nodes at most), and scipy.sparse.csgraph would first need the graph converted.
         try:
             nodes = nx.dijkstra_path(self.graph, START, GOAL, weight="length")
         except nx.NetworkXNoPath:

@@ -199,8 +199,9 @@ class ObstacleField:
     )
 
     def __init__(self, problem: Problem, budget: Budget | None = None) -> None:
-        # Between its stages, building a large field checks the time limit (each stage
-        # takes 0.7 µs a disk or less).
+        # Between its stages, building a large field checks the time limit: each stage is
+        # linear in the disks, so a limit is overshot by at most one stage
+        # (benchmarks/plan_time_limit.py measures by how much).
         check_time = budget.check_time if budget is not None else _no_limit
         raw = DiskSet(problem.obstacles)
         check_time()
