@@ -25,6 +25,7 @@ COMMANDS: tuple[str, ...] = (
     "compare",
     "regress",
     "sweep",
+    "barn",
     "import",
     "world",
     "report",

@@ -10,6 +10,7 @@ import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import planner
 from sim.cli.exit_codes import EXIT_CODE_MEANINGS, ExitCode
@@ -174,6 +175,35 @@ def add_output_argument(
     parser.add_argument(
         flag, type=_output_path(suffix), metavar="FILE", required=required, help=help
     )
+
+
+def add_set_argument(parser: argparse.ArgumentParser) -> None:
+    """Add ``--set KEY=VALUE``, repeatable: scenario values in place of the file's, checked
+    as the file's are (`sim.core.scenario.load_scenario`); `overrides` reads them."""
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        type=_override,
+        default=[],
+        metavar="KEY=VALUE",
+        help="use VALUE for scenario key KEY (such as robot.model=jackal or robot.speed=1.5), "
+        "checked as in a file and recorded in the results; repeatable",
+    )
+
+
+def _override(text: str) -> tuple[str, Any]:
+    from sim.core.scenario import parse_override
+
+    try:
+        return parse_override(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+
+
+def overrides(args: argparse.Namespace) -> dict[str, Any]:
+    """The ``--set`` values of `args`, by key (a key given twice keeps its last value)."""
+    return dict(getattr(args, "overrides", None) or ())
 
 
 def add_executor_arguments(parser: argparse.ArgumentParser, default: str) -> None:

@@ -13,8 +13,10 @@ from sim.cli._common import (
     ExitCode,
     add_executor_arguments,
     add_scenario_argument,
+    add_set_argument,
     integer_at_least,
     method_name,
+    overrides,
     print_warnings,
 )
 from sim.core.output import atomic_write_bytes, atomic_write_text
@@ -83,6 +85,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "(default: 3)",
     )
     add_executor_arguments(parser, "one after the other in this process")
+    add_set_argument(parser)
     parser.set_defaults(handler=handle)
 
 
@@ -92,7 +95,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
     from sim.experiments.executor import Executor
     from sim.media.figures import render_comparison
 
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, overrides(args))
     comparison = compare(
         scenario, args.methods, simulate=not args.no_sim, repeats=args.repeat, progress=True,
         executor=Executor(args.workers, args.scheduler),

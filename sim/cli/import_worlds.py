@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from sim.cli._common import ExitCode
+from sim.experiments.worlds.barn import METRIC_VERSIONS
 
 __all__ = ["register"]
 
@@ -22,8 +23,9 @@ spheres by disks: a sphere by the disk of its radius, a box by a row of disks, e
 circle through the corners of one near-square cell of the box's footprint. A world with
 moving obstacles (actors, or models driven by plugins, as in DynaBARN) is refused.
 
---barn applies the BARN challenge's protocol: start (-2.25, 3) facing 1.57 rad, goal 10 m
-further along +y, success within 1 m of it, timeout 100 s, and the navigation metric
+--barn applies the BARN challenge's protocol: the Jackal at 2 m/s, start (-2.25, 3) facing
+1.57 rad, goal 10 m further along +y, run.py's goal rule (the clock starts after 0.1 m of
+motion, success on entering 1 m of the goal), timeout 100 s, and the navigation metric
 (nav_metric in each run's results) with the reference length of the world's path_N.npy,
 beside the world or in a path_files folder beside it. Without --barn, give --start and --goal.
 
@@ -51,12 +53,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
     parser.add_argument("--barn", action="store_true", help="apply the BARN challenge's protocol")
     parser.add_argument(
-        "--clip-factor",
-        type=float,
-        default=8.0,
-        metavar="F",
-        help="with --barn: score arrival times against clip(t, 2 t_opt, F t_opt); the current "
-        "run.py uses 8 (the default), older versions 4",
+        "--metric",
+        type=int,
+        choices=METRIC_VERSIONS,
+        default=METRIC_VERSIONS[0],
+        help="with --barn: the challenge's metric, t_opt / clip(t, k t_opt, 8 t_opt) with "
+        "k = 2 since 2024 (the default) or 4 in 2022",
     )
     parser.add_argument("--start", type=_point, metavar="X,Y", help="start position [m]")
     parser.add_argument("--goal", type=_point, metavar="X,Y", help="goal position [m]")
@@ -72,14 +74,10 @@ def _reading(path) -> None:
 
 def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed import``."""
-    from sim.errors import BadInputError
     from sim.experiments.worlds.barn import BarnProtocol
     from sim.experiments.worlds.gazebo import import_worlds
 
-    try:
-        protocol = BarnProtocol(args.clip_factor) if args.barn else None
-    except ValueError as err:
-        raise BadInputError(f"--clip-factor: {err}") from err
+    protocol = BarnProtocol(args.metric) if args.barn else None
     written = import_worlds(
         args.sources,
         args.out,

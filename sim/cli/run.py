@@ -11,6 +11,8 @@ from sim.cli._common import (
     add_method_argument,
     add_output_argument,
     add_scenario_argument,
+    add_set_argument,
+    overrides,
     print_warnings,
 )
 from sim.core.output import atomic_write_text
@@ -75,6 +77,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="no progress bar on stderr while the video renders (it is shown only on a "
         "terminal anyway)",
     )
+    add_set_argument(parser)
     parser.set_defaults(handler=handle)
 
 
@@ -102,7 +105,12 @@ def summary(result, video=None) -> str:
     head = f"{result.scenario}: {result.method} {result.status}"
     if result.status == RunStatus.NO_PATH:
         return f"{head}; nothing simulated"
-    if result.arrival_time is not None:
+    if result.arrival_time is not None and result.clock_start is not None:
+        timing = (
+            f" in {result.arrival_time:.3f} s on BARN's clock (started at "
+            f"{result.clock_start:.3f} s; ideal {result.ideal_time:.3f} s from rest)"
+        )
+    elif result.arrival_time is not None:
         late = (result.arrival_time / result.ideal_time - 1.0) if result.ideal_time else 0.0
         timing = f" in {result.arrival_time:.3f} s (ideal {result.ideal_time:.3f} s, {late:+.2%})"
     else:
@@ -119,8 +127,9 @@ def summary(result, video=None) -> str:
         contacts = "no contacts"
     speed = f" at {_times(result.realtime_factor)} real time" if result.realtime_factor else ""
     corners = "" if result.corners == "none" else f" ({result.corners} corners)"
+    metric = "" if result.nav_metric is None else f"; metric {result.nav_metric:.4f}"
     line = (
-        f"{head}{timing}; path {result.planned_length:.3f} m{corners}, driven "
+        f"{head}{timing}{metric}; path {result.planned_length:.3f} m{corners}, driven "
         f"{result.driven_length:.3f} m; cross-track max {result.max_cross_track_error * 1e3:.1f}"
         f" mm, rms {result.rms_cross_track_error * 1e3:.1f} mm; {clearance}{contacts}; "
         f"{result.steps} steps{speed}"
@@ -141,7 +150,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
         check_video_options(video, args.video_size, args.fps, args.camera, args.renderer)
         if args.out is not None and os.path.realpath(args.out) == os.path.realpath(video):
             raise BadInputError(f"--out and --video both name {video}")
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, overrides(args))
     from sim.core.runner import run
 
     info = None

@@ -11,9 +11,11 @@ from sim.cli._common import (
     ExitCode,
     add_executor_arguments,
     add_output_argument,
+    add_set_argument,
     integer_at_least,
     method_name,
     number_at_least,
+    overrides,
     print_warnings,
 )
 from sim.core.text import plural
@@ -111,6 +113,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
 
     add_executor_arguments(parser, f"the number of cores, {os.cpu_count()}")
+    add_set_argument(parser)
 
     generated = add_random_world_arguments(parser)
     generated.add_argument(
@@ -191,9 +194,9 @@ def _jobs(args: argparse.Namespace):
             raise SourceError(f"{', '.join(flags)}: only apply with --generate N")
         if not args.sources:
             raise SourceError("nothing to sweep: give SOURCES, --generate N or both")
-    worlds = expand_sources(args.sources)
+    worlds = expand_sources(args.sources, overrides(args))
     if args.generate is not None:
-        worlds += generated_worlds(random_world_spec(args), args.generate)
+        worlds += generated_worlds(random_world_spec(args), args.generate, overrides(args))
     methods = planner.METHODS if _ALL in (args.method or ()) else args.method
     return make_jobs(worlds, methods)
 

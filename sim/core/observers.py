@@ -272,3 +272,110 @@ class TraceRecorder(RunObserver):
             wheel_angles=np.array(self._angles).reshape(-1, 2),
             references=np.array(self._references).reshape(-1, 4),
         )
+
+
+@dataclass(frozen=True, slots=True)
+class BarnOutcome:
+    """How a run ended under the BARN challenge's ``run.py``.
+
+    Attributes
+    ----------
+    status : str
+        ``succeeded``, ``collided`` or ``timeout``.
+    clock_start : float or None
+        Simulated time [s] at which the clock started (the poll that saw the robot 0.1 m
+        from its start); None if it never moved that far.
+    time : float or None
+        Time [s] on that clock at the last poll: ``curr_time - start_time``.
+    """
+
+    status: str
+    clock_start: float | None
+    time: float | None
+
+
+class BarnWatch(RunObserver):
+    """The BARN challenge's ``run.py`` as an observer: its clock, its polls and its verdict.
+
+    ``run.py`` reads the robot's position every 0.01 s until the robot is `start_distance`
+    [m] from its start, and starts the clock there. From then it polls every `poll` [s] of
+    simulated time, with the position and whether the robot touched anything since the last
+    poll, and stops at the first poll that finds the robot within `radius` [m] of the goal,
+    a collision, or the clock at `time_limit` [s]. A poll here is the first physics step at
+    or after the time the script would read the state, so the times are those of a script
+    that reads the simulation without delay.
+
+    Parameters
+    ----------
+    start, goal : tuple of float
+        Start and goal positions [m].
+    contacts : ContactEpisodes
+        The run's contact episodes, as `ContactWatch` gathers them (with the run going on
+        after a contact, as the script's robot does until its next poll).
+    radius : float
+        Distance [m] to the goal that succeeds: 1 in ``run.py``.
+    time_limit : float
+        Clock time [s] at which the run times out: 100 in ``run.py``.
+    """
+
+    #: Distance [m] from the start at which the clock starts, and the polling periods [s]
+    #: before and after: ``run.py``'s.
+    START_DISTANCE = 0.1
+    START_POLL = 0.01
+    POLL = 0.1
+
+    def __init__(
+        self,
+        start: tuple[float, float],
+        goal: tuple[float, float],
+        contacts: ContactEpisodes,
+        *,
+        radius: float = 1.0,
+        time_limit: float = 100.0,
+    ) -> None:
+        self._start = (float(start[0]), float(start[1]))
+        self._goal = (float(goal[0]), float(goal[1]))
+        self._contacts = contacts
+        self._radius = float(radius)
+        self._time_limit = float(time_limit)
+        self._next_poll = 0.0
+        self._clock_start: float | None = None
+        self._seen_contacts = 0
+        self.outcome: BarnOutcome | None = None
+
+    def observe(self, world: World, observation: Observation) -> Ending | None:
+        t = observation.time
+        # A poll is due once the time has reached it; the slack keeps round-off out.
+        if t < self._next_poll - 1e-9:
+            return None
+        state = observation.state
+        if self._clock_start is None:
+            self._next_poll = t + self.START_POLL
+            moved = math.dist(state.position, self._start)
+            if moved < self.START_DISTANCE:
+                return None
+            self._clock_start = t
+        self._next_poll = t + self.POLL
+        elapsed = t - self._clock_start
+        episodes = len(self._contacts.episodes())
+        collided = episodes > self._seen_contacts
+        self._seen_contacts = episodes
+        if collided:
+            status = "collided"
+        elif elapsed >= self._time_limit:
+            status = "timeout"
+        elif math.dist(state.position, self._goal) <= self._radius:
+            status = "succeeded"
+        else:
+            return None
+        self.outcome = BarnOutcome(status, self._clock_start, elapsed)
+        reason = StopReason.ARRIVED if status == "succeeded" else StopReason.CONTACT
+        if status == "timeout":
+            reason = StopReason.STEP_LIMIT
+        return Ending(reason, t)
+
+    def unfinished(self, time: float) -> BarnOutcome:
+        """The outcome of a run that the loop's own step limit ended at `time` [s]: a
+        timeout, on the clock if it had started."""
+        start = self._clock_start
+        return BarnOutcome("timeout", start, None if start is None else time - start)

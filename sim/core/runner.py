@@ -22,9 +22,11 @@ from planner.trajectory import Arc, Trajectory
 from sim.core.controller import Gains, Reference, StopAndTurnReference
 from sim.core.limits import drive_warnings, scenario_reference
 from sim.core.loop import LoopOutcome, Navigator, RunObserver, Sensor, run_loop
-from sim.core.navigation import PathFollower
+from sim.core.navigation import PathFollower, navigator_name
 from sim.core.observers import (
     CONTACT_CLEAR_HOLD,
+    BarnOutcome,
+    BarnWatch,
     Contact,
     ContactEpisodes,
     ContactWatch,
@@ -41,7 +43,12 @@ from sim.core.world import World
 if TYPE_CHECKING:
     from sim.core.scenario import Scenario
 
+#: Simulated time [s] a run under BARN's rule may take to move off its start, on top of
+#: ``sim.max_time`` on its clock: ``run.py`` waits for that without a limit.
+BARN_START_ALLOWANCE = 10.0
+
 __all__ = [
+    "BARN_START_ALLOWANCE",
     "CONTACT_CLEAR_HOLD",
     "STATUSES",
     "Contact",
@@ -115,6 +122,21 @@ class RunResult:
         planner); see `sim.core.plan_check.CORNER_DRIVING`.
     plan_checked : bool
         False if the plan was driven without the check (``run(..., check=False)``).
+    clock_start : float or None
+        Under ``goal.rule = "barn"``, the simulated time [s] at which the clock started (the
+        robot 0.1 m from its start); `arrival_time` then counts from it, as BARN's does.
+        None under the settle rule, whose times count from the start of the run.
+    robot : str
+        The robot: its ``robot.model``, or its URDF's file name if it is not a bundled one.
+    speed : float or None
+        The cruise speed [m/s] asked for (``robot.speed``).
+    navigator : str
+        What drove the robot: ``oracle:<method>`` for a plan made once on the known map.
+    overrides : tuple of (str, object)
+        The scenario's values given with ``--set`` in place of its file's.
+    metric_version : int or None
+        The version of the BARN metric that `nav_metric` follows (``metric.version``);
+        None without a ``[metric]`` table.
     """
 
     scenario: str
@@ -140,6 +162,12 @@ class RunResult:
     nav_metric: float | None = None
     corners: CornerDriving = CornerDriving.NONE
     plan_checked: bool = True
+    clock_start: float | None = None
+    robot: str = ""
+    speed: float | None = None
+    navigator: str = ""
+    overrides: tuple[tuple[str, Any], ...] = ()
+    metric_version: int | None = None
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -177,6 +205,12 @@ class RunResult:
             "nav_metric": self.nav_metric,
             "corners": self.corners.value,
             "plan_checked": self.plan_checked,
+            "clock_start": self.clock_start,
+            "robot": self.robot,
+            "speed": self.speed,
+            "navigator": self.navigator,
+            "overrides": dict(self.overrides),
+            "metric_version": self.metric_version,
         }
 
 
@@ -319,7 +353,13 @@ def _run(
     if planned_here:
         result = dataclasses.replace(result, plan_time_s=plan.plan_time)
     return dataclasses.replace(
-        result, nav_metric=scenario.nav_metric(result.status, result.arrival_time)
+        result,
+        nav_metric=scenario.nav_metric(result.status, result.arrival_time),
+        robot=scenario.robot.name,
+        speed=scenario.robot.speed,
+        navigator=navigator_name(plan.method),
+        overrides=scenario.overrides,
+        metric_version=scenario.metric.version if scenario.metric is not None else None,
     )
 
 
@@ -340,6 +380,8 @@ class Drive:
     clearance : ndarray, shape (n + 1,)
         Distance [m] from the robot's footprint to the nearest obstacle surface at each
         observation.
+    barn : BarnOutcome or None
+        The verdict of BARN's ``run.py``, under ``goal.rule = "barn"``.
     """
 
     loop: LoopOutcome
@@ -347,6 +389,7 @@ class Drive:
     contacts: tuple[Contact, ...]
     arrival_time: float | None
     clearance: np.ndarray
+    barn: BarnOutcome | None = None
 
 
 def drive(
@@ -366,13 +409,22 @@ def drive(
     """
     timestep = float(scenario.sim.timestep)
     goal = scenario.goal
-    settle = GoalSettle(
-        goal.position, goal.tolerance,
-        speed=goal.settle_speed, yaw_rate=goal.settle_yaw_rate, hold=goal.settle_time,
-    )  # fmt: skip
     trace = TraceRecorder()
-    contacts = ContactWatch(timestep, stop_on_contact)
-    arrival = GoalWatch(settle)
+    barn = goal.rule == "barn"
+    # Under BARN's rule the robot drives on after a touch, as there, until the next poll.
+    contacts = ContactWatch(timestep, stop_on_contact and not barn)
+    judge: GoalWatch | BarnWatch
+    if barn:
+        judge = BarnWatch(
+            scenario.robot.start, goal.position, contacts.episodes,
+            radius=goal.tolerance, time_limit=max_time,
+        )  # fmt: skip
+        max_time += BARN_START_ALLOWANCE
+    else:
+        judge = GoalWatch(GoalSettle(
+            goal.position, goal.tolerance,
+            speed=goal.settle_speed, yaw_rate=goal.settle_yaw_rate, hold=goal.settle_time,
+        ))  # fmt: skip
     # The last step may start before max_time; a tiny slack keeps round-off from adding one.
     max_steps = math.ceil(max_time / timestep - 1e-9)
     geometry = scenario.robot.geometry
@@ -380,17 +432,21 @@ def drive(
         world.add_robot(geometry, scenario.robot.start, scenario.robot.heading)
         outcome = run_loop(
             world, navigator, max_steps=max_steps,
-            observers=(trace, contacts, arrival, *observers), sensors=sensors,
+            observers=(trace, contacts, judge, *observers), sensors=sensors,
         )  # fmt: skip
         recorded = trace.trace()
         # The footprint of the body that makes the contacts, whatever radius was planned for.
         clearance = world.clearances(recorded.poses[:, :2]) - geometry.footprint_radius
+    barn_outcome = None
+    if isinstance(judge, BarnWatch):
+        barn_outcome = judge.outcome or judge.unfinished(outcome.last.time)
     return Drive(
         loop=outcome,
         trace=recorded,
         contacts=contacts.episodes.episodes(),
-        arrival_time=arrival.arrival_time,
+        arrival_time=judge.arrival_time if isinstance(judge, GoalWatch) else None,
         clearance=clearance,
+        barn=barn_outcome,
     )
 
 
@@ -439,9 +495,13 @@ def _result(
         max_overspeed = float(max(0.0, (robot_speed - reference_speed).max()))
     else:
         max_lag = max_overspeed = 0.0
-    if driven.contacts:
+    arrival_time = driven.arrival_time
+    if driven.barn is not None:
+        status = _BARN_STATUS[driven.barn.status]
+        arrival_time = driven.barn.time if status is RunStatus.ARRIVED else None
+    elif driven.contacts:
         status = RunStatus.COLLIDED
-    elif driven.arrival_time is not None:
+    elif arrival_time is not None:
         status = RunStatus.ARRIVED
     else:
         status = RunStatus.TIMEOUT
@@ -451,7 +511,7 @@ def _result(
         scenario=scenario.name,
         method=plan.method,
         status=status,
-        arrival_time=driven.arrival_time if status is RunStatus.ARRIVED else None,
+        arrival_time=arrival_time if status is RunStatus.ARRIVED else None,
         ideal_time=reference.duration,
         planned_length=trajectory.length,
         driven_length=driven_length,
@@ -471,4 +531,13 @@ def _result(
         wheel_slip=_wheel_slip(trace, geometry),
         cruise_speed=reference.profile.cruise_speed,
         warnings=drive_warnings(scenario, geometry, reference, max_time),
+        clock_start=driven.barn.clock_start if driven.barn is not None else None,
     )
+
+
+# BARN's verdicts as run statuses.
+_BARN_STATUS = {
+    "succeeded": RunStatus.ARRIVED,
+    "collided": RunStatus.COLLIDED,
+    "timeout": RunStatus.TIMEOUT,
+}

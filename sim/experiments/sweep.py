@@ -12,10 +12,10 @@ import os
 import signal
 import sys
 from collections import Counter
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from tqdm import tqdm
@@ -95,6 +95,10 @@ class FileWorld:
     def load(self) -> Scenario:
         return self.scenario
 
+    def origin(self) -> dict[str, Any]:
+        """Nothing: a file's path is its name."""
+        return {}
+
 
 @dataclass(frozen=True, slots=True)
 class GeneratedWorld:
@@ -102,6 +106,7 @@ class GeneratedWorld:
 
     spec: WorldSpec | CellularSpec
     index: int
+    overrides: tuple[tuple[str, Any], ...] = ()
 
     @property
     def name(self) -> str:
@@ -112,10 +117,28 @@ class GeneratedWorld:
         return _DEFAULT_METHOD
 
     def load(self) -> Scenario:
-        return self.spec.scenario(self.index)
+        return self.spec.scenario(self.index, dict(self.overrides))
+
+    def origin(self) -> dict[str, Any]:
+        """``{"generator": {**params, "index": k}}``, to draw the world again (see
+        `sim.experiments.worlds.generate.spec_from_params`)."""
+        return {"generator": {**self.spec.params(), "index": self.index}}
 
 
-SweepWorld = FileWorld | GeneratedWorld
+class SweepWorld(Protocol):
+    """A world a sweep runs: its `name` (the job id's first half), the method it runs
+    without ``--method``, the scenario it loads in the worker (`load`), and what a record keeps
+    of its `origin` beyond the name."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def default_method(self) -> str: ...
+
+    def load(self) -> Scenario: ...
+
+    def origin(self) -> dict[str, Any]: ...
 
 
 @dataclass(frozen=True, slots=True)
@@ -130,7 +153,9 @@ class Job:
         return f"{self.world.name}#{self.method}"
 
 
-def expand_sources(sources: Iterable[str]) -> list[FileWorld]:
+def expand_sources(
+    sources: Iterable[str], overrides: Mapping[str, Any] | None = None
+) -> list[FileWorld]:
     """The scenario files that `sources` name, each read and validated once.
 
     Parameters
@@ -164,11 +189,14 @@ def expand_sources(sources: Iterable[str]) -> list[FileWorld]:
         else:
             found = [source]
         paths.update((Path(os.path.normpath(p)).as_posix(), None) for p in found)
-    return [FileWorld(path, load_scenario(path)) for path in paths]
+    return [FileWorld(path, load_scenario(path, overrides)) for path in paths]
 
 
-def generated_worlds(spec: WorldSpec, count: int) -> list[GeneratedWorld]:
-    """Worlds 0 to `count` - 1 of `spec`; the first is drawn now, to refuse a bad spec early.
+def generated_worlds(
+    spec: WorldSpec, count: int, overrides: Mapping[str, Any] | None = None
+) -> list[GeneratedWorld]:
+    """Worlds 0 to `count` - 1 of `spec`, with `overrides` in place of their generated
+    values; the first is drawn now, to refuse a bad spec or override early.
 
     Raises
     ------
@@ -179,8 +207,9 @@ def generated_worlds(spec: WorldSpec, count: int) -> list[GeneratedWorld]:
     """
     if not is_integer_at_least(count, 1):
         raise SourceError(f"generate: must be a number of worlds >= 1, got {count!r}")
-    spec.scenario(0)
-    return [GeneratedWorld(spec, index) for index in range(count)]
+    spec.scenario(0, overrides)
+    fixed = tuple((overrides or {}).items())
+    return [GeneratedWorld(spec, index, fixed) for index in range(count)]
 
 
 def make_jobs(worlds: Sequence[SweepWorld], methods: Sequence[str] | None = None) -> list[Job]:
@@ -220,6 +249,7 @@ def _error_record(job: Job, message: str) -> dict[str, Any]:
     return {
         "id": job.id,
         "world": job.world.name,
+        **job.world.origin(),
         "method": job.method,
         "status": ERROR,
         "error": message,
@@ -239,7 +269,7 @@ def run_job(job: Job, timeout: float | None = None) -> dict[str, Any]:
 
         with _time_limit(timeout):
             result = run(job.world.load(), job.method)
-        record = {"id": job.id, "world": job.world.name, **world_origin(job.world)}
+        record = {"id": job.id, "world": job.world.name, **job.world.origin()}
         record |= result.to_json()
         json.dumps(record, allow_nan=False)  # refuse NaN here, where the job is known
         return record
@@ -328,12 +358,8 @@ def _unfinished(jobs: Sequence[Job], finished: dict[str, dict[str, Any]]) -> lis
 
 
 def world_origin(world: SweepWorld) -> dict[str, Any]:
-    """What a record keeps of its world to draw it again: ``{"generator": {**params,
-    "index": k}}`` for a generated world (see `sim.experiments.worlds.generate.spec_from_params`),
-    nothing for a file, whose path is its name."""
-    if isinstance(world, GeneratedWorld):
-        return {"generator": {**world.spec.params(), "index": world.index}}
-    return {}
+    """What a record keeps of its world beyond its name (`SweepWorld.origin`)."""
+    return world.origin()
 
 
 @dataclass(frozen=True, slots=True)
@@ -519,6 +545,7 @@ def sweep(
     resume: bool = False,
     progress: bool = True,
     run_timeout: float | None = None,
+    check: Callable[[dict[str, Any]], None] | None = None,
 ) -> SweepReport:
     """Run `jobs` and append one JSON line per result to `out` as each finishes.
 
@@ -545,6 +572,9 @@ def sweep(
     run_timeout : float, optional
         Time limit [s] of one run on a local worker; a run stopped by it is recorded as an
         error (``RunTimeoutError``), which `resume` retries. Not with `scheduler`.
+    check : callable, optional
+        ``check(record)`` raises `ValueError` for a record that may not be written (nor
+        resumed from): the sweep then stops, with every line before it kept.
 
     Returns
     -------
@@ -572,6 +602,12 @@ def sweep(
         raise SourceError("jobs: two jobs have one id; build the job list with make_jobs")
     path = Path(out)
     finished = _finished(path, resume)
+    if check is not None:
+        for record in finished.values():
+            try:
+                check(record)
+            except ValueError as error:
+                raise SourceError(f"{path}: cannot resume from it: {error}") from error
     todo = _unfinished(jobs, finished)
     new: dict[str, dict[str, Any]] = {}
     statuses: Counter[str] = Counter(
@@ -597,6 +633,11 @@ def sweep(
         ):
 
             def record(result: dict[str, Any]) -> None:
+                if check is not None:
+                    try:
+                        check(result)
+                    except ValueError as error:
+                        raise SweepError(f"{path}: {error}") from error
                 try:
                     handle.write(json.dumps(result, allow_nan=False) + "\n")
                     handle.flush()

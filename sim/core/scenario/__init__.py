@@ -7,7 +7,12 @@ job: `specs` (the value types), `schema` (the table of keys), `load` (reading a 
 `write` (writing one).
 """
 
-from sim.core.scenario.load import builtin_scenarios, load_scenario, parse_scenario
+from sim.core.scenario.load import (
+    builtin_scenarios,
+    load_scenario,
+    parse_override,
+    parse_scenario,
+)
 from sim.core.scenario.schema import (
     FIELDS,
     ROBOT_MODEL_NAMES,
@@ -53,6 +58,7 @@ __all__ = [
     "SimSpec",
     "builtin_scenarios",
     "load_scenario",
+    "parse_override",
     "parse_scenario",
     "scenario_toml",
 ]

@@ -6,6 +6,7 @@ The whole file is validated before anything uses it; the first problem is one
 
 from __future__ import annotations
 
+import copy
 import difflib
 import importlib.util
 import os
@@ -17,11 +18,18 @@ from typing import Any
 
 import planner
 from sim.core.fields import FieldError
-from sim.core.scenario.schema import KINDS, SECTIONS, Derived, Section, fields_of
+from sim.core.scenario.schema import (
+    KINDS,
+    SECTIONS,
+    Derived,
+    Section,
+    fields_of,
+    section_named_or_none,
+)
 from sim.core.scenario.specs import PlannerSpec, Scenario, ScenarioError, scenario_problem
 from sim.core.scenario.values import as_method, show
 
-__all__ = ["builtin_scenarios", "load_scenario", "parse_scenario"]
+__all__ = ["builtin_scenarios", "load_scenario", "parse_override", "parse_scenario"]
 
 
 # --- parsing a whole file ----------------------------------------------------------------------
@@ -118,7 +126,11 @@ def _read_planner(table: Mapping[str, Any], source: str, base: Path) -> PlannerS
     return PlannerSpec(**values, method_options=tuple(options.items()))
 
 
-def parse_scenario(data: Mapping[str, Any], path: str | os.PathLike[str]) -> Scenario:
+def parse_scenario(
+    data: Mapping[str, Any],
+    path: str | os.PathLike[str],
+    overrides: Mapping[str, Any] | None = None,
+) -> Scenario:
     """Validate the parsed TOML `data` of the scenario file at `path`.
 
     Parameters
@@ -128,6 +140,9 @@ def parse_scenario(data: Mapping[str, Any], path: str | os.PathLike[str]) -> Sce
     path : str or path-like
         Where it came from: relative paths in it (``robot.urdf``) are resolved from its
         folder, its stem is the default name, and error messages name it as given.
+    overrides : mapping, optional
+        Values in place of `data`'s, by dotted key (see `load_scenario`); `data` itself is
+        left as it is.
 
     Returns
     -------
@@ -151,12 +166,18 @@ def parse_scenario(data: Mapping[str, Any], path: str | os.PathLike[str]) -> Sce
     """
     source = os.fspath(path)
     base = Path(source).parent
+    if overrides:
+        data = copy.deepcopy(dict(data))
+        for key, value in overrides.items():
+            _override(data, key, value, source)
     try:
         values = _read_fields(_table(data, ""), "", "", source, base)
         sections = {s.name: _read_section(data, s, source, base) for s in SECTIONS}
     except FieldError as err:
         raise ScenarioError(source, err.field, err.reason) from err.__cause__
-    scenario = Scenario(path=Path(source), **values, **sections)
+    scenario = Scenario(
+        path=Path(source), **values, **sections, overrides=tuple((overrides or {}).items())
+    )
     _check_reachable(scenario, source)
     return scenario
 
@@ -167,13 +188,19 @@ _TOML_POSITION = re.compile(
 )
 
 
-def load_scenario(path: str | os.PathLike[str]) -> Scenario:
+def load_scenario(
+    path: str | os.PathLike[str], overrides: Mapping[str, Any] | None = None
+) -> Scenario:
     """Read and validate the scenario file at `path`.
 
     Parameters
     ----------
     path : str or path-like
         A TOML scenario file; error messages name it as given here.
+    overrides : mapping, optional
+        Values that replace the file's, by dotted key (``{"robot.speed": 1.5}``), as
+        `parse_override` reads them from ``--set KEY=VALUE``; they are validated with the
+        rest of the file, and the scenario records them (`Scenario.overrides`).
 
     Returns
     -------
@@ -205,7 +232,52 @@ def load_scenario(path: str | os.PathLike[str]) -> Scenario:
             f"line {match['line']}, column {match['column']}" if match["line"] else "end of file"
         )
         raise ScenarioError(source, where, f"invalid TOML: {match['reason']}") from err
-    return parse_scenario(data, source)
+    return parse_scenario(data, source, overrides)
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` as (key, value): the value read as a TOML value (``1.5``, ``[1, 2]``,
+    ``"x"``), or as a bare string if it is not one (``jackal``).
+
+    Examples
+    --------
+    >>> parse_override("robot.speed=1.5"), parse_override("robot.model=jackal")
+    (('robot.speed', 1.5), ('robot.model', 'jackal'))
+
+    Raises
+    ------
+    ValueError
+        If `text` has no ``=`` or an empty key.
+    """
+    key, equals, value = text.partition("=")
+    key = key.strip()
+    if not equals or not key:
+        raise ValueError(f"must be KEY=VALUE, such as robot.speed=1.5, got {text!r}")
+    try:
+        parsed = tomllib.loads(f"value = {value}")["value"]
+    except tomllib.TOMLDecodeError:
+        return key, value.strip()
+    # A TOML date or time has no JSON form for the results: it stays the text given.
+    return key, parsed if isinstance(parsed, bool | int | float | str | list) else value.strip()
+
+
+def _override(data: dict[str, Any], key: str, value: Any, source: str) -> None:
+    """Set dotted `key` of the TOML document `data` to `value`: a top-level key or a key of
+    a table; the keys of an array of tables (``obstacles``) cannot be overridden."""
+    section, _, name = key.rpartition(".")
+    if "." in section:
+        raise ScenarioError(source, key, "--set takes KEY or TABLE.KEY, such as robot.speed")
+    if section:
+        table_of = section_named_or_none(section)
+        if table_of is None:
+            names = ", ".join(s.name for s in SECTIONS)
+            raise ScenarioError(source, key, f"--set: unknown table {section!r}; tables: {names}")
+        if table_of.array:
+            raise ScenarioError(source, key, f"--set cannot change [[{section}]] entries")
+    table = data.setdefault(section, {}) if section else data
+    if not isinstance(table, dict):
+        raise ScenarioError(source, section, "must be a table")
+    table[name] = value
 
 
 def _check_reachable(scenario: Scenario, source: str) -> None:

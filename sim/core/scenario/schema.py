@@ -18,6 +18,8 @@ from planner.registry import REQUIRED  # the default of a key that must be given
 from sim.core.fields import FieldError
 from sim.core.robot import ROBOT_MODELS
 from sim.core.scenario.specs import (
+    GOAL_RULES,
+    METRIC_LOWER_CLIP,
     CompareSpec,
     FieldSpec,
     GoalSpec,
@@ -50,6 +52,7 @@ __all__ = [
     "Section",
     "fields_of",
     "section_named",
+    "section_named_or_none",
 ]
 
 
@@ -65,6 +68,7 @@ class FieldKind(StrEnum):
     METHOD = "method"
     METHODS = "methods"
     MODEL = "model"
+    CHOICE = "choice"
 
 
 class Comparison(StrEnum):
@@ -154,6 +158,8 @@ class Field:
         SI unit of the value, ``""`` when it has none.
     limits : tuple of Limit
         The bounds a number must keep, all of them; empty for none.
+    choices : tuple
+        The values a ``choice`` may take.
     doc : str
         One line saying what the key is.
     """
@@ -165,6 +171,7 @@ class Field:
     unit: str = ""
     limits: tuple[Limit, ...] = ()
     doc: str = ""
+    choices: tuple[Any, ...] = ()
 
     @property
     def name(self) -> str:
@@ -191,6 +198,8 @@ class Field:
         if self.kind in (FieldKind.METHOD, FieldKind.METHODS):
             builtin = ", ".join(f"`{m}`" for m in planner.METHODS)
             return f"one of {builtin}, or a name `testbed methods` lists"
+        if self.kind is FieldKind.CHOICE:
+            return "one of " + ", ".join(f"`{show(c)}`" for c in self.choices)
         if self.kind is FieldKind.MODEL:
             return "one of " + ", ".join(f"`{m}`" for m in ROBOT_MODEL_NAMES)
         return ""
@@ -242,6 +251,11 @@ def section_named(name: str) -> Section:
     return _SECTION_BY_NAME[name]
 
 
+def section_named_or_none(name: str) -> Section | None:
+    """The section called `name`, or None if there is none."""
+    return _SECTION_BY_NAME.get(name)
+
+
 _TURN_RADIUS = planner.method_options("shortest-distance")["turn_radius"]
 
 #: Every key of a scenario file: the one table validation, the README and the schema use.
@@ -270,6 +284,10 @@ FIELDS: tuple[Field, ...] = (
           "Yaw rate the robot must stay below, within the tolerance, to have arrived."),
     Field("goal", "settle_time", FieldKind.NUMBER, 0.1, "s", _at_least(0),
           "How long it must stay settled; the arrival time is the start of that hold."),
+    Field("goal", "rule", FieldKind.CHOICE, "settle", "", (),
+          "How arrival is judged: settled within the tolerance, or as BARN's run.py judges "
+          "it (the clock starts after 0.1 m of motion; entering the tolerance succeeds).",
+          choices=GOAL_RULES),
     Field("planner", "method", FieldKind.METHOD, "exact", "", (), "Planning method."),
     Field("planner", "clearance", FieldKind.NUMBER, 0.02, "m", _at_least(0),
           "Margin kept beyond the robot radius: obstacles grow by radius + clearance. At 0 "
@@ -293,9 +311,12 @@ FIELDS: tuple[Field, ...] = (
           "Length of a reference path from start to goal (BARN's path file)."),
     Field("metric", "reference_speed", FieldKind.NUMBER, 2.0, "m/s", _above(0),
           "Speed that turns the reference length into the optimal time t_opt."),
-    Field("metric", "clip_factor", FieldKind.NUMBER, 8.0, "1", _at_least(2),
-          "Arrival times are scored against t_opt/clip(t, 2 t_opt, clip_factor t_opt); "
-          "older BARN scripts use 4."),
+    Field("metric", "clip_factor", FieldKind.NUMBER, 8.0, "1", _at_least(4),
+          "Arrival times are scored against t_opt/clip(t, lower t_opt, clip_factor t_opt), "
+          "as BARN's run.py does with 8."),
+    Field("metric", "version", FieldKind.CHOICE, 2024, "", (),
+          "The challenge's formula: its lower clip is 2 t_opt since 2024, 4 t_opt in 2022.",
+          choices=tuple(METRIC_LOWER_CLIP)),
     Field("compare", "targets", FieldKind.POINTS, REQUIRED, "m", (),
           "Goal positions to compare the methods at."),
     Field("compare", "methods", FieldKind.METHODS, Derived("all", lambda source: planner.METHODS),
@@ -363,6 +384,13 @@ def _check_model(field: Field, value: Any, where: str, base: Path) -> str:
     raise FieldError(where, f"unknown robot model {show(value)}; choose one of {choices}")
 
 
+def _check_choice(field: Field, value: Any, where: str, base: Path) -> Any:
+    if not isinstance(value, bool) and value in field.choices:
+        return value
+    choices = ", ".join(show(c) for c in field.choices)
+    raise FieldError(where, f"must be one of {choices}, got {show(value)}")
+
+
 def _check_methods(field: Field, value: Any, where: str, base: Path) -> tuple[str, ...]:
     items = non_empty_list(value, where, "method names")
     methods = tuple(as_method(item, f"{where}[{index}]") for index, item in enumerate(items))
@@ -415,6 +443,7 @@ KINDS: dict[FieldKind, Kind] = {
     FieldKind.PATH: Kind("path", _check_path, lambda f: {"type": "string", "minLength": 1}),
     FieldKind.METHOD: Kind("string", _check_method, lambda f: _JSON_METHOD),
     FieldKind.MODEL: Kind("string", _check_model, lambda f: {"enum": list(ROBOT_MODEL_NAMES)}),
+    FieldKind.CHOICE: Kind("choice", _check_choice, lambda f: {"enum": list(f.choices)}),
     FieldKind.METHODS: Kind("list of strings", _check_methods, lambda f: {
         "type": "array", "items": _JSON_METHOD, "minItems": 1, "uniqueItems": True}),
 }  # fmt: skip

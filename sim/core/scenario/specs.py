@@ -37,6 +37,13 @@ class ScenarioError(InputFileError):
     """A scenario file that cannot be used (see `InputFileError`)."""
 
 
+#: The lower clip of the BARN metric, a factor of ``t_opt``, by the challenge's version of
+#: ``run.py``: 2 since 2024, 4 before (the maximum score is 1 / lower clip).
+METRIC_LOWER_CLIP: dict[int, float] = {2024: 2.0, 2022: 4.0}
+#: How a run's arrival is judged (`GoalSpec.rule`).
+GOAL_RULES: tuple[str, ...] = ("settle", "barn")
+
+
 # --- the value types a scenario is made of -----------------------------------------------
 
 
@@ -76,6 +83,15 @@ class RobotSpec:
         object.__setattr__(self, "geometry", geometry)
 
     @property
+    def name(self) -> str:
+        """The robot's name in results: its `model`, or its URDF's file name if the URDF is
+        not the model's."""
+        urdf = self.urdf
+        if urdf is None or urdf == ROBOT_MODELS[self.model]:
+            return self.model
+        return urdf.name
+
+    @property
     def footprint_radius(self) -> float:
         """Footprint radius [m] the planner plans for: `radius` if given, else the URDF's."""
         return self.geometry.footprint_radius if self.radius is None else self.radius
@@ -84,13 +100,21 @@ class RobotSpec:
 @dataclass(frozen=True, slots=True)
 class GoalSpec:
     """The goal `position` [m], the distance [m] within which the robot may arrive, and the
-    speed [m/s] and yaw rate [rad/s] it must stay below for `settle_time` [s] to have."""
+    speed [m/s] and yaw rate [rad/s] it must stay below for `settle_time` [s] to have.
+
+    `rule` says how arrival is judged: ``settle`` (within the tolerance and settled, the
+    arrival time counted from the start of the run) or ``barn`` (as the BARN challenge's
+    ``run.py`` judges it: the clock starts once the robot has moved 0.1 m, and the run
+    succeeds on entering the tolerance, both read at the script's polling rate; see
+    `sim.core.observers.BarnWatch`).
+    """
 
     position: Point
     tolerance: float
     settle_speed: float = 0.01
     settle_yaw_rate: float = 0.05
     settle_time: float = 0.1
+    rule: str = "settle"
 
 
 @dataclass(frozen=True, slots=True)
@@ -149,18 +173,28 @@ class FieldSpec:
 @dataclass(frozen=True, slots=True)
 class MetricSpec:
     """The BARN challenge's navigation metric: a reference path's length [m], the speed [m/s]
-    that makes it the optimal time, and the factor that caps the time it is scored against.
+    that makes it the optimal time, the factor that caps the time it is scored against, and
+    the challenge's `version` of the formula, which sets the lower clip (`lower_clip`):
+    ``t_opt / clip(t, 2 t_opt, 8 t_opt)`` since 2024, ``clip(t, 4 t_opt, 8 t_opt)`` before.
 
     Examples
     --------
     >>> metric = MetricSpec(reference_length=10.0, reference_speed=2.0, clip_factor=8.0)
     >>> metric.optimal_time, metric.score(None), metric.score(5.0), metric.score(80.0)
     (5.0, 0.0, 0.5, 0.125)
+    >>> MetricSpec(10.0, 2.0, 8.0, version=2022).score(5.0)
+    0.25
     """
 
     reference_length: float
     reference_speed: float
     clip_factor: float
+    version: int = 2024
+
+    @property
+    def lower_clip(self) -> float:
+        """The factor of ``t_opt`` below which a time scores as that time: 2, or 4 in 2022."""
+        return METRIC_LOWER_CLIP[self.version]
 
     @property
     def optimal_time(self) -> float:
@@ -168,7 +202,8 @@ class MetricSpec:
         return self.reference_length / self.reference_speed
 
     def score(self, arrival_time: float | None) -> float:
-        """``success · t_opt / clip(t, 2 t_opt, clip_factor · t_opt)``; 0 without arrival.
+        """``success · t_opt / clip(t, lower_clip · t_opt, clip_factor · t_opt)``; 0 without
+        arrival.
 
         Parameters
         ----------
@@ -178,7 +213,8 @@ class MetricSpec:
         if arrival_time is None:
             return 0.0
         optimal = self.optimal_time
-        return optimal / min(max(arrival_time, 2 * optimal), self.clip_factor * optimal)
+        lowest = self.lower_clip * optimal
+        return optimal / min(max(arrival_time, lowest), self.clip_factor * optimal)
 
 
 @dataclass(frozen=True, slots=True)
@@ -212,6 +248,8 @@ class Scenario:
         Its ``[metric]`` table, if it has one: runs then report the BARN metric.
     compare : CompareSpec or None
         Its ``[compare]`` table, if it has one.
+    overrides : tuple of (str, object)
+        The values given on the command line (``--set KEY=VALUE``) in place of the file's.
     """
 
     name: str
@@ -224,6 +262,7 @@ class Scenario:
     field: FieldSpec
     metric: MetricSpec | None
     compare: CompareSpec | None
+    overrides: tuple[tuple[str, Any], ...] = ()
 
     def robot_radius(self) -> float:
         """Footprint radius [m] the planner plans for (`RobotSpec.footprint_radius`)."""

@@ -4,7 +4,6 @@ its 300 static worlds, and the reference path length that its navigation metric 
 
 from __future__ import annotations
 
-import math
 import os
 import re
 from dataclasses import dataclass
@@ -13,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from sim.core.scenario.specs import METRIC_LOWER_CLIP
 from sim.errors import InputFileError
 
 __all__ = [
@@ -20,6 +20,9 @@ __all__ = [
     "GOAL",
     "HEADING",
     "MAX_TIME",
+    "METRIC_VERSIONS",
+    "ROBOT",
+    "ROBOT_SPEED",
     "START",
     "SUCCESS_RADIUS",
     "BarnProtocol",
@@ -41,6 +44,11 @@ MAX_TIME = 100.0
 CELL = 0.15
 #: The reference speed [m/s] that turns the path length into t_opt (a Jackal's top speed).
 REFERENCE_SPEED = 2.0
+#: The challenge's robot (`robot.model`) and the speed [m/s] it is driven at.
+ROBOT = "jackal"
+ROBOT_SPEED = 2.0
+#: The versions of the challenge's metric, newest first (`sim.core.scenario.MetricSpec`).
+METRIC_VERSIONS: tuple[int, ...] = tuple(METRIC_LOWER_CLIP)
 
 _WORLD_INDEX = re.compile(r"world_(\d+)$")
 
@@ -106,25 +114,30 @@ def _read_cells(path: Path) -> np.ndarray:
 
 @dataclass(frozen=True, slots=True)
 class BarnProtocol:
-    """The challenge's protocol applied to an imported world.
+    """The challenge's protocol applied to an imported world: its robot at its speed, its
+    start and goal, its goal rule and time limit, and its metric.
 
     Parameters
     ----------
-    clip_factor : float
-        Arrival times are scored against ``clip(t, 2 t_opt, clip_factor · t_opt)``: 8 in
-        the current ``run.py``, 4 in older versions.
+    metric_version : int
+        The challenge's version of the metric (`METRIC_VERSIONS`): 2024 scores arrival
+        times against ``clip(t, 2 t_opt, 8 t_opt)``, 2022 against ``clip(t, 4 t_opt,
+        8 t_opt)``.
 
     Examples
     --------
     >>> BarnProtocol().scenario_data(1.0)["goal"]
-    {'position': [-2.25, 13.0], 'tolerance': 1.0}
+    {'position': [-2.25, 13.0], 'tolerance': 1.0, 'rule': 'barn'}
     """
 
-    clip_factor: float = 8.0
+    metric_version: int = 2024
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.clip_factor) and self.clip_factor >= 2):
-            raise ValueError(f"clip_factor: must be >= 2, got {self.clip_factor}")
+        if self.metric_version not in METRIC_VERSIONS:
+            versions = ", ".join(map(str, METRIC_VERSIONS))
+            raise ValueError(
+                f"metric version: must be one of {versions}, got {self.metric_version!r}"
+            )
 
     def reference_length(self, world: str | os.PathLike[str]) -> float:
         """The reference length [m] of BARN world file `world`, from its path file."""
@@ -133,12 +146,144 @@ class BarnProtocol:
     def scenario_data(self, length: float) -> dict[str, Any]:
         """The scenario tables of the protocol, for a world of reference length `length` [m]."""
         return {
-            "robot": {"start": list(START), "heading": HEADING},
-            "goal": {"position": list(GOAL), "tolerance": SUCCESS_RADIUS},
+            "robot": {
+                "start": list(START), "heading": HEADING, "model": ROBOT, "speed": ROBOT_SPEED,
+            },
+            "goal": {"position": list(GOAL), "tolerance": SUCCESS_RADIUS, "rule": "barn"},
             "sim": {"max_time": MAX_TIME},
             "metric": {
                 "reference_length": length,
                 "reference_speed": REFERENCE_SPEED,
-                "clip_factor": self.clip_factor,
+                "version": self.metric_version,
             },
-        }
+        }  # fmt: skip
+
+
+# --- the worlds: bundled with the package, or read from the challenge's folder ----------------
+
+#: Worlds in the benchmark, and the challenge's evaluation split of them (0, 6, ..., 294).
+WORLD_COUNT = 300
+TEST_SPLIT: tuple[int, ...] = tuple(range(0, WORLD_COUNT, 6))
+#: The bundle's file, in the bundled scenarios' ``barn/`` folder.
+BUNDLE_NAME = "worlds.npz"
+
+
+@dataclass(frozen=True, slots=True)
+class BarnWorld:
+    """One static BARN world, as the protocol needs it.
+
+    Attributes
+    ----------
+    index : int
+        Its number N (``world_N.world``).
+    obstacles : ndarray, shape (n, 4)
+        Its cylinders: x [m], y [m], radius [m] and height [m], in file order.
+    cells : ndarray, shape (m, 2)
+        Its reference path in the path file's grid cells.
+    """
+
+    index: int
+    obstacles: np.ndarray
+    cells: np.ndarray
+
+    @property
+    def name(self) -> str:
+        return f"world_{self.index}"
+
+    @property
+    def reference_length(self) -> float:
+        """Length [m] of the reference path, as `reference_length` measures it."""
+        return reference_length(self.cells)
+
+    def scenario_data(self, protocol: BarnProtocol) -> dict[str, Any]:
+        """The scenario document of this world under `protocol`."""
+        data: dict[str, Any] = {"name": self.name}
+        data |= protocol.scenario_data(self.reference_length)
+        data["obstacles"] = [
+            {"center": [float(x), float(y)], "radius": float(r), "height": float(h)}
+            for x, y, r, h in self.obstacles
+        ]
+        return data
+
+
+def read_world_folder(folder: str | os.PathLike[str]) -> dict[int, BarnWorld]:
+    """The static worlds of a folder laid out as the challenge's ``jackal_helper/worlds/BARN``:
+    ``world_N.world`` files, each with its ``path_N.npy`` beside it or in ``path_files/``.
+
+    Raises
+    ------
+    InputFileError
+        If the folder holds no BARN world, or a world or its path file cannot be read.
+    """
+    from sim.experiments.worlds.gazebo import read_sdf
+
+    root = Path(folder)
+    files = sorted(root.glob("world_*.world"), key=lambda p: _index_of(p) or -1)
+    worlds = {}
+    for file in files:
+        index = _index_of(file)
+        if index is None:
+            continue
+        cylinders = read_sdf(file).cylinders
+        obstacles = np.array(
+            [(*c.center, c.radius, c.height) for c in cylinders], dtype=float
+        ).reshape(-1, 4)
+        worlds[index] = BarnWorld(index, obstacles, _read_cells(reference_path_file(file)))
+    if not worlds:
+        raise InputFileError(os.fspath(folder), None, "holds no BARN world (world_N.world)")
+    return worlds
+
+
+def _index_of(path: Path) -> int | None:
+    match = _WORLD_INDEX.search(path.stem)
+    return int(match[1]) if match else None
+
+
+def write_bundle(worlds: dict[int, BarnWorld], path: str | os.PathLike[str]) -> None:
+    """Write `worlds` as one compressed NumPy archive (see `read_bundle`), whole or not at
+    all."""
+    from sim.core.output import PendingFile
+
+    ordered = [worlds[k] for k in sorted(worlds)]
+    arrays = {
+        "index": np.array([w.index for w in ordered], dtype=np.int64),
+        "obstacle_counts": np.array([len(w.obstacles) for w in ordered], dtype=np.int64),
+        "obstacles": np.vstack([w.obstacles for w in ordered]).astype(float),
+        "cell_counts": np.array([len(w.cells) for w in ordered], dtype=np.int64),
+        "cells": np.vstack([w.cells for w in ordered]).astype(np.int64),
+    }
+    with PendingFile(path, suffix=".npz") as pending:
+        assert pending.temporary is not None
+        np.savez_compressed(pending.temporary, **arrays)
+        pending.commit()
+
+
+def read_bundle(path: str | os.PathLike[str]) -> dict[int, BarnWorld]:
+    """The worlds of a bundle that `write_bundle` wrote, by index.
+
+    Raises
+    ------
+    InputFileError
+        If the file is not such a bundle.
+    """
+    try:
+        with np.load(path, allow_pickle=False) as archive:
+            arrays = {key: archive[key] for key in archive.files}
+        index, cells, obstacles = arrays["index"], arrays["cells"], arrays["obstacles"]
+        splits = np.cumsum(arrays["obstacle_counts"])[:-1]
+        cell_splits = np.cumsum(arrays["cell_counts"])[:-1]
+    except (OSError, ValueError, KeyError) as err:
+        raise InputFileError(os.fspath(path), None, f"not a BARN world bundle: {err}") from err
+    return {
+        int(k): BarnWorld(int(k), own_obstacles, own_cells)
+        for k, own_obstacles, own_cells in zip(
+            index, np.split(obstacles, splits), np.split(cells, cell_splits), strict=True
+        )
+    }
+
+
+def bundled_worlds() -> dict[int, BarnWorld]:
+    """The BARN worlds that ship with the package (see ``scenarios/barn/README.md``)."""
+    from sim.core.scenario import builtin_scenarios
+
+    return read_bundle(builtin_scenarios() / "barn" / BUNDLE_NAME)

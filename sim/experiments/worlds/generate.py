@@ -9,6 +9,7 @@ import functools
 import hashlib
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -57,8 +58,10 @@ class _Generator:
     def data(self, index: int) -> dict[str, Any]:
         raise NotImplementedError
 
-    def scenario(self, index: int) -> Scenario:
-        """World `index` as a validated `Scenario` (its path is ``<name>.toml``).
+    def scenario(self, index: int, overrides: Mapping[str, Any] | None = None) -> Scenario:
+        """World `index` as a validated `Scenario` (its path is ``<name>.toml``), with the
+        values of `overrides` in place of the generated ones (see
+        `sim.core.scenario.load_scenario`).
 
         Raises
         ------
@@ -68,7 +71,7 @@ class _Generator:
             If the document fails validation (a bug of this module).
         """
         data = self.data(index)
-        return parse_scenario(data, f"{data['name']}.toml")
+        return parse_scenario(data, f"{data['name']}.toml", overrides)
 
     def toml(self, index: int) -> str:
         """World `index` as the text of a scenario file that runs it again."""

@@ -59,8 +59,9 @@ def test_the_state_block_wins_over_the_model_pose(tmp_path):
     assert read_sdf(tmp_path / "w.world").cylinders[0].center == (-0.075, 0.075)
 
 
-def test_the_barn_protocol_and_metric_match_the_challenge_formula(tmp_path):
-    written = import_worlds([str(BARN / "world_0.world")], tmp_path, barn=BarnProtocol(4.0))
+@pytest.mark.parametrize(("version", "lower"), [(2024, 2), (2022, 4)])
+def test_the_barn_protocol_and_metric_match_the_challenge_formula(tmp_path, version, lower):
+    written = import_worlds([str(BARN / "world_0.world")], tmp_path, barn=BarnProtocol(version))
     scenario = load_scenario(written[0])
     cells = np.load(BARN / "path_0.npy")
     points = [(-2.25, 3.0)] + [(0.15 * i - 0.075 - 4.5, 0.15 * j + 5.075) for i, j in cells]
@@ -68,14 +69,18 @@ def test_the_barn_protocol_and_metric_match_the_challenge_formula(tmp_path):
     length = sum(np.hypot(b[0] - a[0], b[1] - a[1]) for a, b in itertools.pairwise(points))
     assert scenario.metric.reference_length == pytest.approx(length, rel=1e-12)
     t_opt = length / 2.0
-    for t in (1.0, 3 * t_opt, 30 * t_opt):
+    # run.py's formula: the lower clip is 2 t_opt since 2024, 4 t_opt in 2022; the upper 8.
+    for t in (1.0, 3 * t_opt, 5 * t_opt, 30 * t_opt):
         assert scenario.nav_metric("arrived", t) == pytest.approx(
-            t_opt / np.clip(t, 2 * t_opt, 4 * t_opt)
+            t_opt / np.clip(t, lower * t_opt, 8 * t_opt)
         )
+    assert scenario.nav_metric("arrived", 0.1) == pytest.approx(1 / lower)
     assert scenario.nav_metric("collided", None) == 0.0
     assert (scenario.robot.start, scenario.goal.position) == ((-2.25, 3.0), (-2.25, 13.0))
     assert (scenario.goal.tolerance, scenario.sim.max_time, scenario.robot.heading) == (
         1.0, 100.0, 1.57)  # fmt: skip
+    assert (scenario.robot.model, scenario.robot.speed, scenario.goal.rule) == (
+        "jackal", 2.0, "barn")  # fmt: skip
 
 
 def test_a_dynabarn_world_is_refused_and_nothing_is_written(tmp_path):
@@ -136,10 +141,11 @@ def test_written_files_are_toml_of_every_cylinder(tmp_path):
     assert len(data["obstacles"]) == len(read_sdf(WORLDS[0]).cylinders)
 
 
-def test_every_barn_world_plans_and_drives_clean_with_exact(tmp_path):
+def test_every_barn_world_plans_and_drives_clean_with_exact_at_the_diffbot_s_speed(tmp_path):
     from sim.core.runner import run
 
+    diffbot = {"robot.model": "diffbot", "robot.speed": 0.5}
     for path in import_worlds([str(p) for p in WORLDS], tmp_path, barn=BarnProtocol()):
-        result = run(load_scenario(path), "exact")
+        result = run(load_scenario(path, diffbot), "exact")
         assert (path.stem, result.status, result.contacts) == (path.stem, "arrived", ())
         assert 0 < result.nav_metric <= 0.5

@@ -373,6 +373,9 @@ class _WorkerKiller:
     def load(self):
         os.kill(os.getpid(), signal.SIGKILL)
 
+    def origin(self):
+        return {}
+
 
 def test_a_job_that_kills_its_worker_is_an_error_and_the_others_still_run(tmp_path):
     good = make_jobs(generated_worlds(SMALL, 4), ["exact"])

@@ -1,0 +1,175 @@
+"""``testbed barn``: the BARN challenge in one command, run and scored as its ``run.py`` does."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from sim.cli._common import (
+    ExitCode,
+    add_executor_arguments,
+    add_output_argument,
+    add_set_argument,
+    integer_at_least,
+    method_name,
+    overrides,
+)
+from sim.errors import FailureError
+
+__all__ = ["register"]
+
+_DESCRIPTION = """\
+Run BARN worlds as the challenge's run.py runs them, and print its per-world table and its
+summary. The robot is the Jackal at 2 m/s (change it with --robot or --set robot.speed=...),
+starting at (-2.25, 3) facing 1.57 rad; the clock starts once it has moved 0.1 m, a run
+succeeds on entering 1 m of the goal 10 m ahead, any contact with the robot's body is a
+collision, and a run times out after 100 s on the clock. State is read at run.py's rate (every
+0.01 s before the clock starts, every 0.1 s after). The metric is
+success * t_opt / clip(t, k t_opt, 8 t_opt), t_opt the reference path's length over 2 m/s,
+with k = 2 (--metric 2024, the default) or 4 (--metric 2022).
+
+The worlds are the bundled ones, or those of --source, a folder laid out as the challenge's
+jackal_helper/worlds/BARN. Each run is one line of --out, as 'testbed sweep' writes them
+(report and --resume read it), naming the robot, its speed, the navigator and the metric
+version. Runs of one world differ only by --start-jitter, seeded: without it --runs must be 1."""
+
+_EXAMPLES = """\
+examples:
+  testbed barn --out barn.jsonl
+  testbed barn --source the-barn-challenge/jackal_helper/worlds/BARN --worlds test --out test.jsonl
+  testbed barn --worlds 0,6,12 --runs 10 --start-jitter 0.05,0.05 --out jitter.jsonl
+  testbed barn --metric 2022 --set robot.speed=1.5 --out slower.jsonl"""
+
+
+def _jitter(text: str) -> tuple[float, float]:
+    try:
+        distance, angle = (float(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be DISTANCE,ANGLE, got {text!r}") from None
+    return (distance, angle)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``barn`` command."""
+    from sim.experiments.worlds.barn import METRIC_VERSIONS, ROBOT
+
+    parser = subparsers.add_parser(
+        "barn",
+        help="run BARN worlds with the challenge's protocol and score them as it does",
+        description=_DESCRIPTION,
+        epilog=_EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "--worlds",
+        default="all",
+        metavar="test|all|LIST",
+        help="the challenge's test split (0, 6, ..., 294), all worlds of the set, or indices "
+        "such as 0,6,10-19 (default: all)",
+    )
+    parser.add_argument(
+        "--source",
+        type=Path,
+        metavar="DIR",
+        help="read the worlds from DIR (world_N.world and path_files/path_N.npy) instead of "
+        "the bundled ones",
+    )
+    parser.add_argument(
+        "--runs", type=integer_at_least(1), default=1, metavar="N", help="runs of each world"
+    )
+    parser.add_argument(
+        "--start-jitter",
+        type=_jitter,
+        default=(0.0, 0.0),
+        metavar="DISTANCE,ANGLE",
+        help="move each run's start by up to DISTANCE m and turn it by up to ANGLE rad, drawn "
+        "seeded by (--seed, world, run) (default: 0,0)",
+    )
+    parser.add_argument("--seed", type=integer_at_least(0), default=0, help="of the jitter")
+    parser.add_argument(
+        "--robot", default=ROBOT, metavar="MODEL", help=f"robot.model (default: {ROBOT})"
+    )
+    parser.add_argument(
+        "--method",
+        "--navigator",
+        dest="method",
+        type=_navigator,
+        default="exact",
+        metavar="M",
+        help="planning method of the navigator oracle:M, which plans once on the known map "
+        "(default: exact); oracle:M is accepted as well",
+    )
+    parser.add_argument(
+        "--metric",
+        type=int,
+        choices=METRIC_VERSIONS,
+        default=METRIC_VERSIONS[0],
+        help="the challenge's metric version (default: %(default)s)",
+    )
+    add_output_argument(parser, "--out", required=True, help="JSON Lines results file")
+    parser.add_argument(
+        "--resume", action="store_true", help="skip the runs already in --out, as sweep does"
+    )
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    add_executor_arguments(parser, f"the number of cores, {os.cpu_count()}")
+    add_set_argument(parser)
+    parser.set_defaults(handler=handle)
+
+
+def _navigator(value: str) -> str:
+    kind, colon, method = value.partition(":")
+    if colon and kind == "oracle":
+        value = method
+    elif colon and kind not in ("ompl",):
+        raise argparse.ArgumentTypeError(
+            f"unknown navigator {value!r}: this command runs oracle:METHOD"
+        )
+    return method_name(value)
+
+
+def handle(args: argparse.Namespace) -> ExitCode:
+    """Handle ``testbed barn``."""
+    from sim.core.text import plural
+    from sim.experiments.challenge import (
+        StartJitter,
+        barn_jobs,
+        check_record,
+        select_worlds,
+        summarize,
+        summary_table,
+        world_table,
+    )
+    from sim.experiments.sweep import sweep
+    from sim.experiments.worlds.barn import BarnProtocol, bundled_worlds, read_world_folder
+
+    worlds = read_world_folder(args.source) if args.source is not None else bundled_worlds()
+    indices = select_worlds(args.worlds, worlds)
+    jitter = StartJitter(*args.start_jitter, seed=args.seed)
+    given = {"robot.model": args.robot, **overrides(args)}
+    jobs = barn_jobs(
+        worlds, indices, args.method, runs=args.runs, protocol=BarnProtocol(args.metric),
+        jitter=jitter, overrides=given,
+    )  # fmt: skip
+    try:
+        report = sweep(
+            jobs, args.out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
+            progress=not args.no_progress, check=check_record,
+        )  # fmt: skip
+    except KeyboardInterrupt as stop:
+        raise KeyboardInterrupt(
+            f"the finished runs are in {args.out}, and --resume does the rest"
+        ) from stop
+    print(world_table(report.records), end="")
+    print()
+    print(summary_table(summarize(report.records)), end="")
+    print(
+        f"{plural(len(indices), 'world')}, {plural(report.jobs, 'run')} "
+        f"({report.resumed} from an earlier run); results in {args.out}"
+    )
+    if report.errors:
+        raise FailureError(
+            f"{report.errors} runs raised an error; see the lines with "
+            f'"status": "error" in {args.out}'
+        )
+    return ExitCode.OK

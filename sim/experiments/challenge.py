@@ -1,0 +1,337 @@
+"""The BARN challenge as the field runs it: its worlds, its robot, its protocol and its score.
+
+Each job is one run of one world: the world's cylinders under `BarnProtocol` (the Jackal at
+2 m/s, ``run.py``'s clock, goal rule and time limit, the metric of a stated version), run as
+a sweep runs its jobs, so the same JSON Lines file resumes, reports and feeds Planner Arena.
+Repeated runs of a world differ by a seeded start-pose jitter of stated size.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from sim.core.scenario import Scenario, parse_scenario
+from sim.core.status import RunStatus
+from sim.core.text import text_table
+from sim.errors import BadInputError
+from sim.experiments.sweep import ERROR, Job, make_jobs
+from sim.experiments.worlds.barn import (
+    METRIC_VERSIONS,
+    TEST_SPLIT,
+    BarnProtocol,
+    BarnWorld,
+)
+
+__all__ = [
+    "REQUIRED_KEYS",
+    "BarnRun",
+    "BarnSummary",
+    "ChallengeError",
+    "StartJitter",
+    "barn_jobs",
+    "check_record",
+    "select_worlds",
+    "summarize",
+    "summary_table",
+    "world_table",
+]
+
+#: What every BARN results row must name, so that no two kinds of run merge in a report.
+REQUIRED_KEYS: tuple[str, ...] = ("robot", "speed", "navigator", "metric_version")
+
+
+class ChallengeError(BadInputError):
+    """A selection of worlds, runs or jitter that the challenge cannot run."""
+
+
+@dataclass(frozen=True, slots=True)
+class StartJitter:
+    """A start pose moved by up to `distance` [m] in a uniformly drawn direction and turned
+    by up to `angle` [rad] either way, drawn from a generator seeded with (`seed`, world,
+    run), so that run k of a world is the same every time."""
+
+    distance: float = 0.0
+    angle: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("distance", "angle"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ChallengeError(f"start jitter: {name} must be finite and >= 0, got {value}")
+
+    @property
+    def active(self) -> bool:
+        return self.distance > 0 or self.angle > 0
+
+    def offset(self, world: int, run: int) -> tuple[float, float, float]:
+        """(dx [m], dy [m], dθ [rad]) of run `run` of world `world`."""
+        if not self.active:
+            return (0.0, 0.0, 0.0)
+        rng = np.random.default_rng([self.seed, world, run])
+        # Uniform over the disk: the radius as the square root of a uniform draw.
+        radius = self.distance * math.sqrt(rng.random())
+        direction = rng.uniform(0.0, 2.0 * math.pi)
+        turn = rng.uniform(-self.angle, self.angle) if self.angle > 0 else 0.0
+        return (radius * math.cos(direction), radius * math.sin(direction), turn)
+
+
+@dataclass(frozen=True, slots=True)
+class BarnRun:
+    """Run `run` of BARN world `world` under `protocol`: a sweep world (see
+    `sim.experiments.sweep.SweepWorld`) whose scenario travels with the job."""
+
+    world: BarnWorld
+    run: int
+    protocol: BarnProtocol
+    scenario: Scenario
+    jitter: tuple[float, float, float]
+
+    @property
+    def name(self) -> str:
+        return f"{self.world.name}/run_{self.run}"
+
+    @property
+    def default_method(self) -> str:
+        return self.scenario.planner.method
+
+    def load(self) -> Scenario:
+        return self.scenario
+
+    def origin(self) -> dict[str, Any]:
+        robot = self.scenario.robot
+        return {
+            "barn": {"world": self.world.index, "run": self.run, "start_jitter": list(self.jitter)},
+            "robot": robot.name,
+            "speed": robot.speed,
+            "metric_version": self.protocol.metric_version,
+        }
+
+
+def select_worlds(selection: str, available: Iterable[int]) -> list[int]:
+    """The world indices that `selection` names: ``test`` (the challenge's split, 0, 6, ...,
+    294), ``all``, or a list such as ``0,6,10-19``; each must be `available`.
+
+    Examples
+    --------
+    >>> select_worlds("0,6,10-12", range(300))
+    [0, 6, 10, 11, 12]
+    """
+    have = sorted(set(available))
+    if selection == "all":
+        return have
+    if selection == "test":
+        wanted = list(TEST_SPLIT)
+    else:
+        wanted = []
+        for part in selection.split(","):
+            match = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", part)
+            if match is None:
+                raise ChallengeError(
+                    f"--worlds: must be test, all or indices such as 0,6,10-19; got {selection!r}"
+                )
+            low = int(match[1])
+            high = int(match[2]) if match[2] else low
+            if high < low:
+                raise ChallengeError(f"--worlds: the range {part.strip()} runs backwards")
+            wanted += range(low, high + 1)
+        wanted = list(dict.fromkeys(wanted))
+    missing = [k for k in wanted if k not in set(have)]
+    if missing:
+        shown = ", ".join(map(str, missing[:8])) + (" ..." if len(missing) > 8 else "")
+        raise ChallengeError(
+            f"--worlds: {len(missing)} of the {len(wanted)} worlds asked for are not in this "
+            f"set (worlds {shown}); it holds {len(have)}: give --source with the challenge's "
+            "jackal_helper/worlds/BARN for all 300"
+        )
+    return wanted
+
+
+def barn_jobs(
+    worlds: Mapping[int, BarnWorld],
+    indices: Sequence[int],
+    method: str,
+    *,
+    runs: int = 1,
+    protocol: BarnProtocol | None = None,
+    jitter: StartJitter | None = None,
+    overrides: Mapping[str, Any] | None = None,
+) -> list[Job]:
+    """One job per world of `indices` and run, planned with `method`.
+
+    Raises
+    ------
+    ChallengeError
+        If `runs` > 1 while nothing makes the runs differ (no start jitter): they would be
+        one run counted `runs` times.
+    sim.core.scenario.ScenarioError
+        If an override is invalid, or a jittered start lies in an obstacle.
+    """
+    protocol = protocol or BarnProtocol()
+    jitter = jitter or StartJitter()
+    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
+        raise ChallengeError(f"--runs: must be an integer >= 1, got {runs!r}")
+    if runs > 1 and not jitter.active:
+        raise ChallengeError(
+            f"--runs {runs}: every run of a world would be the same (the physics and the "
+            "oracle navigator are deterministic); give --start-jitter DISTANCE,ANGLE so that "
+            "runs differ, seeded"
+        )
+    barn_runs = []
+    for index in indices:
+        world = worlds[index]
+        for run in range(runs):
+            offset = jitter.offset(index, run)
+            data = world.scenario_data(protocol)
+            robot = data["robot"]
+            robot["start"] = [robot["start"][0] + offset[0], robot["start"][1] + offset[1]]
+            robot["heading"] = robot["heading"] + offset[2]
+            scenario = parse_scenario(data, f"{world.name}.toml", overrides)
+            barn_runs.append(BarnRun(world, run, protocol, scenario, offset))
+    return make_jobs(barn_runs, [method])
+
+
+def check_record(record: Mapping[str, Any]) -> None:
+    """Refuse a BARN results row that does not name its robot, speed, navigator and metric
+    version (see `REQUIRED_KEYS`); an error row need not name its navigator.
+
+    Raises
+    ------
+    ValueError
+        Naming the missing keys.
+    """
+    required = REQUIRED_KEYS if record.get("status") != ERROR else ("robot", "metric_version")
+    missing = [key for key in required if record.get(key) in (None, "")]
+    if "barn" not in record:
+        missing.append("barn")
+    if missing:
+        raise ValueError(f"a BARN row must name {', '.join(missing)}: {record.get('id')!r}")
+    if record["metric_version"] not in METRIC_VERSIONS:
+        raise ValueError(f"unknown metric version {record['metric_version']!r}")
+
+
+# --- the challenge's tables ---------------------------------------------------------------
+
+
+def _outcome(record: Mapping[str, Any]) -> tuple[bool, bool, bool]:
+    """(success, collided, timeout) of a row as ``run.py`` counts them: a run that found no
+    path or raised never reaches the goal, which the script sees as a timeout."""
+    status = record.get("status")
+    return (
+        status == RunStatus.ARRIVED,
+        status == RunStatus.COLLIDED,
+        status not in (RunStatus.ARRIVED, RunStatus.COLLIDED),
+    )
+
+
+def _mean(values: Sequence[float]) -> float | None:
+    return float(np.mean(values)) if values else None
+
+
+def world_table(records: Iterable[Mapping[str, Any]]) -> str:
+    """BARN's per-world table: world, runs, success, collided, timeout (rates over the
+    runs), time (mean over the successes [s]) and metric (mean over the runs)."""
+    by_world: dict[int, list[Mapping[str, Any]]] = {}
+    for record in records:
+        by_world.setdefault(int(record["barn"]["world"]), []).append(record)
+    rows = []
+    for world in sorted(by_world):
+        group = by_world[world]
+        outcomes = np.array([_outcome(r) for r in group], dtype=float)
+        times = [r["arrival_time"] for r in group if _outcome(r)[0]]
+        metrics = [r.get("nav_metric") or 0.0 for r in group]
+        time = _mean(times)
+        rows.append((
+            f"world_{world}", str(len(group)), *(f"{v:.2f}" for v in outcomes.mean(axis=0)),
+            "-" if time is None else f"{time:.2f}", f"{np.mean(metrics):.4f}",
+        ))  # fmt: skip
+    header = ("world", "runs", "success", "collided", "timeout", "time [s]", "metric")
+    return text_table([header, *rows], right_aligned=range(1, len(header)))
+
+
+@dataclass(frozen=True, slots=True)
+class BarnSummary:
+    """The challenge's summary of a set of runs, of one robot, navigator and metric version.
+
+    Attributes
+    ----------
+    robot, navigator : str
+        What ran.
+    speed : float or None
+        The robot's cruise speed [m/s].
+    metric_version : int
+        The metric's version (2024 or 2022).
+    worlds, runs : int
+        Distinct worlds, and runs over them.
+    success_rate, collision_rate, timeout_rate : float
+        Shares of the runs.
+    average_time : float or None
+        Mean time [s] of the successful runs on BARN's clock; None without one.
+    average_metric : float
+        Mean navigation metric over all the runs (0 for a failed run).
+    """
+
+    robot: str
+    navigator: str
+    speed: float | None
+    metric_version: int
+    worlds: int
+    runs: int
+    success_rate: float
+    collision_rate: float
+    timeout_rate: float
+    average_time: float | None
+    average_metric: float
+
+
+def summarize(records: Iterable[Mapping[str, Any]]) -> list[BarnSummary]:
+    """One `BarnSummary` per robot, navigator, speed and metric version, in the order they
+    first appear: rows of different kinds are never merged."""
+    groups: dict[tuple, list[Mapping[str, Any]]] = {}
+    for record in records:
+        key = (
+            record.get("robot"), record.get("navigator") or f"oracle:{record.get('method')}",
+            record.get("speed"), record.get("metric_version"),
+        )  # fmt: skip
+        groups.setdefault(key, []).append(record)
+    summaries = []
+    for (robot, navigator, speed, version), group in groups.items():
+        outcomes = np.array([_outcome(r) for r in group], dtype=float)
+        rates = outcomes.mean(axis=0)
+        times = [r["arrival_time"] for r in group if _outcome(r)[0]]
+        summaries.append(
+            BarnSummary(
+                robot=str(robot), navigator=str(navigator), speed=speed,
+                metric_version=int(version), worlds=len({r["barn"]["world"] for r in group}),
+                runs=len(group), success_rate=float(rates[0]), collision_rate=float(rates[1]),
+                timeout_rate=float(rates[2]), average_time=_mean(times),
+                average_metric=float(np.mean([r.get("nav_metric") or 0.0 for r in group])),
+            )
+        )  # fmt: skip
+    return summaries
+
+
+def summary_table(summaries: Sequence[BarnSummary]) -> str:
+    """The summaries as BARN reports them: success, collision and timeout rates, average
+    time over the successes and average metric, one row per robot and navigator."""
+    header = (
+        "robot", "navigator", "m/s", "metric", "worlds", "runs", "success", "collision",
+        "timeout", "avg time [s]", "avg metric",
+    )  # fmt: skip
+    rows = [
+        (
+            s.robot, s.navigator, "-" if s.speed is None else f"{s.speed:g}",
+            str(s.metric_version), str(s.worlds), str(s.runs), f"{s.success_rate:.3f}",
+            f"{s.collision_rate:.3f}", f"{s.timeout_rate:.3f}",
+            "-" if s.average_time is None else f"{s.average_time:.2f}",
+            f"{s.average_metric:.4f}",
+        )
+        for s in summaries
+    ]  # fmt: skip
+    return text_table([header, *rows], right_aligned=range(2, len(header)))
