@@ -1,0 +1,188 @@
+"""The BARN challenge as its run.py runs it: the verdict, clock and metric against a replay of
+the script's loop on the run's own trace, the metric versions, world selection, repeated
+runs, and rows that always name what ran."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import sys
+
+import numpy as np
+import pytest
+
+from sim.cli import main
+from sim.experiments.challenge import (
+    StartJitter,
+    barn_jobs,
+    check_record,
+    select_worlds,
+    summarize,
+    summary_table,
+    world_table,
+)
+from sim.experiments.sweep import SweepError, sweep
+from sim.experiments.worlds.barn import TEST_SPLIT, BarnProtocol, bundled_worlds
+from tests import ROOT
+
+_spec = importlib.util.spec_from_file_location("barn_replay", ROOT / "tools/barn/replay.py")
+replay_tool = importlib.util.module_from_spec(_spec)
+sys.modules["barn_replay"] = replay_tool  # a dataclass looks its module up
+_spec.loader.exec_module(replay_tool)
+
+WORLDS = bundled_worlds()
+
+
+def _cases():
+    """Five runs: two at the Jackal's speed, one slow enough that the metric is below its
+    ceiling, one under the 2022 metric, one with a jittered start."""
+    yield pytest.param(0, 2.0, 2024, None, id="world_0 at 2 m/s")
+    yield pytest.param(249, 2.0, 2024, None, id="world_249 at 2 m/s")
+    yield pytest.param(100, 0.45, 2024, None, id="world_100 at 0.45 m/s")
+    yield pytest.param(220, 0.3, 2022, None, id="world_220 at 0.3 m/s, 2022")
+    yield pytest.param(0, 1.0, 2024, StartJitter(0.08, 0.1, seed=3), id="world_0 jittered")
+
+
+@pytest.mark.parametrize(("world", "speed", "version", "jitter"), _cases())
+def test_the_verdict_clock_and_metric_are_run_py_s_replayed_on_the_trace(
+    world, speed, version, jitter
+):
+    (job,) = barn_jobs(
+        WORLDS, [world], "exact", protocol=BarnProtocol(version), jitter=jitter,
+        overrides={"robot.speed": speed},
+    )  # fmt: skip
+    scenario = job.world.load()
+    result, times, positions = replay_tool.recorded_run(scenario)
+    metric = scenario.metric
+    again = replay_tool.replay(
+        times, positions, [c.time for c in result.contacts], scenario.robot.start,
+        scenario.goal.position, metric.optimal_time, metric.lower_clip,
+    )  # fmt: skip
+    assert {"arrived": "succeeded"}.get(result.status, result.status) == again.status
+    assert result.clock_start == pytest.approx(again.start_time, abs=1e-12)
+    if again.status == "succeeded":
+        assert result.arrival_time == pytest.approx(again.time, abs=1e-12)
+    assert result.nav_metric == pytest.approx(again.metric, abs=1e-12)
+    # The formula itself, from the path file's length: t_opt = length / 2 m/s.
+    t_opt = WORLDS[world].reference_length / 2.0
+    lower = {2024: 2, 2022: 4}[version]
+    if again.status == "succeeded":
+        expected = t_opt / np.clip(result.arrival_time, lower * t_opt, 8 * t_opt)
+        assert result.nav_metric == pytest.approx(expected, rel=1e-12)
+    # The clock starts at the first 0.01 s poll at least 0.1 m from the start, from the
+    # physics' own poses, and the time is a whole number of 0.1 s polls after it.
+    index = times.index(result.clock_start)
+    assert math.dist(positions[index], scenario.robot.start) >= 0.1
+    earlier = [i for i, t in enumerate(times) if t <= result.clock_start - 0.01 + 1e-9]
+    assert all(math.dist(positions[i], scenario.robot.start) < 0.1 for i in earlier)
+
+
+def test_the_slow_run_scores_below_the_ceiling_and_the_fast_one_at_it():
+    slow, fast = (
+        barn_jobs(WORLDS, [100], "exact", overrides={"robot.speed": s})[0].world.load()
+        for s in (0.45, 2.0)
+    )
+    slow_result, _, _ = replay_tool.recorded_run(slow)
+    fast_result, _, _ = replay_tool.recorded_run(fast)
+    assert 0.0 < slow_result.nav_metric < 0.5
+    assert fast_result.nav_metric == 0.5
+
+
+def test_the_2022_metric_halves_the_ceiling(tmp_path, capsys):
+    scores = {}
+    for version in (2024, 2022):
+        out = tmp_path / f"{version}.jsonl"
+        code = main([
+            "barn", "--worlds", "0", "--metric", str(version), "--out", str(out),
+            "--no-progress", "--workers", "1",
+        ])  # fmt: skip
+        assert code == 0
+        (row,) = [json.loads(line) for line in out.read_text().splitlines()]
+        assert row["metric_version"] == version and row["status"] == "arrived"
+        scores[version] = row["nav_metric"]
+    assert scores == {2024: 0.5, 2022: 0.25}
+    printed = capsys.readouterr().out
+    assert "world_0" in printed and "2022" in printed
+
+
+def test_the_test_split_is_every_sixth_world():
+    assert tuple(range(0, 295, 6)) == TEST_SPLIT and len(TEST_SPLIT) == 50
+    assert select_worlds("test", range(300)) == list(TEST_SPLIT)
+    assert select_worlds("all", [5, 1, 3]) == [1, 3, 5]
+    assert select_worlds("3-5,1,3", range(10)) == [3, 4, 5, 1]
+
+
+@pytest.mark.parametrize(
+    ("selection", "message"),
+    [("test", "50 worlds asked for are not in this set"), ("5-3", "runs backwards"),
+     ("x", "indices such as")],
+)  # fmt: skip
+def test_a_selection_the_set_cannot_give_is_refused(selection, message, capsys, tmp_path):
+    code = main(["barn", "--worlds", selection, "--out", str(tmp_path / "r.jsonl")])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and err.count("\n") == 1
+    assert not (tmp_path / "r.jsonl").exists()
+
+
+def test_repeated_runs_need_something_that_makes_them_differ(capsys, tmp_path):
+    out = tmp_path / "r.jsonl"
+    assert main(["barn", "--worlds", "0", "--runs", "3", "--out", str(out)]) == 2
+    assert "--start-jitter" in capsys.readouterr().err and not out.exists()
+    jitter = StartJitter(0.05, 0.05, seed=11)
+    jobs = barn_jobs(WORLDS, [0], "exact", runs=3, jitter=jitter)
+    starts = [job.world.load().robot.start for job in jobs]
+    assert len(set(starts)) == 3
+    for job, start in zip(jobs, starts, strict=True):
+        dx, dy, turn = job.world.jitter
+        assert math.hypot(dx, dy) <= 0.05 and abs(turn) <= 0.05
+        assert start == pytest.approx((-2.25 + dx, 3.0 + dy))
+    again = barn_jobs(WORLDS, [0], "exact", runs=3, jitter=jitter)
+    assert [job.world.jitter for job in again] == [job.world.jitter for job in jobs]
+
+
+def test_a_row_must_name_its_robot_speed_navigator_and_metric_version(tmp_path):
+    (job,) = barn_jobs(WORLDS, [0], "exact")
+    good = {"id": job.id, "status": "arrived", "barn": {"world": 0}, "robot": "jackal",
+            "speed": 2.0, "navigator": "oracle:exact", "metric_version": 2024}  # fmt: skip
+    check_record(good)
+    for key in ("robot", "speed", "navigator", "metric_version", "barn"):
+        with pytest.raises(ValueError, match=key):
+            check_record({k: v for k, v in good.items() if k != key})
+    with pytest.raises(ValueError, match="unknown metric version"):
+        check_record({**good, "metric_version": 2023})
+
+    def refuse(record):
+        raise ValueError("no row today")
+
+    out = tmp_path / "r.jsonl"
+    with pytest.raises(SweepError, match="no row today"):
+        sweep([job], out, workers=1, progress=False, check=refuse)
+    assert not out.exists()  # nothing written, not even an empty file
+
+
+def _row(world, status, time=None, metric=0.0, robot="jackal", navigator="oracle:exact"):
+    return {"barn": {"world": world}, "status": status, "arrival_time": time,
+            "nav_metric": metric, "robot": robot, "navigator": navigator, "speed": 2.0,
+            "metric_version": 2024}  # fmt: skip
+
+
+def test_the_tables_count_as_the_challenge_does():
+    rows = [
+        _row(0, "arrived", 6.0, 0.5), _row(0, "arrived", 8.0, 0.4), _row(0, "collided"),
+        _row(6, "timeout"), _row(6, "no_path"), _row(12, "arrived", 10.0, 0.3),
+        _row(12, "arrived", 5.0, 0.5, robot="diffbot"),
+    ]  # fmt: skip
+    table = world_table(rows[:6]).splitlines()
+    assert table[1].split() == ["world_0", "3", "0.67", "0.33", "0.00", "7.00", "0.3000"]
+    # No path is a timeout to run.py: the robot never reaches the goal.
+    assert table[2].split() == ["world_6", "2", "0.00", "0.00", "1.00", "-", "0.0000"]
+    jackal, diffbot = summarize(rows)
+    assert (jackal.robot, diffbot.robot) == ("jackal", "diffbot")
+    assert (jackal.runs, jackal.worlds, diffbot.runs) == (6, 3, 1)
+    assert jackal.success_rate == pytest.approx(3 / 6)
+    assert jackal.collision_rate == pytest.approx(1 / 6)
+    assert jackal.timeout_rate == pytest.approx(2 / 6)
+    assert jackal.average_time == pytest.approx((6 + 8 + 10) / 3)
+    assert jackal.average_metric == pytest.approx((0.5 + 0.4 + 0.3) / 6)
+    assert "diffbot" in summary_table([jackal, diffbot])
