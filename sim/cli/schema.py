@@ -139,7 +139,13 @@ def json_schema() -> dict[str, Any]:
         table = {**_json_object(section.name), "description": section.doc}
         if section.array:
             table = {"type": "array", "items": table, "description": section.doc}
-        schema["properties"][section.name] = table
+        parent = schema
+        if section.within:
+            parent = schema["properties"].setdefault(
+                section.within,
+                {"type": "object", "properties": {}, "additionalProperties": False},
+            )
+        parent["properties"][section.name] = table
     schema["required"] = [
         s.name
         for s in SECTIONS

@@ -37,6 +37,7 @@ from sim.core.observers import (
 )
 from sim.core.plan_check import CornerDriving, checked_corners
 from sim.core.robot import RobotGeometry
+from sim.core.sensors import lidar_for
 from sim.core.status import STATUSES, RunStatus
 from sim.core.world import World
 
@@ -398,15 +399,18 @@ def drive(
     *,
     max_time: float,
     observers: Sequence[RunObserver] = (),
-    sensors: Sequence[Sensor] = (),
+    sensors: Sequence[Sensor] | None = None,
     stop_on_contact: bool = True,
 ) -> Drive:
     """Build the world of `scenario` and drive its robot with `navigator` until it has
     settled at the goal, touched an obstacle (if `stop_on_contact`) or run out of time.
 
     The run's own observers (the trace, the contacts, the goal settle) watch first, then
-    `observers`.
+    `observers`. `sensors` default to those the scenario declares (its ``[sensor.lidar]``).
     """
+    if sensors is None:
+        lidar = lidar_for(scenario)
+        sensors = () if lidar is None else (lidar,)
     timestep = float(scenario.sim.timestep)
     goal = scenario.goal
     trace = TraceRecorder()

@@ -58,6 +58,8 @@ DEFAULT_OBSTACLE_HEIGHT = 0.3
 # PyBullet keeps at most 16 shapes of a collision shape array (the rest are silently dropped)
 # and crashes on visual shape arrays of more.
 _SHAPES_PER_BODY = 16
+# pybullet's limit on the rays of one rayTestBatch call.
+_RAYS_PER_BATCH = 16384
 # Distance [m] the robot may move before the set of obstacles it could touch is rebuilt.
 _NEAR_SET_RADIUS = 0.25
 # Margin [m] added to the footprint before Bullet is asked for contacts: covers the robot
@@ -532,6 +534,34 @@ class World:
         xmin, ymin, xmax, ymax = self.bounds
         x, y = positions[:, 0], positions[:, 1]
         return np.minimum.reduce([x - xmin, y - ymin, xmax - x, ymax - y])
+
+    def ray_ranges(
+        self,
+        origin: tuple[float, float],
+        directions: np.ndarray,
+        height: float,
+        range_max: float,
+    ) -> np.ndarray:
+        """Distance [m] from `origin` (x, y) [m] at `height` [m] along each of `directions`
+        [rad] to the first body PyBullet's ``rayTestBatch`` hits, ``inf`` within no
+        `range_max` [m]. The rays start just outside the robot's footprint, so that they do
+        not hit the robot itself."""
+        directions = np.asarray(directions, dtype=float)
+        start = self._robot.geometry.footprint_radius + 1e-3 if self._robot is not None else 0.0
+        unit = np.column_stack([np.cos(directions), np.sin(directions), np.zeros(len(directions))])
+        base = np.array([origin[0], origin[1], height], dtype=float)
+        froms, tos = base + start * unit, base + range_max * unit
+        ranges = np.full(len(directions), np.inf)
+        # rayTestBatch takes at most this many rays a call.
+        for first in range(0, len(directions), _RAYS_PER_BATCH):
+            chunk = slice(first, first + _RAYS_PER_BATCH)
+            hits = pybullet.rayTestBatch(
+                froms[chunk].tolist(), tos[chunk].tolist(), physicsClientId=self._client
+            )
+            for k, hit in enumerate(hits, start=first):
+                if hit[0] >= 0:
+                    ranges[k] = start + hit[2] * (range_max - start)
+        return ranges
 
     def clearances(self, positions) -> np.ndarray:
         """Smallest distance [m] from each point to any obstacle or wall surface (negative

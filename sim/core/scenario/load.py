@@ -18,14 +18,7 @@ from typing import Any
 
 import planner
 from sim.core.fields import FieldError
-from sim.core.scenario.schema import (
-    KINDS,
-    SECTIONS,
-    Derived,
-    Section,
-    fields_of,
-    section_named_or_none,
-)
+from sim.core.scenario.schema import KINDS, SECTIONS, Derived, Section, fields_of
 from sim.core.scenario.specs import PlannerSpec, Scenario, ScenarioError, scenario_problem
 from sim.core.scenario.values import as_method, show
 
@@ -59,7 +52,7 @@ def _read_fields(
     fields = fields_of(section)
     known = [f.key for f in fields]
     if not section:
-        known += [s.name for s in SECTIONS]
+        known += list(dict.fromkeys(s.within or s.name for s in SECTIONS))
     _refuse_unknown_keys(table, known + list(extra), prefix)
     values = {}
     for field in fields:
@@ -83,10 +76,15 @@ def _table(value: Any, where: str) -> Mapping[str, Any]:
 
 
 def _read_section(data: Mapping[str, Any], section: Section, source: str, base: Path) -> Any:
-    name = section.name
-    if name not in data and section.optional:
+    name = section.key
+    if section.within:
+        outer = _table(data.get(section.within, {}), section.within)
+        inner = [s.name for s in SECTIONS if s.within == section.within]
+        _refuse_unknown_keys(outer, inner, f"{section.within}.")
+        data = outer
+    if section.name not in data and section.optional:
         return None
-    raw = data.get(name, [] if section.array else {})
+    raw = data.get(section.name, [] if section.array else {})
     if section.array:
         if not isinstance(raw, list):
             raise FieldError(name, f"must be an array of tables [[{name}]], got {show(raw)}")
@@ -99,7 +97,7 @@ def _read_section(data: Mapping[str, Any], section: Section, source: str, base: 
     table = _table(raw, name)
     if section.spec is PlannerSpec:
         return _read_planner(table, source, base)
-    return section.spec(**_read_fields(table, name, f"{name}.", source, base))
+    return section.spec(**_read_fields(table, section.name, f"{name}.", source, base))
 
 
 def _read_planner(table: Mapping[str, Any], source: str, base: Path) -> PlannerSpec:
@@ -265,18 +263,18 @@ def _override(data: dict[str, Any], key: str, value: Any, source: str) -> None:
     """Set dotted `key` of the TOML document `data` to `value`: a top-level key or a key of
     a table; the keys of an array of tables (``obstacles``) cannot be overridden."""
     section, _, name = key.rpartition(".")
-    if "." in section:
-        raise ScenarioError(source, key, "--set takes KEY or TABLE.KEY, such as robot.speed")
+    table = data
     if section:
-        table_of = section_named_or_none(section)
+        table_of = next((s for s in SECTIONS if s.key == section), None)
         if table_of is None:
-            names = ", ".join(s.name for s in SECTIONS)
+            names = ", ".join(s.key for s in SECTIONS)
             raise ScenarioError(source, key, f"--set: unknown table {section!r}; tables: {names}")
         if table_of.array:
             raise ScenarioError(source, key, f"--set cannot change [[{section}]] entries")
-    table = data.setdefault(section, {}) if section else data
-    if not isinstance(table, dict):
-        raise ScenarioError(source, section, "must be a table")
+        for part in section.split("."):
+            table = table.setdefault(part, {})
+            if not isinstance(table, dict):
+                raise ScenarioError(source, section, "must be a table")
     table[name] = value
 
 

@@ -4,6 +4,7 @@ limits and doc. Validation, the README's table, ``testbed schema`` and the JSON 
 
 from __future__ import annotations
 
+import math
 import operator
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -23,6 +24,7 @@ from sim.core.scenario.specs import (
     CompareSpec,
     FieldSpec,
     GoalSpec,
+    LidarSpec,
     MetricSpec,
     ObstacleSpec,
     PlannerSpec,
@@ -69,6 +71,7 @@ class FieldKind(StrEnum):
     METHODS = "methods"
     MODEL = "model"
     CHOICE = "choice"
+    INTEGER = "integer"
 
 
 class Comparison(StrEnum):
@@ -178,8 +181,9 @@ class Field:
         """Dotted name as in error messages, ``obstacles[].radius`` for an array's keys."""
         if not self.section:
             return self.key
-        brackets = "[]" if section_named(self.section).array else ""
-        return f"{self.section}{brackets}.{self.key}"
+        section = section_named(self.section)
+        brackets = "[]" if section.array else ""
+        return f"{section.key}{brackets}.{self.key}"
 
     @property
     def required(self) -> bool:
@@ -223,7 +227,8 @@ class Section:
     """A table of the scenario file and the value type its keys build.
 
     `array` marks an array of tables (``[[obstacles]]``); an `optional` section may be
-    absent, and is then None, even though it has required keys.
+    absent, and is then None, even though it has required keys. `name` is the `Scenario`
+    attribute; `within` the table it is nested in, if any (``[sensor.lidar]``).
     """
 
     name: str
@@ -231,6 +236,12 @@ class Section:
     array: bool = False
     optional: bool = False
     doc: str = ""
+    within: str = ""
+
+    @property
+    def key(self) -> str:
+        """The table's dotted name in the file: ``robot``, ``sensor.lidar``."""
+        return f"{self.within}.{self.name}" if self.within else self.name
 
 
 SECTIONS: tuple[Section, ...] = (
@@ -242,6 +253,8 @@ SECTIONS: tuple[Section, ...] = (
     Section("field", FieldSpec, doc="The field's walls."),
     Section("metric", MetricSpec, optional=True, doc="The BARN navigation metric of each run."),
     Section("compare", CompareSpec, optional=True, doc="Planners compared over targets (Fig. 8)."),
+    Section("lidar", LidarSpec, optional=True, within="sensor",
+            doc="A 2-D lidar on the robot; its scans are the navigator's observations."),
 )
 _SECTION_BY_NAME = {section.name: section for section in SECTIONS}
 
@@ -317,6 +330,27 @@ FIELDS: tuple[Field, ...] = (
     Field("metric", "version", FieldKind.CHOICE, 2024, "", (),
           "The challenge's formula: its lower clip is 2 t_opt since 2024, 4 t_opt in 2022.",
           choices=tuple(METRIC_LOWER_CLIP)),
+    Field("lidar", "beams", FieldKind.INTEGER, 720, "", _at_least(1),
+          "Beams per scan, spread evenly over the field of view."),
+    Field("lidar", "fov", FieldKind.NUMBER, round(math.radians(270), 12), "rad",
+          _above(0) + _at_most(round(2 * math.pi, 12)), "Field of view, centred ahead."),
+    Field("lidar", "range_min", FieldKind.NUMBER, 0.1, "m", _at_least(0),
+          "Nearest range measured; a nearer surface reads as out of range."),
+    Field("lidar", "range_max", FieldKind.NUMBER, 30.0, "m", _above(0),
+          "Farthest range measured; a beam that hits nothing nearer reads infinity."),
+    Field("lidar", "rate", FieldKind.NUMBER, 50.0, "Hz", _above(0), "Scans per second."),
+    Field("lidar", "noise", FieldKind.NUMBER, 0.001, "m", _at_least(0),
+          "Standard deviation of the Gaussian range noise, seeded."),
+    Field("lidar", "seed", FieldKind.INTEGER, 0, "", _at_least(0), "Seed of the noise."),
+    Field("lidar", "mount", FieldKind.POINT, (0.0, 0.0), "m", (),
+          "Position of the scan's centre in the robot's frame [x, y]."),
+    Field("lidar", "mount_yaw", FieldKind.NUMBER, 0.0, "rad", (),
+          "Direction of the scan's centre beam in the robot's frame."),
+    Field("lidar", "height", FieldKind.NUMBER, 0.2, "m", _above(0),
+          "Height of the scan plane above the ground, for the pybullet caster."),
+    Field("lidar", "caster", FieldKind.CHOICE, "exact", "", (),
+          "How rays are cast: exactly in 2-D against the disks and walls, or by PyBullet's "
+          "rayTestBatch against every body.", choices=("exact", "pybullet")),
     Field("compare", "targets", FieldKind.POINTS, REQUIRED, "m", (),
           "Goal positions to compare the methods at."),
     Field("compare", "methods", FieldKind.METHODS, Derived("all", lambda source: planner.METHODS),
@@ -338,6 +372,13 @@ def _check_number(field: Field, value: Any, where: str, base: Path) -> float:
         if not limit.comparison.holds(number, limit.value):
             raise FieldError(where, f"must be {field.bound}, got {show(value)}")
     return number
+
+
+def _check_integer(field: Field, value: Any, where: str, base: Path) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise FieldError(where, f"must be an integer, got {show(value)}")
+    _check_number(field, value, where, base)
+    return value
 
 
 def _check_point(field: Field, value: Any, where: str, base: Path) -> Point:
@@ -444,6 +485,8 @@ KINDS: dict[FieldKind, Kind] = {
     FieldKind.METHOD: Kind("string", _check_method, lambda f: _JSON_METHOD),
     FieldKind.MODEL: Kind("string", _check_model, lambda f: {"enum": list(ROBOT_MODEL_NAMES)}),
     FieldKind.CHOICE: Kind("choice", _check_choice, lambda f: {"enum": list(f.choices)}),
+    FieldKind.INTEGER: Kind("integer", _check_integer,
+                            lambda f: {**_json_number(f), "type": "integer"}),
     FieldKind.METHODS: Kind("list of strings", _check_methods, lambda f: {
         "type": "array", "items": _JSON_METHOD, "minItems": 1, "uniqueItems": True}),
 }  # fmt: skip

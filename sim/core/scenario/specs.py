@@ -23,6 +23,7 @@ __all__ = [
     "CompareSpec",
     "FieldSpec",
     "GoalSpec",
+    "LidarSpec",
     "MetricSpec",
     "ObstacleSpec",
     "PlannerSpec",
@@ -218,6 +219,34 @@ class MetricSpec:
 
 
 @dataclass(frozen=True, slots=True)
+class LidarSpec:
+    """A planar lidar: `beams` over `fov` [rad] centred on `mount_yaw` [rad] at `mount`
+    (x, y) [m] in the robot's frame, ranges from `range_min` to `range_max` [m], `rate`
+    [Hz] scans a second with Gaussian noise of `noise` [m] seeded with `seed`, cast by
+    `caster` (``exact`` or ``pybullet``, whose rays run at `height` [m]). The defaults are
+    the Hokuyo UST-10 of BARN's Jackal."""
+
+    beams: int
+    fov: float
+    range_min: float
+    range_max: float
+    rate: float
+    noise: float
+    seed: int
+    mount: Point
+    mount_yaw: float
+    height: float
+    caster: str
+
+    def __post_init__(self) -> None:
+        if not self.range_min < self.range_max:
+            raise FieldError(
+                "sensor.lidar.range_max",
+                f"must be > range_min {self.range_min:g}, got {self.range_max:g}",
+            )
+
+
+@dataclass(frozen=True, slots=True)
 class CompareSpec:
     """Target positions [m] and methods for the comparison of planners (the paper's Fig. 8)."""
 
@@ -248,6 +277,8 @@ class Scenario:
         Its ``[metric]`` table, if it has one: runs then report the BARN metric.
     compare : CompareSpec or None
         Its ``[compare]`` table, if it has one.
+    lidar : LidarSpec or None
+        Its ``[sensor.lidar]`` table, if it has one.
     overrides : tuple of (str, object)
         The values given on the command line (``--set KEY=VALUE``) in place of the file's.
     """
@@ -262,6 +293,7 @@ class Scenario:
     field: FieldSpec
     metric: MetricSpec | None
     compare: CompareSpec | None
+    lidar: LidarSpec | None = None
     overrides: tuple[tuple[str, Any], ...] = ()
 
     def robot_radius(self) -> float:
