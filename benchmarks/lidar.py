@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from functools import partial
 
 import numpy as np
 
@@ -66,13 +67,13 @@ def main() -> None:
         directions = scenario.robot.heading + lidar.angles
         with World(scenario.sim.timestep, scenario.obstacles) as world:
             world.add_robot(scenario.robot.geometry, scenario.robot.start, scenario.robot.heading)
-            exact = _least(lambda: lidar.read(world, state, 0.0), args.repeat)
+            exact = _least(partial(lidar.read, world, state, 0.0), args.repeat)
             plain = _least(
-                lambda: _every_disk(np.array([x, y]), directions, centers, radii, 30.0),
+                partial(_every_disk, np.array([x, y]), directions, centers, radii, 30.0),
                 args.repeat,
             )
             bullet = _least(
-                lambda: world.ray_ranges((x, y), directions, 0.2, 30.0), max(3, args.repeat // 5)
+                partial(world.ray_ranges, (x, y), directions, 0.2, 30.0), max(3, args.repeat // 5)
             )
         sensing = run(scenario)
         (bare_job,) = barn_jobs(worlds, [index], "exact")

@@ -114,7 +114,8 @@ def _json_object(section: str) -> dict[str, Any]:
         described = f"{field.doc} [{field.unit}]" if field.unit else field.doc
         prop = {**KINDS[field.kind].json(field), "description": described}
         if not field.required and not isinstance(field.default, Derived):
-            prop["default"] = field.default_value
+            default = field.default_value
+            prop["default"] = list(default) if isinstance(default, tuple) else default
         properties[field.key] = prop
     required = [f.key for f in fields_of(section) if f.required]
     schema: dict[str, Any] = {

@@ -253,8 +253,13 @@ SECTIONS: tuple[Section, ...] = (
     Section("field", FieldSpec, doc="The field's walls."),
     Section("metric", MetricSpec, optional=True, doc="The BARN navigation metric of each run."),
     Section("compare", CompareSpec, optional=True, doc="Planners compared over targets (Fig. 8)."),
-    Section("lidar", LidarSpec, optional=True, within="sensor",
-            doc="A 2-D lidar on the robot; its scans are the navigator's observations."),
+    Section(
+        "lidar",
+        LidarSpec,
+        optional=True,
+        within="sensor",
+        doc="A 2-D lidar on the robot; its scans are the navigator's observations.",
+    ),
 )
 _SECTION_BY_NAME = {section.name: section for section in SECTIONS}
 

@@ -226,7 +226,9 @@ def test_json_schema_matches_the_table(capsys):
     assert schema["additionalProperties"] is False
     assert schema["required"] == ["robot", "goal"]
     for field in FIELDS:
-        table = schema if not field.section else schema["properties"][field.section]
+        table = schema
+        for part in field.name.split(".")[:-1]:
+            table = table["properties"][part.removesuffix("[]")]
         table = table.get("items", table)
         assert field.key in table["properties"], field.name
         assert table["additionalProperties"] is False
@@ -234,7 +236,11 @@ def test_json_schema_matches_the_table(capsys):
     assert obstacle["required"] == ["center", "radius"]
     assert obstacle["properties"]["radius"]["exclusiveMinimum"] == 0
     assert schema["properties"]["planner"]["properties"]["clearance"]["minimum"] == 0
-    assert {s.name for s in SECTIONS} < set(schema["properties"])
+    assert {s.within or s.name for s in SECTIONS} < set(schema["properties"])
+    assert schema["properties"]["sensor"]["properties"]["lidar"]["properties"]["beams"] == {
+        "type": "integer", "minimum": 1, "default": 720,
+        "description": "Beams per scan, spread evenly over the field of view.",
+    }  # fmt: skip
 
 
 # --- the command line itself ----------------------------------------------------------------------

@@ -340,7 +340,7 @@ def test_every_field_has_a_documented_unit_or_none():
         if field.kind in ("number", "point", "points"):
             assert field.unit, field.name
         if field.bound:
-            assert field.kind == "number"
+            assert field.kind in ("number", "integer")
     literal = [f for f in FIELDS if f.kind == "number" and isinstance(f.default_value, float)]
     assert all(math.isfinite(f.default_value) for f in literal)
     assert {f.name for f in literal} >= {"robot.speed", "sim.timestep", "obstacles[].height"}
@@ -353,16 +353,25 @@ def _bound_cases():
     """(field, value, accepted) on every limit of every bounded number, and one float beyond
     it on each side: an off-by-one bound shows only there."""
     for field in FIELDS:
-        if field.kind != "number" or not field.bound:
+        if field.kind not in ("number", "integer") or not field.bound:
             continue
         for operator, limit in _limits(field):
             text = f"{limit:g}"
             inward = math.inf if operator.startswith(">") else -math.inf
-            cases = (
-                ("on", limit, "=" in operator),
-                ("inside", math.nextafter(limit, inward), True),
-                ("outside", math.nextafter(limit, -inward), False),
-            )
+            if field.kind == "integer":
+                # The next integers in: an integer key takes no fraction.
+                step = 1 if inward > 0 else -1
+                cases = (
+                    ("on", int(limit), "=" in operator),
+                    ("inside", int(limit) + step, True),
+                    ("outside", int(limit) - step, False),
+                )
+            else:
+                cases = (
+                    ("on", limit, "=" in operator),
+                    ("inside", math.nextafter(limit, inward), True),
+                    ("outside", math.nextafter(limit, -inward), False),
+                )
             for where, value, accepted in cases:
                 case_id = f"{field.name} {operator} {text}: {where}"
                 yield pytest.param(field, value, accepted, id=case_id)
@@ -386,10 +395,15 @@ def _with_value(field, value) -> dict:
     section requires set inside its bounds)."""
     obstacle = {"center": [5.0, 5.0], "radius": 0.2}
     data = {"robot": {"start": [0, 0]}, "goal": {"position": [1, 0]}, "obstacles": [obstacle]}
-    table = obstacle if field.section == "obstacles" else data.setdefault(field.section, {})
+    table = obstacle if field.section == "obstacles" else data
+    if field.section != "obstacles":
+        for part in field.name.split(".")[:-1]:
+            table = table.setdefault(part, {})
     for other in FIELDS:
         if other.section == field.section and other.required and other.kind == "number":
             table.setdefault(other.key, _valid_number(other))
+    if field.name == "sensor.lidar.range_max":
+        table["range_min"] = 0.0  # the range must stay above its minimum, whatever it is
     table[field.key] = value
     return data
 
@@ -402,7 +416,7 @@ def test_every_bound_holds_exactly_at_its_limit(field, value, accepted):
         return
     with pytest.raises(ScenarioError) as caught:
         parse_scenario(data, "w.toml")
-    assert caught.value.field.startswith(field.section)
+    assert caught.value.field.startswith(field.name.rsplit(".", 1)[0].removesuffix("[]"))
     assert caught.value.field.endswith(f".{field.key}")
     assert caught.value.reason == f"must be {field.bound}, got {value}"
 
