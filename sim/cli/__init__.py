@@ -43,6 +43,19 @@ class _Parser(argparse.ArgumentParser):
         self.exit(ExitCode.BAD_INPUT, f"{self.prog}: {message} (see '{self.prog} --help')\n")
 
 
+class _Version(argparse.Action):
+    """``--version``: the versions of `sim.versions` on one line, looked up only when asked."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, **kwargs: object) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:  # type: ignore[override]
+        from sim.versions import describe, versions
+
+        print(describe(versions()))
+        parser.exit()
+
+
 def _epilog() -> str:
     codes = "\n".join(f"  {int(code)}  {meaning}" for code, meaning in EXIT_CODE_MEANINGS.items())
     return f"exit codes:\n{codes}\n\n'testbed COMMAND --help' explains each command."
@@ -56,6 +69,11 @@ def build_parser() -> argparse.ArgumentParser:
         "differential-drive robot along them.",
         epilog=_epilog(),
         formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "--version",
+        action=_Version,
+        help="print the versions of the testbed, pybullet, numpy and python, and exit",
     )
     subparsers = parser.add_subparsers(title="commands", metavar="COMMAND", required=True)
     for name in COMMANDS:

@@ -30,6 +30,7 @@ from sim.core.plan_check import checked_corners
 from sim.core.robot import RobotGeometry, load_robot_geometry
 from sim.core.status import STATUSES, RunStatus
 from sim.core.world import ObstacleContact, World
+from sim.versions import versions
 
 __all__ = [
     "CONTACT_CLEAR_HOLD",
@@ -313,7 +314,8 @@ class RunResult:
         return self.status is RunStatus.ARRIVED
 
     def to_json(self) -> dict[str, Any]:
-        """The result as JSON-ready values (no NaN or infinity)."""
+        """The result as JSON-ready values (no NaN or infinity), with the `versions` that
+        made it."""
         return {
             "scenario": self.scenario,
             "method": self.method,
@@ -338,6 +340,7 @@ class RunResult:
             "nav_metric": self.nav_metric,
             "corners": self.corners,
             "plan_checked": self.plan_checked,
+            "versions": versions(),
         }
 
 

@@ -10,13 +10,13 @@ import platform
 import sqlite3
 from collections.abc import Sequence
 from datetime import UTC, datetime
-from importlib import metadata
 from typing import Any
 
 from sim.core.output import PendingFile
 from sim.core.status import STATUSES
 from sim.errors import OutputError
 from sim.experiments.sweep import ERROR, length_ratios
+from sim.versions import made_with
 
 __all__ = ["RUN_PROPERTIES", "STATUS_ENUM", "write_planner_arena"]
 
@@ -82,8 +82,10 @@ def write_planner_arena(
 ) -> int:
     """Write `records` to a new SQLite database at `path`, whole or not at all.
 
-    One experiment, `name`, holds every run; each method is a planner configuration; each
-    record is one row of ``runs`` with `RUN_PROPERTIES`.
+    One experiment, `name`, holds every run; its ``version`` is the versions that made the
+    runs (the testbed's, pybullet's, numpy's and python's, as their records hold them, ``; ``
+    between different ones). Each method is a planner configuration; each record is one row
+    of ``runs`` with `RUN_PROPERTIES`.
 
     Returns
     -------
@@ -98,7 +100,7 @@ def write_planner_arena(
     ratios = length_ratios(records)
     worlds = sorted({r.get("world") or r.get("id", "").rpartition("#")[0] for r in records})
     total = sum((r.get("wall_time") or 0) + (r.get("plan_time_s") or 0) for r in records)
-    version = f"diffbot-testbed {_version()}"
+    version = "; ".join(made_with(records))
     with PendingFile(path) as pending:
         try:
             connection = sqlite3.connect(pending.temporary)
@@ -143,10 +145,3 @@ def write_planner_arena(
             raise OutputError(f"cannot write {os.fspath(path)}: {err}") from err
         pending.commit()
     return len(records)
-
-
-def _version() -> str:
-    try:
-        return metadata.version("diffbot-testbed")
-    except metadata.PackageNotFoundError:
-        return "0.0.0"

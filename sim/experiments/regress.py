@@ -3,11 +3,9 @@ time and contact count against a baseline file, one verdict per scenario and met
 
 from __future__ import annotations
 
-import importlib.metadata
 import json
 import math
 import os
-import platform
 import sys
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Mapping, Sequence
@@ -21,6 +19,8 @@ from sim.core.scenario import Scenario, ScenarioError, load_scenario
 from sim.core.status import STATUSES, RunStatus
 from sim.core.text import plural, text_table
 from sim.errors import InputFileError
+from sim.versions import DISTRIBUTION
+from sim.versions import versions as _all_versions
 
 __all__ = [
     "BASELINE_FORMAT",
@@ -57,9 +57,6 @@ DEFAULT_REL_TOL = 0.02
 
 #: Verdicts that fail the check; every other verdict (``ok``, ``improved``, ``changed``) passes.
 FAILING_VERDICTS: tuple[str, ...] = ("slower", "new contact", "not arriving", "not in baseline")
-
-#: The packages whose versions a baseline records, by distribution name.
-_RECORDED_PACKAGES: tuple[str, ...] = ("numpy", "pybullet")
 
 
 class BaselineError(InputFileError):
@@ -411,20 +408,15 @@ def updated_baseline(
 
 
 def versions() -> dict[str, str]:
-    """Versions of python, numpy and pybullet in this process.
+    """Versions of python, numpy and pybullet in this process: those of `sim.versions` but
+    the testbed's own, whose changes are what a baseline is there to judge.
 
     Examples
     --------
     >>> sorted(versions())
     ['numpy', 'pybullet', 'python']
     """
-    found = {"python": platform.python_version()}
-    for package in _RECORDED_PACKAGES:
-        try:
-            found[package] = importlib.metadata.version(package)
-        except importlib.metadata.PackageNotFoundError:
-            found[package] = "not installed"
-    return found
+    return {name: value for name, value in _all_versions().items() if name != DISTRIBUTION}
 
 
 def version_differences(made_with: Mapping[str, str], current: Mapping[str, str]) -> list[str]:

@@ -26,6 +26,7 @@ from sim.experiments.sweep import (
     summarize,
     world_of,
 )
+from sim.versions import describe, made_with, versions
 
 __all__ = ["CSV_COLUMNS", "find_world", "report_csv", "report_html", "worst_worlds"]
 
@@ -213,11 +214,14 @@ def report_html(
         "p95 [ms]", "nav metric"))  # fmt: skip
     sections = "\n".join(f"<h2>{html.escape(t)}</h2>{_image(png, t)}" for t, png in figures)
     name = html.escape(Path(results).name)
+    made = html.escape("; ".join(made_with(records)))
+    reporter = html.escape(describe(versions()))
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>Sweep report: {name}</title>
 <style>{_STYLE}</style></head><body>
 <h1>Sweep report: {name}</h1>
 <p>{len(records)} runs on {len({world_of(r) for r in records})} worlds.</p>
+<p>Runs made with {made}; this report with {reporter}.</p>
 <table><tr>{heads}</tr>
 {_summary_rows(summaries)}
 </table>

@@ -30,6 +30,7 @@ from sim.core.status import STATUSES, RunStatus
 from sim.core.text import text_table
 from sim.errors import BadInputError, FailureError
 from sim.experiments.generate import CellularSpec, WorldSpec
+from sim.versions import versions
 
 __all__ = [
     "ERROR",
@@ -237,6 +238,7 @@ def _error_record(job: Job, message: str) -> dict[str, Any]:
         "method": job.method,
         "status": ERROR,
         "error": message,
+        "versions": versions(),
     }
 
 
@@ -244,8 +246,8 @@ def run_job(job: Job, timeout: float | None = None) -> dict[str, Any]:
     """Run `job` and return its JSON record: ``id``, ``world`` and `RunResult.to_json`.
 
     Never raises for a failing run: the record is then ``{"id", "world", "method",
-    "status": "error", "error": "<ExceptionType>: <message>"}``. With `timeout` [s], a run
-    still going after that long is stopped by ``SIGALRM`` and recorded as a
+    "status": "error", "error": "<ExceptionType>: <message>", "versions"}``. With `timeout`
+    [s], a run still going after that long is stopped by ``SIGALRM`` and recorded as a
     `RunTimeoutError`; this needs the main thread of the process, as in a local worker.
     """
     try:

@@ -7,6 +7,7 @@ import argparse
 import json
 import math
 import os
+import platform
 import re
 import shlex
 import shutil
@@ -17,6 +18,7 @@ import sys
 import tempfile
 import time
 import venv
+from importlib import metadata
 from pathlib import Path
 
 import pytest
@@ -283,6 +285,28 @@ def test_an_output_that_cannot_be_written_exits_1(world, monkeypatch, capsys):
     line = _one_line(capsys.readouterr().err)
     assert line == "testbed: cannot write plan.json: Permission denied"
     assert sorted(p.name for p in world.parent.iterdir()) == ["world.toml"]
+
+
+def test_version_prints_the_versions_of_the_testbed_and_what_it_runs_on(capsys):
+    assert main(["--version"]) == ExitCode.OK
+    out, err = capsys.readouterr()
+    found = {name: metadata.version(name) for name in ("diffbot-testbed", "pybullet", "numpy")}
+    assert out == (
+        f"diffbot-testbed {found['diffbot-testbed']} (pybullet {found['pybullet']}, "
+        f"numpy {found['numpy']}, python {platform.python_version()})\n"
+    )
+    assert err == ""
+
+
+def test_version_needs_no_command_and_imports_neither_pybullet_nor_matplotlib():
+    code = (
+        "import sys, sim.cli; code = sim.cli.main(['--version']); "
+        "print(code, sorted(m for m in ('pybullet', 'matplotlib') if m in sys.modules))"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT
+    )
+    assert result.stdout.splitlines()[1:] == ["0 []"]
 
 
 def test_start_up_imports_neither_pybullet_nor_matplotlib():

@@ -28,6 +28,7 @@ from sim.core.runner import (
 )
 from sim.core.scenario import load_scenario, parse_scenario
 from sim.core.world import CONTACT_DISTANCE, ObstacleContact
+from sim.versions import versions
 from tests import PAPER
 
 SCENARIOS = sorted(PAPER.glob("*.toml"))
@@ -46,7 +47,7 @@ RESULT_KEYS = {
     "driven_length", "contacts", "min_clearance", "max_cross_track_error",
     "rms_cross_track_error", "steps", "wall_time", "realtime_factor", "plan_time_s",
     "max_lag", "max_overspeed", "wheel_slip", "cruise_speed", "warnings", "nav_metric",
-    "corners", "plan_checked",
+    "corners", "plan_checked", "versions",
 }  # fmt: skip
 
 
@@ -239,6 +240,7 @@ def test_the_json_holds_every_result_field():
     assert set(document) == RESULT_KEYS
     assert document["status"] in STATUSES
     assert document["plan_time_s"] > 0
+    assert document["versions"] == versions()
     assert json.loads(json.dumps(document, allow_nan=False)) == document
 
 

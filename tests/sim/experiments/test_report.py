@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import base64
 import csv
+import html
 import html.parser
 import io
 import json
@@ -19,6 +20,7 @@ from sim.experiments.generate import CellularSpec, WorldSpec, spec_from_params
 from sim.experiments.planner_arena import STATUS_ENUM, write_planner_arena
 from sim.experiments.report import report_csv, report_html
 from sim.experiments.sweep import generated_worlds, make_jobs, run_job
+from sim.versions import describe, versions
 
 
 @pytest.fixture(scope="module")
@@ -60,6 +62,22 @@ def test_the_report_is_self_contained_with_a_row_per_method(results):
     assert len(page.images) == 4 + 2
 
 
+def test_the_report_says_which_versions_made_the_runs_and_itself(results, tmp_path):
+    path, records = results
+    made = html.escape(describe(versions()))
+    assert all(record["versions"] == versions() for record in records)
+    assert f"<p>Runs made with {made}; this report with {made}.</p>" in report_html(path, worst=0)
+    older = {"diffbot-testbed": "0.0.1", "pybullet": "3.2.5", "numpy": "1.24.0"}
+    mixed = tmp_path / "results.jsonl"
+    mixed.write_text(
+        "".join(json.dumps(r) + "\n" for r in [{**records[0], "versions": older}, *records])
+    )
+    assert (
+        "<p>Runs made with diffbot-testbed 0.0.1 (pybullet 3.2.5, numpy 1.24.0); "
+        f"{made}; this report with {made}.</p>"
+    ) in report_html(mixed, worst=0)
+
+
 def test_the_csv_has_one_row_per_run_and_exact_is_its_own_reference(results):
     _, records = results
     rows = list(csv.DictReader(io.StringIO(report_csv(records))))
@@ -91,6 +109,19 @@ def test_the_planner_arena_database_holds_one_run_per_record(results, tmp_path):
             len(record["contacts"]),
         )
     assert set(enums.values()) == set(STATUS_ENUM)
+    with sqlite3.connect(db) as connection:
+        (version,) = connection.execute("SELECT version FROM experiments").fetchone()
+    assert version == describe(versions())
+
+
+def test_the_planner_arena_version_names_every_set_of_versions_of_the_runs(results, tmp_path):
+    _, records = results
+    unrecorded = {k: v for k, v in records[0].items() if k != "versions"}
+    db = tmp_path / "arena.db"
+    write_planner_arena([*records, unrecorded], db, "sweep")
+    with sqlite3.connect(db) as connection:
+        (version,) = connection.execute("SELECT version FROM experiments").fetchone()
+    assert version == f"{describe(versions())}; unrecorded versions"
 
 
 @pytest.mark.parametrize("spec", [WorldSpec(seed=2), CellularSpec(seed=2)], ids=["random", "barn"])

@@ -39,6 +39,7 @@ from sim.experiments.sweep import (
     sweep,
 )
 from sim.experiments.sweep import _held as held_while_spawning
+from sim.versions import versions
 from tests import ROOT
 
 # Small, quick worlds: a few disks and a goal about a metre away (a run takes ~0.1 s).
@@ -222,6 +223,7 @@ def test_a_job_returns_the_run_result_with_its_id():
     assert record["id"] == job.id and record["world"] == SMALL.name(0)
     assert record["method"] == "exact" and record["status"] == "arrived"
     assert record["arrival_time"] > 0 and record["steps"] > 0
+    assert record["versions"] == versions()
     assert _deterministic(run_job(job)) == _deterministic(record)
 
 
@@ -231,6 +233,7 @@ def test_a_job_that_raises_becomes_an_error_record():
     assert record["status"] == ERROR
     assert record["error"].startswith("GenerateError: ") and "\n" not in record["error"]
     assert record["id"] == f"{crowded.name(4)}#exact"
+    assert record["versions"] == versions()
 
 
 # --- the results file ----------------------------------------------------------------------------
