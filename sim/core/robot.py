@@ -16,11 +16,11 @@ import math
 import os
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
+from sim.data import folder
 from sim.errors import BadInputError
 
 __all__ = [
@@ -35,10 +35,9 @@ __all__ = [
     "load_robot_geometry",
 ]
 
-#: The bundled robots by `robot.model` name, resolved through the installed `assets` package.
+#: The bundled robots by `robot.model` name, in the package's data folder `assets`.
 ROBOT_MODELS: dict[str, Path] = {
-    name: Path(str(resources.files("assets").joinpath(f"{name}.urdf")))
-    for name in ("diffbot", "turtlebot3_burger", "jackal")
+    name: folder("assets") / f"{name}.urdf" for name in ("diffbot", "turtlebot3_burger", "jackal")
 }
 #: The default robot.
 DEFAULT_URDF: Path = ROBOT_MODELS["diffbot"]

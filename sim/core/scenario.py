@@ -10,7 +10,6 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import importlib
-import importlib.util
 import json
 import math
 import os
@@ -27,6 +26,7 @@ from planner.dda import DEFAULT_RESOLUTION
 from planner.registry import REQUIRED  # the default of a key that must be given
 from sim.core.fields import FieldError, is_number
 from sim.core.status import RunStatus
+from sim.data import folder
 from sim.errors import InputFileError
 
 __all__ = [
@@ -954,10 +954,7 @@ def builtin_scenarios() -> Path:
     >>> (builtin_scenarios() / "paper" / "shortest_path.toml").is_file()
     True
     """
-    spec = importlib.util.find_spec("scenarios")
-    if spec is None or not spec.submodule_search_locations:
-        raise ScenarioError("scenarios", None, "the bundled scenarios are not installed")
-    return Path(next(iter(spec.submodule_search_locations)))
+    return folder("scenarios")
 
 
 # --- documentation and JSON Schema from the same table -----------------------------------------

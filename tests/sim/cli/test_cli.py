@@ -1,5 +1,5 @@
-"""The ``testbed`` command line: plan, plot and schema, exit codes, atomic writes, and the
-wheel that ships the bundled robot and scenarios."""
+"""The ``testbed`` command line: plan, plot and schema, exit codes and atomic writes (the
+installed wheel is tested in tests/test_packaging.py)."""
 
 from __future__ import annotations
 
@@ -10,14 +10,12 @@ import os
 import platform
 import re
 import shlex
-import shutil
 import signal
 import stat
 import subprocess
 import sys
 import tempfile
 import time
-import venv
 from importlib import metadata
 from pathlib import Path
 
@@ -438,57 +436,6 @@ def test_atomic_write_interrupted_leaves_nothing(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         atomic_write_bytes(tmp_path / "out.bin", b"new")
     assert list(tmp_path.iterdir()) == []
-
-
-# --- the wheel ----------------------------------------------------------------------------------
-
-_NOT_SOURCE = shutil.ignore_patterns(
-    ".git", "build", "dist", "*.egg-info", "__pycache__", ".*_cache", ".hypothesis", "out"
-)
-
-
-def test_wheel_ships_the_robot_and_the_scenarios(tmp_path):
-    """Build the wheel, install it alone in a fresh venv, plan each bundled scenario."""
-    source = tmp_path / "source"
-    shutil.copytree(ROOT, source, ignore=_NOT_SOURCE)
-    subprocess.run(
-        [sys.executable, "-m", "build", "--wheel", "--no-isolation", "--outdir",
-         str(tmp_path / "dist"), str(source)],
-        check=True, capture_output=True,
-    )  # fmt: skip
-    (wheel,) = (tmp_path / "dist").glob("*.whl")
-
-    environment = tmp_path / "venv"
-    venv.create(environment, system_site_packages=True, with_pip=True)
-    python = environment / "bin" / "python"
-    subprocess.run(
-        [str(python), "-m", "pip", "install", "--no-deps", "--no-index", "--ignore-installed",
-         "--quiet", str(wheel)],
-        check=True, capture_output=True,
-    )  # fmt: skip
-
-    elsewhere = tmp_path / "elsewhere"
-    elsewhere.mkdir()
-    clean = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    where = subprocess.run(
-        [str(python), "-c",
-         "import sim.cli, sim.core.scenario, scenarios.paper as p; from pathlib import Path; "
-         "print(Path(sim.core.scenario.__file__).parent); print(Path(p.__file__).parent)"],
-        cwd=elsewhere, env=clean, capture_output=True, text=True, check=True,
-    ).stdout.split()  # fmt: skip
-    site = environment.resolve()
-    assert all(Path(p).resolve().is_relative_to(site) for p in where), where
-    bundled = sorted(Path(where[1]).glob("*.toml"))
-    assert bundled, "no scenario ships in scenarios/paper"
-    assert (Path(where[0]).parent.parent / "assets" / "diffbot.urdf").is_file()
-
-    for scenario in bundled:
-        result = subprocess.run(
-            [str(environment / "bin" / "testbed"), "plan", str(scenario), "--json"],
-            cwd=elsewhere, env=clean, capture_output=True, text=True,
-        )  # fmt: skip
-        assert result.returncode == 0, result.stderr
-        assert json.loads(result.stdout)["segments"], scenario.name
 
 
 def test_out_through_a_symlink_replaces_its_target_and_keeps_the_link(tmp_path):

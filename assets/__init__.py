@@ -1,1 +1,0 @@
-"""Robot description files (URDF) shipped with the testbed."""
