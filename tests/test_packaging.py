@@ -11,6 +11,7 @@ import shutil
 import site
 import subprocess
 import sys
+import tarfile
 import tomllib
 import venv
 import zipfile
@@ -72,15 +73,38 @@ def test_the_wheel_installs_no_import_package_but_planner_and_sim(dists, wheel_n
         assert archive.read(f"{DIST_INFO}/top_level.txt").decode().split() == ["planner", "sim"]
 
 
-def test_the_wheel_carries_the_robots_and_the_scenarios(wheel_names):
+def test_the_wheel_carries_the_robots_the_scenarios_and_the_type_markers(wheel_names):
     names = set(wheel_names)
     data = {name for name in names if name.startswith("sim/data/") and not name.endswith(".py")}
     assert data == _data_files()
     assert {f"sim/data/assets/{path.name}" for path in ROBOT_MODELS.values()} <= data
     assert "sim/data/scenarios/paper/shortest_path.toml" in data
     assert "sim/data/scenarios/baselines.json" in data
-    assert "sim/data/__init__.py" in names
+    assert {"planner/py.typed", "sim/py.typed", "sim/data/__init__.py"} <= names
     assert not any(name.startswith(("tests/", "assets/", "scenarios/")) for name in names)
+
+
+def test_the_wheel_metadata_has_the_licence_the_version_and_the_classifiers(dists, wheel_names):
+    (licence,) = [n for n in wheel_names if n.startswith(DIST_INFO) and "LICENSE" in n]
+    with zipfile.ZipFile(dists[1]) as archive:
+        assert archive.read(licence) == (ROOT / "LICENSE").read_bytes()
+        fields = archive.read(f"{DIST_INFO}/METADATA").decode().split("\n\n")[0]
+    lines = fields.splitlines()
+    assert f"Version: {VERSION}" in lines and "License-Expression: MIT" in lines
+    classifiers = [line.removeprefix("Classifier: ") for line in lines if "Classifier: " in line]
+    assert classifiers == PROJECT["classifiers"] and "Typing :: Typed" in classifiers
+    assert b"The diffbot-testbed authors" in (ROOT / "LICENSE").read_bytes()
+
+
+def test_the_sdist_carries_the_changelog_the_tests_and_every_licence(dists):
+    with tarfile.open(dists[0]) as archive:
+        names = {name.split("/", 1)[1] for name in archive.getnames() if "/" in name}
+    assert {
+        "pyproject.toml", "README.md", "LICENSE", "CHANGELOG.md", "MANIFEST.in",
+        "tests/data/barn/LICENSE", "tests/data/barn/world_0.world", "docs/architecture.md",
+        "examples/corridor.toml",
+    } <= names  # fmt: skip
+    assert {name.removeprefix("sim/data/") for name in _data_files()} <= names
 
 
 # --- the wheel installed alone ----------------------------------------------------------------
