@@ -40,6 +40,7 @@ from sim.core.robot import RobotGeometry
 from sim.core.sensors import lidar_for
 from sim.core.status import STATUSES, RunStatus
 from sim.core.world import World
+from sim.versions import versions
 
 if TYPE_CHECKING:
     from sim.core.scenario import Scenario
@@ -181,7 +182,8 @@ class RunResult:
         return self.status is RunStatus.ARRIVED
 
     def to_json(self) -> dict[str, Any]:
-        """The result as JSON-ready values (no NaN or infinity)."""
+        """The result as JSON-ready values (no NaN or infinity), with the `versions` that
+        made it."""
         return {
             "scenario": self.scenario,
             "method": self.method,
@@ -212,6 +214,7 @@ class RunResult:
             "navigator": self.navigator,
             "overrides": dict(self.overrides),
             "metric_version": self.metric_version,
+            "versions": versions(),
         }
 
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import copy
 import difflib
-import importlib.util
 import os
 import re
 import tomllib
@@ -21,6 +20,7 @@ from sim.core.fields import FieldError
 from sim.core.scenario.schema import KINDS, SECTIONS, Derived, Section, fields_of
 from sim.core.scenario.specs import PlannerSpec, Scenario, ScenarioError, scenario_problem
 from sim.core.scenario.values import as_method, show
+from sim.data import folder
 
 __all__ = ["builtin_scenarios", "load_scenario", "parse_override", "parse_scenario"]
 
@@ -320,15 +320,12 @@ def _check_inside_walls(scenario: Scenario, inflation: float, source: str) -> No
 
 
 def builtin_scenarios() -> Path:
-    """The folder of the scenarios shipped with the package (``paper/``, ``baselines.json``),
-    found from any working folder.
+    """The folder of the scenarios shipped with the package (``paper/``, ``barn/``,
+    ``baselines.json``), found from any working folder (`sim.data.folder`).
 
     Examples
     --------
     >>> (builtin_scenarios() / "paper" / "shortest_path.toml").is_file()
     True
     """
-    spec = importlib.util.find_spec("scenarios")
-    if spec is None or not spec.submodule_search_locations:
-        raise ScenarioError("scenarios", None, "the bundled scenarios are not installed")
-    return Path(next(iter(spec.submodule_search_locations)))
+    return folder("scenarios")

@@ -1,5 +1,5 @@
-"""The ``testbed`` command line: plan, plot and schema, exit codes, atomic writes, and the
-wheel that ships the bundled robot and scenarios."""
+"""The ``testbed`` command line: plan, plot and schema, exit codes and atomic writes (the
+installed wheel is tested in tests/test_packaging.py)."""
 
 from __future__ import annotations
 
@@ -7,16 +7,16 @@ import argparse
 import json
 import math
 import os
+import platform
 import re
 import shlex
-import shutil
 import signal
 import stat
 import subprocess
 import sys
 import tempfile
 import time
-import venv
+from importlib import metadata
 from pathlib import Path
 
 import pytest
@@ -292,6 +292,28 @@ def test_an_output_that_cannot_be_written_exits_1(world, monkeypatch, capsys):
     assert sorted(p.name for p in world.parent.iterdir()) == ["world.toml"]
 
 
+def test_version_prints_the_versions_of_the_testbed_and_what_it_runs_on(capsys):
+    assert main(["--version"]) == ExitCode.OK
+    out, err = capsys.readouterr()
+    found = {name: metadata.version(name) for name in ("diffbot-testbed", "pybullet", "numpy")}
+    assert out == (
+        f"diffbot-testbed {found['diffbot-testbed']} (pybullet {found['pybullet']}, "
+        f"numpy {found['numpy']}, python {platform.python_version()})\n"
+    )
+    assert err == ""
+
+
+def test_version_needs_no_command_and_imports_neither_pybullet_nor_matplotlib():
+    code = (
+        "import sys, sim.cli; code = sim.cli.main(['--version']); "
+        "print(code, sorted(m for m in ('pybullet', 'matplotlib') if m in sys.modules))"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT
+    )
+    assert result.stdout.splitlines()[1:] == ["0 []"]
+
+
 def test_start_up_imports_neither_pybullet_nor_matplotlib():
     code = (
         "import sys, sim.cli; sim.cli.build_parser(); "
@@ -421,57 +443,6 @@ def test_atomic_write_interrupted_leaves_nothing(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         atomic_write_bytes(tmp_path / "out.bin", b"new")
     assert list(tmp_path.iterdir()) == []
-
-
-# --- the wheel ----------------------------------------------------------------------------------
-
-_NOT_SOURCE = shutil.ignore_patterns(
-    ".git", "build", "dist", "*.egg-info", "__pycache__", ".*_cache", ".hypothesis", "out"
-)
-
-
-def test_wheel_ships_the_robot_and_the_scenarios(tmp_path):
-    """Build the wheel, install it alone in a fresh venv, plan each bundled scenario."""
-    source = tmp_path / "source"
-    shutil.copytree(ROOT, source, ignore=_NOT_SOURCE)
-    subprocess.run(
-        [sys.executable, "-m", "build", "--wheel", "--no-isolation", "--outdir",
-         str(tmp_path / "dist"), str(source)],
-        check=True, capture_output=True,
-    )  # fmt: skip
-    (wheel,) = (tmp_path / "dist").glob("*.whl")
-
-    environment = tmp_path / "venv"
-    venv.create(environment, system_site_packages=True, with_pip=True)
-    python = environment / "bin" / "python"
-    subprocess.run(
-        [str(python), "-m", "pip", "install", "--no-deps", "--no-index", "--ignore-installed",
-         "--quiet", str(wheel)],
-        check=True, capture_output=True,
-    )  # fmt: skip
-
-    elsewhere = tmp_path / "elsewhere"
-    elsewhere.mkdir()
-    clean = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    where = subprocess.run(
-        [str(python), "-c",
-         "import sim.cli, sim.core.fields, scenarios.paper as p; from pathlib import Path; "
-         "print(Path(sim.core.fields.__file__).parent); print(Path(p.__file__).parent)"],
-        cwd=elsewhere, env=clean, capture_output=True, text=True, check=True,
-    ).stdout.split()  # fmt: skip
-    site = environment.resolve()
-    assert all(Path(p).resolve().is_relative_to(site) for p in where), where
-    bundled = sorted(Path(where[1]).glob("*.toml"))
-    assert bundled, "no scenario ships in scenarios/paper"
-    assert (Path(where[0]).parent.parent / "assets" / "diffbot.urdf").is_file()
-
-    for scenario in bundled:
-        result = subprocess.run(
-            [str(environment / "bin" / "testbed"), "plan", str(scenario), "--json"],
-            cwd=elsewhere, env=clean, capture_output=True, text=True,
-        )  # fmt: skip
-        assert result.returncode == 0, result.stderr
-        assert json.loads(result.stdout)["segments"], scenario.name
 
 
 def test_out_through_a_symlink_replaces_its_target_and_keeps_the_link(tmp_path):

@@ -28,6 +28,7 @@ from sim.core.runner import (
 )
 from sim.core.scenario import load_scenario, parse_scenario
 from sim.core.world import CONTACT_DISTANCE, ObstacleContact
+from sim.versions import versions
 from tests import PAPER, StepLog
 
 SCENARIOS = sorted(PAPER.glob("*.toml"))
@@ -46,7 +47,8 @@ RESULT_KEYS = {
     "driven_length", "contacts", "min_clearance", "max_cross_track_error",
     "rms_cross_track_error", "steps", "wall_time", "realtime_factor", "plan_time_s",
     "max_lag", "max_overspeed", "wheel_slip", "cruise_speed", "warnings", "nav_metric",
-    "corners", "plan_checked",
+    "corners", "plan_checked", "versions", "clock_start", "robot", "speed", "navigator",
+    "overrides", "metric_version",
 }  # fmt: skip
 
 
@@ -237,6 +239,11 @@ def test_the_json_holds_every_result_field():
     assert set(document) == RESULT_KEYS
     assert document["status"] in STATUSES
     assert document["plan_time_s"] > 0
+    assert document["versions"] == versions()
+    scenario = load_scenario(SCENARIOS[0])
+    assert (document["robot"], document["speed"]) == (scenario.robot.model, scenario.robot.speed)
+    assert document["navigator"] == "oracle:exact" and document["overrides"] == {}
+    assert document["clock_start"] is None and document["metric_version"] is None
     assert json.loads(json.dumps(document, allow_nan=False)) == document
 
 
