@@ -14,7 +14,7 @@ from planner.geometry import TAU, arc_min_distances, segment_distances, wrap_ang
 from planner.problem import Problem
 from planner.trajectory import G1_HEADING_TOL, Arc, Line, Trajectory
 
-__all__ = ["POSITION_TOL", "check_trajectory"]
+__all__ = ["POSITION_TOL", "check_trajectory", "trajectory_depths"]
 
 #: Gap between the start and the path, or between segments, tolerated as a fraction of the
 #: world's half-extent: 5e-7 m in a 10 m world.
@@ -34,6 +34,27 @@ def _segment_depths(segment: Line | Arc, centers: np.ndarray, radii: np.ndarray)
             segment.center, segment.radius, segment.start_angle, segment.sweep, centers
         )
     return radii - distance
+
+
+def trajectory_depths(trajectory: Trajectory, centers, radii) -> np.ndarray:
+    """How deep [m] `trajectory` goes into each disk of `centers` (n, 2) [m] and `radii`
+    (n,) [m] at its deepest: positive for a disk it enters, negative (its clearance) for
+    one it passes. Exact on lines and arcs, as `check_trajectory` measures them.
+
+    Examples
+    --------
+    >>> from planner import Line, Trajectory
+    >>> line = Trajectory([Line((0, 0), (4, 0))])
+    >>> trajectory_depths(line, [[2.0, 0.3], [2.0, 2.0]], [0.5, 0.5]).round(6).tolist()
+    [0.2, -1.5]
+    """
+    centers = np.asarray(centers, dtype=float).reshape(-1, 2)
+    radii = np.asarray(radii, dtype=float).reshape(-1)
+    deepest = np.full(len(radii), -np.inf)
+    if len(radii):
+        for segment in trajectory.segments:
+            np.maximum(deepest, _segment_depths(segment, centers, radii), out=deepest)
+    return deepest
 
 
 def _beyond_bounds(segment: Line | Arc, box: tuple[float, float, float, float]) -> float:
