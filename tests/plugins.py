@@ -1,5 +1,6 @@
-"""Planner plugins for tests: a distribution written into a folder on ``sys.path``, with a
-module and entry points in the group ``diffbot_testbed.planners``, as pip would leave it."""
+"""Plugins for tests: a distribution written into a folder on ``sys.path``, with a module and
+entry points in the group ``diffbot_testbed.planners`` (or another, such as
+``diffbot_testbed.navigators``), as pip would leave it."""
 
 from __future__ import annotations
 
@@ -13,21 +14,31 @@ from planner import registry
 
 
 def forget_plugins() -> None:
-    """Drop the registry's cached entry points and loaded methods."""
+    """Drop the registries' cached entry points and loaded methods and navigators (the
+    navigators' only if loaded: the planner's tests import no simulation module)."""
     registry._plugins.cache_clear()
     registry.method_info.cache_clear()
+    navigators = sys.modules.get("sim.core.navigators")
+    if navigators is not None:
+        navigators._plugins.cache_clear()
+        navigators.navigator_info.cache_clear()
 
 
 def write_distribution(
-    folder: Path, name: str, module_source: str, entry_points: Mapping[str, str]
+    folder: Path,
+    name: str,
+    module_source: str,
+    entry_points: Mapping[str, str],
+    group: str = registry.ENTRY_POINT_GROUP,
 ) -> Path:
-    """Write module `name` and a ``NAME-0.1.dist-info`` with `entry_points` into `folder`."""
+    """Write module `name` and a ``NAME-0.1.dist-info`` with `entry_points` in `group` into
+    `folder`."""
     folder.mkdir(parents=True, exist_ok=True)
     (folder / f"{name}.py").write_text(textwrap.dedent(module_source))
     info = folder / f"{name}-0.1.dist-info"
     info.mkdir(exist_ok=True)
     (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {name}\nVersion: 0.1\n")
-    lines = [f"[{registry.ENTRY_POINT_GROUP}]"]
+    lines = [f"[{group}]"]
     lines += [f"{key} = {value}" for key, value in entry_points.items()]
     (info / "entry_points.txt").write_text("\n".join(lines) + "\n")
     return folder

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -22,6 +22,16 @@ from planner.trajectory import Arc, Trajectory
 from sim.core.controller import Gains, Reference, StopAndTurnReference
 from sim.core.limits import drive_warnings, scenario_reference
 from sim.core.loop import LoopOutcome, Navigator, RunObserver, Sensor, run_loop
+from sim.core.metrics import (
+    NEAR_OBSTACLE,
+    CycleTimer,
+    LidarCoverage,
+    MapError,
+    cycle_stats,
+    map_error,
+    near_obstacle_share,
+    speed_smoothness,
+)
 from sim.core.navigation import PathFollower, navigator_name
 from sim.core.observers import (
     CONTACT_CLEAR_HOLD,
@@ -61,6 +71,7 @@ __all__ = [
     "RunStatus",
     "cross_track_errors",
     "drive",
+    "navigate",
     "run",
 ]
 
@@ -139,6 +150,24 @@ class RunResult:
     metric_version : int or None
         The version of the BARN metric that `nav_metric` follows (``metric.version``);
         None without a ``[metric]`` table.
+    cycle_time_mean, cycle_time_p99, cycle_time_max : float or None
+        Wall-clock time [s] of the navigator's commands: mean, 99th percentile and
+        largest. They measure the machine, as `wall_time` does.
+    near_obstacle_share : float or None
+        Share of the observations at which the robot's footprint circle was within
+        `near_obstacle_distance` of an obstacle's surface (the physics' clearance); None
+        without obstacles.
+    near_obstacle_distance : float
+        The distance [m] of `near_obstacle_share`: `sim.core.metrics.NEAR_OBSTACLE`.
+    speed_smoothness : float or None
+        Mean |Δv| / Δt [m/s²] of the robot's forward speed, step to step.
+    replans : int or None
+        Plans the navigator made after its first (0 for an oracle); None for a navigator
+        that does not say.
+    map_error : MapError or None
+        A mapping navigator's map against the world's disks; None for others.
+    navigator_options : tuple of (str, object)
+        The options the navigator was made with.
     """
 
     scenario: str
@@ -170,6 +199,15 @@ class RunResult:
     navigator: str = ""
     overrides: tuple[tuple[str, Any], ...] = ()
     metric_version: int | None = None
+    cycle_time_mean: float | None = None
+    cycle_time_p99: float | None = None
+    cycle_time_max: float | None = None
+    near_obstacle_share: float | None = None
+    near_obstacle_distance: float = NEAR_OBSTACLE
+    speed_smoothness: float | None = None
+    replans: int | None = None
+    map_error: MapError | None = None
+    navigator_options: tuple[tuple[str, Any], ...] = ()
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -214,6 +252,15 @@ class RunResult:
             "navigator": self.navigator,
             "overrides": dict(self.overrides),
             "metric_version": self.metric_version,
+            "cycle_time_mean": self.cycle_time_mean,
+            "cycle_time_p99": self.cycle_time_p99,
+            "cycle_time_max": self.cycle_time_max,
+            "near_obstacle_share": self.near_obstacle_share,
+            "near_obstacle_distance": self.near_obstacle_distance,
+            "speed_smoothness": self.speed_smoothness,
+            "replans": self.replans,
+            "map_error": None if self.map_error is None else self.map_error.to_json(),
+            "navigator_options": dict(self.navigator_options),
             "versions": versions(),
         }
 
@@ -245,6 +292,8 @@ def run(
     scenario: Scenario,
     method: str | None = None,
     *,
+    navigator: str | None = None,
+    navigator_options: Mapping[str, Any] | None = None,
     plan: planner.Plan | Trajectory | None = None,
     corners: str | None = None,
     check: bool = True,
@@ -261,6 +310,12 @@ def run(
         The scenario.
     method : str, optional
         Planning method; default the scenario's ``planner.method``.
+    navigator : str, optional
+        A navigator's name (`sim.core.navigators`): ``oracle:M`` is this function with
+        method M; any other is run by `navigate`, without `method`, `plan`, `corners`,
+        `check` or `gains`.
+    navigator_options : mapping, optional
+        Options of the navigator (none for an oracle).
     plan : planner.Plan or planner.Trajectory, optional
         Drive this plan instead of planning (its method is reported; a bare trajectory is
         reported as `method`, default ``hand-made``). Every plan is checked first (see
@@ -299,6 +354,27 @@ def run(
         If the plan misses the start or the goal, enters an inflated obstacle, or has an
         undeclared corner.
     """
+    if navigator is not None:
+        from sim.core.navigators import NavigatorError, navigator_info
+
+        info = navigator_info(navigator)
+        if not info.oracle:
+            given = {"method": method, "plan": plan, "corners": corners, "gains": gains}
+            extra = [name for name, value in given.items() if value is not None]
+            if extra or not check:
+                raise ValueError(
+                    f"navigator {navigator!r} plans for itself: it takes no "
+                    f"{', '.join(extra) or 'check'}"
+                )
+            return navigate(
+                scenario, navigator, options=navigator_options, max_time=max_time,
+                observers=observers, stop_on_contact=stop_on_contact,
+            )  # fmt: skip
+        if navigator_options:
+            raise NavigatorError(f"navigator {navigator!r}: takes no options")
+        if method is not None and method != info.method:
+            raise ValueError(f"method {method!r} and navigator {navigator!r} disagree")
+        method = info.method
     try:
         result = _run(scenario, method, plan, corners, check, max_time, observers, gains,
                       stop_on_contact)  # fmt: skip
@@ -367,6 +443,125 @@ def _run(
     )
 
 
+def navigate(
+    scenario: Scenario,
+    name: str,
+    *,
+    options: Mapping[str, Any] | None = None,
+    navigator: Navigator | None = None,
+    max_time: float | None = None,
+    observers: Sequence[RunObserver] = (),
+    stop_on_contact: bool = True,
+) -> RunResult:
+    """Drive `scenario` with the navigator called `name`, which plans for itself.
+
+    A navigator that senses gets the scenario's ``[sensor.lidar]``, or the defaults' (the
+    UST-10) if it declares none, which the result's warnings then say. The result has no
+    planned path: `planned_length`, `ideal_time` and the cross-track errors are None.
+
+    Parameters
+    ----------
+    scenario : sim.core.scenario.Scenario
+        The scenario.
+    name : str
+        The navigator (`sim.core.navigators.navigator_names`).
+    options : mapping, optional
+        Its options.
+    navigator : sim.core.loop.Navigator, optional
+        The navigator itself, already made by `sim.core.navigators.make_navigator` for
+        `sim.core.navigators.with_lidar` of `scenario` (as a video recorder that draws its
+        map needs); `options` are then not used.
+    max_time, observers, stop_on_contact
+        As for `run`.
+
+    Returns
+    -------
+    RunResult
+
+    Raises
+    ------
+    sim.core.navigators.NavigatorError
+        On an unknown navigator or refused options.
+    """
+    try:
+        result = _navigate(scenario, name, dict(options or {}), navigator, max_time, observers,
+                           stop_on_contact)  # fmt: skip
+        for observer in observers:
+            observer.finish(result)
+    except BaseException:
+        for observer in observers:
+            observer.abort()
+        raise
+    return result
+
+
+def _navigate(
+    scenario: Scenario,
+    name: str,
+    options: dict[str, Any],
+    navigator: Navigator | None,
+    max_time: float | None,
+    observers: Sequence[RunObserver],
+    stop_on_contact: bool,
+) -> RunResult:
+    from sim.core.navigators import make_navigator, navigator_info, with_lidar
+
+    info = navigator_info(name)
+    sensing = with_lidar(scenario) if info.senses else scenario
+    limit = float(scenario.sim.max_time if max_time is None else max_time)
+    if not (math.isfinite(limit) and limit > 0):
+        raise ValueError(f"max_time: must be finite and > 0, got {max_time}")
+    if navigator is None:
+        navigator = make_navigator(name, sensing, **options)
+    truth = np.array([(*o.center, o.radius) for o in scenario.obstacles], dtype=float)
+    mapping = hasattr(navigator, "mapped_disks") and sensing.lidar is not None
+    coverage = LidarCoverage(truth.reshape(-1, 3)) if mapping else None
+    watchers = (coverage, *observers) if coverage is not None else tuple(observers)
+    driven = drive(sensing, navigator, max_time=limit, observers=watchers,
+                   stop_on_contact=stop_on_contact)  # fmt: skip
+    status, arrival_time = _status(driven)
+    positions = driven.trace.poses[:, :2]
+    moves = np.hypot(*np.diff(positions, axis=0).T)
+    steps = driven.loop.steps
+    wall_time = driven.loop.wall_time
+    timestep = float(scenario.sim.timestep)
+    warnings = []
+    if sensing is not scenario:
+        warnings.append(
+            "the scenario declares no [sensor.lidar]; the navigator senses with the defaults "
+            "(the UST-10's)"
+        )
+    errors = None
+    if coverage is not None:
+        mapped = navigator.mapped_disks  # type: ignore[attr-defined]
+        errors = map_error(mapped, truth, coverage.seen)
+    has_obstacles = bool(scenario.obstacles) or scenario.field.bounds is not None
+    result = RunResult(
+        scenario=scenario.name, method=info.method or name, status=status,
+        arrival_time=arrival_time, ideal_time=None, planned_length=None,
+        driven_length=float(moves.sum()) if len(moves) else 0.0, contacts=driven.contacts,
+        min_clearance=float(driven.clearance.min()) if has_obstacles else None,
+        max_cross_track_error=None, rms_cross_track_error=None, steps=steps,
+        wall_time=wall_time,
+        realtime_factor=steps * timestep / wall_time if wall_time > 0 else None,
+        plan_time_s=getattr(navigator, "plan_time", None),
+        wheel_slip=_wheel_slip(driven.trace, scenario.robot.geometry),
+        warnings=tuple(warnings),
+        clock_start=driven.barn.clock_start if driven.barn is not None else None,
+        replans=getattr(navigator, "replans", None), map_error=errors,
+        navigator_options=tuple(sorted(options.items())), **_motion_metrics(scenario, driven),
+    )  # fmt: skip
+    return dataclasses.replace(
+        result,
+        nav_metric=scenario.nav_metric(result.status, result.arrival_time),
+        robot=scenario.robot.name,
+        speed=getattr(navigator, "speed", scenario.robot.speed),
+        navigator=name,
+        overrides=scenario.overrides,
+        metric_version=scenario.metric.version if scenario.metric is not None else None,
+    )
+
+
 @dataclass(frozen=True, slots=True)
 class Drive:
     """What one drive of a scenario recorded, for its result.
@@ -386,6 +581,8 @@ class Drive:
         observation.
     barn : BarnOutcome or None
         The verdict of BARN's ``run.py``, under ``goal.rule = "barn"``.
+    cycle_times : ndarray, shape (m,)
+        Wall-clock time [s] of each of the navigator's commands.
     """
 
     loop: LoopOutcome
@@ -394,6 +591,7 @@ class Drive:
     arrival_time: float | None
     clearance: np.ndarray
     barn: BarnOutcome | None = None
+    cycle_times: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
 
 
 def drive(
@@ -435,10 +633,11 @@ def drive(
     # The last step may start before max_time; a tiny slack keeps round-off from adding one.
     max_steps = math.ceil(max_time / timestep - 1e-9)
     geometry = scenario.robot.geometry
+    timer = CycleTimer(navigator)
     with World(timestep, scenario.obstacles, bounds=scenario.field.bounds) as world:
         world.add_robot(geometry, scenario.robot.start, scenario.robot.heading)
         outcome = run_loop(
-            world, navigator, max_steps=max_steps,
+            world, timer, max_steps=max_steps,
             observers=(trace, contacts, judge, *observers), sensors=sensors,
         )  # fmt: skip
         recorded = trace.trace()
@@ -454,6 +653,7 @@ def drive(
         arrival_time=judge.arrival_time if isinstance(judge, GoalWatch) else None,
         clearance=clearance,
         barn=barn_outcome,
+        cycle_times=np.asarray(timer.times, dtype=float),
     )
 
 
@@ -502,16 +702,7 @@ def _result(
         max_overspeed = float(max(0.0, (robot_speed - reference_speed).max()))
     else:
         max_lag = max_overspeed = 0.0
-    arrival_time = driven.arrival_time
-    if driven.barn is not None:
-        status = _BARN_STATUS[driven.barn.status]
-        arrival_time = driven.barn.time if status is RunStatus.ARRIVED else None
-    elif driven.contacts:
-        status = RunStatus.COLLIDED
-    elif arrival_time is not None:
-        status = RunStatus.ARRIVED
-    else:
-        status = RunStatus.TIMEOUT
+    status, arrival_time = _status(driven)
     steps = driven.loop.steps
     wall_time = driven.loop.wall_time
     return RunResult(
@@ -539,7 +730,37 @@ def _result(
         cruise_speed=reference.profile.cruise_speed,
         warnings=drive_warnings(scenario, geometry, reference, max_time),
         clock_start=driven.barn.clock_start if driven.barn is not None else None,
+        replans=0,
+        **_motion_metrics(scenario, driven),
     )
+
+
+def _motion_metrics(scenario: Scenario, driven: Drive) -> dict[str, Any]:
+    """The cycle times, the share of time near an obstacle and the speed's smoothness."""
+    stats = cycle_stats(driven.cycle_times)
+    has_obstacles = bool(scenario.obstacles) or scenario.field.bounds is not None
+    return {
+        "cycle_time_mean": None if stats is None else stats[0],
+        "cycle_time_p99": None if stats is None else stats[1],
+        "cycle_time_max": None if stats is None else stats[2],
+        "near_obstacle_share": near_obstacle_share(driven.clearance) if has_obstacles else None,
+        "speed_smoothness": speed_smoothness(driven.trace.poses, float(scenario.sim.timestep)),
+    }
+
+
+def _status(driven: Drive) -> tuple[RunStatus, float | None]:
+    """The run's status and arrival time from what the loop recorded."""
+    arrival_time = driven.arrival_time
+    if driven.barn is not None:
+        status = _BARN_STATUS[driven.barn.status]
+        arrival_time = driven.barn.time if status is RunStatus.ARRIVED else None
+    elif driven.contacts:
+        status = RunStatus.COLLIDED
+    elif arrival_time is not None:
+        status = RunStatus.ARRIVED
+    else:
+        status = RunStatus.TIMEOUT
+    return status, arrival_time if status is RunStatus.ARRIVED else None
 
 
 # BARN's verdicts as run statuses.

@@ -22,6 +22,7 @@ from tqdm import tqdm
 
 import planner
 from planner.checks import is_integer_at_least, is_number
+from sim.core.metrics import TIMING_KEYS as RESULT_TIMING_KEYS
 from sim.core.scenario import FIELDS, Scenario, load_scenario
 from sim.core.status import STATUSES, RunStatus
 from sim.core.text import text_table
@@ -59,7 +60,7 @@ __all__ = [
 ERROR = "error"
 
 #: Result keys that measure the machine rather than the run; all others are deterministic.
-TIMING_KEYS: tuple[str, ...] = ("wall_time", "realtime_factor", "plan_time_s")
+TIMING_KEYS = RESULT_TIMING_KEYS
 
 _DEFAULT_METHOD = next(f for f in FIELDS if f.name == "planner.method").default_value
 

@@ -15,6 +15,7 @@ import pytest
 import planner
 from planner import Line, Plan, PlanStatus, SearchTree, Trajectory
 from sim.core.controller import WHEEL_SPEED_HEADROOM
+from sim.core.metrics import TIMING_KEYS
 from sim.core.robot import load_robot_geometry
 from sim.core.runner import (
     CONTACT_CLEAR_HOLD,
@@ -48,7 +49,9 @@ RESULT_KEYS = {
     "rms_cross_track_error", "steps", "wall_time", "realtime_factor", "plan_time_s",
     "max_lag", "max_overspeed", "wheel_slip", "cruise_speed", "warnings", "nav_metric",
     "corners", "plan_checked", "versions", "clock_start", "robot", "speed", "navigator",
-    "overrides", "metric_version",
+    "overrides", "metric_version", "cycle_time_mean", "cycle_time_p99", "cycle_time_max",
+    "near_obstacle_share", "near_obstacle_distance", "speed_smoothness", "replans",
+    "map_error", "navigator_options",
 }  # fmt: skip
 
 
@@ -217,7 +220,8 @@ def test_two_runs_are_identical_but_for_the_wall_clock():
     first = _result(path, "shortest-distance").to_json()
     second = run(load_scenario(path), "shortest-distance").to_json()
     for document in (first, second):
-        del document["wall_time"], document["realtime_factor"], document["plan_time_s"]
+        for key in TIMING_KEYS:
+            del document[key]
     assert first == second
 
 

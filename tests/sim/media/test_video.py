@@ -17,6 +17,7 @@ import pytest
 
 import planner
 from planner import Line, Plan, PlanStatus, SearchTree, Trajectory
+from sim.core.metrics import TIMING_KEYS
 from sim.core.robot import load_robot_geometry
 from sim.core.runner import Contact, run
 from sim.core.scenario import parse_scenario
@@ -197,7 +198,7 @@ def test_the_video_does_not_change_the_run(tmp_path, scenario, plan):
     filmed, video = record(scenario, tmp_path / "run.gif", plan=plan, size=(64, 48), fps=5.0)
     filmed = filmed.to_json()
     assert video.renderer in ("egl", "tiny")
-    for key in ("wall_time", "realtime_factor", "plan_time_s"):
+    for key in TIMING_KEYS:
         plain.pop(key)
         filmed.pop(key)
     assert filmed == plain
