@@ -26,6 +26,7 @@ __all__ = [
     "FrameState",
     "Overlay",
     "Scene",
+    "SensingView",
     "bands",
     "format_time",
     "grid_step",
@@ -44,6 +45,10 @@ ROBOT_RGB: tuple[int, int, int] = (20, 60, 200)
 GOAL_RGB: tuple[int, int, int] = (240, 140, 0)
 #: Colour of the field's walls.
 WALL_RGB: tuple[int, int, int] = (60, 45, 30)
+#: Colours of what a sensing navigator shows: its lidar's points, its map, its current path.
+SCAN_RGB: tuple[int, int, int] = (255, 110, 0)
+MAP_RGB: tuple[int, int, int] = (0, 140, 190)
+NAV_PATH_RGB: tuple[int, int, int] = (150, 40, 200)
 _TRACE_ALPHA = 150
 _START_RGB = (70, 70, 70)
 _HEADING_RGB = (255, 255, 255)
@@ -165,6 +170,9 @@ class Scene:
         The scenario's obstacles (``center``, ``radius``, ``height``); touched ones are ringed.
     walls : tuple of float or None
         The field's walls (xmin, ymin, xmax, ymax) [m], or None for an open field.
+    sensing : bool
+        True for a navigator that senses and plans as it goes: the legend then names its
+        path, map and scan rather than one plan.
     """
 
     name: str
@@ -174,6 +182,29 @@ class Scene:
     robot_radius: float
     obstacles: tuple
     walls: tuple[float, float, float, float] | None = None
+    sensing: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class SensingView:
+    """What a navigator that senses knows at a frame.
+
+    Attributes
+    ----------
+    scan : numpy.ndarray
+        The latest scan's points (k, 2) [m].
+    disks : numpy.ndarray
+        The disks it has mapped (m, 3): x, y, radius [m].
+    marks : numpy.ndarray
+        The costmap cells it has marked (p, 2) [m].
+    path : numpy.ndarray
+        The path it follows now (q, 2) [m].
+    """
+
+    scan: np.ndarray
+    disks: np.ndarray
+    marks: np.ndarray
+    path: np.ndarray
 
 
 @dataclass(frozen=True, slots=True)
@@ -196,6 +227,8 @@ class FrameState:
         The run's status on its final frames (the outcome is then shown), else None.
     status_time : float or None
         When the outcome came [s]: the arrival time, or the run's end; None with no status.
+    sensing : SensingView or None
+        A sensing navigator's scan, map and current path; None for a planned run.
     """
 
     time: float
@@ -205,6 +238,7 @@ class FrameState:
     number: int
     status: str | None = None
     status_time: float | None = None
+    sensing: SensingView | None = None
 
 
 class Overlay:
@@ -257,6 +291,8 @@ class Overlay:
         layer = self._layer(camera, state)
         image.paste(layer, (0, 0), layer)
         draw = ImageDraw.Draw(image, "RGBA")
+        if state.sensing is not None:
+            self._sensing(draw, camera, state.sensing)
         self._robot(draw, camera, state.pose)
         dot = max(3.0, self._path_width + 1.0)
         for contact in state.contacts:
@@ -289,6 +325,20 @@ class Overlay:
         return layer
 
     # --- pieces -------------------------------------------------------------------------------
+
+    def _sensing(self, draw, camera: Camera, view: SensingView) -> None:
+        """The map (disk outlines or marked cells), the current path and the scan's points."""
+        for x, y, radius in view.disks:
+            self._polyline(draw, camera, _circle((x, y), radius, count=16), MAP_RGB, self._thin)
+        dot = max(1.0, 0.5 * self._thin)
+        for points, colour in ((view.marks, MAP_RGB), (view.scan, SCAN_RGB)):
+            if not len(points):
+                continue
+            pixels = camera.project(np.column_stack([points, np.zeros(len(points))]))
+            for u, v in pixels[np.isfinite(pixels).all(axis=1)]:
+                draw.ellipse((u - dot, v - dot, u + dot, v + dot), fill=colour)
+        if len(view.path) > 1:
+            self._polyline(draw, camera, view.path, NAV_PATH_RGB, max(2, self._path_width - 2))
 
     def _polyline(self, draw, camera: Camera, points, colour, width: int) -> None:
         for piece in camera.polylines(points):
@@ -380,6 +430,9 @@ class Overlay:
         entries = [("plan", "line", PATH_RGB), ("trace", "band", (*TRACE_RGB, _TRACE_ALPHA)),
                    ("start", "ring", _START_RGB), ("goal", "ring", GOAL_RGB),
                    ("robot", "robot", ROBOT_RGB), ("contact", "dot", CONTACT_RGB)]  # fmt: skip
+        if self.scene.sensing:
+            entries[:1] = [("path", "line", NAV_PATH_RGB), ("map", "ring", MAP_RGB),
+                           ("scan", "dot", SCAN_RGB)]  # fmt: skip
         if self.scene.walls is not None:
             entries.append(("wall", "line", WALL_RGB))
         scale_room = self._scale_bar_width(camera, state) + 2 * pad

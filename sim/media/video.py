@@ -42,7 +42,15 @@ from sim.core.output import PendingFile
 from sim.core.quiet import silenced
 from sim.errors import BadInputError
 from sim.media.camera import Camera, fitted_size, follow_camera, scenario_bounds, top_camera
-from sim.media.overlay import FrameState, Overlay, Scene, bands, grid_step, ground_image
+from sim.media.overlay import (
+    FrameState,
+    Overlay,
+    Scene,
+    SensingView,
+    bands,
+    grid_step,
+    ground_image,
+)
 from sim.media.renderer import FAR_DEPTH, RENDERERS, FrameRenderer
 
 if TYPE_CHECKING:
@@ -62,6 +70,7 @@ __all__ = [
     "check_video_options",
     "default_fps",
     "frame_size",
+    "navigation_recorder",
     "overview_camera",
     "parse_size",
     "record",
@@ -434,6 +443,12 @@ class VideoRecorder(RunObserver):
         The run's time limit [s]: the progress bar's full length.
     walls : sequence of float, optional
         The field's walls (xmin, ymin, xmax, ymax) [m], drawn and framed to; None for none.
+    navigator : object, optional
+        A navigator that senses (`sim.core.replan.ReplanNavigator`,
+        `sim.core.dwa.DWANavigator`, or any with the same attributes): each frame then shows
+        the lidar's latest points, the map it has built so far (``mapped_disks`` or
+        ``mapped_points``) and the path it follows (``trajectory`` or ``global_plan``),
+        and `trajectory` only frames the view.
 
     Raises
     ------
@@ -455,8 +470,10 @@ class VideoRecorder(RunObserver):
         progress: bool | None = None,
         max_time: float | None = None,
         walls: Sequence[float] | None = None,
+        navigator=None,
     ) -> None:
         check_video_options(path, size, fps, camera, renderer)
+        self.navigator = navigator
         self.path = os.fspath(path)
         self.fps = default_fps(path) if fps is None else float(fps)
         if size is None:
@@ -469,11 +486,13 @@ class VideoRecorder(RunObserver):
         self._walls = None if walls is None else tuple(float(v) for v in walls)
         # Every 2 cm (arcs of 0.3 m then deviate by 0.2 mm); at most 2000 points.
         path_points = trajectory.sample(max(trajectory.length / 2000, 0.02))[:, :2]
+        if navigator is not None:
+            path_points = np.zeros((0, 2))  # the navigator's own paths are drawn as they come
         scene = Scene(
             name=scenario.name, path=np.asarray(path_points, dtype=float),
             start=tuple(scenario.robot.start), goal=tuple(scenario.goal.position),
             robot_radius=float(robot_radius), obstacles=tuple(scenario.obstacles),
-            walls=self._walls,
+            walls=self._walls, sensing=navigator is not None,
         )  # fmt: skip
         self.overlay = Overlay(scene, self.width, self.height, self.fps)
         self.top = overview_camera(
@@ -545,6 +564,7 @@ class VideoRecorder(RunObserver):
         frame_state = FrameState(
             time=t, pose=(state.x, state.y, state.heading), trace=np.array(self._trace),
             contacts=tuple(self._contacts), number=self.pacer.due - copies,
+            sensing=None if self.navigator is None else _sensing_view(self.navigator, observation),
         )  # fmt: skip
         self._flush_pending()
         self._pending = _Frame(image, camera, frame_state, copies)
@@ -672,6 +692,52 @@ class VideoRecorder(RunObserver):
         if self._writer is not None:
             self._writer.discard()
         self._close_bar()
+
+
+def _sensing_view(navigator, observation: Observation) -> SensingView:
+    """What `navigator` knows at `observation`, for the overlay."""
+    from sim.core.sensors import LIDAR
+
+    empty = np.zeros((0, 2))
+    reading = observation.readings.get(LIDAR)
+    scan = reading.value.points() if reading is not None else empty
+    disks = getattr(navigator, "mapped_disks", None)
+    marks = getattr(navigator, "mapped_points", None)
+    path = empty
+    trajectory = getattr(navigator, "trajectory", None)
+    if trajectory is not None:
+        path = trajectory.sample(0.05)[:, :2]
+    elif getattr(navigator, "global_plan", None) is not None:
+        path = np.asarray(navigator.global_plan)
+    return SensingView(
+        scan=scan, disks=np.zeros((0, 3)) if disks is None else np.asarray(disks),
+        marks=empty if marks is None else np.asarray(marks), path=path,
+    )  # fmt: skip
+
+
+def navigation_recorder(
+    scenario: Scenario,
+    path: str | os.PathLike[str],
+    navigator,
+    *,
+    size: tuple[int, int] | None = None,
+    fps: float | None = None,
+    camera: str = "top",
+    renderer: str = "auto",
+    progress: bool | None = None,
+    max_time: float | None = None,
+) -> VideoRecorder:
+    """A `VideoRecorder` of a run driven by `navigator`, which plans for itself: the view is
+    framed on the world, start and goal, and each frame shows what the navigator senses,
+    maps and plans (see `VideoRecorder`). Pass it to `sim.core.runner.navigate`."""
+    from planner import Line, Trajectory
+
+    straight = Trajectory([Line(tuple(scenario.robot.start), tuple(scenario.goal.position))])
+    return VideoRecorder(
+        path, scenario, straight, scenario.robot_radius(), size=size, fps=fps, camera=camera,
+        renderer=renderer, progress=progress, walls=scenario.field.bounds, navigator=navigator,
+        max_time=float(scenario.sim.max_time if max_time is None else max_time),
+    )  # fmt: skip
 
 
 def record(
