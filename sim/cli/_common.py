@@ -21,12 +21,15 @@ __all__ = [
     "EXIT_CODE_MEANINGS",
     "ExitCode",
     "add_method_argument",
+    "add_navigator_arguments",
     "add_output_argument",
     "add_scenario_argument",
     "exit_code_for",
     "exit_codes_markdown",
     "integer_at_least",
     "method_name",
+    "navigator_name",
+    "navigator_options",
     "number_at_least",
     "print_warnings",
     "require_path",
@@ -103,6 +106,55 @@ def add_method_argument(parser: argparse.ArgumentParser) -> None:
         help=f"planning method: {', '.join(planner.METHODS)}, ompl:NAME or a plugin's; "
         "'testbed methods' lists them (default: the scenario's planner.method)",
     )
+
+
+def navigator_name(value: str) -> str:
+    """An argument that names a navigator (`sim.core.navigators`), or a planning method M
+    for ``oracle:M``.
+
+    Examples
+    --------
+    >>> navigator_name("replan:exact"), navigator_name("exact")
+    ('replan:exact', 'oracle:exact')
+    """
+    from sim.core.navigators import NavigatorError, navigator_info
+
+    if value in planner.methods():
+        value = f"oracle:{value}"
+    try:
+        navigator_info(value)
+    except NavigatorError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+    return value
+
+
+def add_navigator_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--navigator NAME`` and ``--navigator-option KEY=VALUE`` (repeatable)."""
+    parser.add_argument(
+        "--navigator",
+        type=navigator_name,
+        default=None,
+        metavar="NAME",
+        help="what drives the robot: oracle:M (plan once with method M on the known map), "
+        "replan:M (plan with M on the disks the lidar has seen, replan when one blocks the "
+        "path), dwa or dwa-fast (the BARN challenge's DWA baselines on the lidar), or a "
+        "plugin's; a bare method M is oracle:M",
+    )
+    parser.add_argument(
+        "--navigator-option",
+        dest="navigator_options",
+        action="append",
+        type=_override,
+        default=[],
+        metavar="KEY=VALUE",
+        help="an option of the navigator, such as pose=odometry (wheel odometry instead of "
+        "the physics' pose) or max_vel_x=0.8; repeatable",
+    )
+
+
+def navigator_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The ``--navigator-option`` values of `args`, by key."""
+    return dict(getattr(args, "navigator_options", None) or ())
 
 
 def integer_at_least(minimum: int) -> Callable[[str], int]:

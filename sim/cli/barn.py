@@ -6,16 +6,19 @@ import argparse
 import os
 from pathlib import Path
 
+import planner
 from sim.cli._common import (
     ExitCode,
     add_executor_arguments,
+    add_navigator_arguments,
     add_output_argument,
     add_set_argument,
     integer_at_least,
     method_name,
+    navigator_options,
     overrides,
 )
-from sim.errors import FailureError
+from sim.errors import BadInputError, FailureError
 
 __all__ = ["register"]
 
@@ -32,14 +35,22 @@ with k = 2 (--metric 2024, the default) or 4 (--metric 2022).
 The worlds are the bundled ones, or those of --source, a folder laid out as the challenge's
 jackal_helper/worlds/BARN. Each run is one line of --out, as 'testbed sweep' writes them
 (report and --resume read it), naming the robot, its speed, the navigator and the metric
-version. Runs of one world differ only by --start-jitter, seeded: without it --runs must be 1."""
+version. Runs of one world differ only by --start-jitter, seeded: without it --runs must be 1.
+
+--navigator picks what drives: oracle:M plans once on the known map; replan:M, dwa and
+dwa-fast see the world only through the Jackal's lidar (the UST-10: 720 beams over 270
+degrees, 0.1-30 m, 50 Hz). The per-world and summary tables are followed by what the
+navigation measured: the navigator's cycle time, the share of time the footprint was within
+0.1 m of an obstacle, the speed's mean |dv|/dt and the replans."""
 
 _EXAMPLES = """\
 examples:
   testbed barn --out barn.jsonl
   testbed barn --source the-barn-challenge/jackal_helper/worlds/BARN --worlds test --out test.jsonl
   testbed barn --worlds 0,6,12 --runs 10 --start-jitter 0.05,0.05 --out jitter.jsonl
-  testbed barn --metric 2022 --set robot.speed=1.5 --out slower.jsonl"""
+  testbed barn --metric 2022 --set robot.speed=1.5 --out slower.jsonl
+  testbed barn --worlds test --navigator replan:exact --out replan.jsonl
+  testbed barn --worlds test --navigator dwa --navigator-option pose=odometry --out dwa.jsonl"""
 
 
 def _jitter(text: str) -> tuple[float, float]:
@@ -92,14 +103,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--method",
-        "--navigator",
-        dest="method",
-        type=_navigator,
-        default="exact",
+        type=_method,
+        default=None,
         metavar="M",
         help="planning method of the navigator oracle:M, which plans once on the known map "
-        "(default: exact); oracle:M is accepted as well",
+        "(default: exact, unless --navigator is given); oracle:M is accepted as well",
     )
+    add_navigator_arguments(parser)
     parser.add_argument(
         "--metric",
         type=int,
@@ -117,13 +127,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(handler=handle)
 
 
-def _navigator(value: str) -> str:
+def _method(value: str) -> str:
     kind, colon, method = value.partition(":")
     if colon and kind == "oracle":
         value = method
-    elif colon and kind not in ("ompl",):
+    elif colon and kind not in ("ompl",) and value not in planner.methods():
         raise argparse.ArgumentTypeError(
-            f"unknown navigator {value!r}: this command runs oracle:METHOD"
+            f"unknown method {value!r}: --method takes a planning method; give other "
+            "navigators with --navigator"
         )
     return method_name(value)
 
@@ -135,6 +146,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
         StartJitter,
         barn_jobs,
         check_record,
+        navigation_table,
         select_worlds,
         summarize,
         summary_table,
@@ -147,9 +159,14 @@ def handle(args: argparse.Namespace) -> ExitCode:
     indices = select_worlds(args.worlds, worlds)
     jitter = StartJitter(*args.start_jitter, seed=args.seed)
     given = {"robot.model": args.robot, **overrides(args)}
+    if args.method is not None and args.navigator is not None:
+        raise BadInputError("give --method or --navigator, not both")
+    if args.navigator_options and args.navigator is None:
+        raise BadInputError("--navigator-option needs --navigator")
     jobs = barn_jobs(
-        worlds, indices, args.method, runs=args.runs, protocol=BarnProtocol(args.metric),
-        jitter=jitter, overrides=given,
+        worlds, indices, args.method or "exact", runs=args.runs,
+        protocol=BarnProtocol(args.metric), jitter=jitter, overrides=given,
+        navigator=args.navigator, navigator_options=navigator_options(args),
     )  # fmt: skip
     try:
         report = sweep(
@@ -162,7 +179,10 @@ def handle(args: argparse.Namespace) -> ExitCode:
         ) from stop
     print(world_table(report.records), end="")
     print()
-    print(summary_table(summarize(report.records)), end="")
+    summaries = summarize(report.records)
+    print(summary_table(summaries), end="")
+    print()
+    print(navigation_table(summaries), end="")
     print(
         f"{plural(len(indices), 'world')}, {plural(report.jobs, 'run')} "
         f"({report.resumed} from an earlier run); results in {args.out}"

@@ -9,13 +9,15 @@ import os
 from sim.cli._common import (
     ExitCode,
     add_method_argument,
+    add_navigator_arguments,
     add_output_argument,
     add_scenario_argument,
     add_set_argument,
+    navigator_options,
     overrides,
     print_warnings,
 )
-from sim.core.output import atomic_write_text
+from sim.core.output import atomic_write_bytes, atomic_write_text
 from sim.core.scenario import load_scenario
 from sim.core.status import RunStatus
 from sim.errors import BadInputError, FailureError, OutputError
@@ -40,13 +42,23 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Plan the scenario's path, drive the PyBullet robot along it and print "
         "a one-line summary. --out writes the run's JSON: status (arrived, collided, timeout, "
         "no_path), arrival and ideal time [s], planned and driven length [m], contacts, "
-        "minimum clearance and cross-track errors [m], steps, wall time and real-time factor. "
+        "minimum clearance and cross-track errors [m], steps, wall time and real-time factor, "
+        "the navigator's cycle time, the share of time within 0.1 m of an obstacle, the "
+        "speed's mean |dv|/dt and the replans. --navigator drives with another navigator: "
+        "replan:M, dwa, dwa-fast or a plugin's, which see the world through the scenario's "
+        "lidar (the UST-10 of [sensor.lidar]'s defaults if it declares none). "
         "Exit code 0 if the robot arrived, 1 if it collided or timed out, 3 if no path "
         "reaches the goal; the JSON is written in every case.",
     )
     add_scenario_argument(parser)
     add_method_argument(parser)
+    add_navigator_arguments(parser)
     add_output_argument(parser, "--out", help="write the run's JSON to FILE")
+    add_output_argument(
+        parser, "--figure", suffix=".png",
+        help="also draw the run to FILE.png: the driven trace, and for a navigator that "
+        "senses its lidar scans, the map it built and every path it planned",
+    )  # fmt: skip
     add_output_argument(
         parser, "--video", help="also write a video of the run to FILE, .mp4 or .gif"
     )
@@ -105,6 +117,8 @@ def summary(result, video=None) -> str:
     head = f"{result.scenario}: {result.method} {result.status}"
     if result.status == RunStatus.NO_PATH:
         return f"{head}; nothing simulated"
+    if result.planned_length is None:
+        return _navigated(result, video)
     if result.arrival_time is not None and result.clock_start is not None:
         timing = (
             f" in {result.arrival_time:.3f} s on BARN's clock (started at "
@@ -143,6 +157,41 @@ def summary(result, video=None) -> str:
     return line
 
 
+def _navigated(result, video) -> str:
+    """The summary of a run whose navigator planned for itself (no one planned path)."""
+    head = f"{result.scenario}: {result.navigator} {result.status}"
+    if result.arrival_time is not None and result.clock_start is not None:
+        timing = f" in {result.arrival_time:.3f} s on BARN's clock"
+    elif result.arrival_time is not None:
+        timing = f" in {result.arrival_time:.3f} s"
+    else:
+        timing = f" after {result.steps} steps"
+    metric = "" if result.nav_metric is None else f"; metric {result.nav_metric:.4f}"
+    touched = sorted({contact.obstacle for contact in result.contacts})
+    contacts = f"touched {touched}" if touched else "no contacts"
+    cycle = "" if result.cycle_time_mean is None else (
+        f"; cycle {1e3 * result.cycle_time_mean:.3g} ms (p99 {1e3 * result.cycle_time_p99:.3g})"
+    )  # fmt: skip
+    replans = "" if result.replans is None else f"; {result.replans} replans"
+    mapped = ""
+    if result.map_error is not None:
+        error = result.map_error
+        mapped = (
+            f"; map {error.mapped} disks ({error.missed} of {error.seen} seen missed, "
+            f"{error.invented} invented, {error.duplicates} twice)"
+        )
+    clearance = "" if result.min_clearance is None else (
+        f"; clearance {result.min_clearance * 1e3:.1f} mm"
+    )  # fmt: skip
+    line = (
+        f"{head}{timing}{metric}; driven {result.driven_length:.3f} m{clearance}; {contacts}"
+        f"{cycle}{replans}{mapped}; {result.steps} steps"
+    )
+    if video:
+        line += f"; video {video.path} ({video.frames} frames, {video.renderer} renderer)"
+    return line
+
+
 def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed run``."""
     video = args.video
@@ -153,6 +202,19 @@ def handle(args: argparse.Namespace) -> ExitCode:
     scenario = load_scenario(args.scenario, overrides(args))
     from sim.core.runner import run
 
+    if args.navigator_options and args.navigator is None:
+        raise BadInputError("--navigator-option needs --navigator")
+    if args.navigator is not None:
+        from sim.core.navigators import navigator_info
+
+        info_ = navigator_info(args.navigator)
+        if args.method is not None and not (info_.oracle and info_.method == args.method):
+            raise BadInputError("give --method or --navigator, not both")
+        if not info_.oracle or args.figure is not None:
+            return _navigate(args, scenario, video)
+        args.method = info_.method
+    if args.figure is not None:
+        return _navigate(args, scenario, video)
     info = None
     if video is None:
         result = run(scenario, args.method)
@@ -176,5 +238,54 @@ def handle(args: argparse.Namespace) -> ExitCode:
         text = json.dumps(document, indent=2, allow_nan=False) + "\n"
         atomic_write_text(args.out, text)
     line = summary(result, info)
+    print(line + ("; no video" if video is not None and info is None else ""))
+    return _EXIT_CODES[result.status]
+
+
+def _navigate(args: argparse.Namespace, scenario, video) -> ExitCode:
+    """A run by a navigator of `sim.core.navigators`, with its video and figure."""
+    from sim.core.navigators import make_navigator, navigator_info, with_lidar
+    from sim.core.runner import navigate
+
+    name = args.navigator or f"oracle:{args.method or scenario.planner.method}"
+    info_ = navigator_info(name)
+    sensing = with_lidar(scenario) if info_.senses else scenario
+    navigator = make_navigator(name, sensing, **navigator_options(args))
+    observers = []
+    recorder = None
+    if video is not None:
+        from sim.media.video import navigation_recorder
+
+        recorder = navigation_recorder(
+            sensing, video, navigator, size=args.video_size, fps=args.fps,
+            camera=args.camera, renderer=args.renderer,
+            progress=False if args.no_progress else None,
+        )  # fmt: skip
+        observers.append(recorder)
+    trace = None
+    if args.figure is not None:
+        from sim.media.navigation import NavigationTrace
+
+        trace = NavigationTrace()
+        observers.append(trace)
+    try:
+        result = navigate(scenario, name, navigator=navigator, observers=observers)
+    except RendererUnavailableError as err:
+        raise FailureError(str(err)) from err
+    except OSError as err:
+        raise OutputError(f"cannot write {video}: {err.strerror or err}") from err
+    print_warnings("run", scenario.path, result.warnings)
+    info = recorder.info if recorder is not None else None
+    if args.out is not None:
+        document = result.to_json()
+        document["renderer"] = info.renderer if info is not None else None
+        atomic_write_text(args.out, json.dumps(document, indent=2, allow_nan=False) + "\n")
+    if trace is not None:
+        from sim.media.navigation import render_navigation
+
+        atomic_write_bytes(args.figure, render_navigation(sensing, navigator, trace, result))
+    line = summary(result, info)
+    if args.figure is not None:
+        line += f"; figure {args.figure}"
     print(line + ("; no video" if video is not None and info is None else ""))
     return _EXIT_CODES[result.status]

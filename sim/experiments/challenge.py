@@ -36,6 +36,7 @@ __all__ = [
     "StartJitter",
     "barn_jobs",
     "check_record",
+    "navigation_table",
     "select_worlds",
     "summarize",
     "summary_table",
@@ -162,8 +163,11 @@ def barn_jobs(
     protocol: BarnProtocol | None = None,
     jitter: StartJitter | None = None,
     overrides: Mapping[str, Any] | None = None,
+    navigator: str | None = None,
+    navigator_options: Mapping[str, Any] | None = None,
 ) -> list[Job]:
-    """One job per world of `indices` and run, planned with `method`.
+    """One job per world of `indices` and run, planned with `method` by its oracle, or
+    driven by `navigator` (a name of `sim.core.navigators`) with `navigator_options`.
 
     Raises
     ------
@@ -172,7 +176,19 @@ def barn_jobs(
         one run counted `runs` times.
     sim.core.scenario.ScenarioError
         If an override is invalid, or a jittered start lies in an obstacle.
+    sim.core.navigators.NavigatorError
+        If `navigator` is unknown.
     """
+    if navigator is not None:
+        from sim.core.navigators import navigator_info
+
+        info = navigator_info(navigator)
+        if info.oracle:
+            if navigator_options:
+                raise ChallengeError(f"navigator {navigator!r} takes no options")
+            method, navigator = str(info.method), None
+        else:
+            method = info.method or navigator
     protocol = protocol or BarnProtocol()
     jitter = jitter or StartJitter()
     if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
@@ -194,7 +210,14 @@ def barn_jobs(
             robot["heading"] = robot["heading"] + offset[2]
             scenario = parse_scenario(data, f"{world.name}.toml", overrides)
             barn_runs.append(BarnRun(world, run, protocol, scenario, offset))
-    return make_jobs(barn_runs, [method])
+    if navigator is None:
+        return make_jobs(barn_runs, [method])
+    from sim.core.navigators import make_navigator, with_lidar
+
+    options = tuple(sorted((navigator_options or {}).items()))
+    if barn_runs:  # refuse unknown options now, not in every run
+        make_navigator(navigator, with_lidar(barn_runs[0].scenario), **dict(options))
+    return [Job(barn_run, method, navigator, options) for barn_run in barn_runs]
 
 
 def check_record(record: Mapping[str, Any]) -> None:
@@ -275,6 +298,14 @@ class BarnSummary:
         Mean time [s] of the successful runs on BARN's clock; None without one.
     average_metric : float
         Mean navigation metric over all the runs (0 for a failed run).
+    cycle_time, cycle_time_p99 : float or None
+        Means over the runs of each run's mean and 99th-percentile navigator cycle time [s].
+    near_obstacle_share, speed_smoothness, replans : float or None
+        Means over the runs of the share of time near an obstacle, the speed's mean
+        |Δv|/Δt [m/s²] and the replans.
+    map_missed, map_invented : float or None
+        Means over the runs of a mapping navigator's missed and invented disks
+        (`sim.core.metrics.MapError`); None for other navigators.
     """
 
     robot: str
@@ -288,6 +319,21 @@ class BarnSummary:
     timeout_rate: float
     average_time: float | None
     average_metric: float
+    cycle_time: float | None = None
+    cycle_time_p99: float | None = None
+    near_obstacle_share: float | None = None
+    speed_smoothness: float | None = None
+    replans: float | None = None
+    map_missed: float | None = None
+    map_invented: float | None = None
+
+
+def _map_mean(group: Sequence[Mapping[str, Any]], key: str) -> float | None:
+    return _mean([r["map_error"][key] for r in group if r.get("map_error")])
+
+
+def _mean_of(group: Sequence[Mapping[str, Any]], key: str) -> float | None:
+    return _mean([r[key] for r in group if r.get(key) is not None])
 
 
 def summarize(records: Iterable[Mapping[str, Any]]) -> list[BarnSummary]:
@@ -312,6 +358,13 @@ def summarize(records: Iterable[Mapping[str, Any]]) -> list[BarnSummary]:
                 runs=len(group), success_rate=float(rates[0]), collision_rate=float(rates[1]),
                 timeout_rate=float(rates[2]), average_time=_mean(times),
                 average_metric=float(np.mean([r.get("nav_metric") or 0.0 for r in group])),
+                cycle_time=_mean_of(group, "cycle_time_mean"),
+                cycle_time_p99=_mean_of(group, "cycle_time_p99"),
+                near_obstacle_share=_mean_of(group, "near_obstacle_share"),
+                speed_smoothness=_mean_of(group, "speed_smoothness"),
+                replans=_mean_of(group, "replans"),
+                map_missed=_map_mean(group, "missed"),
+                map_invented=_map_mean(group, "invented"),
             )
         )  # fmt: skip
     return summaries
@@ -322,7 +375,7 @@ def summary_table(summaries: Sequence[BarnSummary]) -> str:
     time over the successes and average metric, one row per robot and navigator."""
     header = (
         "robot", "navigator", "m/s", "metric", "worlds", "runs", "success", "collision",
-        "timeout", "avg time [s]", "avg metric",
+        "timeout", "avg time [s]", "avg metric", "cycle [ms]",
     )  # fmt: skip
     rows = [
         (
@@ -330,7 +383,38 @@ def summary_table(summaries: Sequence[BarnSummary]) -> str:
             str(s.metric_version), str(s.worlds), str(s.runs), f"{s.success_rate:.3f}",
             f"{s.collision_rate:.3f}", f"{s.timeout_rate:.3f}",
             "-" if s.average_time is None else f"{s.average_time:.2f}",
-            f"{s.average_metric:.4f}",
+            f"{s.average_metric:.4f}", _milliseconds(s.cycle_time),
+        )
+        for s in summaries
+    ]  # fmt: skip
+    return text_table([header, *rows], right_aligned=range(2, len(header)))
+
+
+def _milliseconds(seconds: float | None) -> str:
+    return "-" if seconds is None else f"{1e3 * seconds:.3g}"
+
+
+def navigation_table(summaries: Sequence[BarnSummary]) -> str:
+    """What the runs' navigation measured, one row per robot and navigator: the cycle time
+    (mean and 99th percentile [ms]), the share of time within `NEAR_OBSTACLE` of an
+    obstacle, the speed's mean |Δv|/Δt [m/s²], the replans and a map's missed and invented
+    disks, each a mean over the runs."""
+    from sim.core.metrics import NEAR_OBSTACLE
+
+    near = f"near {NEAR_OBSTACLE:g} m"
+    header = (
+        "robot", "navigator", "m/s", "cycle [ms]", "p99 [ms]", near, "|dv|/dt [m/s²]",
+        "replans", "missed", "invented",
+    )  # fmt: skip
+    rows = [
+        (
+            s.robot, s.navigator, "-" if s.speed is None else f"{s.speed:g}",
+            _milliseconds(s.cycle_time), _milliseconds(s.cycle_time_p99),
+            "-" if s.near_obstacle_share is None else f"{s.near_obstacle_share:.3f}",
+            "-" if s.speed_smoothness is None else f"{s.speed_smoothness:.3f}",
+            "-" if s.replans is None else f"{s.replans:.1f}",
+            "-" if s.map_missed is None else f"{s.map_missed:.1f}",
+            "-" if s.map_invented is None else f"{s.map_invented:.1f}",
         )
         for s in summaries
     ]  # fmt: skip

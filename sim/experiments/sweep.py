@@ -145,14 +145,21 @@ class SweepWorld(Protocol):
 
 @dataclass(frozen=True, slots=True)
 class Job:
-    """One run: `world` planned with `method`. `id` is ``<world name>#<method>``."""
+    """One run: `world` planned with `method`, or driven by `navigator` (a name of
+    `sim.core.navigators`, with its options) when one is given. `id` is
+    ``<world name>#<method>``, or ``<world name>#<navigator>`` for a navigator other than
+    an oracle."""
 
     world: SweepWorld
     method: str
+    navigator: str | None = None
+    navigator_options: tuple[tuple[str, Any], ...] = ()
 
     @property
     def id(self) -> str:
-        return f"{self.world.name}#{self.method}"
+        if self.navigator is None or self.navigator.startswith("oracle:"):
+            return f"{self.world.name}#{self.method}"
+        return f"{self.world.name}#{self.navigator}"
 
 
 def expand_sources(
@@ -253,6 +260,7 @@ def _error_record(job: Job, message: str) -> dict[str, Any]:
         "world": job.world.name,
         **job.world.origin(),
         "method": job.method,
+        **({"navigator": job.navigator} if job.navigator is not None else {}),
         "status": ERROR,
         "error": message,
         "versions": versions(),
@@ -271,7 +279,13 @@ def run_job(job: Job, timeout: float | None = None) -> dict[str, Any]:
         from sim.core.runner import run  # a worker's first import is not part of a run
 
         with _time_limit(timeout):
-            result = run(job.world.load(), job.method)
+            if job.navigator is None:
+                result = run(job.world.load(), job.method)
+            else:
+                result = run(
+                    job.world.load(), navigator=job.navigator,
+                    navigator_options=dict(job.navigator_options),
+                )  # fmt: skip
         record = {"id": job.id, "world": job.world.name, **job.world.origin()}
         record |= result.to_json()
         json.dumps(record, allow_nan=False)  # refuse NaN here, where the job is known

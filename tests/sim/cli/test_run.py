@@ -118,3 +118,24 @@ def test_a_cruise_speed_beyond_the_wheels_is_reported_and_capped(tmp_path, capsy
     assert err.startswith(f"testbed run: warning: {fast}: robot.speed 100 m/s is beyond")
     assert err.endswith("the robot drives at 0.891 m/s")
     assert err.count("\n") == 0  # printed once
+
+
+def test_run_drives_with_a_navigator_and_draws_what_it_saw(tmp_path, capsys):
+    from PIL import Image
+
+    out, figure = tmp_path / "run.json", tmp_path / "run.png"
+    code = main([
+        "run", str(PAPER / "shortest_path.toml"), "--navigator", "replan:tangent-graph",
+        "--out", str(out), "--figure", str(figure),
+    ])  # fmt: skip
+    assert code == 0
+    document = json.loads(out.read_text())
+    assert document["navigator"] == "replan:tangent-graph" and document["status"] == "arrived"
+    assert document["map_error"]["missed"] == 0 and document["planned_length"] is None
+    captured = capsys.readouterr()
+    assert "replan:tangent-graph arrived" in captured.out and "replans" in captured.out
+    assert "declares no [sensor.lidar]" in captured.err
+    with Image.open(figure) as image:
+        assert image.format == "PNG" and min(image.size) > 300
+    assert main(["run", str(PAPER / "shortest_path.toml"), "--navigator", "oracle:exact"]) == 0
+    assert main(["run", str(PAPER / "shortest_path.toml"), "--navigator", "nope"]) == 2

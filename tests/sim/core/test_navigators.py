@@ -4,8 +4,12 @@ testbed, and failing with their own names."""
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
+from sim.cli import main
+from sim.cli._common import ExitCode
 from sim.core.navigation import PathFollower
 from sim.core.navigators import (
     ENTRY_POINT_GROUP,
@@ -130,6 +134,15 @@ def test_a_plugin_navigator_drives_and_is_named(plugins, tmp_path):
     assert result.cycle_time_mean is not None and result.warnings == ()
 
 
+def test_the_command_line_runs_a_plugin(plugins, tmp_path, scenario_file, capsys):
+    path = scenario_file()
+    out = tmp_path / "run.json"
+    code = main(["run", str(path), "--navigator", "t:straight", "--out", str(out)])
+    assert code in (ExitCode.OK, ExitCode.FAILURE)
+    document = json.loads(out.read_text())
+    assert document["navigator"] == "t:straight"
+
+
 @pytest.mark.parametrize(
     ("name", "message"),
     [
@@ -143,3 +156,9 @@ def test_a_plugin_navigator_drives_and_is_named(plugins, tmp_path):
 def test_a_broken_plugin_fails_with_its_own_name(plugins, name, message):
     with pytest.raises(NavigatorPluginError, match=message):
         make_navigator(name, with_lidar(_scenario()))
+
+
+def test_the_command_line_names_a_broken_plugin(plugins, scenario_file, capsys):
+    code = main(["run", str(scenario_file()), "--navigator", "t:broken"])
+    assert code == ExitCode.BAD_INPUT
+    assert "navigator 't:broken'" in capsys.readouterr().err

@@ -186,3 +186,45 @@ def test_the_tables_count_as_the_challenge_does():
     assert jackal.average_time == pytest.approx((6 + 8 + 10) / 3)
     assert jackal.average_metric == pytest.approx((0.5 + 0.4 + 0.3) / 6)
     assert "diffbot" in summary_table([jackal, diffbot])
+
+
+def test_any_navigator_runs_the_challenge_and_its_rows_name_it(tmp_path, capsys):
+    out = tmp_path / "replan.jsonl"
+    code = main([
+        "barn", "--worlds", "0", "--navigator", "replan:exact", "--set", "robot.speed=1.0",
+        "--out", str(out), "--no-progress", "--workers", "1",
+    ])  # fmt: skip
+    assert code == 0
+    (row,) = [json.loads(line) for line in out.read_text().splitlines()]
+    assert row["id"] == "world_0/run_0#replan:exact" and row["navigator"] == "replan:exact"
+    assert row["method"] == "exact" and row["status"] == "arrived"
+    assert row["replans"] >= 0 and row["map_error"]["seen"] > 100
+    assert row["cycle_time_p99"] >= row["cycle_time_mean"] > 0
+    printed = capsys.readouterr().out
+    assert "replan:exact" in printed and "cycle [ms]" in printed and "invented" in printed
+    # DWA at its own top speed, here cut short; the row says what drove.
+    dwa = tmp_path / "dwa.jsonl"
+    code = main([
+        "barn", "--worlds", "0", "--navigator", "dwa", "--navigator-option", "pose=odometry",
+        "--set", "sim.max_time=2", "--out", str(dwa), "--no-progress", "--workers", "1",
+    ])  # fmt: skip
+    (row,) = [json.loads(line) for line in dwa.read_text().splitlines()]
+    assert row["navigator"] == "dwa" and row["speed"] == 0.5 and row["status"] == "timeout"
+    assert row["navigator_options"] == {"pose": "odometry"}
+    assert code == 0  # a run that fails is a result, not an error
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        (["--navigator", "dvva"], "unknown navigator 'dvva'; choose one of oracle:<method>"),
+        (["--method", "exact", "--navigator", "dwa"], "give --method or --navigator"),
+        (["--navigator", "dwa", "--navigator-option", "colour=red"], "unknown option 'colour'"),
+        (["--navigator-option", "pose=odometry"], "--navigator-option needs --navigator"),
+    ],
+)
+def test_a_navigator_the_challenge_cannot_run_is_refused(arguments, message, capsys, tmp_path):
+    code = main(["barn", "--worlds", "0", "--out", str(tmp_path / "r.jsonl"), *arguments])
+    assert code == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "r.jsonl").exists()
