@@ -1,5 +1,6 @@
 """Every benchmark script starts and explains itself (they are run by hand, not by CI)."""
 
+import os
 import subprocess
 import sys
 
@@ -17,8 +18,18 @@ def test_the_benchmarks_are_there():
 
 @pytest.mark.parametrize("script", BENCHMARKS, ids=lambda path: path.stem)
 def test_a_benchmark_prints_its_help(script):
+    # The checkout's packages, not whichever copy is installed: a script's own folder comes
+    # first on its path, not the working folder.
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
+    }
     done = subprocess.run(
-        [sys.executable, str(script), "--help"], capture_output=True, text=True, timeout=120
+        [sys.executable, str(script), "--help"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=env,
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith("usage:")
