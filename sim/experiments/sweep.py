@@ -48,6 +48,8 @@ __all__ = [
     "make_jobs",
     "read_results",
     "run_job",
+    "run_kind",
+    "run_kinds",
     "summarize",
     "summary_table",
     "sweep",
@@ -371,7 +373,8 @@ class MethodSummary:
     Attributes
     ----------
     method : str
-        Planning method.
+        What ran (`run_kind`): the planning method, or the navigator, and the robot with its
+        speed when the results hold several.
     runs : int
         Jobs with a result.
     statuses : dict of str to int
@@ -444,13 +447,35 @@ def _stats(values: list[float], *quantiles: float) -> list[float | None]:
     return [float(np.percentile(array, q)) for q in quantiles]
 
 
+def run_kind(record: dict[str, Any], with_robot: bool = True) -> str:
+    """What ran, as a summary names it: the method (or the navigator, if it is not the
+    method's oracle), and with `with_robot` the robot and its speed, when the record names
+    them (``exact``, ``replan:exact · jackal 2 m/s``)."""
+    method = str(record.get("method", "?"))
+    navigator = record.get("navigator")
+    label = method if navigator in (None, "", f"oracle:{method}") else str(navigator)
+    robot = record.get("robot")
+    if with_robot and robot:
+        speed = record.get("speed")
+        label += f" · {robot}" + (f" {speed:g} m/s" if isinstance(speed, int | float) else "")
+    return label
+
+
+def run_kinds(records: Sequence[dict[str, Any]]) -> list[str]:
+    """`run_kind` of each record, naming the robot only when the records hold runs of more
+    than one robot or speed, so that those never merge under one method."""
+    robots = {(r.get("robot"), r.get("speed")) for r in records if r.get("status") != ERROR}
+    return [run_kind(record, with_robot=len(robots) > 1) for record in records]
+
+
 def summarize(records: Iterable[dict[str, Any]]) -> list[MethodSummary]:
-    """One `MethodSummary` per method, in the order the methods first appear."""
+    """One `MethodSummary` per kind of run (`run_kinds`: the method, or navigator, and the
+    robot when there are several), in the order they first appear."""
     records = list(records)
     ratios = length_ratios(records)
     by_method: dict[str, list[dict[str, Any]]] = {}
-    for record in records:
-        by_method.setdefault(record.get("method", "?"), []).append(record)
+    for record, kind in zip(records, run_kinds(records), strict=True):
+        by_method.setdefault(kind, []).append(record)
     summaries = []
     for method, group in by_method.items():
         times = [r["arrival_time"] for r in group if r.get("status") == RunStatus.ARRIVED]

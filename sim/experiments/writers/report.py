@@ -22,6 +22,7 @@ from sim.experiments.sweep import (
     MethodSummary,
     length_ratios,
     read_results,
+    run_kinds,
     summarize,
     world_of,
 )
@@ -122,6 +123,28 @@ img { max-width: 100%; }
 """
 
 
+def _barn_section(records: Sequence[dict[str, Any]]) -> str:
+    """BARN's summary, one row per robot, navigator and metric version, when the results are
+    BARN runs (`sim.experiments.challenge`); nothing otherwise."""
+    runs = [r for r in records if "barn" in r and r.get("metric_version") is not None]
+    if not runs:
+        return ""
+    from sim.experiments.challenge import summarize as barn_summarize
+
+    heads = "".join(f"<th>{h}</th>" for h in (
+        "robot", "navigator", "speed [m/s]", "metric version", "worlds", "runs", "success",
+        "collision", "timeout", "average time [s]", "average metric"))  # fmt: skip
+    rows = "\n".join(
+        f"<tr><th>{html.escape(s.robot)}</th><td>{html.escape(s.navigator)}</td>"
+        f"<td>{_number(s.speed, 2)}</td><td>{s.metric_version}</td><td>{s.worlds}</td>"
+        f"<td>{s.runs}</td><td>{_number(s.success_rate)}</td><td>{_number(s.collision_rate)}</td>"
+        f"<td>{_number(s.timeout_rate)}</td><td>{_number(s.average_time, 2)}</td>"
+        f"<td>{_number(s.average_metric, 4)}</td></tr>"
+        for s in barn_summarize(runs)
+    )
+    return f"<h2>BARN challenge</h2><table><tr>{heads}</tr>\n{rows}\n</table>"
+
+
 def _world_panel(world: str, group: list[dict[str, Any]], folders: Sequence[Path]) -> str:
     lines = "".join(
         f"<li>{html.escape(r.get('method', '?'))}: {html.escape(str(r.get('status')))}"
@@ -174,8 +197,8 @@ def report_html(
     summaries = summarize(records)
     ratios = length_ratios(records)
     by_method: dict[str, list[dict[str, Any]]] = {}
-    for record in records:
-        by_method.setdefault(record.get("method", "?"), []).append(record)
+    for record, kind in zip(records, run_kinds(records), strict=True):
+        by_method.setdefault(kind, []).append(record)
 
     def values(key: str) -> dict[str, list[float]]:
         return {m: [r[key] for r in g if r.get(key) is not None] for m, g in by_method.items()}
@@ -225,6 +248,7 @@ def report_html(
 <table><tr>{heads}</tr>
 {_summary_rows(summaries)}
 </table>
+{_barn_section(records)}
 {sections}
 <h2>Worst worlds first</h2>
 <div class="worlds">{"".join(panels)}</div>

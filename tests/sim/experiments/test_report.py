@@ -163,3 +163,31 @@ def test_the_report_renders_in_a_headless_browser(results, tmp_path):
         assert image.size == (1280, 2000)
         # Not a blank page: many distinct colours from the figures.
         assert len(image.convert("RGB").getcolors(1 << 20)) > 50
+
+
+def test_runs_of_two_robots_are_summarised_apart_and_barn_runs_get_barn_s_table(tmp_path):
+    from sim.experiments.challenge import barn_jobs
+    from sim.experiments.worlds.barn import bundled_worlds
+
+    worlds = bundled_worlds()
+    records = []
+    for robot, speed in (("jackal", 2.0), ("diffbot", 0.5)):
+        for job in barn_jobs(worlds, [0, 100], "exact",
+                             overrides={"robot.model": robot, "robot.speed": speed}):  # fmt: skip
+            records.append(run_job(job))
+    path = tmp_path / "barn.jsonl"
+    path.write_text("".join(json.dumps(r) + "\n" for r in records))
+    page = report_html(path, worst=1)
+    # Two kinds of run under one method: a summary row each, named by robot and speed.
+    assert "exact · jackal 2 m/s" in page and "exact · diffbot 0.5 m/s" in page
+    section = page[page.index("<h2>BARN challenge</h2>") :]
+    rows = section[: section.index("</table>")].split("<tr>")[2:]
+    assert len(rows) == 2
+    for row, robot in zip(rows, ("jackal", "diffbot"), strict=True):
+        own = [r for r in records if r["robot"] == robot]
+        cells = [c.split(">")[-1] for c in row.split("</t")[:-1]]
+        success = sum(r["status"] == "arrived" for r in own) / len(own)
+        metric = sum(r["nav_metric"] for r in own) / len(own)
+        assert cells[0] == robot and cells[1] == "oracle:exact"
+        assert cells[4:6] == ["2", "2"] and cells[6] == f"{success:.3f}"
+        assert cells[10] == f"{metric:.4f}"
