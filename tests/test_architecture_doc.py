@@ -8,6 +8,7 @@ import re
 
 import pytest
 
+from sim.data import FOLDERS
 from tests import ROOT
 
 DOC = (ROOT / "docs" / "architecture.md").read_text()
@@ -25,6 +26,9 @@ def test_the_document_names_files_and_names():
 
 @pytest.mark.parametrize("path", PATHS)
 def test_every_file_it_names_exists(path):
+    # The wheel installs a data folder as sim/data/NAME; a checkout has it as NAME/.
+    for name in FOLDERS:
+        path = path.replace(f"sim/data/{name}/", f"{name}/")
     assert (ROOT / path).exists(), path
 
 
