@@ -15,7 +15,7 @@ from sim.cli._common import (
     method_name,
     overrides,
 )
-from sim.errors import FailureError
+from sim.cli.sweep import fail_on_errors, run_sweep
 
 __all__ = ["register"]
 
@@ -140,7 +140,6 @@ def handle(args: argparse.Namespace) -> ExitCode:
         summary_table,
         world_table,
     )
-    from sim.experiments.sweep import sweep
     from sim.experiments.worlds.barn import BarnProtocol, bundled_worlds, read_world_folder
 
     worlds = read_world_folder(args.source) if args.source is not None else bundled_worlds()
@@ -151,15 +150,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
         worlds, indices, args.method, runs=args.runs, protocol=BarnProtocol(args.metric),
         jitter=jitter, overrides=given,
     )  # fmt: skip
-    try:
-        report = sweep(
-            jobs, args.out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-            progress=not args.no_progress, check=check_record,
-        )  # fmt: skip
-    except KeyboardInterrupt as stop:
-        raise KeyboardInterrupt(
-            f"the finished runs are in {args.out}, and --resume does the rest"
-        ) from stop
+    report = run_sweep(jobs, args, check=check_record)
     print(world_table(report.records), end="")
     print()
     print(summary_table(summarize(report.records)), end="")
@@ -167,9 +158,5 @@ def handle(args: argparse.Namespace) -> ExitCode:
         f"{plural(len(indices), 'world')}, {plural(report.jobs, 'run')} "
         f"({report.resumed} from an earlier run); results in {args.out}"
     )
-    if report.errors:
-        raise FailureError(
-            f"{report.errors} runs raised an error; see the lines with "
-            f'"status": "error" in {args.out}'
-        )
+    fail_on_errors(report, args.out)
     return ExitCode.OK

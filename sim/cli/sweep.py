@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import os
+from typing import Any
 
 import planner
 from sim.cli._common import (
@@ -201,24 +202,35 @@ def _jobs(args: argparse.Namespace):
     return make_jobs(worlds, methods)
 
 
-def handle(args: argparse.Namespace) -> ExitCode:
-    """Handle ``testbed sweep``."""
-    from sim.experiments.sweep import summary_table, sweep, world_of
+def run_sweep(jobs, args: argparse.Namespace, **options: Any):
+    """`sim.experiments.sweep.sweep` of `jobs` with the executor, output and resume options
+    of `args`; an interrupted sweep says where its runs are."""
+    from sim.experiments.sweep import sweep
 
     try:
-        report = sweep(
-            _jobs(args),
-            args.out,
-            workers=args.workers,
-            scheduler=args.scheduler,
-            resume=args.resume,
-            progress=not args.no_progress,
-            run_timeout=args.run_timeout,
-        )
+        return sweep(
+            jobs, args.out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
+            progress=not args.no_progress, **options,
+        )  # fmt: skip
     except KeyboardInterrupt as stop:
         raise KeyboardInterrupt(
             f"the finished runs are in {args.out}, and --resume does the rest"
         ) from stop
+
+
+def fail_on_errors(report, out) -> None:
+    """Raise `FailureError` if some run of `report` raised an error."""
+    if report.errors:
+        raise FailureError(
+            f'{report.errors} runs raised an error; see the lines with "status": "error" in {out}'
+        )
+
+
+def handle(args: argparse.Namespace) -> ExitCode:
+    """Handle ``testbed sweep``."""
+    from sim.experiments.sweep import summary_table, world_of
+
+    report = run_sweep(_jobs(args), args, run_timeout=args.run_timeout)
     print(
         f"{report.jobs} runs: {report.jobs - report.resumed} now, {report.resumed} from an "
         f"earlier sweep; results in {args.out}"
@@ -231,9 +243,5 @@ def handle(args: argparse.Namespace) -> ExitCode:
             [f"{plural(len(warned), 'run')} drove with a limit cut, such as "
              f"{world_of(warned[0])}'s: {warned[0]['warnings'][0]} (see \"warnings\")"],
         )  # fmt: skip
-    if report.errors:
-        raise FailureError(
-            f"{report.errors} runs raised an error; see the lines with "
-            f'"status": "error" in {args.out}'
-        )
+    fail_on_errors(report, args.out)
     return ExitCode.OK
