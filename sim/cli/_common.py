@@ -126,6 +126,26 @@ def integer_at_least(minimum: int) -> Callable[[str], int]:
     return check
 
 
+def number_pair(form: str) -> Callable[[str], tuple[float, float]]:
+    """An argparse type: two numbers joined by a comma, written as `form` (``X,Y``) in the
+    message that refuses anything else.
+
+    Examples
+    --------
+    >>> number_pair("X,Y")("1.5,-2")
+    (1.5, -2.0)
+    """
+
+    def check(value: str) -> tuple[float, float]:
+        try:
+            first, second = (float(part) for part in value.split(","))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be {form}, got {value!r}") from None
+        return (first, second)
+
+    return check
+
+
 def number_at_least(minimum: float) -> Callable[[str], float]:
     """An argparse type: a finite number >= `minimum`.
 

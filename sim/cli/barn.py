@@ -13,6 +13,7 @@ from sim.cli._common import (
     add_set_argument,
     integer_at_least,
     method_name,
+    number_pair,
     overrides,
 )
 from sim.cli.sweep import fail_on_errors, run_sweep
@@ -40,14 +41,6 @@ examples:
   testbed barn --source the-barn-challenge/jackal_helper/worlds/BARN --worlds test --out test.jsonl
   testbed barn --worlds 0,6,12 --runs 10 --start-jitter 0.05,0.05 --out jitter.jsonl
   testbed barn --metric 2022 --set robot.speed=1.5 --out slower.jsonl"""
-
-
-def _jitter(text: str) -> tuple[float, float]:
-    try:
-        distance, angle = (float(part) for part in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be DISTANCE,ANGLE, got {text!r}") from None
-    return (distance, angle)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -80,7 +73,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--start-jitter",
-        type=_jitter,
+        type=number_pair("DISTANCE,ANGLE"),
         default=(0.0, 0.0),
         metavar="DISTANCE,ANGLE",
         help="move each run's start by up to DISTANCE m and turn it by up to ANGLE rad, drawn "

@@ -7,7 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from sim.cli._common import ExitCode
+from sim.cli._common import ExitCode, number_pair
 from sim.experiments.worlds.barn import METRIC_VERSIONS
 
 __all__ = ["register"]
@@ -33,14 +33,6 @@ Every world is read and checked before the first file is written: a refused worl
 nothing behind, and the exit code is 2."""
 
 
-def _point(value: str) -> tuple[float, float]:
-    try:
-        x, y = (float(part) for part in value.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be X,Y, got {value!r}") from None
-    return (x, y)
-
-
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``import`` command."""
     parser = subparsers.add_parser(
@@ -60,8 +52,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="with --barn: the challenge's metric, t_opt / clip(t, k t_opt, 8 t_opt) with "
         "k = 2 since 2024 (the default) or 4 in 2022",
     )
-    parser.add_argument("--start", type=_point, metavar="X,Y", help="start position [m]")
-    parser.add_argument("--goal", type=_point, metavar="X,Y", help="goal position [m]")
+    parser.add_argument(
+        "--start", type=number_pair("X,Y"), metavar="X,Y", help="start position [m]"
+    )
+    parser.add_argument("--goal", type=number_pair("X,Y"), metavar="X,Y", help="goal position [m]")
     parser.add_argument(
         "--cover-shapes", action="store_true", help="cover boxes and spheres by disks"
     )

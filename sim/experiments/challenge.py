@@ -8,6 +8,7 @@ Repeated runs of a world differ by a seeded start-pose jitter of stated size.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from collections.abc import Iterable, Mapping, Sequence
@@ -16,11 +17,11 @@ from typing import Any
 
 import numpy as np
 
-from sim.core.scenario import Scenario, parse_scenario
+from sim.core.scenario import parse_scenario
 from sim.core.status import RunStatus
 from sim.core.text import text_table
 from sim.errors import BadInputError
-from sim.experiments.sweep import ERROR, Job, make_jobs
+from sim.experiments.sweep import ERROR, FileWorld, Job, make_jobs
 from sim.experiments.worlds.barn import (
     METRIC_VERSIONS,
     TEST_SPLIT,
@@ -83,26 +84,14 @@ class StartJitter:
 
 
 @dataclass(frozen=True, slots=True)
-class BarnRun:
-    """Run `run` of BARN world `world` under `protocol`: a sweep world (see
-    `sim.experiments.sweep.SweepWorld`) whose scenario travels with the job."""
+class BarnRun(FileWorld):
+    """Run `run` of BARN world `world` under `protocol`: a sweep world named
+    ``world_N/run_K`` whose scenario travels with the job, as a file's does."""
 
-    world: BarnWorld
-    run: int
-    protocol: BarnProtocol
-    scenario: Scenario
-    jitter: tuple[float, float, float]
-
-    @property
-    def name(self) -> str:
-        return f"{self.world.name}/run_{self.run}"
-
-    @property
-    def default_method(self) -> str:
-        return self.scenario.planner.method
-
-    def load(self) -> Scenario:
-        return self.scenario
+    world: BarnWorld = dataclasses.field(kw_only=True)
+    run: int = dataclasses.field(kw_only=True)
+    protocol: BarnProtocol = dataclasses.field(kw_only=True)
+    jitter: tuple[float, float, float] = dataclasses.field(kw_only=True)
 
     def origin(self) -> dict[str, Any]:
         robot = self.scenario.robot
@@ -193,7 +182,10 @@ def barn_jobs(
             robot["start"] = [robot["start"][0] + offset[0], robot["start"][1] + offset[1]]
             robot["heading"] = robot["heading"] + offset[2]
             scenario = parse_scenario(data, f"{world.name}.toml", overrides)
-            barn_runs.append(BarnRun(world, run, protocol, scenario, offset))
+            barn_runs.append(BarnRun(
+                f"{world.name}/run_{run}", scenario, world=world, run=run, protocol=protocol,
+                jitter=offset,
+            ))  # fmt: skip
     return make_jobs(barn_runs, [method])
 
 
