@@ -14,7 +14,7 @@ import numpy as np
 from planner.errors import InvalidTrajectoryError
 from planner.trajectory import Arc, Line, Segment, Trajectory
 
-__all__ = ["DEFAULT_RESOLUTION", "DDAPath", "dda", "dda_arc", "dda_line"]
+__all__ = ["DEFAULT_RESOLUTION", "DDAPath", "dda", "dda_arc", "dda_line", "dda_point_count"]
 
 #: Default DDA step [m].
 DEFAULT_RESOLUTION = 0.005
@@ -23,6 +23,36 @@ DEFAULT_RESOLUTION = 0.005
 def _check_resolution(resolution: float) -> None:
     if not (math.isfinite(resolution) and resolution > 0):
         raise InvalidTrajectoryError(f"must be > 0, got {resolution}", field="resolution")
+
+
+def _line_steps(line: Line, resolution: float) -> int:
+    dx = line.end[0] - line.start[0]
+    dy = line.end[1] - line.start[1]
+    return max(math.ceil(max(abs(dx), abs(dy)) / resolution - 1e-9), 1)
+
+
+def _arc_steps(arc: Arc, resolution: float) -> int:
+    return max(math.ceil(arc.length / resolution - 1e-9), 1)
+
+
+def _steps(segment: Segment, resolution: float) -> int:
+    return _line_steps(segment, resolution) if isinstance(segment, Line) else (
+        _arc_steps(segment, resolution)
+    )  # fmt: skip
+
+
+def dda_point_count(trajectory: Trajectory, resolution: float = DEFAULT_RESOLUTION) -> int:
+    """How many points `dda` gives `trajectory` at `resolution` [m], found without making
+    them: a caller can refuse a reference too large to hold before it is built.
+
+    Examples
+    --------
+    >>> trajectory = Trajectory([Line((0, 0), (1, 0)), Line((1, 0), (1, 0.5))])
+    >>> dda_point_count(trajectory, 0.25), len(dda(trajectory, 0.25).points)
+    (7, 7)
+    """
+    _check_resolution(resolution)
+    return 1 + sum(_steps(segment, resolution) for segment in trajectory.segments)
 
 
 def dda_line(line: Line, resolution: float = DEFAULT_RESOLUTION) -> np.ndarray:
@@ -39,7 +69,7 @@ def dda_line(line: Line, resolution: float = DEFAULT_RESOLUTION) -> np.ndarray:
     _check_resolution(resolution)
     dx = line.end[0] - line.start[0]
     dy = line.end[1] - line.start[1]
-    steps = max(math.ceil(max(abs(dx), abs(dy)) / resolution - 1e-9), 1)
+    steps = _line_steps(line, resolution)
     i = np.arange(steps + 1)[:, None]
     return np.asarray(line.start) + i * np.array([dx / steps, dy / steps])
 
@@ -55,7 +85,7 @@ def dda_arc(arc: Arc, resolution: float = DEFAULT_RESOLUTION) -> np.ndarray:
     arc end.
     """
     _check_resolution(resolution)
-    steps = max(math.ceil(arc.length / resolution - 1e-9), 1)
+    steps = _arc_steps(arc, resolution)
     dtheta = arc.sweep / steps
     xc, yc = arc.center
     x, y = arc.start
@@ -112,8 +142,28 @@ class DDAPath:
         return np.concatenate([[0.0], np.cumsum(self.step_lengths)])
 
 
-def dda(trajectory: Trajectory, resolution: float = DEFAULT_RESOLUTION) -> DDAPath:
+def dda(
+    trajectory: Trajectory,
+    resolution: float = DEFAULT_RESOLUTION,
+    *,
+    max_points: int | None = None,
+) -> DDAPath:
     """Discretise every segment of `trajectory` with the DDA at `resolution` [m].
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        The lines and arcs.
+    resolution : float
+        DDA step [m].
+    max_points : int, optional
+        Most points to make; a longer trajectory is refused before any is made.
+
+    Raises
+    ------
+    InvalidTrajectoryError
+        If `resolution` is not > 0, the trajectory is empty, or it needs more than
+        `max_points` points (``field="max_points"``).
 
     Examples
     --------
@@ -121,6 +171,14 @@ def dda(trajectory: Trajectory, resolution: float = DEFAULT_RESOLUTION) -> DDAPa
     >>> path.increments.tolist()
     [[0.25, 0.0], [0.25, 0.0], [0.25, 0.0], [0.25, 0.0]]
     """
+    if max_points is not None:
+        count = dda_point_count(trajectory, resolution)
+        if count > max_points:
+            raise InvalidTrajectoryError(
+                f"the trajectory needs {count:.3g} DDA points at {resolution:g} m, "
+                f"more than {max_points}",
+                field="max_points",
+            )
     pieces = [_segment_points(seg, resolution) for seg in trajectory.segments]
     if not pieces:
         raise InvalidTrajectoryError("the trajectory is empty", field="segments")

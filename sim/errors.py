@@ -11,6 +11,7 @@ __all__ = [
     "BadInputError",
     "FailureError",
     "InputFileError",
+    "LimitError",
     "NoPathError",
     "OutputError",
     "PlanRefusedError",
@@ -51,6 +52,32 @@ class InputFileError(BadInputError):
         super().__init__(f"{where}: {reason}")
         self.file = file
         self.field = field
+        self.reason = reason
+
+
+class LimitError(BadInputError):
+    """An input beyond one of the resource limits (`sim.core.resources.LIMITS`);
+    ``str()`` is one line ``SOURCE: LIMIT: what is beyond it``.
+
+    Attributes
+    ----------
+    source : str or None
+        The input file, as the caller gave it; None for a command-line option.
+    limit : str
+        The scenario key or command-line flag that raises the limit.
+    reason : str
+        What asked for more than the limit allows.
+
+    Examples
+    --------
+    >>> str(LimitError("w.toml", "sim.max_steps", "the run reached 1000000 steps"))
+    'w.toml: sim.max_steps: the run reached 1000000 steps'
+    """
+
+    def __init__(self, source: str | None, limit: str, reason: str) -> None:
+        super().__init__(f"{source}: {limit}: {reason}" if source else f"{limit}: {reason}")
+        self.source = source
+        self.limit = limit
         self.reason = reason
 
 

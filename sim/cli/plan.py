@@ -63,6 +63,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
     scenario = load_scenario(args.scenario)
     plan = scenario.plan(args.method)
     require_path(scenario, plan)
+    scenario.check_reference_size(plan.trajectory)  # the warnings build the reference
     from sim.core.limits import planned_warnings
 
     print_warnings("plan", scenario.path, planned_warnings(scenario, plan))

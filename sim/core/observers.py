@@ -8,6 +8,7 @@ every robot-obstacle point that carries force or nearly touches.
 from __future__ import annotations
 
 import math
+from array import array
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -247,28 +248,32 @@ class Trace:
 
 class TraceRecorder(RunObserver):
     """Records the pose and wheel angles of every observation and the reference of every
-    command, for the run's metrics."""
+    command, for the run's metrics.
+
+    The rows are packed float64, 72 bytes a step (`sim.core.resources.TRACE_BYTES_PER_STEP`),
+    not Python tuples, which take six times as much.
+    """
 
     def __init__(self) -> None:
-        self._poses: list[tuple[float, float, float]] = []
-        self._angles: list[tuple[float, float]] = []
-        self._references: list[tuple[float, float, float, float]] = []
+        self._poses = array("d")
+        self._angles = array("d")
+        self._references = array("d")
 
     def observe(self, world: World, observation: Observation) -> Ending | None:
         state = observation.state
-        self._poses.append((state.x, state.y, state.heading))
-        self._angles.append(state.wheel_angles)
+        self._poses.extend((state.x, state.y, state.heading))
+        self._angles.extend(state.wheel_angles)
         return None
 
     def before_step(self, world: World, observation: Observation, command: WheelCommand) -> None:
         sample = command.reference
         if sample is not None:
-            self._references.append((sample.x, sample.y, sample.heading, sample.arc_length))
+            self._references.extend((sample.x, sample.y, sample.heading, sample.arc_length))
 
     def trace(self) -> Trace:
-        """The rows recorded so far, as arrays."""
+        """The rows recorded so far, as arrays (copies: the recorder may go on)."""
         return Trace(
-            poses=np.array(self._poses).reshape(-1, 3),
-            wheel_angles=np.array(self._angles).reshape(-1, 2),
-            references=np.array(self._references).reshape(-1, 4),
+            poses=np.array(self._poses, dtype=float).reshape(-1, 3),
+            wheel_angles=np.array(self._angles, dtype=float).reshape(-1, 2),
+            references=np.array(self._references, dtype=float).reshape(-1, 4),
         )

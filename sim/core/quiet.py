@@ -1,13 +1,15 @@
-"""Silence what C libraries (pybullet, its EGL plugin) print on the process's own streams."""
+"""Silence, or capture, what C libraries (pybullet, its EGL plugin) print on the process's own
+streams."""
 
 from __future__ import annotations
 
 import contextlib
 import os
 import sys
+import tempfile
 from collections.abc import Iterator
 
-__all__ = ["silenced"]
+__all__ = ["captured", "silenced"]
 
 
 def _c_flush():
@@ -48,3 +50,26 @@ def silenced(*streams: int) -> Iterator[None]:
             os.dup2(copy, fd)
             os.close(copy)
         os.close(devnull)
+
+
+@contextlib.contextmanager
+def captured(*streams: int) -> Iterator[list[str]]:
+    """What is written to the file descriptors `streams` (1, 2) meanwhile, kept off them.
+
+    Yields a list that, once the block ends, holds the text written (decoded as UTF-8,
+    undecodable bytes replaced) as its one item.
+    """
+    text: list[str] = []
+    with tempfile.TemporaryFile() as sink:
+        saved = [os.dup(fd) for fd in streams]
+        try:
+            with silenced(*streams):
+                for fd in streams:
+                    os.dup2(sink.fileno(), fd)
+                yield text
+        finally:
+            for fd, copy in zip(streams, saved, strict=True):
+                os.dup2(copy, fd)
+                os.close(copy)
+        sink.seek(0)
+        text.append(sink.read().decode("utf-8", "replace"))

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from importlib import resources
@@ -21,6 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sim.core.quiet import captured
+from sim.core.resources import DEFAULT_MAX_URDF_MB, megabytes, parse_xml, read_bounded
 from sim.errors import BadInputError
 
 __all__ = [
@@ -202,8 +205,8 @@ def _floats(text: str | None, count: int, default: float = 0.0) -> tuple[float, 
     if text is None:
         return (default,) * count
     values = tuple(float(v) for v in text.split())
-    if len(values) != count:
-        raise ValueError(f"expected {count} numbers, got {text!r}")
+    if len(values) != count or not all(math.isfinite(v) for v in values):
+        raise ValueError(f"expected {count} finite numbers, got {text!r}")
     return values
 
 
@@ -443,7 +446,11 @@ def _drive_load_share(links, transforms, wheels, centre: np.ndarray) -> float:
     return float(min(1.0, max(0.0, (centre[0] - caster) / (axle - caster))))
 
 
-def load_robot_geometry(urdf: str | os.PathLike[str] = DEFAULT_URDF) -> RobotGeometry:
+def load_robot_geometry(
+    urdf: str | os.PathLike[str] = DEFAULT_URDF,
+    *,
+    max_bytes: int = megabytes(DEFAULT_MAX_URDF_MB),
+) -> RobotGeometry:
     """Read a differential-drive robot's geometry and motor limits from its URDF.
 
     The driven wheels are the robot's two ``continuous`` joints; the one at positive y in
@@ -453,6 +460,9 @@ def load_robot_geometry(urdf: str | os.PathLike[str] = DEFAULT_URDF) -> RobotGeo
     ----------
     urdf : str or path-like
         The URDF file; default the bundled `DEFAULT_URDF`.
+    max_bytes : int
+        Largest file [bytes] read (see `sim.core.resources.read_bounded`); the XML is parsed
+        in time linear in its size.
 
     Returns
     -------
@@ -462,6 +472,8 @@ def load_robot_geometry(urdf: str | os.PathLike[str] = DEFAULT_URDF) -> RobotGeo
     ------
     OSError
         If the file cannot be read.
+    sim.core.resources.FileTooLargeError
+        If it holds more than `max_bytes`.
     xml.etree.ElementTree.ParseError
         If it is not XML.
     RobotDescriptionError
@@ -474,7 +486,7 @@ def load_robot_geometry(urdf: str | os.PathLike[str] = DEFAULT_URDF) -> RobotGeo
     (0.033, 0.16, 0.1)
     """
     path = Path(urdf)
-    root = ET.parse(path).getroot()
+    root = parse_xml(read_bounded(path, max_bytes))
     if root.tag != "robot":
         raise _error(path, "root", f"expected <robot>, got <{root.tag}>")
     links = {link.get("name", ""): link for link in root.findall("link")}
@@ -522,6 +534,9 @@ def load_robot_geometry(urdf: str | os.PathLike[str] = DEFAULT_URDF) -> RobotGeo
 
 
 # --- the robot in a PyBullet client ------------------------------------------------------------
+
+# What PyBullet puts before each piece of a message it prints: ``b3Error[file.cpp,121]:``.
+_B3_PREFIX = re.compile(r"b3(?:Error|Warning|Printf)\[[^\]]*\]:")
 
 
 @dataclass(frozen=True, slots=True)
@@ -590,16 +605,23 @@ def load_robot(
 
     height = geometry.wheel_radius
     orientation = pybullet.getQuaternionFromEuler((0.0, 0.0, heading))
-    try:
-        body = pybullet.loadURDF(
-            os.fspath(geometry.urdf),
-            (position[0], position[1], height),
-            orientation,
-            flags=pybullet.URDF_USE_IMPLICIT_CYLINDER | pybullet.URDF_USE_INERTIA_FROM_FILE,
-            physicsClientId=client,
-        )
-    except pybullet.error as err:
-        raise _error(geometry.urdf, "robot", f"PyBullet cannot load it: {err}") from err
+    # PyBullet prints why it refuses a URDF, in pieces on stdout: they become the message.
+    with captured(1, 2) as printed:
+        try:
+            body = pybullet.loadURDF(
+                os.fspath(geometry.urdf),
+                (position[0], position[1], height),
+                orientation,
+                flags=pybullet.URDF_USE_IMPLICIT_CYLINDER | pybullet.URDF_USE_INERTIA_FROM_FILE,
+                physicsClientId=client,
+            )
+            refused = None
+        except pybullet.error as err:
+            refused = err
+    if refused is not None:
+        why = " ".join(" ".join(_B3_PREFIX.split(printed[0])).split())
+        reason = f"PyBullet cannot load it: {refused}" + (f" ({why})" if why else "")
+        raise _error(geometry.urdf, "robot", reason) from refused
     joints_by_name: dict[str, int] = {}
     links_by_name: dict[str, int] = {}
     base_name = pybullet.getBodyInfo(body, physicsClientId=client)[0].decode()

@@ -21,7 +21,7 @@ from planner.geometry import arc_min_distances, segment_distances
 from planner.trajectory import Arc, Trajectory
 from sim.core.controller import Gains, Reference, StopAndTurnReference
 from sim.core.limits import drive_warnings, scenario_reference
-from sim.core.loop import LoopOutcome, Navigator, RunObserver, Sensor, run_loop
+from sim.core.loop import LoopOutcome, Navigator, RunObserver, Sensor, StopReason, run_loop
 from sim.core.navigation import PathFollower
 from sim.core.observers import (
     CONTACT_CLEAR_HOLD,
@@ -37,6 +37,7 @@ from sim.core.plan_check import CornerDriving, checked_corners
 from sim.core.robot import RobotGeometry
 from sim.core.status import STATUSES, RunStatus
 from sim.core.world import World
+from sim.errors import LimitError
 
 if TYPE_CHECKING:
     from sim.core.scenario import Scenario
@@ -303,12 +304,14 @@ def _run(
         )  # fmt: skip
     else:
         driving = checked_corners(scenario, plan, corners, check=check)
+        scenario.check_reference_size(plan.trajectory)
         reference = scenario_reference(
             scenario,
             plan.trajectory,
             geometry,
             stop_and_turn=driving is CornerDriving.STOP_AND_TURN,
         )
+        _check_ideal_steps(scenario, reference.duration, limit)
         navigator = PathFollower(reference, geometry, scenario.sim.timestep, gains)
         driven = drive(
             scenario, navigator, max_time=limit, observers=observers,
@@ -321,6 +324,25 @@ def _run(
     return dataclasses.replace(
         result, nav_metric=scenario.nav_metric(result.status, result.arrival_time)
     )
+
+
+def _time_steps(max_time: float, timestep: float) -> int:
+    # The last step may start before max_time; a tiny slack keeps round-off from adding one.
+    return math.ceil(max_time / timestep - 1e-9)
+
+
+def _check_ideal_steps(scenario: Scenario, ideal_time: float, max_time: float) -> None:
+    """Refuse, before the run, one that would end at `sim.max_steps` before its robot could
+    arrive: the reference alone takes more steps than the limit, and so does `max_time`."""
+    timestep = float(scenario.sim.timestep)
+    needed = _time_steps(ideal_time, timestep)
+    if min(needed, _time_steps(max_time, timestep)) > scenario.sim.max_steps:
+        raise LimitError(
+            str(scenario.path), "sim.max_steps",
+            f"the ideal time {ideal_time:.6g} s takes {needed:.3g} steps of sim.timestep "
+            f"{timestep:.3g} s, more than the limit of {scenario.sim.max_steps}; raise "
+            "sim.max_steps or sim.timestep",
+        )  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
@@ -363,6 +385,12 @@ def drive(
 
     The run's own observers (the trace, the contacts, the goal settle) watch first, then
     `observers`.
+
+    Raises
+    ------
+    sim.errors.LimitError
+        If the run reached ``sim.max_steps`` before `max_time` [s]: its trace, 72 bytes a
+        step, is what bounds a run's memory.
     """
     timestep = float(scenario.sim.timestep)
     goal = scenario.goal
@@ -373,8 +401,8 @@ def drive(
     trace = TraceRecorder()
     contacts = ContactWatch(timestep, stop_on_contact)
     arrival = GoalWatch(settle)
-    # The last step may start before max_time; a tiny slack keeps round-off from adding one.
-    max_steps = math.ceil(max_time / timestep - 1e-9)
+    time_steps = _time_steps(max_time, timestep)
+    max_steps = min(time_steps, scenario.sim.max_steps)
     geometry = scenario.robot.geometry
     with World(timestep, scenario.obstacles, bounds=scenario.field.bounds) as world:
         world.add_robot(geometry, scenario.robot.start, scenario.robot.heading)
@@ -382,6 +410,13 @@ def drive(
             world, navigator, max_steps=max_steps,
             observers=(trace, contacts, arrival, *observers), sensors=sensors,
         )  # fmt: skip
+        if outcome.ending.reason is StopReason.STEP_LIMIT and max_steps < time_steps:
+            raise LimitError(
+                str(scenario.path), "sim.max_steps",
+                f"the run reached the limit of {max_steps} steps ({max_steps * timestep:.6g} s "
+                f"of simulated time) before sim.max_time {max_time:g} s; raise sim.max_steps "
+                "or lower sim.max_time",
+            )  # fmt: skip
         recorded = trace.trace()
         # The footprint of the body that makes the contacts, whatever radius was planned for.
         clearance = world.clearances(recorded.poses[:, :2]) - geometry.footprint_radius

@@ -411,6 +411,8 @@ def _compare_row(task: _RowTask) -> ComparisonRow:
     status = "planned" if plan.found else RunStatus.NO_PATH.value
     arrival = ideal = contacts = cruise = None
     warnings: tuple[str, ...] = ()
+    if plan.trajectory is not None:
+        scenario.check_reference_size(plan.trajectory)
     planned = planned_reference(scenario, plan)
     if planned is not None:
         geometry, reference = planned

@@ -11,14 +11,12 @@ from __future__ import annotations
 import contextlib
 import functools
 import importlib.util
-import os
 import re
-import tempfile
 from typing import Any
 
 import numpy as np
 
-from sim.core.quiet import silenced
+from sim.core.quiet import captured, silenced
 from sim.errors import BadInputError, FailureError
 from sim.media.camera import Camera
 
@@ -55,23 +53,6 @@ def is_software_gl(renderer_string: str) -> bool:
     return bool(_SOFTWARE_GL.search(renderer_string))
 
 
-@contextlib.contextmanager
-def _captured_stdout():
-    """What C code writes to file descriptor 1 meanwhile, as a list holding one string."""
-    text: list[str] = []
-    with tempfile.TemporaryFile() as sink:
-        saved = os.dup(1)
-        try:
-            with silenced(1):
-                os.dup2(sink.fileno(), 1)
-                yield text
-        finally:
-            os.dup2(saved, 1)
-            os.close(saved)
-        sink.seek(0)
-        text.append(sink.read().decode("utf-8", "replace"))
-
-
 def _gl_renderer(plugin_output: str) -> str:
     found = re.search(r"GL_RENDERER=(.*)", plugin_output)
     return found.group(1).strip() if found else "an unknown OpenGL renderer"
@@ -93,7 +74,7 @@ def probe_egl() -> str | None:
     with silenced(2):
         client = pybullet.connect(pybullet.DIRECT)
     try:
-        with silenced(2), _captured_stdout() as output:
+        with silenced(2), captured(1) as output:
             plugin = pybullet.loadPlugin(path, "_eglRendererPlugin", physicsClientId=client)
     finally:
         with silenced(1, 2):

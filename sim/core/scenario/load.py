@@ -17,6 +17,7 @@ from typing import Any
 
 import planner
 from sim.core.fields import FieldError
+from sim.core.resources import MAX_SCENARIO_MB, FileTooLargeError, megabytes, read_bounded
 from sim.core.scenario.schema import KINDS, SECTIONS, Derived, Section, fields_of
 from sim.core.scenario.specs import PlannerSpec, Scenario, ScenarioError, scenario_problem
 from sim.core.scenario.values import as_method, show
@@ -182,21 +183,27 @@ def load_scenario(path: str | os.PathLike[str]) -> Scenario:
     Raises
     ------
     ScenarioError
-        If the file cannot be read, is not valid TOML (with its line and column), or
-        fails validation (see `parse_scenario`).
+        If the file cannot be read, is larger than `sim.core.resources.MAX_SCENARIO_MB`, is
+        not valid TOML (with its line and column), or fails validation (see
+        `parse_scenario`).
     """
     source = os.fspath(path)
     try:
-        with open(source, "rb") as handle:
-            data = tomllib.load(handle)
+        data = tomllib.loads(read_bounded(source, megabytes(MAX_SCENARIO_MB)).decode("utf-8"))
     except FileNotFoundError as err:
         raise ScenarioError(source, None, "file not found") from err
     except IsADirectoryError as err:
         raise ScenarioError(source, None, "is a directory, not a scenario file") from err
     except OSError as err:
-        raise ScenarioError(source, None, f"cannot read: {err.strerror}") from err
+        raise ScenarioError(source, None, f"cannot read: {err.strerror or err}") from err
     except UnicodeDecodeError as err:
         raise ScenarioError(source, None, f"not UTF-8 text: {err.reason}") from err
+    except FileTooLargeError as err:
+        raise ScenarioError(source, None, f"not a scenario file: it {err}") from err
+    except RecursionError as err:
+        raise ScenarioError(
+            source, None, "invalid TOML: arrays or tables nested too deeply"
+        ) from err
     except tomllib.TOMLDecodeError as err:
         match = _TOML_POSITION.match(str(err))
         if match is None:
@@ -205,6 +212,8 @@ def load_scenario(path: str | os.PathLike[str]) -> Scenario:
             f"line {match['line']}, column {match['column']}" if match["line"] else "end of file"
         )
         raise ScenarioError(source, where, f"invalid TOML: {match['reason']}") from err
+    except ValueError as err:  # a NUL in the name: no file can have it
+        raise ScenarioError(source, None, f"not a file name: {err}") from err
     return parse_scenario(data, source)
 
 

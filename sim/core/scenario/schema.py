@@ -4,6 +4,7 @@ limits and doc. Validation, the README's table, ``testbed schema`` and the JSON 
 
 from __future__ import annotations
 
+import math
 import operator
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -15,7 +16,12 @@ from typing import Any, NamedTuple
 import planner
 from planner.dda import DEFAULT_RESOLUTION
 from planner.registry import REQUIRED  # the default of a key that must be given
-from sim.core.fields import FieldError
+from sim.core.fields import FieldError, is_number
+from sim.core.resources import (
+    DEFAULT_MAX_REFERENCE_POINTS,
+    DEFAULT_MAX_STEPS,
+    DEFAULT_MAX_URDF_MB,
+)
 from sim.core.robot import ROBOT_MODELS
 from sim.core.scenario.specs import (
     CompareSpec,
@@ -28,13 +34,17 @@ from sim.core.scenario.specs import (
     SimSpec,
 )
 from sim.core.scenario.values import (
+    MAX_COORDINATE,
+    MAX_COORDINATE_TEXT,
     Point,
     as_method,
     as_point,
+    coordinate,
     finite_number,
     non_empty_list,
     show,
 )
+from sim.core.text import printable
 
 __all__ = [
     "FIELDS",
@@ -57,6 +67,7 @@ class FieldKind(StrEnum):
     """What a key's value is, and so how it is checked and documented."""
 
     NUMBER = "number"
+    INTEGER = "integer"
     POINT = "point"
     POINTS = "points"
     BOUNDS = "bounds"
@@ -193,6 +204,8 @@ class Field:
             return f"one of {builtin}, or a name `testbed methods` lists"
         if self.kind is FieldKind.MODEL:
             return "one of " + ", ".join(f"`{m}`" for m in ROBOT_MODEL_NAMES)
+        if self.kind in (FieldKind.POINT, FieldKind.POINTS, FieldKind.BOUNDS):
+            return f"each coordinate within ±{MAX_COORDINATE_TEXT}"
         return ""
 
     @property
@@ -261,6 +274,8 @@ FIELDS: tuple[Field, ...] = (
     Field("robot", "radius", FieldKind.NUMBER, Derived("URDF footprint", lambda source: None),
           "m", _above(0), "Footprint radius the planner plans for, overriding the URDF's; "
           "contacts and clearance in the simulation still come from the URDF's body."),
+    Field("robot", "max_urdf_mb", FieldKind.NUMBER, DEFAULT_MAX_URDF_MB, "MB", _at_least(1),
+          "Largest URDF file read: a larger one is refused before it is parsed."),
     Field("goal", "position", FieldKind.POINT, REQUIRED, "m", (), "Goal position [x, y]."),
     Field("goal", "tolerance", FieldKind.NUMBER, 0.05, "m", _above(0),
           "Distance to the goal within which the robot may arrive."),
@@ -278,6 +293,9 @@ FIELDS: tuple[Field, ...] = (
           "Turning radius of `shortest-distance`'s avoidance arcs."),
     Field("planner", "resolution", FieldKind.NUMBER, DEFAULT_RESOLUTION, "m",
           _at_least(0.0005) + _at_most(0.05), "DDA step of the controller's reference."),
+    Field("planner", "max_reference_points", FieldKind.INTEGER, DEFAULT_MAX_REFERENCE_POINTS,
+          "", _at_least(2), "Most DDA points of the controller's reference: a longer path is "
+          "refused before its reference is built."),
     Field("obstacles", "center", FieldKind.POINT, REQUIRED, "m", (),
           "Cylinder axis position [x, y]."),
     Field("obstacles", "radius", FieldKind.NUMBER, REQUIRED, "m", _above(0), "Cylinder radius."),
@@ -286,6 +304,9 @@ FIELDS: tuple[Field, ...] = (
           "Fixed physics time step; longer steps make the contact physics unstable."),
     Field("sim", "max_time", FieldKind.NUMBER, 60.0, "s", _above(0),
           "Simulated time after which a run times out."),
+    Field("sim", "max_steps", FieldKind.INTEGER, DEFAULT_MAX_STEPS, "", _at_least(1),
+          "Most physics steps of a run, whatever sim.max_time allows: a run that reaches them "
+          "is refused, as is one whose ideal time needs more; its trace keeps 72 bytes a step."),
     Field("field", "bounds", FieldKind.BOUNDS, Derived("none (open field)", lambda source: None),
           "m", (), "Walls around the field, [xmin, ymin, xmax, ymax]: every method keeps "
           "the inflated robot inside and the simulation builds the four walls."),
@@ -319,6 +340,18 @@ def _check_number(field: Field, value: Any, where: str, base: Path) -> float:
     return number
 
 
+def _check_integer(field: Field, value: Any, where: str, base: Path) -> int:
+    # A whole float (2e6) is an integer too: TOML has no integer exponents.
+    whole = isinstance(value, float) and math.isfinite(value) and value.is_integer()
+    if not (whole or (is_number(value) and isinstance(value, int))):
+        raise FieldError(where, f"must be an integer, got {show(value)}")
+    number = int(value)
+    for limit in field.limits:
+        if not limit.comparison.holds(number, limit.value):
+            raise FieldError(where, f"must be {field.bound}, got {show(value)}")
+    return number
+
+
 def _check_point(field: Field, value: Any, where: str, base: Path) -> Point:
     return as_point(value, where)
 
@@ -333,7 +366,7 @@ def _check_bounds(
 ) -> tuple[float, float, float, float]:
     if not isinstance(value, list | tuple) or len(value) != 4:
         raise FieldError(where, f"must be [xmin, ymin, xmax, ymax], 4 numbers, got {show(value)}")
-    xmin, ymin, xmax, ymax = (finite_number(v, f"{where}[{i}]") for i, v in enumerate(value))
+    xmin, ymin, xmax, ymax = (coordinate(v, f"{where}[{i}]") for i, v in enumerate(value))
     if not (xmin < xmax and ymin < ymax):
         raise FieldError(where, f"must have xmin < xmax and ymin < ymax, got {show(value)}")
     return (xmin, ymin, xmax, ymax)
@@ -342,12 +375,20 @@ def _check_bounds(
 def _check_string(field: Field, value: Any, where: str, base: Path) -> str:
     if not isinstance(value, str) or not value.strip():
         raise FieldError(where, f"must be a non-empty string, got {show(value)}")
+    if printable(value) != value:  # a name is printed on one line, in reports and titles
+        raise FieldError(where, f"must not hold control characters, got {printable(show(value))}")
     return value
 
 
 def _check_path(field: Field, value: Any, where: str, base: Path) -> Path:
     path = base / _check_string(field, value, where, base)
-    if not path.is_file():
+    try:
+        found, kind = path.is_file(), path.exists()
+    except OSError as err:  # a name too long for the file system
+        raise FieldError(where, f"not a file name: {err.strerror}") from err
+    if kind and not found:
+        raise FieldError(where, f"not a regular file: {show(value)}")
+    if not found:
         raise FieldError(where, f"file not found: {show(value)}")
     return path
 
@@ -372,9 +413,14 @@ def _check_methods(field: Field, value: Any, where: str, base: Path) -> tuple[st
     return methods
 
 
+_JSON_COORDINATE: dict[str, Any] = {
+    "type": "number",
+    "minimum": -MAX_COORDINATE,
+    "maximum": MAX_COORDINATE,
+}
 _JSON_POINT: dict[str, Any] = {
     "type": "array",
-    "items": {"type": "number"},
+    "items": _JSON_COORDINATE,
     "minItems": 2,
     "maxItems": 2,
 }
@@ -389,7 +435,7 @@ _JSON_METHOD: dict[str, Any] = {
 
 
 def _json_number(field: Field) -> dict[str, Any]:
-    schema: dict[str, Any] = {"type": "number"}
+    schema: dict[str, Any] = {"type": "integer" if field.kind is FieldKind.INTEGER else "number"}
     for limit in field.limits:
         schema[limit.comparison.json_keyword] = limit.value
     return schema
@@ -405,11 +451,12 @@ class Kind(NamedTuple):
 
 KINDS: dict[FieldKind, Kind] = {
     FieldKind.NUMBER: Kind("number", _check_number, _json_number),
+    FieldKind.INTEGER: Kind("integer", _check_integer, _json_number),
     FieldKind.POINT: Kind("[x, y]", _check_point, lambda f: _JSON_POINT),
     FieldKind.POINTS: Kind("list of [x, y]", _check_points,
                            lambda f: {"type": "array", "items": _JSON_POINT, "minItems": 1}),
     FieldKind.BOUNDS: Kind("[xmin, ymin, xmax, ymax]", _check_bounds, lambda f: {
-        "type": "array", "items": {"type": "number"}, "minItems": 4, "maxItems": 4}),
+        "type": "array", "items": _JSON_COORDINATE, "minItems": 4, "maxItems": 4}),
     FieldKind.STRING: Kind("string", _check_string,
                            lambda f: {"type": "string", "minLength": 1}),
     FieldKind.PATH: Kind("path", _check_path, lambda f: {"type": "string", "minLength": 1}),

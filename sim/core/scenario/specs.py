@@ -12,12 +12,20 @@ from pathlib import Path
 from typing import Any
 
 import planner
-from planner import Plan, Problem
+from planner import Plan, Problem, Trajectory
+from planner.dda import dda_point_count
 from sim.core.fields import FieldError
+from sim.core.resources import (
+    DEFAULT_MAX_REFERENCE_POINTS,
+    DEFAULT_MAX_STEPS,
+    DEFAULT_MAX_URDF_MB,
+    FileTooLargeError,
+    megabytes,
+)
 from sim.core.robot import ROBOT_MODELS, RobotGeometry, load_robot_geometry
 from sim.core.scenario.values import Point, as_point
 from sim.core.status import RunStatus
-from sim.errors import InputFileError
+from sim.errors import InputFileError, LimitError
 
 __all__ = [
     "CompareSpec",
@@ -43,8 +51,8 @@ class ScenarioError(InputFileError):
 @dataclass(frozen=True, slots=True)
 class RobotSpec:
     """The robot: start pose [m, rad], cruise speed [m/s], acceleration limit [m/s²], the
-    bundled model, its URDF (the model's unless given) and an optional footprint radius [m]
-    that overrides the URDF's.
+    bundled model, its URDF (the model's unless given), an optional footprint radius [m]
+    that overrides the URDF's, and the largest URDF [MB] read.
 
     Making one reads its URDF, once: `geometry` is the robot's wheels, footprint, mass and
     motors, as every later stage uses them.
@@ -53,7 +61,7 @@ class RobotSpec:
     ------
     sim.core.fields.FieldError
         For ``robot.urdf``, if the URDF cannot be read or does not describe a robot with two
-        driven wheels.
+        driven wheels; for ``robot.max_urdf_mb``, if it is larger.
     """
 
     start: Point
@@ -63,14 +71,19 @@ class RobotSpec:
     model: str
     urdf: Path | None
     radius: float | None
+    max_urdf_mb: float = DEFAULT_MAX_URDF_MB
     geometry: RobotGeometry = dataclasses.field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         urdf = ROBOT_MODELS[self.model] if self.urdf is None else self.urdf
         object.__setattr__(self, "urdf", urdf)
         try:
-            geometry = load_robot_geometry(urdf)
-        except (OSError, ValueError, SyntaxError) as err:
+            geometry = load_robot_geometry(urdf, max_bytes=megabytes(self.max_urdf_mb))
+        except FileTooLargeError as err:
+            raise FieldError("robot.max_urdf_mb", f"the URDF {urdf} {err}") from err
+        except OSError as err:
+            raise FieldError("robot.urdf", f"cannot read {urdf}: {err.strerror or err}") from err
+        except (ValueError, SyntaxError) as err:
             # xml.etree's ParseError is a SyntaxError.
             raise FieldError("robot.urdf", f"cannot read the robot: {err}") from err
         object.__setattr__(self, "geometry", geometry)
@@ -95,14 +108,15 @@ class GoalSpec:
 
 @dataclass(frozen=True, slots=True)
 class PlannerSpec:
-    """Planning method, clearance [m], turning radius [m] and DDA step [m], and the options
-    of `method` that are not keys of the schema (a plugin's, such as OMPL's ``time_limit``),
-    as ``(name, value)`` pairs."""
+    """Planning method, clearance [m], turning radius [m], DDA step [m] and the most DDA
+    points of a reference, and the options of `method` that are not keys of the schema (a
+    plugin's, such as OMPL's ``time_limit``), as ``(name, value)`` pairs."""
 
     method: str
     clearance: float
     turn_radius: float
     resolution: float
+    max_reference_points: int = DEFAULT_MAX_REFERENCE_POINTS
     method_options: tuple[tuple[str, Any], ...] = ()
 
     @property
@@ -132,10 +146,12 @@ class ObstacleSpec:
 
 @dataclass(frozen=True, slots=True)
 class SimSpec:
-    """Physics time step [s] and the simulated time [s] after which a run times out."""
+    """Physics time step [s], the simulated time [s] after which a run times out, and the
+    most physics steps a run may take."""
 
     timestep: float
     max_time: float
+    max_steps: int = DEFAULT_MAX_STEPS
 
 
 @dataclass(frozen=True, slots=True)
@@ -254,6 +270,27 @@ class Scenario:
         problem = self.problem(self.robot_radius())
         chosen = method or self.planner.method
         return planner.plan(problem, chosen, **self.planner.options_for(chosen))
+
+    def check_reference_size(self, trajectory: Trajectory) -> int:
+        """The DDA points of the reference along `trajectory` at ``planner.resolution``,
+        counted before any is made.
+
+        Raises
+        ------
+        sim.errors.LimitError
+            If they are more than ``planner.max_reference_points``.
+        """
+        resolution = self.planner.resolution
+        count = dda_point_count(trajectory, resolution)
+        limit = self.planner.max_reference_points
+        if count > limit:
+            raise LimitError(
+                str(self.path), "planner.max_reference_points",
+                f"the path of {trajectory.length:.6g} m takes {count:.3g} DDA points of "
+                f"planner.resolution {resolution:g} m, more than the limit of {limit}; raise "
+                "planner.max_reference_points or planner.resolution",
+            )  # fmt: skip
+        return count
 
     def nav_metric(self, status: str, arrival_time: float | None) -> float | None:
         """The BARN navigation metric of a run that ended with `status` at `arrival_time` [s],

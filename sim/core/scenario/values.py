@@ -14,9 +14,25 @@ from typing import Any
 import planner
 from sim.core.fields import FieldError, is_number
 
-__all__ = ["Point", "as_method", "as_point", "finite_number", "non_empty_list", "show"]
+__all__ = [
+    "MAX_COORDINATE",
+    "MAX_COORDINATE_TEXT",
+    "Point",
+    "as_method",
+    "as_point",
+    "coordinate",
+    "finite_number",
+    "non_empty_list",
+    "show",
+]
 
 Point = tuple[float, float]
+
+#: Largest magnitude [m] of a coordinate: a million kilometres, far beyond any world, and
+#: far below where squared distances overflow.
+MAX_COORDINATE = 1e9
+#: `MAX_COORDINATE` as messages and the docs write it.
+MAX_COORDINATE_TEXT = f"{MAX_COORDINATE:.0e}".replace("e+0", "e")
 
 
 def show(value: Any) -> str:
@@ -46,10 +62,17 @@ def finite_number(value: Any, where: str) -> float:
     return number
 
 
+def coordinate(value: Any, where: str) -> float:
+    number = finite_number(value, where)
+    if abs(number) > MAX_COORDINATE:
+        raise FieldError(where, f"must be within ±{MAX_COORDINATE_TEXT} m, got {show(value)}")
+    return number
+
+
 def as_point(value: Any, where: str) -> Point:
     if not isinstance(value, list | tuple) or len(value) != 2:
         raise FieldError(where, f"must be a point [x, y] of 2 numbers, got {show(value)}")
-    x, y = (finite_number(item, f"{where}[{index}]") for index, item in enumerate(value))
+    x, y = (coordinate(item, f"{where}[{index}]") for index, item in enumerate(value))
     return (x, y)
 
 

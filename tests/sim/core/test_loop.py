@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import json
 import math
-import xml.etree.ElementTree as ET
 
 import pytest
 
+import sim.core.robot as robot_module
 from sim.cli import main
 from sim.core.loop import (
     Ending,
@@ -37,16 +37,16 @@ def _scenario(max_time: float = 3.0, obstacles=()):
 
 @pytest.fixture
 def urdf_parses(monkeypatch):
-    """The URDF files `xml.etree` parses, in order."""
+    """The URDF files the robot's reader reads, in order."""
     parsed: list[str] = []
-    real = ET.parse
+    real = robot_module.read_bounded
 
     def counting(source, *args, **kwargs):
         if str(source).endswith(".urdf"):
             parsed.append(str(source))
         return real(source, *args, **kwargs)
 
-    monkeypatch.setattr(ET, "parse", counting)
+    monkeypatch.setattr(robot_module, "read_bounded", counting)
     return parsed
 
 

@@ -72,7 +72,7 @@ MALFORMED: list[tuple[str, str, str]] = [
      'world.toml: robot.sped: unknown key (did you mean "speed"?)'),
     ("unknown-key-no-match", edited("speed = 0.5", 'colour = "red"'),
      "world.toml: robot.colour: unknown key; known keys: start, heading, speed, accel, "
-     "model, urdf, radius"),
+     "model, urdf, radius, max_urdf_mb"),
     ("unknown-obstacle-key", edited("radius = 0.3", "radus = 0.3"),
      'world.toml: obstacles[1].radus: unknown key (did you mean "radius"?)'),
     ("missing-start", edited("start = [0.0, 0.0]\n", ""),
@@ -340,7 +340,7 @@ def test_every_field_has_a_documented_unit_or_none():
         if field.kind in ("number", "point", "points"):
             assert field.unit, field.name
         if field.bound:
-            assert field.kind == "number"
+            assert field.kind in ("number", "integer")
     literal = [f for f in FIELDS if f.kind == "number" and isinstance(f.default_value, float)]
     assert all(math.isfinite(f.default_value) for f in literal)
     assert {f.name for f in literal} >= {"robot.speed", "sim.timestep", "obstacles[].height"}
@@ -353,15 +353,19 @@ def _bound_cases():
     """(field, value, accepted) on every limit of every bounded number, and one float beyond
     it on each side: an off-by-one bound shows only there."""
     for field in FIELDS:
-        if field.kind != "number" or not field.bound:
+        if field.kind not in ("number", "integer") or not field.bound:
             continue
+        # The next value of an integer key is 1 away; of a number, the next float.
+        beside = (lambda x, to: x + math.copysign(1, to)) if field.kind == "integer" else (
+            math.nextafter
+        )  # fmt: skip
         for operator, limit in _limits(field):
             text = f"{limit:g}"
             inward = math.inf if operator.startswith(">") else -math.inf
             cases = (
                 ("on", limit, "=" in operator),
-                ("inside", math.nextafter(limit, inward), True),
-                ("outside", math.nextafter(limit, -inward), False),
+                ("inside", beside(limit, inward), True),
+                ("outside", beside(limit, -inward), False),
             )
             for where, value, accepted in cases:
                 case_id = f"{field.name} {operator} {text}: {where}"
