@@ -25,8 +25,9 @@ from planner.checks import is_integer_at_least, is_number
 from sim.core.scenario import FIELDS, Scenario, load_scenario
 from sim.core.status import STATUSES, RunStatus
 from sim.core.text import text_table
-from sim.errors import BadInputError, FailureError
+from sim.errors import FailureError
 from sim.experiments.executor import ExecutionError, Executor, describe_error, execute
+from sim.experiments.results import ERROR, SourceError, read_results
 from sim.experiments.worlds.generate import CellularSpec, WorldSpec
 
 __all__ = [
@@ -54,9 +55,6 @@ __all__ = [
     "world_origin",
 ]
 
-#: Status of a job that raised instead of returning a result.
-ERROR = "error"
-
 #: Result keys that measure the machine rather than the run; all others are deterministic.
 TIMING_KEYS: tuple[str, ...] = ("wall_time", "realtime_factor", "plan_time_s")
 
@@ -65,10 +63,6 @@ _DEFAULT_METHOD = next(f for f in FIELDS if f.name == "planner.method").default_
 
 class SweepError(FailureError):
     """A sweep that cannot go on, such as a results file that cannot be written."""
-
-
-class SourceError(BadInputError):
-    """A source, method or results file that the sweep cannot use."""
 
 
 class RunTimeoutError(Exception):
@@ -269,51 +263,18 @@ def _time_limit(seconds: float | None):
 # --- the results file -----------------------------------------------------------------------
 
 
-def read_results(path: str | os.PathLike[str], *, repair: bool = False) -> list[dict[str, Any]]:
-    """The records of the JSON Lines results file at `path`, in file order.
-
-    A last line without its newline is what a killed sweep leaves: it is ignored, and with
-    `repair` cut off the file so that appending starts on a fresh line.
-
-    Raises
-    ------
-    SourceError
-        If a complete line is not a JSON object with an ``id``.
-    """
-    source = os.fspath(path)
-    try:
-        with open(source, "rb") as handle:
-            data = handle.read()
-    except OSError as error:
-        raise SourceError(f"{source}: cannot read: {error.strerror}") from error
-    complete = data.rfind(b"\n") + 1
-    if repair and complete < len(data):
-        with open(source, "r+b") as handle:
-            handle.truncate(complete)
-    records = []
-    for number, line in enumerate(data[:complete].splitlines(), start=1):
-        if not line.strip():
-            continue
-        try:
-            record = json.loads(line)
-        except ValueError as error:
-            raise SourceError(f"{source}: line {number}: not JSON ({error})") from error
-        if not isinstance(record, dict) or not isinstance(record.get("id"), str):
-            raise SourceError(f"{source}: line {number}: not a result: it has no id")
-        records.append(record)
-    return records
-
-
 def _finished(path: Path, resume: bool) -> dict[str, dict[str, Any]]:
     """Records already in `path` by id, but for errors, which a resumed sweep runs again;
     refuses to mix a new sweep into an old file. The last line of a job is its record."""
     if not path.exists() or path.stat().st_size == 0:
         return {}
     if not resume:
+        read_results(path)  # a file that is not a results file is refused as such
         raise SourceError(
             f"{path}: already holds results; pass --resume to complete that sweep, "
             "or choose another --out"
         )
+    # The whole file is checked before a torn last line is cut off.
     last = {record["id"]: record for record in read_results(path, repair=True)}
     return {job_id: record for job_id, record in last.items() if record.get("status") != ERROR}
 

@@ -14,9 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from planner.checks import is_integer_at_least
+from planner.checks import is_integer_at_least, is_number
+from sim.core.resources import DEFAULT_MAX_DISKS
 from sim.core.scenario import FIELDS, Scenario, parse_scenario, scenario_toml
-from sim.errors import BadInputError
+from sim.errors import BadInputError, LimitError
 
 __all__ = ["GENERATORS", "CellularSpec", "GenerateError", "WorldSpec", "spec_from_params"]
 
@@ -75,6 +76,26 @@ class _Generator:
         parameters = ", ".join(f"{k}={v!r}" for k, v in self.params().items())
         comment = f"World {index} of {type(self).__name__}({parameters})."
         return scenario_toml(self.data(index), comment=comment)
+
+    @property
+    def most_disks(self) -> int:
+        """The most disks [-] a world of this spec can hold."""
+        raise NotImplementedError
+
+    def check_size(self, max_disks: int = DEFAULT_MAX_DISKS) -> None:
+        """Refuse a spec whose worlds may hold more than `max_disks` disks, before one is drawn.
+
+        Raises
+        ------
+        sim.errors.LimitError
+            Naming ``--max-disks``, the flag that raises the limit.
+        """
+        if self.most_disks > max_disks:
+            raise LimitError(
+                None, "--max-disks",
+                f"a {self.kind} world of up to {self.most_disks:.3g} disks is beyond the limit of "
+                f"{max_disks} disks per world",
+            )  # fmt: skip
 
     def params(self) -> dict[str, Any]:
         """The spec's parameters as JSON values; `spec_from_params` makes the spec again."""
@@ -157,9 +178,19 @@ class WorldSpec(_Generator):
     def __post_init__(self) -> None:
         if not is_integer_at_least(self.seed, 0):
             raise GenerateError(f"seed: must be an integer >= 0, got {self.seed!r}")
+        if not (len(self.disks) == 2 and all(is_integer_at_least(d, 0) for d in self.disks)):
+            raise GenerateError(f"disks: must be two integers >= 0, got {self.disks!r}")
         low, high = self.disks
         if not (0 <= low <= high):
             raise GenerateError(f"disks: must be 0 <= least <= most, got {low} {high}")
+        if not (len(self.radius) == 2 and all(is_number(r) for r in self.radius)):
+            raise GenerateError(f"radius: must be two numbers, got {self.radius!r}")
+        if not isinstance(self.overlap, bool):
+            raise GenerateError(f"overlap: must be true or false, got {self.overlap!r}")
+        for key in ("density", "field", "min_distance", "clearance"):
+            value = getattr(self, key)
+            if not (is_number(value) or (value is None and key != "clearance")):
+                raise GenerateError(f"{key}: must be a number, got {value!r}")
         small, large = self.radius
         if not (0 < small <= large and math.isfinite(large)):
             raise GenerateError(f"radius: must be 0 < least <= largest, got {small} {large}")
@@ -180,6 +211,11 @@ class WorldSpec(_Generator):
             raise GenerateError(f"clearance: must be >= 0 and finite, got {self.clearance}")
 
     kind = "random"
+
+    @property
+    def most_disks(self) -> int:
+        """The most disks [-] a world holds: the upper end of `disks`."""
+        return self.disks[1]
 
     def name(self, index: int) -> str:
         """Name of world `index`, such as ``gen-1a2b3c4d-s0-00042``: unique per world."""
@@ -316,9 +352,17 @@ class CellularSpec(_Generator):
 
     kind = "barn"
 
+    @property
+    def most_disks(self) -> int:
+        """The most disks [-] a world holds: one per cell of its grid."""
+        return self.columns * self.rows
+
     def __post_init__(self) -> None:
         if not is_integer_at_least(self.seed, 0):
             raise GenerateError(f"seed: must be an integer >= 0, got {self.seed!r}")
+        for key in ("fill", "cell", "margin", "clearance"):
+            if not is_number(getattr(self, key)):
+                raise GenerateError(f"{key}: must be a number, got {getattr(self, key)!r}")
         if not (0 <= self.fill < 1):
             raise GenerateError(f"fill: must be in [0, 1), got {self.fill}")
         for key in ("smoothing", "columns", "rows"):
@@ -396,7 +440,7 @@ def spec_from_params(params: dict[str, Any]) -> WorldSpec | CellularSpec:
     """
     values = dict(params)
     kind = values.pop("kind", WorldSpec.kind)
-    if kind not in GENERATORS:
+    if not isinstance(kind, str) or kind not in GENERATORS:
         raise GenerateError(
             f"kind: unknown generator {kind!r}; choose one of {', '.join(GENERATORS)}"
         )
@@ -404,5 +448,7 @@ def spec_from_params(params: dict[str, Any]) -> WorldSpec | CellularSpec:
     try:
         values = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
         return spec_type(**values)  # type: ignore[return-value]
-    except TypeError as err:
+    except GenerateError:
+        raise
+    except (TypeError, ValueError) as err:  # a missing or unknown parameter, a wrong type
         raise GenerateError(f"{kind} generator: {err}") from err

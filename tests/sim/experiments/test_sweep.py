@@ -260,6 +260,9 @@ def test_a_corrupt_line_is_found_by_its_number_past_blank_lines(tmp_path):
     path.write_text('{"id": "a"}\n\n  \n{"id": "d"}\n')
     assert [r["id"] for r in read_results(path)] == ["a", "d"]  # blank lines are skipped
     path.write_text('{"id": "a"}\n\n{"id": 3}\n')
+    with pytest.raises(SourceError, match=r"results\.jsonl: line 3: id: must be a string, got 3"):
+        read_results(path)
+    path.write_text('{"id": "a"}\n\n{"world": "w"}\n')
     with pytest.raises(SourceError, match=r"results\.jsonl: line 3: not a result: it has no id"):
         read_results(path)
     with pytest.raises(SourceError, match=r"missing\.jsonl: cannot read: No such file"):
