@@ -8,20 +8,24 @@ import difflib
 import math
 import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 import planner
 from sim.cli.exit_codes import EXIT_CODE_MEANINGS, ExitCode
+from sim.core.output import FileKind, check_output
 from sim.core.scenario import Scenario
+from sim.core.text import printable
 from sim.errors import BadInputError, FailureError, NoPathError
 
 __all__ = [
     "EXIT_CODE_MEANINGS",
     "ExitCode",
+    "add_force_argument",
     "add_method_argument",
     "add_output_argument",
     "add_scenario_argument",
+    "check_outputs",
     "exit_code_for",
     "exit_codes_markdown",
     "integer_at_least",
@@ -149,12 +153,19 @@ def number_at_least(minimum: float) -> Callable[[str], float]:
 def _output_path(suffix: str | None):
     def check(value: str) -> Path:
         path = Path(value)
+        shown = printable(value)
         if suffix is not None and path.suffix.lower() != suffix:
-            raise argparse.ArgumentTypeError(f"{value} must end in {suffix}")
-        if path.is_dir():
-            raise argparse.ArgumentTypeError(f"{value} is a directory")
-        if not path.parent.is_dir():
-            raise argparse.ArgumentTypeError(f"folder {os.fspath(path.parent)} does not exist")
+            raise argparse.ArgumentTypeError(f"{shown} must end in {suffix}")
+        try:
+            is_folder, parent_exists = path.is_dir(), path.parent.is_dir()
+        except OSError as err:  # a name too long for the file system
+            raise argparse.ArgumentTypeError(f"{shown}: {err.strerror}") from None
+        if is_folder:
+            raise argparse.ArgumentTypeError(f"{shown} is a directory")
+        if not parent_exists:
+            raise argparse.ArgumentTypeError(
+                f"folder {printable(os.fspath(path.parent))} does not exist"
+            )
         return path
 
     return check
@@ -174,6 +185,30 @@ def add_output_argument(
     parser.add_argument(
         flag, type=_output_path(suffix), metavar="FILE", required=required, help=help
     )
+
+
+def add_force_argument(parser: argparse.ArgumentParser) -> None:
+    """Add ``--force``, which lets a command replace an existing output of another kind."""
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="replace an existing output file even if it is not of the kind this command "
+        "writes (an input of the command is never replaced)",
+    )
+
+
+def check_outputs(
+    args: argparse.Namespace,
+    outputs: Iterable[tuple[str | os.PathLike[str] | None, FileKind]],
+    inputs: Iterable[str | os.PathLike[str] | None],
+) -> None:
+    """Refuse, before any work, an output that is one of `inputs` or an existing file of
+    another kind than the one written to it (unless ``--force``); see
+    `sim.core.output.check_output`. Outputs and inputs that are None are not given."""
+    given = [source for source in inputs if source is not None]
+    for path, kind in outputs:
+        if path is not None:
+            check_output(path, kind, inputs=given, force=getattr(args, "force", False))
 
 
 def add_executor_arguments(parser: argparse.ArgumentParser, default: str) -> None:

@@ -12,12 +12,14 @@ import planner
 from sim.cli._common import (
     ExitCode,
     add_executor_arguments,
+    add_force_argument,
     add_scenario_argument,
+    check_outputs,
     integer_at_least,
     method_name,
     print_warnings,
 )
-from sim.core.output import atomic_write_bytes, atomic_write_text
+from sim.core.output import PNG_IMAGE, atomic_write_bytes, atomic_write_text, csv_table
 from sim.core.scenario import load_scenario
 from sim.core.status import RunStatus
 from sim.errors import FailureError, NoPathError, OutputError
@@ -83,16 +85,25 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "(default: 3)",
     )
     add_executor_arguments(parser, "one after the other in this process")
+    add_force_argument(parser)
     parser.set_defaults(handler=handle)
 
 
 def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed compare``."""
-    from sim.experiments.compare import PAPER_METHODS, compare, findings_markdown, paper_findings
+    from sim.experiments.compare import (
+        CSV_COLUMNS,
+        PAPER_METHODS,
+        compare,
+        findings_markdown,
+        paper_findings,
+    )
     from sim.experiments.executor import Executor
     from sim.media.figures import render_comparison
 
     scenario = load_scenario(args.scenario)
+    outputs = [(args.out / CSV_NAME, csv_table(CSV_COLUMNS)), (args.out / PNG_NAME, PNG_IMAGE)]
+    check_outputs(args, outputs, [scenario.path, scenario.robot.urdf])
     comparison = compare(
         scenario, args.methods, simulate=not args.no_sim, repeats=args.repeat, progress=True,
         executor=Executor(args.workers, args.scheduler),

@@ -7,7 +7,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from sim.cli._common import ExitCode
+from sim.cli._common import ExitCode, add_force_argument, number_at_least
+from sim.core.resources import DEFAULT_MAX_SDF_MB, megabytes
 
 __all__ = ["register"]
 
@@ -63,6 +64,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--cover-shapes", action="store_true", help="cover boxes and spheres by disks"
     )
+    parser.add_argument(
+        "--max-sdf-mb",
+        type=number_at_least(0.001),
+        default=DEFAULT_MAX_SDF_MB,
+        metavar="MB",
+        help=f"the largest SDF file read (default: {DEFAULT_MAX_SDF_MB:g} MB)",
+    )
+    add_force_argument(parser)
     parser.set_defaults(handler=handle)
 
 
@@ -88,6 +97,8 @@ def handle(args: argparse.Namespace) -> ExitCode:
         goal=args.goal,
         cover=args.cover_shapes,
         progress=_reading if sys.stderr.isatty() else None,
+        max_bytes=megabytes(args.max_sdf_mb),
+        force=args.force,
     )
     print(f"wrote {len(written)} scenario files to {args.out}")
     return ExitCode.OK

@@ -9,13 +9,15 @@ from typing import Any
 import planner
 from sim.cli._common import (
     ExitCode,
+    add_force_argument,
     add_method_argument,
     add_output_argument,
     add_scenario_argument,
+    check_outputs,
     print_warnings,
     require_path,
 )
-from sim.core.output import atomic_write_text
+from sim.core.output import JSON_DOCUMENT, atomic_write_text
 from sim.core.scenario import Scenario, load_scenario
 from sim.core.text import plural
 
@@ -36,6 +38,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_method_argument(parser)
     parser.add_argument("--json", action="store_true", help="print the plan as JSON")
     add_output_argument(parser, "--out", help="also write the plan's JSON to FILE")
+    add_force_argument(parser)
     parser.set_defaults(handler=handle)
 
 
@@ -61,6 +64,7 @@ def summary(scenario: Scenario, plan: planner.Plan) -> str:
 def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed plan``."""
     scenario = load_scenario(args.scenario)
+    check_outputs(args, [(args.out, JSON_DOCUMENT)], [scenario.path, scenario.robot.urdf])
     plan = scenario.plan(args.method)
     require_path(scenario, plan)
     scenario.check_reference_size(plan.trajectory)  # the warnings build the reference

@@ -7,12 +7,14 @@ import argparse
 
 from sim.cli._common import (
     ExitCode,
+    add_force_argument,
     add_method_argument,
     add_output_argument,
     add_scenario_argument,
+    check_outputs,
     require_path,
 )
-from sim.core.output import atomic_write_bytes
+from sim.core.output import PNG_IMAGE, atomic_write_bytes
 from sim.core.scenario import load_scenario
 
 __all__ = ["register"]
@@ -31,6 +33,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_scenario_argument(parser)
     add_output_argument(parser, "--out", help="the PNG file to write", required=True, suffix=".png")
     add_method_argument(parser)
+    add_force_argument(parser)
     parser.set_defaults(handler=handle)
 
 
@@ -39,6 +42,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
     from sim.media.figures import render_plan
 
     scenario = load_scenario(args.scenario)
+    check_outputs(args, [(args.out, PNG_IMAGE)], [scenario.path, scenario.robot.urdf])
     plan = scenario.plan(args.method)
     atomic_write_bytes(args.out, render_plan(scenario, plan, walls=scenario.field.bounds))
     print(f"wrote {args.out}")

@@ -7,8 +7,15 @@ import argparse
 import sys
 from pathlib import Path
 
-from sim.cli._common import ExitCode, add_executor_arguments, add_output_argument, number_at_least
-from sim.core.output import atomic_write_bytes
+from sim.cli._common import (
+    ExitCode,
+    add_executor_arguments,
+    add_force_argument,
+    add_output_argument,
+    check_outputs,
+    number_at_least,
+)
+from sim.core.output import JUNIT_XML, atomic_write_bytes
 from sim.core.text import plural
 from sim.experiments import regress
 
@@ -90,6 +97,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         suffix=".xml",
     )
     add_executor_arguments(parser, "one after the other in this process")
+    add_force_argument(parser)
     parser.set_defaults(handler=handle)
 
 
@@ -110,6 +118,8 @@ def handle(args: argparse.Namespace) -> ExitCode:
             baseline_path = bundled / DEFAULT_BASELINE.name
     root = baseline_path.parent
     cases = regress.cases_for(scenarios, root)
+    inputs = [baseline_path, *(case.scenario.path for case in cases)]
+    check_outputs(args, [(args.junit, JUNIT_XML)], inputs)
     try:
         baseline = regress.read_baseline(baseline_path)
     except regress.BaselineError:

@@ -8,12 +8,14 @@ import os
 
 from sim.cli._common import (
     ExitCode,
+    add_force_argument,
     add_method_argument,
     add_output_argument,
     add_scenario_argument,
+    check_outputs,
     print_warnings,
 )
-from sim.core.output import atomic_write_text
+from sim.core.output import JSON_DOCUMENT, VIDEO, atomic_write_text
 from sim.core.scenario import load_scenario
 from sim.core.status import RunStatus
 from sim.errors import BadInputError, FailureError, OutputError
@@ -75,6 +77,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="no progress bar on stderr while the video renders (it is shown only on a "
         "terminal anyway)",
     )
+    add_force_argument(parser)
     parser.set_defaults(handler=handle)
 
 
@@ -142,6 +145,9 @@ def handle(args: argparse.Namespace) -> ExitCode:
         if args.out is not None and os.path.realpath(args.out) == os.path.realpath(video):
             raise BadInputError(f"--out and --video both name {video}")
     scenario = load_scenario(args.scenario)
+    check_outputs(
+        args, [(args.out, JSON_DOCUMENT), (video, VIDEO)], [scenario.path, scenario.robot.urdf]
+    )
     from sim.core.runner import run
 
     info = None

@@ -16,6 +16,7 @@ from sim.cli._common import (
     number_at_least,
     print_warnings,
 )
+from sim.core.resources import DEFAULT_MAX_DISKS
 from sim.core.text import plural
 from sim.errors import FailureError
 from sim.experiments.worlds.generate import WorldSpec
@@ -167,11 +168,25 @@ def add_random_world_arguments(parser: argparse.ArgumentParser) -> argparse._Arg
         help="keep inflated disks apart, so that the robot fits between any two "
         "(default: they may overlap and form walls)",
     )
+    generated.add_argument(
+        "--max-disks",
+        type=integer_at_least(1),
+        default=DEFAULT_MAX_DISKS,
+        metavar="N",
+        help=f"the most disks a generated world may hold (default: {DEFAULT_MAX_DISKS}); a "
+        "generator that may draw more is refused before it draws",
+    )
     return generated
 
 
 def random_world_spec(args: argparse.Namespace) -> WorldSpec:
-    """The `WorldSpec` of the options given; the others keep its defaults."""
+    """The `WorldSpec` of the options given; the others keep its defaults.
+
+    Raises
+    ------
+    sim.errors.LimitError
+        If its worlds may hold more than ``--max-disks`` disks.
+    """
     given = {key: getattr(args, key) for key in _GENERATOR_OPTIONS}
     given = {key: value for key, value in given.items() if value is not None}
     if given.pop("no_overlap", False):
@@ -179,10 +194,13 @@ def random_world_spec(args: argparse.Namespace) -> WorldSpec:
     for key in ("disks", "radius"):
         if key in given:
             given[key] = tuple(given[key])
-    return WorldSpec(**given)
+    spec = WorldSpec(**given)
+    spec.check_size(args.max_disks)
+    return spec
 
 
 def _jobs(args: argparse.Namespace):
+    from sim.core.output import same_file
     from sim.experiments.sweep import SourceError, expand_sources, generated_worlds, make_jobs
 
     if args.generate is None:
@@ -192,6 +210,9 @@ def _jobs(args: argparse.Namespace):
         if not args.sources:
             raise SourceError("nothing to sweep: give SOURCES, --generate N or both")
     worlds = expand_sources(args.sources)
+    inputs = [world.name for world in worlds]
+    if any(same_file(args.out, source) for source in inputs):
+        raise SourceError(f"{args.out}: is one of the sweep's scenario files; choose another --out")
     if args.generate is not None:
         worlds += generated_worlds(random_world_spec(args), args.generate)
     methods = planner.METHODS if _ALL in (args.method or ()) else args.method

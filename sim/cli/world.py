@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 
-from sim.cli._common import ExitCode, add_output_argument
+from sim.cli._common import ExitCode, add_force_argument, add_output_argument, check_outputs
 from sim.cli.sweep import add_random_world_arguments, random_world_spec
 
 __all__ = ["register"]
@@ -46,18 +46,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     results = generate.add_argument_group("from a sweep's results")
     results.add_argument("--from", dest="results", metavar="RESULTS", help="a results file")
     results.add_argument("--world", metavar="NAME", help="a generated world's name in it")
+    add_force_argument(generate)
     generate.set_defaults(handler=handle)
 
 
 def _spec_and_index(args: argparse.Namespace):
     from sim.errors import BadInputError
-    from sim.experiments.sweep import read_results, world_of
+    from sim.experiments.results import read_results
+    from sim.experiments.sweep import world_of
     from sim.experiments.worlds.generate import CellularSpec, spec_from_params
 
     if args.results is not None:
         if args.world is None:
             raise BadInputError("--from: name the world with --world NAME")
-        for record in read_results(args.results):
+        for record in read_results(args.results, max_disks=args.max_disks):
             if world_of(record) == args.world and record.get("generator"):
                 params = dict(record["generator"])
                 index = params.pop("index")
@@ -65,14 +67,18 @@ def _spec_and_index(args: argparse.Namespace):
         raise BadInputError(f"{args.results}: no generated world named {args.world!r} in it")
     if args.kind == "barn":
         given = {"fill": args.fill, "smoothing": args.smoothing, "seed": args.seed}
-        return CellularSpec(**{k: v for k, v in given.items() if v is not None}), args.index
+        spec = CellularSpec(**{k: v for k, v in given.items() if v is not None})
+        spec.check_size(args.max_disks)
+        return spec, args.index
     return random_world_spec(args), args.index
 
 
 def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed world generate``."""
     from sim.core.output import atomic_write_text
+    from sim.core.scenario.write import SCENARIO_FILE
 
+    check_outputs(args, [(args.out, SCENARIO_FILE)], [args.results])
     spec, index = _spec_and_index(args)
     spec.scenario(index)  # validated as it will be read
     atomic_write_text(args.out, spec.toml(index))

@@ -5,11 +5,31 @@ from __future__ import annotations
 import json
 import math
 import os
-import tomllib  # noqa: F401 (the doctest reads the text back)
+import tomllib
 from collections.abc import Mapping
 from typing import Any
 
-__all__ = ["scenario_toml"]
+from sim.core.output import FileKind
+from sim.core.resources import FileTooLargeError, megabytes, read_bounded
+from sim.core.scenario.schema import SECTIONS, fields_of
+
+__all__ = ["SCENARIO_FILE", "scenario_toml"]
+
+# Scenario files are read whole to tell their kind; no scenario worth keeping is larger.
+_SCENARIO_KIND_BYTES = megabytes(64)
+
+
+def _is_scenario(path: os.PathLike[str]) -> bool:
+    try:
+        document = tomllib.loads(read_bounded(path, _SCENARIO_KIND_BYTES).decode("utf-8"))
+    except (FileTooLargeError, UnicodeDecodeError, tomllib.TOMLDecodeError, RecursionError):
+        return False
+    known = {field.key for field in fields_of("")} | {section.name for section in SECTIONS}
+    return set(document) <= known
+
+
+#: What ``import`` and ``world generate`` write: a TOML document of scenario keys.
+SCENARIO_FILE = FileKind("a scenario file", _is_scenario)
 
 
 def _toml_value(value: Any) -> str:

@@ -13,9 +13,17 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.core.output import atomic_write_text
+from sim.core.output import atomic_write_text, check_output
+from sim.core.resources import (
+    DEFAULT_MAX_SDF_MB,
+    FileTooLargeError,
+    megabytes,
+    parse_xml,
+    read_bounded,
+)
 from sim.core.scenario import parse_scenario, scenario_toml
-from sim.errors import BadInputError, InputFileError
+from sim.core.scenario.write import SCENARIO_FILE
+from sim.errors import BadInputError, InputFileError, LimitError, OutputError
 from sim.experiments.worlds.barn import BarnProtocol
 
 __all__ = ["Cylinder", "SdfError", "SdfWorld", "expand_world_files", "import_worlds", "read_sdf"]
@@ -195,21 +203,26 @@ def _moving(world: ElementTree.Element) -> str | None:
     return None
 
 
-_PLUGIN = re.compile(
-    r"<model\s+name=['\"]([^'\"]*)['\"].*?<plugin[^>]*filename=['\"]([^'\"]*)", re.DOTALL
-)
-_ACTOR = re.compile(r"<actor\s+name=['\"]([^'\"]*)")
+# The start tags that make a world move, and their attributes. A match of `_TAG` stops at
+# the next "<" or ">", so that one pass over the text reads each character once.
+_TAG = re.compile(r"<(actor|model|plugin)\b([^<>]*)")
+_ATTRIBUTE = re.compile(r"""\b(name|filename)\s*=\s*(?:"([^"]*)"|'([^']*)')""")
 
 
 def _moving_in_text(text: str) -> str | None:
-    """`_moving` for a file that is not well-formed XML, read from its text."""
-    actor = _ACTOR.search(text)
-    if actor:
-        return f"actor {actor[1]!r}"
-    plugin = _PLUGIN.search(text)
-    if plugin:
-        return f"model {plugin[1]!r} is driven by plugin {plugin[2]!r}"
-    return None
+    """`_moving` for a file that is not well-formed XML, read from its text in one pass: an
+    actor anywhere, or else the first plugin after a model's start tag."""
+    model: str | None = None
+    plugin: str | None = None
+    for tag in _TAG.finditer(text):
+        attributes = {a[1]: a[2] if a[2] is not None else a[3] for a in _ATTRIBUTE.finditer(tag[2])}
+        if tag[1] == "actor":
+            return f"actor {attributes.get('name')!r}"
+        if tag[1] == "model":
+            model = attributes.get("name", model)
+        elif plugin is None and model is not None and "filename" in attributes:
+            plugin = f"model {model!r} is driven by plugin {attributes['filename']!r}"
+    return plugin
 
 
 def _moving_error(source: str, moving: str) -> SdfError:
@@ -246,8 +259,15 @@ def _cylinders(world: ElementTree.Element, cover: bool) -> list[Cylinder]:
     return cylinders
 
 
-def read_sdf(path: str | os.PathLike[str], *, cover: bool = False) -> SdfWorld:
+def read_sdf(
+    path: str | os.PathLike[str],
+    *,
+    cover: bool = False,
+    max_bytes: int = megabytes(DEFAULT_MAX_SDF_MB),
+) -> SdfWorld:
     """The upright cylinders of the Gazebo SDF world at `path`.
+
+    The file is read and parsed in time linear in its size, within `max_bytes`.
 
     Parameters
     ----------
@@ -257,6 +277,8 @@ def read_sdf(path: str | os.PathLike[str], *, cover: bool = False) -> SdfWorld:
         Cover boxes and spheres by disks instead of refusing them: a sphere by the disk of
         its radius, a box by a row of disks, each the circumscribed circle of one
         near-square cell of the box's footprint (a cover, so it is never smaller).
+    max_bytes : int
+        Largest file [bytes] read (``testbed import --max-sdf-mb``).
 
     Returns
     -------
@@ -269,23 +291,29 @@ def read_sdf(path: str | os.PathLike[str], *, cover: bool = False) -> SdfWorld:
         obstacles (an actor, a model driven by a plugin or not static, as in DynaBARN), a
         shape other than a cylinder (unless `cover`), a cylinder without a radius or length,
         a tilted one, or a model included by URI.
+    sim.errors.LimitError
+        If the file holds more than `max_bytes`.
     """
     source = os.fspath(path)
     try:
-        root = ElementTree.parse(source).getroot()
+        data = read_bounded(source, max_bytes)
     except FileNotFoundError as err:
         raise SdfError(source, None, "file not found") from err
+    except FileTooLargeError as err:
+        raise LimitError(source, "--max-sdf-mb", str(err)) from err
+    except OSError as err:
+        raise SdfError(source, None, f"cannot read: {err.strerror}") from err
+    try:
+        root = parse_xml(data)
     except ElementTree.ParseError as err:
         # Gazebo's own parser is lenient, and DynaBARN's worlds are not well-formed XML:
         # say what the world is rather than where its XML breaks.
-        moving = _moving_in_text(Path(source).read_text(errors="replace"))
+        moving = _moving_in_text(data.decode("utf-8", errors="replace"))
         if moving is not None:
             raise _moving_error(source, moving) from err
         line, column = err.position
         reason = str(err).split(": line ")[0]
         raise SdfError(source, f"line {line}, column {column}", f"invalid XML: {reason}") from err
-    except OSError as err:
-        raise SdfError(source, None, f"cannot read: {err.strerror}") from err
     world = root if root.tag == "world" else root.find("world")
     if world is None:
         raise SdfError(source, None, "no <world> element: not a Gazebo SDF world")
@@ -311,15 +339,20 @@ def expand_world_files(sources: list[str]) -> list[Path]:
     files: list[Path] = []
     for source in sources:
         path = Path(source)
-        if path.is_dir():
-            found = sorted(p for p in path.iterdir() if p.suffix in SDF_SUFFIXES and p.is_file())
-            if not found:
-                raise BadInputError(f"{source}: no {' or '.join(SDF_SUFFIXES)} files in it")
-            files += found
-        elif path.is_file():
-            files.append(path)
-        else:
-            raise BadInputError(f"{source}: no such file or folder")
+        try:
+            if path.is_dir():
+                found = sorted(
+                    p for p in path.iterdir() if p.suffix in SDF_SUFFIXES and p.is_file()
+                )
+                if not found:
+                    raise BadInputError(f"{source}: no {' or '.join(SDF_SUFFIXES)} files in it")
+                files += found
+            elif path.is_file():
+                files.append(path)
+            else:
+                raise BadInputError(f"{source}: no such file or folder")
+        except OSError as err:  # a folder that cannot be listed, a name too long
+            raise BadInputError(f"{source}: cannot read: {err.strerror}") from err
     return list(dict.fromkeys(files))
 
 
@@ -332,6 +365,8 @@ def import_worlds(
     goal: tuple[float, float] | None = None,
     cover: bool = False,
     progress=None,
+    max_bytes: int = megabytes(DEFAULT_MAX_SDF_MB),
+    force: bool = False,
 ) -> list[Path]:
     """Convert SDF worlds to scenario files in folder `out`, one ``<file stem>.toml`` each.
 
@@ -354,6 +389,10 @@ def import_worlds(
         Cover boxes and spheres by disks (see `read_sdf`).
     progress : callable or None
         Called with each file's path as its reading starts.
+    max_bytes : int
+        Largest SDF file [bytes] read (see `read_sdf`).
+    force : bool
+        Replace an existing file in `out` that is not a scenario file.
 
     Returns
     -------
@@ -365,12 +404,17 @@ def import_worlds(
     SdfError, InputFileError, sim.core.scenario.ScenarioError
         For the first world that cannot be imported, naming its file.
     BadInputError
-        Without `barn` and without a start and goal; or if two worlds share a file stem.
+        Without `barn` and without a start and goal; if two worlds share a file stem; if
+        `out` is a file, or a file in it is an input or (without `force`) not a scenario.
+    sim.errors.OutputError
+        If `out` cannot be made.
     """
     if barn is None and (start is None or goal is None):
         raise BadInputError("import: give --start and --goal, or --barn for the BARN protocol")
-    files = expand_world_files(sources)
     folder = Path(out)
+    if folder.exists() and not folder.is_dir():
+        raise BadInputError(f"{os.fspath(out)}: exists and is not a folder; --out names a folder")
+    files = expand_world_files(sources)
     documents: dict[Path, str] = {}
     for file in files:
         if progress is not None:
@@ -378,7 +422,8 @@ def import_worlds(
         target = folder / f"{file.stem}.toml"
         if target in documents:
             raise BadInputError(f"{file}: a second world named {file.stem!r} (both to {target})")
-        world = read_sdf(file, cover=cover)
+        check_output(target, SCENARIO_FILE, inputs=files, force=force)
+        world = read_sdf(file, cover=cover, max_bytes=max_bytes)
         data: dict = {"name": file.stem}
         if barn is not None:
             data |= barn.scenario_data(barn.reference_length(file))
@@ -393,7 +438,10 @@ def import_worlds(
         documents[target] = scenario_toml(
             data, comment=f"Imported from the Gazebo world {file.name}{protocol}."
         )
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise OutputError(f"cannot make the folder {os.fspath(out)}: {err.strerror}") from err
     for target, text in documents.items():
         atomic_write_text(target, text)
     return list(documents)

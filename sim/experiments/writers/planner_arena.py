@@ -5,20 +5,22 @@ writes it), so that Planner Arena opens them.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import platform
 import sqlite3
 from collections.abc import Sequence
 from datetime import UTC, datetime
 from importlib import metadata
+from pathlib import Path
 from typing import Any
 
-from sim.core.output import PendingFile
+from sim.core.output import FileKind, PendingFile, file_head
 from sim.core.status import STATUSES
 from sim.errors import OutputError
 from sim.experiments.sweep import ERROR, length_ratios
 
-__all__ = ["RUN_PROPERTIES", "STATUS_ENUM", "write_planner_arena"]
+__all__ = ["ARENA_DATABASE", "RUN_PROPERTIES", "STATUS_ENUM", "write_planner_arena"]
 
 #: The run statuses as the ``status`` enum, in value order.
 STATUS_ENUM = (*STATUSES, ERROR)
@@ -59,6 +61,26 @@ CREATE TABLE progress
     (runid INTEGER, time REAL, PRIMARY KEY (runid, time),
     FOREIGN KEY (runid) REFERENCES runs(id) ON DELETE CASCADE);
 """
+
+
+_SQLITE_HEADER = b"SQLite format 3\x00"
+
+
+def _is_arena(path: Path) -> bool:
+    if file_head(path, len(_SQLITE_HEADER)) != _SQLITE_HEADER:
+        return False
+    try:
+        uri = Path(os.path.abspath(path)).as_uri() + "?mode=ro"
+        with contextlib.closing(sqlite3.connect(uri, uri=True)) as connection:
+            rows = connection.execute("SELECT name FROM sqlite_master WHERE type = 'table'")
+            tables = {row[0] for row in rows}
+    except sqlite3.Error:  # a damaged or encrypted database is not ours to replace
+        return False
+    return {"experiments", "plannerConfigs", "runs"} <= tables
+
+
+#: What ``report --planner-arena`` writes, for it to tell whether it may replace a file.
+ARENA_DATABASE = FileKind("a Planner Arena database (SQLite with experiments and runs)", _is_arena)
 
 
 def _run_values(record: dict[str, Any], ratio: float | None) -> tuple[Any, ...]:

@@ -14,20 +14,16 @@ from pathlib import Path
 from typing import Any
 
 import planner
+from sim.core.output import csv_table
+from sim.core.resources import DEFAULT_MAX_DISKS
 from sim.core.scenario import Scenario, load_scenario
 from sim.core.status import STATUSES, RunStatus
 from sim.errors import BadInputError
-from sim.experiments.sweep import (
-    ERROR,
-    MethodSummary,
-    length_ratios,
-    read_results,
-    summarize,
-    world_of,
-)
+from sim.experiments.results import read_results
+from sim.experiments.sweep import ERROR, MethodSummary, length_ratios, summarize, world_of
 from sim.experiments.worlds.generate import spec_from_params
 
-__all__ = ["CSV_COLUMNS", "find_world", "report_csv", "report_html", "worst_worlds"]
+__all__ = ["CSV_COLUMNS", "CSV_KIND", "find_world", "report_csv", "report_html", "worst_worlds"]
 
 #: Columns of the CSV, one row per run.
 CSV_COLUMNS = (
@@ -36,6 +32,10 @@ CSV_COLUMNS = (
 )  # fmt: skip
 
 _STATUSES = (*STATUSES, ERROR)
+
+
+#: What the report's CSV is, for ``report`` to tell whether it may replace a file.
+CSV_KIND = csv_table(CSV_COLUMNS[:4])
 
 
 def _csv_value(value: Any) -> Any:
@@ -71,15 +71,18 @@ def worst_worlds(records: Sequence[dict[str, Any]], count: int) -> list[str]:
     return ranked[:count]
 
 
-def find_world(record: dict[str, Any], folders: Sequence[Path]) -> Scenario | None:
-    """The scenario a record ran: drawn again from its ``generator``, or its file found as
-    given or in one of `folders`; None if neither works."""
+def find_world(
+    record: dict[str, Any], folders: Sequence[Path], *, as_named: bool = False
+) -> Scenario | None:
+    """The scenario a record ran: drawn again from its ``generator``, or its file found in
+    one of `folders`, or first as named (from the current folder) if `as_named`; None if
+    none works."""
     generator = record.get("generator")
     if generator is not None:
         params = {k: v for k, v in generator.items() if k != "index"}
         return spec_from_params(params).scenario(int(generator["index"]))
     name = world_of(record)
-    for folder in (Path(), *folders):
+    for folder in (Path(), *folders) if as_named else folders:
         path = folder / name
         if path.is_file():
             return load_scenario(path)
@@ -121,13 +124,15 @@ img { max-width: 100%; }
 """
 
 
-def _world_panel(world: str, group: list[dict[str, Any]], folders: Sequence[Path]) -> str:
+def _world_panel(
+    world: str, group: list[dict[str, Any]], folders: Sequence[Path], as_named: bool
+) -> str:
     lines = "".join(
         f"<li>{html.escape(r.get('method', '?'))}: {html.escape(str(r.get('status')))}"
         f"{' — ' + html.escape(r['error']) if r.get('error') else ''}</li>"
         for r in group
     )
-    scenario = find_world(group[0], folders)
+    scenario = find_world(group[0], folders, as_named=as_named)
     if scenario is None:
         picture = "<p>(world file not found: cannot draw it)</p>"
     else:
@@ -146,27 +151,42 @@ def report_html(
     *,
     worst: int = 6,
     progress: Callable[[str], None] | None = None,
+    worlds_anywhere: bool = False,
+    max_disks: int = DEFAULT_MAX_DISKS,
 ) -> str:
     """The report of the results file `results` (a sweep's JSON lines) as HTML text.
 
     Parameters
     ----------
     results : path-like
-        The results file; world files are looked for as named and beside it.
+        The results file, read through its schema (`sim.experiments.results.read_results`);
+        world files are looked for under its folder.
     worst : int
         How many of the worst worlds (`worst_worlds`) to draw, with every method's path
         planned again (planning is deterministic, so it is the path that ran).
     progress : callable or None
         Called with a short note as each part is made.
+    worlds_anywhere : bool
+        Let world files lie outside the results file's folder (absolute paths, ``..``), and
+        look for them as named first (``report --worlds-anywhere``).
+    max_disks : int
+        The most disks a generated world to draw may hold (``report --max-disks``).
 
     Raises
     ------
     BadInputError
         If the file holds no results.
+    sim.experiments.results.ResultsError
+        Naming the line and the field of the first record that is not a result.
+    sim.errors.LimitError
+        If a generated world may hold more than `max_disks` disks.
     """
     from sim.media.sweep_figures import distribution_figure, status_figure
 
-    records = read_results(results)
+    folder = Path(results).parent
+    records = read_results(
+        results, world_root=None if worlds_anywhere else folder, max_disks=max_disks
+    )
     if not records:
         raise BadInputError(f"{os.fspath(results)}: no results in it")
     note = progress or (lambda text: None)
@@ -206,7 +226,7 @@ def report_html(
     for index, world in enumerate(worlds, start=1):
         note(f"world {index}/{len(worlds)}")
         group = [r for r in records if world_of(r) == world]
-        panels.append(_world_panel(world, group, [Path(results).parent]))
+        panels.append(_world_panel(world, group, [folder], worlds_anywhere))
     heads = "".join(f"<th>{h}</th>" for h in (
         "method", "runs", "arrived", "collided", "timeout", "no path", "error", "contacts",
         "length/exact mean", "max", "arrival median [s]", "p95 [s]", "plan median [ms]",
