@@ -7,6 +7,7 @@ Each command module exposes ``register(subparsers)``, which adds its parser with
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
 import signal
@@ -14,6 +15,7 @@ import sys
 from collections.abc import Sequence
 
 from sim.cli.exit_codes import EXIT_CODE_MEANINGS, ExitCode
+from sim.core.text import printable
 
 __all__ = ["COMMANDS", "build_parser", "main"]
 
@@ -40,7 +42,8 @@ class _Parser(argparse.ArgumentParser):
     """An argument parser whose errors are one line on stderr, with exit code 2."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        self.exit(ExitCode.BAD_INPUT, f"{self.prog}: {message} (see '{self.prog} --help')\n")
+        line = printable(f"{self.prog}: {message} (see '{self.prog} --help')")
+        self.exit(ExitCode.BAD_INPUT, line + "\n")
 
 
 def _epilog() -> str:
@@ -73,9 +76,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     # processes are shut down and temporary files removed on the way out. Both are caught from
     # the first moment: the commands' imports (numpy, scipy, pybullet) take a while.
     previous = {number: signal.getsignal(number) for number in _STOP_SIGNALS}
+    # A name that is not UTF-8 (a file name's stray byte) is printed escaped, not refused.
+    streams = {stream: stream.errors for stream in (sys.stdout, sys.stderr)}
     try:
         for number in _STOP_SIGNALS:
             signal.signal(number, _interrupt)
+        for stream in streams:
+            _set_errors(stream, "backslashreplace")
         return _run_command(argv)
     except KeyboardInterrupt as stop:
         detail = f"; {stop}" if str(stop) else ""
@@ -84,10 +91,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         for number, handler in previous.items():
             signal.signal(number, handler)
+        for stream, errors in streams.items():
+            _set_errors(stream, errors)
+
+
+def _set_errors(stream, errors: str | None) -> None:
+    reconfigure = getattr(stream, "reconfigure", None)
+    if reconfigure is not None and errors is not None:
+        with contextlib.suppress(ValueError, OSError):  # a closed stream
+            reconfigure(errors=errors)
 
 
 def _run_command(argv: Sequence[str] | None) -> int:
-    from sim.cli._common import exit_code_for
+    from sim.cli._common import error_message, exit_code_for
 
     parser = build_parser()
     try:
@@ -104,8 +120,7 @@ def _run_command(argv: Sequence[str] | None) -> int:
         code = exit_code_for(error)
         if code is None:
             raise
-        message = " ".join(str(error).splitlines())
-        print(f"testbed: {message}", file=sys.stderr)
+        print(f"testbed: {error_message(error)}", file=sys.stderr)
         return code
 
 

@@ -26,6 +26,7 @@ __all__ = [
     "add_output_argument",
     "add_scenario_argument",
     "check_outputs",
+    "error_message",
     "exit_code_for",
     "exit_codes_markdown",
     "integer_at_least",
@@ -37,12 +38,29 @@ __all__ = [
 
 
 # The first matching class gives the code; anything not listed is a bug and keeps its traceback.
-_ERROR_EXIT_CODES: tuple[tuple[type[Exception], ExitCode], ...] = (
+# The readers and writers map what their inputs and outputs raise to the testbed's errors; the
+# system's own (a disk that fails, memory that runs out) and those of the libraries that talk
+# to it are failures wherever they surface.
+_ERROR_EXIT_CODES: tuple[tuple[type[BaseException], ExitCode], ...] = (
     (NoPathError, ExitCode.NO_PATH),
     (BadInputError, ExitCode.BAD_INPUT),
     (planner.PlannerError, ExitCode.BAD_INPUT),
     (FailureError, ExitCode.FAILURE),
+    (OSError, ExitCode.FAILURE),
+    (MemoryError, ExitCode.FAILURE),
 )
+
+# Libraries whose own error class is a failure, by module and class name: they are imported
+# only by the commands that need them, so the table cannot name the classes themselves.
+_LIBRARY_ERRORS = {("pybullet", "error"), ("sqlite3", "Error")}
+
+
+def _library_error(error: BaseException) -> bool:
+    for module, name in _LIBRARY_ERRORS:
+        loaded = sys.modules.get(module)
+        if loaded is not None and isinstance(error, getattr(loaded, name)):
+            return True
+    return False
 
 
 def exit_code_for(error: BaseException) -> ExitCode | None:
@@ -52,11 +70,33 @@ def exit_code_for(error: BaseException) -> ExitCode | None:
     --------
     >>> exit_code_for(NoPathError("no path")), exit_code_for(KeyError("x"))
     (<ExitCode.NO_PATH: 3>, None)
+    >>> exit_code_for(PermissionError(13, "Permission denied", "out.json"))
+    <ExitCode.FAILURE: 1>
     """
     for error_type, code in _ERROR_EXIT_CODES:
         if isinstance(error, error_type):
             return code
-    return None
+    return ExitCode.FAILURE if _library_error(error) else None
+
+
+def error_message(error: BaseException) -> str:
+    """`error` as the one line ``testbed:`` prints: what the testbed's errors say; the file
+    and the reason of an `OSError`; control characters escaped.
+
+    Examples
+    --------
+    >>> error_message(PermissionError(13, "Permission denied", "out.json"))
+    'out.json: Permission denied'
+    >>> error_message(MemoryError())
+    'out of memory (the README lists the limits that bound it)'
+    """
+    if isinstance(error, OSError) and error.strerror:
+        text = f"{error.filename}: {error.strerror}" if error.filename else error.strerror
+    elif isinstance(error, MemoryError):
+        text = "out of memory (the README lists the limits that bound it)"
+    else:
+        text = str(error) or type(error).__name__
+    return printable(" ".join(text.splitlines()))
 
 
 def exit_codes_markdown() -> str:

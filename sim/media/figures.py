@@ -3,22 +3,65 @@ comparison chart (Fig. 8). Each returns PNG bytes; matplotlib is imported on fir
 
 from __future__ import annotations
 
+import functools
 import io
 import math
+from collections.abc import Callable
+from typing import TypeVar
 
 import numpy as np
 
 import planner
 from sim.core.scenario import Scenario
-from sim.core.text import plural
+from sim.core.text import plural, printable
+from sim.errors import OutputError
 
 __all__ = [
     "comparison_figure",
+    "literal_text",
     "plan_figure",
+    "png_bytes",
     "render_comparison",
     "render_plan",
     "segment_points",
 ]
+
+_Drawing = TypeVar("_Drawing", bound=Callable)
+
+
+def literal_text(draw: _Drawing) -> _Drawing:
+    """Make the figure function `draw` show every text as it is written.
+
+    matplotlib reads text between two ``$`` as a formula (mathtext), and one it cannot parse,
+    such as a scenario or method named ``$\\cmd{$``, fails only when the figure is saved.
+    The texts `draw` makes are made with that reading switched off.
+    """
+
+    @functools.wraps(draw)
+    def drawn(*args, **kwargs):
+        import matplotlib
+
+        with matplotlib.rc_context({"text.parse_math": False}):
+            return draw(*args, **kwargs)
+
+    return drawn  # type: ignore[return-value]
+
+
+def png_bytes(figure, **options) -> bytes:
+    """`figure` saved as PNG bytes (`options` go to ``savefig``).
+
+    Raises
+    ------
+    sim.errors.OutputError
+        If matplotlib cannot draw it, with matplotlib's reason on one line.
+    """
+    buffer = io.BytesIO()
+    try:
+        figure.savefig(buffer, format="png", **options)
+    except (ValueError, RuntimeError, OverflowError) as err:
+        reason = printable(" ".join(str(err).split()))
+        raise OutputError(f"cannot draw the figure: {reason}") from err
+    return buffer.getvalue()
 
 
 #: Largest angle [rad] between two drawn points of an arc: under a degree, arcs look round.
@@ -92,11 +135,13 @@ def _aspect(limits) -> float:
     return (xmax - xmin) / (ymax - ymin)
 
 
+@literal_text
 def render_plan(scenario: Scenario, plan: planner.Plan, dpi: int = 150, walls=None) -> bytes:
     """Draw `plan` of `scenario` (see `plan_figure`) and return the PNG."""
     return _png(plan_figure(scenario, plan, walls), dpi)
 
 
+@literal_text
 def plan_figure(scenario: Scenario, plan: planner.Plan, walls=None):
     """The matplotlib figure of `plan` of `scenario`, like the paper's Figs. 5-7.
 
@@ -193,9 +238,7 @@ def plan_figure(scenario: Scenario, plan: planner.Plan, walls=None):
 
 
 def _png(figure, dpi: int) -> bytes:
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=dpi)
-    return buffer.getvalue()
+    return png_bytes(figure, dpi=dpi)
 
 
 # The paper's two methods in contrasting colours; exact, the reference, in grey.
@@ -216,6 +259,7 @@ def _style(method: str) -> dict[str, str]:
 _TREE_METHODS = ("tangent-graph", "shortest-distance")
 
 
+@literal_text
 def render_comparison(comparison, dpi: int = 110, walls=None) -> bytes:
     """Draw `comparison` (see `comparison_figure`) and return the PNG."""
     return _png(comparison_figure(comparison, walls), dpi)
@@ -229,6 +273,7 @@ def _speed_text(comparison) -> str:
     return f"{driven:g} m/s"
 
 
+@literal_text
 def comparison_figure(comparison, walls=None):
     """The matplotlib figure of `comparison`, like the paper's Fig. 8.
 

@@ -3,14 +3,14 @@ world's field with every method's path. matplotlib is imported on first use."""
 
 from __future__ import annotations
 
-import io
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 import planner
-from sim.media.figures import segment_points
+from sim.core.text import printable
+from sim.media.figures import literal_text, png_bytes, segment_points
 
 if TYPE_CHECKING:
     from sim.core.scenario import Scenario
@@ -37,21 +37,23 @@ def _pyplot():
 
 
 def _png(figure) -> bytes:
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=100, bbox_inches="tight")
-    _pyplot().close(figure)
-    return buffer.getvalue()
+    try:
+        return png_bytes(figure, dpi=100, bbox_inches="tight")
+    finally:
+        _pyplot().close(figure)
 
 
+@literal_text
 def status_figure(rates: Mapping[str, Mapping[str, float]]) -> bytes:
     """Stacked horizontal bars: per method (keys), the share [%] of each status."""
     plt = _pyplot()
     methods = list(rates)
     figure, axes = plt.subplots(figsize=(7, 0.5 + 0.45 * len(methods)))
     left = np.zeros(len(methods))
+    names = [printable(m) for m in methods]
     for status, colour in _STATUS_COLOURS.items():
         share = np.array([100 * rates[m].get(status, 0.0) for m in methods])
-        axes.barh(methods, share, left=left, color=colour, label=status)
+        axes.barh(names, share, left=left, color=colour, label=status)
         left += share
     axes.set_xlim(0, 100)
     axes.set_xlabel("runs [%]")
@@ -60,6 +62,7 @@ def status_figure(rates: Mapping[str, Mapping[str, float]]) -> bytes:
     return _png(figure)
 
 
+@literal_text
 def distribution_figure(
     values: Mapping[str, Sequence[float]], label: str, log: bool = False
 ) -> bytes:
@@ -79,7 +82,7 @@ def distribution_figure(
             axes.add_patch(_pyplot().Rectangle((q1, row - 0.25), q3 - q1, 0.5, fc="#dfe7f1",
                                                ec="#555"))  # fmt: skip
             axes.plot([median, median], [row - 0.25, row + 0.25], color="#e63946", lw=2)
-        axes.set_yticks(positions, methods)
+        axes.set_yticks(positions, [printable(m) for m in methods])
         for row, points in enumerate(data, start=1):
             jitter = np.linspace(-0.15, 0.15, len(points)) if len(points) > 1 else [0.0]
             axes.plot(points, row + np.asarray(jitter), ".", alpha=0.5, color="#1d3557")
@@ -91,6 +94,7 @@ def distribution_figure(
     return _png(figure)
 
 
+@literal_text
 def field_figure(scenario: Scenario, plans: Mapping[str, planner.Plan | None], title: str) -> bytes:
     """A scenario's field from above: walls, obstacles, start, goal and each method's path."""
     plt = _pyplot()
@@ -107,11 +111,11 @@ def field_figure(scenario: Scenario, plans: Mapping[str, planner.Plan | None], t
         if plan is None or plan.trajectory is None:
             continue
         points = np.vstack([segment_points(s) for s in plan.trajectory.segments])
-        axes.plot(points[:, 0], points[:, 1], color=colour, lw=1.6, label=method)
+        axes.plot(points[:, 0], points[:, 1], color=colour, lw=1.6, label=printable(method))
     axes.plot(*scenario.robot.start, "o", color="#2a9d8f", label="start")
     axes.plot(*scenario.goal.position, "*", ms=12, color="#e63946", label="goal")
     axes.set_aspect("equal")
     axes.autoscale_view()
-    axes.set_title(title, fontsize=9)
+    axes.set_title(printable(title), fontsize=9)
     axes.legend(fontsize=7, loc="best")
     return _png(figure)

@@ -23,6 +23,7 @@ from sim.core.resources import (
 )
 from sim.core.scenario import parse_scenario, scenario_toml
 from sim.core.scenario.write import SCENARIO_FILE
+from sim.core.text import printable
 from sim.errors import BadInputError, InputFileError, LimitError, OutputError
 from sim.experiments.worlds.barn import BarnProtocol
 
@@ -371,7 +372,9 @@ def import_worlds(
     """Convert SDF worlds to scenario files in folder `out`, one ``<file stem>.toml`` each.
 
     Every world is read, converted and validated as a scenario before the first file is
-    written, so a refused world leaves nothing behind.
+    written, so a refused world leaves nothing behind. A scenario is named after its file,
+    with any character a name may not print (a control character, a byte that is not UTF-8)
+    escaped; the file keeps the world's own stem.
 
     Parameters
     ----------
@@ -421,10 +424,11 @@ def import_worlds(
             progress(file)
         target = folder / f"{file.stem}.toml"
         if target in documents:
-            raise BadInputError(f"{file}: a second world named {file.stem!r} (both to {target})")
+            shown = printable(file.stem)
+            raise BadInputError(f"{file}: a second world named {shown!r} (both to {target})")
         check_output(target, SCENARIO_FILE, inputs=files, force=force)
         world = read_sdf(file, cover=cover, max_bytes=max_bytes)
-        data: dict = {"name": file.stem}
+        data: dict = {"name": printable(file.stem)}
         if barn is not None:
             data |= barn.scenario_data(barn.reference_length(file))
         else:

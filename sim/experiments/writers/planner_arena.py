@@ -17,8 +17,9 @@ from typing import Any
 
 from sim.core.output import FileKind, PendingFile, file_head
 from sim.core.status import STATUSES
+from sim.core.text import printable
 from sim.errors import OutputError
-from sim.experiments.sweep import ERROR, length_ratios
+from sim.experiments.sweep import ERROR, length_ratios, world_of
 
 __all__ = ["ARENA_DATABASE", "RUN_PROPERTIES", "STATUS_ENUM", "write_planner_arena"]
 
@@ -118,7 +119,7 @@ def write_planner_arena(
         If the database cannot be written.
     """
     ratios = length_ratios(records)
-    worlds = sorted({r.get("world") or r.get("id", "").rpartition("#")[0] for r in records})
+    worlds = sorted({printable(world_of(r)) for r in records})
     total = sum((r.get("wall_time") or 0) + (r.get("plan_time_s") or 0) for r in records)
     version = f"diffbot-testbed {_version()}"
     with PendingFile(path) as pending:
@@ -137,7 +138,7 @@ def write_planner_arena(
                         "INSERT INTO experiments (name, totaltime, timelimit, memorylimit, "
                         "runcount, version, hostname, cpuinfo, date, seed, setup) "
                         "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                        (name, total, 0.0, 0.0, len(worlds), version, platform.node(),
+                        (printable(name), total, 0.0, 0.0, len(worlds), version, platform.node(),
                          platform.processor() or platform.machine(),
                          datetime.now(UTC).isoformat(timespec="seconds"), "0",
                          "worlds: " + ", ".join(worlds)),
@@ -147,7 +148,7 @@ def write_planner_arena(
                     columns = ", ".join(column for column, _ in RUN_PROPERTIES)
                     marks = ", ".join("?" * (len(RUN_PROPERTIES) + 2))
                     for record in records:
-                        method = record.get("method", "?")
+                        method = printable(record.get("method", "?"))
                         if method not in planners:
                             planners[method] = connection.execute(
                                 "INSERT INTO plannerConfigs (name, settings) VALUES (?, ?)",

@@ -18,6 +18,7 @@ from sim.core.output import csv_table
 from sim.core.resources import DEFAULT_MAX_DISKS
 from sim.core.scenario import Scenario, load_scenario
 from sim.core.status import STATUSES, RunStatus
+from sim.core.text import printable
 from sim.errors import BadInputError
 from sim.experiments.results import read_results
 from sim.experiments.sweep import ERROR, MethodSummary, length_ratios, summarize, world_of
@@ -37,13 +38,24 @@ _STATUSES = (*STATUSES, ERROR)
 #: What the report's CSV is, for ``report`` to tell whether it may replace a file.
 CSV_KIND = csv_table(CSV_COLUMNS[:4])
 
+# A cell a spreadsheet would run as a formula starts with one of these (OWASP's list).
+_FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+
 
 def _csv_value(value: Any) -> Any:
-    return "" if value is None else value
+    """A CSV cell: empty for None; a string as printable text, with a ``'`` before one that
+    a spreadsheet would take for a formula."""
+    if value is None:
+        return ""
+    if isinstance(value, str):
+        text = printable(value)
+        return "'" + text if text.startswith(_FORMULA_STARTS) else text
+    return value
 
 
 def report_csv(records: Sequence[dict[str, Any]]) -> str:
-    """One CSV row per run, `CSV_COLUMNS`; ``contacts`` is their count, missing values empty."""
+    """One CSV row per run, `CSV_COLUMNS`; ``contacts`` is their count, missing values empty,
+    and no text cell starts a formula (such as ``=1+1``, written ``'=1+1``)."""
     ratios = length_ratios(records)
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
@@ -91,7 +103,7 @@ def find_world(
 
 def _image(png: bytes, alt: str) -> str:
     data = base64.b64encode(png).decode("ascii")
-    return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{data}">'
+    return f'<img alt="{_text(alt)}" src="data:image/png;base64,{data}">'
 
 
 def _number(value: float | None, digits: int = 3, scale: float = 1.0) -> str:
@@ -103,7 +115,7 @@ def _summary_rows(summaries: Sequence[MethodSummary]) -> str:
     for s in summaries:
         rates = "".join(f"<td>{100 * s.rate(status):.1f}%</td>" for status in _STATUSES)
         rows.append(
-            f"<tr><th>{html.escape(s.method)}</th><td>{s.runs}</td>{rates}"
+            f"<tr><th>{_text(s.method)}</th><td>{s.runs}</td>{rates}"
             f"<td>{s.contacts}</td><td>{_number(s.length_ratio_mean)}</td>"
             f"<td>{_number(s.length_ratio_max)}</td><td>{_number(s.arrival_median)}</td>"
             f"<td>{_number(s.arrival_p95)}</td><td>{_number(s.plan_time_median, 1, 1000)}</td>"
@@ -124,12 +136,17 @@ img { max-width: 100%; }
 """
 
 
+def _text(value: Any) -> str:
+    """Any text of a record as HTML."""
+    return html.escape(printable(str(value)))
+
+
 def _world_panel(
     world: str, group: list[dict[str, Any]], folders: Sequence[Path], as_named: bool
 ) -> str:
     lines = "".join(
-        f"<li>{html.escape(r.get('method', '?'))}: {html.escape(str(r.get('status')))}"
-        f"{' — ' + html.escape(r['error']) if r.get('error') else ''}</li>"
+        f"<li>{_text(r.get('method', '?'))}: {_text(r.get('status'))}"
+        f"{' — ' + _text(r['error']) if r.get('error') else ''}</li>"
         for r in group
     )
     scenario = find_world(group[0], folders, as_named=as_named)
@@ -143,7 +160,7 @@ def _world_panel(
         from sim.media.sweep_figures import field_figure
 
         picture = _image(field_figure(scenario, plans, world), f"field of {world}")
-    return f'<div class="world"><h3>{html.escape(world)}</h3>{picture}<ul>{lines}</ul></div>'
+    return f'<div class="world"><h3>{_text(world)}</h3>{picture}<ul>{lines}</ul></div>'
 
 
 def report_html(
@@ -232,7 +249,7 @@ def report_html(
         "length/exact mean", "max", "arrival median [s]", "p95 [s]", "plan median [ms]",
         "p95 [ms]", "nav metric"))  # fmt: skip
     sections = "\n".join(f"<h2>{html.escape(t)}</h2>{_image(png, t)}" for t, png in figures)
-    name = html.escape(Path(results).name)
+    name = _text(Path(results).name)
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>Sweep report: {name}</title>
 <style>{_STYLE}</style></head><body>
