@@ -38,7 +38,7 @@ TRACE_BYTES_PER_STEP = 9 * 8
 DEFAULT_MAX_REFERENCE_POINTS = 1_000_000
 #: Size [MB] of a robot's URDF (`robot.max_urdf_mb`); the bundled ones are under 0.01 MB.
 DEFAULT_MAX_URDF_MB = 10.0
-#: Size [MB] of one Gazebo SDF world (`testbed import --max-sdf-mb`); BARN's are 0.1 MB.
+#: Size [MB] of one Gazebo SDF world (`testbed import --max-sdf-mb`); BARN's are under 1 MB.
 DEFAULT_MAX_SDF_MB = 32.0
 #: Size [MB] of a scenario file, fixed: a million obstacles take 60 MB.
 MAX_SCENARIO_MB = 64.0
