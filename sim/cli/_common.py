@@ -8,21 +8,26 @@ import difflib
 import math
 import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
 import planner
 from sim.cli.exit_codes import EXIT_CODE_MEANINGS, ExitCode
+from sim.core.output import FileKind, check_output
 from sim.core.scenario import Scenario
+from sim.core.text import printable
 from sim.errors import BadInputError, FailureError, NoPathError
 
 __all__ = [
     "EXIT_CODE_MEANINGS",
     "ExitCode",
+    "add_force_argument",
     "add_method_argument",
     "add_output_argument",
     "add_scenario_argument",
+    "check_outputs",
+    "error_message",
     "exit_code_for",
     "exit_codes_markdown",
     "integer_at_least",
@@ -34,12 +39,29 @@ __all__ = [
 
 
 # The first matching class gives the code; anything not listed is a bug and keeps its traceback.
-_ERROR_EXIT_CODES: tuple[tuple[type[Exception], ExitCode], ...] = (
+# The readers and writers map what their inputs and outputs raise to the testbed's errors; the
+# system's own (a disk that fails, memory that runs out) and those of the libraries that talk
+# to it are failures wherever they surface.
+_ERROR_EXIT_CODES: tuple[tuple[type[BaseException], ExitCode], ...] = (
     (NoPathError, ExitCode.NO_PATH),
     (BadInputError, ExitCode.BAD_INPUT),
     (planner.PlannerError, ExitCode.BAD_INPUT),
     (FailureError, ExitCode.FAILURE),
+    (OSError, ExitCode.FAILURE),
+    (MemoryError, ExitCode.FAILURE),
 )
+
+# Libraries whose own error class is a failure, by module and class name: they are imported
+# only by the commands that need them, so the table cannot name the classes themselves.
+_LIBRARY_ERRORS = {("pybullet", "error"), ("sqlite3", "Error")}
+
+
+def _library_error(error: BaseException) -> bool:
+    for module, name in _LIBRARY_ERRORS:
+        loaded = sys.modules.get(module)
+        if loaded is not None and isinstance(error, getattr(loaded, name)):
+            return True
+    return False
 
 
 def exit_code_for(error: BaseException) -> ExitCode | None:
@@ -49,11 +71,33 @@ def exit_code_for(error: BaseException) -> ExitCode | None:
     --------
     >>> exit_code_for(NoPathError("no path")), exit_code_for(KeyError("x"))
     (<ExitCode.NO_PATH: 3>, None)
+    >>> exit_code_for(PermissionError(13, "Permission denied", "out.json"))
+    <ExitCode.FAILURE: 1>
     """
     for error_type, code in _ERROR_EXIT_CODES:
         if isinstance(error, error_type):
             return code
-    return None
+    return ExitCode.FAILURE if _library_error(error) else None
+
+
+def error_message(error: BaseException) -> str:
+    """`error` as the one line ``testbed:`` prints: what the testbed's errors say; the file
+    and the reason of an `OSError`; control characters escaped.
+
+    Examples
+    --------
+    >>> error_message(PermissionError(13, "Permission denied", "out.json"))
+    'out.json: Permission denied'
+    >>> error_message(MemoryError())
+    'out of memory (the README lists the limits that bound it)'
+    """
+    if isinstance(error, OSError) and error.strerror:
+        text = f"{error.filename}: {error.strerror}" if error.filename else error.strerror
+    elif isinstance(error, MemoryError):
+        text = "out of memory (the README lists the limits that bound it)"
+    else:
+        text = str(error) or type(error).__name__
+    return printable(" ".join(text.splitlines()))
 
 
 def exit_codes_markdown() -> str:
@@ -170,12 +214,19 @@ def number_at_least(minimum: float) -> Callable[[str], float]:
 def _output_path(suffix: str | None):
     def check(value: str) -> Path:
         path = Path(value)
+        shown = printable(value)
         if suffix is not None and path.suffix.lower() != suffix:
-            raise argparse.ArgumentTypeError(f"{value} must end in {suffix}")
-        if path.is_dir():
-            raise argparse.ArgumentTypeError(f"{value} is a directory")
-        if not path.parent.is_dir():
-            raise argparse.ArgumentTypeError(f"folder {os.fspath(path.parent)} does not exist")
+            raise argparse.ArgumentTypeError(f"{shown} must end in {suffix}")
+        try:
+            is_folder, parent_exists = path.is_dir(), path.parent.is_dir()
+        except OSError as err:  # a name too long for the file system
+            raise argparse.ArgumentTypeError(f"{shown}: {err.strerror}") from None
+        if is_folder:
+            raise argparse.ArgumentTypeError(f"{shown} is a directory")
+        if not parent_exists:
+            raise argparse.ArgumentTypeError(
+                f"folder {printable(os.fspath(path.parent))} does not exist"
+            )
         return path
 
     return check
@@ -224,6 +275,30 @@ def _override(text: str) -> tuple[str, Any]:
 def overrides(args: argparse.Namespace) -> dict[str, Any]:
     """The ``--set`` values of `args`, by key (a key given twice keeps its last value)."""
     return dict(getattr(args, "overrides", None) or ())
+
+
+def add_force_argument(parser: argparse.ArgumentParser) -> None:
+    """Add ``--force``, which lets a command replace an existing output of another kind."""
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="replace an existing output file even if it is not of the kind this command "
+        "writes (an input of the command is never replaced)",
+    )
+
+
+def check_outputs(
+    args: argparse.Namespace,
+    outputs: Iterable[tuple[str | os.PathLike[str] | None, FileKind]],
+    inputs: Iterable[str | os.PathLike[str] | None],
+) -> None:
+    """Refuse, before any work, an output that is one of `inputs` or an existing file of
+    another kind than the one written to it (unless ``--force``); see
+    `sim.core.output.check_output`. Outputs and inputs that are None are not given."""
+    given = [source for source in inputs if source is not None]
+    for path, kind in outputs:
+        if path is not None:
+            check_output(path, kind, inputs=given, force=getattr(args, "force", False))
 
 
 def add_executor_arguments(parser: argparse.ArgumentParser, default: str) -> None:

@@ -7,7 +7,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from sim.cli._common import ExitCode, number_pair
+from sim.cli._common import ExitCode, add_force_argument, number_at_least, number_pair
+from sim.core.resources import DEFAULT_MAX_SDF_MB, megabytes
 from sim.experiments.worlds.barn import METRIC_VERSIONS
 
 __all__ = ["register"]
@@ -59,6 +60,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--cover-shapes", action="store_true", help="cover boxes and spheres by disks"
     )
+    parser.add_argument(
+        "--max-sdf-mb",
+        type=number_at_least(0.001),
+        default=DEFAULT_MAX_SDF_MB,
+        metavar="MB",
+        help=f"the largest SDF file read (default: {DEFAULT_MAX_SDF_MB:g} MB)",
+    )
+    add_force_argument(parser)
     parser.set_defaults(handler=handle)
 
 
@@ -80,6 +89,8 @@ def handle(args: argparse.Namespace) -> ExitCode:
         goal=args.goal,
         cover=args.cover_shapes,
         progress=_reading if sys.stderr.isatty() else None,
+        max_bytes=megabytes(args.max_sdf_mb),
+        force=args.force,
     )
     print(f"wrote {len(written)} scenario files to {args.out}")
     return ExitCode.OK

@@ -122,6 +122,8 @@ class StopReason(StrEnum):
 
     ARRIVED = "arrived"
     CONTACT = "contact"
+    #: The goal rule's own time limit (BARN's clock).
+    TIME_LIMIT = "time_limit"
     STEP_LIMIT = "step_limit"
 
 

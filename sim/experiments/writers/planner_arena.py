@@ -5,20 +5,23 @@ writes it), so that Planner Arena opens them.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import platform
 import sqlite3
 from collections.abc import Sequence
 from datetime import UTC, datetime
+from pathlib import Path
 from typing import Any
 
-from sim.core.output import PendingFile
+from sim.core.output import FileKind, PendingFile, file_head
 from sim.core.status import STATUSES
+from sim.core.text import printable
 from sim.errors import OutputError
-from sim.experiments.sweep import ERROR, length_ratios
+from sim.experiments.sweep import ERROR, length_ratios, world_of
 from sim.versions import made_with
 
-__all__ = ["RUN_PROPERTIES", "STATUS_ENUM", "write_planner_arena"]
+__all__ = ["ARENA_DATABASE", "RUN_PROPERTIES", "STATUS_ENUM", "write_planner_arena"]
 
 #: The run statuses as the ``status`` enum, in value order.
 STATUS_ENUM = (*STATUSES, ERROR)
@@ -61,6 +64,26 @@ CREATE TABLE progress
 """
 
 
+_SQLITE_HEADER = b"SQLite format 3\x00"
+
+
+def _is_arena(path: Path) -> bool:
+    if file_head(path, len(_SQLITE_HEADER)) != _SQLITE_HEADER:
+        return False
+    try:
+        uri = Path(os.path.abspath(path)).as_uri() + "?mode=ro"
+        with contextlib.closing(sqlite3.connect(uri, uri=True)) as connection:
+            rows = connection.execute("SELECT name FROM sqlite_master WHERE type = 'table'")
+            tables = {row[0] for row in rows}
+    except sqlite3.Error:  # a damaged or encrypted database is not ours to replace
+        return False
+    return {"experiments", "plannerConfigs", "runs"} <= tables
+
+
+#: What ``report --planner-arena`` writes, for it to tell whether it may replace a file.
+ARENA_DATABASE = FileKind("a Planner Arena database (SQLite with experiments and runs)", _is_arena)
+
+
 def _run_values(record: dict[str, Any], ratio: float | None) -> tuple[Any, ...]:
     status = record.get("status", ERROR)
     return (
@@ -98,7 +121,7 @@ def write_planner_arena(
         If the database cannot be written.
     """
     ratios = length_ratios(records)
-    worlds = sorted({r.get("world") or r.get("id", "").rpartition("#")[0] for r in records})
+    worlds = sorted({printable(world_of(r)) for r in records})
     total = sum((r.get("wall_time") or 0) + (r.get("plan_time_s") or 0) for r in records)
     version = "; ".join(made_with(records))
     with PendingFile(path) as pending:
@@ -117,7 +140,7 @@ def write_planner_arena(
                         "INSERT INTO experiments (name, totaltime, timelimit, memorylimit, "
                         "runcount, version, hostname, cpuinfo, date, seed, setup) "
                         "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                        (name, total, 0.0, 0.0, len(worlds), version, platform.node(),
+                        (printable(name), total, 0.0, 0.0, len(worlds), version, platform.node(),
                          platform.processor() or platform.machine(),
                          datetime.now(UTC).isoformat(timespec="seconds"), "0",
                          "worlds: " + ", ".join(worlds)),
@@ -127,7 +150,7 @@ def write_planner_arena(
                     columns = ", ".join(column for column, _ in RUN_PROPERTIES)
                     marks = ", ".join("?" * (len(RUN_PROPERTIES) + 2))
                     for record in records:
-                        method = record.get("method", "?")
+                        method = printable(record.get("method", "?"))
                         if method not in planners:
                             planners[method] = connection.execute(
                                 "INSERT INTO plannerConfigs (name, settings) VALUES (?, ?)",
