@@ -108,6 +108,18 @@ class RobotGeometry:
     drive_load_share : float
         Fraction [-] of the robot's weight the driven wheels carry at rest: from the centre
         of mass and the other ground supports (casters), by the lever rule along x.
+    yaw_inertia : float
+        Moment of inertia [kg m²] of the whole robot about the vertical axis through the
+        base origin (every link's ``<inertia>``, moved there by the parallel-axis rule).
+    wheel_inertia : float
+        Moment of inertia [kg m²] of one driven wheel about its axle (the larger of the two).
+    com_height : float
+        Height [m] of the centre of mass above the ground, the robot standing on its wheels.
+    com_offset : float
+        x [m] of the centre of mass ahead of the axle (negative behind it).
+    supports : tuple of float
+        x [m] ahead of the axle of each ground support other than the driven wheels (the
+        collision spheres of the other links: casters).
     wheel_links : tuple of str
         Names of the left and right wheel links.
     friction : tuple of LinkFriction
@@ -128,6 +140,11 @@ class RobotGeometry:
     drive_load_share: float = 1.0
     wheel_links: tuple[str, str] = ("", "")
     friction: tuple[LinkFriction, ...] = ()
+    yaw_inertia: float = 0.0
+    wheel_inertia: float = 0.0
+    com_height: float = 0.0
+    com_offset: float = 0.0
+    supports: tuple[float, ...] = ()
 
     @property
     def max_wheel_rim_speed(self) -> float:
@@ -150,6 +167,20 @@ class RobotGeometry:
         traction = self.wheel_friction * GRAVITY * self.drive_load_share
         return min(motors, traction)
 
+    def line_torque(self, speed: float) -> float:
+        """Torque [N m] the motor gives, speeding its wheel up, at wheel speed `speed`
+        [rad/s] (either sign): its torque-speed line ``stall_torque · (1 - |ω| /
+        no_load_speed)``, at least zero and at most `motor_force`.
+
+        Examples
+        --------
+        >>> g = load_robot_geometry()
+        >>> g.line_torque(0.0), round(g.line_torque(-g.no_load_speed / 2), 4), g.line_torque(40.0)
+        (0.5, 0.25, 0.0)
+        """
+        drive = self.stall_torque * (1.0 - abs(speed) / self.no_load_speed)
+        return min(self.motor_force, max(0.0, drive))
+
     def motor_torques(
         self, commanded: tuple[float, float], current: tuple[float, float]
     ) -> tuple[float, float]:
@@ -157,8 +188,7 @@ class RobotGeometry:
         current speed [rad/s].
 
         Speeding a wheel up in its direction of turning follows the motor's torque-speed line
-        ``stall_torque · (1 - |ω| / no_load_speed)``; braking it (or reversing) gets the full
-        torque limit. Either is capped at `motor_force`.
+        (`line_torque`); braking it (or reversing) gets the full torque limit `motor_force`.
 
         Examples
         --------
@@ -166,15 +196,12 @@ class RobotGeometry:
         >>> [round(t, 4) for t in g.motor_torques((30.0, 0.0), (g.no_load_speed / 2, 5.0))]
         [0.25, 0.5]
         """
-        limit = self.motor_force
-        stall = self.stall_torque
-        no_load = self.no_load_speed
         torques = []
         for target, speed in zip(commanded, current, strict=True):
             if target * speed >= 0.0 and abs(target) > abs(speed):
-                torques.append(min(limit, max(0.0, stall * (1.0 - abs(speed) / no_load))))
+                torques.append(self.line_torque(speed))
             else:
-                torques.append(limit)
+                torques.append(self.motor_force)
         return torques[0], torques[1]
 
     def wheel_speeds(self, v: float, omega: float) -> tuple[float, float]:
@@ -400,10 +427,24 @@ def _wheel(joint: ET.Element, links, transforms, urdf) -> _Wheel:
     )
 
 
-def _mass_and_centre(links, transforms, urdf) -> tuple[float, np.ndarray]:
-    """Total mass [kg] and centre of mass [m] in the base frame, from every ``<inertial>``."""
-    total = 0.0
-    moment = np.zeros(3)
+@dataclass(frozen=True, slots=True)
+class _Inertial:
+    """One link's ``<inertial>``: its mass [kg], frame in the base frame, and inertia tensor
+    [kg m²] about its centre of mass in the base frame's axes."""
+
+    link: str
+    mass: float
+    position: np.ndarray
+    inertia: np.ndarray
+
+
+_INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+
+
+def _inertials(links, transforms, urdf) -> list[_Inertial]:
+    """Every link's ``<inertial>``, moved into the base frame (a missing ``<inertia>`` is a
+    point mass)."""
+    found = []
     for name, link in links.items():
         inertial = link.find("inertial")
         if inertial is None or name not in transforms:
@@ -413,34 +454,72 @@ def _mass_and_centre(links, transforms, urdf) -> tuple[float, np.ndarray]:
             raise _error(urdf, f"link {name!r}.inertial", "missing <mass>")
         mass = _number(mass_element, "value", urdf, f"link {name!r}.inertial.mass")
         try:
-            centre = transforms[name] @ _origin_matrix(inertial.find("origin"))
+            frame = transforms[name] @ _origin_matrix(inertial.find("origin"))
         except ValueError as err:
             raise _error(urdf, f"link {name!r}.inertial.origin", str(err)) from err
-        total += mass
-        moment += mass * centre[:3, 3]
-    if total <= 0:
+        tensor = np.zeros((3, 3))
+        element = inertial.find("inertia")
+        if element is not None:
+            values = {}
+            for key in _INERTIA_KEYS:
+                text = element.get(key, "0")
+                try:
+                    values[key] = float(text)
+                except ValueError as err:
+                    where = f"link {name!r}.inertial.inertia"
+                    raise _error(urdf, where, f"{key} must be a number, got {text!r}") from err
+            tensor = np.array([
+                [values["ixx"], values["ixy"], values["ixz"]],
+                [values["ixy"], values["iyy"], values["iyz"]],
+                [values["ixz"], values["iyz"], values["izz"]],
+            ])  # fmt: skip
+        rotation = frame[:3, :3]
+        found.append(_Inertial(name, mass, frame[:3, 3], rotation @ tensor @ rotation.T))
+    if sum(item.mass for item in found) <= 0:
         raise _error(urdf, "robot", "no link has an <inertial> mass")
+    return found
+
+
+def _mass_and_centre(inertials: list[_Inertial]) -> tuple[float, np.ndarray]:
+    """Total mass [kg] and centre of mass [m] in the base frame."""
+    total = sum(item.mass for item in inertials)
+    moment = sum(item.mass * item.position for item in inertials)
     return total, moment / total
 
 
-def _drive_load_share(links, transforms, wheels, centre: np.ndarray) -> float:
-    """Share of the weight on the driven wheels: the lever rule along x between the axle
-    and the mean x of the other links' ground supports (their collision spheres)."""
+def _yaw_inertia(inertials: list[_Inertial]) -> float:
+    """Moment of inertia [kg m²] about the base frame's z axis through its origin."""
+    return float(
+        sum(
+            item.inertia[2, 2] + item.mass * (item.position[0] ** 2 + item.position[1] ** 2)
+            for item in inertials
+        )
+    )
+
+
+def _supports(links, transforms, wheels) -> tuple[float, ...]:
+    """x [m] of the ground supports other than the driven wheels (the collision spheres of
+    the other links, casters), relative to the axle."""
     wheel_links = {wheel.link for wheel in wheels}
-    supports = [
-        (transforms[name] @ _origin_matrix(collision.find("origin")))[0, 3]
+    axle = float(np.mean([wheel.position[0] for wheel in wheels]))
+    return tuple(
+        float((transforms[name] @ _origin_matrix(collision.find("origin")))[0, 3]) - axle
         for name, link in links.items()
         if name not in wheel_links and name in transforms
         for collision in link.findall("collision")
         if collision.find("geometry/sphere") is not None
-    ]
+    )
+
+
+def _drive_load_share(supports: tuple[float, ...], com_offset: float) -> float:
+    """Share of the weight on the driven wheels: the lever rule along x between the axle
+    and the mean x of the other ground supports."""
     if not supports:
         return 1.0
-    axle = float(np.mean([wheel.position[0] for wheel in wheels]))
     caster = float(np.mean(supports))
-    if abs(axle - caster) < 1e-9:
+    if abs(caster) < 1e-9:
         return 1.0
-    return float(min(1.0, max(0.0, (centre[0] - caster) / (axle - caster))))
+    return float(min(1.0, max(0.0, (com_offset - caster) / -caster)))
 
 
 def load_robot_geometry(urdf: str | os.PathLike[str] = DEFAULT_URDF) -> RobotGeometry:
@@ -501,7 +580,13 @@ def load_robot_geometry(urdf: str | os.PathLike[str] = DEFAULT_URDF) -> RobotGeo
         if name in transforms
     )
     friction = tuple(f for link in links.values() if (f := _link_friction(link, path)) is not None)
-    mass, centre = _mass_and_centre(links, transforms, path)
+    inertials = _inertials(links, transforms, path)
+    mass, centre = _mass_and_centre(inertials)
+    # A wheel spins about its axle, the base frame's y axis (checked by `_wheel`).
+    spins = [item.inertia[1, 1] for item in inertials if item.link in (left.link, right.link)]
+    axle_height = 0.5 * (left.position[2] + right.position[2])
+    supports = _supports(links, transforms, (left, right))
+    com_offset = float(centre[0] - 0.5 * (left.position[0] + right.position[0]))
     return RobotGeometry(
         urdf=path,
         wheel_radius=left.radius,
@@ -515,9 +600,14 @@ def load_robot_geometry(urdf: str | os.PathLike[str] = DEFAULT_URDF) -> RobotGeo
         stall_torque=min(left.stall_torque, right.stall_torque),
         no_load_speed=min(left.no_load_speed, right.no_load_speed),
         mass=mass,
-        drive_load_share=_drive_load_share(links, transforms, (left, right), centre),
+        drive_load_share=_drive_load_share(supports, com_offset),
         wheel_links=(left.link, right.link),
         friction=friction,
+        yaw_inertia=_yaw_inertia(inertials),
+        wheel_inertia=float(max(spins, default=0.0)),
+        com_height=float(centre[2] - axle_height + left.radius),
+        com_offset=com_offset,
+        supports=supports,
     )
 
 

@@ -215,3 +215,42 @@ def test_a_motor_line_below_the_velocity_limit_is_refused(tmp_path):
     path = _variant(tmp_path, 'no_load_speed="33.0"', 'no_load_speed="20.0"', 2)
     with pytest.raises(RobotDescriptionError, match="no_load_speed"):
         load_robot_geometry(path)
+
+
+@pytest.mark.parametrize("model", sorted(ROBOT_MODELS))
+def test_the_inertias_and_the_centre_of_mass_are_summed_over_the_links(model):
+    # Written out again here: each link's solid about its centre, moved to the base origin.
+    root = ET.parse(ROBOT_MODELS[model]).getroot()
+    joints = {j.find("child").get("link"): j for j in root.findall("joint")}
+    yaw = mass_total = 0.0
+    moment = np.zeros(3)
+    spin = []
+    for link in root.findall("link"):
+        inertial = link.find("inertial")
+        mass = float(inertial.find("mass").get("value"))
+        position, _ = _origin(inertial.find("origin"))
+        joint = joints.get(link.get("name"))
+        if joint is not None:
+            position = position + _origin(joint.find("origin"))[0]
+        element = link.find("visual")
+        shape = next(iter(element.find("geometry")))
+        tensor = _origin(element.find("origin"))[1] @ _solid_inertia(shape, mass)
+        tensor = tensor @ _origin(element.find("origin"))[1].T
+        yaw += tensor[2, 2] + mass * (position[0] ** 2 + position[1] ** 2)
+        if joint is not None and joint.get("type") == "continuous":
+            spin.append(tensor[1, 1])
+        mass_total += mass
+        moment += mass * position
+    geometry = load_robot_geometry(ROBOT_MODELS[model])
+    assert geometry.yaw_inertia == pytest.approx(yaw, rel=1e-6)
+    assert geometry.wheel_inertia == pytest.approx(max(spin), rel=1e-6)
+    centre = moment / mass_total
+    # base_link sits on the axle, one wheel radius above the floor.
+    assert geometry.com_height == pytest.approx(centre[2] + geometry.wheel_radius, rel=1e-9)
+    assert geometry.com_offset == pytest.approx(centre[0], abs=1e-12)
+    casters = [
+        float(j.find("origin").get("xyz").split()[0])
+        for name, j in joints.items()
+        if "caster" in name
+    ]
+    assert sorted(geometry.supports) == pytest.approx(sorted(casters))
