@@ -26,6 +26,7 @@ __all__ = [
     "WALL_THICKNESS",
     "ObstacleContact",
     "World",
+    "surface_clearances",
 ]
 
 
@@ -109,6 +110,43 @@ def _spatial_groups(centers: np.ndarray, size: int) -> list[np.ndarray]:
         half = (math.ceil(len(order) / size) // 2) * size
         pending.extend((order[half:], order[:half]))
     return groups
+
+
+def surface_clearances(
+    positions,
+    centers,
+    radii,
+    bounds: tuple[float, float, float, float] | None = None,
+) -> np.ndarray:
+    """Smallest distance [m] from each point to the surface of any of the cylinders at
+    `centers` (shape (k, 2)) [m] of `radii` [m], or to the inner face of the walls at
+    `bounds` (xmin, ymin, xmax, ymax) [m]; negative inside one, infinite with neither.
+
+    Examples
+    --------
+    >>> surface_clearances([[0, 0], [3, 0]], [[1, 0]], [0.5], (-1, -1, 4, 1)).tolist()
+    [0.5, 1.0]
+    """
+    positions = np.asarray(positions, dtype=float).reshape(-1, 2)
+    if bounds is None:
+        out = np.full(len(positions), np.inf)
+    else:
+        xmin, ymin, xmax, ymax = bounds
+        x, y = positions[:, 0], positions[:, 1]
+        out = np.minimum.reduce([x - xmin, y - ymin, xmax - x, ymax - y])
+    centers = np.asarray(centers, dtype=float).reshape(-1, 2)
+    radii = np.asarray(radii, dtype=float).reshape(-1)
+    if not len(centers):
+        return out
+    # Blocks bound the (points x obstacles) temporary to a few megabytes.
+    block = max(1, 1_000_000 // len(centers))
+    for start in range(0, len(positions), block):
+        chunk = positions[start : start + block]
+        dx = chunk[:, None, 0] - centers[None, :, 0]
+        dy = chunk[:, None, 1] - centers[None, :, 1]
+        nearest = (np.hypot(dx, dy) - radii).min(axis=1)
+        out[start : start + block] = np.minimum(out[start : start + block], nearest)
+    return out
 
 
 class World:
@@ -506,16 +544,11 @@ class World:
     def wall_clearances(self, positions) -> np.ndarray:
         """Distance [m] from each point (x, y) to the nearest wall's inner face; infinite
         without walls, negative beyond one."""
-        positions = np.asarray(positions, dtype=float).reshape(-1, 2)
-        if self.bounds is None:
-            return np.full(len(positions), np.inf)
-        xmin, ymin, xmax, ymax = self.bounds
-        x, y = positions[:, 0], positions[:, 1]
-        return np.minimum.reduce([x - xmin, y - ymin, xmax - x, ymax - y])
+        return surface_clearances(positions, (), (), self.bounds)
 
     def clearances(self, positions) -> np.ndarray:
         """Smallest distance [m] from each point to any obstacle or wall surface (negative
-        inside).
+        inside); see `surface_clearances`.
 
         Parameters
         ----------
@@ -527,19 +560,9 @@ class World:
         ndarray, shape (n,)
             Infinite where there are no obstacles.
         """
-        positions = np.asarray(positions, dtype=float).reshape(-1, 2)
-        out = self.wall_clearances(positions)
-        if not self.obstacle_count:
-            return out
-        # Blocks bound the (points x obstacles) temporary to a few megabytes.
-        block = max(1, 1_000_000 // self.obstacle_count)
-        for start in range(0, len(positions), block):
-            chunk = positions[start : start + block]
-            dx = chunk[:, None, 0] - self.obstacle_centers[None, :, 0]
-            dy = chunk[:, None, 1] - self.obstacle_centers[None, :, 1]
-            nearest = (np.hypot(dx, dy) - self.obstacle_radii).min(axis=1)
-            out[start : start + block] = np.minimum(out[start : start + block], nearest)
-        return out
+        return surface_clearances(
+            positions, self.obstacle_centers, self.obstacle_radii, self.bounds
+        )
 
     # --- rendering -------------------------------------------------------------------------
 
