@@ -84,6 +84,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(handler=handle)
 
 
+def _once_per_limit(rows) -> list[str]:
+    """The warnings of the comparison's runs, one per limit they name (the first run's,
+    with how many more runs met it); others as they are."""
+    from sim.core.drive import LIMIT_NAMES
+
+    seen: dict[str, list[str]] = {}
+    for warning in (warning for row in rows for warning in row.warnings):
+        name = warning.split(":")[0]
+        seen.setdefault(name if name in LIMIT_NAMES else warning, []).append(warning)
+    return [
+        group[0] + (f" (and in {len(group) - 1} more of the runs)" if len(group) > 1 else "")
+        for group in seen.values()
+    ]
+
+
 def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed compare``."""
     from sim.experiments.compare import PAPER_METHODS, compare, findings_markdown, paper_findings
@@ -101,8 +116,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
     atomic_write_text(args.out / CSV_NAME, comparison.to_csv())
     atomic_write_bytes(args.out / PNG_NAME, image)
 
-    warnings = (warning for row in comparison.rows for warning in row.warnings)
-    print_warnings("compare", scenario.path, warnings)
+    print_warnings("compare", scenario.path, _once_per_limit(comparison.rows))
     print(comparison.to_markdown(), end="")
     if all(method in comparison.methods for method in PAPER_METHODS):
         print()

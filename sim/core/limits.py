@@ -3,12 +3,23 @@ along a plan, and the warnings of limits that cut the request, known before a ru
 
 from __future__ import annotations
 
+import dataclasses
+from dataclasses import dataclass
+
 from planner import Plan, Trajectory
-from sim.core.controller import Reference, StopAndTurnReference, reference_for
+from sim.core.controller import LimitCut, Reference, StopAndTurnReference, reference_for
+from sim.core.drive import LIMIT_NAMES, DriveModel
 from sim.core.robot import RobotGeometry, load_robot_geometry
 from sim.core.text import plural
 
-__all__ = ["drive_warnings", "planned_reference", "planned_warnings", "scenario_reference"]
+__all__ = [
+    "CrossTrack",
+    "drive_warnings",
+    "limit_warning",
+    "planned_reference",
+    "planned_warnings",
+    "scenario_reference",
+]
 
 
 def scenario_reference(
@@ -28,28 +39,110 @@ def scenario_reference(
     )
 
 
+#: What each limit of `sim.core.drive` is, in a warning.
+_CAUSES = {
+    "rim": "the wheels' top speed",
+    "lateral": "the lateral acceleration the driven wheels' grip holds",
+    "tip": "the lateral acceleration that keeps the inner wheel on the ground",
+    "yaw": "the yaw acceleration the motors and the grip give at a curvature step",
+    "torque": "the motors' torque-speed lines",
+    "traction": "the driven wheels' grip",
+}
+
+
+def limit_warning(
+    cut: LimitCut, *, tips_first: bool = False, cruise_speed: float | None = None
+) -> str:
+    """One sentence for `cut`: the limit by name, what it is, how much it cut and where;
+    for the rims, with the `cruise_speed` [m/s] they allow on a line when it is below the
+    requested speed.
+
+    Examples
+    --------
+    >>> import textwrap
+    >>> cut = LimitCut("rim", 3.2, (1.0, 2.5), 1.36, 2.0, 0.4)
+    >>> print(textwrap.fill(limit_warning(cut), 90))
+    rim: the wheels' top speed holds the robot to 1.36 m/s, 0.64 m/s below robot.speed 2 m/s,
+    at s = 3.20 m (1.00, 2.50); it sets the speed over 0.40 m of the path
+    """
+    cause = _CAUSES["tip" if cut.limit == "lateral" and tips_first else cut.limit]
+    where = f"at s = {cut.arc_length:.2f} m ({cut.position[0]:.2f}, {cut.position[1]:.2f})"
+    short = cut.requested - cut.allowed
+    if cut.limit in ("torque", "traction"):
+        doing = "braking" if cut.braking else "speeding up"
+        return (
+            f"{cut.limit}: {cause} give at most {cut.allowed:.3g} m/s² {doing}, {short:.2g} m/s² "
+            f"below robot.accel {cut.requested:g} m/s², {where}; they set the speed over "
+            f"{cut.length:.2f} m of the path"
+        )
+    line = (
+        f" (on a line, {cruise_speed:.3g} m/s)"
+        if cruise_speed is not None and cruise_speed < cut.requested
+        else ""
+    )
+    return (
+        f"{cut.limit}: {cause} holds the robot to {cut.allowed:.3g} m/s{line}, {short:.2g} m/s "
+        f"below robot.speed {cut.requested:g} m/s, {where}; it sets the speed over "
+        f"{cut.length:.2f} m of the path"
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class CrossTrack:
+    """The robot's largest distance from its path in a run, and where it was.
+
+    Attributes
+    ----------
+    error : float
+        Distance [m] from the planned trajectory.
+    time : float
+        Simulated time [s] it was reached.
+    position : tuple of float
+        The robot's position (x, y) [m] then.
+    """
+
+    error: float
+    time: float
+    position: tuple[float, float]
+
+
 def drive_warnings(
-    scenario, geometry: RobotGeometry, reference: Reference, max_time: float
+    scenario,
+    geometry: RobotGeometry,
+    reference: Reference | StopAndTurnReference,
+    max_time: float,
+    *,
+    cross_track: CrossTrack | None = None,
 ) -> tuple[str, ...]:
     """The limits that cut what `scenario` asks of its robot, one sentence each.
 
-    The cruise speed beyond what the wheels allow (with the feedback's headroom), an
-    acceleration beyond what the motors and the wheels' grip allow, and an ideal time beyond
-    `max_time` [s], after which the run times out whatever the robot does.
+    Each limit of the robot that holds the speed profile below ``robot.speed`` or its
+    acceleration below ``robot.accel`` somewhere (``rim``, ``lateral``, ``yaw``, ``torque``,
+    ``traction``; see `sim.core.drive`), named, with where it cut most and by how much
+    (`limit_warning`); corners driven as stop-and-turn; an ideal time beyond `max_time`
+    [s], after which the run times out whatever the robot does; and, after a run, a
+    `cross_track` error beyond ``planner.clearance``, which the plan left as the margin to
+    the obstacles.
     """
-    profile = reference.profile
-    robot = scenario.robot
-    warnings = []
-    if profile.speed_capped:
-        warnings.append(
-            f"robot.speed {robot.speed:g} m/s is beyond what the wheels allow; the robot "
-            f"drives at {profile.cruise_speed:.3g} m/s"
-        )
-    if robot.accel > geometry.max_accel:
-        warnings.append(
-            f"robot.accel {robot.accel:g} m/s² is beyond what the motors and traction allow "
-            f"({geometry.max_accel:.3g} m/s²); the robot lags its reference when speeding up"
-        )
+    pieces = reference.pieces if isinstance(reference, StopAndTurnReference) else (reference,)
+    tips_first = DriveModel.of(geometry).tips_first
+    worst: dict[str, LimitCut] = {}
+    for piece in pieces:
+        for cut in piece.profile.cuts:
+            if cut.limit not in LIMIT_NAMES:
+                continue
+            known = worst.get(cut.limit)
+            if known is None or cut.allowed < known.allowed:
+                length = cut.length + (known.length if known is not None else 0.0)
+                worst[cut.limit] = dataclasses.replace(cut, length=length)
+            else:
+                worst[cut.limit] = dataclasses.replace(known, length=known.length + cut.length)
+    cruise = reference.profile.cruise_speed
+    warnings = [
+        limit_warning(worst[name], tips_first=tips_first, cruise_speed=cruise)
+        for name in LIMIT_NAMES
+        if name in worst
+    ]
     if isinstance(reference, StopAndTurnReference):
         warnings.append(
             f"the path has {plural(len(reference.pieces) - 1, 'corner')}: the robot stops "
@@ -59,6 +152,14 @@ def drive_warnings(
         warnings.append(
             f"the ideal time {reference.duration:.3f} s is beyond sim.max_time {max_time:g} s; "
             "the run times out before the reference reaches the goal"
+        )
+    clearance = scenario.planner.clearance
+    if cross_track is not None and cross_track.error > clearance:
+        x, y = cross_track.position
+        warnings.append(
+            f"cross-track: the robot left its path by {1000 * cross_track.error:.0f} mm at "
+            f"t = {cross_track.time:.2f} s ({x:.2f}, {y:.2f}), beyond planner.clearance "
+            f"{1000 * clearance:g} mm: it came closer to the obstacles than planned"
         )
     return tuple(warnings)
 

@@ -22,10 +22,11 @@ from planner.geometry import arc_min_distances, segment_distances
 from planner.trajectory import Arc, Trajectory
 from sim.core.controller import (
     Gains,
+    PathProgress,
     Reference,
     TrackingController,
 )
-from sim.core.limits import drive_warnings, scenario_reference
+from sim.core.limits import CrossTrack, drive_warnings, scenario_reference
 from sim.core.plan_check import checked_corners
 from sim.core.robot import RobotGeometry, load_robot_geometry
 from sim.core.status import STATUSES, RunStatus
@@ -257,8 +258,15 @@ class RunResult:
     plan_time_s : float or None
         Planning time [s] when `run` planned; None when it was handed the plan.
     max_lag : float or None
-        Largest distance [m] the robot fell behind the reference, along the reference's
-        heading; negative if it was always ahead.
+        Largest distance [m] the robot fell behind the reference sample it steered to,
+        along the reference's heading; negative if it was always ahead. The reference
+        waits for a robot that falls behind (`sim.core.controller.TrackingController`), so
+        this stays within about its look-ahead; `max_lag_time` says how late the robot ran.
+    max_lag_time : float or None
+        Largest time [s] the robot ran behind the speed profile: the simulated time less
+        the profile's time at the robot's progress along the path (the arc length of its
+        nearest DDA point), over the steps on which it moved on along the path faster than
+        ``goal.settle_speed``; zero if it never fell behind.
     max_overspeed : float or None
         Largest amount [m/s] by which the robot's speed exceeded the reference's.
     wheel_slip : float or None
@@ -267,7 +275,8 @@ class RunResult:
     cruise_speed : float or None
         The cruise speed [m/s] driven: ``robot.speed``, or less where the wheels cap it.
     warnings : tuple of str
-        Limits that cut what the scenario asked for (see `drive_warnings`).
+        Limits that cut what the scenario asked for, and a cross-track error beyond the
+        planner's clearance (see `drive_warnings`).
     nav_metric : float or None
         The BARN navigation metric (`sim.core.scenario.MetricSpec.score`) when the scenario
         has a ``[metric]`` table; None without one.
@@ -302,6 +311,7 @@ class RunResult:
     nav_metric: float | None = None
     corners: str = "none"
     plan_checked: bool = True
+    max_lag_time: float | None = None
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -331,6 +341,7 @@ class RunResult:
             "realtime_factor": self.realtime_factor,
             "plan_time_s": self.plan_time_s,
             "max_lag": self.max_lag,
+            "max_lag_time": self.max_lag_time,
             "max_overspeed": self.max_overspeed,
             "wheel_slip": self.wheel_slip,
             "cruise_speed": self.cruise_speed,
@@ -521,9 +532,9 @@ def _drive(
                     break
             if steps >= max_steps:
                 break
+            left, right = command(t, x, y, heading)
             sample = target(t)
             references.append((sample.x, sample.y, sample.heading, sample.arc_length))
-            left, right = command(t, x, y, heading)
             if observer is not None:
                 state = RobotState(
                     x, y, heading, (sample.x, sample.y, sample.heading), (left, right)
@@ -597,8 +608,17 @@ def _result(
         robot_speed = moves[:count] / timestep
         max_lag = float(lag.max())
         max_overspeed = float(max(0.0, (robot_speed - reference_speed).max()))
+        max_lag_time = _max_lag_time(
+            reference, positions[:count], timestep, scenario.goal.settle_speed
+        )
     else:
-        max_lag = max_overspeed = 0.0
+        max_lag = max_overspeed = max_lag_time = 0.0
+    worst = int(np.argmax(errors))
+    cross_track = CrossTrack(
+        float(errors[worst]),
+        worst * timestep,
+        (float(positions[worst, 0]), float(positions[worst, 1])),
+    )
     if trace.contacts:
         status = RunStatus.COLLIDED
     elif trace.arrival_time is not None:
@@ -629,5 +649,27 @@ def _result(
         max_overspeed=max_overspeed,
         wheel_slip=_wheel_slip(trace, geometry),
         cruise_speed=reference.profile.cruise_speed,
-        warnings=drive_warnings(scenario, geometry, reference, max_time),
+        warnings=drive_warnings(scenario, geometry, reference, max_time, cross_track=cross_track),
+        max_lag_time=max_lag_time,
     )
+
+
+def _max_lag_time(
+    reference: Reference, positions: np.ndarray, timestep: float, settle_speed: float
+) -> float:
+    """Largest time [s] the robot at `positions` (one a control step) ran behind the
+    profile: the step's time less the profile's time at the robot's progress, over the
+    steps on which it made progress faster than `settle_speed` [m/s] (a robot standing at
+    the goal, settling, is not late)."""
+    progress = PathProgress(*reference.polyline)
+    locate, time_at = progress.locate, reference.time_at
+    duration = reference.duration
+    moving = settle_speed * timestep
+    worst = 0.0
+    reached = 0.0
+    for k, (x, y) in enumerate(positions.tolist()):
+        along = locate(x, y)
+        if along > reached + moving:
+            worst = max(worst, k * timestep - min(time_at(along), duration))
+        reached = max(reached, along)
+    return worst

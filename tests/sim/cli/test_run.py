@@ -115,6 +115,6 @@ def test_a_cruise_speed_beyond_the_wheels_is_reported_and_capped(tmp_path, capsy
     fast.write_text(text)
     assert main(["run", str(fast)]) == 0
     err = capsys.readouterr().err.strip()
-    assert err.startswith(f"testbed run: warning: {fast}: robot.speed 100 m/s is beyond")
-    assert err.endswith("the robot drives at 0.891 m/s")
+    assert err.startswith(f"testbed run: warning: {fast}: rim: the wheels' top speed holds ")
+    assert "(on a line, 0.891 m/s)" in err and "below robot.speed 100 m/s" in err
     assert err.count("\n") == 0  # printed once

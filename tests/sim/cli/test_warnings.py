@@ -21,10 +21,10 @@ def test_plan_warns_once_of_a_speed_beyond_the_wheels(scenario_file, capsys):
     assert main(["plan", str(path)]) == 0
     cruise = 0.9 * load_robot_geometry().max_wheel_rim_speed
     (line,) = _warnings(capsys.readouterr().err)
-    assert line == (
-        f"testbed plan: warning: {path}: robot.speed 5 m/s is beyond what the wheels allow; "
-        f"the robot drives at {cruise:.3g} m/s"
-    )
+    prefix = f"testbed plan: warning: {path}: rim: the wheels' top speed holds the robot to "
+    assert line.startswith(prefix)
+    assert f" m/s (on a line, {cruise:.3g} m/s), " in line
+    assert " m/s below robot.speed 5 m/s, at s = " in line
 
 
 def test_plan_warns_when_the_ideal_time_is_beyond_max_time(scenario_file, capsys):
@@ -45,7 +45,7 @@ def test_compare_warns_once_for_all_its_targets(scenario_file, tmp_path, capsys)
     )
     assert main(["compare", str(path), "--out", str(tmp_path / "out"), "--no-sim"]) == 0
     (line,) = _warnings(capsys.readouterr().err)
-    assert line.startswith(f"testbed compare: warning: {path}: robot.speed 5 m/s is beyond")
+    assert line.startswith(f"testbed compare: warning: {path}: rim: the wheels' top speed")
 
 
 def test_sweep_counts_the_runs_that_drove_with_a_limit_cut(scenario_file, tmp_path, capsys):
@@ -56,7 +56,7 @@ def test_sweep_counts_the_runs_that_drove_with_a_limit_cut(scenario_file, tmp_pa
     assert main(argv) == 0
     (line,) = _warnings(capsys.readouterr().err)
     assert line.startswith(f"testbed sweep: warning: {out}: 1 run drove with a limit cut")
-    assert "robot.speed 5 m/s is beyond" in line
+    assert "rim: the wheels' top speed holds the robot to " in line
 
 
 def test_the_compare_chart_names_the_speed_driven_not_the_one_asked(scenario_file):

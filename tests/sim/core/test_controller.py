@@ -14,6 +14,7 @@ from planner.dda import dda
 from planner.trajectory import G1_POSITION_TOL
 from sim.core.controller import (
     HEADING_TOLERANCE,
+    LOOKAHEAD,
     WHEEL_SPEED_HEADROOM,
     Gains,
     Reference,
@@ -213,16 +214,17 @@ def _tracking_law(reference, t: float, pose, gains: Gains) -> tuple[float, float
 
 
 def test_wheel_commands_stay_within_the_limit_and_keep_the_curvature():
-    # A left arc of radius 0.5 m; the robot sits on it, far behind the reference, so the
-    # along-track term asks for far more than the wheels can give.
+    # A left arc of radius 0.5 m; the robot sits 5 cm left of the reference, turned 0.3 rad
+    # further left, so the tracking law asks for a yaw rate the wheels cannot give.
     arc = Trajectory([Arc((0.0, 0.5), 0.5, -math.pi / 2, math.pi)])
     controller = _controller(arc)
     t = 1.0
     now = controller.reference.sample(t)
-    behind = 0.3  # [rad] along the arc
-    angle = math.atan2(now.y - 0.5, now.x) - behind
-    x, y, heading = 0.5 * math.cos(angle), 0.5 + 0.5 * math.sin(angle), angle + math.pi / 2
+    x = now.x - 0.05 * math.sin(now.heading)
+    y = now.y + 0.05 * math.cos(now.heading)
+    heading = now.heading + 0.3
     left, right = controller.wheel_speeds(t, x, y, heading)
+    assert controller.target(t) == now  # within the look-ahead: the reference did not wait
     assert max(abs(left), abs(right)) == pytest.approx(GEOMETRY.max_wheel_speed)
     v, w = _tracking_law(controller.reference, t, (x, y, heading), Gains())
     peak = max(abs(v - w * HALF_TRACK), abs(v + w * HALF_TRACK))
@@ -390,17 +392,55 @@ def test_on_an_arc_the_reference_heading_is_interpolated_between_increment_midpo
     assert reference.sample(times[-1]).heading == direction[-1]
 
 
-def test_the_target_reuses_the_sample_one_control_period_ahead():
+def test_the_target_is_the_sample_the_last_command_steered_to():
     controller = _controller(Trajectory([Line((0, 0), (4, 0))]))
     period = controller.control_period
+    before = controller.target(2.0)
+    assert before == controller.reference.sample(2.0)  # before any command: the clock's
     now = controller.reference.sample(2.0)
     controller.wheel_speeds(2.0, now.x, now.y, 0.0)
-    ahead = controller.reference.sample(2.0 + period)
-    # Within 1e-9 s of the period ahead, the sample taken then; farther, a fresh one.
-    assert controller.target(2.0 + period + 5e-10) == ahead
-    assert ahead != controller.reference.sample(2.0 + period + 5e-10)
-    later = 2.0 + period + 2e-9
-    assert controller.target(later) == controller.reference.sample(later) != ahead
+    assert controller.target(2.0) == now and controller.target(2.0 + 5e-10) == now
+    later = 2.0 + period
+    assert controller.target(later) == controller.reference.sample(later)
+    # The next command, on time, steers to the reference one period on.
+    ahead = controller.reference.sample(later)
+    controller.wheel_speeds(later, ahead.x, ahead.y, 0.0)
+    assert controller.target(later) == ahead and controller.delay == 0.0
+
+
+def test_the_reference_waits_for_a_robot_that_lags():
+    # The robot stands still at the start of a 4 m line: the reference runs on until it is
+    # the look-ahead ahead of it, then waits there, at the profile's speed for that point.
+    line = Trajectory([Line((0, 0), (4, 0))])
+    controller = _controller(line)
+    reference, period = controller.reference, controller.control_period
+    for k in range(481):
+        controller.wheel_speeds(k * period, 0.0, 0.0, 0.0)
+    target = controller.target(480 * period)
+    assert target.arc_length == pytest.approx(LOOKAHEAD, rel=1e-9)
+    waited = 480 * period - reference.time_at(LOOKAHEAD)
+    assert controller.delay == pytest.approx(waited, abs=1e-9) and waited > 1.5
+    # The robot catches up with it: the reference runs on with the clock, from where it
+    # waited, and feeds forward the profile's speed there.
+    clock = 480 * period - controller.delay
+    left, right = controller.wheel_speeds(481 * period, target.x, target.y, 0.0)
+    resumed = reference.sample(clock + period)
+    assert controller.target(481 * period).arc_length == pytest.approx(resumed.arc_length)
+    assert controller.delay == pytest.approx(waited, abs=1e-9)
+    ahead = reference.sample(clock + 2 * period)
+    speed = (ahead.arc_length - controller.target(481 * period).arc_length) / period
+    along = controller.target(481 * period).x - target.x
+    assert 0.5 * (left + right) * GEOMETRY.wheel_radius == pytest.approx(
+        speed + Gains().along * along, rel=1e-9
+    )
+    profile = reference.profile
+    assert speed == pytest.approx(
+        np.interp(target.arc_length, profile.arc_length, profile.speed), rel=0.02
+    )
+    # A robot that jumps back does not pull the reference back.
+    reached = controller.target(481 * period).arc_length
+    controller.wheel_speeds(482 * period, 0.0, 0.0, 0.0)
+    assert controller.target(482 * period).arc_length == pytest.approx(reached, rel=1e-12)
 
 
 def test_off_the_reference_the_command_is_the_tracking_law():
@@ -532,7 +572,9 @@ def test_between_increments_of_different_lengths_the_heading_is_interpolated_in_
     # Two 3.75 mm steps of a line, then 5 mm steps of an arc: at each distance `along` into
     # increment i the heading runs linearly from the midpoint of one increment to the next.
     joint = Trajectory([Line((0, 0), (0.0075, 0)), Arc((0.0075, 1.0), 1.0, -math.pi / 2, 0.05)])
-    reference = reference_for(joint, GEOMETRY, 0.3, 1.0, 0.005)
+    # Without the ramp that turns the curvature step (tested apart).
+    ramped = reference_for(joint, GEOMETRY, 0.3, 1.0, 0.005)
+    reference = Reference(ramped.path, dataclasses.replace(ramped.profile, joins=()))
     points = reference.path.points
     increments = np.diff(points, axis=0)
     direction = np.arctan2(increments[:, 1], increments[:, 0])

@@ -11,7 +11,7 @@ from pathlib import Path
 import networkx as nx
 import pytest
 
-from planner import Line, Plan, PlanStatus, SearchTree, Trajectory
+from planner import Arc, Line, Plan, PlanStatus, SearchTree, Trajectory
 from sim.core.robot import DEFAULT_URDF, ROBOT_MODELS, load_robot_geometry
 from sim.core.runner import RunStatus, run
 from sim.core.scenario import load_scenario, parse_scenario
@@ -203,4 +203,38 @@ def test_the_jackal_drives_a_barn_world_at_two_metres_per_second():
     result = run(scenario)
     assert result.status == RunStatus.ARRIVED, result.to_json()
     assert result.contacts == () and result.min_clearance > 0
-    assert result.cruise_speed == 2.0 and result.warnings == ()
+    assert result.cruise_speed == 2.0
+    # It drives as fast as its profile says it can, on its path.
+    assert result.arrival_time <= 1.03 * result.ideal_time
+    assert result.max_cross_track_error < scenario.planner.clearance
+    # Slower than 2 m/s only where a named limit of the robot holds it back.
+    limits = {warning.split(":")[0] for warning in result.warnings}
+    assert limits and limits <= {"rim", "lateral", "yaw", "torque", "traction"}
+
+
+def _s_curve(radius: float, straight: float = 2.0) -> Trajectory:
+    """A line, a left and a right quarter circle of `radius` [m], and a line: G1, with
+    curvature steps of 1 / radius, 2 / radius and 1 / radius."""
+    first = Line((0.0, 0.0), (straight, 0.0))
+    left = Arc((straight, radius), radius, -math.pi / 2, math.pi / 2)
+    right = Arc((straight + 2 * radius, radius), radius, math.pi, -math.pi / 2)
+    end = right.end
+    return Trajectory([first, left, right, Line(end, (end[0] + straight, end[1]))])
+
+
+def test_the_jackal_drives_an_s_curve_at_its_top_speed_on_its_path():
+    trajectory = _s_curve(0.5)
+    assert trajectory.is_g1()
+    data = {
+        "name": "s-curve",
+        "robot": {"start": [0.0, 0.0], "heading": 0.0, "speed": 2.0, "model": "jackal"},
+        "goal": {"position": list(trajectory.end), "tolerance": 0.05},
+        "sim": {"max_time": 30.0},
+    }
+    scenario = parse_scenario(data, "s-curve.toml")
+    result = run(scenario, plan=trajectory)
+    assert result.status == "arrived", result.to_json()
+    # The cross-track error, from the robot's own poses against the planned arcs.
+    assert result.max_cross_track_error < 0.03
+    assert result.arrival_time <= 1.03 * result.ideal_time
+    assert result.driven_length == pytest.approx(trajectory.length, rel=0.01)

@@ -46,7 +46,7 @@ RESULT_KEYS = {
     "driven_length", "contacts", "min_clearance", "max_cross_track_error",
     "rms_cross_track_error", "steps", "wall_time", "realtime_factor", "plan_time_s",
     "max_lag", "max_overspeed", "wheel_slip", "cruise_speed", "warnings", "nav_metric",
-    "corners", "plan_checked",
+    "corners", "plan_checked", "max_lag_time",
 }  # fmt: skip
 
 
@@ -72,8 +72,17 @@ def test_paper_scenarios_arrive_on_time_on_the_path(path, method):
     assert result.rms_cross_track_error <= result.max_cross_track_error
     assert result.min_clearance > 0
     assert result.driven_length == pytest.approx(result.planned_length, rel=LENGTH_TOLERANCE)
-    assert result.wheel_slip < 0.01 and result.max_lag < 0.01
-    assert result.warnings == () and result.cruise_speed == 0.8
+    assert result.wheel_slip < 0.01 and result.max_lag < 0.01 and result.max_lag_time < 0.01
+    assert result.cruise_speed == 0.8
+    # The one limit the diffbot meets at 0.8 m/s and 1 m/s²: its outer rim on the arcs
+    # tighter than the radius where 0.8 (1 + b / R) m/s reaches the rims' 90 %.
+    geometry = load_robot_geometry()
+    half = 0.5 * geometry.track_width
+    tightest = half / (WHEEL_SPEED_HEADROOM * geometry.max_wheel_rim_speed / 0.8 - 1.0)
+    plan = load_scenario(path).plan(method)
+    arcs = [s.radius for s in plan.trajectory.segments if isinstance(s, planner.Arc)]
+    expected = ["rim"] if min(arcs, default=math.inf) < tightest else []
+    assert [warning.split(":")[0] for warning in result.warnings] == expected
     assert result.method == method
 
 
@@ -159,10 +168,17 @@ def test_limits_that_cut_the_request_are_warnings():
     result = run(dataclasses.replace(scenario, robot=robot))
     rim = WHEEL_SPEED_HEADROOM * load_robot_geometry().max_wheel_rim_speed
     assert result.cruise_speed == pytest.approx(rim)
-    assert len(result.warnings) == 2
-    assert "robot.speed 5 m/s" in result.warnings[0] and f"{rim:.3g} m/s" in result.warnings[0]
-    assert "robot.accel 20 m/s²" in result.warnings[1]
+    # The wheels' top speed and their grip, each named, with where and by how much.
+    rim_warning, grip_warning = result.warnings
+    assert rim_warning.startswith(f"rim: the wheels' top speed holds the robot to {rim:.3g} m/s")
+    assert f"{5.0 - rim:.2g} m/s below robot.speed 5 m/s, at s = " in rim_warning
+    assert grip_warning.startswith("traction: the driven wheels' grip give at most ")
+    assert "below robot.accel 20 m/s², at s = 0.01 m (0.01, 0.00)" in grip_warning
     assert result.to_json()["warnings"] == list(result.warnings)
+    # Within those limits the robot keeps to its profile: on time, its wheels rolling.
+    assert result.status == "arrived"
+    assert result.arrival_time == pytest.approx(result.ideal_time, rel=0.01)
+    assert result.wheel_slip < 0.01 and result.max_lag_time < 0.01
 
 
 def test_contact_episodes_end_after_the_robot_has_been_clear_for_the_hold():

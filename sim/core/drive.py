@@ -1,0 +1,357 @@
+"""What the robot's motors, tyres and body allow along a path: the bounds of its speed profile.
+
+The model, in SI units, for a robot of wheel radius ``r``, half track ``b``, mass ``m``, yaw
+inertia ``I`` (about the base origin), wheel spin inertia ``J``, friction ``μ`` between the
+driven wheels and the ground, and its centre of mass ``z`` above the ground and ``x_c``
+ahead of the axle, standing on its driven wheels and on supports (casters) at ``x_k``
+(all read from the URDF by `sim.core.robot.load_robot_geometry`). The robot drives a path
+of curvature ``κ`` at speed ``v`` and acceleration ``a``; wheel ``j`` is the left
+(``σ = -1``) or the right (``σ = +1``) one.
+
+- **Rim speed.** Each wheel's rim runs at ``u_j = v (1 + σ b κ)``, within the wheel speed
+  limit: ``v ≤ u_max / (1 + b |κ|)``. This also bounds the yaw rate ``|ω| = v |κ| ≤ u_max / b``.
+- **Wheel loads.** Speeding up at ``a`` moves the weight's line of action back to
+  ``x_a = x_c - a z / g`` (taken at ``a / headroom``); the lever rule between the axle and
+  the supports on that side (their mean ``x_k``) gives the share ``s(a) = 1 - x_a / x_k`` of
+  the weight on the driven wheels, 1 with ``x_a`` on the axle, and nothing where no support
+  is on that side (the robot would tip). A lateral acceleration ``a_y = v² κ`` moves
+  ``m a_y z / (2 b)`` from the inner wheel to the outer one:
+  ``N_j = m g s(a) / 2 + σ m a_y z / (2 b)``.
+- **Lateral acceleration.** ``v² |κ| ≤ min(μ g s(0), g s(0) b / z)``: what the driven
+  wheels' grip holds (the casters carry almost none), or what leaves the inner wheel on the
+  ground.
+- **Traction.** The wheels share the lateral force in proportion to their loads, each using
+  the fraction ``a_y / (μ g s(a))`` of its friction circle; what is left for pushing or
+  braking is ``B_j = μ N_j sqrt(1 - (a_y / (μ g s(a)))²)``, and ``|F_j| ≤ B_j``.
+- **Torque.** Along a segment the yaw acceleration is ``a κ``, so the ground forces are
+  ``F_R + F_L = m a`` and ``b (F_R - F_L) = I a κ``: ``F_j = a (m + σ I κ / b) / 2``. Wheel ``j``
+  needs the torque ``τ_j = r F_j + J u̇_j / r = a c_j`` with
+  ``c_j = r (m + σ I κ / b) / 2 + J (1 + σ b κ) / r``. A motor that pushes its wheel the way it
+  turns (``τ_j ω_j > 0``) gives at most its torque-speed line at the wheel's speed
+  ``ω_j = u_j / r``, ``T(ω) = min(τ_max, τ_stall (1 - |ω| / ω_0))``; one that holds it back
+  gives its full limit ``τ_max`` (`sim.core.robot.RobotGeometry.motor_torques`, which the
+  simulated motors follow). So ``|a| ≤ min_j T_j / |c_j|``, smaller the faster the robot
+  goes.
+- **Yaw at a curvature step.** Where a line meets an arc (or one arc another) the curvature
+  of a G1 path jumps by ``Δκ``, and with it the rims' speed difference
+  ``u_R - u_L = 2 b v κ``. No wheel changes its speed at once: the robot turns its curvature
+  over some length ``ℓ`` instead, and a curvature ramp of length ``ℓ`` centred on the step
+  leaves the path by ``|Δκ| ℓ² / 24`` (the shift of a clothoid). With a deviation budget
+  ``e``, ``ℓ = sqrt(24 e / |Δκ|)``, and over it the yaw acceleration is
+  ``ω̇ = v² |Δκ| / ℓ``, each rim's ``b ω̇``. The wheels need ``|τ| = ω̇ (r I / (2 b) + J b / r)``
+  each: the wheel that speeds up within its torque-speed line at the faster of its speeds
+  either side of the step, the other within ``τ_max``; and the ground forces
+  ``I ω̇ / (2 b)`` within ``B_j`` at the larger lateral acceleration of the two sides. That
+  bounds ``v`` over the ramp, ``±ℓ / 2`` about the step.
+
+Every bound is taken at a `headroom` fraction of its limit (rim speed, torques, friction,
+tip-over), so that the tracking feedback has wheel speed and torque left to correct what
+the physics adds. What the model leaves out: rolling resistance and the casters' drag, the
+time the body takes to pitch onto a support, and slip (the wheels roll).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.core.robot import GRAVITY, RobotGeometry
+
+__all__ = ["JOIN_DEVIATION", "LIMIT_NAMES", "WHEEL_SPEED_HEADROOM", "DriveModel"]
+
+#: Fraction of each limit (wheel speed, torque, friction, tip-over) the speed profile may
+#: use; the rest is left to the feedback, which could not correct a robot already driving
+#: its wheels at their limit.
+WHEEL_SPEED_HEADROOM = 0.9
+#: Deviation budget [m] of a curvature step: the clothoid shift ``|Δκ| ℓ² / 24`` that sets the
+#: length ``ℓ`` over which the robot turns into a new curvature.
+JOIN_DEVIATION = 0.002
+#: The bounds of the speed profile, by the names warnings give them.
+LIMIT_NAMES = ("rim", "lateral", "yaw", "torque", "traction")
+
+# Halvings of the traction-limited acceleration: 2**-30 of the requested one.
+_BISECTIONS = 30
+
+
+@dataclass(frozen=True, slots=True)
+class DriveModel:
+    """The robot's limits as the speed profile uses them, each already scaled by the
+    headroom (see the module's docstring for the equations).
+
+    Attributes
+    ----------
+    wheel_radius : float
+        ``r`` [m].
+    half_track : float
+        ``b`` [m], half the distance between the wheels' contact points.
+    mass : float
+        ``m`` [kg].
+    yaw_inertia : float
+        ``I`` [kg m²] about the base origin.
+    wheel_inertia : float
+        ``J`` [kg m²] of one wheel about its axle.
+    rim_speed : float
+        Headroom times the wheels' rim speed limit [m/s].
+    torque_limit : float
+        Headroom times each drive's torque limit ``τ_max`` [N m].
+    stall_torque : float
+        Headroom times the torque-speed line's torque at rest ``τ_stall`` [N m].
+    no_load_speed : float
+        ``ω_0`` [rad/s], where the torque-speed line reaches zero.
+    friction : float
+        Headroom times the driven wheels' friction coefficient ``μ`` [-].
+    com_height : float
+        ``z`` [m], the centre of mass above the ground.
+    com_offset : float
+        ``x_c`` [m], the centre of mass ahead of the axle.
+    front_support, rear_support : float
+        Mean x [m] of the supports ahead of (``> 0``) and behind (``< 0``) the axle; NaN
+        where there is none.
+    headroom : float
+        The fraction of each limit used [-].
+    """
+
+    wheel_radius: float
+    half_track: float
+    mass: float
+    yaw_inertia: float
+    wheel_inertia: float
+    rim_speed: float
+    torque_limit: float
+    stall_torque: float
+    no_load_speed: float
+    friction: float
+    com_height: float
+    com_offset: float = 0.0
+    front_support: float = math.nan
+    rear_support: float = math.nan
+    headroom: float = WHEEL_SPEED_HEADROOM
+
+    @classmethod
+    def of(cls, geometry: RobotGeometry, headroom: float = WHEEL_SPEED_HEADROOM) -> DriveModel:
+        """The model of the robot `geometry` describes, using `headroom` of each limit.
+
+        Examples
+        --------
+        >>> from sim.core.robot import load_robot_geometry
+        >>> model = DriveModel.of(load_robot_geometry())
+        >>> round(model.rim_speed, 3), round(model.torque_acceleration(0.0, 0.0), 1)
+        (0.891, 26.7)
+        """
+        if not 0 < headroom <= 1:
+            raise ValueError(f"headroom: must be in (0, 1], got {headroom}")
+        front = [x for x in geometry.supports if x > 0]
+        rear = [x for x in geometry.supports if x < 0]
+        return cls(
+            wheel_radius=geometry.wheel_radius,
+            half_track=0.5 * geometry.track_width,
+            mass=geometry.mass,
+            yaw_inertia=geometry.yaw_inertia,
+            wheel_inertia=geometry.wheel_inertia,
+            rim_speed=headroom * geometry.max_wheel_rim_speed,
+            torque_limit=headroom * geometry.motor_force,
+            stall_torque=headroom * geometry.stall_torque,
+            no_load_speed=geometry.no_load_speed,
+            friction=headroom * geometry.wheel_friction,
+            com_height=geometry.com_height,
+            com_offset=geometry.com_offset,
+            front_support=float(np.mean(front)) if front else math.nan,
+            rear_support=float(np.mean(rear)) if rear else math.nan,
+            headroom=float(headroom),
+        )
+
+    def line_torque(self, wheel_speed: float) -> float:
+        """Torque [N m] a motor gives speeding its wheel up at `wheel_speed` [rad/s]:
+        ``min(τ_max, τ_stall (1 - |ω| / ω_0))``, at least zero (headroom included)."""
+        drive = self.stall_torque * (1.0 - abs(wheel_speed) / self.no_load_speed)
+        return min(self.torque_limit, max(0.0, drive))
+
+    def load_share(self, accel: float = 0.0) -> float:
+        """Share [-] of the weight on the driven wheels while the robot speeds up at
+        `accel` [m/s²] (brakes, if negative): ``s(a)``.
+
+        Examples
+        --------
+        >>> from sim.core.robot import load_robot_geometry
+        >>> model = DriveModel.of(load_robot_geometry())  # a caster 75 mm behind the axle
+        >>> round(model.load_share(), 3), round(model.load_share(2.0), 3)
+        (0.704, 0.588)
+        """
+        # The headroom applies to the tipping: the shift is taken 1 / headroom times larger.
+        x = self.com_offset - accel * self.com_height / (GRAVITY * self.headroom)
+        if x == 0.0:
+            return 1.0
+        support = self.rear_support if x < 0.0 else self.front_support
+        if math.isnan(support):
+            return 0.0  # it would tip over its axle
+        return min(1.0, max(0.0, 1.0 - x / support))
+
+    @property
+    def grip(self) -> float:
+        """Headroom times the acceleration [m/s²] the driven wheels' grip gives the robot
+        at a steady speed: ``μ g s(0)``."""
+        return self.friction * GRAVITY * self.load_share()
+
+    @property
+    def tip(self) -> float:
+        """Headroom times the lateral acceleration [m/s²] at which the inner wheel would
+        lift: ``g s(0) b / z``."""
+        if self.com_height <= 0:
+            return math.inf
+        return self.headroom * GRAVITY * self.load_share() * self.half_track / self.com_height
+
+    @property
+    def lateral_acceleration(self) -> float:
+        """The lateral acceleration [m/s²] the robot may reach: ``min(μ g s(0), g s(0) b / z)``."""
+        return min(self.grip, self.tip)
+
+    @property
+    def tips_first(self) -> bool:
+        """True when tipping over, not grip, bounds the lateral acceleration."""
+        return self.tip < self.grip
+
+    @property
+    def yaw_lever(self) -> float:
+        """Torque [N m] each wheel needs per rad/s² of yaw acceleration at a steady speed:
+        ``r I / (2 b) + J b / r``."""
+        r, b = self.wheel_radius, self.half_track
+        return r * self.yaw_inertia / (2.0 * b) + self.wheel_inertia * b / r
+
+    def rim_limit(self, curvature: np.ndarray) -> np.ndarray:
+        """Speed [m/s] at which the outer rim reaches its limit, for each curvature [1/m]."""
+        return self.rim_speed / (1.0 + self.half_track * np.abs(curvature))
+
+    def lateral_limit(self, curvature: np.ndarray) -> np.ndarray:
+        """Speed [m/s] at which the lateral acceleration reaches its limit (infinite on a
+        line), for each curvature [1/m]."""
+        with np.errstate(divide="ignore"):
+            return np.sqrt(self.lateral_acceleration / np.abs(curvature))
+
+    def traction_budgets(
+        self, speed: float, curvature: float, accel: float = 0.0
+    ) -> tuple[float, float]:
+        """The friction force [N] the left and right driven wheel have left for pushing or
+        braking, at `speed` [m/s] on `curvature` [1/m] while speeding up at `accel`
+        [m/s²]: ``B_j``."""
+        share = self.load_share(accel)
+        grip = self.friction * GRAVITY * share
+        lateral = speed * speed * curvature  # a_y, signed
+        used = abs(lateral) / grip if grip > 0 else math.inf
+        if used >= 1.0:
+            return 0.0, 0.0
+        left = math.sqrt(1.0 - used * used)
+        rest = 0.5 * self.mass * grip  # μ N at a steady speed on a line
+        moved = 0.5 * self.mass * lateral * self.com_height / self.half_track * self.friction
+        return max(0.0, rest - moved) * left, max(0.0, rest + moved) * left
+
+    def _wheel_forces(self, curvature: float) -> tuple[tuple[float, float, float], ...]:
+        """Per wheel: its rim speed per m/s of v, and its ground force [N] and torque
+        [N m] per m/s² of a, on `curvature` [1/m]."""
+        r, b = self.wheel_radius, self.half_track
+        m = self.mass
+        yaw = self.yaw_inertia * curvature / b
+        wheels = []
+        for side in (-1.0, 1.0):
+            share = 1.0 + side * b * curvature
+            force = 0.5 * (m + side * yaw)  # F_j per m/s² of a
+            wheels.append((share, force, r * force + self.wheel_inertia * share / r))
+        return tuple(wheels)
+
+    def torque_acceleration(
+        self, speed: float, curvature: float, *, braking: bool = False
+    ) -> float:
+        """The largest acceleration [m/s²] (its magnitude, when `braking`) the motors give at
+        `speed` [m/s] on `curvature` [1/m]."""
+        r = self.wheel_radius
+        torque = math.inf
+        for share, _, c in self._wheel_forces(curvature):
+            if c != 0.0:
+                # The motor drives its wheel the way it turns when τ and ω have one sign.
+                pushing = (c * share > 0.0) != braking
+                available = self.line_torque(speed * share / r) if pushing else self.torque_limit
+                torque = min(torque, available / abs(c))
+        return torque
+
+    def traction_acceleration(
+        self, speed: float, curvature: float, *, braking: bool = False, cap: float = math.inf
+    ) -> float:
+        """The largest acceleration [m/s²] (its magnitude, when `braking`) the driven wheels'
+        grip gives at `speed` [m/s] on `curvature` [1/m], sought up to `cap` [m/s²]: infinite
+        if `cap` itself keeps every wheel within its grip."""
+        forces = [abs(force) for _, force, _ in self._wheel_forces(curvature)]
+        sign = -1.0 if braking else 1.0
+
+        def grips(a: float) -> bool:
+            budgets = self.traction_budgets(speed, curvature, sign * a)
+            return all(a * f <= budget for f, budget in zip(forces, budgets, strict=True))
+
+        high = cap if math.isfinite(cap) else self.friction * GRAVITY
+        if grips(high):
+            return math.inf if math.isfinite(cap) else high
+        low = 0.0
+        for _ in range(_BISECTIONS):
+            middle = 0.5 * (low + high)
+            if grips(middle):
+                low = middle
+            else:
+                high = middle
+        return low
+
+    def join_limit(self, before: float, after: float, ramp: float | None = None) -> float:
+        """The speed [m/s] at which the step from curvature `before` to `after` [1/m] can be
+        turned over `ramp` [m] (default `join_ramp`'s; infinite when they are equal).
+
+        Examples
+        --------
+        >>> from sim.core.robot import ROBOT_MODELS, load_robot_geometry
+        >>> jackal = DriveModel.of(load_robot_geometry(ROBOT_MODELS["jackal"]))
+        >>> round(jackal.join_limit(0.0, 2.5), 2), round(jackal.join_limit(2.5, -2.5), 2)
+        (1.23, 0.86)
+        """
+        step = abs(after - before)
+        if step == 0.0:
+            return math.inf
+        if ramp is None:
+            ramp = self.join_ramp(before, after)
+        if not ramp > 0:
+            return 0.0
+        per_speed2 = step / ramp  # ω̇ / v²
+        b, r = self.half_track, self.wheel_radius
+        # Rim speed per m/s of v of the wheel that speeds up (the outer one of the new turn).
+        side = 1.0 if after > before else -1.0
+        fastest = max(abs(1.0 + side * b * before), abs(1.0 + side * b * after)) / r
+        steepest = max(abs(before), abs(after))
+        lever = self.yaw_lever
+        force = 0.5 * self.yaw_inertia / b  # ground force per rad/s² of ω̇
+
+        def feasible(v: float) -> bool:
+            turn = per_speed2 * v * v
+            torque = min(self.line_torque(v * fastest), self.torque_limit)
+            grip = min(self.traction_budgets(v, steepest))
+            return turn * lever <= torque and turn * force <= grip
+
+        low, high = 0.0, self.rim_speed
+        if feasible(high):
+            return high
+        for _ in range(50):
+            middle = 0.5 * (low + high)
+            if feasible(middle):
+                low = middle
+            else:
+                high = middle
+        return low
+
+    @staticmethod
+    def join_ramp(before: float, after: float, deviation: float = JOIN_DEVIATION) -> float:
+        """Length [m] over which the robot turns from curvature `before` to `after` [1/m]:
+        ``sqrt(24 e / |Δκ|)``, for a deviation budget `deviation` [m]."""
+        step = abs(after - before)
+        return math.sqrt(24.0 * deviation / step) if step > 0 else 0.0
+
+    def yaw_acceleration(self, speed: float = 0.0) -> float:
+        """The yaw acceleration [rad/s²] the motors give at `speed` [m/s] on a line: the
+        wheel that speeds up within its torque-speed line,
+        ``T(v / r) / (r I / (2 b) + J b / r)``; at rest, turning in place."""
+        return self.line_torque(speed / self.wheel_radius) / self.yaw_lever
