@@ -6,28 +6,63 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+import numpy as np
+
 from planner import Plan, Trajectory
 from sim.core.controller import LimitCut, Reference, StopAndTurnReference, reference_for
 from sim.core.drive import LIMIT_NAMES, DriveModel
 from sim.core.robot import RobotGeometry, load_robot_geometry
 from sim.core.text import plural
+from sim.core.world import surface_clearances
 
 __all__ = [
+    "REGULATE_MIN_SPEED",
     "CrossTrack",
     "drive_warnings",
     "limit_warning",
     "planned_reference",
     "planned_warnings",
+    "regulated_speeds",
     "scenario_reference",
 ]
+
+
+#: The slowest speed [m/s] `regulated_speeds` asks for, unless the cruise speed is slower:
+#: the default ``regulated_linear_scaling_min_speed`` of nav2's Regulated Pure Pursuit.
+REGULATE_MIN_SPEED = 0.25
+
+
+def regulated_speeds(scenario, geometry: RobotGeometry, points) -> np.ndarray:
+    """The speed [m/s] ``robot.regulate`` allows at each of `points` (shape (n, 2)) [m]: the
+    cruise speed, scaled down within that clearance of the obstacles and walls.
+
+    As the cost-regulated velocity scaling of nav2's Regulated Pure Pursuit, with its
+    ``cost_scaling_gain`` of 1: where the robot's footprint (its URDF's) at a point keeps a
+    clearance ``d`` below ``robot.regulate`` ``D`` from the nearest surface, the speed is
+    ``robot.speed · d / D``, but never below `REGULATE_MIN_SPEED` (or the cruise speed, if
+    that is slower). With ``robot.regulate`` 0, the cruise speed everywhere.
+    """
+    robot = scenario.robot
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    cruise = np.full(len(points), float(robot.speed))
+    if not robot.regulate > 0:
+        return cruise
+    centers = [obstacle.center for obstacle in scenario.obstacles]
+    radii = [obstacle.radius for obstacle in scenario.obstacles]
+    clearance = surface_clearances(points, centers, radii, scenario.field.bounds)
+    clearance -= geometry.footprint_radius
+    scale = np.clip(clearance / robot.regulate, 0.0, 1.0)
+    return np.maximum(cruise * scale, min(REGULATE_MIN_SPEED, float(robot.speed)))
 
 
 def scenario_reference(
     scenario, trajectory: Trajectory, geometry: RobotGeometry, *, stop_and_turn: bool = False
 ) -> Reference | StopAndTurnReference:
     """The reference the robot of `scenario` follows along `trajectory`: its DDA points at
-    the scenario's resolution, walked by the speed profile of its speed and acceleration;
-    with `stop_and_turn`, stopping and turning in place at each corner."""
+    the scenario's resolution, walked by the speed profile of its speed and acceleration
+    (slowing near obstacles as `regulated_speeds` says, with ``robot.regulate``); with
+    `stop_and_turn`, stopping and turning in place at each corner."""
+    regulate = scenario.robot.regulate > 0
     return reference_for(
         trajectory,
         geometry,
@@ -36,6 +71,7 @@ def scenario_reference(
         resolution=scenario.planner.resolution,
         start_heading=scenario.robot.heading,
         stop_and_turn=stop_and_turn,
+        ceiling=(lambda points: regulated_speeds(scenario, geometry, points)) if regulate else None,
     )
 
 
@@ -122,7 +158,7 @@ def drive_warnings(
     (`limit_warning`); corners driven as stop-and-turn; an ideal time beyond `max_time`
     [s], after which the run times out whatever the robot does; and, after a run, a
     `cross_track` error beyond ``planner.clearance``, which the plan left as the margin to
-    the obstacles.
+    the obstacles. The scenario's own ``robot.regulate`` is not a warning.
     """
     pieces = reference.pieces if isinstance(reference, StopAndTurnReference) else (reference,)
     tips_first = DriveModel.of(geometry).tips_first

@@ -66,8 +66,8 @@ class ScenarioError(InputFileError):
 @dataclass(frozen=True, slots=True)
 class RobotSpec:
     """The robot: start pose [m, rad], cruise speed [m/s], acceleration limit [m/s²], the
-    bundled model, its URDF (the model's unless given) and an optional footprint radius [m]
-    that overrides the URDF's."""
+    bundled model, its URDF (the model's unless given), an optional footprint radius [m]
+    that overrides the URDF's, and the clearance [m] within which it slows (0: never)."""
 
     start: Point
     heading: float
@@ -76,6 +76,7 @@ class RobotSpec:
     model: str
     urdf: Path | None
     radius: float | None
+    regulate: float = 0.0
 
     def __post_init__(self) -> None:
         if self.urdf is None:
@@ -322,6 +323,9 @@ FIELDS: tuple[Field, ...] = (
     Field("robot", "radius", "number", _Derived("URDF footprint", lambda source: None),
           "m", "> 0", "Footprint radius the planner plans for, overriding the URDF's; "
           "contacts and clearance in the simulation still come from the URDF's body."),
+    Field("robot", "regulate", "number", 0.0, "m", ">= 0", "Within this clearance of an "
+          "obstacle the speed scales down with the clearance, as nav2's Regulated Pure "
+          "Pursuit does (never below 0.25 m/s); 0 turns it off."),
     Field("goal", "position", "point", REQUIRED, "m", "", "Goal position [x, y]."),
     Field("goal", "tolerance", "number", 0.05, "m", "> 0",
           "Distance to the goal within which the robot may arrive."),

@@ -296,3 +296,53 @@ def test_every_bundled_robot_names_its_limits_for_the_schema(model):
     drive = DriveModel.of(load_robot_geometry(ROBOT_MODELS[model]))
     assert drive.yaw_lever > 0 and drive.lateral_acceleration > 0
     assert drive.yaw_acceleration() > drive.yaw_acceleration(0.9 * drive.rim_speed)
+
+
+def _regulated_scenario(regulate: float):
+    from sim.core.scenario import parse_scenario
+
+    data = {
+        "name": "regulated",
+        "robot": {"start": [0.0, 0.0], "heading": 0.0, "speed": 2.0, "model": "jackal",
+                  "regulate": regulate},
+        "goal": {"position": [6.0, 0.0], "tolerance": 0.05},
+        "planner": {"clearance": 0.05},
+        "obstacles": [{"center": [3.0, 0.9], "radius": 0.3}],
+        "sim": {"max_time": 30.0},
+    }  # fmt: skip
+    return parse_scenario(data, "regulated.toml")
+
+
+def test_regulation_slows_the_robot_in_proportion_to_its_clearance():
+    from sim.core.limits import REGULATE_MIN_SPEED, regulated_speeds, scenario_reference
+
+    scenario = _regulated_scenario(0.6)
+    line = Trajectory([Line((0, 0), (6, 0))])
+    points = dda(line).points
+    speeds = regulated_speeds(scenario, JACKAL, points)
+    # The footprint's clearance, worked out here: to the cylinder's surface, less its reach.
+    clearance = np.hypot(points[:, 0] - 3.0, points[:, 1] - 0.9) - 0.3 - JACKAL.footprint_radius
+    expected = np.maximum(2.0 * np.clip(clearance / 0.6, 0, 1), REGULATE_MIN_SPEED)
+    np.testing.assert_allclose(speeds, expected, rtol=1e-12)
+    assert speeds.min() < 0.5 * 2.0 and speeds.max() == 2.0
+    reference = scenario_reference(scenario, line, JACKAL)
+    assert (reference.profile.speed <= speeds + 1e-12).all()
+    assert "regulate" in {cut.limit for cut in reference.profile.cuts}
+    # Off by default: the profile of the same scenario without it knows no such limit.
+    plain = scenario_reference(_regulated_scenario(0.0), line, JACKAL)
+    assert plain.duration < reference.duration
+    assert "regulate" not in {cut.limit for cut in plain.profile.cuts}
+    assert regulated_speeds(_regulated_scenario(0.0), JACKAL, points).tolist() == [2.0] * len(
+        points
+    )
+
+
+def test_a_regulated_run_passes_the_obstacle_slowly_and_does_not_warn_of_it():
+    from sim.core.runner import run
+
+    slow = run(_regulated_scenario(0.6))
+    fast = run(_regulated_scenario(0.0))
+    assert slow.status == fast.status == "arrived"
+    assert slow.arrival_time > fast.arrival_time + 0.3
+    assert slow.arrival_time <= 1.03 * slow.ideal_time
+    assert not any(warning.startswith("regulate") for warning in slow.warnings)

@@ -72,7 +72,7 @@ MALFORMED: list[tuple[str, str, str]] = [
      'world.toml: robot.sped: unknown key (did you mean "speed"?)'),
     ("unknown-key-no-match", edited("speed = 0.5", 'colour = "red"'),
      "world.toml: robot.colour: unknown key; known keys: start, heading, speed, accel, "
-     "model, urdf, radius"),
+     "model, urdf, radius, regulate"),
     ("unknown-obstacle-key", edited("radius = 0.3", "radus = 0.3"),
      'world.toml: obstacles[1].radus: unknown key (did you mean "radius"?)'),
     ("missing-start", edited("start = [0.0, 0.0]\n", ""),
