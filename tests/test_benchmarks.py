@@ -22,3 +22,17 @@ def test_a_benchmark_prints_its_help(script):
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith("usage:")
+
+
+def test_the_drive_benchmark_runs_the_jackal_over_barn_worlds():
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "barn_drive.py"), "--worlds",
+         str(ROOT / "tests" / "data" / "barn"), "--count", "2", "--robots", "jackal"],
+        capture_output=True, text=True, timeout=300, cwd=ROOT,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    header, row = done.stdout.splitlines()[1:3]
+    assert header.split()[:6] == ["robot", "speed", "runs", "arrived", "collided", "other"]
+    cells = row.split()
+    assert cells[0] == "jackal" and float(cells[1]) == pytest.approx(2.0, abs=0.005)
+    assert cells[2:5] == ["2", "2", "0"]  # the first two worlds, 0 and 49, both arrived

@@ -18,7 +18,15 @@ from sim.core.scenario import parse_scenario, scenario_toml
 from sim.errors import BadInputError, InputFileError
 from sim.experiments.barn import BarnProtocol
 
-__all__ = ["Cylinder", "SdfError", "SdfWorld", "expand_world_files", "import_worlds", "read_sdf"]
+__all__ = [
+    "Cylinder",
+    "SdfError",
+    "SdfWorld",
+    "expand_world_files",
+    "import_worlds",
+    "read_sdf",
+    "world_scenario_data",
+]
 
 #: File name endings of the SDF worlds a folder is searched for.
 SDF_SUFFIXES = (".world", ".sdf")
@@ -323,6 +331,39 @@ def expand_world_files(sources: list[str]) -> list[Path]:
     return list(dict.fromkeys(files))
 
 
+def world_scenario_data(
+    file: str | os.PathLike[str],
+    *,
+    barn: BarnProtocol | None = None,
+    start: tuple[float, float] | None = None,
+    goal: tuple[float, float] | None = None,
+    cover: bool = False,
+) -> dict:
+    """The scenario tables of one SDF world file, as `import_worlds` writes them (see it
+    for the arguments); `sim.core.scenario.parse_scenario` validates them.
+
+    Raises
+    ------
+    SdfError, InputFileError
+        If the world or its BARN path file cannot be read.
+    BadInputError
+        Without `barn` and without a start and goal.
+    """
+    if barn is None and (start is None or goal is None):
+        raise BadInputError("import: give --start and --goal, or --barn for the BARN protocol")
+    path = Path(file)
+    world = read_sdf(path, cover=cover)
+    data: dict = {"name": path.stem}
+    if barn is not None:
+        data |= barn.scenario_data(barn.reference_length(path))
+    else:
+        heading = math.atan2(goal[1] - start[1], goal[0] - start[0])
+        data |= {"robot": {"start": list(start), "heading": heading},
+                 "goal": {"position": list(goal)}}  # fmt: skip
+    data["obstacles"] = world.obstacles()
+    return data
+
+
 def import_worlds(
     sources: list[str],
     out: str | os.PathLike[str],
@@ -378,15 +419,7 @@ def import_worlds(
         target = folder / f"{file.stem}.toml"
         if target in documents:
             raise BadInputError(f"{file}: a second world named {file.stem!r} (both to {target})")
-        world = read_sdf(file, cover=cover)
-        data: dict = {"name": file.stem}
-        if barn is not None:
-            data |= barn.scenario_data(barn.reference_length(file))
-        else:
-            heading = math.atan2(goal[1] - start[1], goal[0] - start[0])
-            data |= {"robot": {"start": list(start), "heading": heading},
-                     "goal": {"position": list(goal)}}  # fmt: skip
-        data["obstacles"] = world.obstacles()
+        data = world_scenario_data(file, barn=barn, start=start, goal=goal, cover=cover)
         # Validated as the written file will be read; errors name the SDF it came from.
         parse_scenario(data, os.fspath(file))
         protocol = " with the BARN protocol" if barn is not None else ""
