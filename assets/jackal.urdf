@@ -14,7 +14,9 @@
     wheel radius 0.098 m, track 0.37559 m, wheelbase 0.262 m, four wheels of 0.477 kg.
   The real Jackal is a 4x4 skid-steer; here each side's two wheels are one driven wheel at
   mid-wheelbase (their two masses together), and two low-friction spheres at the front and
-  back axles, 1 mm off the floor, keep it from pitching. Skid-steer scrub is not modelled.
+  back axles, 1 mm off the floor, keep it from pitching. Skid-steer scrub is not modelled
+  (benchmarks/jackal_four_wheels.py measures this model against a four-wheel skid-steer one;
+  docs/driving.md has the numbers).
   The body is a box of the published external dimensions from the ground clearance up, so
   that, seen from above, it covers all four wheels and the bumpers.
 

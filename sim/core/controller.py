@@ -331,6 +331,7 @@ def speed_profile(
         "rim": model.rim_limit(steepest),
         "lateral": model.lateral_limit(steepest),
         "yaw": yaw,
+        "scrub": model.scrub_limit(steepest),
     }
     if ceiling is not None:
         bounds["regulate"] = np.asarray(ceiling, dtype=float)
@@ -350,8 +351,8 @@ def speed_profile(
         first = path.headings[0] if count else 0.0
         angle = float(wrap_angle(float(first) - start_heading))
         if abs(angle) > HEADING_TOLERANCE:
-            half_track = model.half_track
-            rim_speed = min(speed, model.rim_speed)
+            half_track = model.turn_half_track
+            rim_speed = min(speed, model.rim_speed, model.scrub_rim_speed)
             rim_accel = min(accel, model.yaw_acceleration() * half_track)
             duration = _trapezoid_time(abs(angle) * half_track, rim_speed, rim_accel)
             turn = TurnProfile(
@@ -844,8 +845,9 @@ class TrackingController:
         if not (math.isfinite(gains.heading_span) and gains.heading_span > 0):
             raise ValueError(f"heading_span: must be finite and > 0, got {gains.heading_span}")
         self._span = gains.heading_span * gains.lateral
-        self._yaw_acceleration = DriveModel.of(geometry).yaw_acceleration
-        self._half_track = 0.5 * geometry.track_width
+        model = DriveModel.of(geometry)
+        self._yaw_acceleration = model.yaw_acceleration
+        self._half_track = model.turn_half_track
         self._radius = geometry.wheel_radius
         self._limit = geometry.max_wheel_speed
         self._lookahead = float(lookahead)

@@ -44,6 +44,18 @@ of curvature ``κ`` at speed ``v`` and acceleration ``a``; wheel ``j`` is the le
   ``I ω̇ / (2 b)`` within ``B_j`` at the larger lateral acceleration of the two sides. That
   bounds ``v`` over the ramp, ``±ℓ / 2`` about the step.
 
+- **Skid steer.** A robot on four driven wheels, two a side ``l`` apart, slides them
+  sideways to turn. With Coulomb friction and equal loads, the yaw moment of the sliding
+  wheels balances only when the rims run ``χ = 1 + (l / w)²`` times as fast as a two-wheeled
+  robot's for the same yaw rate (`sim.core.robot.RobotGeometry.skid_factor`): ``b`` becomes
+  ``χ b`` in the rim speeds and wheel commands. Each sliding wheel spends the share
+  ``f = (l / w) / sqrt(1 + (l / w)²)`` of its friction along its rim, so that while the
+  robot turns each side needs the scrub torque ``τ_scrub = r μ (m g s / 2) f`` (the outer
+  side pushes it, the inner side holds it back), at any yaw rate. The outer side's
+  torque-speed line must give it: ``v (1 + χ b |κ|) ≤ r ω_0 (1 - τ_scrub / τ_stall)``
+  (``scrub``), and it comes off the torque left for speeding up and for the yaw at a
+  curvature step; the grip left for pushing shrinks by ``f``.
+
 Every bound is taken at a `headroom` fraction of its limit (rim speed, torques, friction,
 tip-over), so that the tracking feedback has wheel speed and torque left to correct what
 the physics adds. What the model leaves out: rolling resistance and the casters' drag, the
@@ -69,7 +81,7 @@ WHEEL_SPEED_HEADROOM = 0.9
 #: length ``ℓ`` over which the robot turns into a new curvature.
 JOIN_DEVIATION = 0.002
 #: The bounds of the speed profile, by the names warnings give them.
-LIMIT_NAMES = ("rim", "lateral", "yaw", "torque", "traction")
+LIMIT_NAMES = ("rim", "scrub", "lateral", "yaw", "torque", "traction")
 
 # Halvings of the traction-limited acceleration: 2**-30 of the requested one.
 _BISECTIONS = 30
@@ -111,6 +123,18 @@ class DriveModel:
         where there is none.
     headroom : float
         The fraction of each limit used [-].
+    skid_factor : float
+        ``χ`` [-], how much wider than its track a skid-steer robot turns
+        (`sim.core.robot.RobotGeometry.skid_factor`); 1 for two wheels.
+    wheelbase : float
+        Distance [m] between a skid-steer robot's front and rear wheels; 0 for two wheels.
+    scrub_torque : float
+        Torque [N m] each side of a skid-steer robot needs to keep its wheels sliding
+        sideways while it turns: ``r μ (m g s / 2) f``, pushed by the outer side and held
+        back by the inner one, at any yaw rate (Coulomb friction); 0 for two wheels.
+    scrub_share : float
+        ``f`` [-], the share of a sliding wheel's friction along its rim,
+        ``(l / w) / sqrt(1 + (l / w)²)``.
     """
 
     wheel_radius: float
@@ -128,6 +152,10 @@ class DriveModel:
     front_support: float = math.nan
     rear_support: float = math.nan
     headroom: float = WHEEL_SPEED_HEADROOM
+    skid_factor: float = 1.0
+    wheelbase: float = 0.0
+    scrub_torque: float = 0.0
+    scrub_share: float = 0.0
 
     @classmethod
     def of(cls, geometry: RobotGeometry, headroom: float = WHEEL_SPEED_HEADROOM) -> DriveModel:
@@ -144,15 +172,21 @@ class DriveModel:
             raise ValueError(f"headroom: must be in (0, 1], got {headroom}")
         front = [x for x in geometry.supports if x > 0]
         rear = [x for x in geometry.supports if x < 0]
+        wheels = geometry.wheels_per_side
+        # A skid-steer robot's sliding wheels, turning: the share of each one's friction
+        # along its rim, (l / w) / sqrt(1 + (l / w)²), on the weight its side carries.
+        ratio = geometry.wheelbase / geometry.track_width
+        scrub = ratio / math.sqrt(1.0 + ratio * ratio)
+        weight = geometry.mass * GRAVITY * geometry.drive_load_share
         return cls(
             wheel_radius=geometry.wheel_radius,
             half_track=0.5 * geometry.track_width,
             mass=geometry.mass,
             yaw_inertia=geometry.yaw_inertia,
-            wheel_inertia=geometry.wheel_inertia,
+            wheel_inertia=wheels * geometry.wheel_inertia,
             rim_speed=headroom * geometry.max_wheel_rim_speed,
-            torque_limit=headroom * geometry.motor_force,
-            stall_torque=headroom * geometry.stall_torque,
+            torque_limit=headroom * wheels * geometry.motor_force,
+            stall_torque=headroom * wheels * geometry.stall_torque,
             no_load_speed=geometry.no_load_speed,
             friction=headroom * geometry.wheel_friction,
             com_height=geometry.com_height,
@@ -160,6 +194,10 @@ class DriveModel:
             front_support=float(np.mean(front)) if front else math.nan,
             rear_support=float(np.mean(rear)) if rear else math.nan,
             headroom=float(headroom),
+            skid_factor=geometry.skid_factor,
+            wheelbase=geometry.wheelbase,
+            scrub_torque=scrub * geometry.wheel_radius * geometry.wheel_friction * weight / 2,
+            scrub_share=scrub,
         )
 
     def line_torque(self, wheel_speed: float) -> float:
@@ -181,8 +219,8 @@ class DriveModel:
         """
         # The headroom applies to the tipping: the shift is taken 1 / headroom times larger.
         x = self.com_offset - accel * self.com_height / (GRAVITY * self.headroom)
-        if x == 0.0:
-            return 1.0
+        if abs(x) <= 0.5 * self.wheelbase:
+            return 1.0  # between a skid-steer robot's front and rear wheels
         support = self.rear_support if x < 0.0 else self.front_support
         if math.isnan(support):
             return 0.0  # it would tip over its axle
@@ -213,15 +251,21 @@ class DriveModel:
         return self.tip < self.grip
 
     @property
+    def turn_half_track(self) -> float:
+        """Half the track [m] the rims turn the robot about: ``χ b``, with the skid factor
+        ``χ`` of a skid-steer robot (`RobotGeometry.skid_factor`), ``b`` otherwise."""
+        return self.skid_factor * self.half_track
+
+    @property
     def yaw_lever(self) -> float:
-        """Torque [N m] each wheel needs per rad/s² of yaw acceleration at a steady speed:
-        ``r I / (2 b) + J b / r``."""
+        """Torque [N m] each side needs per rad/s² of yaw acceleration at a steady speed:
+        ``r I / (2 b) + J χ b / r``."""
         r, b = self.wheel_radius, self.half_track
-        return r * self.yaw_inertia / (2.0 * b) + self.wheel_inertia * b / r
+        return r * self.yaw_inertia / (2.0 * b) + self.wheel_inertia * self.turn_half_track / r
 
     def rim_limit(self, curvature: np.ndarray) -> np.ndarray:
         """Speed [m/s] at which the outer rim reaches its limit, for each curvature [1/m]."""
-        return self.rim_speed / (1.0 + self.half_track * np.abs(curvature))
+        return self.rim_speed / (1.0 + self.turn_half_track * np.abs(curvature))
 
     def lateral_limit(self, curvature: np.ndarray) -> np.ndarray:
         """Speed [m/s] at which the lateral acceleration reaches its limit (infinite on a
@@ -244,6 +288,9 @@ class DriveModel:
         left = math.sqrt(1.0 - used * used)
         rest = 0.5 * self.mass * grip  # μ N at a steady speed on a line
         moved = 0.5 * self.mass * lateral * self.com_height / self.half_track * self.friction
+        # A turning skid-steer robot's sliding wheels already spend the scrub's share along
+        # their rims.
+        left *= 1.0 - (self.scrub_share if curvature else 0.0)
         return max(0.0, rest - moved) * left, max(0.0, rest + moved) * left
 
     def _wheel_forces(self, curvature: float) -> tuple[tuple[float, float, float], ...]:
@@ -252,9 +299,10 @@ class DriveModel:
         r, b = self.wheel_radius, self.half_track
         m = self.mass
         yaw = self.yaw_inertia * curvature / b
+        turn = self.turn_half_track
         wheels = []
         for side in (-1.0, 1.0):
-            share = 1.0 + side * b * curvature
+            share = 1.0 + side * turn * curvature
             force = 0.5 * (m + side * yaw)  # F_j per m/s² of a
             wheels.append((share, force, r * force + self.wheel_inertia * share / r))
         return tuple(wheels)
@@ -263,16 +311,47 @@ class DriveModel:
         self, speed: float, curvature: float, *, braking: bool = False
     ) -> float:
         """The largest acceleration [m/s²] (its magnitude, when `braking`) the motors give at
-        `speed` [m/s] on `curvature` [1/m]."""
+        `speed` [m/s] on `curvature` [1/m]; zero if they cannot even hold it there."""
         r = self.wheel_radius
+        direction = -1.0 if braking else 1.0
+        scrub = self.scrub_torque if curvature else 0.0
+        turn = 1.0 if curvature > 0 else -1.0
         torque = math.inf
-        for share, _, c in self._wheel_forces(curvature):
-            if c != 0.0:
-                # The motor drives its wheel the way it turns when τ and ω have one sign.
-                pushing = (c * share > 0.0) != braking
-                available = self.line_torque(speed * share / r) if pushing else self.torque_limit
-                torque = min(torque, available / abs(c))
+        for side, (share, _, c) in zip((-1.0, 1.0), self._wheel_forces(curvature), strict=True):
+            # Torque in the wheel's direction of turning: direction · a · c, and the outer
+            # side's scrub pushed, the inner side's held back.
+            way = 1.0 if share >= 0.0 else -1.0
+            slope = direction * c * way
+            held = side * turn * scrub * way
+            pushing = self.line_torque(speed * share / r)
+            if held > pushing or -held > self.torque_limit:
+                return 0.0
+            if slope > 0.0:
+                torque = min(torque, (pushing - held) / slope)
+            elif slope < 0.0:
+                torque = min(torque, (self.torque_limit + held) / -slope)
         return torque
+
+    @property
+    def scrub_rim_speed(self) -> float:
+        """The outer rims' speed [m/s] up to which the torque-speed line still gives a
+        skid-steer robot's scrub torque: ``r ω_0 (1 - τ_scrub / τ_stall)`` (infinite for
+        two wheels)."""
+        if not self.scrub_torque:
+            return math.inf
+        if self.scrub_torque >= self.torque_limit:
+            return 0.0
+        return (
+            self.wheel_radius * self.no_load_speed * (1.0 - self.scrub_torque / self.stall_torque)
+        )
+
+    def scrub_limit(self, curvature: np.ndarray) -> np.ndarray:
+        """Speed [m/s] at which the outer side's torque-speed line no longer gives the
+        scrub torque of a skid-steer robot's turn, for each curvature [1/m] (infinite on a
+        line, and for two wheels)."""
+        curvature = np.abs(np.asarray(curvature, dtype=float))
+        limit = self.scrub_rim_speed / (1.0 + self.turn_half_track * curvature)
+        return np.where(curvature > 0, limit, np.inf)
 
     def traction_acceleration(
         self, speed: float, curvature: float, *, braking: bool = False, cap: float = math.inf
@@ -318,17 +397,17 @@ class DriveModel:
         if not ramp > 0:
             return 0.0
         per_speed2 = step / ramp  # ω̇ / v²
-        b, r = self.half_track, self.wheel_radius
+        b, r = self.turn_half_track, self.wheel_radius
         # Rim speed per m/s of v of the wheel that speeds up (the outer one of the new turn).
         side = 1.0 if after > before else -1.0
         fastest = max(abs(1.0 + side * b * before), abs(1.0 + side * b * after)) / r
         steepest = max(abs(before), abs(after))
         lever = self.yaw_lever
-        force = 0.5 * self.yaw_inertia / b  # ground force per rad/s² of ω̇
+        force = 0.5 * self.yaw_inertia / self.half_track  # ground force per rad/s² of ω̇
 
         def feasible(v: float) -> bool:
             turn = per_speed2 * v * v
-            torque = min(self.line_torque(v * fastest), self.torque_limit)
+            torque = min(self.line_torque(v * fastest), self.torque_limit) - self.scrub_torque
             grip = min(self.traction_budgets(v, steepest))
             return turn * lever <= torque and turn * force <= grip
 
@@ -352,6 +431,7 @@ class DriveModel:
 
     def yaw_acceleration(self, speed: float = 0.0) -> float:
         """The yaw acceleration [rad/s²] the motors give at `speed` [m/s] on a line: the
-        wheel that speeds up within its torque-speed line,
-        ``T(v / r) / (r I / (2 b) + J b / r)``; at rest, turning in place."""
-        return self.line_torque(speed / self.wheel_radius) / self.yaw_lever
+        wheel that speeds up within its torque-speed line, less a skid-steer robot's scrub,
+        ``(T(v / r) - τ_scrub) / (r I / (2 b) + J χ b / r)``; at rest, turning in place."""
+        spare = self.line_torque(speed / self.wheel_radius) - self.scrub_torque
+        return max(0.0, spare) / self.yaw_lever

@@ -78,6 +78,7 @@ def scenario_reference(
 #: What each limit of `sim.core.drive` is, in a warning.
 _CAUSES = {
     "rim": "the wheels' top speed",
+    "scrub": "the outer wheels' torque-speed lines, which must keep a skid-steer turn sliding,",
     "lateral": "the lateral acceleration the driven wheels' grip holds",
     "tip": "the lateral acceleration that keeps the inner wheel on the ground",
     "yaw": "the yaw acceleration the motors and the grip give at a curvature step",

@@ -93,7 +93,8 @@ class RobotGeometry:
         Radius of the smallest circle about the base origin that holds every collision
         shape, seen from above [m].
     left_wheel_joint, right_wheel_joint : str
-        Names of the driven (continuous) joints; left is the one at positive y.
+        Names of the driven (continuous) joints; left is the one at positive y (the front
+        one of a side's two).
     max_wheel_speed : float
         Wheel speed limit [rad/s], the smaller ``<limit velocity>`` of the two joints.
     motor_force : float
@@ -120,8 +121,13 @@ class RobotGeometry:
     supports : tuple of float
         x [m] ahead of the axle of each ground support other than the driven wheels (the
         collision spheres of the other links: casters).
+    left_wheel_joints, right_wheel_joints : tuple of str
+        Every driven joint of a side, the front one first: one, or two for a robot that
+        skid-steers on four wheels (both of a side driven alike).
+    wheelbase : float
+        Distance [m] along x between a side's front and rear wheel; 0 with one a side.
     wheel_links : tuple of str
-        Names of the left and right wheel links.
+        Names of the driven wheels' links, the left side's first.
     friction : tuple of LinkFriction
         The friction of every link that has a ``<contact>`` element.
     """
@@ -145,6 +151,30 @@ class RobotGeometry:
     com_height: float = 0.0
     com_offset: float = 0.0
     supports: tuple[float, ...] = ()
+    left_wheel_joints: tuple[str, ...] = ()
+    right_wheel_joints: tuple[str, ...] = ()
+    wheelbase: float = 0.0
+
+    @property
+    def wheels_per_side(self) -> int:
+        """How many driven wheels each side has: 1, or 2 for a skid-steer robot."""
+        return max(1, len(self.left_wheel_joints))
+
+    @property
+    def skid_factor(self) -> float:
+        """How much wider than its track a skid-steer robot turns [-]: ``1 + (l / w)²`` for
+        wheelbase ``l`` and track ``w``, 1 with one wheel a side.
+
+        Turning, each wheel of a skid-steer robot slides sideways on the ground. With every
+        wheel on Coulomb friction and an equal load, the yaw moment of the sliding wheels is
+        zero only when the rims turn ``1 + (l / w)²`` times as fast as a two-wheeled robot's
+        would for the same yaw rate (its wheels are at ``(±l / 2, ±w / 2)``, and a slip of
+        ``ω ((χ - 1) w / 2, ±l / 2)`` balances the moments ``(χ - 1) (w / 2)²`` and
+        ``(l / 2)²``): the effective track is ``χ w``.
+        """
+        if not self.wheelbase:
+            return 1.0
+        return 1.0 + (self.wheelbase / self.track_width) ** 2
 
     @property
     def max_wheel_rim_speed(self) -> float:
@@ -564,15 +594,34 @@ def load_robot_geometry(urdf: str | os.PathLike[str] = DEFAULT_URDF) -> RobotGeo
     transforms = _link_transforms(root, roots[0], path)
 
     driven = [joint for joint in root.findall("joint") if joint.get("type") == "continuous"]
-    if len(driven) != 2:
+    if len(driven) not in (2, 4):
         names = [joint.get("name") for joint in driven]
-        raise _error(path, "robot", f"expected 2 continuous wheel joints, found {names}")
-    right, left = sorted((_wheel(joint, links, transforms, path) for joint in driven),
-                         key=lambda wheel: wheel.position[1])  # fmt: skip
+        raise _error(
+            path, "robot", f"expected 2 continuous wheel joints (or 4, two a side), found {names}"
+        )
+    wheels = sorted((_wheel(joint, links, transforms, path) for joint in driven),
+                    key=lambda wheel: wheel.position[1])  # fmt: skip
+    half = len(wheels) // 2
+    # Each side's wheels, front first.
+    rights = sorted(wheels[:half], key=lambda wheel: -wheel.position[0])
+    lefts = sorted(wheels[half:], key=lambda wheel: -wheel.position[0])
+    left, right = lefts[0], rights[0]
     if not left.position[1] > right.position[1]:
         raise _error(path, "robot", "the two wheels must sit at different y")
-    if abs(left.radius - right.radius) > 1e-9:
-        raise _error(path, "robot", f"wheel radii differ: {left.radius} and {right.radius}")
+    for side in (lefts, rights):
+        if abs(side[0].position[1] - side[-1].position[1]) > 1e-6:
+            raise _error(path, "robot", "the two wheels of a side must sit at one y")
+    if len(wheels) == 4:
+        if not lefts[0].position[1] > 0 > rights[0].position[1]:
+            raise _error(path, "robot", "two wheels must sit on either side of the base")
+        spans = [side[0].position[0] - side[1].position[0] for side in (lefts, rights)]
+        if min(spans) <= 1e-6 or abs(spans[0] - spans[1]) > 1e-6:
+            raise _error(path, "robot", "the front and rear wheels must be one wheelbase apart")
+        if abs(lefts[0].position[0] - rights[0].position[0]) > 1e-6:
+            raise _error(path, "robot", "the left and right wheels must sit at one x")
+    radii = {round(wheel.radius, 9) for wheel in wheels}
+    if len(radii) > 1:
+        raise _error(path, "robot", f"wheel radii differ: {' and '.join(map(str, sorted(radii)))}")
 
     footprint = max(
         _collision_reach(link, transforms[name], path)
@@ -583,10 +632,11 @@ def load_robot_geometry(urdf: str | os.PathLike[str] = DEFAULT_URDF) -> RobotGeo
     inertials = _inertials(links, transforms, path)
     mass, centre = _mass_and_centre(inertials)
     # A wheel spins about its axle, the base frame's y axis (checked by `_wheel`).
-    spins = [item.inertia[1, 1] for item in inertials if item.link in (left.link, right.link)]
-    axle_height = 0.5 * (left.position[2] + right.position[2])
-    supports = _supports(links, transforms, (left, right))
-    com_offset = float(centre[0] - 0.5 * (left.position[0] + right.position[0]))
+    wheel_links = {wheel.link for wheel in wheels}
+    spins = [item.inertia[1, 1] for item in inertials if item.link in wheel_links]
+    axle_height = float(np.mean([wheel.position[2] for wheel in wheels]))
+    supports = _supports(links, transforms, wheels)
+    com_offset = float(centre[0] - np.mean([wheel.position[0] for wheel in wheels]))
     return RobotGeometry(
         urdf=path,
         wheel_radius=left.radius,
@@ -595,19 +645,22 @@ def load_robot_geometry(urdf: str | os.PathLike[str] = DEFAULT_URDF) -> RobotGeo
         footprint_radius=round(footprint, 12),
         left_wheel_joint=left.joint,
         right_wheel_joint=right.joint,
-        max_wheel_speed=min(left.max_speed, right.max_speed),
-        motor_force=min(left.effort, right.effort),
-        stall_torque=min(left.stall_torque, right.stall_torque),
-        no_load_speed=min(left.no_load_speed, right.no_load_speed),
+        max_wheel_speed=min(wheel.max_speed for wheel in wheels),
+        motor_force=min(wheel.effort for wheel in wheels),
+        stall_torque=min(wheel.stall_torque for wheel in wheels),
+        no_load_speed=min(wheel.no_load_speed for wheel in wheels),
         mass=mass,
         drive_load_share=_drive_load_share(supports, com_offset),
-        wheel_links=(left.link, right.link),
+        wheel_links=tuple(wheel.link for wheel in (*lefts, *rights)),
         friction=friction,
         yaw_inertia=_yaw_inertia(inertials),
         wheel_inertia=float(max(spins, default=0.0)),
         com_height=float(centre[2] - axle_height + left.radius),
         com_offset=com_offset,
         supports=supports,
+        left_wheel_joints=tuple(wheel.joint for wheel in lefts),
+        right_wheel_joints=tuple(wheel.joint for wheel in rights),
+        wheelbase=float(lefts[0].position[0] - lefts[-1].position[0]),
     )
 
 
@@ -625,7 +678,7 @@ class RobotBody:
     body : int
         The robot's body id in that client.
     wheel_joints : tuple of int
-        Joint indices of the left and right wheel.
+        Joint indices of the left and right wheel (the front ones of a skid-steer robot).
     geometry : RobotGeometry
         What was read from the URDF.
     inertial_offset : tuple of float
@@ -641,6 +694,13 @@ class RobotBody:
     geometry: RobotGeometry
     inertial_offset: tuple[float, float, float]
     inertial_orientation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    side_joints: tuple[tuple[int, ...], tuple[int, ...]] = ((), ())
+
+    @property
+    def driven_joints(self) -> tuple[int, ...]:
+        """Every driven joint: the left side's, then the right side's."""
+        left, right = self.side_joints or ((self.wheel_joints[0],), (self.wheel_joints[1],))
+        return (*left, *right) if left else self.wheel_joints
 
 
 def load_robot(
@@ -696,9 +756,16 @@ def load_robot(
                 physicsClientId=client,
             )  # fmt: skip
     wheels = (joints_by_name[geometry.left_wheel_joint], joints_by_name[geometry.right_wheel_joint])
+    sides = tuple(
+        tuple(joints_by_name[name] for name in names) or (wheel,)
+        for names, wheel in zip(
+            (geometry.left_wheel_joints, geometry.right_wheel_joints), wheels, strict=True
+        )
+    )
+    driven = (*sides[0], *sides[1])
     pybullet.setJointMotorControlArray(
-        body, wheels, pybullet.VELOCITY_CONTROL, targetVelocities=(0.0, 0.0),
-        forces=(geometry.motor_force, geometry.motor_force), physicsClientId=client,
+        body, driven, pybullet.VELOCITY_CONTROL, targetVelocities=(0.0,) * len(driven),
+        forces=(geometry.motor_force,) * len(driven), physicsClientId=client,
     )  # fmt: skip
     for friction in geometry.friction:
         pybullet.changeDynamics(
@@ -716,4 +783,5 @@ def load_robot(
         geometry=geometry,
         inertial_offset=tuple(float(v) for v in dynamics[3]),
         inertial_orientation=tuple(float(v) for v in dynamics[4]),
+        side_joints=sides,
     )

@@ -342,6 +342,9 @@ class World:
             raise NotImplementedError("a rotated base inertial frame is not supported")
         self._offset = offset
         self._motor_torques = geometry.motor_torques
+        # Both wheels of a side are driven alike (a skid-steer robot's).
+        self._driven = self._robot.driven_joints
+        self._per_side = len(self._driven) // 2
         self._reach = geometry.footprint_radius + _CONTACT_MARGIN
         return self._robot
 
@@ -386,12 +389,19 @@ class World:
         return vx - (wy * rz - wz * ry), vy - (wz * rx - wx * rz), wz
 
     def wheel_states(self) -> tuple[tuple[float, float], tuple[float, float]]:
-        """Angles [rad] and speeds [rad/s] of the left and right wheel joints."""
+        """Angles [rad] and speeds [rad/s] of the left and right wheel joints (a side's
+        mean, where it has two)."""
         robot = self.robot
-        left, right = pybullet.getJointStates(
-            robot.body, robot.wheel_joints, physicsClientId=self._client
-        )
-        return (left[0], right[0]), (left[1], right[1])
+        if self._per_side == 1:
+            left, right = pybullet.getJointStates(
+                robot.body, robot.wheel_joints, physicsClientId=self._client
+            )
+            return (left[0], right[0]), (left[1], right[1])
+        states = pybullet.getJointStates(robot.body, self._driven, physicsClientId=self._client)
+        n = self._per_side
+        left, right = states[:n], states[n:]
+        angles = (sum(s[0] for s in left) / n, sum(s[0] for s in right) / n)
+        return angles, (sum(s[1] for s in left) / n, sum(s[1] for s in right) / n)
 
     def set_wheel_speeds(
         self, left: float, right: float, current: tuple[float, float] | None = None
@@ -401,6 +411,7 @@ class World:
         Each motor pushes towards its speed with no more torque than its torque-speed line
         gives at the wheel's `current` speed [rad/s] (read from the joints when not given;
         see `RobotGeometry.motor_torques`), so what the wheels reach is up to the physics.
+        Both wheels of a skid-steer robot's side get that side's speed and torque limit.
 
         Returns
         -------
@@ -411,9 +422,11 @@ class World:
         if current is None:
             current = self.wheel_states()[1]
         torques = self._motor_torques((left, right), current)
+        n = self._per_side
         pybullet.setJointMotorControlArray(
-            robot.body, robot.wheel_joints, pybullet.VELOCITY_CONTROL,
-            targetVelocities=(left, right), forces=torques, physicsClientId=self._client,
+            robot.body, self._driven, pybullet.VELOCITY_CONTROL,
+            targetVelocities=(left,) * n + (right,) * n,
+            forces=(torques[0],) * n + (torques[1],) * n, physicsClientId=self._client,
         )  # fmt: skip
         return torques
 
