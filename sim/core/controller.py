@@ -1,8 +1,10 @@
 """Speed profile, DDA reference and path-tracking law that turn a `Trajectory` into wheel speeds.
 
-The reference walks the DDA points of the trajectory (paper §II) at the profile's speed; the
-controller feeds its increments forward as wheel speeds and corrects what the physics adds
-(slip, caster drag) with Kanayama's tracking law.
+The speed profile is the fastest the robot can drive (`sim.core.drive` states its limits).
+The reference walks the DDA points of the trajectory (paper §II) at the profile's speed, and
+waits for a robot that falls behind; the controller feeds its increments forward as wheel
+speeds and corrects what the physics adds (slip, caster drag) with Kanayama's tracking law.
+docs/driving.md explains the whole.
 """
 
 from __future__ import annotations
@@ -257,17 +259,20 @@ def speed_profile(
     """The fastest speed profile along `path` that the robot can drive: within the cruise
     speed and acceleration asked for, and within its own limits (`sim.core.drive`).
 
-    Each DDA point may not exceed the cruise speed, nor on either increment it joins the
-    speed at which the outer rim reaches its limit, ``v (1 + b |κ|) ≤ u_max``, nor the
-    lateral acceleration's, ``v² |κ| ≤ min(μ g s, g b / z)``; within ``±ℓ / 2`` of a
-    curvature step, the speed at which the motors can turn into the new curvature over
+    Each DDA point may not exceed the cruise speed, nor on either increment it joins (on a
+    ramp, the steeper side) the speed at which the outer rim reaches its limit,
+    ``v (1 + b |κ|) ≤ u_max``, nor the lateral acceleration's,
+    ``v² |κ| ≤ min(μ g s, g s b / z)``, nor, for a skid-steer robot, the speed at which its
+    outer side's torque-speed line still gives the scrub; within ``±ℓ / 2`` of a curvature
+    step, the speed at which the motors can turn into the new curvature over
     ``ℓ = sqrt(24 e / |Δκ|)`` (`DriveModel.join_limit`). A forward pass then limits the
     speed-up from rest, increment by increment, to
     ``v_{i+1}² ≤ v_i² + 2 min(accel, a_torque, a_traction) Δs``, with the torque the motors'
-    torque-speed lines leave at the new speed and the grip the lateral force leaves; a
-    backward pass limits braking the same way, so the robot slows before a tight arc or a
-    curvature step and stops at the goal. Within an increment the speed changes at a
-    constant rate.
+    torque-speed lines leave at the new speed (it only falls as the wheels speed up) and
+    the grip the load and the lateral force leave at the speed the increment starts from
+    (at the lateral limit none is left); a backward pass limits braking the same way, so
+    the robot slows before a tight arc or a curvature step and stops at the goal. Within an
+    increment the speed changes at a constant rate.
 
     Parameters
     ----------

@@ -13,7 +13,7 @@ import networkx as nx
 import pytest
 
 import planner
-from planner import Line, Plan, PlanStatus, SearchTree, Trajectory
+from planner import Arc, Line, Plan, PlanStatus, SearchTree, Trajectory
 from sim.core.controller import WHEEL_SPEED_HEADROOM
 from sim.core.robot import load_robot_geometry
 from sim.core.runner import (
@@ -361,3 +361,20 @@ def test_the_settle_limits_are_keyword_only_the_goal_and_tolerance_by_name_too()
         GoalSettle((1.0, 2.0), 0.5, 0.01, 0.05, 0.1)
     settle = GoalSettle(goal=(1.0, 2.0), tolerance=0.5, speed=0.01, yaw_rate=0.05, hold=0.1)
     assert settle.inside(1.5, 2.0) and not settle.inside(1.0, 2.6)
+
+
+def test_a_run_that_leaves_its_path_by_more_than_its_clearance_warns():
+    # A line, a quarter circle of 0.3 m and a line, in an empty field: the diffbot keeps
+    # within a few millimetres of them, more than half a millimetre of clearance.
+    arc = Arc((1.0, 0.3), 0.3, -math.pi / 2, math.pi / 2)
+    trajectory = Trajectory([Line((0.0, 0.0), (1.0, 0.0)), arc, Line(arc.end, (1.3, 1.3))])
+    plain = _scenario([], goal=trajectory.end)
+    tight = dataclasses.replace(plain, planner=dataclasses.replace(plain.planner, clearance=5e-4))
+    result = run(tight, plan=trajectory)
+    assert result.status == "arrived" and result.max_cross_track_error > 5e-4
+    (warning,) = [w for w in result.warnings if w.startswith("cross-track")]
+    assert f"left its path by {1000 * result.max_cross_track_error:.0f} mm at t = " in warning
+    assert "beyond planner.clearance 0.5 mm" in warning
+    # Within its 30 mm, the same run does not warn of it.
+    assert result.max_cross_track_error < plain.planner.clearance
+    assert not any(w.startswith("cross-track") for w in run(plain, plan=trajectory).warnings)
