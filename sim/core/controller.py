@@ -707,9 +707,10 @@ class PathProgress:
     """How far along a polyline a moving point has come: the arc length of its nearest
     point, found by walking from where the last call left off.
 
-    The walk goes forward while the point lies beyond the end of the current increment and
-    back while it lies before its start, never both in one call, so a point that moves a
-    little at a time is followed along the polyline even where it passes near itself.
+    The walk steps to the next increment (or the one before) while that one is nearer the
+    point, never both ways in one call, and over repeated points (where two pieces of a
+    path meet); so a point that moves a little at a time is followed along the polyline,
+    round its corners, even where the polyline passes near itself.
 
     Parameters
     ----------
@@ -742,30 +743,43 @@ class PathProgress:
         self._dy = increments[:, 1].tolist()
         self._length2 = (increments**2).sum(axis=1).tolist()
         self._s = arc.tolist()
-        self._cursor = 0
+        self._cursor = self._step(-1, 1)
+        if self._cursor < 0:
+            self._cursor = 0  # every point the same
+
+    def _step(self, i: int, direction: int) -> int:
+        """The next increment from `i` in `direction` that is not a repeated point; -1 if
+        there is none."""
+        i += direction
+        length2 = self._length2
+        while 0 <= i < len(length2) and length2[i] == 0.0:
+            i += direction
+        return i if 0 <= i < len(length2) else -1
+
+    def _nearest(self, i: int, x: float, y: float) -> tuple[float, float]:
+        """Squared distance [m²] from (x, y) to increment `i`, and where along it [0, 1]."""
+        length2 = self._length2[i]
+        px, py, dx, dy = self._x[i], self._y[i], self._dx[i], self._dy[i]
+        u = ((x - px) * dx + (y - py) * dy) / length2 if length2 > 0.0 else 0.0
+        u = min(max(u, 0.0), 1.0)
+        ex, ey = px + u * dx - x, py + u * dy - y
+        return ex * ex + ey * ey, u
 
     def locate(self, x: float, y: float) -> float:
         """The arc length [m] of the point of the polyline nearest (x, y) [m], near the
         last one found."""
         i = self._cursor
-        last = len(self._dx) - 1
-        length2 = self._length2
-        direction = 0
-        while True:
-            if length2[i] > 0.0:
-                u = ((x - self._x[i]) * self._dx[i] + (y - self._y[i]) * self._dy[i]) / length2[i]
-            else:
-                u = 1.0 if direction >= 0 else 0.0
-            if u > 1.0 and i < last and direction >= 0:
-                i += 1
-                direction = 1
-            elif u < 0.0 and i > 0 and direction <= 0:
-                i -= 1
-                direction = -1
-            else:
+        d, u = self._nearest(i, x, y)
+        for direction in (1, -1):
+            moved = False
+            while (j := self._step(i, direction)) >= 0:
+                dj, uj = self._nearest(j, x, y)
+                if dj >= d:
+                    break
+                i, d, u, moved = j, dj, uj, True
+            if moved:
                 break
         self._cursor = i
-        u = min(max(u, 0.0), 1.0)
         return self._s[i] + u * (self._s[i + 1] - self._s[i])
 
 

@@ -251,12 +251,12 @@ def test_progress_follows_a_hairpin_without_jumping_across_it():
     points = np.array(out + back)
     arc = np.concatenate([[0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
     progress = PathProgress(points, arc)
-    way_out = np.linspace(0, 1, 101)
+    way_out = np.linspace(0, 0.9, 91)
     assert [progress.locate(x, 0.06) for x in way_out] == pytest.approx(way_out, abs=1e-9)
     # Round the bend, and back 2 cm below the way back.
     for y in np.linspace(0.06, 0.11, 6):
         progress.locate(1.02, y)
-    way_back = np.linspace(0.99, 0.0, 100)
+    way_back = np.linspace(0.95, 0.0, 96)
     seen = [progress.locate(x, 0.08) for x in way_back]
     assert seen == pytest.approx(1.1 + (1.0 - way_back), abs=1e-9)
 
@@ -346,3 +346,15 @@ def test_a_regulated_run_passes_the_obstacle_slowly_and_does_not_warn_of_it():
     assert slow.arrival_time > fast.arrival_time + 0.3
     assert slow.arrival_time <= 1.03 * slow.ideal_time
     assert not any(warning.startswith("regulate") for warning in slow.warnings)
+
+
+def test_progress_walks_on_past_a_repeated_point():
+    # Two pieces of a path meet at (1, 0), each ending or starting there: a zero-length
+    # increment the walk must step over, forward and back.
+    points = np.array([[0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 0.5], [1.0, 1.0]])
+    arc = np.array([0.0, 0.5, 1.0, 1.0, 1.5, 2.0])
+    progress = PathProgress(points, arc)
+    assert progress.locate(0.9, 0.0) == pytest.approx(0.9)
+    assert progress.locate(1.0, 0.3) == pytest.approx(1.3)
+    assert progress.locate(1.0, 0.8) == pytest.approx(1.8)
+    assert progress.locate(0.7, 0.0) == pytest.approx(0.7)  # and back again

@@ -4,6 +4,7 @@ motors on their torque-speed lines, wheel slip, and the bundled robots on real w
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -238,3 +239,16 @@ def test_the_jackal_drives_an_s_curve_at_its_top_speed_on_its_path():
     assert result.max_cross_track_error < 0.03
     assert result.arrival_time <= 1.03 * result.ideal_time
     assert result.driven_length == pytest.approx(trajectory.length, rel=0.01)
+
+
+def test_corners_are_driven_stop_turn_go_on_time():
+    # Three sides of a square, driven as stop, turn in place, go at each corner.
+    corners = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+    trajectory = Trajectory([Line(a, b) for a, b in itertools.pairwise(corners)])
+    scenario = _scenario(goal=corners[-1])
+    result = run(scenario, plan=trajectory, corners="stop-and-turn")
+    assert result.status == "arrived", result.to_json()
+    assert result.corners == "stop-and-turn"
+    assert abs(result.arrival_time - result.ideal_time) <= 0.03 * result.ideal_time
+    assert result.max_cross_track_error < 0.005
+    assert result.driven_length == pytest.approx(3.0, rel=0.01)
