@@ -78,11 +78,24 @@ BUGS: tuple[KnownBug, ...] = (
     ),
     KnownBug(
         "speed-profile-full-track",
-        "sim/core/controller.py",
-        "limit = np.minimum(speed, rim_limit / (1.0 + np.abs(curvature) * 0.5"
-        " * geometry.track_width))",
-        "limit = np.minimum(speed, rim_limit / (1.0 + np.abs(curvature) * geometry.track_width))",
+        "sim/core/drive.py",
+        "return self.rim_speed / (1.0 + self.turn_half_track * np.abs(curvature))",
+        "return self.rim_speed / (1.0 + 2.0 * self.turn_half_track * np.abs(curvature))",
         ("tests/sim/core/test_controller.py",),
+    ),
+    KnownBug(
+        "reference-runs-on-the-clock",
+        "sim/core/controller.py",
+        "clock = min(clock, self.reference.time_at(progress + self._lookahead))",
+        "clock = min(clock, math.inf)",
+        ("tests/sim/core/test_controller.py",),
+    ),
+    KnownBug(
+        "speed-up-beyond-the-torque-line",
+        "sim/core/controller.py",
+        "allowed = min(torque, traction)",
+        "allowed = traction",
+        ("tests/sim/core/test_drive.py",),
     ),
     KnownBug(
         "wheels-clipped-alone",
