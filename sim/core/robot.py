@@ -95,7 +95,8 @@ class RobotGeometry:
         Radius of the smallest circle about the base origin that holds every collision
         shape, seen from above [m].
     left_wheel_joint, right_wheel_joint : str
-        Names of the driven (continuous) joints; left is the one at positive y.
+        Names of the driven (continuous) joints; left is the one at positive y (the front
+        one of a side's two).
     max_wheel_speed : float
         Wheel speed limit [rad/s], the smaller ``<limit velocity>`` of the two joints.
     motor_force : float
@@ -110,8 +111,25 @@ class RobotGeometry:
     drive_load_share : float
         Fraction [-] of the robot's weight the driven wheels carry at rest: from the centre
         of mass and the other ground supports (casters), by the lever rule along x.
+    yaw_inertia : float
+        Moment of inertia [kg m²] of the whole robot about the vertical axis through the
+        base origin (every link's ``<inertia>``, moved there by the parallel-axis rule).
+    wheel_inertia : float
+        Moment of inertia [kg m²] of one driven wheel about its axle (the larger of the two).
+    com_height : float
+        Height [m] of the centre of mass above the ground, the robot standing on its wheels.
+    com_offset : float
+        x [m] of the centre of mass ahead of the axle (negative behind it).
+    supports : tuple of float
+        x [m] ahead of the axle of each ground support other than the driven wheels (the
+        collision spheres of the other links: casters).
+    left_wheel_joints, right_wheel_joints : tuple of str
+        Every driven joint of a side, the front one first: one, or two for a robot that
+        skid-steers on four wheels (both of a side driven alike).
+    wheelbase : float
+        Distance [m] along x between a side's front and rear wheel; 0 with one a side.
     wheel_links : tuple of str
-        Names of the left and right wheel links.
+        Names of the driven wheels' links, the left side's first.
     friction : tuple of LinkFriction
         The friction of every link that has a ``<contact>`` element.
     """
@@ -128,8 +146,37 @@ class RobotGeometry:
     no_load_speed: float
     mass: float
     drive_load_share: float = 1.0
-    wheel_links: tuple[str, str] = ("", "")
+    wheel_links: tuple[str, ...] = ("", "")
     friction: tuple[LinkFriction, ...] = ()
+    yaw_inertia: float = 0.0
+    wheel_inertia: float = 0.0
+    com_height: float = 0.0
+    com_offset: float = 0.0
+    supports: tuple[float, ...] = ()
+    left_wheel_joints: tuple[str, ...] = ()
+    right_wheel_joints: tuple[str, ...] = ()
+    wheelbase: float = 0.0
+
+    @property
+    def wheels_per_side(self) -> int:
+        """How many driven wheels each side has: 1, or 2 for a skid-steer robot."""
+        return max(1, len(self.left_wheel_joints))
+
+    @property
+    def skid_factor(self) -> float:
+        """How much wider than its track a skid-steer robot turns [-]: ``1 + (l / w)²`` for
+        wheelbase ``l`` and track ``w``, 1 with one wheel a side.
+
+        Turning, each wheel of a skid-steer robot slides sideways on the ground. With every
+        wheel on Coulomb friction and an equal load, the yaw moment of the sliding wheels is
+        zero only when the rims turn ``1 + (l / w)²`` times as fast as a two-wheeled robot's
+        would for the same yaw rate (its wheels are at ``(±l / 2, ±w / 2)``, and a slip of
+        ``ω ((χ - 1) w / 2, ±l / 2)`` balances the moments ``(χ - 1) (w / 2)²`` and
+        ``(l / 2)²``): the effective track is ``χ w``.
+        """
+        if not self.wheelbase:
+            return 1.0
+        return 1.0 + (self.wheelbase / self.track_width) ** 2
 
     @property
     def max_wheel_rim_speed(self) -> float:
@@ -152,6 +199,20 @@ class RobotGeometry:
         traction = self.wheel_friction * GRAVITY * self.drive_load_share
         return min(motors, traction)
 
+    def line_torque(self, speed: float) -> float:
+        """Torque [N m] the motor gives, speeding its wheel up, at wheel speed `speed`
+        [rad/s] (either sign): its torque-speed line ``stall_torque · (1 - |ω| /
+        no_load_speed)``, at least zero and at most `motor_force`.
+
+        Examples
+        --------
+        >>> g = load_robot_geometry()
+        >>> g.line_torque(0.0), round(g.line_torque(-g.no_load_speed / 2), 4), g.line_torque(40.0)
+        (0.5, 0.25, 0.0)
+        """
+        drive = self.stall_torque * (1.0 - abs(speed) / self.no_load_speed)
+        return min(self.motor_force, max(0.0, drive))
+
     def motor_torques(
         self, commanded: tuple[float, float], current: tuple[float, float]
     ) -> tuple[float, float]:
@@ -159,8 +220,7 @@ class RobotGeometry:
         current speed [rad/s].
 
         Speeding a wheel up in its direction of turning follows the motor's torque-speed line
-        ``stall_torque · (1 - |ω| / no_load_speed)``; braking it (or reversing) gets the full
-        torque limit. Either is capped at `motor_force`.
+        (`line_torque`); braking it (or reversing) gets the full torque limit `motor_force`.
 
         Examples
         --------
@@ -168,15 +228,12 @@ class RobotGeometry:
         >>> [round(t, 4) for t in g.motor_torques((30.0, 0.0), (g.no_load_speed / 2, 5.0))]
         [0.25, 0.5]
         """
-        limit = self.motor_force
-        stall = self.stall_torque
-        no_load = self.no_load_speed
         torques = []
         for target, speed in zip(commanded, current, strict=True):
             if target * speed >= 0.0 and abs(target) > abs(speed):
-                torques.append(min(limit, max(0.0, stall * (1.0 - abs(speed) / no_load))))
+                torques.append(self.line_torque(speed))
             else:
-                torques.append(limit)
+                torques.append(self.motor_force)
         return torques[0], torques[1]
 
     def wheel_speeds(self, v: float, omega: float) -> tuple[float, float]:
@@ -402,10 +459,24 @@ def _wheel(joint: ET.Element, links, transforms, urdf) -> _Wheel:
     )
 
 
-def _mass_and_centre(links, transforms, urdf) -> tuple[float, np.ndarray]:
-    """Total mass [kg] and centre of mass [m] in the base frame, from every ``<inertial>``."""
-    total = 0.0
-    moment = np.zeros(3)
+@dataclass(frozen=True, slots=True)
+class _Inertial:
+    """One link's ``<inertial>``: its mass [kg], frame in the base frame, and inertia tensor
+    [kg m²] about its centre of mass in the base frame's axes."""
+
+    link: str
+    mass: float
+    position: np.ndarray
+    inertia: np.ndarray
+
+
+_INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+
+
+def _inertials(links, transforms, urdf) -> list[_Inertial]:
+    """Every link's ``<inertial>``, moved into the base frame (a missing ``<inertia>`` is a
+    point mass)."""
+    found = []
     for name, link in links.items():
         inertial = link.find("inertial")
         if inertial is None or name not in transforms:
@@ -415,34 +486,72 @@ def _mass_and_centre(links, transforms, urdf) -> tuple[float, np.ndarray]:
             raise _error(urdf, f"link {name!r}.inertial", "missing <mass>")
         mass = _number(mass_element, "value", urdf, f"link {name!r}.inertial.mass")
         try:
-            centre = transforms[name] @ _origin_matrix(inertial.find("origin"))
+            frame = transforms[name] @ _origin_matrix(inertial.find("origin"))
         except ValueError as err:
             raise _error(urdf, f"link {name!r}.inertial.origin", str(err)) from err
-        total += mass
-        moment += mass * centre[:3, 3]
-    if total <= 0:
+        tensor = np.zeros((3, 3))
+        element = inertial.find("inertia")
+        if element is not None:
+            values = {}
+            for key in _INERTIA_KEYS:
+                text = element.get(key, "0")
+                try:
+                    values[key] = float(text)
+                except ValueError as err:
+                    where = f"link {name!r}.inertial.inertia"
+                    raise _error(urdf, where, f"{key} must be a number, got {text!r}") from err
+            tensor = np.array([
+                [values["ixx"], values["ixy"], values["ixz"]],
+                [values["ixy"], values["iyy"], values["iyz"]],
+                [values["ixz"], values["iyz"], values["izz"]],
+            ])  # fmt: skip
+        rotation = frame[:3, :3]
+        found.append(_Inertial(name, mass, frame[:3, 3], rotation @ tensor @ rotation.T))
+    if sum(item.mass for item in found) <= 0:
         raise _error(urdf, "robot", "no link has an <inertial> mass")
+    return found
+
+
+def _mass_and_centre(inertials: list[_Inertial]) -> tuple[float, np.ndarray]:
+    """Total mass [kg] and centre of mass [m] in the base frame."""
+    total = float(sum(item.mass for item in inertials))
+    moment = np.sum([item.mass * item.position for item in inertials], axis=0)
     return total, moment / total
 
 
-def _drive_load_share(links, transforms, wheels, centre: np.ndarray) -> float:
-    """Share of the weight on the driven wheels: the lever rule along x between the axle
-    and the mean x of the other links' ground supports (their collision spheres)."""
+def _yaw_inertia(inertials: list[_Inertial]) -> float:
+    """Moment of inertia [kg m²] about the base frame's z axis through its origin."""
+    return float(
+        sum(
+            item.inertia[2, 2] + item.mass * (item.position[0] ** 2 + item.position[1] ** 2)
+            for item in inertials
+        )
+    )
+
+
+def _supports(links, transforms, wheels) -> tuple[float, ...]:
+    """x [m] of the ground supports other than the driven wheels (the collision spheres of
+    the other links, casters), relative to the axle."""
     wheel_links = {wheel.link for wheel in wheels}
-    supports = [
-        (transforms[name] @ _origin_matrix(collision.find("origin")))[0, 3]
+    axle = float(np.mean([wheel.position[0] for wheel in wheels]))
+    return tuple(
+        float((transforms[name] @ _origin_matrix(collision.find("origin")))[0, 3]) - axle
         for name, link in links.items()
         if name not in wheel_links and name in transforms
         for collision in link.findall("collision")
         if collision.find("geometry/sphere") is not None
-    ]
+    )
+
+
+def _drive_load_share(supports: tuple[float, ...], com_offset: float) -> float:
+    """Share of the weight on the driven wheels: the lever rule along x between the axle
+    and the mean x of the other ground supports."""
     if not supports:
         return 1.0
-    axle = float(np.mean([wheel.position[0] for wheel in wheels]))
     caster = float(np.mean(supports))
-    if abs(axle - caster) < 1e-9:
+    if abs(caster) < 1e-9:
         return 1.0
-    return float(min(1.0, max(0.0, (centre[0] - caster) / (axle - caster))))
+    return float(min(1.0, max(0.0, (com_offset - caster) / -caster)))
 
 
 def load_robot_geometry(
@@ -496,15 +605,34 @@ def load_robot_geometry(
     transforms = _link_transforms(root, roots[0], path)
 
     driven = [joint for joint in root.findall("joint") if joint.get("type") == "continuous"]
-    if len(driven) != 2:
+    if len(driven) not in (2, 4):
         names = [joint.get("name") for joint in driven]
-        raise _error(path, "robot", f"expected 2 continuous wheel joints, found {names}")
-    right, left = sorted((_wheel(joint, links, transforms, path) for joint in driven),
-                         key=lambda wheel: wheel.position[1])  # fmt: skip
+        raise _error(
+            path, "robot", f"expected 2 continuous wheel joints (or 4, two a side), found {names}"
+        )
+    wheels = sorted((_wheel(joint, links, transforms, path) for joint in driven),
+                    key=lambda wheel: wheel.position[1])  # fmt: skip
+    half = len(wheels) // 2
+    # Each side's wheels, front first.
+    rights = sorted(wheels[:half], key=lambda wheel: -wheel.position[0])
+    lefts = sorted(wheels[half:], key=lambda wheel: -wheel.position[0])
+    left, right = lefts[0], rights[0]
     if not left.position[1] > right.position[1]:
         raise _error(path, "robot", "the two wheels must sit at different y")
-    if abs(left.radius - right.radius) > 1e-9:
-        raise _error(path, "robot", f"wheel radii differ: {left.radius} and {right.radius}")
+    for side in (lefts, rights):
+        if abs(side[0].position[1] - side[-1].position[1]) > 1e-6:
+            raise _error(path, "robot", "the two wheels of a side must sit at one y")
+    if len(wheels) == 4:
+        if not lefts[0].position[1] > 0 > rights[0].position[1]:
+            raise _error(path, "robot", "two wheels must sit on either side of the base")
+        spans = [side[0].position[0] - side[1].position[0] for side in (lefts, rights)]
+        if min(spans) <= 1e-6 or abs(spans[0] - spans[1]) > 1e-6:
+            raise _error(path, "robot", "the front and rear wheels must be one wheelbase apart")
+        if abs(lefts[0].position[0] - rights[0].position[0]) > 1e-6:
+            raise _error(path, "robot", "the left and right wheels must sit at one x")
+    radii = {round(wheel.radius, 9) for wheel in wheels}
+    if len(radii) > 1:
+        raise _error(path, "robot", f"wheel radii differ: {' and '.join(map(str, sorted(radii)))}")
 
     footprint = max(
         _collision_reach(link, transforms[name], path)
@@ -512,7 +640,14 @@ def load_robot_geometry(
         if name in transforms
     )
     friction = tuple(f for link in links.values() if (f := _link_friction(link, path)) is not None)
-    mass, centre = _mass_and_centre(links, transforms, path)
+    inertials = _inertials(links, transforms, path)
+    mass, centre = _mass_and_centre(inertials)
+    # A wheel spins about its axle, the base frame's y axis (checked by `_wheel`).
+    wheel_links = {wheel.link for wheel in wheels}
+    spins = [item.inertia[1, 1] for item in inertials if item.link in wheel_links]
+    axle_height = float(np.mean([wheel.position[2] for wheel in wheels]))
+    supports = _supports(links, transforms, wheels)
+    com_offset = float(centre[0] - np.mean([wheel.position[0] for wheel in wheels]))
     return RobotGeometry(
         urdf=path,
         wheel_radius=left.radius,
@@ -521,14 +656,22 @@ def load_robot_geometry(
         footprint_radius=round(footprint, 12),
         left_wheel_joint=left.joint,
         right_wheel_joint=right.joint,
-        max_wheel_speed=min(left.max_speed, right.max_speed),
-        motor_force=min(left.effort, right.effort),
-        stall_torque=min(left.stall_torque, right.stall_torque),
-        no_load_speed=min(left.no_load_speed, right.no_load_speed),
+        max_wheel_speed=min(wheel.max_speed for wheel in wheels),
+        motor_force=min(wheel.effort for wheel in wheels),
+        stall_torque=min(wheel.stall_torque for wheel in wheels),
+        no_load_speed=min(wheel.no_load_speed for wheel in wheels),
         mass=mass,
-        drive_load_share=_drive_load_share(links, transforms, (left, right), centre),
-        wheel_links=(left.link, right.link),
+        drive_load_share=_drive_load_share(supports, com_offset),
+        wheel_links=tuple(wheel.link for wheel in (*lefts, *rights)),
         friction=friction,
+        yaw_inertia=_yaw_inertia(inertials),
+        wheel_inertia=float(max(spins, default=0.0)),
+        com_height=float(centre[2] - axle_height + left.radius),
+        com_offset=com_offset,
+        supports=supports,
+        left_wheel_joints=tuple(wheel.joint for wheel in lefts),
+        right_wheel_joints=tuple(wheel.joint for wheel in rights),
+        wheelbase=float(lefts[0].position[0] - lefts[-1].position[0]),
     )
 
 
@@ -549,7 +692,7 @@ class RobotBody:
     body : int
         The robot's body id in that client.
     wheel_joints : tuple of int
-        Joint indices of the left and right wheel.
+        Joint indices of the left and right wheel (the front ones of a skid-steer robot).
     geometry : RobotGeometry
         What was read from the URDF.
     inertial_offset : tuple of float
@@ -565,6 +708,13 @@ class RobotBody:
     geometry: RobotGeometry
     inertial_offset: tuple[float, float, float]
     inertial_orientation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    side_joints: tuple[tuple[int, ...], tuple[int, ...]] = ((), ())
+
+    @property
+    def driven_joints(self) -> tuple[int, ...]:
+        """Every driven joint: the left side's, then the right side's."""
+        left, right = self.side_joints or ((self.wheel_joints[0],), (self.wheel_joints[1],))
+        return (*left, *right) if left else self.wheel_joints
 
 
 def load_robot(
@@ -635,9 +785,17 @@ def load_robot(
                 physicsClientId=client,
             )  # fmt: skip
     wheels = (joints_by_name[geometry.left_wheel_joint], joints_by_name[geometry.right_wheel_joint])
+    left, right = (
+        tuple(joints_by_name[name] for name in names) or (wheel,)
+        for names, wheel in zip(
+            (geometry.left_wheel_joints, geometry.right_wheel_joints), wheels, strict=True
+        )
+    )
+    sides = (left, right)
+    driven = (*sides[0], *sides[1])
     pybullet.setJointMotorControlArray(
-        body, wheels, pybullet.VELOCITY_CONTROL, targetVelocities=(0.0, 0.0),
-        forces=(geometry.motor_force, geometry.motor_force), physicsClientId=client,
+        body, driven, pybullet.VELOCITY_CONTROL, targetVelocities=(0.0,) * len(driven),
+        forces=(geometry.motor_force,) * len(driven), physicsClientId=client,
     )  # fmt: skip
     for friction in geometry.friction:
         pybullet.changeDynamics(
@@ -661,4 +819,5 @@ def load_robot(
             float(orientation[2]),
             float(orientation[3]),
         ),
+        side_joints=sides,
     )

@@ -27,6 +27,7 @@ __all__ = [
     "WALL_THICKNESS",
     "ObstacleContact",
     "World",
+    "surface_clearances",
 ]
 
 
@@ -123,6 +124,43 @@ def _spatial_groups(centers: np.ndarray, size: int) -> list[np.ndarray]:
         half = (math.ceil(len(order) / size) // 2) * size
         pending.extend((order[half:], order[:half]))
     return groups
+
+
+def surface_clearances(
+    positions,
+    centers,
+    radii,
+    bounds: tuple[float, float, float, float] | None = None,
+) -> np.ndarray:
+    """Smallest distance [m] from each point to the surface of any of the cylinders at
+    `centers` (shape (k, 2)) [m] of `radii` [m], or to the inner face of the walls at
+    `bounds` (xmin, ymin, xmax, ymax) [m]; negative inside one, infinite with neither.
+
+    Examples
+    --------
+    >>> surface_clearances([[0, 0], [3, 0]], [[1, 0]], [0.5], (-1, -1, 4, 1)).tolist()
+    [0.5, 1.0]
+    """
+    positions = np.asarray(positions, dtype=float).reshape(-1, 2)
+    if bounds is None:
+        out = np.full(len(positions), np.inf)
+    else:
+        xmin, ymin, xmax, ymax = bounds
+        x, y = positions[:, 0], positions[:, 1]
+        out = np.minimum.reduce([x - xmin, y - ymin, xmax - x, ymax - y])
+    centers = np.asarray(centers, dtype=float).reshape(-1, 2)
+    radii = np.asarray(radii, dtype=float).reshape(-1)
+    if not len(centers):
+        return out
+    # Blocks bound the (points x obstacles) temporary to a few megabytes.
+    block = max(1, 1_000_000 // len(centers))
+    for start in range(0, len(positions), block):
+        chunk = positions[start : start + block]
+        dx = chunk[:, None, 0] - centers[None, :, 0]
+        dy = chunk[:, None, 1] - centers[None, :, 1]
+        nearest = (np.hypot(dx, dy) - radii).min(axis=1)
+        out[start : start + block] = np.minimum(out[start : start + block], nearest)
+    return out
 
 
 class World:
@@ -321,6 +359,9 @@ class World:
             raise NotImplementedError("a rotated base inertial frame is not supported")
         self._offset = offset
         self._motor_torques = geometry.motor_torques
+        # Both wheels of a side are driven alike (a skid-steer robot's).
+        self._driven = self._robot.driven_joints
+        self._per_side = len(self._driven) // 2
         self._reach = geometry.footprint_radius + _CONTACT_MARGIN
         return self._robot
 
@@ -365,12 +406,19 @@ class World:
         return vx - (wy * rz - wz * ry), vy - (wz * rx - wx * rz), wz
 
     def wheel_states(self) -> tuple[tuple[float, float], tuple[float, float]]:
-        """Angles [rad] and speeds [rad/s] of the left and right wheel joints."""
+        """Angles [rad] and speeds [rad/s] of the left and right wheel joints (a side's
+        mean, where it has two)."""
         robot = self.robot
-        left, right = pybullet.getJointStates(
-            robot.body, robot.wheel_joints, physicsClientId=self._client
-        )
-        return (left[0], right[0]), (left[1], right[1])
+        if self._per_side == 1:
+            left, right = pybullet.getJointStates(
+                robot.body, robot.wheel_joints, physicsClientId=self._client
+            )
+            return (left[0], right[0]), (left[1], right[1])
+        states = pybullet.getJointStates(robot.body, self._driven, physicsClientId=self._client)
+        n = self._per_side
+        left, right = states[:n], states[n:]
+        angles = (sum(s[0] for s in left) / n, sum(s[0] for s in right) / n)
+        return angles, (sum(s[1] for s in left) / n, sum(s[1] for s in right) / n)
 
     def set_wheel_speeds(
         self, left: float, right: float, current: tuple[float, float] | None = None
@@ -380,6 +428,7 @@ class World:
         Each motor pushes towards its speed with no more torque than its torque-speed line
         gives at the wheel's `current` speed [rad/s] (read from the joints when not given;
         see `RobotGeometry.motor_torques`), so what the wheels reach is up to the physics.
+        Both wheels of a skid-steer robot's side get that side's speed and torque limit.
 
         Returns
         -------
@@ -390,9 +439,11 @@ class World:
         if current is None:
             current = self.wheel_states()[1]
         torques = self._motor_torques((left, right), current)
+        n = self._per_side
         pybullet.setJointMotorControlArray(
-            robot.body, robot.wheel_joints, pybullet.VELOCITY_CONTROL,
-            targetVelocities=(left, right), forces=torques, physicsClientId=self._client,
+            robot.body, self._driven, pybullet.VELOCITY_CONTROL,
+            targetVelocities=(left,) * n + (right,) * n,
+            forces=(torques[0],) * n + (torques[1],) * n, physicsClientId=self._client,
         )  # fmt: skip
         return torques
 
@@ -528,12 +579,7 @@ class World:
     def wall_clearances(self, positions) -> np.ndarray:
         """Distance [m] from each point (x, y) to the nearest wall's inner face; infinite
         without walls, negative beyond one."""
-        positions = np.asarray(positions, dtype=float).reshape(-1, 2)
-        if self.bounds is None:
-            return np.full(len(positions), np.inf)
-        xmin, ymin, xmax, ymax = self.bounds
-        x, y = positions[:, 0], positions[:, 1]
-        return np.minimum.reduce([x - xmin, y - ymin, xmax - x, ymax - y])
+        return surface_clearances(positions, (), (), self.bounds)
 
     def ray_ranges(
         self,
@@ -565,7 +611,7 @@ class World:
 
     def clearances(self, positions) -> np.ndarray:
         """Smallest distance [m] from each point to any obstacle or wall surface (negative
-        inside).
+        inside); see `surface_clearances`.
 
         Parameters
         ----------
@@ -577,19 +623,9 @@ class World:
         ndarray, shape (n,)
             Infinite where there are no obstacles.
         """
-        positions = np.asarray(positions, dtype=float).reshape(-1, 2)
-        out = self.wall_clearances(positions)
-        if not self.obstacle_count:
-            return out
-        # Blocks bound the (points x obstacles) temporary to a few megabytes.
-        block = max(1, 1_000_000 // self.obstacle_count)
-        for start in range(0, len(positions), block):
-            chunk = positions[start : start + block]
-            dx = chunk[:, None, 0] - self.obstacle_centers[None, :, 0]
-            dy = chunk[:, None, 1] - self.obstacle_centers[None, :, 1]
-            nearest = (np.hypot(dx, dy) - self.obstacle_radii).min(axis=1)
-            out[start : start + block] = np.minimum(out[start : start + block], nearest)
-        return out
+        return surface_clearances(
+            positions, self.obstacle_centers, self.obstacle_radii, self.bounds
+        )
 
     # --- rendering -------------------------------------------------------------------------
 

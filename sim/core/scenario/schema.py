@@ -304,6 +304,9 @@ FIELDS: tuple[Field, ...] = (
     Field("robot", "radius", FieldKind.NUMBER, Derived("URDF footprint", lambda source: None),
           "m", _above(0), "Footprint radius the planner plans for, overriding the URDF's; "
           "contacts and clearance in the simulation still come from the URDF's body."),
+    Field("robot", "regulate", FieldKind.NUMBER, 0.0, "m", _at_least(0), "Within this "
+          "clearance of an obstacle the speed scales down with the clearance, as nav2's "
+          "Regulated Pure Pursuit does (never below 0.25 m/s); 0 turns it off."),
     Field("robot", "max_urdf_mb", FieldKind.NUMBER, DEFAULT_MAX_URDF_MB, "MB", _at_least(1),
           "Largest URDF file read: a larger one is refused before it is parsed."),
     Field("goal", "position", FieldKind.POINT, REQUIRED, "m", (), "Goal position [x, y]."),

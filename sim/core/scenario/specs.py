@@ -60,7 +60,8 @@ GOAL_RULES: tuple[str, ...] = ("settle", "barn")
 class RobotSpec:
     """The robot: start pose [m, rad], cruise speed [m/s], acceleration limit [m/s²], the
     bundled model, its URDF (the model's unless given), an optional footprint radius [m]
-    that overrides the URDF's, and the largest URDF [MB] read.
+    that overrides the URDF's, the clearance [m] within which it slows (0: never), and the
+    largest URDF [MB] read.
 
     Making one reads its URDF, once: `geometry` is the robot's wheels, footprint, mass and
     motors, as every later stage uses them.
@@ -79,6 +80,7 @@ class RobotSpec:
     model: str
     urdf: Path | None
     radius: float | None
+    regulate: float = 0.0
     max_urdf_mb: float = DEFAULT_MAX_URDF_MB
     geometry: RobotGeometry = dataclasses.field(init=False, repr=False, compare=False)
 
