@@ -39,7 +39,8 @@ examples:
   testbed barn --out barn.jsonl
   testbed barn --source the-barn-challenge/jackal_helper/worlds/BARN --worlds test --out test.jsonl
   testbed barn --worlds 0,6,12 --runs 10 --start-jitter 0.05,0.05 --out jitter.jsonl
-  testbed barn --metric 2022 --set robot.speed=1.5 --out slower.jsonl"""
+  testbed barn --metric 2022 --set robot.speed=1.5 --out slower.jsonl
+  testbed barn --policy examples.gap_follow:policy --worlds 0-9 --out gap.jsonl"""
 
 
 def _jitter(text: str) -> tuple[float, float]:
@@ -90,15 +91,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--robot", default=ROBOT, metavar="MODEL", help=f"robot.model (default: {ROBOT})"
     )
-    parser.add_argument(
+    driver = parser.add_mutually_exclusive_group()
+    driver.add_argument(
         "--method",
         "--navigator",
         dest="method",
         type=_navigator,
-        default="exact",
         metavar="M",
         help="planning method of the navigator oracle:M, which plans once on the known map "
         "(default: exact); oracle:M is accepted as well",
+    )
+    driver.add_argument(
+        "--policy",
+        metavar="MODULE:FUNCTION",
+        help="drive with a policy instead, observation -> action as the gymnasium "
+        "environment has them (sim.gym), at 10 Hz; the navigator is policy:MODULE:FUNCTION",
     )
     parser.add_argument(
         "--metric",
@@ -148,13 +155,21 @@ def handle(args: argparse.Namespace) -> ExitCode:
     jitter = StartJitter(*args.start_jitter, seed=args.seed)
     given = {"robot.model": args.robot, **overrides(args)}
     jobs = barn_jobs(
-        worlds, indices, args.method, runs=args.runs, protocol=BarnProtocol(args.metric),
+        worlds, indices, args.method or "exact", runs=args.runs, protocol=BarnProtocol(args.metric),
         jitter=jitter, overrides=given,
     )  # fmt: skip
+    runner = None
+    if args.policy is not None:
+        from sim.experiments.sweep import Job
+        from sim.gym import PolicyRunner, load_policy
+
+        load_policy(args.policy)  # a policy that does not import is refused here, not per run
+        runner = PolicyRunner(args.policy)
+        jobs = [Job(job.world, runner.name) for job in jobs]
     try:
         report = sweep(
             jobs, args.out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-            progress=not args.no_progress, check=check_record,
+            progress=not args.no_progress, check=check_record, runner=runner,
         )  # fmt: skip
     except KeyboardInterrupt as stop:
         raise KeyboardInterrupt(

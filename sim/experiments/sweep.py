@@ -258,19 +258,22 @@ def _error_record(job: Job, message: str) -> dict[str, Any]:
     }
 
 
-def run_job(job: Job, timeout: float | None = None) -> dict[str, Any]:
+def run_job(
+    job: Job, timeout: float | None = None, runner: Callable[[Scenario, str], Any] | None = None
+) -> dict[str, Any]:
     """Run `job` and return its JSON record: ``id``, ``world`` and `RunResult.to_json`.
 
     Never raises for a failing run: the record is then ``{"id", "world", "method",
     "status": "error", "error": "<ExceptionType>: <message>", "versions"}``. With `timeout`
     [s], a run still going after that long is stopped by ``SIGALRM`` and recorded as a
     `RunTimeoutError`; this needs the main thread of the process, as in a local worker.
+    `runner(scenario, method)` makes the `RunResult` in place of `sim.core.runner.run`.
     """
     try:
         from sim.core.runner import run  # a worker's first import is not part of a run
 
         with _time_limit(timeout):
-            result = run(job.world.load(), job.method)
+            result = (runner or run)(job.world.load(), job.method)
         record = {"id": job.id, "world": job.world.name, **job.world.origin()}
         record |= result.to_json()
         json.dumps(record, allow_nan=False)  # refuse NaN here, where the job is known
@@ -548,6 +551,7 @@ def sweep(
     progress: bool = True,
     run_timeout: float | None = None,
     check: Callable[[dict[str, Any]], None] | None = None,
+    runner: Callable[[Scenario, str], Any] | None = None,
 ) -> SweepReport:
     """Run `jobs` and append one JSON line per result to `out` as each finishes.
 
@@ -577,6 +581,10 @@ def sweep(
     check : callable, optional
         ``check(record)`` raises `ValueError` for a record that may not be written (nor
         resumed from): the sweep then stops, with every line before it kept.
+    runner : callable, optional
+        ``runner(scenario, method)`` returns each job's `RunResult` in place of
+        `sim.core.runner.run`, such as a policy's (`sim.gym.PolicyRunner`); it is pickled
+        to the workers.
 
     Returns
     -------
@@ -653,7 +661,7 @@ def sweep(
                 bar.update()
 
             executor = Executor(workers, scheduler, failed=_error_record, key=lambda job: job.id)
-            work = functools.partial(run_job, timeout=run_timeout)
+            work = functools.partial(run_job, timeout=run_timeout, runner=runner)
             try:
                 execute(work, todo, lambda index, result: record(result), executor)
             except ExecutionError as error:

@@ -1,16 +1,20 @@
-"""A policy is a navigator: `PolicyNavigator` in `drive`, and the record `run_policy` makes of
-its run. None of this needs gymnasium."""
+"""A policy is a navigator: `PolicyNavigator` in `drive`, the record `run_policy` makes of its
+run, and ``testbed barn --policy`` writing rows that BARN's tables and ``testbed report`` read.
+None of this needs gymnasium."""
 
 from __future__ import annotations
 
 import json
 import math
+import pickle
 
 import pytest
 
+from sim.cli import main
 from sim.core.runner import drive, run
 from sim.core.scenario import parse_scenario
 from sim.core.sensors import LIDAR
+from sim.experiments.challenge import check_record
 from sim.gym import (
     GymInputError,
     PolicyNavigator,
@@ -89,9 +93,11 @@ def test_a_scenario_without_a_lidar_gets_the_default_one_and_a_navigator_needs_o
 def test_a_policy_is_found_by_module_and_name():
     assert load_policy("tests.sim.gym.policies:straight") is policies.straight
     assert policy_name(policies.straight) == "policy:tests.sim.gym.policies:straight"
-    assert PolicyRunner("tests.sim.gym.policies:still").name == (
-        "policy:tests.sim.gym.policies:still"
-    )
+    runner = PolicyRunner("tests.sim.gym.policies:still")
+    assert runner.name == "policy:tests.sim.gym.policies:still"
+    # It travels to a sweep's workers as its spec, and runs there.
+    assert pickle.loads(pickle.dumps(runner)) == runner
+    assert runner(_scenario(AHEAD, **{"sim.max_time": 0.2})).status == "timeout"
 
 
 @pytest.mark.parametrize(
@@ -106,6 +112,37 @@ def test_a_policy_is_found_by_module_and_name():
 def test_a_policy_that_cannot_be_found_is_refused_by_name(spec, message):
     with pytest.raises(GymInputError, match=message):
         load_policy(spec)
+
+
+def test_barn_runs_a_policy_and_report_reads_its_rows(tmp_path, capsys):
+    out = tmp_path / "gap.jsonl"
+    code = main([
+        "barn", "--policy", "examples.gap_follow:policy", "--worlds", "100", "--out", str(out),
+        "--no-progress", "--workers", "1",
+    ])  # fmt: skip
+    assert code == 0, capsys.readouterr().err
+    (record,) = [json.loads(line) for line in out.read_text().splitlines()]
+    check_record(record)
+    assert record["navigator"] == record["method"] == "policy:examples.gap_follow:policy"
+    assert record["robot"] == "jackal" and record["barn"]["world"] == 100
+    assert record["status"] == "arrived" and record["nav_metric"] > 0.2
+    assert record["id"] == "world_100/run_0#policy:examples.gap_follow:policy"
+    printed = capsys.readouterr().out
+    assert "policy:examples.gap_follow:policy" in printed and "world_100" in printed
+    html = tmp_path / "gap.html"
+    assert main(["report", str(out), "--out", str(html)]) == 0
+    assert "policy:examples.gap_follow:policy" in html.read_text()
+
+
+def test_barn_refuses_a_policy_that_does_not_import_and_a_policy_with_a_method(tmp_path, capsys):
+    out = tmp_path / "r.jsonl"
+    assert main(["barn", "--policy", "nowhere:policy", "--worlds", "100", "--out", str(out)]) == 2
+    error = capsys.readouterr().err
+    assert error.startswith("testbed: policy nowhere:policy: cannot import nowhere")
+    assert len(error.strip().splitlines()) == 1 and not out.exists()
+    both = ["--policy", "examples.gap_follow:policy", "--method", "exact"]
+    assert main(["barn", *both, "--worlds", "100", "--out", str(out)]) == 2
+    assert "not allowed with argument" in capsys.readouterr().err and not out.exists()
 
 
 def test_the_lidar_of_a_policy_run_is_the_one_the_scenario_declares():
