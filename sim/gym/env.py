@@ -14,11 +14,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
-import gymnasium
 import numpy as np
-from gymnasium import spaces
 
 from sim.core.loop import StopReason, WheelCommand
 from sim.core.scenario import Scenario
@@ -35,6 +33,15 @@ from sim.gym.interface import (
 from sim.gym.policy import POLICY
 from sim.gym.record import navigator_result
 from sim.gym.worlds import WorldSource, episode_scenario, resolve_world
+
+if TYPE_CHECKING:
+    import gymnasium
+    from gymnasium import spaces
+else:  # without gymnasium, an ImportError that says what to install
+    from sim.gym import require_gymnasium
+
+    gymnasium = require_gymnasium()
+    spaces = gymnasium.spaces
 
 __all__ = ["DEFAULT_WORLD", "RENDER_MODES", "NavigationEnv"]
 
