@@ -606,7 +606,10 @@ _BARN_STATUS = {
 
 
 def _max_lag_time(
-    reference: Reference | StopAndTurnReference, positions: np.ndarray, timestep: float, settle_speed: float
+    reference: Reference | StopAndTurnReference,
+    positions: np.ndarray,
+    timestep: float,
+    settle_speed: float,
 ) -> float:
     """Largest time [s] the robot at `positions` (one a control step) ran behind the
     profile: the step's time less the profile's time at the robot's progress, over the
