@@ -186,3 +186,17 @@ def test_the_tables_count_as_the_challenge_does():
     assert jackal.average_time == pytest.approx((6 + 8 + 10) / 3)
     assert jackal.average_metric == pytest.approx((0.5 + 0.4 + 0.3) / 6)
     assert "diffbot" in summary_table([jackal, diffbot])
+
+
+def test_the_jackal_at_2_m_s_succeeds_on_every_bundled_world_without_a_touch():
+    from sim.core.runner import run
+
+    for job in barn_jobs(WORLDS, sorted(WORLDS), "exact"):
+        scenario = job.world.load()
+        assert (scenario.robot.model, scenario.robot.speed) == ("jackal", 2.0)
+        result = run(scenario)
+        assert (job.world.name, result.status, result.contacts) == (
+            job.world.name, "arrived", ())  # fmt: skip
+        # Driven on its path: well inside the 20 mm the planner keeps from the obstacles.
+        assert result.max_cross_track_error < 0.02 and result.min_clearance > 0.0
+        assert result.nav_metric == 0.5
