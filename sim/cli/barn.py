@@ -16,9 +16,11 @@ from sim.cli._common import (
     integer_at_least,
     method_name,
     navigator_options,
+    number_pair,
     overrides,
 )
-from sim.errors import BadInputError, FailureError
+from sim.cli.sweep import fail_on_errors, run_sweep
+from sim.errors import BadInputError
 
 __all__ = ["register"]
 
@@ -41,7 +43,7 @@ version. Runs of one world differ only by --start-jitter, seeded: without it --r
 dwa-fast see the world only through the Jackal's lidar (the UST-10: 720 beams over 270
 degrees, 0.1-30 m, 50 Hz). The per-world and summary tables are followed by what the
 navigation measured: the navigator's cycle time, the share of time the footprint was within
-0.1 m of an obstacle, the speed's mean |dv|/dt and the replans."""
+0.1 m of an obstacle, the speed's mean |dv|/dt, the replans and a map's errors."""
 
 _EXAMPLES = """\
 examples:
@@ -49,16 +51,9 @@ examples:
   testbed barn --source the-barn-challenge/jackal_helper/worlds/BARN --worlds test --out test.jsonl
   testbed barn --worlds 0,6,12 --runs 10 --start-jitter 0.05,0.05 --out jitter.jsonl
   testbed barn --metric 2022 --set robot.speed=1.5 --out slower.jsonl
+  testbed barn --policy examples.gap_follow:policy --worlds 0-9 --out gap.jsonl
   testbed barn --worlds test --navigator replan:exact --out replan.jsonl
   testbed barn --worlds test --navigator dwa --navigator-option pose=odometry --out dwa.jsonl"""
-
-
-def _jitter(text: str) -> tuple[float, float]:
-    try:
-        distance, angle = (float(part) for part in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be DISTANCE,ANGLE, got {text!r}") from None
-    return (distance, angle)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -91,7 +86,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--start-jitter",
-        type=_jitter,
+        type=number_pair("DISTANCE,ANGLE"),
         default=(0.0, 0.0),
         metavar="DISTANCE,ANGLE",
         help="move each run's start by up to DISTANCE m and turn it by up to ANGLE rad, drawn "
@@ -101,15 +96,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--robot", default=ROBOT, metavar="MODEL", help=f"robot.model (default: {ROBOT})"
     )
-    parser.add_argument(
+    driver = parser.add_mutually_exclusive_group()
+    driver.add_argument(
         "--method",
         type=_method,
-        default=None,
         metavar="M",
         help="planning method of the navigator oracle:M, which plans once on the known map "
-        "(default: exact, unless --navigator is given); oracle:M is accepted as well",
+        "(default: exact, unless --navigator or --policy is given); oracle:M is accepted as "
+        "well",
     )
-    add_navigator_arguments(parser)
+    add_navigator_arguments(parser, driver)
+    driver.add_argument(
+        "--policy",
+        metavar="MODULE:FUNCTION",
+        help="drive with a policy instead, observation -> action as the gymnasium "
+        "environment has them (sim.gym), at 10 Hz; the navigator is policy:MODULE:FUNCTION",
+    )
     parser.add_argument(
         "--metric",
         type=int,
@@ -152,15 +154,12 @@ def handle(args: argparse.Namespace) -> ExitCode:
         summary_table,
         world_table,
     )
-    from sim.experiments.sweep import sweep
     from sim.experiments.worlds.barn import BarnProtocol, bundled_worlds, read_world_folder
 
     worlds = read_world_folder(args.source) if args.source is not None else bundled_worlds()
     indices = select_worlds(args.worlds, worlds)
     jitter = StartJitter(*args.start_jitter, seed=args.seed)
     given = {"robot.model": args.robot, **overrides(args)}
-    if args.method is not None and args.navigator is not None:
-        raise BadInputError("give --method or --navigator, not both")
     if args.navigator_options and args.navigator is None:
         raise BadInputError("--navigator-option needs --navigator")
     jobs = barn_jobs(
@@ -168,15 +167,15 @@ def handle(args: argparse.Namespace) -> ExitCode:
         protocol=BarnProtocol(args.metric), jitter=jitter, overrides=given,
         navigator=args.navigator, navigator_options=navigator_options(args),
     )  # fmt: skip
-    try:
-        report = sweep(
-            jobs, args.out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-            progress=not args.no_progress, check=check_record,
-        )  # fmt: skip
-    except KeyboardInterrupt as stop:
-        raise KeyboardInterrupt(
-            f"the finished runs are in {args.out}, and --resume does the rest"
-        ) from stop
+    runner = None
+    if args.policy is not None:
+        from sim.experiments.sweep import Job
+        from sim.gym import PolicyRunner, load_policy
+
+        load_policy(args.policy)  # a policy that does not import is refused here, not per run
+        runner = PolicyRunner(args.policy)
+        jobs = [Job(job.world, runner.name) for job in jobs]
+    report = run_sweep(jobs, args, check=check_record, runner=runner)
     print(world_table(report.records), end="")
     print()
     summaries = summarize(report.records)
@@ -187,9 +186,5 @@ def handle(args: argparse.Namespace) -> ExitCode:
         f"{plural(len(indices), 'world')}, {plural(report.jobs, 'run')} "
         f"({report.resumed} from an earlier run); results in {args.out}"
     )
-    if report.errors:
-        raise FailureError(
-            f"{report.errors} runs raised an error; see the lines with "
-            f'"status": "error" in {args.out}'
-        )
+    fail_on_errors(report, args.out)
     return ExitCode.OK

@@ -12,14 +12,16 @@ import planner
 from sim.cli._common import (
     ExitCode,
     add_executor_arguments,
+    add_force_argument,
     add_scenario_argument,
     add_set_argument,
+    check_outputs,
     integer_at_least,
     method_name,
     overrides,
     print_warnings,
 )
-from sim.core.output import atomic_write_bytes, atomic_write_text
+from sim.core.output import PNG_IMAGE, atomic_write_bytes, atomic_write_text, csv_table
 from sim.core.scenario import load_scenario
 from sim.core.status import RunStatus
 from sim.errors import FailureError, NoPathError, OutputError
@@ -86,16 +88,40 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     add_executor_arguments(parser, "one after the other in this process")
     add_set_argument(parser)
+    add_force_argument(parser)
     parser.set_defaults(handler=handle)
+
+
+def _once_per_limit(rows) -> list[str]:
+    """The warnings of the comparison's runs, one per limit they name (the first run's,
+    with how many more runs met it); others as they are."""
+    from sim.core.drive import LIMIT_NAMES
+
+    seen: dict[str, list[str]] = {}
+    for warning in (warning for row in rows for warning in row.warnings):
+        name = warning.split(":")[0]
+        seen.setdefault(name if name in LIMIT_NAMES else warning, []).append(warning)
+    return [
+        group[0] + (f" (and in {len(group) - 1} more of the runs)" if len(group) > 1 else "")
+        for group in seen.values()
+    ]
 
 
 def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed compare``."""
-    from sim.experiments.compare import PAPER_METHODS, compare, findings_markdown, paper_findings
+    from sim.experiments.compare import (
+        CSV_COLUMNS,
+        PAPER_METHODS,
+        compare,
+        findings_markdown,
+        paper_findings,
+    )
     from sim.experiments.executor import Executor
     from sim.media.figures import render_comparison
 
     scenario = load_scenario(args.scenario, overrides(args))
+    outputs = [(args.out / CSV_NAME, csv_table(CSV_COLUMNS)), (args.out / PNG_NAME, PNG_IMAGE)]
+    check_outputs(args, outputs, [scenario.path, scenario.robot.urdf])
     comparison = compare(
         scenario, args.methods, simulate=not args.no_sim, repeats=args.repeat, progress=True,
         executor=Executor(args.workers, args.scheduler),
@@ -108,8 +134,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
     atomic_write_text(args.out / CSV_NAME, comparison.to_csv())
     atomic_write_bytes(args.out / PNG_NAME, image)
 
-    warnings = (warning for row in comparison.rows for warning in row.warnings)
-    print_warnings("compare", scenario.path, warnings)
+    print_warnings("compare", scenario.path, _once_per_limit(comparison.rows))
     print(comparison.to_markdown(), end="")
     if all(method in comparison.methods for method in PAPER_METHODS):
         print()

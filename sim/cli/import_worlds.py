@@ -7,7 +7,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from sim.cli._common import ExitCode
+from sim.cli._common import ExitCode, add_force_argument, number_at_least, number_pair
+from sim.core.resources import DEFAULT_MAX_SDF_MB, megabytes
 from sim.experiments.worlds.barn import METRIC_VERSIONS
 
 __all__ = ["register"]
@@ -33,14 +34,6 @@ Every world is read and checked before the first file is written: a refused worl
 nothing behind, and the exit code is 2."""
 
 
-def _point(value: str) -> tuple[float, float]:
-    try:
-        x, y = (float(part) for part in value.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be X,Y, got {value!r}") from None
-    return (x, y)
-
-
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``import`` command."""
     parser = subparsers.add_parser(
@@ -60,11 +53,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="with --barn: the challenge's metric, t_opt / clip(t, k t_opt, 8 t_opt) with "
         "k = 2 since 2024 (the default) or 4 in 2022",
     )
-    parser.add_argument("--start", type=_point, metavar="X,Y", help="start position [m]")
-    parser.add_argument("--goal", type=_point, metavar="X,Y", help="goal position [m]")
+    parser.add_argument(
+        "--start", type=number_pair("X,Y"), metavar="X,Y", help="start position [m]"
+    )
+    parser.add_argument("--goal", type=number_pair("X,Y"), metavar="X,Y", help="goal position [m]")
     parser.add_argument(
         "--cover-shapes", action="store_true", help="cover boxes and spheres by disks"
     )
+    parser.add_argument(
+        "--max-sdf-mb",
+        type=number_at_least(0.001),
+        default=DEFAULT_MAX_SDF_MB,
+        metavar="MB",
+        help=f"the largest SDF file read (default: {DEFAULT_MAX_SDF_MB:g} MB)",
+    )
+    add_force_argument(parser)
     parser.set_defaults(handler=handle)
 
 
@@ -86,6 +89,8 @@ def handle(args: argparse.Namespace) -> ExitCode:
         goal=args.goal,
         cover=args.cover_shapes,
         progress=_reading if sys.stderr.isatty() else None,
+        max_bytes=megabytes(args.max_sdf_mb),
+        force=args.force,
     )
     print(f"wrote {len(written)} scenario files to {args.out}")
     return ExitCode.OK

@@ -8,16 +8,18 @@ import os
 
 from sim.cli._common import (
     ExitCode,
+    add_force_argument,
     add_method_argument,
     add_navigator_arguments,
     add_output_argument,
     add_scenario_argument,
     add_set_argument,
+    check_outputs,
     navigator_options,
     overrides,
     print_warnings,
 )
-from sim.core.output import atomic_write_bytes, atomic_write_text
+from sim.core.output import JSON_DOCUMENT, PNG_IMAGE, VIDEO, atomic_write_bytes, atomic_write_text
 from sim.core.scenario import load_scenario
 from sim.core.status import RunStatus
 from sim.errors import BadInputError, FailureError, OutputError
@@ -90,6 +92,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "terminal anyway)",
     )
     add_set_argument(parser)
+    add_force_argument(parser)
     parser.set_defaults(handler=handle)
 
 
@@ -200,6 +203,11 @@ def handle(args: argparse.Namespace) -> ExitCode:
         if args.out is not None and os.path.realpath(args.out) == os.path.realpath(video):
             raise BadInputError(f"--out and --video both name {video}")
     scenario = load_scenario(args.scenario, overrides(args))
+    check_outputs(
+        args,
+        [(args.out, JSON_DOCUMENT), (video, VIDEO), (args.figure, PNG_IMAGE)],
+        [scenario.path, scenario.robot.urdf],
+    )
     from sim.core.runner import run
 
     if args.navigator_options and args.navigator is None:

@@ -71,6 +71,6 @@ class PathFollower:
     def command(self, observation: Observation) -> WheelCommand:
         t = observation.time
         state = observation.state
-        sample = self._controller.target(t)
         left, right = self._controller.wheel_speeds(t, state.x, state.y, state.heading)
-        return WheelCommand(left, right, sample)
+        # The sample the speeds steered to: the reference waits for a robot that lags.
+        return WheelCommand(left, right, self._controller.target(t))

@@ -165,12 +165,13 @@ def _moving_profile(
     trajectory: Trajectory, path, geometry, speed: float, accel: float, v0: float
 ) -> SpeedProfile:
     """`sim.core.controller.speed_profile` with the robot already moving at `v0` [m/s] at
-    the start: the same limits and passes, from `v0` instead of from rest."""
+    the start: the same speed limits at every point (the robot's own, from the profile
+    from rest), passed forward from `v0` and backward to rest at `accel` [m/s²]."""
     rest = speed_profile(trajectory, path, geometry, speed, accel)
-    limit = rest.speed_limit
+    v = rest.speed_limit.astype(float)
     steps = path.step_lengths
-    v = np.minimum(np.append(limit, limit[-1]), np.insert(limit, 0, limit[0]))
-    v[0] = min(v0, limit[0]) if len(limit) else 0.0
+    if len(v) > 1:
+        v[0] = min(v0, float(v[1]) if len(v) > 2 else v0)
     v[-1] = 0.0
     gain = 2.0 * accel * steps
     values = v.tolist()
@@ -184,8 +185,8 @@ def _moving_profile(
         dt = np.where(steps > 0, 2.0 * steps / np.where(pair > 0, pair, 1.0), 0.0)
     return SpeedProfile(
         arc_length=path.arc_length, speed=v, time=np.concatenate([[0.0], np.cumsum(dt)]),
-        speed_limit=limit, turn=None, requested_speed=rest.requested_speed,
-        cruise_speed=rest.cruise_speed,
+        speed_limit=rest.speed_limit, turn=None, requested_speed=rest.requested_speed,
+        cruise_speed=rest.cruise_speed, joins=rest.joins,
     )  # fmt: skip
 
 

@@ -19,9 +19,9 @@ import numpy as np
 import planner
 from planner.geometry import arc_min_distances, segment_distances
 from planner.trajectory import Arc, Trajectory
-from sim.core.controller import Gains, Reference, StopAndTurnReference
-from sim.core.limits import drive_warnings, scenario_reference
-from sim.core.loop import LoopOutcome, Navigator, RunObserver, Sensor, run_loop
+from sim.core.controller import Gains, PathProgress, Reference, StopAndTurnReference
+from sim.core.limits import CrossTrack, drive_warnings, scenario_reference
+from sim.core.loop import LoopOutcome, Navigator, RunObserver, Sensor, StopReason, run_loop
 from sim.core.metrics import (
     NEAR_OBSTACLE,
     CycleTimer,
@@ -50,6 +50,7 @@ from sim.core.robot import RobotGeometry
 from sim.core.sensors import lidar_for
 from sim.core.status import STATUSES, RunStatus
 from sim.core.world import World
+from sim.errors import LimitError
 from sim.versions import versions
 
 if TYPE_CHECKING:
@@ -115,8 +116,15 @@ class RunResult:
     plan_time_s : float or None
         Planning time [s] when `run` planned; None when it was handed the plan.
     max_lag : float or None
-        Largest distance [m] the robot fell behind the reference, along the reference's
-        heading; negative if it was always ahead.
+        Largest distance [m] the robot fell behind the reference sample it steered to,
+        along the reference's heading; negative if it was always ahead. The reference
+        waits for a robot that falls behind (`sim.core.controller.TrackingController`), so
+        this stays within about its look-ahead; `max_lag_time` says how late the robot ran.
+    max_lag_time : float or None
+        Largest time [s] the robot ran behind the speed profile: the simulated time less
+        the profile's time at the robot's progress along the path (the arc length of its
+        nearest DDA point), over the steps on which it moved on along the path faster than
+        ``goal.settle_speed``; zero if it never fell behind.
     max_overspeed : float or None
         Largest amount [m/s] by which the robot's speed exceeded the reference's.
     wheel_slip : float or None
@@ -125,7 +133,8 @@ class RunResult:
     cruise_speed : float or None
         The cruise speed [m/s] driven: ``robot.speed``, or less where the wheels cap it.
     warnings : tuple of str
-        Limits that cut what the scenario asked for (see `drive_warnings`).
+        Limits that cut what the scenario asked for, and a cross-track error beyond the
+        planner's clearance (see `drive_warnings`).
     nav_metric : float or None
         The BARN navigation metric (`sim.core.scenario.MetricSpec.score`) when the scenario
         has a ``[metric]`` table; None without one.
@@ -199,6 +208,7 @@ class RunResult:
     navigator: str = ""
     overrides: tuple[tuple[str, Any], ...] = ()
     metric_version: int | None = None
+    max_lag_time: float | None = None
     cycle_time_mean: float | None = None
     cycle_time_p99: float | None = None
     cycle_time_max: float | None = None
@@ -239,6 +249,7 @@ class RunResult:
             "realtime_factor": self.realtime_factor,
             "plan_time_s": self.plan_time_s,
             "max_lag": self.max_lag,
+            "max_lag_time": self.max_lag_time,
             "max_overspeed": self.max_overspeed,
             "wheel_slip": self.wheel_slip,
             "cruise_speed": self.cruise_speed,
@@ -417,12 +428,14 @@ def _run(
         )  # fmt: skip
     else:
         driving = checked_corners(scenario, plan, corners, check=check)
+        scenario.check_reference_size(plan.trajectory)
         reference = scenario_reference(
             scenario,
             plan.trajectory,
             geometry,
             stop_and_turn=driving is CornerDriving.STOP_AND_TURN,
         )
+        _check_ideal_steps(scenario, reference.duration, limit)
         navigator = PathFollower(reference, geometry, scenario.sim.timestep, gains)
         driven = drive(
             scenario, navigator, max_time=limit, observers=observers,
@@ -562,6 +575,25 @@ def _navigate(
     )
 
 
+def _time_steps(max_time: float, timestep: float) -> int:
+    # The last step may start before max_time; a tiny slack keeps round-off from adding one.
+    return math.ceil(max_time / timestep - 1e-9)
+
+
+def _check_ideal_steps(scenario: Scenario, ideal_time: float, max_time: float) -> None:
+    """Refuse, before the run, one that would end at `sim.max_steps` before its robot could
+    arrive: the reference alone takes more steps than the limit, and so does `max_time`."""
+    timestep = float(scenario.sim.timestep)
+    needed = _time_steps(ideal_time, timestep)
+    if min(needed, _time_steps(max_time, timestep)) > scenario.sim.max_steps:
+        raise LimitError(
+            str(scenario.path), "sim.max_steps",
+            f"the ideal time {ideal_time:.6g} s takes {needed:.3g} steps of sim.timestep "
+            f"{timestep:.3g} s, more than the limit of {scenario.sim.max_steps}; raise "
+            "sim.max_steps or sim.timestep",
+        )  # fmt: skip
+
+
 @dataclass(frozen=True, slots=True)
 class Drive:
     """What one drive of a scenario recorded, for its result.
@@ -608,6 +640,12 @@ def drive(
 
     The run's own observers (the trace, the contacts, the goal settle) watch first, then
     `observers`. `sensors` default to those the scenario declares (its ``[sensor.lidar]``).
+
+    Raises
+    ------
+    sim.errors.LimitError
+        If the run reached ``sim.max_steps`` before `max_time` [s]: its trace, 72 bytes a
+        step, is what bounds a run's memory.
     """
     if sensors is None:
         lidar = lidar_for(scenario)
@@ -630,8 +668,8 @@ def drive(
             goal.position, goal.tolerance,
             speed=goal.settle_speed, yaw_rate=goal.settle_yaw_rate, hold=goal.settle_time,
         ))  # fmt: skip
-    # The last step may start before max_time; a tiny slack keeps round-off from adding one.
-    max_steps = math.ceil(max_time / timestep - 1e-9)
+    time_steps = _time_steps(max_time, timestep)
+    max_steps = min(time_steps, scenario.sim.max_steps)
     geometry = scenario.robot.geometry
     timer = CycleTimer(navigator)
     with World(timestep, scenario.obstacles, bounds=scenario.field.bounds) as world:
@@ -640,6 +678,13 @@ def drive(
             world, timer, max_steps=max_steps,
             observers=(trace, contacts, judge, *observers), sensors=sensors,
         )  # fmt: skip
+        if outcome.ending.reason is StopReason.STEP_LIMIT and max_steps < time_steps:
+            raise LimitError(
+                str(scenario.path), "sim.max_steps",
+                f"the run reached the limit of {max_steps} steps ({max_steps * timestep:.6g} s "
+                f"of simulated time) before sim.max_time {max_time:g} s; raise sim.max_steps "
+                "or lower sim.max_time",
+            )  # fmt: skip
         recorded = trace.trace()
         # The footprint of the body that makes the contacts, whatever radius was planned for.
         clearance = world.clearances(recorded.poses[:, :2]) - geometry.footprint_radius
@@ -700,8 +745,17 @@ def _result(
         robot_speed = moves[:count] / timestep
         max_lag = float(lag.max())
         max_overspeed = float(max(0.0, (robot_speed - reference_speed).max()))
+        max_lag_time = _max_lag_time(
+            reference, positions[:count], timestep, scenario.goal.settle_speed
+        )
     else:
-        max_lag = max_overspeed = 0.0
+        max_lag = max_overspeed = max_lag_time = 0.0
+    worst = int(np.argmax(errors))
+    cross_track = CrossTrack(
+        float(errors[worst]),
+        worst * timestep,
+        (float(positions[worst, 0]), float(positions[worst, 1])),
+    )
     status, arrival_time = _status(driven)
     steps = driven.loop.steps
     wall_time = driven.loop.wall_time
@@ -728,7 +782,8 @@ def _result(
         max_overspeed=max_overspeed,
         wheel_slip=_wheel_slip(trace, geometry),
         cruise_speed=reference.profile.cruise_speed,
-        warnings=drive_warnings(scenario, geometry, reference, max_time),
+        warnings=drive_warnings(scenario, geometry, reference, max_time, cross_track=cross_track),
+        max_lag_time=max_lag_time,
         clock_start=driven.barn.clock_start if driven.barn is not None else None,
         replans=0,
         **_motion_metrics(scenario, driven),
@@ -769,3 +824,27 @@ _BARN_STATUS = {
     "collided": RunStatus.COLLIDED,
     "timeout": RunStatus.TIMEOUT,
 }
+
+
+def _max_lag_time(
+    reference: Reference | StopAndTurnReference,
+    positions: np.ndarray,
+    timestep: float,
+    settle_speed: float,
+) -> float:
+    """Largest time [s] the robot at `positions` (one a control step) ran behind the
+    profile: the step's time less the profile's time at the robot's progress, over the
+    steps on which it made progress faster than `settle_speed` [m/s] (a robot standing at
+    the goal, settling, is not late)."""
+    progress = PathProgress(*reference.polyline)
+    locate, time_at = progress.locate, reference.time_at
+    duration = reference.duration
+    moving = settle_speed * timestep
+    worst = 0.0
+    reached = 0.0
+    for k, (x, y) in enumerate(positions.tolist()):
+        along = locate(x, y)
+        if along > reached + moving:
+            worst = max(worst, k * timestep - min(time_at(along), duration))
+        reached = max(reached, along)
+    return worst

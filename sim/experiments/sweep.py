@@ -26,8 +26,9 @@ from sim.core.metrics import TIMING_KEYS as RESULT_TIMING_KEYS
 from sim.core.scenario import FIELDS, Scenario, load_scenario
 from sim.core.status import STATUSES, RunStatus
 from sim.core.text import text_table
-from sim.errors import BadInputError, FailureError
+from sim.errors import FailureError
 from sim.experiments.executor import ExecutionError, Executor, describe_error, execute
+from sim.experiments.results import ERROR, SourceError, read_results
 from sim.experiments.worlds.generate import CellularSpec, WorldSpec
 from sim.versions import versions
 
@@ -49,15 +50,14 @@ __all__ = [
     "make_jobs",
     "read_results",
     "run_job",
+    "run_kind",
+    "run_kinds",
     "summarize",
     "summary_table",
     "sweep",
     "world_of",
     "world_origin",
 ]
-
-#: Status of a job that raised instead of returning a result.
-ERROR = "error"
 
 #: Result keys that measure the machine rather than the run; all others are deterministic.
 TIMING_KEYS = RESULT_TIMING_KEYS
@@ -67,10 +67,6 @@ _DEFAULT_METHOD = next(f for f in FIELDS if f.name == "planner.method").default_
 
 class SweepError(FailureError):
     """A sweep that cannot go on, such as a results file that cannot be written."""
-
-
-class SourceError(BadInputError):
-    """A source, method or results file that the sweep cannot use."""
 
 
 class RunTimeoutError(Exception):
@@ -267,20 +263,23 @@ def _error_record(job: Job, message: str) -> dict[str, Any]:
     }
 
 
-def run_job(job: Job, timeout: float | None = None) -> dict[str, Any]:
+def run_job(
+    job: Job, timeout: float | None = None, runner: Callable[[Scenario, str], Any] | None = None
+) -> dict[str, Any]:
     """Run `job` and return its JSON record: ``id``, ``world`` and `RunResult.to_json`.
 
     Never raises for a failing run: the record is then ``{"id", "world", "method",
     "status": "error", "error": "<ExceptionType>: <message>", "versions"}``. With `timeout`
     [s], a run still going after that long is stopped by ``SIGALRM`` and recorded as a
     `RunTimeoutError`; this needs the main thread of the process, as in a local worker.
+    `runner(scenario, method)` makes the `RunResult` in place of `sim.core.runner.run`.
     """
     try:
         from sim.core.runner import run  # a worker's first import is not part of a run
 
         with _time_limit(timeout):
-            if job.navigator is None:
-                result = run(job.world.load(), job.method)
+            if job.navigator is None or runner is not None:
+                result = (runner or run)(job.world.load(), job.method)
             else:
                 result = run(
                     job.world.load(), navigator=job.navigator,
@@ -316,51 +315,18 @@ def _time_limit(seconds: float | None):
 # --- the results file -----------------------------------------------------------------------
 
 
-def read_results(path: str | os.PathLike[str], *, repair: bool = False) -> list[dict[str, Any]]:
-    """The records of the JSON Lines results file at `path`, in file order.
-
-    A last line without its newline is what a killed sweep leaves: it is ignored, and with
-    `repair` cut off the file so that appending starts on a fresh line.
-
-    Raises
-    ------
-    SourceError
-        If a complete line is not a JSON object with an ``id``.
-    """
-    source = os.fspath(path)
-    try:
-        with open(source, "rb") as handle:
-            data = handle.read()
-    except OSError as error:
-        raise SourceError(f"{source}: cannot read: {error.strerror}") from error
-    complete = data.rfind(b"\n") + 1
-    if repair and complete < len(data):
-        with open(source, "r+b") as handle:
-            handle.truncate(complete)
-    records = []
-    for number, line in enumerate(data[:complete].splitlines(), start=1):
-        if not line.strip():
-            continue
-        try:
-            record = json.loads(line)
-        except ValueError as error:
-            raise SourceError(f"{source}: line {number}: not JSON ({error})") from error
-        if not isinstance(record, dict) or not isinstance(record.get("id"), str):
-            raise SourceError(f"{source}: line {number}: not a result: it has no id")
-        records.append(record)
-    return records
-
-
 def _finished(path: Path, resume: bool) -> dict[str, dict[str, Any]]:
     """Records already in `path` by id, but for errors, which a resumed sweep runs again;
     refuses to mix a new sweep into an old file. The last line of a job is its record."""
     if not path.exists() or path.stat().st_size == 0:
         return {}
     if not resume:
+        read_results(path)  # a file that is not a results file is refused as such
         raise SourceError(
             f"{path}: already holds results; pass --resume to complete that sweep, "
             "or choose another --out"
         )
+    # The whole file is checked before a torn last line is cut off.
     last = {record["id"]: record for record in read_results(path, repair=True)}
     return {job_id: record for job_id, record in last.items() if record.get("status") != ERROR}
 
@@ -386,7 +352,8 @@ class MethodSummary:
     Attributes
     ----------
     method : str
-        Planning method.
+        What ran (`run_kind`): the planning method, or the navigator, and the robot with its
+        speed when the results hold several.
     runs : int
         Jobs with a result.
     statuses : dict of str to int
@@ -459,13 +426,35 @@ def _stats(values: list[float], *quantiles: float) -> list[float | None]:
     return [float(np.percentile(array, q)) for q in quantiles]
 
 
+def run_kind(record: dict[str, Any], with_robot: bool = True) -> str:
+    """What ran, as a summary names it: the method (or the navigator, if it is not the
+    method's oracle), and with `with_robot` the robot and its speed, when the record names
+    them (``exact``, ``replan:exact · jackal 2 m/s``)."""
+    method = str(record.get("method", "?"))
+    navigator = record.get("navigator")
+    label = method if navigator in (None, "", f"oracle:{method}") else str(navigator)
+    robot = record.get("robot")
+    if with_robot and robot:
+        speed = record.get("speed")
+        label += f" · {robot}" + (f" {speed:g} m/s" if isinstance(speed, int | float) else "")
+    return label
+
+
+def run_kinds(records: Sequence[dict[str, Any]]) -> list[str]:
+    """`run_kind` of each record, naming the robot only when the records hold runs of more
+    than one robot or speed, so that those never merge under one method."""
+    robots = {(r.get("robot"), r.get("speed")) for r in records if r.get("status") != ERROR}
+    return [run_kind(record, with_robot=len(robots) > 1) for record in records]
+
+
 def summarize(records: Iterable[dict[str, Any]]) -> list[MethodSummary]:
-    """One `MethodSummary` per method, in the order the methods first appear."""
+    """One `MethodSummary` per kind of run (`run_kinds`: the method, or navigator, and the
+    robot when there are several), in the order they first appear."""
     records = list(records)
     ratios = length_ratios(records)
     by_method: dict[str, list[dict[str, Any]]] = {}
-    for record in records:
-        by_method.setdefault(record.get("method", "?"), []).append(record)
+    for record, kind in zip(records, run_kinds(records), strict=True):
+        by_method.setdefault(kind, []).append(record)
     summaries = []
     for method, group in by_method.items():
         times = [r["arrival_time"] for r in group if r.get("status") == RunStatus.ARRIVED]
@@ -563,6 +552,7 @@ def sweep(
     progress: bool = True,
     run_timeout: float | None = None,
     check: Callable[[dict[str, Any]], None] | None = None,
+    runner: Callable[[Scenario, str], Any] | None = None,
 ) -> SweepReport:
     """Run `jobs` and append one JSON line per result to `out` as each finishes.
 
@@ -592,6 +582,10 @@ def sweep(
     check : callable, optional
         ``check(record)`` raises `ValueError` for a record that may not be written (nor
         resumed from): the sweep then stops, with every line before it kept.
+    runner : callable, optional
+        ``runner(scenario, method)`` returns each job's `RunResult` in place of
+        `sim.core.runner.run`, such as a policy's (`sim.gym.PolicyRunner`); it is pickled
+        to the workers.
 
     Returns
     -------
@@ -668,7 +662,7 @@ def sweep(
                 bar.update()
 
             executor = Executor(workers, scheduler, failed=_error_record, key=lambda job: job.id)
-            work = functools.partial(run_job, timeout=run_timeout)
+            work = functools.partial(run_job, timeout=run_timeout, runner=runner)
             try:
                 execute(work, todo, lambda index, result: record(result), executor)
             except ExecutionError as error:

@@ -13,7 +13,7 @@ import networkx as nx
 import pytest
 
 import planner
-from planner import Line, Plan, PlanStatus, SearchTree, Trajectory
+from planner import Arc, Line, Plan, PlanStatus, SearchTree, Trajectory
 from sim.core.controller import WHEEL_SPEED_HEADROOM
 from sim.core.metrics import TIMING_KEYS
 from sim.core.robot import load_robot_geometry
@@ -49,9 +49,9 @@ RESULT_KEYS = {
     "rms_cross_track_error", "steps", "wall_time", "realtime_factor", "plan_time_s",
     "max_lag", "max_overspeed", "wheel_slip", "cruise_speed", "warnings", "nav_metric",
     "corners", "plan_checked", "versions", "clock_start", "robot", "speed", "navigator",
-    "overrides", "metric_version", "cycle_time_mean", "cycle_time_p99", "cycle_time_max",
-    "near_obstacle_share", "near_obstacle_distance", "speed_smoothness", "replans",
-    "map_error", "navigator_options",
+    "overrides", "metric_version", "max_lag_time", "cycle_time_mean", "cycle_time_p99",
+    "cycle_time_max", "near_obstacle_share", "near_obstacle_distance", "speed_smoothness",
+    "replans", "map_error", "navigator_options",
 }  # fmt: skip
 
 
@@ -77,8 +77,17 @@ def test_paper_scenarios_arrive_on_time_on_the_path(path, method):
     assert result.rms_cross_track_error <= result.max_cross_track_error
     assert result.min_clearance > 0
     assert result.driven_length == pytest.approx(result.planned_length, rel=LENGTH_TOLERANCE)
-    assert result.wheel_slip < 0.01 and result.max_lag < 0.01
-    assert result.warnings == () and result.cruise_speed == 0.8
+    assert result.wheel_slip < 0.01 and result.max_lag < 0.01 and result.max_lag_time < 0.01
+    assert result.cruise_speed == 0.8
+    # The one limit the diffbot meets at 0.8 m/s and 1 m/s²: its outer rim on the arcs
+    # tighter than the radius where 0.8 (1 + b / R) m/s reaches the rims' 90 %.
+    geometry = load_robot_geometry()
+    half = 0.5 * geometry.track_width
+    tightest = half / (WHEEL_SPEED_HEADROOM * geometry.max_wheel_rim_speed / 0.8 - 1.0)
+    plan = load_scenario(path).plan(method)
+    arcs = [s.radius for s in plan.trajectory.segments if isinstance(s, planner.Arc)]
+    expected = ["rim"] if min(arcs, default=math.inf) < tightest else []
+    assert [warning.split(":")[0] for warning in result.warnings] == expected
     assert result.method == method
 
 
@@ -164,10 +173,17 @@ def test_limits_that_cut_the_request_are_warnings():
     result = run(dataclasses.replace(scenario, robot=robot))
     rim = WHEEL_SPEED_HEADROOM * load_robot_geometry().max_wheel_rim_speed
     assert result.cruise_speed == pytest.approx(rim)
-    assert len(result.warnings) == 2
-    assert "robot.speed 5 m/s" in result.warnings[0] and f"{rim:.3g} m/s" in result.warnings[0]
-    assert "robot.accel 20 m/s²" in result.warnings[1]
+    # The wheels' top speed and their grip, each named, with where and by how much.
+    rim_warning, grip_warning = result.warnings
+    assert rim_warning.startswith(f"rim: the wheels' top speed holds the robot to {rim:.3g} m/s")
+    assert f"{5.0 - rim:.2g} m/s below robot.speed 5 m/s, at s = " in rim_warning
+    assert grip_warning.startswith("traction: the driven wheels' grip give at most ")
+    assert "below robot.accel 20 m/s², at s = 0.01 m (0.01, 0.00)" in grip_warning
     assert result.to_json()["warnings"] == list(result.warnings)
+    # Within those limits the robot keeps to its profile: on time, its wheels rolling.
+    assert result.status == "arrived"
+    assert result.arrival_time == pytest.approx(result.ideal_time, rel=0.01)
+    assert result.wheel_slip < 0.01 and result.max_lag_time < 0.01
 
 
 def test_contact_episodes_end_after_the_robot_has_been_clear_for_the_hold():
@@ -354,3 +370,20 @@ def test_the_settle_limits_are_keyword_only_the_goal_and_tolerance_by_name_too()
         GoalSettle((1.0, 2.0), 0.5, 0.01, 0.05, 0.1)
     settle = GoalSettle(goal=(1.0, 2.0), tolerance=0.5, speed=0.01, yaw_rate=0.05, hold=0.1)
     assert settle.inside(1.5, 2.0) and not settle.inside(1.0, 2.6)
+
+
+def test_a_run_that_leaves_its_path_by_more_than_its_clearance_warns():
+    # A line, a quarter circle of 0.3 m and a line, in an empty field: the diffbot keeps
+    # within a few millimetres of them, more than half a millimetre of clearance.
+    arc = Arc((1.0, 0.3), 0.3, -math.pi / 2, math.pi / 2)
+    trajectory = Trajectory([Line((0.0, 0.0), (1.0, 0.0)), arc, Line(arc.end, (1.3, 1.3))])
+    plain = _scenario([], goal=trajectory.end)
+    tight = dataclasses.replace(plain, planner=dataclasses.replace(plain.planner, clearance=5e-4))
+    result = run(tight, plan=trajectory)
+    assert result.status == "arrived" and result.max_cross_track_error > 5e-4
+    (warning,) = [w for w in result.warnings if w.startswith("cross-track")]
+    assert f"left its path by {1000 * result.max_cross_track_error:.0f} mm at t = " in warning
+    assert "beyond planner.clearance 0.5 mm" in warning
+    # Within its 30 mm, the same run does not warn of it.
+    assert result.max_cross_track_error < plain.planner.clearance
+    assert not any(w.startswith("cross-track") for w in run(plain, plan=trajectory).warnings)

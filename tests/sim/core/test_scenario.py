@@ -72,7 +72,7 @@ MALFORMED: list[tuple[str, str, str]] = [
      'world.toml: robot.sped: unknown key (did you mean "speed"?)'),
     ("unknown-key-no-match", edited("speed = 0.5", 'colour = "red"'),
      "world.toml: robot.colour: unknown key; known keys: start, heading, speed, accel, "
-     "model, urdf, radius"),
+     "model, urdf, radius, regulate, max_urdf_mb"),
     ("unknown-obstacle-key", edited("radius = 0.3", "radus = 0.3"),
      'world.toml: obstacles[1].radus: unknown key (did you mean "radius"?)'),
     ("missing-start", edited("start = [0.0, 0.0]\n", ""),
@@ -355,23 +355,18 @@ def _bound_cases():
     for field in FIELDS:
         if field.kind not in ("number", "integer") or not field.bound:
             continue
+        # The next value of an integer key is 1 away; of a number, the next float.
+        beside = (lambda x, to: x + math.copysign(1, to)) if field.kind == "integer" else (
+            math.nextafter
+        )  # fmt: skip
         for operator, limit in _limits(field):
             text = f"{limit:g}"
             inward = math.inf if operator.startswith(">") else -math.inf
-            if field.kind == "integer":
-                # The next integers in: an integer key takes no fraction.
-                step = 1 if inward > 0 else -1
-                cases = (
-                    ("on", int(limit), "=" in operator),
-                    ("inside", int(limit) + step, True),
-                    ("outside", int(limit) - step, False),
-                )
-            else:
-                cases = (
-                    ("on", limit, "=" in operator),
-                    ("inside", math.nextafter(limit, inward), True),
-                    ("outside", math.nextafter(limit, -inward), False),
-                )
+            cases = (
+                ("on", limit, "=" in operator),
+                ("inside", beside(limit, inward), True),
+                ("outside", beside(limit, -inward), False),
+            )
             for where, value, accepted in cases:
                 case_id = f"{field.name} {operator} {text}: {where}"
                 yield pytest.param(field, value, accepted, id=case_id)

@@ -218,7 +218,7 @@ def test_any_navigator_runs_the_challenge_and_its_rows_name_it(tmp_path, capsys)
     ("arguments", "message"),
     [
         (["--navigator", "dvva"], "unknown navigator 'dvva'; choose one of oracle:<method>"),
-        (["--method", "exact", "--navigator", "dwa"], "give --method or --navigator"),
+        (["--method", "exact", "--navigator", "dwa"], "not allowed with argument --method"),
         (["--navigator", "dwa", "--navigator-option", "colour=red"], "unknown option 'colour'"),
         (["--navigator-option", "pose=odometry"], "--navigator-option needs --navigator"),
     ],
@@ -228,3 +228,17 @@ def test_a_navigator_the_challenge_cannot_run_is_refused(arguments, message, cap
     assert code == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "r.jsonl").exists()
+
+
+def test_the_jackal_at_2_m_s_succeeds_on_every_bundled_world_without_a_touch():
+    from sim.core.runner import run
+
+    for job in barn_jobs(WORLDS, sorted(WORLDS), "exact"):
+        scenario = job.world.load()
+        assert (scenario.robot.model, scenario.robot.speed) == ("jackal", 2.0)
+        result = run(scenario)
+        assert (job.world.name, result.status, result.contacts) == (
+            job.world.name, "arrived", ())  # fmt: skip
+        # Driven on its path: well inside the 20 mm the planner keeps from the obstacles.
+        assert result.max_cross_track_error < 0.02 and result.min_clearance > 0.0
+        assert result.nav_metric == 0.5
