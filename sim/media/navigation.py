@@ -198,6 +198,6 @@ def _title(scenario: Scenario, result) -> str:
         )
     if result.cycle_time_mean is not None:
         details.append(f"cycle {1e3 * result.cycle_time_mean:.2g} ms")
-    if details:
-        parts.append("; ".join(details))
+    # Two details a line, so that a narrow figure keeps its title.
+    parts += ["; ".join(details[k : k + 2]) for k in range(0, len(details), 2)]
     return "\n".join(parts)
