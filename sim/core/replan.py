@@ -33,6 +33,7 @@ from planner.dda import dda
 from planner.geometry import wrap_angle
 from planner.trajectory import Arc, Line, Trajectory
 from sim.core.controller import (
+    PathProgress,
     Reference,
     SpeedProfile,
     StopAndTurnReference,
@@ -240,6 +241,7 @@ class ReplanNavigator:
         self.events: list[PlanEvent] = []
         self._scan_points = np.zeros((0, 2))
         self._follower: PathFollower | None = None
+        self._progress: PathProgress | None = None
         self._trajectory: Trajectory | None = None
         self._started = 0.0
         self._last_scan = -math.inf
@@ -315,10 +317,9 @@ class ReplanNavigator:
         if self._trajectory is None:
             self._replan(observation, pose, t, "start" if not self.events else "retry")
             return
-        sample = self._follower.reference.sample(t - self._started) if self._follower else None
-        if sample is not None and sample.finished:
-            return
-        along = sample.arc_length if sample is not None else 0.0
+        # How far the robot has come along the path: its nearest point, not the reference's
+        # clock, which runs ahead when the reference waits for a robot that lags.
+        along = self._progress.locate(pose[0], pose[1]) if self._progress is not None else 0.0
         tail = trajectory_tail(self._trajectory, max(along - 0.05, 0.0))
         if tail is not None and self._blocks(tail, pose[:2]):
             self._replan(observation, pose, t, "blocked")
@@ -390,10 +391,12 @@ class ReplanNavigator:
         if reference is None:
             self._trajectory = None
             self._follower = None
+            self._progress = None
             return
         self._trajectory = driven
         self._started = t
         self._follower = PathFollower(reference, self._geometry, self._period)
+        self._progress = PathProgress(*reference.polyline)
 
     def _stopping(self, x: float, y: float, heading: float, v0: float) -> Line:
         """The straight line along which the robot brakes from `v0` [m/s] to rest."""
