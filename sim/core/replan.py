@@ -268,6 +268,11 @@ class ReplanNavigator:
         return self.map.disks
 
     @property
+    def reference(self) -> Reference | StopAndTurnReference | None:
+        """The reference being followed, None while there is none."""
+        return self._follower.reference if self._follower is not None else None
+
+    @property
     def trajectory(self) -> Trajectory | None:
         """The path being driven, None while there is none."""
         return self._trajectory

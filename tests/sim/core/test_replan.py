@@ -35,11 +35,13 @@ def _scenario(obstacles=(), lidar=None, tolerance=0.05, **robot):
     )
 
 
-def _observe(scenario, disks, t, pose=(0.0, 0.0, 0.0)):
-    """An observation at rest at `pose` with a scan of `disks` (n, 3) taken at `t`."""
+def _observe(scenario, disks, t, pose=(0.0, 0.0, 0.0), speed=0.0):
+    """An observation at `pose`, driving ahead at `speed` [m/s] (by its wheels), with a
+    scan of `disks` (n, 3) taken at `t`."""
     disks = np.asarray(disks, dtype=float).reshape(-1, 3)
     lidar = Lidar(scenario.lidar, disks[:, :2], disks[:, 2])
-    state = RobotState(*pose, 0.0, 0.0, 0.0, (0.0, 0.0), (0.0, 0.0))
+    spin = speed / scenario.robot.geometry.wheel_radius
+    state = RobotState(*pose, 0.0, 0.0, 0.0, (0.0, 0.0), (spin, spin))
     reading = SensorReading(t, lidar.read(None, state, t))
     return Observation(t, round(t / scenario.sim.timestep), state, {LIDAR: reading})
 
@@ -81,6 +83,39 @@ def test_a_disk_that_appears_on_the_path_makes_it_replan_and_one_beside_it_does_
     # The same scene again: nothing new blocks the new path.
     navigator.command(_observe(scenario, across, 0.6))
     assert navigator.replans == 1
+
+
+def test_a_moving_robot_joins_a_new_path_close_to_its_heading_on_the_move():
+    scenario = _scenario()
+    navigator = ReplanNavigator(scenario, "exact")
+    navigator.command(_observe(scenario, [], 0.0))
+    # Driving at 0.4 m/s, it sees a small disk far ahead, just off its line: the way round
+    # turns off its heading by less than the join angle.
+    navigator.command(_observe(scenario, [[4.0, 0.15, 0.1]], 0.5, (1.0, 0.0, 0.0), 0.4))
+    assert [e.reason for e in navigator.events] == ["start", "blocked"]
+    first = navigator.trajectory.segments[0]
+    assert first.start == pytest.approx((1.0, 0.0))
+    assert abs(first.start_heading) < navigator.options.join_angle
+    profile = navigator.reference.profile
+    assert profile.speed[0] == pytest.approx(0.4) and profile.turn is None
+
+
+def test_a_moving_robot_brakes_along_its_heading_before_turning_onto_a_new_path():
+    scenario = _scenario()
+    options = ReplanOptions(brake=2.0)
+    navigator = ReplanNavigator(scenario, "exact", options)
+    navigator.command(_observe(scenario, [], 0.0))
+    # A wide disk across its way, near: the way round starts far off its heading.
+    navigator.command(_observe(scenario, [[2.2, 0.0, 0.6]], 0.5, (1.0, 0.0, 0.0), 0.45))
+    stop, *path = navigator.trajectory.segments
+    # Braking from 0.45 m/s at 2 m/s² takes 0.45² / 4 m, straight ahead.
+    assert isinstance(stop, Line) and stop.start == (1.0, 0.0)
+    assert stop.end == pytest.approx((1.0 + 0.45**2 / 4, 0.0))
+    assert abs(path[0].start_heading) > options.join_angle
+    reference = navigator.reference
+    braking, rest = reference.pieces
+    assert braking.profile.speed[0] == pytest.approx(0.45) and braking.profile.speed[-1] == 0
+    assert rest.profile.turn is not None  # then it turns in place, from rest
 
 
 def test_scans_are_read_at_the_scan_period_only():
