@@ -13,9 +13,8 @@ A new path starts at the robot, which may be moving and facing elsewhere:
 
 - within `ReplanOptions.join_angle` of the path's first heading, the robot joins the new
   path on the move: its reference starts at the robot's speed;
-- otherwise, if it is moving, it brakes to rest along its heading (a straight line of
-  braking distance at `ReplanOptions.brake`), turns in place, and drives the path planned
-  from where it stops;
+- otherwise, if it is moving, it brakes to rest along its heading at
+  `ReplanOptions.brake`, plans again from where it stops, turns in place and goes;
 - at rest, it turns in place and goes, as the oracle starts.
 """
 
@@ -69,8 +68,9 @@ class ReplanOptions:
     join_angle : float
         Heading error [rad] up to which a moving robot joins a new path on the move.
     brake : float or None
-        Deceleration [m/s²] of a stop before an in-place turn; default half of what the
-        motors and traction allow (`sim.core.robot.RobotGeometry.max_accel`).
+        Deceleration [m/s²] of a stop before an in-place turn, commanded straight to the
+        wheels; default half of what the motors and traction allow
+        (`sim.core.robot.RobotGeometry.max_accel`).
     block_tolerance : float or None
         Depth [m] into an inflated disk beyond which the rest of the path counts as blocked;
         default half of ``planner.clearance`` (at least 1 mm), so that a refined estimate of
@@ -122,8 +122,10 @@ class ReplanOptions:
 @dataclass(frozen=True, slots=True)
 class PlanEvent:
     """One planning of the navigator: when [s], from where (x, y) [m], the disks it planned
-    on (n, 3: x, y, radius [m]), the path found (None if none), why it planned (``start``,
-    ``blocked`` or ``retry``) and the points (k, 2) [m] of the scan that made it plan."""
+    on (n, 3: x, y, radius [m]), the path found (None if none), why it planned (``start``;
+    ``blocked``: a disk seen later entered the path; ``stopped``: after braking for a path
+    too far off its heading; ``retry``: no path the last time) and the points (k, 2) [m] of
+    the scan that made it plan."""
 
     time: float
     start: tuple[float, float]
@@ -242,6 +244,7 @@ class ReplanNavigator:
         self._scan_points = np.zeros((0, 2))
         self._follower: PathFollower | None = None
         self._progress: PathProgress | None = None
+        self._braking: tuple[float, float] | None = None  # (since [s], from speed [m/s])
         self._trajectory: Trajectory | None = None
         self._started = 0.0
         self._last_scan = -math.inf
@@ -290,7 +293,12 @@ class ReplanNavigator:
         if reading is not None and reading.time - self._last_scan >= period:
             self._last_scan = reading.time
             self._sense(reading.value, (x, y, heading), t)
-            self._decide(observation, (x, y, heading), t)
+            if self._braking is None:
+                self._decide(observation, (x, y, heading), t)
+        if self._braking is not None:
+            braking = self._brake_command(observation, (x, y, heading), t)
+            if braking is not None:
+                return braking
         if self._follower is None:
             return WheelCommand(0.0, 0.0)
         state = observation.state
@@ -370,11 +378,9 @@ class ReplanNavigator:
 
     def _replan(self, observation: Observation, pose, t: float, reason: str) -> None:
         x, y, heading = pose
-        speeds = observation.state.wheel_speeds
-        v0 = 0.5 * (speeds[0] + speeds[1]) * self._geometry.wheel_radius
+        v0 = self._forward_speed(observation)
         trajectory, disks = self._plan((x, y))
         reference: Reference | StopAndTurnReference | None = None
-        driven = trajectory
         if trajectory is not None:
             turn = abs(float(wrap_angle(trajectory.segments[0].start_heading - heading)))
             if v0 <= _AT_REST:
@@ -382,32 +388,36 @@ class ReplanNavigator:
             elif turn <= self.options.join_angle:
                 reference = self._reference(trajectory, None, v0)
             else:
-                stop = self._stopping(x, y, heading, v0)
-                from_stop, stop_disks = self._plan(stop.end)
-                if from_stop is not None:
-                    disks = stop_disks
-                    driven = Trajectory((stop, *from_stop.segments))
-                    braking = self._reference(Trajectory((stop,)), None, v0, self._brake)
-                    rest = self._reference(from_stop, heading)
-                    reference = _chain(braking, rest)
-                else:
-                    reference = self._reference(trajectory, heading)
-        self.events.append(PlanEvent(t, (x, y), disks, driven, reason, self._scan_points))
-        if reference is None:
-            self._trajectory = None
-            self._follower = None
-            self._progress = None
+                # Brake to rest along the heading, then plan again from where it stops.
+                self._braking = (t, v0)
+        self.events.append(PlanEvent(t, (x, y), disks, trajectory, reason, self._scan_points))
+        self._trajectory = None
+        self._follower = None
+        self._progress = None
+        if reference is None or trajectory is None:
             return
-        self._trajectory = driven
+        self._trajectory = trajectory
         self._started = t
         self._follower = PathFollower(reference, self._geometry, self._period)
         self._progress = PathProgress(*reference.polyline)
 
-    def _stopping(self, x: float, y: float, heading: float, v0: float) -> Line:
-        """The straight line along which the robot brakes from `v0` [m/s] to rest."""
-        distance = max(v0 * v0 / (2.0 * self._brake), 1e-3)
-        end = (x + distance * math.cos(heading), y + distance * math.sin(heading))
-        return Line((x, y), end)
+    def _forward_speed(self, observation: Observation) -> float:
+        """The robot's forward speed [m/s], as its wheels turn."""
+        left, right = observation.state.wheel_speeds
+        return 0.5 * (left + right) * self._geometry.wheel_radius
+
+    def _brake_command(self, observation: Observation, pose, t: float) -> WheelCommand | None:
+        """The wheels' command while braking to rest along the heading, at `brake`; once
+        at rest, plan from there (None: follow that plan)."""
+        assert self._braking is not None
+        since, v0 = self._braking
+        v = max(v0 - self._brake * (t - since), 0.0)
+        if v > 0.0 or abs(self._forward_speed(observation)) > _AT_REST:
+            spin = v / self._geometry.wheel_radius
+            return WheelCommand(spin, spin)
+        self._braking = None
+        self._replan(observation, pose, t, "stopped")
+        return None
 
     def _reference(
         self,
@@ -427,19 +437,6 @@ class ReplanNavigator:
         path = dda(trajectory, resolution)
         return Reference(path, _moving_profile(trajectory, path, self._geometry, robot.speed,
                                                accel, v0))  # fmt: skip
-
-
-def _chain(
-    first: Reference | StopAndTurnReference, second: Reference | StopAndTurnReference
-) -> StopAndTurnReference:
-    """Two references driven one after the other."""
-    pieces: list[Reference] = []
-    for reference in (first, second):
-        if isinstance(reference, StopAndTurnReference):
-            pieces.extend(reference.pieces)
-        else:
-            pieces.append(reference)
-    return StopAndTurnReference(pieces)
 
 
 def _points(ranges: np.ndarray, angles: np.ndarray, origin) -> np.ndarray:

@@ -106,16 +106,23 @@ def test_a_moving_robot_brakes_along_its_heading_before_turning_onto_a_new_path(
     navigator = ReplanNavigator(scenario, "exact", options)
     navigator.command(_observe(scenario, [], 0.0))
     # A wide disk across its way, near: the way round starts far off its heading.
-    navigator.command(_observe(scenario, [[2.2, 0.0, 0.6]], 0.5, (1.0, 0.0, 0.0), 0.45))
-    stop, *path = navigator.trajectory.segments
-    # Braking from 0.45 m/s at 2 m/s² takes 0.45² / 4 m, straight ahead.
-    assert isinstance(stop, Line) and stop.start == (1.0, 0.0)
-    assert stop.end == pytest.approx((1.0 + 0.45**2 / 4, 0.0))
-    assert abs(path[0].start_heading) > options.join_angle
-    reference = navigator.reference
-    braking, rest = reference.pieces
-    assert braking.profile.speed[0] == pytest.approx(0.45) and braking.profile.speed[-1] == 0
-    assert rest.profile.turn is not None  # then it turns in place, from rest
+    wide = [[2.2, 0.0, 0.6]]
+    start = (1.0, 0.0, 0.0)
+    navigator.command(_observe(scenario, wide, 0.5, start, 0.45))
+    assert [e.reason for e in navigator.events] == ["start", "blocked"]
+    assert abs(navigator.events[-1].trajectory.segments[0].start_heading) > options.join_angle
+    # It brakes straight at 2 m/s²: 0.45 m/s less 2 m/s² x 0.1 s after 0.1 s, both wheels.
+    command = navigator.command(_observe(scenario, wide, 0.6, start, 0.4))
+    radius = scenario.robot.geometry.wheel_radius
+    assert command.left == command.right == pytest.approx(0.25 / radius)
+    assert navigator.reference is None
+    # At rest, it plans from where it stopped, and turns in place before it goes.
+    stopped = (1.05, 0.0, 0.0)
+    navigator.command(_observe(scenario, wide, 0.8, stopped, 0.0))
+    assert [e.reason for e in navigator.events] == ["start", "blocked", "stopped"]
+    assert navigator.trajectory.start == pytest.approx(stopped[:2])
+    assert navigator.reference.profile.turn is not None
+    assert navigator.reference.profile.speed[0] == 0.0
 
 
 def test_scans_are_read_at_the_scan_period_only():
