@@ -28,8 +28,8 @@ import time
 from pathlib import Path
 
 import numpy as np
-from sim.experiments.barn import BarnProtocol
-from sim.experiments.gazebo import world_scenario_data
+from sim.experiments.worlds.barn import BarnProtocol
+from sim.experiments.worlds.gazebo import world_scenario_data
 
 from sim.core.drive import WHEEL_SPEED_HEADROOM
 from sim.core.robot import ROBOT_MODELS, load_robot_geometry
