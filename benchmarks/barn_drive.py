@@ -28,13 +28,13 @@ import time
 from pathlib import Path
 
 import numpy as np
-from sim.experiments.worlds.barn import BarnProtocol
-from sim.experiments.worlds.gazebo import world_scenario_data
 
 from sim.core.drive import WHEEL_SPEED_HEADROOM
 from sim.core.robot import ROBOT_MODELS, load_robot_geometry
 from sim.core.runner import run
 from sim.core.scenario import load_scenario, parse_scenario
+from sim.experiments.worlds.barn import BarnProtocol
+from sim.experiments.worlds.gazebo import world_scenario_data
 
 ROBOTS = ("diffbot", "turtlebot3_burger", "jackal")
 
