@@ -147,15 +147,20 @@ def number_at_least(minimum: float) -> Callable[[str], float]:
     return check
 
 
-def _output_path(suffix: str | None):
+def _output_path(suffix: str | tuple[str, ...] | None):
+    suffixes = (suffix,) if isinstance(suffix, str) else suffix
+
     def check(value: str) -> Path:
         path = Path(value)
-        if suffix is not None and path.suffix.lower() != suffix:
-            raise argparse.ArgumentTypeError(f"{value} must end in {suffix}")
+        if suffixes is not None and path.suffix.lower() not in suffixes:
+            raise argparse.ArgumentTypeError(f"{value} must end in {' or '.join(suffixes)}")
         if path.is_dir():
             raise argparse.ArgumentTypeError(f"{value} is a directory")
-        if not path.parent.is_dir():
-            raise argparse.ArgumentTypeError(f"folder {os.fspath(path.parent)} does not exist")
+        # The folders that do not exist yet are made when the file is written; the nearest
+        # one that does must be a folder.
+        existing = next((p for p in path.parents if p.exists()), Path())
+        if not existing.is_dir():
+            raise argparse.ArgumentTypeError(f"{os.fspath(existing)} is a file, not a folder")
         return path
 
     return check
@@ -166,11 +171,13 @@ def add_output_argument(
     flag: str,
     help: str,
     required: bool = False,
-    suffix: str | None = None,
+    suffix: str | tuple[str, ...] | None = None,
 ) -> None:
     """Add an output-file option, checked before any work is done.
 
-    Its folder must exist, and its name must end in `suffix` (such as ``".png"``) if given.
+    Its name must end in `suffix` (such as ``".png"``, or one of a tuple) if given; folders
+    of its path that do not exist are made when it is written (`sim.core.output`), but none
+    of them may be an existing file.
     """
     parser.add_argument(
         flag, type=_output_path(suffix), metavar="FILE", required=required, help=help

@@ -18,6 +18,7 @@ from sim.cli._common import (
 from sim.core.output import atomic_write_text
 from sim.core.scenario import load_scenario
 from sim.core.status import RunStatus
+from sim.core.trace_file import TRACE_FORMATS
 from sim.errors import BadInputError, FailureError, OutputError
 from sim.media.renderer import RENDERERS, RendererUnavailableError
 from sim.media.video import CAMERAS, VideoError, check_video_options, parse_size
@@ -50,6 +51,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_output_argument(
         parser, "--video", help="also write a video of the run to FILE, .mp4 or .gif"
     )
+    add_output_argument(
+        parser, "--trace", suffix=TRACE_FORMATS,
+        help="also write the driven trajectory to FILE, .csv or .json: per physics step the "
+        "time, pose, speed v and yaw rate omega, wheel speeds, reference point and "
+        "cross-track error ('testbed plot --trace' draws it)",
+    )  # fmt: skip
     parser.add_argument(
         "--video-size", type=_video_size, default=None, metavar="WxH",
         help="video frame size in pixels (default: 640 on the field's longer side and the "
@@ -99,22 +106,42 @@ def _times(value: float) -> str:
     return f"{float(f'{value:.2g}'):g}x"
 
 
-def summary(result, video=None) -> str:
-    """One line on a `sim.core.runner.RunResult`, and the `sim.media.video.VideoInfo` of
-    its video if one was made."""
+def _place(contact) -> str:
+    """What and where a contact touched: ``obstacle 3 at (1.234, 0.500)``, or a wall."""
+    from sim.core.world import WALLS
+
+    index = contact.obstacle
+    what = f"obstacle {index}" if index >= 0 else f"the {WALLS[-1 - index]} wall"
+    x, y = contact.point[:2]
+    return f"{what} at ({x:.3f}, {y:.3f})"
+
+
+def summary(result, video=None, timestep: float | None = None, trace=None) -> str:
+    """One line on a `sim.core.runner.RunResult`, the `sim.media.video.VideoInfo` of its
+    video if one was made, and the trace file written (its path and rows) if one was.
+
+    A run that did not arrive says when it ended: the first contact's time and place, or,
+    given the physics `timestep` [s], the time it ran out; else its steps.
+    """
     head = f"{result.scenario}: {result.method} {result.status}"
     if result.status == RunStatus.NO_PATH:
         return f"{head}; nothing simulated"
+    ideal = "-" if result.ideal_time is None else f"{result.ideal_time:.3f} s"
     if result.arrival_time is not None and result.clock_start is not None:
         timing = (
             f" in {result.arrival_time:.3f} s on BARN's clock (started at "
-            f"{result.clock_start:.3f} s; ideal {result.ideal_time:.3f} s from rest)"
+            f"{result.clock_start:.3f} s; ideal {ideal} from rest)"
         )
     elif result.arrival_time is not None:
         late = (result.arrival_time / result.ideal_time - 1.0) if result.ideal_time else 0.0
-        timing = f" in {result.arrival_time:.3f} s (ideal {result.ideal_time:.3f} s, {late:+.2%})"
+        timing = f" in {result.arrival_time:.3f} s (ideal {ideal}, {late:+.2%})"
+    elif result.status == RunStatus.COLLIDED and result.contacts:
+        first = result.contacts[0]
+        timing = f" at {first.time:.3f} s with {_place(first)} (ideal time {ideal})"
+    elif timestep is not None:
+        timing = f" at {result.steps * timestep:.3f} s (ideal time {ideal})"
     else:
-        timing = f" after {result.steps} steps (ideal time {result.ideal_time:.3f} s)"
+        timing = f" after {result.steps} steps (ideal time {ideal})"
     clearance = (
         f"clearance {result.min_clearance * 1e3:.1f} mm; "
         if result.min_clearance is not None
@@ -134,6 +161,9 @@ def summary(result, video=None) -> str:
         f" mm, rms {result.rms_cross_track_error * 1e3:.1f} mm; {clearance}{contacts}; "
         f"{result.steps} steps{speed}"
     )
+    if trace is not None:
+        path, rows = trace
+        line += f"; trace {path} ({rows} rows)"
     if video:
         width, height = video.size
         line += (
@@ -146,35 +176,61 @@ def summary(result, video=None) -> str:
 def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed run``."""
     video = args.video
+    outputs = [(flag, path) for flag, path in (("--out", args.out), ("--video", video),
+               ("--trace", args.trace)) if path is not None]  # fmt: skip
+    for k, (flag, path) in enumerate(outputs):
+        for other, second in outputs[k + 1 :]:
+            if os.path.realpath(path) == os.path.realpath(second):
+                raise BadInputError(f"{flag} and {other} both name {path}")
     if video is not None:
         check_video_options(video, args.video_size, args.fps, args.camera, args.renderer)
-        if args.out is not None and os.path.realpath(args.out) == os.path.realpath(video):
-            raise BadInputError(f"--out and --video both name {video}")
     scenario = load_scenario(args.scenario, overrides(args))
+    import dataclasses
+
+    from sim.core.observers import TraceRecorder
     from sim.core.runner import run
 
+    plan = scenario.plan(args.method)
+    recorder = TraceRecorder() if args.trace is not None else None
+    observers = [recorder] if recorder is not None else []
     info = None
     if video is None:
-        result = run(scenario, args.method)
+        result = run(scenario, plan=plan, observers=observers)
     else:
         from sim.media.video import record
 
         try:
             result, info = record(
-                scenario, video, args.method, size=args.video_size, fps=args.fps,
+                scenario, video, plan=plan, size=args.video_size, fps=args.fps,
                 camera=args.camera, renderer=args.renderer, walls=scenario.field.bounds,
-                progress=False if args.no_progress else None,
+                progress=False if args.no_progress else None, observers=observers,
             )  # fmt: skip
         except RendererUnavailableError as err:
             raise FailureError(str(err)) from err
         except OSError as err:
             raise OutputError(f"cannot write {video}: {err.strerror or err}") from err
+    # Planned here, as run() would have: the same plan, and its planning time.
+    result = dataclasses.replace(result, plan_time_s=plan.plan_time)
     print_warnings("run", scenario.path, result.warnings)
     if args.out is not None:
         document = result.to_json()
         document["renderer"] = info.renderer if info is not None else None
         text = json.dumps(document, indent=2, allow_nan=False) + "\n"
         atomic_write_text(args.out, text)
-    line = summary(result, info)
-    print(line + ("; no video" if video is not None and info is None else ""))
+    written = None
+    if recorder is not None and result.status != RunStatus.NO_PATH:
+        from sim.core.trace_file import write_trace
+
+        about = {
+            "scenario": result.scenario, "method": result.method, "status": str(result.status),
+            "robot": result.robot, "contacts": [c.to_json() for c in result.contacts],
+        }  # fmt: skip
+        rows = write_trace(args.trace, recorder.trace(), plan.trajectory, about)
+        written = (args.trace, rows)
+    line = summary(result, info, timestep=float(scenario.sim.timestep), trace=written)
+    if video is not None and info is None:
+        line += "; no video"
+    if args.trace is not None and written is None:
+        line += "; no trace"
+    print(line)
     return _EXIT_CODES[result.status]

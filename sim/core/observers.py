@@ -8,7 +8,7 @@ every robot-obstacle point that carries force or nearly touches.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -235,42 +235,81 @@ class Trace:
         x [m], y [m], heading [rad] of every observation.
     wheel_angles : ndarray, shape (n + 1, 2)
         Left and right wheel angles [rad] of every observation.
-    references : ndarray, shape (n, 4)
+    references : ndarray, shape (m, 4)
         x [m], y [m], heading [rad] and arc length [m] of the reference each command
-        steered to.
+        steered to, for the commands that had one (all n for a path follower).
+    times : ndarray, shape (n + 1,)
+        Simulated time [s] of every observation.
+    velocities : ndarray, shape (n + 1, 2)
+        Forward speed v [m/s] (along the heading, negative when backing) and yaw rate
+        ω [rad/s] of every observation.
+    wheel_speeds : ndarray, shape (n + 1, 2)
+        Left and right wheel speeds [rad/s] of every observation.
+    step_references : ndarray, shape (n + 1, 4)
+        The reference row of the command applied after each observation, NaN where there
+        was none (the last observation, which no step follows, and navigators without a
+        reference).
     """
 
     poses: np.ndarray
     wheel_angles: np.ndarray
     references: np.ndarray
+    times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    velocities: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    wheel_speeds: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    step_references: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+
+
+_NO_REFERENCE = (math.nan, math.nan, math.nan, math.nan)
 
 
 class TraceRecorder(RunObserver):
-    """Records the pose and wheel angles of every observation and the reference of every
-    command, for the run's metrics."""
+    """Records the time, pose, velocity and wheel state of every observation and the
+    reference of every command: the run's metrics and its trace file
+    (`sim.core.trace_file`) come from it."""
 
     def __init__(self) -> None:
+        self._times: list[float] = []
         self._poses: list[tuple[float, float, float]] = []
+        self._velocities: list[tuple[float, float]] = []
         self._angles: list[tuple[float, float]] = []
+        self._wheel_speeds: list[tuple[float, float]] = []
         self._references: list[tuple[float, float, float, float]] = []
+        self._step_references: list[tuple[float, float, float, float]] = []
 
     def observe(self, world: World, observation: Observation) -> Ending | None:
         state = observation.state
+        self._times.append(observation.time)
         self._poses.append((state.x, state.y, state.heading))
+        forward = state.vx * math.cos(state.heading) + state.vy * math.sin(state.heading)
+        self._velocities.append((forward, state.yaw_rate))
         self._angles.append(state.wheel_angles)
+        self._wheel_speeds.append(state.wheel_speeds)
         return None
 
     def before_step(self, world: World, observation: Observation, command: WheelCommand) -> None:
         sample = command.reference
         if sample is not None:
-            self._references.append((sample.x, sample.y, sample.heading, sample.arc_length))
+            row = (sample.x, sample.y, sample.heading, sample.arc_length)
+            self._references.append(row)
+        else:
+            row = _NO_REFERENCE
+        # One per observation that a step follows: the last observation has none.
+        self._step_references.append(row)
 
     def trace(self) -> Trace:
         """The rows recorded so far, as arrays."""
+        missing = len(self._poses) - len(self._step_references)
         return Trace(
             poses=np.array(self._poses).reshape(-1, 3),
             wheel_angles=np.array(self._angles).reshape(-1, 2),
             references=np.array(self._references).reshape(-1, 4),
+            times=np.array(self._times, dtype=float),
+            velocities=np.array(self._velocities).reshape(-1, 2),
+            wheel_speeds=np.array(self._wheel_speeds).reshape(-1, 2),
+            step_references=np.array(
+                self._step_references + [_NO_REFERENCE] * max(missing, 0)
+            ).reshape(-1, 4),
         )
 
 

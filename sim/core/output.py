@@ -33,6 +33,8 @@ def _current_umask() -> int:
 class PendingFile:
     """A temporary file beside `path` that replaces it on `commit`, or vanishes on `discard`.
 
+    The folders of `path` that do not exist are made first, as ``mkdir -p`` does.
+
     The temporary file lies in the target's folder, so that the replacement is one rename on
     one file system; `suffix` keeps the extension writers such as ffmpeg read the format
     from. A device target such as ``/dev/null`` gets its temporary file in the system's
@@ -59,6 +61,8 @@ class PendingFile:
         self.path = os.fspath(path)
         self.target, self.in_place = output_target(path)
         try:
+            if not self.in_place:
+                self.target.parent.mkdir(parents=True, exist_ok=True)
             descriptor, temporary = tempfile.mkstemp(
                 dir=None if self.in_place else self.target.parent,
                 prefix=f".{self.target.name}.",

@@ -32,6 +32,7 @@ _COLORS = {
     "start": "#2ca02c",
     "goal": "#1f1f1f",
     "wall": "#3c2d1e",
+    "trace": "#7b3fa0",
 }
 
 
@@ -92,12 +93,14 @@ def _aspect(limits) -> float:
     return (xmax - xmin) / (ymax - ymin)
 
 
-def render_plan(scenario: Scenario, plan: planner.Plan, dpi: int = 150, walls=None) -> bytes:
+def render_plan(
+    scenario: Scenario, plan: planner.Plan, dpi: int = 150, walls=None, trace=None
+) -> bytes:
     """Draw `plan` of `scenario` (see `plan_figure`) and return the PNG."""
-    return _png(plan_figure(scenario, plan, walls), dpi)
+    return _png(plan_figure(scenario, plan, walls, trace), dpi)
 
 
-def plan_figure(scenario: Scenario, plan: planner.Plan, walls=None):
+def plan_figure(scenario: Scenario, plan: planner.Plan, walls=None, trace=None):
     """The matplotlib figure of `plan` of `scenario`, like the paper's Figs. 5-7.
 
     Real obstacles are filled, inflated ones dashed; every edge of the searched tree is a
@@ -113,6 +116,9 @@ def plan_figure(scenario: Scenario, plan: planner.Plan, walls=None):
         A found plan or one with no path (then only the tree is drawn).
     walls : sequence of float, optional
         The field's walls (xmin, ymin, xmax, ymax) [m]: drawn, and the axes framed to them.
+    trace : array-like, shape (n, 2), optional
+        Positions [m] the robot drove (the ``x`` and ``y`` of a trace file,
+        `sim.core.trace_file.read_trace`): drawn over the path, its end marked.
 
     Returns
     -------
@@ -128,6 +134,11 @@ def plan_figure(scenario: Scenario, plan: planner.Plan, walls=None):
     edges = plan.tree.graph.edges(data="segments", default=())
     tree_lines = [segment_points(s) for _, _, segments in edges for s in segments]
     points = [problem.start, problem.goal, *(p for line in tree_lines for p in line)]
+    driven = None
+    if trace is not None:
+        driven = np.asarray(trace, dtype=float).reshape(-1, 2)
+        driven = driven[np.isfinite(driven).all(axis=1)]
+        points.extend(driven)
     limits = _field_limits(
         points, [(d.center, d.radius) for d in problem.inflated_obstacles], walls
     )
@@ -151,6 +162,9 @@ def plan_figure(scenario: Scenario, plan: planner.Plan, walls=None):
         path = np.concatenate([segment_points(s) for s in plan.trajectory.segments])
         axes.plot(path[:, 0], path[:, 1], color=_COLORS["path"], lw=2.8, solid_capstyle="round")
 
+    if driven is not None and len(driven):
+        axes.plot(driven[:, 0], driven[:, 1], color=_COLORS["trace"], lw=1.4, zorder=4)
+        axes.plot(*driven[-1], "X", color=_COLORS["trace"], ms=9, mec="white", zorder=6)
     start, goal = np.array(problem.start), np.array(problem.goal)
     axes.plot(*start, "o", color=_COLORS["start"], ms=9, zorder=5)
     axes.plot(*goal, "*", color=_COLORS["goal"], ms=15, zorder=5)
@@ -179,6 +193,9 @@ def plan_figure(scenario: Scenario, plan: planner.Plan, walls=None):
     ]
     if plan.found:
         legend.append(Line2D([], [], color=_COLORS["path"], lw=2.8, label="chosen path"))
+    if driven is not None and len(driven):
+        legend.append(Line2D([], [], color=_COLORS["trace"], lw=1.4, marker="X", mec="white",
+                             ms=8, markevery=[1], label="driven (end ×)"))  # fmt: skip
     legend += [
         Line2D([], [], marker="o", ls="none", color=_COLORS["start"], label="start"),
         Line2D([], [], marker="*", ls="none", color=_COLORS["goal"], ms=12, label="goal"),

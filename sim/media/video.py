@@ -690,6 +690,7 @@ def record(
     stop_on_contact: bool = True,
     check: bool = True,
     walls: Sequence[float] | None = None,
+    observers: Sequence[RunObserver] = (),
 ):
     """Run `scenario` as `sim.core.runner.run` does, with a `VideoRecorder` watching the
     run, and write the video to `path`.
@@ -720,6 +721,9 @@ def record(
         As for `sim.core.runner.run`.
     walls : sequence of float, optional
         The field's walls (xmin, ymin, xmax, ymax) [m]: drawn, and the view framed to them.
+    observers : sequence of sim.core.loop.RunObserver
+        Other watchers of the same run (such as a `sim.core.observers.TraceRecorder`),
+        called after the video's.
 
     Returns
     -------
@@ -761,7 +765,7 @@ def record(
             max_time=float(scenario.sim.max_time if max_time is None else max_time),
         ))  # fmt: skip
     with silenced(1):
-        result = run(scenario, plan=plan, observers=recorders, **options)
+        result = run(scenario, plan=plan, observers=[*recorders, *observers], **options)
     if planned_here:
         result = dataclasses.replace(result, plan_time_s=plan.plan_time)
     return result, (recorders[0].info if recorders else None)

@@ -118,12 +118,9 @@ def test_plan_without_a_path_exits_3_and_writes_nothing(tmp_path, monkeypatch, c
     assert sorted(p.name for p in tmp_path.iterdir()) == ["walled.toml"]
 
 
-def test_plan_out_into_a_missing_folder_is_bad_input(world, capsys):
-    assert main(["plan", "world.toml", "--out", "no/such/plan.json"]) == 2
-    line = _one_line(capsys.readouterr().err)
-    assert line == (
-        "testbed plan: argument --out: folder no/such does not exist (see 'testbed plan --help')"
-    )
+def test_plan_out_into_a_missing_folder_makes_it(world, capsys):
+    assert main(["plan", "world.toml", "--out", "no/such/plan.json"]) == 0
+    assert json.loads(Path("no/such/plan.json").read_text())["method"]
 
 
 def test_bad_arguments_exit_2_with_one_line(world, capsys):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 from pathlib import Path
@@ -64,7 +65,8 @@ def test_a_timeout_fails_and_still_writes_the_json(tmp_path, capsys):
     path = _write(tmp_path, "short", max_time=0.5)
     out = tmp_path / "short.json"
     assert main(["run", str(path), "--out", str(out)]) == ExitCode.FAILURE
-    assert "short: exact timeout after 120 steps" in capsys.readouterr().out
+    # The time it ran out, 120 steps of 1/240 s.
+    assert "short: exact timeout at 0.500 s (ideal time " in capsys.readouterr().out
     assert json.loads(out.read_text())["status"] == "timeout"
 
 
@@ -90,12 +92,20 @@ def test_a_bad_scenario_is_one_line_and_exit_2(tmp_path, capsys):
     assert not out.exists()
 
 
-@pytest.mark.parametrize("flag", ["--out"])
-def test_an_output_folder_that_does_not_exist_is_refused_before_running(tmp_path, capsys, flag):
+@pytest.mark.parametrize("flag", ["--out", "--trace"])
+def test_an_output_s_missing_folders_are_made(tmp_path, capsys, flag):
     path = _write(tmp_path, "free")
-    code = main(["run", str(path), flag, str(tmp_path / "missing" / "out.json")])
+    out = tmp_path / "missing" / "deeper" / "out.json"
+    assert main(["run", str(path), flag, str(out)]) == ExitCode.OK
+    assert json.loads(out.read_text())
+
+
+def test_an_output_under_a_file_is_refused_before_running(tmp_path, capsys):
+    path = _write(tmp_path, "free")
+    code = main(["run", str(path), "--out", str(path / "out.json")])
     assert code == ExitCode.BAD_INPUT
-    assert "does not exist" in capsys.readouterr().err
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and f"{path} is a file, not a folder" in error
 
 
 def test_video_and_out_naming_the_same_file_is_bad_input(tmp_path, capsys):
@@ -118,3 +128,138 @@ def test_a_cruise_speed_beyond_the_wheels_is_reported_and_capped(tmp_path, capsy
     assert err.startswith(f"testbed run: warning: {fast}: robot.speed 100 m/s is beyond")
     assert err.endswith("the robot drives at 0.891 m/s")
     assert err.count("\n") == 0  # printed once
+
+
+# --- the summary line and the trace file ---------------------------------------------------
+
+
+def _free_run(tmp_path, *extra):
+    path = _write(tmp_path, "free")
+    out = tmp_path / "free.json"
+    assert main(["run", str(path), "--out", str(out), *extra]) == ExitCode.OK
+    return json.loads(out.read_text())
+
+
+def test_a_collision_is_summarised_by_the_time_and_place_of_its_first_contact(tmp_path):
+    import dataclasses
+
+    from sim.cli.run import summary
+    from sim.core.observers import Contact
+    from sim.core.runner import run
+    from sim.core.scenario import load_scenario
+
+    result = run(load_scenario(_write(tmp_path, "free")))
+    first, later = Contact(1.25, 3, (1.0, 0.5, 0.1)), Contact(2.0, -3, (4.0, 0.25, 0.1))
+    hit = dataclasses.replace(result, status="collided", arrival_time=None,
+                              contacts=(first, later))  # fmt: skip
+    line = summary(hit, timestep=1 / 240)
+    ideal = f"{result.ideal_time:.3f} s"
+    assert line.startswith(
+        f"free: exact collided at 1.250 s with obstacle 3 at (1.000, 0.500) (ideal time {ideal});"
+    )
+    wall = dataclasses.replace(hit, contacts=(later,))
+    assert "collided at 2.000 s with the xmax wall at (4.000, 0.250)" in summary(wall)
+    assert "steps (ideal" not in line
+
+
+def test_run_trace_writes_every_observation_of_the_run(tmp_path, capsys):
+    import csv
+
+    from sim.core.scenario import load_scenario
+
+    trace = tmp_path / "out" / "free.csv"
+    document = _free_run(tmp_path, "--trace", str(trace))
+    rows = list(csv.reader(trace.open()))
+    assert f"; trace {trace} ({len(rows) - 1} rows)" in capsys.readouterr().out
+    header, body = rows[0], rows[1:]
+    assert header == ["t", "x", "y", "heading", "v", "omega", "wheel_speed_left",
+                      "wheel_speed_right", "ref_x", "ref_y", "ref_heading", "ref_s",
+                      "cross_track"]  # fmt: skip
+    assert len(body) == document["steps"] + 1
+    # Every number is the shortest decimal of its float; only the last row, which no
+    # command follows, has no reference.
+    for row in body:
+        assert all(cell == repr(float(cell)) for cell in row if cell)
+    assert all(all(row) for row in body[:-1]) and body[-1][8:12] == ["", "", "", ""]
+    column = {name: [float(row[k]) if row[k] else math.nan for row in body]
+              for k, name in enumerate(header)}  # fmt: skip
+    step = 1 / 240
+    assert all(math.isclose(t, k * step, abs_tol=1e-12) for k, t in enumerate(column["t"]))
+    # The path is the segment (0, 0)-(1, 0): the cross-track error is |y| beside it, the
+    # reference stays on it, and the largest error is the run's.
+    on = [k for k, x in enumerate(column["x"]) if 0 <= x <= 1]
+    assert all(math.isclose(column["cross_track"][k], abs(column["y"][k]), abs_tol=1e-12)
+               for k in on)  # fmt: skip
+    assert max(column["cross_track"]) == pytest.approx(document["max_cross_track_error"], 1e-12)
+    assert all(y == 0 for y in column["ref_y"][:-1])
+    assert column["ref_s"][:-1] == sorted(column["ref_s"][:-1]) and column["ref_s"][-2] > 0.9
+    # The driven length, summed from the positions, is the run's; and the speeds the physics
+    # gave integrate to it.
+    xy = list(zip(column["x"], column["y"], strict=True))
+    length = sum(math.dist(a, b) for a, b in itertools.pairwise(xy))
+    assert length == pytest.approx(document["driven_length"], rel=1e-9)
+    assert sum(v * step for v in column["v"][:-1]) == pytest.approx(length, rel=0.02)
+    # The wheels turning at their speeds carry the body at its speed, where it cruises.
+    radius = load_scenario(tmp_path / "free.toml").robot.geometry.wheel_radius
+    cruise = [k for k, v in enumerate(column["v"]) if v > 0.5 * max(column["v"])]
+    wheels = [0.5 * (column["wheel_speed_left"][k] + column["wheel_speed_right"][k]) * radius
+              for k in cruise]  # fmt: skip
+    assert sum(wheels) == pytest.approx(sum(column["v"][k] for k in cruise), rel=0.03)
+
+
+def test_a_json_trace_holds_the_numbers_of_the_csv(tmp_path, capsys):
+    from sim.core.trace_file import read_trace
+
+    _free_run(tmp_path, "--trace", str(tmp_path / "trace.csv"))
+    _free_run(tmp_path, "--trace", str(tmp_path / "trace.json"))
+    document = json.loads((tmp_path / "trace.json").read_text())
+    assert (document["scenario"], document["method"], document["status"]) == (
+        "free", "exact", "arrived",
+    )  # fmt: skip
+    assert document["units"]["v"] == "m/s" and document["columns"]["ref_x"][-1] is None
+    a, b = read_trace(tmp_path / "trace.csv"), read_trace(tmp_path / "trace.json")
+    assert list(a) == list(b)
+    for name in a:
+        assert a[name].tolist() == pytest.approx(b[name].tolist(), rel=0, abs=0, nan_ok=True)
+
+
+def test_no_path_writes_no_trace(tmp_path, capsys):
+    ring = [(2.0 + 0.8 * math.cos(a), 0.8 * math.sin(a), 0.2)
+            for a in (2 * math.pi * k / 16 for k in range(16))]  # fmt: skip
+    path = _write(tmp_path, "walled", ring, goal_x=2.0)
+    trace = tmp_path / "walled.csv"
+    assert main(["run", str(path), "--trace", str(trace)]) == ExitCode.NO_PATH
+    assert capsys.readouterr().out.rstrip().endswith("nothing simulated; no trace")
+    assert not trace.exists()
+
+
+def test_plot_draws_the_trace_over_the_plan(tmp_path, capsys):
+    import numpy as np
+    from PIL import Image
+
+    trace = tmp_path / "free.csv"
+    _free_run(tmp_path, "--trace", str(trace))
+    scenario = str(tmp_path / "free.toml")
+    purple = np.array([0x7B, 0x3F, 0xA0])
+
+    def purple_pixels(png) -> int:
+        pixels = np.asarray(Image.open(png).convert("RGB"), dtype=int)
+        return int((np.abs(pixels - purple).sum(axis=2) < 12).sum())
+
+    assert main(["plot", scenario, "--out", str(tmp_path / "plain.png")]) == ExitCode.OK
+    assert main(["plot", scenario, "--out", str(tmp_path / "traced.png"),
+                 "--trace", str(trace)]) == ExitCode.OK  # fmt: skip
+    assert capsys.readouterr().out.splitlines()[-1] == (
+        f"wrote {tmp_path / 'traced.png'} with the trace of {trace}"
+    )
+    assert purple_pixels(tmp_path / "plain.png") == 0
+    assert purple_pixels(tmp_path / "traced.png") > 300
+
+
+def test_plot_refuses_a_trace_without_positions_in_one_line(tmp_path, capsys):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,v\n0,0\n")
+    scenario = _write(tmp_path, "free")
+    code = main(["plot", str(scenario), "--out", str(tmp_path / "p.png"), "--trace", str(bad)])
+    assert code == ExitCode.BAD_INPUT
+    assert capsys.readouterr().err == f"testbed: {bad}: not a trace: no column 'x'\n"
