@@ -111,7 +111,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--resume", action="store_true", help="skip the runs already in --out, as sweep does"
     )
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    parser.add_argument(
+        "--no-progress", action="store_true",
+        help="no progress bar on stderr (it is shown only when stderr is a terminal anyway)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--wide", action="store_true",
+        help="print every column of the summary (by default it fits 100 characters)",
+    )  # fmt: skip
     add_executor_arguments(parser, f"the number of cores, {os.cpu_count()}")
     add_set_argument(parser)
     parser.set_defaults(handler=handle)
@@ -130,7 +137,7 @@ def _navigator(value: str) -> str:
 
 def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed barn``."""
-    from sim.core.text import plural
+    from sim.core.text import TABLE_WIDTH, plural
     from sim.experiments.challenge import (
         StartJitter,
         barn_jobs,
@@ -154,7 +161,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
     try:
         report = sweep(
             jobs, args.out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-            progress=not args.no_progress, check=check_record,
+            progress=False if args.no_progress else None, check=check_record,
         )  # fmt: skip
     except KeyboardInterrupt as stop:
         raise KeyboardInterrupt(
@@ -162,7 +169,8 @@ def handle(args: argparse.Namespace) -> ExitCode:
         ) from stop
     print(world_table(report.records), end="")
     print()
-    print(summary_table(summarize(report.records)), end="")
+    print(summary_table(summarize(report.records), width=None if args.wide else TABLE_WIDTH),
+          end="")  # fmt: skip
     print(
         f"{plural(len(indices), 'world')}, {plural(report.jobs, 'run')} "
         f"({report.resumed} from an earlier run); results in {args.out}"

@@ -108,6 +108,14 @@ def handle(args: argparse.Namespace) -> ExitCode:
         scenarios = [bundled / name for name in args.scenario] or [bundled]
         if baseline_path == DEFAULT_BASELINE:
             baseline_path = bundled / DEFAULT_BASELINE.name
+    if not args.builtin and not args.scenario and not DEFAULT_SCENARIOS.is_dir():
+        from sim.errors import BadInputError
+
+        raise BadInputError(
+            f"{DEFAULT_SCENARIOS.as_posix()}/: no such folder here; run from the repository, "
+            "name SCENARIO files or folders, or give --builtin to check the scenarios bundled "
+            "with the package"
+        )
     root = baseline_path.parent
     cases = regress.cases_for(scenarios, root)
     try:

@@ -18,7 +18,7 @@ from sim.cli._common import (
     overrides,
     print_warnings,
 )
-from sim.core.text import plural
+from sim.core.text import TABLE_WIDTH, plural
 from sim.errors import FailureError
 from sim.experiments.worlds.generate import WorldSpec
 
@@ -110,7 +110,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="stop a run that takes longer than SECONDS of wall time and record it as an "
         "error, which --resume runs again (default: no limit; local workers only)",
     )
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    parser.add_argument(
+        "--no-progress", action="store_true",
+        help="no progress bar on stderr (it is shown only when stderr is a terminal anyway)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--wide", action="store_true",
+        help="print every column of the summary (by default it fits 100 characters)",
+    )  # fmt: skip
 
     add_executor_arguments(parser, f"the number of cores, {os.cpu_count()}")
     add_set_argument(parser)
@@ -212,7 +219,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
             workers=args.workers,
             scheduler=args.scheduler,
             resume=args.resume,
-            progress=not args.no_progress,
+            progress=False if args.no_progress else None,
             run_timeout=args.run_timeout,
         )
     except KeyboardInterrupt as stop:
@@ -223,7 +230,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
         f"{report.jobs} runs: {report.jobs - report.resumed} now, {report.resumed} from an "
         f"earlier sweep; results in {args.out}"
     )
-    print(summary_table(report.summary()), end="")
+    print(summary_table(report.summary(), width=None if args.wide else TABLE_WIDTH), end="")
     warned = [record for record in report.records if record.get("warnings")]
     if warned:
         print_warnings(

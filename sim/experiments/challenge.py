@@ -18,7 +18,7 @@ import numpy as np
 
 from sim.core.scenario import Scenario, parse_scenario
 from sim.core.status import RunStatus
-from sim.core.text import text_table
+from sim.core.text import TABLE_WIDTH, Column, column_table, text_table
 from sim.errors import BadInputError
 from sim.experiments.sweep import ERROR, Job, make_jobs
 from sim.experiments.worlds.barn import (
@@ -317,21 +317,37 @@ def summarize(records: Iterable[Mapping[str, Any]]) -> list[BarnSummary]:
     return summaries
 
 
-def summary_table(summaries: Sequence[BarnSummary]) -> str:
+def summary_table(summaries: Sequence[BarnSummary], *, width: int | None = TABLE_WIDTH) -> str:
     """The summaries as BARN reports them: success, collision and timeout rates, average
-    time over the successes and average metric, one row per robot and navigator."""
-    header = (
-        "robot", "navigator", "m/s", "metric", "worlds", "runs", "success", "collision",
-        "timeout", "avg time [s]", "avg metric",
-    )  # fmt: skip
-    rows = [
-        (
-            s.robot, s.navigator, "-" if s.speed is None else f"{s.speed:g}",
-            str(s.metric_version), str(s.worlds), str(s.runs), f"{s.success_rate:.3f}",
-            f"{s.collision_rate:.3f}", f"{s.timeout_rate:.3f}",
-            "-" if s.average_time is None else f"{s.average_time:.2f}",
-            f"{s.average_metric:.4f}",
-        )
-        for s in summaries
-    ]  # fmt: skip
-    return text_table([header, *rows], right_aligned=range(2, len(header)))
+    time over the successes and average metric, one row per robot and navigator.
+
+    The table fits `width` characters (the worlds, the runs and the metric version are
+    left out first, and a last line names them); None shows every column.
+    """
+
+    def column(head: str, values, group: str = "") -> Column:
+        return Column(head, tuple(values), group)
+
+    columns = [
+        Column("robot", tuple(s.robot for s in summaries), right=False),
+        Column("navigator", tuple(s.navigator for s in summaries), right=False),
+        column("m/s", ("-" if s.speed is None else f"{s.speed:g}" for s in summaries)),
+        column("metric", (str(s.metric_version) for s in summaries)),
+        column("worlds", (str(s.worlds) for s in summaries)),
+        column("runs", (str(s.runs) for s in summaries)),
+        column("success", (f"{s.success_rate:.3f}" for s in summaries), "rate"),
+        column("collision", (f"{s.collision_rate:.3f}" for s in summaries), "rate"),
+        column("timeout", (f"{s.timeout_rate:.3f}" for s in summaries), "rate"),
+        column(
+            "time [s]",
+            ("-" if s.average_time is None else f"{s.average_time:.2f}" for s in summaries),
+            "average",
+        ),
+        column("metric", (f"{s.average_metric:.4f}" for s in summaries), "average"),
+    ]
+    priority = [0, 1, 2, 6, 7, 8, 10, 9, 3, 5, 4]
+    table, left_out = column_table(columns, width=width, priority=priority, keep=2)
+    if left_out:
+        heads = ", ".join(f"{c.group} {c.head}".strip() for c in left_out)
+        table += f"left out to fit {width} characters: {heads}; --wide shows them\n"
+    return table

@@ -11,6 +11,7 @@ import json
 import os
 import signal
 import sys
+import textwrap
 from collections import Counter
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -24,7 +25,7 @@ import planner
 from planner.checks import is_integer_at_least, is_number
 from sim.core.scenario import FIELDS, Scenario, load_scenario
 from sim.core.status import STATUSES, RunStatus
-from sim.core.text import text_table
+from sim.core.text import TABLE_WIDTH, Column, column_table
 from sim.errors import BadInputError, FailureError
 from sim.experiments.executor import ExecutionError, Executor, describe_error, execute
 from sim.experiments.worlds.generate import CellularSpec, WorldSpec
@@ -509,28 +510,61 @@ def _cell(value: float | None, digits: int = 3) -> str:
     return "-" if value is None else f"{value:.{digits}f}"
 
 
-def summary_table(summaries: Sequence[MethodSummary]) -> str:
+def summary_table(summaries: Sequence[MethodSummary], *, width: int | None = TABLE_WIDTH) -> str:
     """The summaries as a fixed-width text table, one row per method; the BARN metric's
-    column only when some run has it."""
+    column only when some run has it.
+
+    The table fits `width` characters: the least telling columns are left out until it
+    does (the success rate, collisions, timeouts, the metric and the medians stay longest,
+    and statuses no run had go first), and a last line names them. None shows them all.
+    """
     with_metric = any(s.nav_metric_mean is not None for s in summaries)
-    heads = ("method", "runs", *_SUMMARY_STATUSES, "success", "contacts")
-    heads += ("arrival mean [s]", "median [s]", "p95 [s]", "length/exact mean", "max")
-    heads += ("plan median [ms]", "p95 [ms]") + (("nav metric",) if with_metric else ())
-    rows = [heads]
-    for s in summaries:
-        counts = [str(s.statuses.get(status, 0)) for status in _SUMMARY_STATUSES]
-        seconds = [_cell(t) for t in (s.arrival_mean, s.arrival_median, s.arrival_p95)]
-        lengths = [_cell(s.length_ratio_mean), _cell(s.length_ratio_max)]
-        plans = [
-            _cell(t if t is None else 1000 * t, 1) for t in (s.plan_time_median, s.plan_time_p95)
-        ]
-        metric = [_cell(s.nav_metric_mean)] if with_metric else []
-        rate = f"{100 * s.success_rate:.1f}%"
-        rows.append(
-            (s.method, str(s.runs), *counts, rate, str(s.contacts), *seconds, *lengths, *plans,
-             *metric)
-        )  # fmt: skip
-    return text_table(rows, right_aligned=range(1, len(heads)))
+
+    def column(head: str, values, group: str = "") -> Column:
+        return Column(head, tuple(values), group)
+
+    counts = {
+        status: [s.statuses.get(status, 0) for s in summaries] for status in _SUMMARY_STATUSES
+    }
+    columns = [
+        Column("method", tuple(s.method for s in summaries), right=False),
+        column("runs", (str(s.runs) for s in summaries)),
+        *(column(status, map(str, counts[status])) for status in _SUMMARY_STATUSES),
+        column("success", (f"{100 * s.success_rate:.1f}%" for s in summaries)),
+        column("contacts", (str(s.contacts) for s in summaries)),
+        column("mean", (_cell(s.arrival_mean) for s in summaries), "arrival [s]"),
+        column("median", (_cell(s.arrival_median) for s in summaries), "arrival [s]"),
+        column("p95", (_cell(s.arrival_p95) for s in summaries), "arrival [s]"),
+        column("mean", (_cell(s.length_ratio_mean) for s in summaries), "length/exact"),
+        column("max", (_cell(s.length_ratio_max) for s in summaries), "length/exact"),
+        column("median", (_milliseconds(s.plan_time_median) for s in summaries), "plan [ms]"),
+        column("p95", (_milliseconds(s.plan_time_p95) for s in summaries), "plan [ms]"),
+    ]
+    if with_metric:
+        columns.append(column("metric", (_cell(s.nav_metric_mean) for s in summaries), "nav"))
+    index = {
+        name: k
+        for k, name in enumerate(["method", "runs", *_SUMMARY_STATUSES, "success", "contacts",
+                                  "arrival mean", "arrival median", "arrival p95", "length mean",
+                                  "length max", "plan median", "plan p95", "metric"])
+    }  # fmt: skip
+    seen = [status for status in _SUMMARY_STATUSES[1:] if any(counts[status])]
+    unseen = [status for status in _SUMMARY_STATUSES[1:] if status not in seen]
+    names = ["method", "runs", "success", "collided", "timeout", *seen]
+    names += ["metric"] if with_metric else []
+    names += ["arrival median", "length mean", "plan median", *unseen, "contacts", "arrived"]
+    names += ["arrival mean", "arrival p95", "length max", "plan p95"]
+    priority = list(dict.fromkeys(index[name] for name in names if index[name] < len(columns)))
+    table, left_out = column_table(columns, width=width, priority=priority, keep=3)
+    if left_out:
+        heads = ", ".join(f"{c.group} {c.head}".strip() for c in left_out)
+        note = f"left out to fit {width} characters: {heads}; --wide shows them"
+        table += "".join(line + "\n" for line in textwrap.wrap(note, width or len(note)))
+    return table
+
+
+def _milliseconds(seconds: float | None) -> str:
+    return _cell(seconds if seconds is None else 1000 * seconds, 1)
 
 
 # --- the sweep ---------------------------------------------------------------------------------
@@ -570,7 +604,7 @@ def sweep(
     workers: int | None = None,
     scheduler: str | None = None,
     resume: bool = False,
-    progress: bool = True,
+    progress: bool | None = None,
     run_timeout: float | None = None,
     check: Callable[[dict[str, Any]], None] | None = None,
 ) -> SweepReport:
@@ -594,8 +628,9 @@ def sweep(
         Skip the jobs whose id is already in `out` with a result that is not an error, after
         dropping a truncated last line; the jobs recorded as errors run again, and their new
         line follows the old one. Without it, a non-empty `out` is refused.
-    progress : bool
-        Show a progress bar with an ETA on stderr.
+    progress : bool or None
+        Show a progress bar with an ETA on stderr; None (the default) shows it only when
+        stderr is a terminal, so that a CI log gets no carriage returns.
     run_timeout : float, optional
         Time limit [s] of one run on a local worker; a run stopped by it is recorded as an
         error (``RunTimeoutError``), which `resume` retries. Not with `scheduler`.
@@ -642,6 +677,7 @@ def sweep(
     )
     created = not path.exists()
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
         handle = open(path, "a", encoding="utf-8")  # noqa: SIM115 (closed below)
     except OSError as error:
         raise SweepError(f"cannot write {path}: {error.strerror}") from error
@@ -654,7 +690,7 @@ def sweep(
                 unit="run",
                 desc="sweep",
                 file=sys.stderr,
-                disable=not progress,
+                disable=None if progress is None else not progress,
                 dynamic_ncols=True,
             ) as bar,
         ):

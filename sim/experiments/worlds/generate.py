@@ -365,21 +365,31 @@ class CellularSpec(_Generator):
     def data(self, index: int) -> dict[str, Any]:
         """World `index` as a scenario document in the TOML layout (see `parse_scenario`)."""
         rows, columns = np.nonzero(self.grid(index))
-        width = self.columns * self.cell
-        height = self.rows * self.cell + 2 * self.margin
+        # Rounded to the picometre: a cell's centre is the decimal it is meant to be (0.225,
+        # not 0.22499999999999998), and the file holds that shortest decimal.
+        width = _decimal(self.columns * self.cell)
+        height = _decimal(self.rows * self.cell + 2 * self.margin)
         xs = (columns + 0.5) * self.cell
         ys = self.margin + (rows + 0.5) * self.cell
         return {
             "name": self.name(index),
-            "robot": {"start": [0.5 * width, 0.5 * self.margin], "heading": 0.5 * math.pi},
-            "goal": {"position": [0.5 * width, height - 0.5 * self.margin]},
+            "robot": {
+                "start": [_decimal(0.5 * width), _decimal(0.5 * self.margin)],
+                "heading": 0.5 * math.pi,
+            },
+            "goal": {"position": [_decimal(0.5 * width), _decimal(height - 0.5 * self.margin)]},
             "planner": {"clearance": self.clearance},
             "field": {"bounds": [0.0, 0.0, width, height]},
             "obstacles": [
-                {"center": [float(x), float(y)], "radius": 0.5 * self.cell}
+                {"center": [_decimal(x), _decimal(y)], "radius": _decimal(0.5 * self.cell)}
                 for x, y in zip(xs, ys, strict=True)
             ],
         }
+
+
+def _decimal(value: float) -> float:
+    """`value` [m] rounded to 1e-12 m: sums of cell sides without their binary round-off."""
+    return round(float(value), 12)
 
 
 #: The world generators by their `kind`.

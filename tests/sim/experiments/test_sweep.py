@@ -662,10 +662,11 @@ def test_the_summary_counts_statuses_contacts_and_arrival_times_per_method():
     assert exact.arrival_median == pytest.approx(3.0)
     assert exact.arrival_p95 == pytest.approx(8.8)
     assert tangent.statuses == {ERROR: 1} and tangent.arrival_mean is None
-    table = summary_table([exact, tangent]).splitlines()
-    assert table[0].split()[:2] == ["method", "runs"]
-    assert table[1].split()[:8] == ["exact", "6", "5", "1", "0", "0", "0", "83.3%"]
-    assert table[2].split()[-7:] == ["-"] * 7
+    table = summary_table([exact, tangent], width=None).splitlines()
+    assert table[0].split() == ["arrival", "[s]", "length/exact", "plan", "[ms]"]
+    assert table[1].split()[:2] == ["method", "runs"]
+    assert table[2].split()[:8] == ["exact", "6", "5", "1", "0", "0", "0", "83.3%"]
+    assert table[3].split()[-7:] == ["-"] * 7
 
 
 # --- the command line ----------------------------------------------------------------------------
@@ -679,8 +680,10 @@ def test_the_command_sweeps_files_and_generated_worlds_and_prints_the_summary(
     assert code == 0
     out = capsys.readouterr().out.splitlines()
     assert out[0] == "9 runs: 9 now, 0 from an earlier sweep; results in results.jsonl"
-    assert [line.split()[0] for line in out[2:]] == list(planner.METHODS)
-    assert all(line.split()[1:3] == ["3", "3"] for line in out[2:])
+    rows = out[3:6]
+    assert [line.split()[0] for line in rows] == list(planner.METHODS)
+    assert all(line.split()[1] == "3" for line in rows)
+    assert max(map(len, out[1:])) <= 100
     ids = _ids(worlds_folder.parent / "results.jsonl")
     assert sorted(ids) == sorted(
         f"{world}#{method}"
