@@ -113,6 +113,8 @@ def _run_command(argv: Sequence[str] | None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as stop:
         return stop.code if isinstance(stop.code, int) else ExitCode.BAD_INPUT
+    # What was typed, for the commands that record it (sweep, barn).
+    args.argv = list(sys.argv[1:] if argv is None else argv)
     try:
         return int(args.handler(args))
     except BrokenPipeError:

@@ -20,9 +20,11 @@ from sim.errors import BadInputError, FailureError, NoPathError
 __all__ = [
     "EXIT_CODE_MEANINGS",
     "ExitCode",
+    "add_media_arguments",
     "add_method_argument",
     "add_output_argument",
     "add_scenario_argument",
+    "command_line",
     "exit_code_for",
     "exit_codes_markdown",
     "integer_at_least",
@@ -30,6 +32,7 @@ __all__ = [
     "number_at_least",
     "print_warnings",
     "require_path",
+    "run_media",
 ]
 
 
@@ -230,6 +233,45 @@ def add_executor_arguments(parser: argparse.ArgumentParser, default: str) -> Non
         help="send the runs to the Dask scheduler at ADDRESS, such as tcp://host:8786; its "
         "workers need this package and one thread each (pip install .[dask])",
     )
+
+
+def add_media_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--traces DIR``, ``--videos DIR`` and ``--video-format``: files each run of a
+    sweep writes (`sim.experiments.recorded.RunMedia`); `run_media` reads them."""
+    group = parser.add_argument_group("what each run writes besides its line")
+    group.add_argument(
+        "--traces", metavar="DIR",
+        help="write each run's driven trajectory to DIR as a CSV (the columns of 'testbed run "
+        "--trace'), named in its line as \"trace\"; the report draws it",
+    )  # fmt: skip
+    group.add_argument(
+        "--videos", metavar="DIR",
+        help="write a video of each run to DIR, named in its line as \"video\"; the report "
+        "links it (a few seconds of rendering per run)",
+    )  # fmt: skip
+    group.add_argument(
+        "--video-format", choices=("mp4", "gif"), default="mp4",
+        help="the format of --videos (default: mp4)",
+    )  # fmt: skip
+
+
+def run_media(args: argparse.Namespace):
+    """The `sim.experiments.recorded.RunMedia` of ``--traces`` and ``--videos``, or None."""
+    if args.traces is None and args.videos is None:
+        return None
+    from sim.experiments.recorded import RunMedia
+
+    for flag, folder in (("--traces", args.traces), ("--videos", args.videos)):
+        if folder is not None and Path(folder).exists() and not Path(folder).is_dir():
+            raise BadInputError(f"{flag}: {folder} is a file, not a folder")
+    return RunMedia(args.traces, args.videos, f".{args.video_format}")
+
+
+def command_line(args: argparse.Namespace) -> str:
+    """The command as it was typed, ``testbed sweep ...``, for the results to record."""
+    import shlex
+
+    return shlex.join(["testbed", *getattr(args, "argv", [])])
 
 
 def print_warnings(command: str, source, warnings) -> None:

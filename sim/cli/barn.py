@@ -9,11 +9,14 @@ from pathlib import Path
 from sim.cli._common import (
     ExitCode,
     add_executor_arguments,
+    add_media_arguments,
     add_output_argument,
     add_set_argument,
+    command_line,
     integer_at_least,
     method_name,
     overrides,
+    run_media,
 )
 from sim.errors import FailureError
 
@@ -120,6 +123,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="print every column of the summary (by default it fits 100 characters)",
     )  # fmt: skip
     add_executor_arguments(parser, f"the number of cores, {os.cpu_count()}")
+    add_media_arguments(parser)
     add_set_argument(parser)
     parser.set_defaults(handler=handle)
 
@@ -162,6 +166,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
         report = sweep(
             jobs, args.out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
             progress=False if args.no_progress else None, check=check_record,
+            media=run_media(args), command=command_line(args),
         )  # fmt: skip
     except KeyboardInterrupt as stop:
         raise KeyboardInterrupt(

@@ -10,13 +10,16 @@ import planner
 from sim.cli._common import (
     ExitCode,
     add_executor_arguments,
+    add_media_arguments,
     add_output_argument,
     add_set_argument,
+    command_line,
     integer_at_least,
     method_name,
     number_at_least,
     overrides,
     print_warnings,
+    run_media,
 )
 from sim.core.text import TABLE_WIDTH, plural
 from sim.errors import FailureError
@@ -120,6 +123,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )  # fmt: skip
 
     add_executor_arguments(parser, f"the number of cores, {os.cpu_count()}")
+    add_media_arguments(parser)
     add_set_argument(parser)
 
     generated = add_random_world_arguments(parser)
@@ -221,6 +225,8 @@ def handle(args: argparse.Namespace) -> ExitCode:
             resume=args.resume,
             progress=False if args.no_progress else None,
             run_timeout=args.run_timeout,
+            media=run_media(args),
+            command=command_line(args),
         )
     except KeyboardInterrupt as stop:
         raise KeyboardInterrupt(

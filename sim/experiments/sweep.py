@@ -5,6 +5,7 @@ each result streamed as one JSON line to a file that a stopped sweep resumes fro
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import functools
 import glob
 import json
@@ -28,6 +29,7 @@ from sim.core.status import STATUSES, RunStatus
 from sim.core.text import TABLE_WIDTH, Column, column_table
 from sim.errors import BadInputError, FailureError
 from sim.experiments.executor import ExecutionError, Executor, describe_error, execute
+from sim.experiments.recorded import RunMedia, planner_settings, run_with_media, stamped
 from sim.experiments.worlds.generate import CellularSpec, WorldSpec
 from sim.versions import versions
 
@@ -61,8 +63,9 @@ __all__ = [
 #: Status of a job that raised instead of returning a result.
 ERROR = "error"
 
-#: Result keys that measure the machine rather than the run; all others are deterministic.
-TIMING_KEYS: tuple[str, ...] = ("wall_time", "realtime_factor", "plan_time_s")
+#: Result keys that measure the machine or the moment rather than the run (``date`` is when
+#: the sweep wrote the row); all others are deterministic.
+TIMING_KEYS: tuple[str, ...] = ("wall_time", "realtime_factor", "plan_time_s", "date")
 
 _DEFAULT_METHOD = next(f for f in FIELDS if f.name == "planner.method").default_value
 
@@ -261,21 +264,33 @@ def _error_record(job: Job, message: str) -> dict[str, Any]:
     }
 
 
-def run_job(job: Job, timeout: float | None = None) -> dict[str, Any]:
-    """Run `job` and return its JSON record: ``id``, ``world`` and `RunResult.to_json`.
+def run_job(
+    job: Job, timeout: float | None = None, media: RunMedia | None = None
+) -> dict[str, Any]:
+    """Run `job` and return its JSON record: ``id``, ``world``, `RunResult.to_json` and the
+    ``planner`` settings it planned with (`sim.experiments.recorded.planner_settings`).
 
     Never raises for a failing run: the record is then ``{"id", "world", "method",
     "status": "error", "error": "<ExceptionType>: <message>", "versions"}``. With `timeout`
     [s], a run still going after that long is stopped by ``SIGALRM`` and recorded as a
     `RunTimeoutError`; this needs the main thread of the process, as in a local worker.
+    With `media`, the run also writes its trace and video (`RunMedia`), which the record
+    names as ``trace`` and ``video``.
     """
     try:
         from sim.core.runner import run  # a worker's first import is not part of a run
 
+        scenario = job.world.load()
+        files: dict[str, str] = {}
         with _time_limit(timeout):
-            result = run(job.world.load(), job.method)
+            if media is not None and media.active:
+                result, files = run_with_media(scenario, job.method, job.id, media)
+            else:
+                result = run(scenario, job.method)
         record = {"id": job.id, "world": job.world.name, **job.world.origin()}
         record |= result.to_json()
+        record["planner"] = planner_settings(scenario, result.method)
+        record |= files
         json.dumps(record, allow_nan=False)  # refuse NaN here, where the job is known
         return record
     except Exception as error:
@@ -607,6 +622,8 @@ def sweep(
     progress: bool | None = None,
     run_timeout: float | None = None,
     check: Callable[[dict[str, Any]], None] | None = None,
+    media: RunMedia | None = None,
+    command: str | None = None,
 ) -> SweepReport:
     """Run `jobs` and append one JSON line per result to `out` as each finishes.
 
@@ -637,6 +654,13 @@ def sweep(
     check : callable, optional
         ``check(record)`` raises `ValueError` for a record that may not be written (nor
         resumed from): the sweep then stops, with every line before it kept.
+    media : RunMedia, optional
+        Folders into which each run writes its trace and its video, which its line names
+        (``trace``, ``video``) relative to the folder of `out`. With `scheduler`, the
+        folders must be ones the workers can write.
+    command : str, optional
+        The command line that started the sweep, recorded in each new line as ``command``;
+        each line also records the ``date`` it was written (UTC, ISO 8601).
 
     Returns
     -------
@@ -696,6 +720,7 @@ def sweep(
         ):
 
             def record(result: dict[str, Any]) -> None:
+                result = stamped(result, command)
                 if check is not None:
                     try:
                         check(result)
@@ -714,7 +739,9 @@ def sweep(
                 bar.update()
 
             executor = Executor(workers, scheduler, failed=_error_record, key=lambda job: job.id)
-            work = functools.partial(run_job, timeout=run_timeout)
+            if media is not None:
+                media = dataclasses.replace(media, relative_to=os.fspath(path.resolve().parent))
+            work = functools.partial(run_job, timeout=run_timeout, media=media)
             try:
                 execute(work, todo, lambda index, result: record(result), executor)
             except ExecutionError as error:
