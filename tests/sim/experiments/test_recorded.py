@@ -4,6 +4,7 @@ planner's settings, and the trace and video each run writes when asked."""
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 import math
 import shlex
@@ -63,7 +64,7 @@ def test_each_run_writes_its_trace_where_its_row_says(swept):
         rows = list(csv.DictReader(trace.open()))
         assert len(rows) == record["steps"] + 1
         xy = [(float(r["x"]), float(r["y"])) for r in rows]
-        driven = sum(math.dist(a, b) for a, b in zip(xy, xy[1:], strict=False))
+        driven = sum(math.dist(a, b) for a, b in itertools.pairwise(xy))
         assert driven == pytest.approx(record["driven_length"], rel=1e-9)
         assert max(float(r["cross_track"]) for r in rows) == pytest.approx(
             record["max_cross_track_error"], rel=1e-12
