@@ -21,9 +21,10 @@ have it, and the worst worlds first (most failed runs, then longest paths over e
 drawn with every method's path. A CSV of the runs is written beside it (REPORT.csv).
 
 --planner-arena FILE.db: the runs as the SQLite database of OMPL's benchmark format
-(experiments, plannerConfigs, runs, enums), one row per run, with the planning time, the
-planned length, the run's status, arrival time, contacts and the metric as run properties,
-ready for Planner Arena (plannerarena.org)."""
+(experiments, plannerConfigs, runs, enums): one experiment per world, one planner
+configuration per method (and robot) with the settings it planned with, one row per run,
+with the planning time, the planned length, the run's status, arrival time, contacts and the
+metric as run properties, ready for Planner Arena (plannerarena.org)."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -68,6 +69,6 @@ def handle(args: argparse.Namespace) -> ExitCode:
     if args.planner_arena is not None:
         from sim.experiments.writers.planner_arena import write_planner_arena
 
-        rows = write_planner_arena(records, args.planner_arena, Path(args.results).stem)
+        rows = write_planner_arena(records, args.planner_arena)
         print(f"wrote {rows} runs to {args.planner_arena}")
     return ExitCode.OK

@@ -47,6 +47,7 @@ __all__ = [
     "SweepReport",
     "expand_sources",
     "generated_worlds",
+    "length_ratio_list",
     "length_ratios",
     "make_jobs",
     "read_results",
@@ -440,19 +441,46 @@ def world_of(record: dict[str, Any]) -> str:
     return record.get("world") or record.get("id", "").rpartition("#")[0]
 
 
-def length_ratios(records: Iterable[dict[str, Any]]) -> dict[str, float]:
-    """Each record's planned length over `exact`'s planned length on its world, by id, for
-    the records whose world has an `exact` path and which found one themselves."""
-    records = list(records)
+def _reference_key(record: dict[str, Any]) -> tuple[str, Any, Any]:
+    # The same world driven by another robot or at another speed is planned for another
+    # footprint: its reference is that robot's exact path.
+    return (world_of(record), record.get("robot"), record.get("speed"))
+
+
+def length_ratio_list(records: Sequence[dict[str, Any]]) -> list[float | None]:
+    """Each record's planned length over `exact`'s planned length on its world with the same
+    robot and speed, in record order; None where there is no such `exact` path or the
+    record found none itself. Records with one id (two robots' runs of a job) stay apart.
+
+    Examples
+    --------
+    >>> rows = [{"world": "w", "method": "exact", "planned_length": 2.0, "robot": "a"},
+    ...         {"world": "w", "method": "exact", "planned_length": 4.0, "robot": "b"},
+    ...         {"world": "w", "method": "tangent-graph", "planned_length": 5.0, "robot": "b"}]
+    >>> length_ratio_list(rows)
+    [1.0, 1.0, 1.25]
+    """
     reference = {
-        world_of(r): r["planned_length"]
+        _reference_key(r): r["planned_length"]
         for r in records
         if r.get("method") == REFERENCE_METHOD and r.get("planned_length")
     }
+    ratios: list[float | None] = []
+    for r in records:
+        exact = reference.get(_reference_key(r))
+        ratios.append(r["planned_length"] / exact if r.get("planned_length") and exact else None)
+    return ratios
+
+
+def length_ratios(records: Iterable[dict[str, Any]]) -> dict[str, float]:
+    """Each record's planned length over `exact`'s planned length on its world (with the
+    same robot and speed), by id, for the records whose world has an `exact` path and which
+    found one themselves (see `length_ratio_list`, which keeps records of one id apart)."""
+    records = list(records)
     return {
-        r["id"]: r["planned_length"] / reference[world_of(r)]
-        for r in records
-        if r.get("planned_length") and world_of(r) in reference and "id" in r
+        r["id"]: ratio
+        for r, ratio in zip(records, length_ratio_list(records), strict=True)
+        if ratio is not None and "id" in r
     }
 
 
@@ -488,15 +516,17 @@ def summarize(records: Iterable[dict[str, Any]]) -> list[MethodSummary]:
     """One `MethodSummary` per kind of run (`run_kinds`: the method, or navigator, and the
     robot when there are several), in the order they first appear."""
     records = list(records)
-    ratios = length_ratios(records)
-    by_method: dict[str, list[dict[str, Any]]] = {}
-    for record, kind in zip(records, run_kinds(records), strict=True):
-        by_method.setdefault(kind, []).append(record)
+    by_method: dict[str, list[tuple[dict[str, Any], float | None]]] = {}
+    for record, kind, ratio in zip(
+        records, run_kinds(records), length_ratio_list(records), strict=True
+    ):
+        by_method.setdefault(kind, []).append((record, ratio))
     summaries = []
-    for method, group in by_method.items():
+    for method, pairs in by_method.items():
+        group = [record for record, _ in pairs]
         times = [r["arrival_time"] for r in group if r.get("status") == RunStatus.ARRIVED]
         median, p95 = _stats(times, 50, 95)
-        own_ratios = [ratios[r["id"]] for r in group if r.get("id") in ratios]
+        own_ratios = [ratio for _, ratio in pairs if ratio is not None]
         plan_times = [r["plan_time_s"] for r in group if r.get("plan_time_s") is not None]
         metrics = [r["nav_metric"] for r in group if r.get("nav_metric") is not None]
         summaries.append(

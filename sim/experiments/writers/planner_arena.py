@@ -5,9 +5,11 @@ writes it), so that Planner Arena opens them.
 
 from __future__ import annotations
 
+import json
 import os
 import platform
 import sqlite3
+from collections import Counter
 from collections.abc import Sequence
 from datetime import UTC, datetime
 from typing import Any
@@ -15,7 +17,7 @@ from typing import Any
 from sim.core.output import PendingFile
 from sim.core.status import STATUSES
 from sim.errors import OutputError
-from sim.experiments.sweep import ERROR, length_ratios
+from sim.experiments.sweep import ERROR, length_ratio_list, run_kinds, world_of
 from sim.versions import made_with
 
 __all__ = ["RUN_PROPERTIES", "STATUS_ENUM", "write_planner_arena"]
@@ -77,15 +79,49 @@ def _run_values(record: dict[str, Any], ratio: float | None) -> tuple[Any, ...]:
     )
 
 
-def write_planner_arena(
-    records: Sequence[dict[str, Any]], path: str | os.PathLike[str], name: str
-) -> int:
+def _settings(record: dict[str, Any]) -> str:
+    """A planner configuration's ``settings`` as ompl_benchmark_statistics.py stores them:
+    each ``name = value`` line followed by ``;``. The planner's settings the row recorded,
+    then what drove: the robot, its speed, the navigator and the metric version."""
+    pairs = dict(record.get("planner") or {})
+    for key in ("robot", "speed", "navigator", "metric_version"):
+        if record.get(key) not in (None, ""):
+            pairs[key] = record[key]
+    return "".join(f"{key} = {value}\n;" for key, value in pairs.items())
+
+
+def _setup(world: str, records: Sequence[dict[str, Any]]) -> str:
+    """An experiment's ``setup``: the world, where it came from, and the commands."""
+    first = records[0]
+    lines = [f"world = {world}"]
+    for key in ("generator", "barn"):
+        if key in first:
+            lines.append(f"{key} = {json.dumps(first[key], sort_keys=True)}")
+    commands = dict.fromkeys(r["command"] for r in records if r.get("command"))
+    lines += [f"command = {command}" for command in commands]
+    return "\n".join(lines) + "\n"
+
+
+def write_planner_arena(records: Sequence[dict[str, Any]], path: str | os.PathLike[str]) -> int:
     """Write `records` to a new SQLite database at `path`, whole or not at all.
 
-    One experiment, `name`, holds every run; its ``version`` is the versions that made the
-    runs (the testbed's, pybullet's, numpy's and python's, as their records hold them, ``; ``
-    between different ones). Each method is a planner configuration; each record is one row
-    of ``runs`` with `RUN_PROPERTIES`.
+    One experiment per world, named after it, in the order the worlds first appear: its
+    ``version`` is the versions that made its runs (the testbed's, pybullet's, numpy's and
+    python's, ``; `` between different ones), its ``date`` the earliest its rows record (or
+    now), its ``timelimit`` the planner's time limit [s] if one was set, its ``runcount``
+    the most runs of one planner configuration on it, its ``setup`` the world's origin and
+    the commands that ran it. Each kind of run (`sim.experiments.sweep.run_kinds`: the
+    method, and the robot when there are several) with its settings is a planner
+    configuration, whose ``settings`` are the planner's settings the rows recorded and the
+    robot, speed, navigator and metric version; each record is one row of ``runs`` with
+    `RUN_PROPERTIES`.
+
+    Parameters
+    ----------
+    records : sequence of dict
+        Results rows, as a sweep writes them.
+    path : path-like
+        The database to write.
 
     Returns
     -------
@@ -97,10 +133,13 @@ def write_planner_arena(
     OutputError
         If the database cannot be written.
     """
-    ratios = length_ratios(records)
-    worlds = sorted({r.get("world") or r.get("id", "").rpartition("#")[0] for r in records})
-    total = sum((r.get("wall_time") or 0) + (r.get("plan_time_s") or 0) for r in records)
-    version = "; ".join(made_with(records))
+    ratios = length_ratio_list(records)
+    kinds = run_kinds(records)
+    worlds: dict[str, list[int]] = {}
+    for index, record in enumerate(records):
+        worlds.setdefault(world_of(record), []).append(index)
+    host, cpu = platform.node(), platform.processor() or platform.machine()
+    today = datetime.now(UTC).isoformat(timespec="seconds")
     with PendingFile(path) as pending:
         try:
             connection = sqlite3.connect(pending.temporary)
@@ -113,32 +152,39 @@ def write_planner_arena(
                         "INSERT INTO enums VALUES (?, ?, ?)",
                         [("status", value, text) for value, text in enumerate(STATUS_ENUM)],
                     )
-                    cursor = connection.execute(
-                        "INSERT INTO experiments (name, totaltime, timelimit, memorylimit, "
-                        "runcount, version, hostname, cpuinfo, date, seed, setup) "
-                        "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                        (name, total, 0.0, 0.0, len(worlds), version, platform.node(),
-                         platform.processor() or platform.machine(),
-                         datetime.now(UTC).isoformat(timespec="seconds"), "0",
-                         "worlds: " + ", ".join(worlds)),
-                    )  # fmt: skip
-                    experiment = cursor.lastrowid
-                    planners: dict[str, int] = {}
+                    planners: dict[tuple[str, str], int] = {}
                     columns = ", ".join(column for column, _ in RUN_PROPERTIES)
                     marks = ", ".join("?" * (len(RUN_PROPERTIES) + 2))
-                    for record in records:
-                        method = record.get("method", "?")
-                        if method not in planners:
-                            planners[method] = connection.execute(
-                                "INSERT INTO plannerConfigs (name, settings) VALUES (?, ?)",
-                                (method, ""),
-                            ).lastrowid
-                        connection.execute(
-                            f"INSERT INTO runs (experimentid, plannerid, {columns}) "
-                            f"VALUES ({marks})",
-                            (experiment, planners[method],
-                             *_run_values(record, ratios.get(record.get("id")))),
+                    for world, indices in worlds.items():
+                        own = [records[k] for k in indices]
+                        configs = [(kinds[k], _settings(records[k])) for k in indices]
+                        limits = [(r.get("planner") or {}).get("time_limit") for r in own]
+                        limits = [v for v in limits if isinstance(v, int | float)]
+                        dates = sorted(r["date"] for r in own if isinstance(r.get("date"), str))
+                        seed = (own[0].get("generator") or {}).get("seed", 0)
+                        total = sum((r.get("wall_time") or 0) + (r.get("plan_time_s") or 0)
+                                    for r in own)  # fmt: skip
+                        cursor = connection.execute(
+                            "INSERT INTO experiments (name, totaltime, timelimit, memorylimit, "
+                            "runcount, version, hostname, cpuinfo, date, seed, setup) "
+                            "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                            (world, total, float(max(limits, default=0.0)), 0.0,
+                             max(Counter(configs).values()), "; ".join(made_with(own)), host,
+                             cpu, dates[0] if dates else today, str(seed), _setup(world, own)),
                         )  # fmt: skip
+                        experiment = cursor.lastrowid
+                        for index, config in zip(indices, configs, strict=True):
+                            if config not in planners:
+                                planners[config] = connection.execute(
+                                    "INSERT INTO plannerConfigs (name, settings) VALUES (?, ?)",
+                                    config,
+                                ).lastrowid
+                            connection.execute(
+                                f"INSERT INTO runs (experimentid, plannerid, {columns}) "
+                                f"VALUES ({marks})",
+                                (experiment, planners[config],
+                                 *_run_values(records[index], ratios[index])),
+                            )  # fmt: skip
             finally:
                 connection.close()
         except sqlite3.Error as err:

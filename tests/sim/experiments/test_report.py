@@ -91,7 +91,7 @@ def test_the_csv_has_one_row_per_run_and_exact_is_its_own_reference(results):
 def test_the_planner_arena_database_holds_one_run_per_record(results, tmp_path):
     _, records = results
     db = tmp_path / "arena.db"
-    assert write_planner_arena(records, db, "sweep") == len(records)
+    assert write_planner_arena(records, db) == len(records)
     with sqlite3.connect(db) as connection:
         tables = {row[0] for row in connection.execute("SELECT name FROM sqlite_master")}
         assert {"experiments", "plannerConfigs", "runs", "enums"} <= tables
@@ -118,7 +118,7 @@ def test_the_planner_arena_version_names_every_set_of_versions_of_the_runs(resul
     _, records = results
     unrecorded = {k: v for k, v in records[0].items() if k != "versions"}
     db = tmp_path / "arena.db"
-    write_planner_arena([*records, unrecorded], db, "sweep")
+    write_planner_arena([*records, unrecorded], db)
     with sqlite3.connect(db) as connection:
         (version,) = connection.execute("SELECT version FROM experiments").fetchone()
     assert version == f"{describe(versions())}; unrecorded versions"
