@@ -143,6 +143,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed barn``."""
     from sim.core.text import TABLE_WIDTH, plural
     from sim.experiments.challenge import (
+        BUNDLED,
         StartJitter,
         barn_jobs,
         check_record,
@@ -158,9 +159,10 @@ def handle(args: argparse.Namespace) -> ExitCode:
     indices = select_worlds(args.worlds, worlds)
     jitter = StartJitter(*args.start_jitter, seed=args.seed)
     given = {"robot.model": args.robot, **overrides(args)}
+    source = BUNDLED if args.source is None else args.source.resolve().as_posix()
     jobs = barn_jobs(
         worlds, indices, args.method, runs=args.runs, protocol=BarnProtocol(args.metric),
-        jitter=jitter, overrides=given,
+        jitter=jitter, overrides=given, source=source,
     )  # fmt: skip
     try:
         report = sweep(

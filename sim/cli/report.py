@@ -12,19 +12,38 @@ from sim.cli._common import ExitCode, add_output_argument
 __all__ = ["register"]
 
 _DESCRIPTION = """\
-Read a results file of 'testbed sweep' and write a report of it.
+Read results files of 'testbed sweep' or 'testbed barn' and write a report of them.
 
---out REPORT.html: one HTML file with everything embedded (it opens without a network): per
-method the rates of success, collision, timeout and no path, path length over exact's on the
-same world, arrival and planning time distributions, the BARN navigation metric where runs
-have it, and the worst worlds first (most failed runs, then longest paths over exact's), each
-drawn with every method's path. A CSV of the runs is written beside it (REPORT.csv).
+--out REPORT.html: one HTML file with everything embedded (it opens without a network), a
+results browser: who ran what (robots and speeds, navigators, metric versions, the versions
+that made the runs, their dates and commands); per kind of run, grouped by robot, speed and
+metric version, the rates of success, collision, timeout and no path, path length over
+exact's on the same world, arrival and planning times and the BARN navigation metric; their
+figures; a table of every run that sorts by any column and filters; and the worst worlds
+first (most failed runs, then longest paths over exact's), each drawn with every run's
+planned path, the path it drove where the sweep recorded its trace (--traces), its contacts,
+and its video where the sweep recorded one (--videos). A CSV of the runs is written beside it
+(REPORT.csv). Folders of the outputs are made if they do not exist.
 
 --planner-arena FILE.db: the runs as the SQLite database of OMPL's benchmark format
 (experiments, plannerConfigs, runs, enums): one experiment per world, one planner
 configuration per method (and robot) with the settings it planned with, one row per run,
 with the planning time, the planned length, the run's status, arrival time, contacts and the
 metric as run properties, ready for Planner Arena (plannerarena.org)."""
+
+
+def _worst(text: str) -> int:
+    from sim.experiments.writers.report import ALL_WORLDS
+
+    if text == "all":
+        return ALL_WORLDS
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a number of worlds >= 0 or all, got {text!r}")
+    return value
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -35,12 +54,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description=_DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("results", metavar="RESULTS.jsonl", help="a results file of a sweep")
+    parser.add_argument(
+        "results", metavar="RESULTS.jsonl", nargs="+",
+        help="results files of sweeps (several are reported together, such as one per robot)",
+    )  # fmt: skip
     add_output_argument(parser, "--out", help="the HTML report to write", suffix=".html")
     add_output_argument(parser, "--planner-arena", help="the SQLite database to write",
                         suffix=".db")  # fmt: skip
-    parser.add_argument("--worst", type=int, default=6, metavar="N",
-                        help="how many of the worst worlds to draw (default: 6)")  # fmt: skip
+    parser.add_argument("--worst", type=_worst, default=12, metavar="N|all",
+                        help="how many of the worst worlds get a card (default: 12)")  # fmt: skip
     parser.set_defaults(handler=handle)
 
 
@@ -52,14 +74,14 @@ def handle(args: argparse.Namespace) -> ExitCode:
 
     if args.out is None and args.planner_arena is None:
         raise BadInputError("report: give --out REPORT.html, --planner-arena FILE.db or both")
-    records = read_results(args.results)
+    records = [record for results in args.results for record in read_results(results)]
     if not records:
-        raise BadInputError(f"{args.results}: no results in it")
+        raise BadInputError(f"{', '.join(args.results)}: no results in it")
     if args.out is not None:
         from sim.experiments.writers.report import report_csv, report_html
 
         text = report_html(
-            args.results, worst=args.worst,
+            args.results, worst=args.worst, out=args.out,
             progress=lambda note: print(f"report: {note}", file=sys.stderr),
         )  # fmt: skip
         table = Path(args.out).with_suffix(".csv")

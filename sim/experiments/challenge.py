@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -29,6 +29,7 @@ from sim.experiments.worlds.barn import (
 )
 
 __all__ = [
+    "BUNDLED",
     "REQUIRED_KEYS",
     "BarnRun",
     "BarnSummary",
@@ -36,11 +37,15 @@ __all__ = [
     "StartJitter",
     "barn_jobs",
     "check_record",
+    "row_scenario",
     "select_worlds",
     "summarize",
     "summary_table",
     "world_table",
 ]
+
+#: The source a row records for the worlds that ship with the package.
+BUNDLED = "bundled"
 
 #: What every BARN results row must name, so that no two kinds of run merge in a report.
 REQUIRED_KEYS: tuple[str, ...] = ("robot", "speed", "navigator", "metric_version")
@@ -92,6 +97,7 @@ class BarnRun:
     protocol: BarnProtocol
     scenario: Scenario
     jitter: tuple[float, float, float]
+    source: str = BUNDLED
 
     @property
     def name(self) -> str:
@@ -107,7 +113,12 @@ class BarnRun:
     def origin(self) -> dict[str, Any]:
         robot = self.scenario.robot
         return {
-            "barn": {"world": self.world.index, "run": self.run, "start_jitter": list(self.jitter)},
+            "barn": {
+                "world": self.world.index,
+                "run": self.run,
+                "start_jitter": list(self.jitter),
+                "source": self.source,
+            },
             "robot": robot.name,
             "speed": robot.speed,
             "metric_version": self.protocol.metric_version,
@@ -162,8 +173,11 @@ def barn_jobs(
     protocol: BarnProtocol | None = None,
     jitter: StartJitter | None = None,
     overrides: Mapping[str, Any] | None = None,
+    source: str = BUNDLED,
 ) -> list[Job]:
-    """One job per world of `indices` and run, planned with `method`.
+    """One job per world of `indices` and run, planned with `method`; `source` is where
+    `worlds` were read (a folder, or `BUNDLED`), which each row records so that a report can
+    draw the world again (`row_scenario`).
 
     Raises
     ------
@@ -188,13 +202,44 @@ def barn_jobs(
         world = worlds[index]
         for run in range(runs):
             offset = jitter.offset(index, run)
-            data = world.scenario_data(protocol)
-            robot = data["robot"]
-            robot["start"] = [robot["start"][0] + offset[0], robot["start"][1] + offset[1]]
-            robot["heading"] = robot["heading"] + offset[2]
-            scenario = parse_scenario(data, f"{world.name}.toml", overrides)
-            barn_runs.append(BarnRun(world, run, protocol, scenario, offset))
+            scenario = _scenario(world, protocol, offset, overrides)
+            barn_runs.append(BarnRun(world, run, protocol, scenario, offset, source))
     return make_jobs(barn_runs, [method])
+
+
+def _scenario(
+    world: BarnWorld,
+    protocol: BarnProtocol,
+    offset: Sequence[float],
+    overrides: Mapping[str, Any] | None,
+) -> Scenario:
+    data = world.scenario_data(protocol)
+    robot = data["robot"]
+    robot["start"] = [robot["start"][0] + offset[0], robot["start"][1] + offset[1]]
+    robot["heading"] = robot["heading"] + offset[2]
+    return parse_scenario(data, f"{world.name}.toml", overrides)
+
+
+def row_scenario(
+    record: Mapping[str, Any], worlds: Callable[[str], Mapping[int, BarnWorld]]
+) -> Scenario | None:
+    """The scenario a BARN results row ran: its world from ``worlds(source)`` (the source
+    its row records, `BUNDLED` for rows that name none), under its metric version, start
+    jitter and ``--set`` values; None if the world is not there.
+
+    Raises
+    ------
+    sim.errors.BadInputError
+        If the row's world or values cannot be read.
+    """
+    barn = record["barn"]
+    found = worlds(str(barn.get("source", BUNDLED)))
+    world = found.get(int(barn["world"]))
+    if world is None:
+        return None
+    protocol = BarnProtocol(int(record.get("metric_version") or METRIC_VERSIONS[0]))
+    offset = [float(v) for v in barn.get("start_jitter") or (0.0, 0.0, 0.0)]
+    return _scenario(world, protocol, offset, record.get("overrides") or None)
 
 
 def check_record(record: Mapping[str, Any]) -> None:

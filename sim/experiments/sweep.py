@@ -512,14 +512,18 @@ def run_kinds(records: Sequence[dict[str, Any]]) -> list[str]:
     return [run_kind(record, with_robot=len(robots) > 1) for record in records]
 
 
-def summarize(records: Iterable[dict[str, Any]]) -> list[MethodSummary]:
-    """One `MethodSummary` per kind of run (`run_kinds`: the method, or navigator, and the
-    robot when there are several), in the order they first appear."""
+def summarize(
+    records: Iterable[dict[str, Any]], kinds: Sequence[str] | None = None
+) -> list[MethodSummary]:
+    """One `MethodSummary` per kind of run, in the order they first appear: `kinds`, one
+    label per record, or by default `run_kinds` (the method, or navigator, and the robot
+    when there are several)."""
     records = list(records)
+    labels = run_kinds(records) if kinds is None else list(kinds)
+    if len(labels) != len(records):
+        raise ValueError(f"kinds: need one per record, got {len(labels)} for {len(records)}")
     by_method: dict[str, list[tuple[dict[str, Any], float | None]]] = {}
-    for record, kind, ratio in zip(
-        records, run_kinds(records), length_ratio_list(records), strict=True
-    ):
+    for record, kind, ratio in zip(records, labels, length_ratio_list(records), strict=True):
         by_method.setdefault(kind, []).append((record, ratio))
     summaries = []
     for method, pairs in by_method.items():

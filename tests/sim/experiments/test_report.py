@@ -34,26 +34,56 @@ def results(tmp_path_factory):
 
 
 class _Page(html.parser.HTMLParser):
+    """The page's images, the rows of each table by its id, its links and its header's
+    terms and definitions."""
+
     def __init__(self):
         super().__init__()
-        self.images, self.rows, self.links = [], [], []
+        self.images, self.links, self.scripts = [], [], []
+        self.rows: dict[str, int] = {}
+        self.meta: dict[str, str] = {}
+        self._table, self._term, self._in = None, None, None
 
     def handle_starttag(self, tag, attrs):
         attrs = dict(attrs)
         if tag == "img":
             self.images.append(attrs["src"])
-        if tag == "tr":
-            self.rows.append(tag)
-        if tag in ("link", "script") or (tag == "a" and "href" in attrs):
-            self.links.append(attrs)
+        if tag == "table":
+            self._table = attrs.get("id", "")
+        if tag == "tr" and self._table is not None:
+            self.rows[self._table] = self.rows.get(self._table, 0) + 1
+        if tag == "link" or (tag == "a" and "href" in attrs):
+            self.links.append(attrs.get("href", ""))
+        if tag == "script":
+            self.scripts.append(attrs)
+        if tag in ("dt", "dd"):
+            self._in = tag
+            if tag == "dd":
+                self.meta[self._term] = ""
+
+    def handle_endtag(self, tag):
+        if tag == "table":
+            self._table = None
+        if tag in ("dt", "dd"):
+            self._in = None
+
+    def handle_data(self, data):
+        if self._in == "dt":
+            self._term = data
+        elif self._in == "dd":
+            self.meta[self._term] += data
 
 
-def test_the_report_is_self_contained_with_a_row_per_method(results):
+def test_the_report_is_self_contained_with_a_row_per_kind_and_run(results):
     path, records = results
     page = _Page()
     page.feed(report_html(path, worst=2))
-    assert len(page.rows) == 1 + len({r["method"] for r in records})
-    assert not page.links
+    # The header, one robot's group, a row per method.
+    assert page.rows["summary-table"] == 1 + 1 + len({r["method"] for r in records})
+    assert page.rows["runs"] == 1 + len(records)
+    # Nothing fetched: no style sheet, no script file, links only within the page.
+    assert page.scripts == [{}]
+    assert all(link.startswith("#") for link in page.links)
     for source in page.images:
         prefix = "data:image/png;base64,"
         assert source.startswith(prefix)
@@ -62,20 +92,27 @@ def test_the_report_is_self_contained_with_a_row_per_method(results):
     assert len(page.images) == 4 + 2
 
 
+def _meta(page_text: str) -> dict[str, str]:
+    page = _Page()
+    page.feed(page_text)
+    return page.meta
+
+
 def test_the_report_says_which_versions_made_the_runs_and_itself(results, tmp_path):
     path, records = results
-    made = html.escape(describe(versions()))
+    made = describe(versions())
     assert all(record["versions"] == versions() for record in records)
-    assert f"<p>Runs made with {made}; this report with {made}.</p>" in report_html(path, worst=0)
+    meta = _meta(report_html(path, worst=0))
+    assert meta["Made with"] == made
+    assert meta["This report"].startswith(f"{made}, ")
     older = {"diffbot-testbed": "0.0.1", "pybullet": "3.2.5", "numpy": "1.24.0"}
     mixed = tmp_path / "results.jsonl"
     mixed.write_text(
         "".join(json.dumps(r) + "\n" for r in [{**records[0], "versions": older}, *records])
     )
-    assert (
-        "<p>Runs made with diffbot-testbed 0.0.1 (pybullet 3.2.5, numpy 1.24.0); "
-        f"{made}; this report with {made}.</p>"
-    ) in report_html(mixed, worst=0)
+    assert _meta(report_html(mixed, worst=0))["Made with"] == (
+        f"diffbot-testbed 0.0.1 (pybullet 3.2.5, numpy 1.24.0); {made}"
+    )
 
 
 def test_the_csv_has_one_row_per_run_and_exact_is_its_own_reference(results):
