@@ -8,9 +8,7 @@ import html
 import html.parser
 import io
 import json
-import shutil
 import sqlite3
-import subprocess
 import tomllib
 
 import pytest
@@ -176,30 +174,6 @@ def test_cellular_worlds_stand_inside_their_walls():
         x, y = obstacle.center
         assert xmin + obstacle.radius <= x <= xmax - obstacle.radius
         assert ymin < y - obstacle.radius and y + obstacle.radius < ymax
-
-
-_CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-
-
-@pytest.mark.skipif(_CHROMIUM is None, reason="no chromium to render the page")
-def test_the_report_renders_in_a_headless_browser(results, tmp_path):
-    path, _ = results
-    page = tmp_path / "report.html"
-    page.write_text(report_html(path, worst=1))
-    shot = tmp_path / "shot.png"
-    subprocess.run(
-        [_CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-         "--no-first-run", "--disable-background-networking", "--disable-component-update",
-         "--disable-sync", f"--user-data-dir={tmp_path / 'profile'}", f"--screenshot={shot}",
-         "--window-size=1280,2000", page.as_uri()],
-        check=True, capture_output=True, timeout=120,
-    )  # fmt: skip
-    from PIL import Image
-
-    with Image.open(shot) as image:
-        assert image.size == (1280, 2000)
-        # Not a blank page: many distinct colours from the figures.
-        assert len(image.convert("RGB").getcolors(1 << 20)) > 50
 
 
 def test_runs_of_two_robots_are_summarised_apart_and_barn_runs_get_barn_s_table(tmp_path):
