@@ -13,7 +13,14 @@ import numpy as np
 if TYPE_CHECKING:
     from sim.core.scenario import Scenario
 
-__all__ = ["Camera", "fitted_size", "follow_camera", "scenario_bounds", "top_camera"]
+__all__ = [
+    "Camera",
+    "fitted_size",
+    "follow_camera",
+    "padded_extent",
+    "scenario_bounds",
+    "top_camera",
+]
 
 # Top camera: the eye stands this many half-extents above the scene, so that it frames like
 # a plan view: the top of an obstacle of height h at the image edge shows h / 10 off its
@@ -232,18 +239,27 @@ def _padded(bounds: Sequence[float]) -> tuple[float, float, float, float]:
     return (xmin - pad, ymin - pad, xmax + pad, ymax + pad)
 
 
+def padded_extent(bounds: Sequence[float]) -> tuple[float, float]:
+    """Width and height [m] of what a top view of `bounds` frames, its margin included."""
+    xmin, ymin, xmax, ymax = _padded(bounds)
+    return (xmax - xmin, ymax - ymin)
+
+
 def fitted_size(
-    bounds: Sequence[float], long_side: int, bands: int = 0, min_side: int = 16
+    bounds: Sequence[float], long_side: int, bands: int = 0, min_side: int = 16, side: int = 0
 ) -> tuple[int, int]:
     """A frame size (width, height) [px] whose field area has the aspect of `bounds`.
 
     The field's longer side gets `long_side` px; `bands` px (caption and legend) are added
-    to the height; both sides are even, as H.264 needs, and at least `min_side`.
+    to the height, or `side` px (a panel beside the field) to the width; both sides are
+    even, as H.264 needs, and at least `min_side`.
 
     Examples
     --------
     >>> fitted_size((0.0, 0.0, 10.0, 2.6), 640, bands=60)
     (640, 254)
+    >>> fitted_size((0.0, 0.0, 4.5, 14.0), 640, side=160)
+    (392, 640)
     """
     xmin, ymin, xmax, ymax = _padded(bounds)
     width, height = xmax - xmin, ymax - ymin
@@ -256,7 +272,7 @@ def fitted_size(
     def even(value: float) -> int:
         return max(2 * math.ceil(value / 2 - 1e-9), min_side + min_side % 2)
 
-    return even(columns), even(rows + bands)
+    return even(columns + side), even(rows + bands)
 
 
 def top_camera(
@@ -267,6 +283,7 @@ def top_camera(
     top: float = 1.0,
     header: int = 0,
     footer: int = 0,
+    side: int = 0,
 ) -> Camera:
     """A camera straight above `bounds` (xmin, ymin, xmax, ymax) [m] that frames all of it.
 
@@ -281,6 +298,8 @@ def top_camera(
         Height [m] of the tallest thing in view; the near plane stays above it.
     header, footer : int
         Rows [px] kept clear at the top (caption) and the bottom (legend, scale bar).
+    side : int
+        Columns [px] kept clear at the right (a panel with caption, legend and scale bar).
 
     Returns
     -------
@@ -291,13 +310,17 @@ def top_camera(
 
     if not 0 <= header + footer < height:
         raise ValueError(f"header + footer: must be < height {height}, got {header + footer}")
+    if not 0 <= side < width:
+        raise ValueError(f"side: must be < width {width}, got {side}")
     xmin, ymin, xmax, ymax = _padded(bounds)
     rows = height - header - footer
-    scale = min(width / max(xmax - xmin, 1e-3), rows / max(ymax - ymin, 1e-3))  # [px/m]
+    columns = width - side
+    scale = min(columns / max(xmax - xmin, 1e-3), rows / max(ymax - ymin, 1e-3))  # [px/m]
     half_height = 0.5 * height / scale
     aspect = width / height
-    # The field's centre sits in the middle of the rows between the bands.
-    cx = 0.5 * (xmin + xmax)
+    # The field's centre sits in the middle of the rows between the bands, and of the
+    # columns left of the panel.
+    cx = 0.5 * (xmin + xmax) + 0.5 * side / scale
     cy = 0.5 * (ymin + ymax) + 0.5 * (header - footer) / scale
     distance = _TOP_DISTANCE_FACTOR * max(half_height * aspect, half_height) + top
     fov = math.degrees(2.0 * math.atan(half_height / distance))

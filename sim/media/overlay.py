@@ -19,17 +19,21 @@ from sim.media.camera import Camera
 __all__ = [
     "CONTACT_RGB",
     "GOAL_RGB",
+    "OVERLAY_RGB",
     "PATH_RGB",
     "ROBOT_RGB",
     "TRACE_RGB",
     "WALL_RGB",
+    "FrameLayout",
     "FrameState",
     "Overlay",
     "Scene",
     "bands",
     "format_time",
+    "frame_layout",
     "grid_step",
     "ground_image",
+    "side_panel_width",
 ]
 
 #: Colour of the planned path.
@@ -56,6 +60,23 @@ _STATUS_RGB = {
     "collided": CONTACT_RGB,
     "timeout": (200, 110, 0),
 }
+
+
+def _blend(colour, under, alpha: int) -> tuple[int, int, int]:
+    a = alpha / 255.0
+    return tuple(round(a * c + (1 - a) * u) for c, u in zip(colour, under, strict=True))
+
+
+#: Every colour the overlay draws, and its translucent ones over the ground and the grid: a
+#: GIF's palette holds each of them exactly (see `sim.media.video.VideoWriter`).
+OVERLAY_RGB: tuple[tuple[int, int, int], ...] = tuple(dict.fromkeys([
+    PATH_RGB, TRACE_RGB, CONTACT_RGB, ROBOT_RGB, GOAL_RGB, WALL_RGB, _START_RGB, _HEADING_RGB,
+    _GROUND_RGB, _GRID_RGB, _TEXT_RGB, *_STATUS_RGB.values(), (255, 255, 255),
+    _blend(TRACE_RGB, _GROUND_RGB, _TRACE_ALPHA), _blend(TRACE_RGB, _GRID_RGB, _TRACE_ALPHA),
+    _blend(_BAND_RGBA[:3], _GROUND_RGB, _BAND_RGBA[3]),
+    _blend(_BAND_RGBA[:3], _GRID_RGB, _BAND_RGBA[3]),
+    _blend(TRACE_RGB, _blend(_BAND_RGBA[:3], _GROUND_RGB, _BAND_RGBA[3]), _TRACE_ALPHA),
+]))  # fmt: skip
 # The robot marker is at least this many pixels across, whatever the scale.
 _MIN_ROBOT_PX = 14
 # Height [m] at which the robot marker is drawn: about the top of the robot.
@@ -63,11 +84,23 @@ _ROBOT_TOP = 0.1
 # Below this frame width or height [px] the footer (legend, scale bar) is left out.
 _MIN_FOOTER_WIDTH = 240
 _MIN_FOOTER_HEIGHT = 140
+# Font sizes [px] of the time and the rest wherever a legend is drawn: legible.
+_PANEL_FONTS = (16, 12)
+# The side panel is at least this wide [px], and leaves the field at least this much.
+_MIN_PANEL = 140
+_MIN_FIELD_PX = 48
 
 
 def _font_sizes(width: int, height: int) -> tuple[int, int]:
     scale = min(width, 2.5 * height) / 640.0
-    return max(9, round(19 * scale)), max(8, round(13 * scale))
+    big, small = max(9, round(19 * scale)), max(8, round(13 * scale))
+    if _has_footer(width, height):  # a legend is worth showing only where it can be read
+        big, small = max(big, _PANEL_FONTS[0]), max(small, _PANEL_FONTS[1])
+    return big, small
+
+
+def _has_footer(width: int, height: int) -> bool:
+    return width >= _MIN_FOOTER_WIDTH and height >= _MIN_FOOTER_HEIGHT
 
 
 def _pad(small: int) -> int:
@@ -75,7 +108,8 @@ def _pad(small: int) -> int:
 
 
 def bands(width: int, height: int) -> tuple[int, int]:
-    """Heights [px] of the header (caption) and footer (legend, scale bar) of a frame.
+    """Heights [px] of the header (caption) and footer (legend, scale bar) of a frame laid
+    out with bands (see `frame_layout`).
 
     Examples
     --------
@@ -85,8 +119,81 @@ def bands(width: int, height: int) -> tuple[int, int]:
     big, small = _font_sizes(width, height)
     pad = _pad(small)
     header = big + small + 3 * pad
-    footer = small + 2 * pad if width >= _MIN_FOOTER_WIDTH and height >= _MIN_FOOTER_HEIGHT else 0
+    footer = small + 2 * pad if _has_footer(width, height) else 0
     return header, footer
+
+
+def side_panel_width(height: int) -> int:
+    """Width [px] of the side panel of a frame `height` px tall: a quarter of it, at least
+    `_MIN_PANEL` (so that its text is 12 px or more and its legend fits).
+
+    Examples
+    --------
+    >>> side_panel_width(640), side_panel_width(300)
+    (160, 140)
+    """
+    return max(_MIN_PANEL, round(0.25 * height))
+
+
+@dataclass(frozen=True, slots=True)
+class FrameLayout:
+    """Where a frame's field, caption, legend and scale bar go.
+
+    Attributes
+    ----------
+    header, footer : int
+        Rows [px] of the caption band at the top and the legend band at the bottom; 0 with a
+        side panel.
+    side : int
+        Columns [px] of the panel at the right that holds caption, legend and scale bar; 0
+        with bands.
+    big, small : int
+        Font sizes [px] of the time and of every other text.
+    """
+
+    header: int
+    footer: int
+    side: int
+    big: int
+    small: int
+
+
+def frame_layout(width: int, height: int, field: tuple[float, float] | None = None) -> FrameLayout:
+    """The layout of a `width` x `height` frame of a top view of a `field` (its width and
+    height [m], margin included): bands above and below it, or a panel beside it, whichever
+    shows the field larger. A tall field gets the panel, where the text stays 12 px or more
+    however narrow the field; without `field` (a camera that follows the robot), bands.
+
+    Examples
+    --------
+    >>> frame_layout(640, 254, (10.2, 2.8)).side, frame_layout(372, 640, (4.9, 14.0)).side
+    (0, 160)
+    """
+    header, footer = bands(width, height)
+    big, small = _font_sizes(width, height)
+    banded = FrameLayout(header, footer, 0, big, small)
+    side = side_panel_width(height)
+    if field is None or width - side < _MIN_FIELD_PX:
+        return banded
+    fw, fh = (max(float(v), 1e-9) for v in field)
+    with_bands = min(width / fw, (height - header - footer) / fh)
+    with_panel = min((width - side) / fw, height / fh)
+    if with_panel <= 1.02 * with_bands:
+        return banded
+    scale = height / 640.0
+    fonts = max(_PANEL_FONTS[0], round(19 * scale)), max(_PANEL_FONTS[1], round(13 * scale))
+    return FrameLayout(0, 0, side, *fonts)
+
+
+def _fitting_step(pixels_per_metre: float, room: float) -> float:
+    """The longest of 0.001, 0.002, 0.005, ..., 1, 2, 5, ... m that is at most `room` px."""
+    best = 0.001
+    for exponent in range(-3, 7):
+        for mantissa in (1.0, 2.0, 5.0):
+            step = mantissa * 10.0**exponent
+            if step * pixels_per_metre <= room:
+                best = step
+    return best
 
 
 def format_time(seconds: float, fps: float) -> str:
@@ -218,18 +325,30 @@ class Overlay:
         Frame size [px]; line widths and fonts scale with it.
     fps : float
         Frame rate [frames/s]: times are printed with the digits it needs.
+    layout : FrameLayout, optional
+        Bands or a side panel (`frame_layout`); default bands.
     """
 
-    def __init__(self, scene: Scene, width: int, height: int, fps: float) -> None:
+    def __init__(
+        self, scene: Scene, width: int, height: int, fps: float, layout: FrameLayout | None = None
+    ) -> None:
         self.scene = scene
         self.width, self.height = int(width), int(height)
         self.fps = float(fps)
-        self.header, self.footer = bands(self.width, self.height)
-        scale = min(self.width, 2.5 * self.height) / 640.0
+        self.layout = layout or frame_layout(self.width, self.height)
+        self.header, self.footer, self.side = (
+            self.layout.header,
+            self.layout.footer,
+            self.layout.side,
+        )
+        # Lines scale with the field's longer side on screen, within 2.5 times its shorter.
+        long, short = sorted((self.width - self.side, self.height), reverse=True)
+        scale = min(long, 2.5 * short) / 640.0
         self._path_width = max(3, round(5 * scale))
-        self._trace_width = max(3, round(9 * scale))
+        # The trace's band shows on both sides of the plan's line, however small the frame.
+        self._trace_width = max(self._path_width + 4, round(9 * scale))
         self._thin = max(1, round(2 * scale))
-        big, small = _font_sizes(self.width, self.height)
+        big, small = self.layout.big, self.layout.small
         self._pad = _pad(small)
         self._big = _font(big)
         self._small = _font(small)
@@ -282,7 +401,10 @@ class Overlay:
         radius = max(scene.robot_radius, 0.05)
         self._polyline(draw, camera, _circle(scene.start, radius), _START_RGB, self._thin)
         self._goal(draw, camera, radius)
-        draw.rectangle((0, 0, self.width, self.header), fill=_BAND_RGBA)
+        if self.side:
+            self._panel(draw, camera, state)
+        else:
+            draw.rectangle((0, 0, self.width, self.header), fill=_BAND_RGBA)
         if self.footer:
             self._footer(draw, camera, state)
         self._cached = (camera, layer)
@@ -342,13 +464,7 @@ class Overlay:
         wedge = [at(0.95, 0.0), at(-0.2, 0.62), at(0.1, 0.0), at(-0.2, -0.62)]
         draw.polygon(wedge, fill=_HEADING_RGB)
 
-    def _caption(self, draw, state: FrameState) -> None:
-        pad = self._pad
-        draw.text((pad, pad), f"t = {format_time(state.time, self.fps)}", font=self._big,
-                  fill=_TEXT_RGB)  # fmt: skip
-        label = f"{self.scene.name}  frame {state.number}"
-        box = draw.textbbox((0, 0), label, font=self._small)
-        draw.text((self.width - pad - box[2], pad), label, font=self._small, fill=_TEXT_RGB)
+    def _outcomes(self, state: FrameState) -> list[tuple[str, tuple[int, int, int]]]:
         parts = []
         if state.status is not None:
             when = state.time if state.status_time is None else state.status_time
@@ -364,6 +480,19 @@ class Overlay:
                 what.append("wall")
             text = f"contact: {' and '.join(what)}, first at "
             parts.append((text + format_time(first.time, self.fps), CONTACT_RGB))
+        return parts
+
+    def _caption(self, draw, state: FrameState) -> None:
+        pad = self._pad
+        time = f"t = {format_time(state.time, self.fps)}"
+        if self.side:
+            self._panel_caption(draw, state, time)
+            return
+        draw.text((pad, pad), time, font=self._big, fill=_TEXT_RGB)
+        label = f"{self.scene.name}  frame {state.number}"
+        box = draw.textbbox((0, 0), label, font=self._small)
+        draw.text((self.width - pad - box[2], pad), label, font=self._small, fill=_TEXT_RGB)
+        parts = self._outcomes(state)
         left = pad
         top = self.header - pad - self._small.size
         for text, colour in parts:
@@ -377,38 +506,108 @@ class Overlay:
         middle = top + self.footer / 2
         left = pad
         swatch = 1.6 * small
+        scale_room = self._scale_bar_width(camera, state) + 2 * pad
+        for label, kind, colour in self._legend_entries():
+            text_width = draw.textbbox((0, 0), label, font=self._small)[2]
+            if left + swatch + pad + text_width > self.width - scale_room:
+                break
+            self._legend_entry(draw, left, middle, label, kind, colour)
+            left += swatch + 2 * pad + text_width + 2 * pad
+        self._scale_bar(draw, camera, state, middle)
+
+    def _legend_entries(self) -> list[tuple[str, str, tuple]]:
         entries = [("plan", "line", PATH_RGB), ("trace", "band", (*TRACE_RGB, _TRACE_ALPHA)),
                    ("start", "ring", _START_RGB), ("goal", "ring", GOAL_RGB),
                    ("robot", "robot", ROBOT_RGB), ("contact", "dot", CONTACT_RGB)]  # fmt: skip
         if self.scene.walls is not None:
             entries.append(("wall", "line", WALL_RGB))
-        scale_room = self._scale_bar_width(camera, state) + 2 * pad
-        for label, kind, colour in entries:
-            text_width = draw.textbbox((0, 0), label, font=self._small)[2]
-            if left + swatch + pad + text_width > self.width - scale_room:
-                break
-            a, b = (left, middle), (left + swatch, middle)
-            if kind == "line":
-                draw.line([a, b], fill=colour, width=self._path_width)
-            elif kind == "band":
-                draw.line([a, b], fill=colour, width=self._trace_width)
-            elif kind == "ring":
-                r = 0.4 * small
-                centre = left + swatch / 2
-                draw.ellipse((centre - r, middle - r, centre + r, middle + r), outline=colour,
-                             width=self._thin + 1)  # fmt: skip
-            elif kind == "robot":
-                r = 0.45 * small
-                centre = left + swatch / 2
-                draw.ellipse((centre - r, middle - r, centre + r, middle + r), fill=colour)
-                draw.polygon([(centre + 0.9 * r, middle), (centre - 0.3 * r, middle - 0.5 * r),
-                              (centre - 0.3 * r, middle + 0.5 * r)], fill=_HEADING_RGB)  # fmt: skip
+        return entries
+
+    def _legend_entry(self, draw, left: float, middle: float, label: str, kind: str, colour):
+        """One entry: its swatch from `left` [px], its label after it, centred on `middle`."""
+        small, pad = self._small.size, self._pad
+        swatch = 1.6 * small
+        a, b = (left, middle), (left + swatch, middle)
+        if kind == "line":
+            draw.line([a, b], fill=colour, width=self._path_width)
+        elif kind == "band":
+            draw.line([a, b], fill=colour, width=self._trace_width)
+        elif kind == "ring":
+            r = 0.4 * small
+            centre = left + swatch / 2
+            draw.ellipse((centre - r, middle - r, centre + r, middle + r), outline=colour,
+                         width=self._thin + 1)  # fmt: skip
+        elif kind == "robot":
+            r = 0.45 * small
+            centre = left + swatch / 2
+            draw.ellipse((centre - r, middle - r, centre + r, middle + r), fill=colour)
+            draw.polygon([(centre + 0.9 * r, middle), (centre - 0.3 * r, middle - 0.5 * r),
+                          (centre - 0.3 * r, middle + 0.5 * r)], fill=_HEADING_RGB)  # fmt: skip
+        else:
+            self._dot(draw, (left + swatch / 2, middle), 0.4 * small, colour)
+        draw.text((left + swatch + pad, middle), label, font=self._small, fill=_TEXT_RGB,
+                  anchor="lm")  # fmt: skip
+
+    # --- the side panel of a tall field ---------------------------------------------------
+
+    def _panel(self, draw, camera: Camera, state: FrameState) -> None:
+        """The panel's still part: its ground, the legend a row per entry, and the scale bar
+        at its foot. The caption above the legend changes with every frame."""
+        pad, small = self._pad, self._small.size
+        left = self.width - self.side
+        draw.rectangle((left, 0, self.width, self.height), fill=_BAND_RGBA)
+        row = small + 2 * pad
+        top = self._panel_legend_top()
+        for k, (label, kind, colour) in enumerate(self._legend_entries()):
+            self._legend_entry(draw, left + 2 * pad, top + (k + 0.5) * row, label, kind, colour)
+        ppm = camera.pixels_per_metre(state.pose[:2])
+        step = _fitting_step(ppm, self.side - 4 * pad)
+        middle = self.height - 2 * pad - small
+        bar_left = left + 2 * pad
+        bar_right = bar_left + step * ppm
+        tick = 0.35 * small
+        draw.line([(bar_left, middle), (bar_right, middle)], fill=_TEXT_RGB, width=self._thin + 1)
+        for u in (bar_left, bar_right):
+            draw.line([(u, middle - tick), (u, middle + tick)], fill=_TEXT_RGB, width=self._thin)
+        draw.text((bar_left, middle + tick + pad), f"{step:g} m", font=self._small,
+                  fill=_TEXT_RGB, anchor="lt")  # fmt: skip
+
+    def _panel_lines(self, draw, text: str, font) -> list[str]:
+        """`text` broken into lines that fit the panel, at spaces where it can be."""
+        room = self.side - 4 * self._pad
+        lines, line = [], ""
+        for word in text.split(" "):
+            candidate = f"{line} {word}".strip()
+            if line and draw.textbbox((0, 0), candidate, font=font)[2] > room:
+                lines.append(line)
+                line = word
             else:
-                self._dot(draw, (left + swatch / 2, middle), 0.4 * small, colour)
-            draw.text((left + swatch + pad, middle), label, font=self._small, fill=_TEXT_RGB,
-                      anchor="lm")  # fmt: skip
-            left += swatch + 2 * pad + text_width + 2 * pad
-        self._scale_bar(draw, camera, state, middle)
+                line = candidate
+        lines.append(line)
+        return lines
+
+    def _panel_legend_top(self) -> float:
+        # Below the caption's most lines: time, name (two), frame, outcome (two), contact
+        # (three); the legend does not move from frame to frame.
+        pad, small, big = self._pad, self._small.size, self._big.size
+        return 2 * pad + big + 8 * (small + pad) + 2 * pad
+
+    def _panel_caption(self, draw, state: FrameState, time: str) -> None:
+        pad, small = self._pad, self._small.size
+        left = self.width - self.side + 2 * pad
+        draw.text((left, 2 * pad), time, font=self._big, fill=_TEXT_RGB)
+        top = 2 * pad + self._big.size + pad
+        lines = [(line, _TEXT_RGB) for line in self._panel_lines(draw, self.scene.name,
+                                                                 self._small)[:2]]  # fmt: skip
+        lines.append((f"frame {state.number}", _TEXT_RGB))
+        for text, colour in self._outcomes(state):
+            lines += [(line, colour) for line in self._panel_lines(draw, text, self._small)[:3]]
+        bottom = self._panel_legend_top()
+        for text, colour in lines:
+            if top + small > bottom:
+                break
+            draw.text((left, top), text, font=self._small, fill=colour)
+            top += small + pad
 
     def _scale_metres(self, camera: Camera, state: FrameState) -> tuple[float, float]:
         """The scale bar's length [m] and pixels per metre where the robot is."""

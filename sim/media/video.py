@@ -41,8 +41,26 @@ from sim.core.observers import Contact
 from sim.core.output import PendingFile
 from sim.core.quiet import silenced
 from sim.errors import BadInputError
-from sim.media.camera import Camera, fitted_size, follow_camera, scenario_bounds, top_camera
-from sim.media.overlay import FrameState, Overlay, Scene, bands, grid_step, ground_image
+from sim.media.camera import (
+    Camera,
+    fitted_size,
+    follow_camera,
+    padded_extent,
+    scenario_bounds,
+    top_camera,
+)
+from sim.media.overlay import (
+    OVERLAY_RGB,
+    FrameLayout,
+    FrameState,
+    Overlay,
+    Scene,
+    bands,
+    frame_layout,
+    grid_step,
+    ground_image,
+    side_panel_width,
+)
 from sim.media.renderer import FAR_DEPTH, RENDERERS, FrameRenderer
 
 if TYPE_CHECKING:
@@ -62,9 +80,11 @@ __all__ = [
     "check_video_options",
     "default_fps",
     "frame_size",
+    "gif_palette",
     "overview_camera",
     "parse_size",
     "record",
+    "top_layout",
 ]
 
 #: Camera choices: ``top`` frames the whole scenario from above, ``follow`` tracks the robot.
@@ -85,6 +105,8 @@ _MAX_SIDE = 4096
 _MAX_FPS = 120.0
 # Browsers play GIF frame delays under 20 ms as 100 ms.
 _MAX_GIF_FPS = 50.0
+# Colours of a GIF's one palette (the 256th is left for the transparency of unchanged pixels).
+_GIF_COLOURS = 255
 # libx264 quality on imageio's 0..10 scale; thin coloured lines need more than the default 5.
 _MP4_QUALITY = 8
 _FOLLOW_GRID_REACH = 12.0
@@ -190,11 +212,30 @@ def frame_size(
     """The default frame size (width, height) [px] of a ``top`` video of `scenario`.
 
     The field's longer side gets `DEFAULT_LONG_SIDE` px and the other side what the field's
-    aspect gives it, plus the caption and legend bands: the field fills the frame.
+    aspect gives it, plus the caption and legend bands, or for a field taller than wide the
+    side panel beside it (`sim.media.overlay.frame_layout`): the field fills the frame, and
+    the text of the legend and scale bar stays 12 px or more.
     """
     bounds = scenario_bounds(scenario, trajectory, robot_radius, walls)
+    width, height = padded_extent(bounds)
+    if height > width:
+        side = side_panel_width(DEFAULT_LONG_SIDE)
+        return fitted_size(bounds, DEFAULT_LONG_SIDE, 0, _MIN_SIDE, side=side)
     header, footer = bands(DEFAULT_LONG_SIDE, DEFAULT_LONG_SIDE)
     return fitted_size(bounds, DEFAULT_LONG_SIDE, header + footer, _MIN_SIDE)
+
+
+def top_layout(
+    scenario: Scenario,
+    trajectory,
+    robot_radius: float,
+    width: int,
+    height: int,
+    walls: Sequence[float] | None = None,
+) -> FrameLayout:
+    """The layout of a ``top`` frame of `scenario` (`sim.media.overlay.frame_layout`)."""
+    bounds = scenario_bounds(scenario, trajectory, robot_radius, walls)
+    return frame_layout(width, height, padded_extent(bounds))
 
 
 def overview_camera(
@@ -221,10 +262,11 @@ def overview_camera(
         The field's walls (xmin, ymin, xmax, ymax) [m]; the view is then framed to them.
     """
     tallest = max((o.height for o in scenario.obstacles), default=0.0)
-    header, footer = bands(width, height)
+    layout = top_layout(scenario, trajectory, robot_radius, width, height, walls)
     return top_camera(
         scenario_bounds(scenario, trajectory, robot_radius, walls), width, height,
-        top=max(tallest, 0.3) + 0.5, header=header, footer=footer,
+        top=max(tallest, 0.3) + 0.5, header=layout.header, footer=layout.footer,
+        side=layout.side,
     )  # fmt: skip
 
 
@@ -267,8 +309,10 @@ class VideoWriter:
     """Encodes frames to `path` (MP4 or GIF) through a `PendingFile`.
 
     `commit` writes the file whole; `discard` leaves `path` as it was. A GIF's palette is
-    made once, from the first frame (which holds every overlay colour in its legend), and
-    each frame is mapped onto it without dithering: flat colours compress well.
+    made once: every colour of `colours` (the overlay's, `sim.media.overlay.OVERLAY_RGB`,
+    whose translucent trace appears on no first frame), then the first frame's rendered
+    colours by median cut in the entries left. Each frame is mapped onto it without
+    dithering: flat colours compress well, and the overlay's keep their exact values.
 
     Raises
     ------
@@ -276,8 +320,15 @@ class VideoWriter:
         If the temporary file cannot be made or the target replaced.
     """
 
-    def __init__(self, path: str | os.PathLike[str], fps: float) -> None:
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        fps: float,
+        colours: Sequence[tuple[int, int, int]] = OVERLAY_RGB,
+    ) -> None:
         self.format = _video_format(path)
+        self._colours = tuple(tuple(int(v) for v in c) for c in colours)[:_GIF_COLOURS]
+        self._palette = None
         self.fps = float(fps)
         self.frames = 0
         self._pending = PendingFile(path, suffix=self.format)
@@ -307,12 +358,9 @@ class VideoWriter:
             from PIL import Image
 
             frame = Image.fromarray(image, "RGB")
-            if self._gif:
-                self._gif.append(frame.quantize(palette=self._gif[0], dither=Image.Dither.NONE))
-            else:
-                self._gif.append(
-                    frame.quantize(255, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
-                )
+            if self._palette is None:
+                self._palette = gif_palette(frame, self._colours)
+            self._gif.append(frame.quantize(palette=self._palette, dither=Image.Dither.NONE))
         self.frames += 1
 
     def _gif_delays(self) -> list[int]:
@@ -350,6 +398,29 @@ class VideoWriter:
                 writer.close()
         self._gif = []
         self._pending.discard()
+
+
+def gif_palette(frame, colours: Sequence[tuple[int, int, int]]):
+    """A palette image (PIL mode ``P``) of `_GIF_COLOURS` entries: `colours` first, then the
+    median cut of `frame` (a PIL RGB image) in the rest, without repeating a colour."""
+    from PIL import Image
+
+    chosen = list(dict.fromkeys(tuple(c) for c in colours))
+    cut = frame.quantize(_GIF_COLOURS, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    flat = cut.getpalette() or []
+    used = {index for _, index in cut.getcolors(_GIF_COLOURS) or ()}
+    # The frame's most common colours first, so that what is cut for room is the rarest.
+    ranked = sorted(cut.getcolors(_GIF_COLOURS) or (), reverse=True)
+    for _, index in ranked:
+        if index in used:
+            colour = tuple(flat[3 * index : 3 * index + 3])
+            if colour not in chosen:
+                chosen.append(colour)
+    chosen = chosen[:_GIF_COLOURS]
+    palette = Image.new("P", (1, 1))
+    padded = chosen + [chosen[-1]] * (256 - len(chosen))
+    palette.putpalette([v for colour in padded for v in colour])
+    return palette
 
 
 @dataclass(frozen=True, slots=True)
@@ -475,7 +546,11 @@ class VideoRecorder(RunObserver):
             robot_radius=float(robot_radius), obstacles=tuple(scenario.obstacles),
             walls=self._walls,
         )  # fmt: skip
-        self.overlay = Overlay(scene, self.width, self.height, self.fps)
+        layout = None
+        if camera == "top":
+            layout = top_layout(scenario, trajectory, robot_radius, self.width, self.height,
+                                self._walls)  # fmt: skip
+        self.overlay = Overlay(scene, self.width, self.height, self.fps, layout)
         self.top = overview_camera(
             scenario, trajectory, robot_radius, self.width, self.height, self._walls
         )
