@@ -19,6 +19,7 @@ from sim.cli import main
 from sim.experiments.writers.report import report_csv, report_html
 from sim.media.sweep_figures import (
     CONTACT_COLOUR,
+    GOAL_COLOUR,
     KIND_COLOURS,
     MARKER_COLOURS,
     STATUS_COLOURS,
@@ -130,6 +131,13 @@ def test_a_world_s_field_draws_the_planned_path_the_driven_band_and_the_contacts
     assert _pixels(bare, band, 12) < 60 < 1000 < _pixels(full, band, 12)
     red = _rgb(CONTACT_COLOUR)
     assert _pixels(bare, red, 30) == 0 and _pixels(full, red, 30) > 40
+    # The goal's star shows in the field: the legend sits below it, covering nothing.
+    image = np.asarray(Image.open(io.BytesIO(full)).convert("RGB"), dtype=int)
+    gold = np.abs(image - _rgb(GOAL_COLOUR)).sum(axis=2) <= 30
+    rows = np.flatnonzero(gold.any(axis=1))
+    legend_top = 0.75 * image.shape[0]
+    assert gold[: int(legend_top)].sum() > 40 and gold[int(legend_top) :].sum() > 10
+    assert rows.min() < legend_top
 
 
 def test_a_card_draws_the_path_each_run_drove_from_its_trace(swept, tmp_path):
