@@ -16,6 +16,7 @@ import csv
 import html
 import io
 import os
+import re
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -31,6 +32,7 @@ from sim.errors import BadInputError
 from sim.experiments.recorded import now
 from sim.experiments.sweep import (
     ERROR,
+    REFERENCE_METHOD,
     MethodSummary,
     length_ratio_list,
     read_results,
@@ -359,10 +361,14 @@ def _figures(
         for kind, indices in by_kind.items()
     }
     rates = {k: {s: n / sum(c.values()) for s, n in c.items()} for k, c in statuses.items()}
-    figures = [
-        ("Outcome of the runs", status_figure(rates, styles)),
-        ("Planned length over exact's (same world, robot and speed)",
-         distribution_figure(values(lambda i: ratios[i]), "length / exact", colours=styles)),
+    figures = [("Outcome of the runs", status_figure(rates, styles))]
+    # exact's own length over itself is 1: the figure says something only beside another.
+    if any(ratio is not None and r.get("method") != REFERENCE_METHOD
+           for r, ratio in zip(records, ratios, strict=True)):  # fmt: skip
+        figures.append(("Planned length over exact's (same world, robot and speed)",
+                        distribution_figure(values(lambda i: ratios[i]), "length / exact",
+                                            colours=styles)))  # fmt: skip
+    figures += [
         ("Arrival time of the runs that arrived",
          distribution_figure(values(arrived), "arrival time [s]", colours=styles)),
         ("Planning time",
@@ -433,7 +439,7 @@ def _runs_table(
     cards: Mapping[str, str],
 ) -> str:
     ratios = length_ratio_list(records)
-    order = sorted(range(len(records)), key=lambda i: (world_of(records[i]), kinds[i]))
+    order = sorted(range(len(records)), key=lambda i: (_natural(world_of(records[i])), kinds[i]))
     lines = []
     for i in order:
         record, kind = records[i], kinds[i]
@@ -477,6 +483,11 @@ def _runs_table(
         f'{filters}<div class="scroll"><table id="runs"><thead><tr>{heads}</tr></thead>'
         f"<tbody>\n{chr(10).join(lines)}\n</tbody></table></div>"
     )
+
+
+def _natural(text: str) -> tuple:
+    """A key that orders ``world_9`` before ``world_10``: numbers by value, text as text."""
+    return tuple(int(part) if part.isdigit() else part for part in re.split(r"(\d+)", text))
 
 
 def _decimated(points: np.ndarray) -> np.ndarray:

@@ -60,6 +60,8 @@ SCRIPT = """
   var heads = Array.prototype.slice.call(table.tHead.rows[0].cells);
   rows.forEach(function (row) { row.searchText = row.textContent.toLowerCase(); });
   var shown = document.getElementById("shown");
+  // Text in natural order: world_9 before world_10.
+  var collator = new Intl.Collator(undefined, { numeric: true });
   var query = document.getElementById("filter-text");
   var selects = Array.prototype.slice.call(document.querySelectorAll("select[data-column]"));
 
@@ -97,7 +99,7 @@ SCRIPT = """
       var missingA = numeric ? isNaN(a.number) : a.text === "\\u2013";
       var missingB = numeric ? isNaN(b.number) : b.text === "\\u2013";
       if (missingA !== missingB) { return missingA ? 1 : -1; }
-      var order = numeric ? a.number - b.number : a.text.localeCompare(b.text);
+      var order = numeric ? a.number - b.number : collator.compare(a.text, b.text);
       return order !== 0 ? sign * order : a.index - b.index;
     });
     var fragment = document.createDocumentFragment();

@@ -236,3 +236,17 @@ def test_a_measure_of_few_values_is_drawn_as_their_shares():
     boxes = distribution_figure(times, "arrival time [s]")
     assert all(_pixels(shares, grey, 6) > 2000 for grey in greys)
     assert all(_pixels(boxes, grey, 6) < 200 for grey in greys)
+
+
+def test_the_table_lists_worlds_in_natural_order_and_skips_a_figure_of_exact_alone(swept, tmp_path):
+    _, _, records = swept
+    exact = [r for r in records if r["method"] == "exact"]
+    renamed = [{**exact[0], "world": "world_10", "id": "world_10#exact"},
+               {**exact[1], "world": "world_9", "id": "world_9#exact"}]  # fmt: skip
+    path = tmp_path / "named.jsonl"
+    path.write_text("".join(json.dumps(r) + "\n" for r in renamed))
+    page = report_html(path, worst=0)
+    table = page[page.index('<table id="runs">') :]
+    assert table.index(">world_9<") < table.index(">world_10<")
+    assert "Planned length over exact" not in page
+    assert "Planned length over exact" in report_html(swept[1], worst=0)
