@@ -9,6 +9,7 @@ from pathlib import Path
 from sim.cli._common import (
     ExitCode,
     add_executor_arguments,
+    add_media_arguments,
     add_output_argument,
     add_set_argument,
     integer_at_least,
@@ -111,8 +112,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--resume", action="store_true", help="skip the runs already in --out, as sweep does"
     )
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    parser.add_argument(
+        "--no-progress", action="store_true",
+        help="no progress bar on stderr (it is shown only when stderr is a terminal anyway)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--wide", action="store_true",
+        help="print every column of the summary (by default it fits 100 characters)",
+    )  # fmt: skip
     add_executor_arguments(parser, f"the number of cores, {os.cpu_count()}")
+    add_media_arguments(parser)
     add_set_argument(parser)
     parser.set_defaults(handler=handle)
 
@@ -130,8 +139,9 @@ def _navigator(value: str) -> str:
 
 def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed barn``."""
-    from sim.core.text import plural
+    from sim.core.text import TABLE_WIDTH, plural
     from sim.experiments.challenge import (
+        BUNDLED,
         StartJitter,
         barn_jobs,
         check_record,
@@ -146,9 +156,10 @@ def handle(args: argparse.Namespace) -> ExitCode:
     indices = select_worlds(args.worlds, worlds)
     jitter = StartJitter(*args.start_jitter, seed=args.seed)
     given = {"robot.model": args.robot, **overrides(args)}
+    source = BUNDLED if args.source is None else args.source.resolve().as_posix()
     jobs = barn_jobs(
-        worlds, indices, args.method or "exact", runs=args.runs, protocol=BarnProtocol(args.metric),
-        jitter=jitter, overrides=given,
+        worlds, indices, args.method or "exact", runs=args.runs,
+        protocol=BarnProtocol(args.metric), jitter=jitter, overrides=given, source=source,
     )  # fmt: skip
     runner = None
     if args.policy is not None:
@@ -161,7 +172,8 @@ def handle(args: argparse.Namespace) -> ExitCode:
     report = run_sweep(jobs, args, check=check_record, runner=runner)
     print(world_table(report.records), end="")
     print()
-    print(summary_table(summarize(report.records)), end="")
+    print(summary_table(summarize(report.records), width=None if args.wide else TABLE_WIDTH),
+          end="")  # fmt: skip
     print(
         f"{plural(len(indices), 'world')}, {plural(report.jobs, 'run')} "
         f"({report.resumed} from an earlier run); results in {args.out}"

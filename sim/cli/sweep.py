@@ -11,16 +11,19 @@ import planner
 from sim.cli._common import (
     ExitCode,
     add_executor_arguments,
+    add_media_arguments,
     add_output_argument,
     add_set_argument,
+    command_line,
     integer_at_least,
     method_name,
     number_at_least,
     overrides,
     print_warnings,
+    run_media,
 )
 from sim.core.resources import DEFAULT_MAX_DISKS
-from sim.core.text import plural
+from sim.core.text import TABLE_WIDTH, plural
 from sim.errors import FailureError
 from sim.experiments.worlds.generate import WorldSpec
 
@@ -112,9 +115,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="stop a run that takes longer than SECONDS of wall time and record it as an "
         "error, which --resume runs again (default: no limit; local workers only)",
     )
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    parser.add_argument(
+        "--no-progress", action="store_true",
+        help="no progress bar on stderr (it is shown only when stderr is a terminal anyway)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--wide", action="store_true",
+        help="print every column of the summary (by default it fits 100 characters)",
+    )  # fmt: skip
 
     add_executor_arguments(parser, f"the number of cores, {os.cpu_count()}")
+    add_media_arguments(parser)
     add_set_argument(parser)
 
     generated = add_random_world_arguments(parser)
@@ -231,7 +242,8 @@ def run_sweep(jobs, args: argparse.Namespace, **options: Any):
     try:
         return sweep(
             jobs, args.out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-            progress=not args.no_progress, **options,
+            progress=False if args.no_progress else None, media=run_media(args),
+            command=command_line(args), **options,
         )  # fmt: skip
     except KeyboardInterrupt as stop:
         raise KeyboardInterrupt(
@@ -256,7 +268,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
         f"{report.jobs} runs: {report.jobs - report.resumed} now, {report.resumed} from an "
         f"earlier sweep; results in {args.out}"
     )
-    print(summary_table(report.summary()), end="")
+    print(summary_table(report.summary(), width=None if args.wide else TABLE_WIDTH), end="")
     warned = [record for record in report.records if record.get("warnings")]
     if warned:
         print_warnings(

@@ -32,8 +32,9 @@ __all__ = [
 
 #: Physics steps one run may take (`sim.max_steps`): 69 min of simulated time at 240 Hz.
 DEFAULT_MAX_STEPS = 1_000_000
-#: Bytes the trace of a run keeps per physics step: 9 float64 (pose, wheel angles, reference).
-TRACE_BYTES_PER_STEP = 9 * 8
+#: Bytes the trace of a run keeps per physics step: 18 float64 (time, pose, velocity, wheel
+#: angles and speeds, the reference, and the reference of the step).
+TRACE_BYTES_PER_STEP = 18 * 8
 #: DDA points of one run's reference (`planner.max_reference_points`): 5 km at 5 mm.
 DEFAULT_MAX_REFERENCE_POINTS = 1_000_000
 #: Size [MB] of a robot's URDF (`robot.max_urdf_mb`); the bundled ones are under 0.01 MB.
@@ -82,7 +83,7 @@ class ResourceLimit:
 #: Every limit, in the order the README lists them.
 LIMITS: tuple[ResourceLimit, ...] = (
     ResourceLimit(
-        "physics steps of one run (its trace keeps 72 bytes a step)",
+        "physics steps of one run (its trace keeps 144 bytes a step)",
         f"{DEFAULT_MAX_STEPS:_}".replace("_", " "),
         "scenario key `sim.max_steps`",
     ),

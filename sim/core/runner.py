@@ -446,7 +446,7 @@ def drive(
     Raises
     ------
     sim.errors.LimitError
-        If the run reached ``sim.max_steps`` before `max_time` [s]: its trace, 72 bytes a
+        If the run reached ``sim.max_steps`` before `max_time` [s]: its trace, 144 bytes a
         step, is what bounds a run's memory.
     """
     if sensors is None:

@@ -43,7 +43,7 @@ REFUSED = [
      ["report", "r.jsonl", "--out", "page.html"], r"page\.html: exists and is not an HTML page"),
     ("report-csv-over-another-table", {"r.jsonl": RESULTS + "\n", "notes.csv": "a,b\n1,2\n"},
      ["report", "r.jsonl", "--out", "notes.html"],
-     r"notes\.csv: exists and is not a CSV table with the columns id,world,method,status"),
+     r"notes\.csv: exists and is not a CSV table with the columns id,world,method"),
     ("plan-over-its-scenario", {"w.toml": WORLD}, ["plan", "w.toml", "--out", "w.toml",
      "--force"], r"w\.toml: is an input of this command"),
     ("plan-over-its-robot", {"w.toml": WORLD}, ["plan", "w.toml", "--out", "bot.urdf"],
