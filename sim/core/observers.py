@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from array import array
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -236,46 +236,85 @@ class Trace:
         x [m], y [m], heading [rad] of every observation.
     wheel_angles : ndarray, shape (n + 1, 2)
         Left and right wheel angles [rad] of every observation.
-    references : ndarray, shape (n, 4)
+    references : ndarray, shape (m, 4)
         x [m], y [m], heading [rad] and arc length [m] of the reference each command
-        steered to.
+        steered to, for the commands that had one (all n for a path follower).
+    times : ndarray, shape (n + 1,)
+        Simulated time [s] of every observation.
+    velocities : ndarray, shape (n + 1, 2)
+        Forward speed v [m/s] (along the heading, negative when backing) and yaw rate
+        ω [rad/s] of every observation.
+    wheel_speeds : ndarray, shape (n + 1, 2)
+        Left and right wheel speeds [rad/s] of every observation.
+    step_references : ndarray, shape (n + 1, 4)
+        The reference row of the command applied after each observation, NaN where there
+        was none (the last observation, which no step follows, and navigators without a
+        reference).
     """
 
     poses: np.ndarray
     wheel_angles: np.ndarray
     references: np.ndarray
+    times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    velocities: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    wheel_speeds: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    step_references: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+
+
+_NO_REFERENCE = (math.nan, math.nan, math.nan, math.nan)
 
 
 class TraceRecorder(RunObserver):
-    """Records the pose and wheel angles of every observation and the reference of every
-    command, for the run's metrics.
+    """Records the time, pose, velocity and wheel state of every observation and the
+    reference of every command: the run's metrics and its trace file
+    (`sim.core.trace_file`) come from it.
 
-    The rows are packed float64, 72 bytes a step (`sim.core.resources.TRACE_BYTES_PER_STEP`),
+    The rows are packed float64, `sim.core.resources.TRACE_BYTES_PER_STEP` bytes a step,
     not Python tuples, which take six times as much.
     """
 
     def __init__(self) -> None:
+        self._times = array("d")
         self._poses = array("d")
+        self._velocities = array("d")
         self._angles = array("d")
+        self._wheel_speeds = array("d")
         self._references = array("d")
+        self._step_references = array("d")
 
     def observe(self, world: World, observation: Observation) -> Ending | None:
         state = observation.state
+        self._times.append(observation.time)
         self._poses.extend((state.x, state.y, state.heading))
+        forward = state.vx * math.cos(state.heading) + state.vy * math.sin(state.heading)
+        self._velocities.extend((forward, state.yaw_rate))
         self._angles.extend(state.wheel_angles)
+        self._wheel_speeds.extend(state.wheel_speeds)
         return None
 
     def before_step(self, world: World, observation: Observation, command: WheelCommand) -> None:
         sample = command.reference
         if sample is not None:
-            self._references.extend((sample.x, sample.y, sample.heading, sample.arc_length))
+            row = (sample.x, sample.y, sample.heading, sample.arc_length)
+            self._references.extend(row)
+        else:
+            row = _NO_REFERENCE
+        # One per observation that a step follows: the last observation has none.
+        self._step_references.extend(row)
 
     def trace(self) -> Trace:
         """The rows recorded so far, as arrays (copies: the recorder may go on)."""
+        observations = len(self._times)
+        steps = np.array(self._step_references, dtype=float).reshape(-1, 4)
+        missing = max(observations - len(steps), 0)
         return Trace(
             poses=np.array(self._poses, dtype=float).reshape(-1, 3),
             wheel_angles=np.array(self._angles, dtype=float).reshape(-1, 2),
             references=np.array(self._references, dtype=float).reshape(-1, 4),
+            times=np.array(self._times, dtype=float),
+            velocities=np.array(self._velocities, dtype=float).reshape(-1, 2),
+            wheel_speeds=np.array(self._wheel_speeds, dtype=float).reshape(-1, 2),
+            step_references=np.vstack([steps, np.full((missing, 4), np.nan)]),
         )
 
 

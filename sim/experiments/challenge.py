@@ -11,15 +11,15 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from sim.core.scenario import parse_scenario
+from sim.core.scenario import Scenario, parse_scenario
 from sim.core.status import RunStatus
-from sim.core.text import text_table
+from sim.core.text import TABLE_WIDTH, Column, column_table, text_table
 from sim.errors import BadInputError
 from sim.experiments.sweep import ERROR, FileWorld, Job, make_jobs
 from sim.experiments.worlds.barn import (
@@ -30,6 +30,7 @@ from sim.experiments.worlds.barn import (
 )
 
 __all__ = [
+    "BUNDLED",
     "REQUIRED_KEYS",
     "BarnRun",
     "BarnSummary",
@@ -37,11 +38,15 @@ __all__ = [
     "StartJitter",
     "barn_jobs",
     "check_record",
+    "row_scenario",
     "select_worlds",
     "summarize",
     "summary_table",
     "world_table",
 ]
+
+#: The source a row records for the worlds that ship with the package.
+BUNDLED = "bundled"
 
 #: What every BARN results row must name, so that no two kinds of run merge in a report.
 REQUIRED_KEYS: tuple[str, ...] = ("robot", "speed", "navigator", "metric_version")
@@ -92,11 +97,17 @@ class BarnRun(FileWorld):
     run: int = dataclasses.field(kw_only=True)
     protocol: BarnProtocol = dataclasses.field(kw_only=True)
     jitter: tuple[float, float, float] = dataclasses.field(kw_only=True)
+    source: str = dataclasses.field(kw_only=True, default=BUNDLED)
 
     def origin(self) -> dict[str, Any]:
         robot = self.scenario.robot
         return {
-            "barn": {"world": self.world.index, "run": self.run, "start_jitter": list(self.jitter)},
+            "barn": {
+                "world": self.world.index,
+                "run": self.run,
+                "start_jitter": list(self.jitter),
+                "source": self.source,
+            },
             "robot": robot.name,
             "speed": robot.speed,
             "metric_version": self.protocol.metric_version,
@@ -151,8 +162,11 @@ def barn_jobs(
     protocol: BarnProtocol | None = None,
     jitter: StartJitter | None = None,
     overrides: Mapping[str, Any] | None = None,
+    source: str = BUNDLED,
 ) -> list[Job]:
-    """One job per world of `indices` and run, planned with `method`.
+    """One job per world of `indices` and run, planned with `method`; `source` is where
+    `worlds` were read (a folder, or `BUNDLED`), which each row records so that a report can
+    draw the world again (`row_scenario`).
 
     Raises
     ------
@@ -177,16 +191,47 @@ def barn_jobs(
         world = worlds[index]
         for run in range(runs):
             offset = jitter.offset(index, run)
-            data = world.scenario_data(protocol)
-            robot = data["robot"]
-            robot["start"] = [robot["start"][0] + offset[0], robot["start"][1] + offset[1]]
-            robot["heading"] = robot["heading"] + offset[2]
-            scenario = parse_scenario(data, f"{world.name}.toml", overrides)
+            scenario = _scenario(world, protocol, offset, overrides)
             barn_runs.append(BarnRun(
                 f"{world.name}/run_{run}", scenario, world=world, run=run, protocol=protocol,
-                jitter=offset,
+                jitter=offset, source=source,
             ))  # fmt: skip
     return make_jobs(barn_runs, [method])
+
+
+def _scenario(
+    world: BarnWorld,
+    protocol: BarnProtocol,
+    offset: Sequence[float],
+    overrides: Mapping[str, Any] | None,
+) -> Scenario:
+    data = world.scenario_data(protocol)
+    robot = data["robot"]
+    robot["start"] = [robot["start"][0] + offset[0], robot["start"][1] + offset[1]]
+    robot["heading"] = robot["heading"] + offset[2]
+    return parse_scenario(data, f"{world.name}.toml", overrides)
+
+
+def row_scenario(
+    record: Mapping[str, Any], worlds: Callable[[str], Mapping[int, BarnWorld]]
+) -> Scenario | None:
+    """The scenario a BARN results row ran: its world from ``worlds(source)`` (the source
+    its row records, `BUNDLED` for rows that name none), under its metric version, start
+    jitter and ``--set`` values; None if the world is not there.
+
+    Raises
+    ------
+    sim.errors.BadInputError
+        If the row's world or values cannot be read.
+    """
+    barn = record["barn"]
+    found = worlds(str(barn.get("source", BUNDLED)))
+    world = found.get(int(barn["world"]))
+    if world is None:
+        return None
+    protocol = BarnProtocol(int(record.get("metric_version") or METRIC_VERSIONS[0]))
+    offset = [float(v) for v in barn.get("start_jitter") or (0.0, 0.0, 0.0)]
+    return _scenario(world, protocol, offset, record.get("overrides") or None)
 
 
 def check_record(record: Mapping[str, Any]) -> None:
@@ -309,21 +354,37 @@ def summarize(records: Iterable[Mapping[str, Any]]) -> list[BarnSummary]:
     return summaries
 
 
-def summary_table(summaries: Sequence[BarnSummary]) -> str:
+def summary_table(summaries: Sequence[BarnSummary], *, width: int | None = TABLE_WIDTH) -> str:
     """The summaries as BARN reports them: success, collision and timeout rates, average
-    time over the successes and average metric, one row per robot and navigator."""
-    header = (
-        "robot", "navigator", "m/s", "metric", "worlds", "runs", "success", "collision",
-        "timeout", "avg time [s]", "avg metric",
-    )  # fmt: skip
-    rows = [
-        (
-            s.robot, s.navigator, "-" if s.speed is None else f"{s.speed:g}",
-            str(s.metric_version), str(s.worlds), str(s.runs), f"{s.success_rate:.3f}",
-            f"{s.collision_rate:.3f}", f"{s.timeout_rate:.3f}",
-            "-" if s.average_time is None else f"{s.average_time:.2f}",
-            f"{s.average_metric:.4f}",
-        )
-        for s in summaries
-    ]  # fmt: skip
-    return text_table([header, *rows], right_aligned=range(2, len(header)))
+    time over the successes and average metric, one row per robot and navigator.
+
+    The table fits `width` characters (the worlds, the runs and the metric version are
+    left out first, and a last line names them); None shows every column.
+    """
+
+    def column(head: str, values, group: str = "") -> Column:
+        return Column(head, tuple(values), group)
+
+    columns = [
+        Column("robot", tuple(s.robot for s in summaries), right=False),
+        Column("navigator", tuple(s.navigator for s in summaries), right=False),
+        column("m/s", ("-" if s.speed is None else f"{s.speed:g}" for s in summaries)),
+        column("metric", (str(s.metric_version) for s in summaries)),
+        column("worlds", (str(s.worlds) for s in summaries)),
+        column("runs", (str(s.runs) for s in summaries)),
+        column("success", (f"{s.success_rate:.3f}" for s in summaries), "rate"),
+        column("collision", (f"{s.collision_rate:.3f}" for s in summaries), "rate"),
+        column("timeout", (f"{s.timeout_rate:.3f}" for s in summaries), "rate"),
+        column(
+            "time [s]",
+            ("-" if s.average_time is None else f"{s.average_time:.2f}" for s in summaries),
+            "average",
+        ),
+        column("metric", (f"{s.average_metric:.4f}" for s in summaries), "average"),
+    ]
+    priority = [0, 1, 2, 6, 7, 8, 10, 9, 3, 5, 4]
+    table, left_out = column_table(columns, width=width, priority=priority, keep=2)
+    if left_out:
+        heads = ", ".join(f"{c.group} {c.head}".strip() for c in left_out)
+        table += f"left out to fit {width} characters: {heads}; --wide shows them\n"
+    return table

@@ -343,7 +343,7 @@ FIELDS: tuple[Field, ...] = (
           "Simulated time after which a run times out."),
     Field("sim", "max_steps", FieldKind.INTEGER, DEFAULT_MAX_STEPS, "", _at_least(1),
           "Most physics steps of a run, whatever sim.max_time allows: a run that reaches them "
-          "is refused, as is one whose ideal time needs more; its trace keeps 72 bytes a step."),
+          "is refused, as is one whose ideal time needs more; its trace keeps 144 bytes a step."),
     Field("field", "bounds", FieldKind.BOUNDS, Derived("none (open field)", lambda source: None),
           "m", (), "Walls around the field, [xmin, ymin, xmax, ymax]: every method keeps "
           "the inflated robot inside and the simulation builds the four walls."),
