@@ -102,6 +102,12 @@ def _run_values(record: dict[str, Any], ratio: float | None) -> tuple[Any, ...]:
     )
 
 
+def _printable_lines(text: str) -> str:
+    """`text` with each of its lines made printable (`sim.core.text.printable`), its line
+    breaks kept."""
+    return "\n".join(printable(line) for line in text.split("\n"))
+
+
 def _settings(record: dict[str, Any]) -> str:
     """A planner configuration's ``settings`` as ompl_benchmark_statistics.py stores them:
     each ``name = value`` line followed by ``;``. The planner's settings the row recorded,
@@ -181,7 +187,8 @@ def write_planner_arena(records: Sequence[dict[str, Any]], path: str | os.PathLi
                     for world, indices in worlds.items():
                         own = [records[k] for k in indices]
                         configs = [
-                            (printable(kinds[k]), printable(_settings(records[k]))) for k in indices
+                            (printable(kinds[k]), _printable_lines(_settings(records[k])))
+                            for k in indices
                         ]
                         limits = [(r.get("planner") or {}).get("time_limit") for r in own]
                         limits = [v for v in limits if isinstance(v, int | float)]
@@ -189,7 +196,7 @@ def write_planner_arena(records: Sequence[dict[str, Any]], path: str | os.PathLi
                         seed = (own[0].get("generator") or {}).get("seed", 0)
                         total = sum((r.get("wall_time") or 0) + (r.get("plan_time_s") or 0)
                                     for r in own)  # fmt: skip
-                        setup = printable(_setup(world, own))
+                        setup = _printable_lines(_setup(world, own))
                         cursor = connection.execute(
                             "INSERT INTO experiments (name, totaltime, timelimit, memorylimit, "
                             "runcount, version, hostname, cpuinfo, date, seed, setup) "
