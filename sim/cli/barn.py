@@ -6,18 +6,22 @@ import argparse
 import os
 from pathlib import Path
 
+import planner
 from sim.cli._common import (
     ExitCode,
     add_executor_arguments,
     add_media_arguments,
+    add_navigator_arguments,
     add_output_argument,
     add_set_argument,
     integer_at_least,
     method_name,
+    navigator_options,
     number_pair,
     overrides,
 )
 from sim.cli.sweep import fail_on_errors, run_sweep
+from sim.errors import BadInputError
 
 __all__ = ["register"]
 
@@ -34,7 +38,13 @@ with k = 2 (--metric 2024, the default) or 4 (--metric 2022).
 The worlds are the bundled ones, or those of --source, a folder laid out as the challenge's
 jackal_helper/worlds/BARN. Each run is one line of --out, as 'testbed sweep' writes them
 (report and --resume read it), naming the robot, its speed, the navigator and the metric
-version. Runs of one world differ only by --start-jitter, seeded: without it --runs must be 1."""
+version. Runs of one world differ only by --start-jitter, seeded: without it --runs must be 1.
+
+--navigator picks what drives: oracle:M plans once on the known map; replan:M, dwa and
+dwa-fast see the world only through the Jackal's lidar (the UST-10: 720 beams over 270
+degrees, 0.1-30 m, 50 Hz). The per-world and summary tables are followed by what the
+navigation measured: the navigator's cycle time, the share of time the footprint was within
+0.1 m of an obstacle, the speed's mean |dv|/dt, the replans and a map's errors."""
 
 _EXAMPLES = """\
 examples:
@@ -42,7 +52,9 @@ examples:
   testbed barn --source the-barn-challenge/jackal_helper/worlds/BARN --worlds test --out test.jsonl
   testbed barn --worlds 0,6,12 --runs 10 --start-jitter 0.05,0.05 --out jitter.jsonl
   testbed barn --metric 2022 --set robot.speed=1.5 --out slower.jsonl
-  testbed barn --policy examples.gap_follow:policy --worlds 0-9 --out gap.jsonl"""
+  testbed barn --policy examples.gap_follow:policy --worlds 0-9 --out gap.jsonl
+  testbed barn --worlds test --navigator replan:exact --out replan.jsonl
+  testbed barn --worlds test --navigator dwa --navigator-option pose=odometry --out dwa.jsonl"""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -88,13 +100,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     driver = parser.add_mutually_exclusive_group()
     driver.add_argument(
         "--method",
-        "--navigator",
-        dest="method",
-        type=_navigator,
+        type=_method,
         metavar="M",
         help="planning method of the navigator oracle:M, which plans once on the known map "
-        "(default: exact); oracle:M is accepted as well",
+        "(default: exact, unless --navigator or --policy is given); oracle:M is accepted as "
+        "well",
     )
+    add_navigator_arguments(parser, driver)
     driver.add_argument(
         "--policy",
         metavar="MODULE:FUNCTION",
@@ -126,13 +138,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(handler=handle)
 
 
-def _navigator(value: str) -> str:
+def _method(value: str) -> str:
     kind, colon, method = value.partition(":")
     if colon and kind == "oracle":
         value = method
-    elif colon and kind not in ("ompl",):
+    elif colon and kind not in ("ompl",) and value not in planner.methods():
         raise argparse.ArgumentTypeError(
-            f"unknown navigator {value!r}: this command runs oracle:METHOD"
+            f"unknown method {value!r}: --method takes a planning method; give other "
+            "navigators with --navigator"
         )
     return method_name(value)
 
@@ -145,6 +158,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
         StartJitter,
         barn_jobs,
         check_record,
+        navigation_table,
         select_worlds,
         summarize,
         summary_table,
@@ -156,10 +170,13 @@ def handle(args: argparse.Namespace) -> ExitCode:
     indices = select_worlds(args.worlds, worlds)
     jitter = StartJitter(*args.start_jitter, seed=args.seed)
     given = {"robot.model": args.robot, **overrides(args)}
+    if args.navigator_options and args.navigator is None:
+        raise BadInputError("--navigator-option needs --navigator")
     source = BUNDLED if args.source is None else args.source.resolve().as_posix()
     jobs = barn_jobs(
         worlds, indices, args.method or "exact", runs=args.runs,
         protocol=BarnProtocol(args.metric), jitter=jitter, overrides=given, source=source,
+        navigator=args.navigator, navigator_options=navigator_options(args),
     )  # fmt: skip
     runner = None
     if args.policy is not None:
@@ -172,8 +189,10 @@ def handle(args: argparse.Namespace) -> ExitCode:
     report = run_sweep(jobs, args, check=check_record, runner=runner)
     print(world_table(report.records), end="")
     print()
-    print(summary_table(summarize(report.records), width=None if args.wide else TABLE_WIDTH),
-          end="")  # fmt: skip
+    summaries = summarize(report.records)
+    print(summary_table(summaries, width=None if args.wide else TABLE_WIDTH), end="")
+    print()
+    print(navigation_table(summaries), end="")
     print(
         f"{plural(len(indices), 'world')}, {plural(report.jobs, 'run')} "
         f"({report.resumed} from an earlier run); results in {args.out}"
