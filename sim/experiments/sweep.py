@@ -24,6 +24,7 @@ from tqdm import tqdm
 
 import planner
 from planner.checks import is_integer_at_least, is_number
+from sim.core.metrics import TIMING_KEYS as RESULT_TIMING_KEYS
 from sim.core.scenario import FIELDS, Scenario, load_scenario
 from sim.core.status import STATUSES, RunStatus
 from sim.core.text import TABLE_WIDTH, Column, column_table
@@ -64,7 +65,7 @@ __all__ = [
 
 #: Result keys that measure the machine or the moment rather than the run (``date`` is when
 #: the sweep wrote the row); all others are deterministic.
-TIMING_KEYS: tuple[str, ...] = ("wall_time", "realtime_factor", "plan_time_s", "date")
+TIMING_KEYS: tuple[str, ...] = (*RESULT_TIMING_KEYS, "date")
 
 _DEFAULT_METHOD = next(f for f in FIELDS if f.name == "planner.method").default_value
 
@@ -145,14 +146,21 @@ class SweepWorld(Protocol):
 
 @dataclass(frozen=True, slots=True)
 class Job:
-    """One run: `world` planned with `method`. `id` is ``<world name>#<method>``."""
+    """One run: `world` planned with `method`, or driven by `navigator` (a name of
+    `sim.core.navigators`, with its options) when one is given. `id` is
+    ``<world name>#<method>``, or ``<world name>#<navigator>`` for a navigator other than
+    an oracle."""
 
     world: SweepWorld
     method: str
+    navigator: str | None = None
+    navigator_options: tuple[tuple[str, Any], ...] = ()
 
     @property
     def id(self) -> str:
-        return f"{self.world.name}#{self.method}"
+        if self.navigator is None or self.navigator.startswith("oracle:"):
+            return f"{self.world.name}#{self.method}"
+        return f"{self.world.name}#{self.navigator}"
 
 
 def expand_sources(
@@ -253,6 +261,7 @@ def _error_record(job: Job, message: str) -> dict[str, Any]:
         "world": job.world.name,
         **job.world.origin(),
         "method": job.method,
+        **({"navigator": job.navigator} if job.navigator is not None else {}),
         "status": ERROR,
         "error": message,
         "versions": versions(),
@@ -284,6 +293,11 @@ def run_job(
         with _time_limit(timeout):
             if runner is not None:
                 result = runner(scenario, job.method)
+            elif job.navigator is not None:
+                result = run(
+                    scenario, navigator=job.navigator,
+                    navigator_options=dict(job.navigator_options),
+                )  # fmt: skip
             elif media is not None and media.active:
                 result, files = run_with_media(scenario, job.method, job.id, media)
             else:

@@ -263,3 +263,24 @@ def test_plot_refuses_a_trace_without_positions_in_one_line(tmp_path, capsys):
     code = main(["plot", str(scenario), "--out", str(tmp_path / "p.png"), "--trace", str(bad)])
     assert code == ExitCode.BAD_INPUT
     assert capsys.readouterr().err == f"testbed: {bad}: not a trace: no column 'x'\n"
+
+
+def test_run_drives_with_a_navigator_and_draws_what_it_saw(tmp_path, capsys):
+    from PIL import Image
+
+    out, figure = tmp_path / "run.json", tmp_path / "run.png"
+    code = main([
+        "run", str(PAPER / "shortest_path.toml"), "--navigator", "replan:tangent-graph",
+        "--out", str(out), "--figure", str(figure),
+    ])  # fmt: skip
+    assert code == 0
+    document = json.loads(out.read_text())
+    assert document["navigator"] == "replan:tangent-graph" and document["status"] == "arrived"
+    assert document["map_error"]["missed"] == 0 and document["planned_length"] is None
+    captured = capsys.readouterr()
+    assert "replan:tangent-graph arrived" in captured.out and "replans" in captured.out
+    assert "declares no [sensor.lidar]" in captured.err
+    with Image.open(figure) as image:
+        assert image.format == "PNG" and min(image.size) > 300
+    assert main(["run", str(PAPER / "shortest_path.toml"), "--navigator", "oracle:exact"]) == 0
+    assert main(["run", str(PAPER / "shortest_path.toml"), "--navigator", "nope"]) == 2
