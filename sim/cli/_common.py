@@ -23,11 +23,13 @@ __all__ = [
     "EXIT_CODE_MEANINGS",
     "ExitCode",
     "add_force_argument",
+    "add_media_arguments",
     "add_method_argument",
     "add_navigator_arguments",
     "add_output_argument",
     "add_scenario_argument",
     "check_outputs",
+    "command_line",
     "error_message",
     "exit_code_for",
     "exit_codes_markdown",
@@ -38,6 +40,7 @@ __all__ = [
     "number_at_least",
     "print_warnings",
     "require_path",
+    "run_media",
 ]
 
 
@@ -264,21 +267,27 @@ def number_at_least(minimum: float) -> Callable[[str], float]:
     return check
 
 
-def _output_path(suffix: str | None):
+def _output_path(suffix: str | tuple[str, ...] | None):
+    suffixes = (suffix,) if isinstance(suffix, str) else suffix
+
     def check(value: str) -> Path:
         path = Path(value)
         shown = printable(value)
-        if suffix is not None and path.suffix.lower() != suffix:
-            raise argparse.ArgumentTypeError(f"{shown} must end in {suffix}")
+        if suffixes is not None and path.suffix.lower() not in suffixes:
+            raise argparse.ArgumentTypeError(f"{shown} must end in {' or '.join(suffixes)}")
         try:
-            is_folder, parent_exists = path.is_dir(), path.parent.is_dir()
+            is_folder = path.is_dir()
+            # The folders that do not exist yet are made when the file is written; the
+            # nearest one that does must be a folder.
+            existing = next((p for p in path.parents if p.exists()), Path())
+            existing_is_folder = existing.is_dir()
         except OSError as err:  # a name too long for the file system
             raise argparse.ArgumentTypeError(f"{shown}: {err.strerror}") from None
         if is_folder:
             raise argparse.ArgumentTypeError(f"{shown} is a directory")
-        if not parent_exists:
+        if not existing_is_folder:
             raise argparse.ArgumentTypeError(
-                f"folder {printable(os.fspath(path.parent))} does not exist"
+                f"{printable(os.fspath(existing))} is a file, not a folder"
             )
         return path
 
@@ -290,11 +299,13 @@ def add_output_argument(
     flag: str,
     help: str,
     required: bool = False,
-    suffix: str | None = None,
+    suffix: str | tuple[str, ...] | None = None,
 ) -> None:
     """Add an output-file option, checked before any work is done.
 
-    Its folder must exist, and its name must end in `suffix` (such as ``".png"``) if given.
+    Its name must end in `suffix` (such as ``".png"``, or one of a tuple) if given; folders
+    of its path that do not exist are made when it is written (`sim.core.output`), but none
+    of them may be an existing file.
     """
     parser.add_argument(
         flag, type=_output_path(suffix), metavar="FILE", required=required, help=help
@@ -371,6 +382,45 @@ def add_executor_arguments(parser: argparse.ArgumentParser, default: str) -> Non
         help="send the runs to the Dask scheduler at ADDRESS, such as tcp://host:8786; its "
         "workers need this package and one thread each (pip install .[dask])",
     )
+
+
+def add_media_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--traces DIR``, ``--videos DIR`` and ``--video-format``: files each run of a
+    sweep writes (`sim.experiments.recorded.RunMedia`); `run_media` reads them."""
+    group = parser.add_argument_group("what each run writes besides its line")
+    group.add_argument(
+        "--traces", metavar="DIR",
+        help="write each run's driven trajectory to DIR as a CSV (the columns of 'testbed run "
+        "--trace'), named in its line as \"trace\"; the report draws it",
+    )  # fmt: skip
+    group.add_argument(
+        "--videos", metavar="DIR",
+        help="write a video of each run to DIR, named in its line as \"video\"; the report "
+        "links it (a few seconds of rendering per run)",
+    )  # fmt: skip
+    group.add_argument(
+        "--video-format", choices=("mp4", "gif"), default="mp4",
+        help="the format of --videos (default: mp4)",
+    )  # fmt: skip
+
+
+def run_media(args: argparse.Namespace):
+    """The `sim.experiments.recorded.RunMedia` of ``--traces`` and ``--videos``, or None."""
+    if args.traces is None and args.videos is None:
+        return None
+    from sim.experiments.recorded import RunMedia
+
+    for flag, folder in (("--traces", args.traces), ("--videos", args.videos)):
+        if folder is not None and Path(folder).exists() and not Path(folder).is_dir():
+            raise BadInputError(f"{flag}: {folder} is a file, not a folder")
+    return RunMedia(args.traces, args.videos, f".{args.video_format}")
+
+
+def command_line(args: argparse.Namespace) -> str:
+    """The command as it was typed, ``testbed sweep ...``, for the results to record."""
+    import shlex
+
+    return shlex.join(["testbed", *getattr(args, "argv", [])])
 
 
 def print_warnings(command: str, source, warnings) -> None:

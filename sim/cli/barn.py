@@ -10,6 +10,7 @@ import planner
 from sim.cli._common import (
     ExitCode,
     add_executor_arguments,
+    add_media_arguments,
     add_navigator_arguments,
     add_output_argument,
     add_set_argument,
@@ -123,8 +124,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--resume", action="store_true", help="skip the runs already in --out, as sweep does"
     )
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    parser.add_argument(
+        "--no-progress", action="store_true",
+        help="no progress bar on stderr (it is shown only when stderr is a terminal anyway)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--wide", action="store_true",
+        help="print every column of the summary (by default it fits 100 characters)",
+    )  # fmt: skip
     add_executor_arguments(parser, f"the number of cores, {os.cpu_count()}")
+    add_media_arguments(parser)
     add_set_argument(parser)
     parser.set_defaults(handler=handle)
 
@@ -143,8 +152,9 @@ def _method(value: str) -> str:
 
 def handle(args: argparse.Namespace) -> ExitCode:
     """Handle ``testbed barn``."""
-    from sim.core.text import plural
+    from sim.core.text import TABLE_WIDTH, plural
     from sim.experiments.challenge import (
+        BUNDLED,
         StartJitter,
         barn_jobs,
         check_record,
@@ -162,9 +172,10 @@ def handle(args: argparse.Namespace) -> ExitCode:
     given = {"robot.model": args.robot, **overrides(args)}
     if args.navigator_options and args.navigator is None:
         raise BadInputError("--navigator-option needs --navigator")
+    source = BUNDLED if args.source is None else args.source.resolve().as_posix()
     jobs = barn_jobs(
         worlds, indices, args.method or "exact", runs=args.runs,
-        protocol=BarnProtocol(args.metric), jitter=jitter, overrides=given,
+        protocol=BarnProtocol(args.metric), jitter=jitter, overrides=given, source=source,
         navigator=args.navigator, navigator_options=navigator_options(args),
     )  # fmt: skip
     runner = None
@@ -179,7 +190,7 @@ def handle(args: argparse.Namespace) -> ExitCode:
     print(world_table(report.records), end="")
     print()
     summaries = summarize(report.records)
-    print(summary_table(summaries), end="")
+    print(summary_table(summaries, width=None if args.wide else TABLE_WIDTH), end="")
     print()
     print(navigation_table(summaries), end="")
     print(

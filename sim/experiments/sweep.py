@@ -5,12 +5,14 @@ each result streamed as one JSON line to a file that a stopped sweep resumes fro
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import functools
 import glob
 import json
 import os
 import signal
 import sys
+import textwrap
 from collections import Counter
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -25,9 +27,10 @@ from planner.checks import is_integer_at_least, is_number
 from sim.core.metrics import TIMING_KEYS as RESULT_TIMING_KEYS
 from sim.core.scenario import FIELDS, Scenario, load_scenario
 from sim.core.status import STATUSES, RunStatus
-from sim.core.text import text_table
+from sim.core.text import TABLE_WIDTH, Column, column_table
 from sim.errors import FailureError
 from sim.experiments.executor import ExecutionError, Executor, describe_error, execute
+from sim.experiments.recorded import RunMedia, planner_settings, run_with_media, stamped
 from sim.experiments.results import ERROR, SourceError, read_results
 from sim.experiments.worlds.generate import CellularSpec, WorldSpec
 from sim.versions import versions
@@ -46,6 +49,7 @@ __all__ = [
     "SweepReport",
     "expand_sources",
     "generated_worlds",
+    "length_ratio_list",
     "length_ratios",
     "make_jobs",
     "read_results",
@@ -59,8 +63,9 @@ __all__ = [
     "world_origin",
 ]
 
-#: Result keys that measure the machine rather than the run; all others are deterministic.
-TIMING_KEYS = RESULT_TIMING_KEYS
+#: Result keys that measure the machine or the moment rather than the run (``date`` is when
+#: the sweep wrote the row); all others are deterministic.
+TIMING_KEYS: tuple[str, ...] = (*RESULT_TIMING_KEYS, "date")
 
 _DEFAULT_METHOD = next(f for f in FIELDS if f.name == "planner.method").default_value
 
@@ -264,29 +269,43 @@ def _error_record(job: Job, message: str) -> dict[str, Any]:
 
 
 def run_job(
-    job: Job, timeout: float | None = None, runner: Callable[[Scenario, str], Any] | None = None
+    job: Job,
+    timeout: float | None = None,
+    runner: Callable[[Scenario, str], Any] | None = None,
+    media: RunMedia | None = None,
 ) -> dict[str, Any]:
-    """Run `job` and return its JSON record: ``id``, ``world`` and `RunResult.to_json`.
+    """Run `job` and return its JSON record: ``id``, ``world``, `RunResult.to_json` and the
+    ``planner`` settings it planned with (`sim.experiments.recorded.planner_settings`).
 
     Never raises for a failing run: the record is then ``{"id", "world", "method",
     "status": "error", "error": "<ExceptionType>: <message>", "versions"}``. With `timeout`
     [s], a run still going after that long is stopped by ``SIGALRM`` and recorded as a
     `RunTimeoutError`; this needs the main thread of the process, as in a local worker.
     `runner(scenario, method)` makes the `RunResult` in place of `sim.core.runner.run`.
+    With `media`, the run also writes its trace and video (`RunMedia`), which the record
+    names as ``trace`` and ``video``.
     """
     try:
         from sim.core.runner import run  # a worker's first import is not part of a run
 
+        scenario = job.world.load()
+        files: dict[str, str] = {}
         with _time_limit(timeout):
-            if job.navigator is None or runner is not None:
-                result = (runner or run)(job.world.load(), job.method)
-            else:
+            if runner is not None:
+                result = runner(scenario, job.method)
+            elif job.navigator is not None:
                 result = run(
-                    job.world.load(), navigator=job.navigator,
+                    scenario, navigator=job.navigator,
                     navigator_options=dict(job.navigator_options),
                 )  # fmt: skip
+            elif media is not None and media.active:
+                result, files = run_with_media(scenario, job.method, job.id, media)
+            else:
+                result = run(scenario, job.method)
         record = {"id": job.id, "world": job.world.name, **job.world.origin()}
         record |= result.to_json()
+        record["planner"] = planner_settings(scenario, result.method)
+        record |= files
         json.dumps(record, allow_nan=False)  # refuse NaN here, where the job is known
         return record
     except Exception as error:
@@ -403,19 +422,46 @@ def world_of(record: dict[str, Any]) -> str:
     return record.get("world") or record.get("id", "").rpartition("#")[0]
 
 
-def length_ratios(records: Iterable[dict[str, Any]]) -> dict[str, float]:
-    """Each record's planned length over `exact`'s planned length on its world, by id, for
-    the records whose world has an `exact` path and which found one themselves."""
-    records = list(records)
+def _reference_key(record: dict[str, Any]) -> tuple[str, Any, Any]:
+    # The same world driven by another robot or at another speed is planned for another
+    # footprint: its reference is that robot's exact path.
+    return (world_of(record), record.get("robot"), record.get("speed"))
+
+
+def length_ratio_list(records: Sequence[dict[str, Any]]) -> list[float | None]:
+    """Each record's planned length over `exact`'s planned length on its world with the same
+    robot and speed, in record order; None where there is no such `exact` path or the
+    record found none itself. Records with one id (two robots' runs of a job) stay apart.
+
+    Examples
+    --------
+    >>> rows = [{"world": "w", "method": "exact", "planned_length": 2.0, "robot": "a"},
+    ...         {"world": "w", "method": "exact", "planned_length": 4.0, "robot": "b"},
+    ...         {"world": "w", "method": "tangent-graph", "planned_length": 5.0, "robot": "b"}]
+    >>> length_ratio_list(rows)
+    [1.0, 1.0, 1.25]
+    """
     reference = {
-        world_of(r): r["planned_length"]
+        _reference_key(r): r["planned_length"]
         for r in records
         if r.get("method") == REFERENCE_METHOD and r.get("planned_length")
     }
+    ratios: list[float | None] = []
+    for r in records:
+        exact = reference.get(_reference_key(r))
+        ratios.append(r["planned_length"] / exact if r.get("planned_length") and exact else None)
+    return ratios
+
+
+def length_ratios(records: Iterable[dict[str, Any]]) -> dict[str, float]:
+    """Each record's planned length over `exact`'s planned length on its world (with the
+    same robot and speed), by id, for the records whose world has an `exact` path and which
+    found one themselves (see `length_ratio_list`, which keeps records of one id apart)."""
+    records = list(records)
     return {
-        r["id"]: r["planned_length"] / reference[world_of(r)]
-        for r in records
-        if r.get("planned_length") and world_of(r) in reference and "id" in r
+        r["id"]: ratio
+        for r, ratio in zip(records, length_ratio_list(records), strict=True)
+        if ratio is not None and "id" in r
     }
 
 
@@ -447,19 +493,25 @@ def run_kinds(records: Sequence[dict[str, Any]]) -> list[str]:
     return [run_kind(record, with_robot=len(robots) > 1) for record in records]
 
 
-def summarize(records: Iterable[dict[str, Any]]) -> list[MethodSummary]:
-    """One `MethodSummary` per kind of run (`run_kinds`: the method, or navigator, and the
-    robot when there are several), in the order they first appear."""
+def summarize(
+    records: Iterable[dict[str, Any]], kinds: Sequence[str] | None = None
+) -> list[MethodSummary]:
+    """One `MethodSummary` per kind of run, in the order they first appear: `kinds`, one
+    label per record, or by default `run_kinds` (the method, or navigator, and the robot
+    when there are several)."""
     records = list(records)
-    ratios = length_ratios(records)
-    by_method: dict[str, list[dict[str, Any]]] = {}
-    for record, kind in zip(records, run_kinds(records), strict=True):
-        by_method.setdefault(kind, []).append(record)
+    labels = run_kinds(records) if kinds is None else list(kinds)
+    if len(labels) != len(records):
+        raise ValueError(f"kinds: need one per record, got {len(labels)} for {len(records)}")
+    by_method: dict[str, list[tuple[dict[str, Any], float | None]]] = {}
+    for record, kind, ratio in zip(records, labels, length_ratio_list(records), strict=True):
+        by_method.setdefault(kind, []).append((record, ratio))
     summaries = []
-    for method, group in by_method.items():
+    for method, pairs in by_method.items():
+        group = [record for record, _ in pairs]
         times = [r["arrival_time"] for r in group if r.get("status") == RunStatus.ARRIVED]
         median, p95 = _stats(times, 50, 95)
-        own_ratios = [ratios[r["id"]] for r in group if r.get("id") in ratios]
+        own_ratios = [ratio for _, ratio in pairs if ratio is not None]
         plan_times = [r["plan_time_s"] for r in group if r.get("plan_time_s") is not None]
         metrics = [r["nav_metric"] for r in group if r.get("nav_metric") is not None]
         summaries.append(
@@ -488,28 +540,61 @@ def _cell(value: float | None, digits: int = 3) -> str:
     return "-" if value is None else f"{value:.{digits}f}"
 
 
-def summary_table(summaries: Sequence[MethodSummary]) -> str:
+def summary_table(summaries: Sequence[MethodSummary], *, width: int | None = TABLE_WIDTH) -> str:
     """The summaries as a fixed-width text table, one row per method; the BARN metric's
-    column only when some run has it."""
+    column only when some run has it.
+
+    The table fits `width` characters: the least telling columns are left out until it
+    does (the success rate, collisions, timeouts, the metric and the medians stay longest,
+    and statuses no run had go first), and a last line names them. None shows them all.
+    """
     with_metric = any(s.nav_metric_mean is not None for s in summaries)
-    heads = ("method", "runs", *_SUMMARY_STATUSES, "success", "contacts")
-    heads += ("arrival mean [s]", "median [s]", "p95 [s]", "length/exact mean", "max")
-    heads += ("plan median [ms]", "p95 [ms]") + (("nav metric",) if with_metric else ())
-    rows = [heads]
-    for s in summaries:
-        counts = [str(s.statuses.get(status, 0)) for status in _SUMMARY_STATUSES]
-        seconds = [_cell(t) for t in (s.arrival_mean, s.arrival_median, s.arrival_p95)]
-        lengths = [_cell(s.length_ratio_mean), _cell(s.length_ratio_max)]
-        plans = [
-            _cell(t if t is None else 1000 * t, 1) for t in (s.plan_time_median, s.plan_time_p95)
-        ]
-        metric = [_cell(s.nav_metric_mean)] if with_metric else []
-        rate = f"{100 * s.success_rate:.1f}%"
-        rows.append(
-            (s.method, str(s.runs), *counts, rate, str(s.contacts), *seconds, *lengths, *plans,
-             *metric)
-        )  # fmt: skip
-    return text_table(rows, right_aligned=range(1, len(heads)))
+
+    def column(head: str, values, group: str = "") -> Column:
+        return Column(head, tuple(values), group)
+
+    counts = {
+        status: [s.statuses.get(status, 0) for s in summaries] for status in _SUMMARY_STATUSES
+    }
+    columns = [
+        Column("method", tuple(s.method for s in summaries), right=False),
+        column("runs", (str(s.runs) for s in summaries)),
+        *(column(status, map(str, counts[status])) for status in _SUMMARY_STATUSES),
+        column("success", (f"{100 * s.success_rate:.1f}%" for s in summaries)),
+        column("contacts", (str(s.contacts) for s in summaries)),
+        column("mean", (_cell(s.arrival_mean) for s in summaries), "arrival [s]"),
+        column("median", (_cell(s.arrival_median) for s in summaries), "arrival [s]"),
+        column("p95", (_cell(s.arrival_p95) for s in summaries), "arrival [s]"),
+        column("mean", (_cell(s.length_ratio_mean) for s in summaries), "length/exact"),
+        column("max", (_cell(s.length_ratio_max) for s in summaries), "length/exact"),
+        column("median", (_milliseconds(s.plan_time_median) for s in summaries), "plan [ms]"),
+        column("p95", (_milliseconds(s.plan_time_p95) for s in summaries), "plan [ms]"),
+    ]
+    if with_metric:
+        columns.append(column("metric", (_cell(s.nav_metric_mean) for s in summaries), "nav"))
+    index = {
+        name: k
+        for k, name in enumerate(["method", "runs", *_SUMMARY_STATUSES, "success", "contacts",
+                                  "arrival mean", "arrival median", "arrival p95", "length mean",
+                                  "length max", "plan median", "plan p95", "metric"])
+    }  # fmt: skip
+    seen = [status for status in _SUMMARY_STATUSES[1:] if any(counts[status])]
+    unseen = [status for status in _SUMMARY_STATUSES[1:] if status not in seen]
+    names = ["method", "runs", "success", "collided", "timeout", *seen]
+    names += ["metric"] if with_metric else []
+    names += ["arrival median", "length mean", "plan median", *unseen, "contacts", "arrived"]
+    names += ["arrival mean", "arrival p95", "length max", "plan p95"]
+    priority = list(dict.fromkeys(index[name] for name in names if index[name] < len(columns)))
+    table, left_out = column_table(columns, width=width, priority=priority, keep=3)
+    if left_out:
+        heads = ", ".join(f"{c.group} {c.head}".strip() for c in left_out)
+        note = f"left out to fit {width} characters: {heads}; --wide shows them"
+        table += "".join(line + "\n" for line in textwrap.wrap(note, width or len(note)))
+    return table
+
+
+def _milliseconds(seconds: float | None) -> str:
+    return _cell(seconds if seconds is None else 1000 * seconds, 1)
 
 
 # --- the sweep ---------------------------------------------------------------------------------
@@ -549,10 +634,12 @@ def sweep(
     workers: int | None = None,
     scheduler: str | None = None,
     resume: bool = False,
-    progress: bool = True,
+    progress: bool | None = None,
     run_timeout: float | None = None,
     check: Callable[[dict[str, Any]], None] | None = None,
     runner: Callable[[Scenario, str], Any] | None = None,
+    media: RunMedia | None = None,
+    command: str | None = None,
 ) -> SweepReport:
     """Run `jobs` and append one JSON line per result to `out` as each finishes.
 
@@ -574,8 +661,9 @@ def sweep(
         Skip the jobs whose id is already in `out` with a result that is not an error, after
         dropping a truncated last line; the jobs recorded as errors run again, and their new
         line follows the old one. Without it, a non-empty `out` is refused.
-    progress : bool
-        Show a progress bar with an ETA on stderr.
+    progress : bool or None
+        Show a progress bar with an ETA on stderr; None (the default) shows it only when
+        stderr is a terminal, so that a CI log gets no carriage returns.
     run_timeout : float, optional
         Time limit [s] of one run on a local worker; a run stopped by it is recorded as an
         error (``RunTimeoutError``), which `resume` retries. Not with `scheduler`.
@@ -586,6 +674,13 @@ def sweep(
         ``runner(scenario, method)`` returns each job's `RunResult` in place of
         `sim.core.runner.run`, such as a policy's (`sim.gym.PolicyRunner`); it is pickled
         to the workers.
+    media : RunMedia, optional
+        Folders into which each run writes its trace and its video, which its line names
+        (``trace``, ``video``) relative to the folder of `out`. With `scheduler`, the
+        folders must be ones the workers can write.
+    command : str, optional
+        The command line that started the sweep, recorded in each new line as ``command``;
+        each line also records the ``date`` it was written (UTC, ISO 8601).
 
     Returns
     -------
@@ -626,6 +721,7 @@ def sweep(
     )
     created = not path.exists()
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
         handle = open(path, "a", encoding="utf-8")  # noqa: SIM115 (closed below)
     except OSError as error:
         raise SweepError(f"cannot write {path}: {error.strerror}") from error
@@ -638,12 +734,13 @@ def sweep(
                 unit="run",
                 desc="sweep",
                 file=sys.stderr,
-                disable=not progress,
+                disable=None if progress is None else not progress,
                 dynamic_ncols=True,
             ) as bar,
         ):
 
             def record(result: dict[str, Any]) -> None:
+                result = stamped(result, command)
                 if check is not None:
                     try:
                         check(result)
@@ -662,7 +759,9 @@ def sweep(
                 bar.update()
 
             executor = Executor(workers, scheduler, failed=_error_record, key=lambda job: job.id)
-            work = functools.partial(run_job, timeout=run_timeout, runner=runner)
+            if media is not None:
+                media = dataclasses.replace(media, relative_to=os.fspath(path.resolve().parent))
+            work = functools.partial(run_job, timeout=run_timeout, runner=runner, media=media)
             try:
                 execute(work, todo, lambda index, result: record(result), executor)
             except ExecutionError as error:

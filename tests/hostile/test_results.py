@@ -171,7 +171,8 @@ def test_text_that_is_mathtext_a_formula_or_not_utf_8_is_shown_as_written(
     # No cell starts a spreadsheet formula; the lone surrogate is written as its escape.
     assert cells == ["$\\cmd{$", '\'=HYPERLINK("http://x")', "'@SUM(A1)", "\\ud800 lone", "'-2+3"]
     page = (tmp_path / "r.html").read_text(encoding="utf-8")
-    assert "<th>$\\cmd{$</th>" in page and "\\ud800 lone" in page
+    # Each kind of run is named in the summary as written, in its colour's swatch row.
+    assert ">$\\cmd{$<" in page and "\\ud800 lone" in page
     with sqlite3.connect(tmp_path / "r.db") as database:
         names = {row[0] for row in database.execute("SELECT name FROM plannerConfigs")}
     assert names == {"$\\cmd{$", '=HYPERLINK("http://x")', "@SUM(A1)", "\\ud800 lone", "-2+3"}
