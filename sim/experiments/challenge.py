@@ -220,10 +220,9 @@ def _scenario(
     return parse_scenario(data, f"{world.name}.toml", overrides)
 
 
-def row_scenario(
-    record: Mapping[str, Any], worlds: Callable[[str], Mapping[int, BarnWorld]]
-) -> Scenario | None:
-    """The scenario a BARN results row ran: its world from ``worlds(source)`` (the source
+def row_scenario(record: Mapping[str, Any], worlds: Callable[[str], Any]) -> Scenario | None:
+    """The scenario a BARN results row ran: its world from ``worlds(source).get(index)``
+    (a mapping of worlds by index, or anything with such a ``get``; the source
     its row records, `BUNDLED` for rows that name none), under its metric version, start
     jitter and ``--set`` values; None if the world is not there.
 

@@ -286,9 +286,11 @@ def field_figure(scenario: Scenario, runs: Sequence[FieldRun]) -> bytes:
     legend_rows = 1 + (len(runs) + 3) // 3
     height = float(np.clip(width / aspect, 2.4, 7.5)) + 0.22 * legend_rows + 0.2
     figure, axes = plt.subplots(figsize=(width, height), layout="constrained")
-    for obstacle in scenario.obstacles:
-        axes.add_patch(plt.Circle(obstacle.center, obstacle.radius, color=_OBSTACLE_COLOUR,
-                                  lw=0))  # fmt: skip
+    from matplotlib.collections import PatchCollection
+
+    # One collection: a BARN world's hundreds of disks drawn at once.
+    disks = [plt.Circle(o.center, o.radius) for o in scenario.obstacles]
+    axes.add_collection(PatchCollection(disks, facecolor=_OBSTACLE_COLOUR, edgecolor="none"))
     if bounds is not None:
         xmin, ymin, xmax, ymax = bounds
         axes.add_patch(plt.Rectangle((xmin, ymin), xmax - xmin, ymax - ymin, fill=False, lw=2.5,

@@ -215,8 +215,6 @@ def read_world_folder(folder: str | os.PathLike[str]) -> dict[int, BarnWorld]:
     InputFileError
         If the folder holds no BARN world, or a world or its path file cannot be read.
     """
-    from sim.experiments.worlds.gazebo import read_sdf
-
     root = Path(folder)
     files = sorted(root.glob("world_*.world"), key=lambda p: _index_of(p) or -1)
     worlds = {}
@@ -224,14 +222,33 @@ def read_world_folder(folder: str | os.PathLike[str]) -> dict[int, BarnWorld]:
         index = _index_of(file)
         if index is None:
             continue
-        cylinders = read_sdf(file).cylinders
-        obstacles = np.array(
-            [(*c.center, c.radius, c.height) for c in cylinders], dtype=float
-        ).reshape(-1, 4)
-        worlds[index] = BarnWorld(index, obstacles, _read_cells(reference_path_file(file)))
+        worlds[index] = _read_world(file, index)
     if not worlds:
         raise InputFileError(os.fspath(folder), None, "holds no BARN world (world_N.world)")
     return worlds
+
+
+def read_world(folder: str | os.PathLike[str], index: int) -> BarnWorld | None:
+    """World `index` of a folder laid out as `read_world_folder` reads it, alone; None if the
+    folder has no ``world_<index>.world``.
+
+    Raises
+    ------
+    InputFileError
+        If the world or its path file cannot be read.
+    """
+    file = Path(folder) / f"world_{int(index)}.world"
+    return _read_world(file, int(index)) if file.is_file() else None
+
+
+def _read_world(file: Path, index: int) -> BarnWorld:
+    from sim.experiments.worlds.gazebo import read_sdf
+
+    cylinders = read_sdf(file).cylinders
+    obstacles = np.array([(*c.center, c.radius, c.height) for c in cylinders], dtype=float).reshape(
+        -1, 4
+    )
+    return BarnWorld(index, obstacles, _read_cells(reference_path_file(file)))
 
 
 def _index_of(path: Path) -> int | None:

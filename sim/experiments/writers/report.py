@@ -129,12 +129,12 @@ def worst_worlds(records: Sequence[dict[str, Any]], count: int) -> list[str]:
 def find_world(
     record: dict[str, Any],
     folders: Sequence[Path],
-    barn_worlds: Callable[[str], Mapping[int, Any]] | None = None,
+    barn_worlds: Callable[[str], Any] | None = None,
 ) -> Scenario | None:
     """The scenario a record ran, with the ``--set`` values it ran with: drawn again from its
-    ``generator``, rebuilt from its BARN world (`barn_worlds(source)` gives the worlds of
-    a source; see `sim.experiments.challenge.row_scenario`), or its file found as given or
-    in one of `folders`; None if none works."""
+    ``generator``, rebuilt from its BARN world (`barn_worlds(source)` gives the worlds of a
+    source, by index through ``get``; see `sim.experiments.challenge.row_scenario`), or its
+    file found as given or in one of `folders`; None if none works."""
     overrides = record.get("overrides") or None
     generator = record.get("generator")
     if generator is not None:
@@ -152,24 +152,39 @@ def find_world(
     return None
 
 
+class _FolderWorlds:
+    """The BARN worlds of a folder, each read when first asked for: a card needs a few."""
+
+    def __init__(self, folder: str) -> None:
+        self._folder = folder
+        self._read: dict[int, Any] = {}
+
+    def get(self, index: int) -> Any:
+        if index not in self._read:
+            from sim.experiments.worlds.barn import read_world
+
+            self._read[index] = read_world(self._folder, index)
+        return self._read[index]
+
+
 class _BarnWorlds:
-    """The BARN worlds of each source, read once."""
+    """The BARN worlds of each source: the bundled ones, or a folder's, read as needed."""
 
     def __init__(self) -> None:
-        self._read: dict[str, Mapping[int, Any]] = {}
+        self._sources: dict[str, Any] = {}
 
-    def __call__(self, source: str) -> Mapping[int, Any]:
-        if source not in self._read:
+    def __call__(self, source: str) -> Any:
+        if source not in self._sources:
             from sim.experiments.challenge import BUNDLED
-            from sim.experiments.worlds.barn import bundled_worlds, read_world_folder
+            from sim.experiments.worlds.barn import bundled_worlds
 
             if source == BUNDLED:
-                self._read[source] = bundled_worlds()
+                self._sources[source] = bundled_worlds()
             elif Path(source).is_dir():
-                self._read[source] = read_world_folder(source)
+                self._sources[source] = _FolderWorlds(source)
             else:
-                self._read[source] = {}
-        return self._read[source]
+                self._sources[source] = {}
+        return self._sources[source]
 
 
 # --- pieces of the page ---------------------------------------------------------------------
@@ -189,14 +204,26 @@ def _number(value: float | None, digits: int = 3, scale: float = 1.0) -> str:
 
 
 def _swatch(style: tuple[str, str]) -> str:
-    return f'<i class="sw" style="--c:{style[0]}"></i>'
+    """A square of a kind's colour: a class per colour (`_colour_classes`), not a style per
+    element, so that a page of 10 000 runs styles quickly."""
+    return f'<i class="sw c{style[0][1:]}"></i>'
 
 
 def _status(status: Any) -> str:
     from sim.media.sweep_figures import STATUS_COLOURS
 
-    colour = STATUS_COLOURS.get(str(status), "#222")
-    return f'<span class="st" style="--c:{colour}">{_e(status)}</span>'
+    name = str(status) if str(status) in STATUS_COLOURS else "error"
+    return f'<span class="st s-{name}">{_e(status)}</span>'
+
+
+def _colour_classes(styles: Mapping[str, tuple[str, str]]) -> str:
+    """The rules of the colour classes of `_swatch` and `_status`."""
+    from sim.media.sweep_figures import STATUS_COLOURS
+
+    kinds = dict.fromkeys(colour for colour, _ in styles.values())
+    rules = [f".c{colour[1:]} {{ --c: {colour}; }}" for colour in kinds]
+    rules += [f".s-{name} {{ --c: {colour}; }}" for name, colour in STATUS_COLOURS.items()]
+    return "\n".join(rules)
 
 
 def _robot(record: dict[str, Any]) -> str:
@@ -476,12 +503,24 @@ def _runs_table(
         f"{select('kind', _KIND_COLUMN, kinds)}"
         f"{select('robot', _ROBOT_COLUMN, [_robot(r) for r in records])}"
         f"{select('status', _STATUS_COLUMN, statuses)}"
-        f'<span><span id="shown">{len(records)}</span> of {len(records)} runs shown; '
+        f'<span><span id="shown">{len(records)}</span> of {len(records)} runs match; '
         "click a heading to sort</span></div>"
     )
+    pager = (
+        '<div class="filters pager"><button type="button" id="page-back">&lsaquo; back</button>'
+        '<span>runs <span id="page-range">–</span></span>'
+        '<button type="button" id="page-next">next &rsaquo;</button>'
+        '<label>per page <select id="page-size"><option>100</option>'
+        "<option selected>250</option><option>1000</option>"
+        '<option value="0">all</option></select></label></div>'
+    )
+    # The rows wait in a template, which the browser parses but neither styles nor lays
+    # out: the script shows a page of them at a time, so 10 000 runs open in a blink.
     return (
-        f'{filters}<div class="scroll"><table id="runs"><thead><tr>{heads}</tr></thead>'
-        f"<tbody>\n{chr(10).join(lines)}\n</tbody></table></div>"
+        f'{filters}{pager}<div class="scroll"><table id="runs"><thead><tr>{heads}</tr></thead>'
+        f'<tbody></tbody></table></div><template id="runs-rows">\n{chr(10).join(lines)}\n'
+        "</template><noscript><p>The table of runs needs JavaScript; the CSV beside this page "
+        "holds every run.</p></noscript>"
     )
 
 
@@ -650,7 +689,8 @@ def report_html(
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">
 <meta name="viewport" content="width=device-width, initial-scale=1">
-<title>Sweep report: {title}</title><style>{STYLE}</style></head><body>
+<title>Sweep report: {title}</title><style>{STYLE}
+{_colour_classes(styles)}</style></head><body>
 {_header(records, names, kinds)}
 <section id="summary"><h2>Summary by robot, speed and metric version</h2>
 {_summary(records, kinds, styles)}

@@ -1,9 +1,10 @@
 """The style sheet and the script of the sweep report: plain CSS and a few lines of JavaScript,
 inline in the page, so that it opens without a network.
 
-The script sorts the table of runs by any column (a click on its heading; again for the
-other direction; missing values last either way) and filters it by text, kind of run, robot
-and status. Nothing else on the page needs it.
+The script shows the table of runs a page at a time (its rows wait in a template, which the
+browser neither styles nor lays out until shown), sorts it by any column (a click on its
+heading; again for the other direction; missing values last either way) and filters it by
+text, kind of run, robot and status. Nothing else on the page needs it.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ tr.group th { text-align: left; background: #dfe4ea; }
 #runs th[aria-sort="ascending"]::after { content: " \\25B2"; }
 #runs th[aria-sort="descending"]::after { content: " \\25BC"; }
 #runs tbody tr:nth-child(even) { background: #fafbfc; }
+.pager button { font: inherit; }
 .sw { display: inline-block; width: 11px; height: 11px; border-radius: 2px; margin-right: 5px;
       vertical-align: -1px; background: var(--c); }
 .st { font-weight: 600; color: var(--c); }
@@ -54,32 +56,57 @@ SCRIPT = """
 (function () {
   "use strict";
   var table = document.getElementById("runs");
-  if (!table) { return; }
+  var source = document.getElementById("runs-rows");
+  if (!table || !source) { return; }
   var body = table.tBodies[0];
-  var rows = Array.prototype.slice.call(body.rows);
+  var all = Array.prototype.slice.call(source.content.querySelectorAll("tr"));
   var heads = Array.prototype.slice.call(table.tHead.rows[0].cells);
-  rows.forEach(function (row) { row.searchText = row.textContent.toLowerCase(); });
+  all.forEach(function (row, index) {
+    row.searchText = row.textContent.toLowerCase();
+    row.order = index;
+  });
   var shown = document.getElementById("shown");
-  // Text in natural order: world_9 before world_10.
-  var collator = new Intl.Collator(undefined, { numeric: true });
+  var range = document.getElementById("page-range");
+  var back = document.getElementById("page-back");
+  var next = document.getElementById("page-next");
+  var size = document.getElementById("page-size");
   var query = document.getElementById("filter-text");
   var selects = Array.prototype.slice.call(document.querySelectorAll("select[data-column]"));
+  // Text in natural order: world_9 before world_10.
+  var collator = new Intl.Collator(undefined, { numeric: true });
+  var matching = all;
+  var page = 0;
+
+  function render() {
+    var per = Number(size.value) || matching.length || 1;
+    var pages = Math.max(1, Math.ceil(matching.length / per));
+    page = Math.min(page, pages - 1);
+    var start = page * per;
+    var rows = matching.slice(start, start + per);
+    var fragment = document.createDocumentFragment();
+    rows.forEach(function (row) { fragment.appendChild(row); });
+    body.textContent = "";
+    body.appendChild(fragment);
+    shown.textContent = String(matching.length);
+    range.textContent = rows.length ? (start + 1) + "\u2013" + (start + rows.length) +
+      " of " + matching.length : "none";
+    back.disabled = page === 0;
+    next.disabled = page >= pages - 1;
+  }
 
   function filter() {
     var text = query.value.trim().toLowerCase();
-    var count = 0;
-    rows.forEach(function (row) {
-      var keep = !text || row.searchText.indexOf(text) >= 0;
-      selects.forEach(function (select) {
-        var column = Number(select.dataset.column);
-        if (keep && select.value && row.cells[column].textContent !== select.value) {
-          keep = false;
-        }
-      });
-      row.hidden = !keep;
-      if (keep) { count += 1; }
+    var wanted = selects.map(function (select) {
+      return [Number(select.dataset.column), select.value];
     });
-    shown.textContent = String(count);
+    matching = all.filter(function (row) {
+      if (text && row.searchText.indexOf(text) < 0) { return false; }
+      return wanted.every(function (pair) {
+        return !pair[1] || row.cells[pair[0]].textContent === pair[1];
+      });
+    });
+    page = 0;
+    render();
   }
 
   function sortBy(head) {
@@ -87,24 +114,23 @@ SCRIPT = """
     var ascending = head.getAttribute("aria-sort") !== "ascending";
     heads.forEach(function (other) { other.removeAttribute("aria-sort"); });
     head.setAttribute("aria-sort", ascending ? "ascending" : "descending");
-    var keyed = rows.map(function (row, index) {
+    var keyed = all.map(function (row) {
       var text = row.cells[column].textContent.trim();
       var number = /^-?[0-9.]+(e-?[0-9]+)?/.test(text) ? parseFloat(text) : NaN;
-      return { row: row, text: text, number: number, index: index };
+      return { row: row, text: text, number: number };
     });
     var numeric = keyed.some(function (k) { return !isNaN(k.number); }) &&
-      keyed.every(function (k) { return !isNaN(k.number) || k.text === "\\u2013"; });
+      keyed.every(function (k) { return !isNaN(k.number) || k.text === "\u2013"; });
     var sign = ascending ? 1 : -1;
     keyed.sort(function (a, b) {
-      var missingA = numeric ? isNaN(a.number) : a.text === "\\u2013";
-      var missingB = numeric ? isNaN(b.number) : b.text === "\\u2013";
+      var missingA = numeric ? isNaN(a.number) : a.text === "\u2013";
+      var missingB = numeric ? isNaN(b.number) : b.text === "\u2013";
       if (missingA !== missingB) { return missingA ? 1 : -1; }
       var order = numeric ? a.number - b.number : collator.compare(a.text, b.text);
-      return order !== 0 ? sign * order : a.index - b.index;
+      return order !== 0 ? sign * order : a.row.order - b.row.order;
     });
-    var fragment = document.createDocumentFragment();
-    keyed.forEach(function (k) { fragment.appendChild(k.row); });
-    body.appendChild(fragment);
+    all = keyed.map(function (k) { return k.row; });
+    filter();
   }
 
   heads.forEach(function (head) {
@@ -116,6 +142,9 @@ SCRIPT = """
   });
   query.addEventListener("input", filter);
   selects.forEach(function (select) { select.addEventListener("change", filter); });
+  size.addEventListener("change", function () { page = 0; render(); });
+  back.addEventListener("click", function () { page -= 1; render(); });
+  next.addEventListener("click", function () { page += 1; render(); });
   filter();
 })();
 """

@@ -46,7 +46,7 @@ class _Page(html.parser.HTMLParser):
         attrs = dict(attrs)
         if tag == "img":
             self.images.append(attrs["src"])
-        if tag == "table":
+        if tag in ("table", "template"):
             self._table = attrs.get("id", "")
         if tag == "tr" and self._table is not None:
             self.rows[self._table] = self.rows.get(self._table, 0) + 1
@@ -60,7 +60,7 @@ class _Page(html.parser.HTMLParser):
                 self.meta[self._term] = ""
 
     def handle_endtag(self, tag):
-        if tag == "table":
+        if tag in ("table", "template"):
             self._table = None
         if tag in ("dt", "dd"):
             self._in = None
@@ -78,7 +78,8 @@ def test_the_report_is_self_contained_with_a_row_per_kind_and_run(results):
     page.feed(report_html(path, worst=2))
     # The header, one robot's group, a row per method.
     assert page.rows["summary-table"] == 1 + 1 + len({r["method"] for r in records})
-    assert page.rows["runs"] == 1 + len(records)
+    # The table's heading, and a row per run waiting in its template.
+    assert page.rows["runs"] == 1 and page.rows["runs-rows"] == len(records)
     # Nothing fetched: no style sheet, no script file, links only within the page.
     assert page.scripts == [{}]
     assert all(link.startswith("#") for link in page.links)

@@ -208,3 +208,37 @@ def test_the_page_lays_out_as_expected_at_a_wide_and_a_narrow_window(browser, tm
         assert colours is not None and len(colours) > 20
     browser.call("Emulation.setDeviceMetricsOverride", width=1280, height=900,
                  deviceScaleFactor=1, mobile=False)  # fmt: skip
+
+
+def test_many_runs_show_a_page_at_a_time_and_sort_across_every_page(browser, report, tmp_path):
+    page, records = report
+    # 300 runs: the 12 of the fixed report, again and again under other world names.
+    many = [{**r, "world": f"w{k:03d}-{r['world']}", "id": f"w{k:03d}#{r['method']}",
+             "arrival_time": None if r["arrival_time"] is None else r["arrival_time"] + k}
+            for k in range(25) for r in records]  # fmt: skip
+    results = tmp_path / "many.jsonl"
+    results.write_text("".join(json.dumps(r) + "\n" for r in many))
+    site = tmp_path / "many.html"
+    assert main(["report", str(results), "--out", str(site), "--worst", "1"]) == 0
+    browser.open(site.as_uri())
+    try:
+        assert len(_column(browser, "world")) == 250
+        assert browser.evaluate("document.getElementById('page-range').textContent") == (
+            "1–250 of 300"
+        )
+        # The last arrival time of all is on the second page, once sorted.
+        _click_heading(browser, "arrival [s]")
+        _click_heading(browser, "arrival [s]")
+        latest = max(r["arrival_time"] for r in many if r["arrival_time"] is not None)
+        assert _column(browser, "arrival [s]")[0] == f"{latest:.3f}"
+        centre = browser.evaluate(
+            "(() => { const b = document.getElementById('page-next'); b.scrollIntoView();"
+            "const r = b.getBoundingClientRect(); return [r.x + r.width / 2, r.y + r.height / 2];"
+            "})()"
+        )
+        browser.click(*centre)
+        second = _column(browser, "arrival [s]")
+        assert len(second) == 50 and second[-1] == "–"
+        assert browser.errors() == []
+    finally:
+        browser.open(page.as_uri())

@@ -99,10 +99,11 @@ def test_a_kind_of_run_keeps_one_colour_everywhere_and_none_is_a_marker_s(swept)
     _, results, _ = swept
     page = report_html(results, worst=2)
     styles = kind_styles(["exact", "tangent-graph"])
+    rules = dict(re.findall(r"\.(c[0-9a-f]{6}) \{ --c: (#[0-9a-f]{6}); \}", page))
     for kind, (colour, _) in styles.items():
         # Every swatch before the kind's name, in the summary, the table and the cards.
-        found = re.findall(rf'--c:(#[0-9a-f]{{6}})"></i>{kind}\b', page)
-        assert len(found) >= 1 + 4 // 2 + 2 and set(found) == {colour}
+        found = re.findall(rf'<i class="sw (c[0-9a-f]{{6}})"></i>{kind}\b', page)
+        assert len(found) >= 1 + 4 // 2 + 2 and {rules[c] for c in found} == {colour}
     reserved = [*MARKER_COLOURS, *STATUS_COLOURS.values()]
     for colour in KIND_COLOURS:
         distances = [np.abs(_rgb(colour) - _rgb(other)).sum() for other in reserved]
