@@ -85,6 +85,29 @@ def kinds_of(records: Sequence[dict[str, Any]]) -> list[str]:
     return labels
 
 
+def _ordered_kinds(records: Sequence[dict[str, Any]], kinds: Sequence[str]) -> list[str]:
+    """The kinds of run in an order that does not hang on which run finished first: by
+    robot, speed and metric version, then the built-in methods in their order, then name.
+    Colours are given in this order, so one sweep's report colours alike every time."""
+    first: dict[str, dict[str, Any]] = {}
+    for record, kind in zip(records, kinds, strict=True):
+        if kind not in first or first[kind].get("status") == ERROR:
+            first[kind] = record
+
+    def key(kind: str) -> tuple:
+        record = first[kind]
+        method = str(record.get("method", ""))
+        rank = planner.METHODS.index(method) if method in planner.METHODS else len(planner.METHODS)
+        speed = record.get("speed")
+        version = record.get("metric_version")
+        return (
+            str(record.get("robot") or ""), speed if isinstance(speed, int | float) else -1.0,
+            version if isinstance(version, int) else -1, rank, method, kind,
+        )  # fmt: skip
+
+    return sorted(first, key=key)
+
+
 def _first_contact(record: dict[str, Any]) -> dict[str, Any] | None:
     contacts = record.get("contacts") or ()
     return min(contacts, key=lambda c: c.get("time", 0.0)) if contacts else None
@@ -311,8 +334,8 @@ def _summary(
         if kind not in first or first[kind].get("status") == ERROR:
             first[kind] = record
     groups: dict[str, list[str]] = {}
-    for kind, record in first.items():
-        groups.setdefault(_group(record), []).append(kind)
+    for kind in styles:  # in the stable order of `_ordered_kinds`
+        groups.setdefault(_group(first[kind]), []).append(kind)
     heads = "".join(
         f"<th{' class=l' if k < 2 else ''}>{_e(h)}</th>" for k, h in enumerate(_SUMMARY_HEADS)
     )
@@ -368,9 +391,9 @@ def _figures(
     from sim.media.sweep_figures import distribution_figure, status_figure
 
     ratios = length_ratio_list(records)
-    by_kind: dict[str, list[int]] = {}
+    by_kind: dict[str, list[int]] = {kind: [] for kind in styles}
     for index, kind in enumerate(kinds):
-        by_kind.setdefault(kind, []).append(index)
+        by_kind[kind].append(index)
 
     def values(pick: Callable[[int], float | None]) -> dict[str, list[float]]:
         picked = {k: [pick(i) for i in indices] for k, indices in by_kind.items()}
@@ -553,7 +576,8 @@ def _card(
 
     runs, notes, lines, media = [], [], [], []
     scenario_drawn: Scenario | None = None
-    for i in members:
+    order = list(styles)  # the stable order of the kinds: the first drawn widest
+    for i in sorted(members, key=lambda i: (order.index(kinds[i]), i)):
         record, kind = records[i], kinds[i]
         scenario = None
         try:
@@ -667,7 +691,7 @@ def report_html(
     kinds = kinds_of(records)
     from sim.media.sweep_figures import kind_styles
 
-    styles = kind_styles(kinds)
+    styles = kind_styles(_ordered_kinds(records, kinds))
     files = [_files(r, base, page) for r, base in zip(records, bases, strict=True)]
     note("figures")
     figures = _figures(records, kinds, styles)

@@ -98,7 +98,8 @@ def test_rows_written_before_the_metadata_existed_still_report(swept, tmp_path):
 def test_a_kind_of_run_keeps_one_colour_everywhere_and_none_is_a_marker_s(swept):
     _, results, _ = swept
     page = report_html(results, worst=2)
-    styles = kind_styles(["exact", "tangent-graph"])
+    # The built-in methods in their order: colours that do not hang on which run ended first.
+    styles = kind_styles(["tangent-graph", "exact"])
     rules = dict(re.findall(r"\.(c[0-9a-f]{6}) \{ --c: (#[0-9a-f]{6}); \}", page))
     for kind, (colour, _) in styles.items():
         # Every swatch before the kind's name, in the summary, the table and the cards.
@@ -139,6 +140,20 @@ def test_a_world_s_field_draws_the_planned_path_the_driven_band_and_the_contacts
     legend_top = 0.75 * image.shape[0]
     assert gold[: int(legend_top)].sum() > 40 and gold[int(legend_top) :].sum() > 10
     assert rows.min() < legend_top
+
+
+def test_a_kind_s_colour_does_not_hang_on_the_order_of_the_rows(swept, tmp_path):
+    _, results, records = swept
+    backwards = tmp_path / "backwards.jsonl"
+    backwards.write_text("".join(json.dumps(r) + "\n" for r in reversed(records)))
+
+    def colours(page: str) -> dict[str, str]:
+        rules = dict(re.findall(r"\.(c[0-9a-f]{6}) \{ --c: (#[0-9a-f]{6}); \}", page))
+        found = re.findall(r'<i class="sw (c[0-9a-f]{6})"></i>([a-z-]+)<', page)
+        return {kind: rules[c] for c, kind in found}
+
+    assert colours(report_html(results, worst=0)) == colours(report_html(backwards, worst=0))
+    assert colours(report_html(results, worst=0))["tangent-graph"] == KIND_COLOURS[0]
 
 
 def test_a_card_draws_the_path_each_run_drove_from_its_trace(swept, tmp_path):
