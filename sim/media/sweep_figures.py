@@ -283,7 +283,7 @@ def field_figure(scenario: Scenario, runs: Sequence[FieldRun]) -> bytes:
     pad = 0.04 * span.max()
     aspect = (span[0] + 2 * pad) / (span[1] + 2 * pad)
     width = 4.6
-    legend_rows = 1 + (len(runs) + 3) // 3
+    legend_rows = 2 + (len(runs) + 5) // 2
     height = float(np.clip(width / aspect, 2.4, 7.5)) + 0.22 * legend_rows + 0.2
     figure, axes = plt.subplots(figsize=(width, height), layout="constrained")
     from matplotlib.collections import PatchCollection
@@ -329,6 +329,8 @@ def field_figure(scenario: Scenario, runs: Sequence[FieldRun]) -> bytes:
     if any(len(run.contacts) for run in runs):
         handles.append(Line2D([], [], marker="X", ls="none", color=CONTACT_COLOUR, mec="white",
                               ms=9, label="contact"))  # fmt: skip
-    figure.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=7,
+    # Long names (a method and a robot) in two columns, so that none runs off the figure.
+    columns = 2 if max((len(run.kind) for run in runs), default=0) > 18 else 3
+    figure.legend(handles=handles, loc="outside lower center", ncols=columns, fontsize=7,
                   frameon=False)  # fmt: skip
     return _png(figure)

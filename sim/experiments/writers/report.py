@@ -577,7 +577,8 @@ def _card(
     runs, notes, lines, media = [], [], [], []
     scenario_drawn: Scenario | None = None
     order = list(styles)  # the stable order of the kinds: the first drawn widest
-    for i in sorted(members, key=lambda i: (order.index(kinds[i]), i)):
+    sorted_members = sorted(members, key=lambda i: (order.index(kinds[i]), i))
+    for i in sorted_members:
         record, kind = records[i], kinds[i]
         scenario = None
         try:
@@ -619,24 +620,31 @@ def _card(
         if video is not None:
             label = _e(f"video of {kind}")
             if video.lower().endswith(".gif"):
-                media.append(f'<img class="gif" alt="{label}" src="{_e(video)}">')
+                clip = f'<img class="gif" alt="{label}" src="{_e(video)}">'
             else:
-                media.append(f'<video controls muted preload="metadata" title="{label}" '
-                             f'src="{_e(video)}"></video>')  # fmt: skip
+                # A moment in: the browser shows that frame, not a black box, until played.
+                clip = (f'<video controls muted preload="metadata" title="{label}" '
+                        f'src="{_e(video)}#t=0.1"></video>')  # fmt: skip
+            media.append(f"<figure>{clip}<figcaption>{_swatch(styles[kind])}{_e(kind)}"
+                         "</figcaption></figure>")  # fmt: skip
     if scenario_drawn is None:
         picture = '<p class="note">(world file not found: cannot draw it)</p>'
     else:
         picture = _image(field_figure(scenario_drawn, runs), f"field of {world}")
-    traced = sum(run.driven is not None for run in runs)
-    if traced < len(runs):
+    # Runs that found no path or raised drove nothing: no trace is missing for them.
+    driven = [k for k, i in enumerate(sorted_members) if records[i].get("status") not in
+              (RunStatus.NO_PATH, ERROR)]  # fmt: skip
+    traced = sum(runs[k].driven is not None for k in driven)
+    if traced < len(driven):
         notes.append(
             "driven paths are drawn where a trace was recorded (sweep --traces DIR): "
-            f"{traced} of {len(runs)} runs"
+            f"{traced} of {len(driven)} runs that drove"
         )
     note = "".join(f'<p class="note">{_e(n)}</p>' for n in notes)
+    videos = f'<div class="videos">{"".join(media)}</div>' if media else ""
     return (
         f'<article class="card" id="{anchor}"><h3>{_e(world)}</h3>{picture}'
-        f"<ul>{''.join(lines)}</ul>{''.join(media)}{note}</article>"
+        f"<ul>{''.join(lines)}</ul>{videos}{note}</article>"
     )
 
 

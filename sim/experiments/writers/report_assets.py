@@ -46,8 +46,12 @@ tr.group th { text-align: left; background: #dfe4ea; }
 .card { border: 1px solid var(--rule); border-radius: 6px; padding: 10px; min-width: 0; }
 .card ul { list-style: none; padding: 0; margin: 6px 0 0; font-size: 13px; }
 .card li { margin: 2px 0; }
-.card video, .card .gif { display: block; max-width: 100%; max-height: 480px;
-                          margin: 6px auto 0; }
+.videos { display: grid; grid-template-columns: repeat(auto-fill, minmax(130px, 1fr));
+          gap: 8px; margin-top: 8px; }
+.videos figure { margin: 0; min-width: 0; }
+.videos figcaption { font-size: 12px; overflow-wrap: anywhere; }
+.card video, .card .gif { display: block; width: 100%; max-height: 420px;
+                          object-fit: contain; background: #f4f5f7; }
 img { max-width: 100%; height: auto; }
 .note { color: #5c636a; }
 """

@@ -167,8 +167,14 @@ def test_a_card_draws_the_path_each_run_drove_from_its_trace(swept, tmp_path):
     for card, without in zip(cards, bare, strict=True):
         assert card.count("<h3>") == 1 and "<h3>gen-" in card
         assert "driven paths are drawn where" not in card
-        assert "driven paths are drawn where a trace was recorded" in without
+        assert "a trace was recorded (sweep --traces DIR): 0 of 2 runs that drove" in without
         assert _pixels(_card_png(card), band, 12) > 3 * _pixels(_card_png(without), band, 12)
+    # A run that found no path drove nothing: its missing trace is not one.
+    no_path = results.parent / "no-path.jsonl"  # beside the traces its rows name
+    rows = [{**r, "status": "no_path", "trace": None} if r["method"] == "exact" else r
+            for r in records]  # fmt: skip
+    no_path.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    assert "driven paths are drawn where" not in report_html(no_path, worst=2)
 
 
 def test_a_card_marks_where_a_run_touched(swept, tmp_path):
@@ -206,7 +212,7 @@ def test_a_card_links_its_runs_videos_relative_to_the_page(swept, tmp_path):
     path.write_text("".join(json.dumps(r) + "\n" for r in rows))
     page = report_html(path, worst=2, out=tmp_path / "site" / "report.html")
     assert '<video controls muted preload="metadata"' in page
-    assert 'src="../media/a.mp4"' in page and 'class="gif"' in page
+    assert 'src="../media/a.mp4#t=0.1"' in page and 'class="gif"' in page
     assert 'src="../media/b.gif"' in page and 'href="../media/a.csv">trace</a>' in page
 
 
