@@ -312,7 +312,8 @@ class VideoWriter:
     made once: every colour of `colours` (the overlay's, `sim.media.overlay.OVERLAY_RGB`,
     whose translucent trace appears on no first frame), then the first frame's rendered
     colours by median cut in the entries left. Each frame is mapped onto it without
-    dithering: flat colours compress well, and the overlay's keep their exact values.
+    dithering, and every pixel of one of `colours` onto its own entry: flat colours compress
+    well, and the overlay's keep their exact values.
 
     Raises
     ------
@@ -329,6 +330,7 @@ class VideoWriter:
         self.format = _video_format(path)
         self._colours = tuple(tuple(int(v) for v in c) for c in colours)[:_GIF_COLOURS]
         self._palette = None
+        self._exact: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int64), np.zeros(0, np.uint8))
         self.fps = float(fps)
         self.frames = 0
         self._pending = PendingFile(path, suffix=self.format)
@@ -360,7 +362,9 @@ class VideoWriter:
             frame = Image.fromarray(image, "RGB")
             if self._palette is None:
                 self._palette = gif_palette(frame, self._colours)
-            self._gif.append(frame.quantize(palette=self._palette, dither=Image.Dither.NONE))
+                self._exact = _exact_lookup(self._palette, self._colours)
+            mapped = frame.quantize(palette=self._palette, dither=Image.Dither.NONE)
+            self._gif.append(_with_exact_colours(mapped, image, self._exact))
         self.frames += 1
 
     def _gif_delays(self) -> list[int]:
@@ -398,6 +402,37 @@ class VideoWriter:
                 writer.close()
         self._gif = []
         self._pending.discard()
+
+
+def _packed(rgb: np.ndarray) -> np.ndarray:
+    rgb = np.asarray(rgb, dtype=np.int64)
+    return (rgb[..., 0] << 16) | (rgb[..., 1] << 8) | rgb[..., 2]
+
+
+def _exact_lookup(palette, colours) -> tuple[np.ndarray, np.ndarray]:
+    """The packed RGB of each of `colours`, sorted, and its index in `palette`."""
+    flat = np.array(palette.getpalette()[: 3 * _GIF_COLOURS]).reshape(-1, 3)
+    index = {int(p): k for k, p in reversed(list(enumerate(_packed(flat))))}
+    keys = np.array(sorted({int(p) for p in _packed(np.array(colours)).ravel()}), dtype=np.int64)
+    return keys, np.array([index[int(k)] for k in keys], dtype=np.uint8)
+
+
+def _with_exact_colours(mapped, image: np.ndarray, exact: tuple[np.ndarray, np.ndarray]):
+    """`mapped` (mode ``P``) with every pixel of `image` that has one of the palette's exact
+    colours set to that entry: Pillow maps colours through a cache of 6 bits per channel,
+    which can take a near entry for an exact one (the ground's 238 for 235)."""
+    from PIL import Image
+
+    keys, indices = exact
+    packed = _packed(image)
+    hit = np.isin(packed, keys)
+    if not hit.any():
+        return mapped
+    pixels = np.array(mapped, dtype=np.uint8)
+    pixels[hit] = indices[np.searchsorted(keys, packed[hit])]
+    fixed = Image.fromarray(pixels, "P")
+    fixed.putpalette(mapped.getpalette())
+    return fixed
 
 
 def gif_palette(frame, colours: Sequence[tuple[int, int, int]]):

@@ -146,3 +146,15 @@ def test_a_frame_too_small_for_a_legend_still_shows_the_trace_in_its_colour(tmp_
     assert _count(frames[0], TRACE_ON_GROUND, 24) == 0
     tolerance, least = {".gif": (0, 100), ".mp4": (40, 40)}[suffix]
     assert _count(frames[-1], TRACE_ON_GROUND, tolerance) > least
+
+
+def test_the_gif_draws_the_overlay_s_colours_exactly_not_a_near_palette_entry(videos):
+    from sim.media.overlay import _GROUND_RGB, _START_RGB
+
+    _, made = videos
+    gif = made[".gif"][1][-1]
+    # Pillow's palette mapping alone takes a near entry for some exact ones (the ground's
+    # 238, 238, 232 came out 235, 235, 233): every ground pixel is the ground's colour.
+    ground = _count(gif, _GROUND_RGB)
+    assert ground > 20000 and _count(gif, _GROUND_RGB, 9) - ground < 0.02 * ground
+    assert _count(gif, _START_RGB) > 40
