@@ -28,6 +28,7 @@ import numpy as np
 import planner
 from sim.core.scenario import Scenario, load_scenario
 from sim.core.status import STATUSES, RunStatus
+from sim.core.text import plural
 from sim.errors import BadInputError
 from sim.experiments.recorded import now
 from sim.experiments.sweep import (
@@ -297,7 +298,8 @@ def _header(records: Sequence[dict[str, Any]], names: Sequence[str], kinds: Sequ
     metric = _counted(metrics, "no BARN metric") if any(m is not None for m in metrics) else "none"
     made = "; ".join(made_with(records))
     rows = [
-        ("Runs", f"{len(records)} runs on {worlds} worlds, {len(set(kinds))} kinds of run"),
+        ("Runs", f"{plural(len(records), 'run')} on {plural(worlds, 'world')}, "
+                 f"{plural(len(set(kinds)), 'kind')} of run"),
         ("Robots", _counted([_robot(r) for r in ran]) or "none ran"),
         ("Navigators", _counted(navigators)),
         ("Metric", metric),

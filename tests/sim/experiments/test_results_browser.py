@@ -66,6 +66,7 @@ def test_the_header_says_who_ran_what_when_and_how(swept):
     _, results, records = swept
     page = report_html(results, worst=0)
     header = page[page.index("<header>") : page.index("</header>")]
+    assert "<dt>Runs</dt><dd>4 runs on 2 worlds, 2 kinds of run</dd>" in header
     assert "<dt>Robots</dt><dd>diffbot at 0.5 m/s (4 runs)</dd>" in header
     assert "<dt>Navigators</dt><dd>oracle:exact (2 runs); oracle:tangent-graph (2 runs)</dd>" in (
         header
@@ -92,6 +93,9 @@ def test_rows_written_before_the_metadata_existed_still_report(swept, tmp_path):
     assert "<dt>Dates</dt><dd>not recorded (rows written before sweeps recorded it)" in header
     assert "<dt>Commands</dt><dd>not recorded" in header
     assert "<dt>Robots</dt><dd>robot not recorded (4 runs)</dd>" in header
+    one = tmp_path / "one.jsonl"
+    one.write_text(json.dumps(records[0]) + "\n")
+    assert "<dt>Runs</dt><dd>1 run on 1 world, 1 kind of run</dd>" in report_html(one, worst=0)
     assert "driven paths are drawn where a trace was recorded" in page
 
 
