@@ -30,7 +30,7 @@ from sim.core.output import csv_table
 from sim.core.resources import DEFAULT_MAX_DISKS
 from sim.core.scenario import Scenario, load_scenario
 from sim.core.status import STATUSES, RunStatus
-from sim.core.text import printable
+from sim.core.text import plural, printable
 from sim.errors import BadInputError
 from sim.experiments.recorded import now
 from sim.experiments.results import read_results
@@ -88,6 +88,29 @@ def kinds_of(records: Sequence[dict[str, Any]]) -> list[str]:
         ]
     # Drawn in figures as well as written: a name that is not valid text is shown escaped.
     return [printable(label) for label in labels]
+
+
+def _ordered_kinds(records: Sequence[dict[str, Any]], kinds: Sequence[str]) -> list[str]:
+    """The kinds of run in an order that does not hang on which run finished first: by
+    robot, speed and metric version, then the built-in methods in their order, then name.
+    Colours are given in this order, so one sweep's report colours alike every time."""
+    first: dict[str, dict[str, Any]] = {}
+    for record, kind in zip(records, kinds, strict=True):
+        if kind not in first or first[kind].get("status") == ERROR:
+            first[kind] = record
+
+    def key(kind: str) -> tuple:
+        record = first[kind]
+        method = str(record.get("method", ""))
+        rank = planner.METHODS.index(method) if method in planner.METHODS else len(planner.METHODS)
+        speed = record.get("speed")
+        version = record.get("metric_version")
+        return (
+            str(record.get("robot") or ""), speed if isinstance(speed, int | float) else -1.0,
+            version if isinstance(version, int) else -1, rank, method, kind,
+        )  # fmt: skip
+
+    return sorted(first, key=key)
 
 
 def _first_contact(record: dict[str, Any]) -> dict[str, Any] | None:
@@ -152,15 +175,15 @@ def worst_worlds(records: Sequence[dict[str, Any]], count: int) -> list[str]:
 def find_world(
     record: dict[str, Any],
     folders: Sequence[Path],
-    barn_worlds: Callable[[str], Mapping[int, Any]] | None = None,
+    barn_worlds: Callable[[str], Any] | None = None,
     *,
     as_named: bool = False,
 ) -> Scenario | None:
     """The scenario a record ran, with the ``--set`` values it ran with: drawn again from its
-    ``generator``, rebuilt from its BARN world (`barn_worlds(source)` gives the worlds of
-    a source; see `sim.experiments.challenge.row_scenario`), or its file found in one of
-    `folders`, or first as named (from the current folder) if `as_named`; None if none
-    works."""
+    ``generator``, rebuilt from its BARN world (`barn_worlds(source)` gives the worlds of a
+    source, by index through ``get``; see `sim.experiments.challenge.row_scenario`), or its
+    file found in one of `folders`, or first as named (from the current folder) if
+    `as_named`; None if none works."""
     overrides = record.get("overrides") or None
     generator = record.get("generator")
     if generator is not None:
@@ -178,24 +201,39 @@ def find_world(
     return None
 
 
+class _FolderWorlds:
+    """The BARN worlds of a folder, each read when first asked for: a card needs a few."""
+
+    def __init__(self, folder: str) -> None:
+        self._folder = folder
+        self._read: dict[int, Any] = {}
+
+    def get(self, index: int) -> Any:
+        if index not in self._read:
+            from sim.experiments.worlds.barn import read_world
+
+            self._read[index] = read_world(self._folder, index)
+        return self._read[index]
+
+
 class _BarnWorlds:
-    """The BARN worlds of each source, read once."""
+    """The BARN worlds of each source: the bundled ones, or a folder's, read as needed."""
 
     def __init__(self) -> None:
-        self._read: dict[str, Mapping[int, Any]] = {}
+        self._sources: dict[str, Any] = {}
 
-    def __call__(self, source: str) -> Mapping[int, Any]:
-        if source not in self._read:
+    def __call__(self, source: str) -> Any:
+        if source not in self._sources:
             from sim.experiments.challenge import BUNDLED
-            from sim.experiments.worlds.barn import bundled_worlds, read_world_folder
+            from sim.experiments.worlds.barn import bundled_worlds
 
             if source == BUNDLED:
-                self._read[source] = bundled_worlds()
+                self._sources[source] = bundled_worlds()
             elif Path(source).is_dir():
-                self._read[source] = read_world_folder(source)
+                self._sources[source] = _FolderWorlds(source)
             else:
-                self._read[source] = {}
-        return self._read[source]
+                self._sources[source] = {}
+        return self._sources[source]
 
 
 # --- pieces of the page ---------------------------------------------------------------------
@@ -216,14 +254,26 @@ def _number(value: float | None, digits: int = 3, scale: float = 1.0) -> str:
 
 
 def _swatch(style: tuple[str, str]) -> str:
-    return f'<i class="sw" style="--c:{style[0]}"></i>'
+    """A square of a kind's colour: a class per colour (`_colour_classes`), not a style per
+    element, so that a page of 10 000 runs styles quickly."""
+    return f'<i class="sw c{style[0][1:]}"></i>'
 
 
 def _status(status: Any) -> str:
     from sim.media.sweep_figures import STATUS_COLOURS
 
-    colour = STATUS_COLOURS.get(str(status), "#222")
-    return f'<span class="st" style="--c:{colour}">{_e(status)}</span>'
+    name = str(status) if str(status) in STATUS_COLOURS else "error"
+    return f'<span class="st s-{name}">{_e(status)}</span>'
+
+
+def _colour_classes(styles: Mapping[str, tuple[str, str]]) -> str:
+    """The rules of the colour classes of `_swatch` and `_status`."""
+    from sim.media.sweep_figures import STATUS_COLOURS
+
+    kinds = dict.fromkeys(colour for colour, _ in styles.values())
+    rules = [f".c{colour[1:]} {{ --c: {colour}; }}" for colour in kinds]
+    rules += [f".s-{name} {{ --c: {colour}; }}" for name, colour in STATUS_COLOURS.items()]
+    return "\n".join(rules)
 
 
 def _robot(record: dict[str, Any]) -> str:
@@ -274,7 +324,8 @@ def _header(records: Sequence[dict[str, Any]], names: Sequence[str], kinds: Sequ
     metric = _counted(metrics, "no BARN metric") if any(m is not None for m in metrics) else "none"
     made = "; ".join(made_with(records))
     rows = [
-        ("Runs", f"{len(records)} runs on {worlds} worlds, {len(set(kinds))} kinds of run"),
+        ("Runs", f"{plural(len(records), 'run')} on {plural(worlds, 'world')}, "
+                 f"{plural(len(set(kinds)), 'kind')} of run"),
         ("Robots", _counted([_robot(r) for r in ran]) or "none ran"),
         ("Navigators", _counted(navigators)),
         ("Metric", metric),
@@ -311,8 +362,8 @@ def _summary(
         if kind not in first or first[kind].get("status") == ERROR:
             first[kind] = record
     groups: dict[str, list[str]] = {}
-    for kind, record in first.items():
-        groups.setdefault(_group(record), []).append(kind)
+    for kind in styles:  # in the stable order of `_ordered_kinds`
+        groups.setdefault(_group(first[kind]), []).append(kind)
     heads = "".join(
         f"<th{' class=l' if k < 2 else ''}>{_e(h)}</th>" for k, h in enumerate(_SUMMARY_HEADS)
     )
@@ -368,9 +419,9 @@ def _figures(
     from sim.media.sweep_figures import distribution_figure, status_figure
 
     ratios = length_ratio_list(records)
-    by_kind: dict[str, list[int]] = {}
+    by_kind: dict[str, list[int]] = {kind: [] for kind in styles}
     for index, kind in enumerate(kinds):
-        by_kind.setdefault(kind, []).append(index)
+        by_kind[kind].append(index)
 
     def values(pick: Callable[[int], float | None]) -> dict[str, list[float]]:
         picked = {k: [pick(i) for i in indices] for k, indices in by_kind.items()}
@@ -503,12 +554,24 @@ def _runs_table(
         f"{select('kind', _KIND_COLUMN, kinds)}"
         f"{select('robot', _ROBOT_COLUMN, [_robot(r) for r in records])}"
         f"{select('status', _STATUS_COLUMN, statuses)}"
-        f'<span><span id="shown">{len(records)}</span> of {len(records)} runs shown; '
+        f'<span><span id="shown">{len(records)}</span> of {len(records)} runs match; '
         "click a heading to sort</span></div>"
     )
+    pager = (
+        '<div class="filters pager"><button type="button" id="page-back">&lsaquo; back</button>'
+        '<span>runs <span id="page-range">–</span></span>'
+        '<button type="button" id="page-next">next &rsaquo;</button>'
+        '<label>per page <select id="page-size"><option>100</option>'
+        "<option selected>250</option><option>1000</option>"
+        '<option value="0">all</option></select></label></div>'
+    )
+    # The rows wait in a template, which the browser parses but neither styles nor lays
+    # out: the script shows a page of them at a time, so 10 000 runs open in a blink.
     return (
-        f'{filters}<div class="scroll"><table id="runs"><thead><tr>{heads}</tr></thead>'
-        f"<tbody>\n{chr(10).join(lines)}\n</tbody></table></div>"
+        f'{filters}{pager}<div class="scroll"><table id="runs"><thead><tr>{heads}</tr></thead>'
+        f'<tbody></tbody></table></div><template id="runs-rows">\n{chr(10).join(lines)}\n'
+        "</template><noscript><p>The table of runs needs JavaScript; the CSV beside this page "
+        "holds every run.</p></noscript>"
     )
 
 
@@ -541,7 +604,9 @@ def _card(
 
     runs, notes, lines, media = [], [], [], []
     scenario_drawn: Scenario | None = None
-    for i in members:
+    order = list(styles)  # the stable order of the kinds: the first drawn widest
+    sorted_members = sorted(members, key=lambda i: (order.index(kinds[i]), i))
+    for i in sorted_members:
         record, kind = records[i], kinds[i]
         scenario = None
         try:
@@ -583,24 +648,31 @@ def _card(
         if video is not None:
             label = _e(f"video of {kind}")
             if video.lower().endswith(".gif"):
-                media.append(f'<img class="gif" alt="{label}" src="{_e(video)}">')
+                clip = f'<img class="gif" alt="{label}" src="{_e(video)}">'
             else:
-                media.append(f'<video controls muted preload="metadata" title="{label}" '
-                             f'src="{_e(video)}"></video>')  # fmt: skip
+                # A moment in: the browser shows that frame, not a black box, until played.
+                clip = (f'<video controls muted preload="metadata" title="{label}" '
+                        f'src="{_e(video)}#t=0.1"></video>')  # fmt: skip
+            media.append(f"<figure>{clip}<figcaption>{_swatch(styles[kind])}{_e(kind)}"
+                         "</figcaption></figure>")  # fmt: skip
     if scenario_drawn is None:
         picture = '<p class="note">(world file not found: cannot draw it)</p>'
     else:
         picture = _image(field_figure(scenario_drawn, runs), f"field of {world}")
-    traced = sum(run.driven is not None for run in runs)
-    if traced < len(runs):
+    # Runs that found no path or raised drove nothing: no trace is missing for them.
+    driven = [k for k, i in enumerate(sorted_members) if records[i].get("status") not in
+              (RunStatus.NO_PATH, ERROR)]  # fmt: skip
+    traced = sum(runs[k].driven is not None for k in driven)
+    if traced < len(driven):
         notes.append(
             "driven paths are drawn where a trace was recorded (sweep --traces DIR): "
-            f"{traced} of {len(runs)} runs"
+            f"{traced} of {len(driven)} runs that drove"
         )
     note = "".join(f'<p class="note">{_e(n)}</p>' for n in notes)
+    videos = f'<div class="videos">{"".join(media)}</div>' if media else ""
     return (
         f'<article class="card" id="{anchor}"><h3>{_e(world)}</h3>{picture}'
-        f"<ul>{''.join(lines)}</ul>{''.join(media)}{note}</article>"
+        f"<ul>{''.join(lines)}</ul>{videos}{note}</article>"
     )
 
 
@@ -667,7 +739,7 @@ def report_html(
     kinds = kinds_of(records)
     from sim.media.sweep_figures import kind_styles
 
-    styles = kind_styles(kinds)
+    styles = kind_styles(_ordered_kinds(records, kinds))
     files = [_files(r, base, page) for r, base in zip(records, bases, strict=True)]
     note("figures")
     figures = _figures(records, kinds, styles)
@@ -689,7 +761,8 @@ def report_html(
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">
 <meta name="viewport" content="width=device-width, initial-scale=1">
-<title>Sweep report: {title}</title><style>{STYLE}</style></head><body>
+<title>Sweep report: {title}</title><style>{STYLE}
+{_colour_classes(styles)}</style></head><body>
 {_header(records, names, kinds)}
 <section id="summary"><h2>Summary by robot, speed and metric version</h2>
 {_summary(records, kinds, styles)}

@@ -66,6 +66,7 @@ def test_the_header_says_who_ran_what_when_and_how(swept):
     _, results, records = swept
     page = report_html(results, worst=0)
     header = page[page.index("<header>") : page.index("</header>")]
+    assert "<dt>Runs</dt><dd>4 runs on 2 worlds, 2 kinds of run</dd>" in header
     assert "<dt>Robots</dt><dd>diffbot at 0.5 m/s (4 runs)</dd>" in header
     assert "<dt>Navigators</dt><dd>oracle:exact (2 runs); oracle:tangent-graph (2 runs)</dd>" in (
         header
@@ -92,17 +93,22 @@ def test_rows_written_before_the_metadata_existed_still_report(swept, tmp_path):
     assert "<dt>Dates</dt><dd>not recorded (rows written before sweeps recorded it)" in header
     assert "<dt>Commands</dt><dd>not recorded" in header
     assert "<dt>Robots</dt><dd>robot not recorded (4 runs)</dd>" in header
+    one = tmp_path / "one.jsonl"
+    one.write_text(json.dumps(records[0]) + "\n")
+    assert "<dt>Runs</dt><dd>1 run on 1 world, 1 kind of run</dd>" in report_html(one, worst=0)
     assert "driven paths are drawn where a trace was recorded" in page
 
 
 def test_a_kind_of_run_keeps_one_colour_everywhere_and_none_is_a_marker_s(swept):
     _, results, _ = swept
     page = report_html(results, worst=2)
-    styles = kind_styles(["exact", "tangent-graph"])
+    # The built-in methods in their order: colours that do not hang on which run ended first.
+    styles = kind_styles(["tangent-graph", "exact"])
+    rules = dict(re.findall(r"\.(c[0-9a-f]{6}) \{ --c: (#[0-9a-f]{6}); \}", page))
     for kind, (colour, _) in styles.items():
         # Every swatch before the kind's name, in the summary, the table and the cards.
-        found = re.findall(rf'--c:(#[0-9a-f]{{6}})"></i>{kind}\b', page)
-        assert len(found) >= 1 + 4 // 2 + 2 and set(found) == {colour}
+        found = re.findall(rf'<i class="sw (c[0-9a-f]{{6}})"></i>{kind}\b', page)
+        assert len(found) >= 1 + 4 // 2 + 2 and {rules[c] for c in found} == {colour}
     reserved = [*MARKER_COLOURS, *STATUS_COLOURS.values()]
     for colour in KIND_COLOURS:
         distances = [np.abs(_rgb(colour) - _rgb(other)).sum() for other in reserved]
@@ -140,6 +146,20 @@ def test_a_world_s_field_draws_the_planned_path_the_driven_band_and_the_contacts
     assert rows.min() < legend_top
 
 
+def test_a_kind_s_colour_does_not_hang_on_the_order_of_the_rows(swept, tmp_path):
+    _, results, records = swept
+    backwards = tmp_path / "backwards.jsonl"
+    backwards.write_text("".join(json.dumps(r) + "\n" for r in reversed(records)))
+
+    def colours(page: str) -> dict[str, str]:
+        rules = dict(re.findall(r"\.(c[0-9a-f]{6}) \{ --c: (#[0-9a-f]{6}); \}", page))
+        found = re.findall(r'<i class="sw (c[0-9a-f]{6})"></i>([a-z-]+)<', page)
+        return {kind: rules[c] for c, kind in found}
+
+    assert colours(report_html(results, worst=0)) == colours(report_html(backwards, worst=0))
+    assert colours(report_html(results, worst=0))["tangent-graph"] == KIND_COLOURS[0]
+
+
 def test_a_card_draws_the_path_each_run_drove_from_its_trace(swept, tmp_path):
     _, results, records = swept
     cards = _cards(report_html(results, worst=2))
@@ -151,8 +171,14 @@ def test_a_card_draws_the_path_each_run_drove_from_its_trace(swept, tmp_path):
     for card, without in zip(cards, bare, strict=True):
         assert card.count("<h3>") == 1 and "<h3>gen-" in card
         assert "driven paths are drawn where" not in card
-        assert "driven paths are drawn where a trace was recorded" in without
+        assert "a trace was recorded (sweep --traces DIR): 0 of 2 runs that drove" in without
         assert _pixels(_card_png(card), band, 12) > 3 * _pixels(_card_png(without), band, 12)
+    # A run that found no path drove nothing: its missing trace is not one.
+    no_path = results.parent / "no-path.jsonl"  # beside the traces its rows name
+    rows = [{**r, "status": "no_path", "trace": None} if r["method"] == "exact" else r
+            for r in records]  # fmt: skip
+    no_path.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    assert "driven paths are drawn where" not in report_html(no_path, worst=2)
 
 
 def test_a_card_marks_where_a_run_touched(swept, tmp_path):
@@ -190,7 +216,7 @@ def test_a_card_links_its_runs_videos_relative_to_the_page(swept, tmp_path):
     path.write_text("".join(json.dumps(r) + "\n" for r in rows))
     page = report_html(path, worst=2, out=tmp_path / "site" / "report.html")
     assert '<video controls muted preload="metadata"' in page
-    assert 'src="../media/a.mp4"' in page and 'class="gif"' in page
+    assert 'src="../media/a.mp4#t=0.1"' in page and 'class="gif"' in page
     assert 'src="../media/b.gif"' in page and 'href="../media/a.csv">trace</a>' in page
 
 
