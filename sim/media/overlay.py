@@ -22,6 +22,7 @@ __all__ = [
     "OVERLAY_RGB",
     "PATH_RGB",
     "ROBOT_RGB",
+    "TRACE_ON_GROUND_RGB",
     "TRACE_RGB",
     "WALL_RGB",
     "FrameLayout",
@@ -72,12 +73,14 @@ def _blend(colour, under, alpha: int) -> tuple[int, int, int]:
     return tuple(round(a * c + (1 - a) * u) for c, u in zip(colour, under, strict=True))
 
 
+#: The driven trace as it shows over the ground: drawn at an alpha.
+TRACE_ON_GROUND_RGB: tuple[int, int, int] = _blend(TRACE_RGB, _GROUND_RGB, _TRACE_ALPHA)
 #: Every colour the overlay draws, and its translucent ones over the ground and the grid: a
 #: GIF's palette holds each of them exactly (see `sim.media.video.VideoWriter`).
 OVERLAY_RGB: tuple[tuple[int, int, int], ...] = tuple(dict.fromkeys([
     PATH_RGB, TRACE_RGB, CONTACT_RGB, ROBOT_RGB, GOAL_RGB, WALL_RGB, _START_RGB, _HEADING_RGB,
     _GROUND_RGB, _GRID_RGB, _TEXT_RGB, *_STATUS_RGB.values(), (255, 255, 255),
-    _blend(TRACE_RGB, _GROUND_RGB, _TRACE_ALPHA), _blend(TRACE_RGB, _GRID_RGB, _TRACE_ALPHA),
+    TRACE_ON_GROUND_RGB, _blend(TRACE_RGB, _GRID_RGB, _TRACE_ALPHA),
     _blend(_BAND_RGBA[:3], _GROUND_RGB, _BAND_RGBA[3]),
     _blend(_BAND_RGBA[:3], _GRID_RGB, _BAND_RGBA[3]),
     _blend(TRACE_RGB, _blend(_BAND_RGBA[:3], _GROUND_RGB, _BAND_RGBA[3]), _TRACE_ALPHA),
