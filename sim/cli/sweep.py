@@ -105,8 +105,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--resume",
         action="store_true",
-        help="skip the runs already in --out (a truncated last line is dropped); without "
-        "it, an --out that holds results is refused",
+        help="skip the runs already in --out (a truncated last line is dropped), refusing "
+        "runs made with other --set values or options; without it, an --out that holds "
+        "results is refused",
     )
     parser.add_argument(
         "--run-timeout",

@@ -95,6 +95,10 @@ class FileWorld:
     def default_method(self) -> str:
         return self.scenario.planner.method
 
+    @property
+    def overrides(self) -> tuple[tuple[str, Any], ...]:
+        return self.scenario.overrides
+
     def load(self) -> Scenario:
         return self.scenario
 
@@ -138,6 +142,9 @@ class SweepWorld(Protocol):
 
     @property
     def default_method(self) -> str: ...
+
+    @property
+    def overrides(self) -> tuple[tuple[str, Any], ...]: ...
 
     def load(self) -> Scenario: ...
 
@@ -348,6 +355,32 @@ def _finished(path: Path, resume: bool) -> dict[str, dict[str, Any]]:
     # The whole file is checked before a torn last line is cut off.
     last = {record["id"]: record for record in read_results(path, repair=True)}
     return {job_id: record for job_id, record in last.items() if record.get("status") != ERROR}
+
+
+def _same_settings(path: Path, jobs: Sequence[Job], finished: dict[str, dict[str, Any]]) -> None:
+    """Refuses to resume into runs made otherwise: another ``--set``, navigator option, robot,
+    speed, start or generator than the job's, which its id does not tell apart. Keys an
+    older record lacks are not compared."""
+    for job in jobs:
+        record = finished.get(job.id)
+        if record is None:
+            continue
+        settings = {
+            **job.world.origin(),
+            "overrides": dict(job.world.overrides),
+            "navigator_options": dict(job.navigator_options),
+        }
+        for key, value in settings.items():
+            if key in record and _as_json(record[key]) != _as_json(value):
+                raise SourceError(
+                    f"{path}: cannot resume: its run {job.id} was made with {key} "
+                    f"{_as_json(record[key])}, this sweep's is {_as_json(value)}; resume with "
+                    "the command that made it, or choose another --out"
+                )
+
+
+def _as_json(value: Any) -> Any:
+    return json.loads(json.dumps(value, default=str))
 
 
 def _unfinished(jobs: Sequence[Job], finished: dict[str, dict[str, Any]]) -> list[Job]:
@@ -714,6 +747,7 @@ def sweep(
                 check(record)
             except ValueError as error:
                 raise SourceError(f"{path}: cannot resume from it: {error}") from error
+    _same_settings(path, jobs, finished)
     todo = _unfinished(jobs, finished)
     new: dict[str, dict[str, Any]] = {}
     statuses: Counter[str] = Counter(

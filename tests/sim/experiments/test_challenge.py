@@ -106,6 +106,24 @@ def test_the_2022_metric_halves_the_ceiling(tmp_path, capsys):
     assert "world_0" in printed and "2022" in printed
 
 
+@pytest.mark.parametrize(
+    ("changed", "named"),
+    [(["--robot", "diffbot"], "robot"), (["--metric", "2022"], "metric_version"),
+     (["--set", "robot.speed=1.5"], "speed")],
+)  # fmt: skip
+def test_resume_refuses_the_runs_of_another_robot_speed_or_metric(tmp_path, capsys, changed, named):
+    out = tmp_path / "r.jsonl"
+    common = ["barn", "--worlds", "0", "--out", str(out), "--no-progress", "--workers", "1"]
+    assert main(common) == 0
+    before = out.read_bytes()
+    capsys.readouterr()
+    assert main([*common, "--resume", *changed]) == 2
+    error = capsys.readouterr().err.strip()
+    assert len(error.splitlines()) == 1 and "Traceback" not in error
+    assert f"cannot resume: its run world_0/run_0#exact was made with {named}" in error
+    assert out.read_bytes() == before
+
+
 def test_the_test_split_is_every_sixth_world():
     assert tuple(range(0, 295, 6)) == TEST_SPLIT and len(TEST_SPLIT) == 50
     assert select_worlds("test", range(300)) == list(TEST_SPLIT)

@@ -303,6 +303,31 @@ def test_resume_runs_only_jobs_whose_last_line_is_not_an_error(tmp_path):
     assert out.read_text() == before
 
 
+@pytest.mark.parametrize(
+    ("made", "resumed", "named"),
+    [
+        ({"robot.speed": 0.5}, {"robot.speed": 0.6}, "overrides"),
+        ({}, {"robot.model": "jackal"}, "overrides"),
+        ({"robot.speed": 0.5}, {"robot.speed": 0.5, "planner.clearance": 0.05}, "overrides"),
+    ],
+)
+def test_resume_refuses_runs_made_with_other_settings_and_leaves_the_file(
+    tmp_path, made, resumed, named
+):
+    out = tmp_path / "results.jsonl"
+    sweep(make_jobs(generated_worlds(SMALL, 1, made), ["exact"]), out, progress=False)
+    before = out.read_bytes()
+    jobs = make_jobs(generated_worlds(SMALL, 2, resumed), ["exact"])
+    refusal = rf"cannot resume: its run .*#exact was made with {named}"
+    with pytest.raises(SourceError, match=refusal):
+        sweep(jobs, out, resume=True, progress=False)
+    assert out.read_bytes() == before
+    # The same settings resume: only the second world runs.
+    report = sweep(make_jobs(generated_worlds(SMALL, 2, made), ["exact"]), out, resume=True,
+                   progress=False)  # fmt: skip
+    assert (report.jobs, report.resumed) == (2, 1)
+
+
 def test_resume_counts_every_status_but_error_as_finished(tmp_path):
     jobs = make_jobs(generated_worlds(SMALL, 3), ["exact"])
     statuses = ["timeout", "no_path", ERROR]
@@ -375,6 +400,7 @@ class _WorkerKiller:
 
     name = "killer"
     default_method = "exact"
+    overrides = ()
 
     def load(self):
         os.kill(os.getpid(), signal.SIGKILL)
