@@ -212,7 +212,8 @@ def check_record(
         One line of a results file, as JSON decodes it.
     world_root : pathlib.Path, optional
         If given, a world that is a file (one without a ``generator``) must lie under this
-        folder once links are resolved: no absolute path, no ``..`` out of it.
+        folder once links are resolved, named from it or absolutely (as a sweep of an absolute
+        folder names it): no ``..`` out of it.
     max_disks : int, optional
         If given, the most disks a generated world may hold (``--max-disks``).
 
@@ -239,9 +240,7 @@ def check_record(
 
 def _check_under(name: str, root: Path) -> None:
     try:
-        inside = (root / name).resolve().is_relative_to(root.resolve()) and not Path(
-            name
-        ).is_absolute()
+        inside = (root / name).resolve().is_relative_to(root.resolve())
     except (OSError, ValueError, RuntimeError) as err:  # a NUL, a loop of links
         raise FieldError("world", f"not a file name: {err}") from err
     if not inside:

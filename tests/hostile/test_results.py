@@ -178,6 +178,20 @@ def test_text_that_is_mathtext_a_formula_or_not_utf_8_is_shown_as_written(
     assert names == {"$\\cmd{$", '=HYPERLINK("http://x")', "@SUM(A1)", "\\ud800 lone", "-2+3"}
 
 
+def test_a_world_named_by_its_absolute_path_under_the_folder_is_drawn(tmp_path, monkeypatch,
+                                                                     capsys):  # fmt: skip
+    (tmp_path / "worlds").mkdir()
+    world = tmp_path / "worlds" / "w.toml"
+    world.write_text("[robot]\nstart = [0, 0]\n[goal]\nposition = [2, 0]\n")
+    (tmp_path / "r.jsonl").write_text(_line(world=str(world)))
+    monkeypatch.chdir(tmp_path)
+    drawn = in_process(["report", "r.jsonl", "--out", "r.html", "--worst", "1"], capsys,
+                       traced=False)  # fmt: skip
+    assert drawn.code == ExitCode.OK, drawn.stderr
+    page = (tmp_path / "r.html").read_text()
+    assert f'alt="field of {world}"' in page and "world file not found" not in page
+
+
 def test_worlds_anywhere_reads_a_world_out_of_the_folder_and_draws_it(
     tmp_path, monkeypatch, capsys
 ):
