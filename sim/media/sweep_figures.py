@@ -175,7 +175,7 @@ def distribution_figure(
         _boxes(axes, [np.asarray(values[m], dtype=float) for m in methods], methods, colours)
         # A log axis where the values span decades; a linear one reads better within one.
         if log and distinct[0] > 0 and distinct[-1] / distinct[0] > 20:
-            axes.set_xscale("log")
+            _plain_log_axis(axes)
         axes.set_xlabel(label)
     else:
         axes.set_xlabel(label)
@@ -183,6 +183,16 @@ def distribution_figure(
     _colour_labels(axes, colours)
     axes.grid(axis="x", alpha=0.3)
     return _png(figure)
+
+
+def _plain_log_axis(axes) -> None:
+    """A log x axis whose ticks read as decimals (0.01, 0.1): its default labels are
+    formulas, which `literal_text` shows as their source."""
+    from matplotlib import ticker
+
+    axes.set_xscale("log")
+    axes.xaxis.set_major_formatter(ticker.FuncFormatter(lambda value, _: f"{value:g}"))
+    axes.xaxis.set_minor_formatter(ticker.NullFormatter())
 
 
 def _boxes(axes, data: list[np.ndarray], methods: list[str], colours) -> None:

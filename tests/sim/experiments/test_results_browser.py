@@ -8,6 +8,7 @@ import csv
 import io
 import itertools
 import json
+import math
 import re
 import shutil
 
@@ -262,6 +263,23 @@ def test_a_measure_of_few_values_is_drawn_as_their_shares():
     boxes = distribution_figure(times, "arrival time [s]")
     assert all(_pixels(shares, grey, 6) > 2000 for grey in greys)
     assert all(_pixels(boxes, grey, 6) < 200 for grey in greys)
+
+
+def test_a_log_axis_reads_as_decimals_not_as_formula_source(monkeypatch):
+    from sim.media import sweep_figures
+
+    drawn = []
+    monkeypatch.setattr(sweep_figures, "_png", lambda figure: drawn.append(figure) or b"")
+    times = {"exact": [0.004, 0.01, 0.03, 0.2], "tangent-graph": [0.005, 0.05, 0.09]}
+    distribution_figure(times, "planning time [s]", log=True)
+    (axes,) = drawn[0].axes
+    assert axes.get_xscale() == "log"
+    drawn[0].canvas.draw()
+    labels = [t.get_text() for t in axes.get_xticklabels() if t.get_text()]
+    assert labels and "$" not in "".join(labels)
+    shown = [float(t) for t in labels]  # every label a plain decimal: 0.01, 0.1
+    assert all(math.isclose(math.log10(v), round(math.log10(v))) for v in shown)
+    assert {0.01, 0.1} <= set(shown)
 
 
 def test_the_table_lists_worlds_in_natural_order_and_skips_a_figure_of_exact_alone(swept, tmp_path):
