@@ -3,6 +3,7 @@ same results, streaming and resuming after a kill, errors, and the summary."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -438,17 +439,38 @@ def test_the_local_pool_and_a_dask_cluster_give_the_same_results(tmp_path):
     assert len(dask.records) == 40
 
 
+@pytest.fixture(autouse=True)
+def _no_sweep_left_running():
+    """Ends the process group of every sweep a test started, should the test fail or time
+    out before it ends: a sweep left behind would load the machine for the tests after."""
+    yield
+    for process in _STARTED:
+        if process.poll() is None:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    _STARTED.clear()
+
+
+_STARTED: list[subprocess.Popen] = []
+
+
+def _started(process: subprocess.Popen) -> subprocess.Popen:
+    _STARTED.append(process)
+    return process
+
+
 def _sweep_process(out: Path, count: int) -> subprocess.Popen:
     """``testbed sweep --generate count`` in its own process group."""
     command = [sys.executable, "-m", "sim", "sweep", "--generate", str(count), *SMALL_FLAGS]
     command += ["--workers", "2", "--no-progress", "--out", str(out)]
-    return subprocess.Popen(
+    return _started(subprocess.Popen(
         command,
         cwd=ROOT,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         start_new_session=True,
-    )
+    ))  # fmt: skip
 
 
 def _wait_for_lines(path: Path, count: int, process: subprocess.Popen) -> None:
@@ -571,14 +593,14 @@ def _slow_sweep_process(tmp_path: Path, out: Path) -> subprocess.Popen:
     (tmp_path / "slow.toml").write_text(SLOW_WORLD)
     command = [sys.executable, "-m", "sim", "sweep", str(tmp_path / "slow.toml")]
     command += ["--generate", "6", *SMALL_FLAGS, "--workers", "2", "--no-progress"]
-    return subprocess.Popen(
+    return _started(subprocess.Popen(
         [*command, "--out", str(out)],
         cwd=ROOT,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
-    )
+    ))  # fmt: skip
 
 
 def _assert_stopped_cleanly(process: subprocess.Popen, signalled: float) -> None:
