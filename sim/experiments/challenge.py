@@ -214,8 +214,12 @@ def barn_jobs(
             ))  # fmt: skip
     if navigator is None:
         return make_jobs(barn_runs, [method])
-    from sim.core.navigators import make_navigator, with_lidar
+    from sim.core.navigators import make_navigator, navigator_info, with_lidar
 
+    if navigator_info(navigator).senses:  # BARN's Jackal carries its UST-10
+        barn_runs = [
+            dataclasses.replace(run, scenario=with_lidar(run.scenario)) for run in barn_runs
+        ]
     options = tuple(sorted((navigator_options or {}).items()))
     if barn_runs:  # refuse unknown options now, not in every run
         make_navigator(navigator, with_lidar(barn_runs[0].scenario), **dict(options))

@@ -218,6 +218,7 @@ def test_any_navigator_runs_the_challenge_and_its_rows_name_it(tmp_path, capsys)
     assert row["method"] == "exact" and row["status"] == "arrived"
     assert row["replans"] >= 0 and row["map_error"]["seen"] > 100
     assert row["cycle_time_p99"] >= row["cycle_time_mean"] > 0
+    assert row["warnings"] == []  # the Jackal's UST-10 is BARN's, not a default to warn of
     printed = capsys.readouterr().out
     assert "replan:exact" in printed and "cycle [ms]" in printed and "invented" in printed
     # DWA at its own top speed, here cut short; the row says what drove.
