@@ -702,6 +702,26 @@ def drive(
     )
 
 
+def tracking_lag(
+    references: np.ndarray, positions: np.ndarray, timestep: float
+) -> tuple[float, float]:
+    """How far [m] the reference was ahead of the robot at most, along the reference's
+    heading, and by how much [m/s] at most the robot outran it: its speed over a step
+    against the reference's advance over the same step. Command i steered to
+    ``references[i]`` (x, y, heading, arc length) from ``positions[i]``; the last command's
+    step has no next reference to measure the advance by, so it is left out. Both 0 without
+    references."""
+    count = len(references)
+    if count == 0:
+        return 0.0, 0.0
+    offset = references[:, :2] - positions[:count]
+    lag = offset[:, 0] * np.cos(references[:, 2]) + offset[:, 1] * np.sin(references[:, 2])
+    advance = np.diff(references[:, 3]) / timestep
+    moved = np.hypot(*np.diff(positions[:count], axis=0).T) / timestep
+    overspeed = float(max(0.0, (moved - advance).max())) if count > 1 else 0.0
+    return float(lag.max()), overspeed
+
+
 def _wheel_slip(trace: Trace, geometry: RobotGeometry) -> float:
     """Slip [-] of the wheel that slipped most: distance rolled at its rim against distance
     its hub moved over the ground."""
@@ -736,20 +756,12 @@ def _result(
     moves = np.hypot(*np.diff(positions, axis=0).T)
     driven_length = float(moves.sum()) if len(positions) > 1 else 0.0
     refs = trace.references
-    count = len(refs)
-    if count:
-        # Along the reference's heading, how far the reference is ahead of the robot.
-        offset = refs[:, :2] - positions[:count]
-        lag = offset[:, 0] * np.cos(refs[:, 2]) + offset[:, 1] * np.sin(refs[:, 2])
-        reference_speed = np.diff(np.append(refs[:, 3], refs[-1, 3])) / timestep
-        robot_speed = moves[:count] / timestep
-        max_lag = float(lag.max())
-        max_overspeed = float(max(0.0, (robot_speed - reference_speed).max()))
-        max_lag_time = _max_lag_time(
-            reference, positions[:count], timestep, scenario.goal.settle_speed
-        )
-    else:
-        max_lag = max_overspeed = max_lag_time = 0.0
+    max_lag, max_overspeed = tracking_lag(refs, positions, timestep)
+    max_lag_time = (
+        _max_lag_time(reference, positions[: len(refs)], timestep, scenario.goal.settle_speed)
+        if len(refs)
+        else 0.0
+    )
     worst = int(np.argmax(errors))
     cross_track = CrossTrack(
         float(errors[worst]),

@@ -261,3 +261,6 @@ def test_the_jackal_at_2_m_s_succeeds_on_every_bundled_world_without_a_touch():
         # Driven on its path: well inside the 20 mm the planner keeps from the obstacles.
         assert result.max_cross_track_error < 0.02 and result.min_clearance > 0.0
         assert result.nav_metric == 0.5
+        # It enters the goal's circle at over 1.3 m/s, where the run ends: that last step,
+        # which no reference follows, is no overspeed.
+        assert result.max_overspeed < 0.25
