@@ -13,6 +13,7 @@ import planner
 import sim.core.runner
 from planner.problem import SearchTree
 from sim.core.scenario import parse_scenario
+from sim.errors import LimitError
 from sim.experiments.compare import (
     CSV_COLUMNS,
     Comparison,
@@ -191,3 +192,15 @@ def test_a_driven_row_takes_status_times_contacts_and_warnings_from_the_run(scen
     result.status, result.arrival_time, result.contacts = "arrived", 7.5, []
     row = _compare_row(_RowTask(scenario, 1, "tangent-graph", 1, simulate=True))
     assert (row.status, row.arrival_time, row.contacts) == ("arrived", 7.5, 0)
+
+
+def test_a_plan_s_warnings_are_what_its_reference_would_meet_undriven():
+    short = parse_scenario({**ONE_DISK, "sim": {"max_time": 2.0}}, "one.toml")
+    (warning,) = _compare_row(_RowTask(short, 1, "exact", 1, simulate=False)).warnings
+    assert "beyond sim.max_time 2 s" in warning
+
+
+def test_a_path_of_more_reference_points_than_allowed_is_refused_before_driving():
+    tight = parse_scenario({**ONE_DISK, "planner": {"max_reference_points": 10}}, "one.toml")
+    with pytest.raises(LimitError, match=r"DDA points .* more than the limit of 10"):
+        _compare_row(_RowTask(tight, 1, "exact", 1, simulate=False))
