@@ -8,7 +8,12 @@ import sqlite3
 
 import pytest
 
-from sim.experiments.writers.planner_arena import RUN_PROPERTIES, write_planner_arena
+from sim.errors import OutputError
+from sim.experiments.writers.planner_arena import (
+    ARENA_DATABASE,
+    RUN_PROPERTIES,
+    write_planner_arena,
+)
 
 GENERATOR = {"seed": 7, "disks": [2, 4]}
 JACKAL = {"robot": "jackal", "speed": 2.0, "navigator": "", "metric_version": 2024}
@@ -127,3 +132,40 @@ def test_a_configuration_s_settings_are_its_planner_s_then_what_drove(database):
         (3, "exact", "time_limit = soon\n;" + drove),
         (4, "tangent-graph", drove),
     ]
+
+
+# --- what may be replaced ------------------------------------------------------------------------
+
+
+def _sqlite(path, *tables):
+    with sqlite3.connect(path) as connection:
+        for table in tables:
+            connection.execute(f"CREATE TABLE {table} (id INTEGER)")
+    return path
+
+
+def test_only_a_database_with_the_arena_s_three_tables_is_one(database, tmp_path):
+    assert ARENA_DATABASE.matches(database)
+    assert ARENA_DATABASE.matches(_sqlite(tmp_path / "a.db", "experiments", "plannerConfigs",
+                                          "runs"))  # fmt: skip
+    assert not ARENA_DATABASE.matches(_sqlite(tmp_path / "b.db", "experiments", "runs"))
+    assert not ARENA_DATABASE.matches(_sqlite(tmp_path / "c.db", "other"))
+
+
+def test_a_file_that_is_not_a_whole_sqlite_database_is_not_one(database, tmp_path):
+    text = tmp_path / "notes.db"
+    text.write_text("experiments plannerConfigs runs\n")
+    assert not ARENA_DATABASE.matches(text)
+    damaged = tmp_path / "damaged.db"
+    damaged.write_bytes(database.read_bytes()[:16] + b"\xff" * 200)
+    assert not ARENA_DATABASE.matches(damaged)
+    named = tmp_path / "with ? and # in its name.db"
+    named.write_bytes(database.read_bytes())
+    assert ARENA_DATABASE.matches(named)
+
+
+def test_a_value_sqlite_cannot_store_is_an_output_error_and_no_file(tmp_path):
+    (row, *_) = _records()
+    with pytest.raises(OutputError, match=r"cannot write .*bad\.db"):
+        write_planner_arena([{**row, "nav_metric": {"not": "a number"}}], tmp_path / "bad.db")
+    assert not (tmp_path / "bad.db").exists()
