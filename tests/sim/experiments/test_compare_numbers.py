@@ -93,6 +93,10 @@ def test_a_row_is_found_by_target_and_method_and_only_by_both():
     rows = [_row(1, "exact"), _row(2, "tangent-graph"), _row(2, "exact", path_length=3.0)]
     comparison = _comparison(rows)
     assert comparison.row(2, "exact") is rows[2]
+    # Found by value: a name and a number made afresh find it too.
+    assert comparison.row(int("2"), "".join(["ex", "act"])) is rows[2]
+    far = _comparison([_row(1000, "exact"), _row(int("1000"), "tangent-graph")])
+    assert far.row(int("1000"), "exact").method == "exact"
     with pytest.raises(KeyError, match="target 1 and method 'tangent-graph'"):
         comparison.row(1, "tangent-graph")
     with pytest.raises(ValueError, match="status"):
@@ -101,11 +105,11 @@ def test_a_row_is_found_by_target_and_method_and_only_by_both():
 
 def test_the_markdown_row_rounds_each_column_as_its_unit_says():
     row = _row(2, "exact", position=(4.0, -1.25), path_length=4.123456, arrival_time=None,
-               ideal_time=7.0004999, tree_paths=3, tree_nodes=17, plan_time=0.0012349,
+               ideal_time=7.0004999, tree_paths=3, tree_nodes=17, plan_time=0.0123456,
                status="planned")  # fmt: skip
     lines = _comparison([row]).to_markdown().splitlines()
     assert lines[0].count("|") == 12 and lines[1] == "|" + " --- |" * 11
-    assert lines[2] == "| T2 | 4 | -1.25 | exact | 4.1235 | – | 7.000 | 3 | 17 | 1.23 | planned |"
+    assert lines[2] == "| T2 | 4 | -1.25 | exact | 4.1235 | – | 7.000 | 3 | 17 | 12.35 | planned |"
 
 
 def test_the_csv_row_is_every_column_in_full_precision_and_none_empty():
