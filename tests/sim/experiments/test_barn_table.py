@@ -149,3 +149,26 @@ def test_the_narrower_the_table_the_more_columns_go_least_telling_first():
         "worlds", "runs", "metric", "cycle [ms]", "average time [s]", "average metric",
         "rate timeout", "rate collision", "rate success", "m/s",
     ]  # fmt: skip
+
+
+def _under(lines, head, value, right):
+    """Whether `value` stands under the heading `head` in every row, flush right or left."""
+    start = lines[0].index(head) if head in lines[0] else lines[1].index(head)
+    width = len(head)
+    cell = value.rjust(width) if right else value.ljust(width)
+    return all(line[start : start + width] == cell for line in lines if value in line)
+
+
+def test_names_stand_flush_left_and_numbers_flush_right():
+    rows = [_row(3, "collided"), _row(12, "arrived", 5.0, 0.5, navigator="oracle:exact")]
+    world = world_table(rows).splitlines()
+    assert _under(world, "runs", "1", right=True)
+    assert world[1].startswith("world_3 ")
+    summaries = summarize(rows)
+    summary = summary_table(summaries, width=None).splitlines()
+    assert _under(summary[1:], "navigator", "dwa", right=False)
+    assert _under(summary[1:], "runs", "1", right=True)
+    navigation = navigation_table(summaries).splitlines()
+    assert _under(navigation, "navigator", "dwa", right=False)
+    assert _under(navigation, "m/s", "2", right=True)
+    assert _under(navigation, "replans", "-", right=True)
