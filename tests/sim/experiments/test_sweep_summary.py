@@ -3,6 +3,7 @@ against a percentile written here, length over exact's, planning times and the m
 
 from __future__ import annotations
 
+import json
 import math
 import re
 
@@ -146,6 +147,16 @@ def test_given_kinds_group_the_rows_and_must_be_one_per_row(records):
 def test_no_runs_is_a_rate_of_zero():
     empty = MethodSummary("x", 0, {}, 0, None, None, None)
     assert empty.success_rate == 0.0 and empty.rate("collided") == 0.0
+    none_arrived = MethodSummary("x", 4, {"collided": 3, "timeout": 1}, 0, None, None, None)
+    assert none_arrived.success_rate == 0.0 and none_arrived.rate("no_path") == 0.0
+    assert none_arrived.rate("collided") == 0.75
+
+
+def test_rows_read_from_json_find_their_reference_as_written_ones_do(records):
+    assert length_ratio_list(json.loads(json.dumps(records))) == length_ratio_list(records)
+    assert length_ratio_list(json.loads(json.dumps(records)))[7:] == pytest.approx(
+        [None, None, 1.5, None, 2.0, None, None]
+    )
 
 
 def test_the_table_shows_each_number_at_its_precision(records):
@@ -184,7 +195,7 @@ def _left_out_at_each_width(summaries) -> list[list[str]]:
             assert note is None
             continue
         assert note is not None and int(note[1]) == width
-        assert all(len(line) <= width for line in table.splitlines() if "left out" not in line)
+        assert all(len(line) <= width for line in table.splitlines())
         found.append(note[2].split(", "))
     return found
 
