@@ -49,6 +49,11 @@ def _pair(graph: dict, modified: dict) -> Comparison:
     [
         # Equal lengths, arrivals and trees: no longer, no later, but not fewer.
         ({}, {}, (True, True, False, False)),
+        # Equal in value, made apart.
+        ({"path_length": float("5"), "arrival_time": float("9"), "tree_paths": int("4"),
+          "tree_nodes": int("10")}, {}, (True, True, False, False)),
+        ({"path_length": 4.0, "arrival_time": 8.0}, {}, (True, True, False, False)),
+        ({}, {"path_length": 4.0, "arrival_time": 8.0}, (False, False, False, False)),
         # One in the last place either way.
         ({"path_length": 5.0}, {"path_length": math.nextafter(5.0, 0)},
          (False, True, False, False)),
