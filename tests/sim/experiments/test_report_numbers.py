@@ -191,3 +191,58 @@ def test_an_integer_speed_orders_as_its_float(speed):
     records = [_run("a", robot="a", speed=speed), _run("a", "tangent-graph", robot="a",
                                                         speed=0.5)]  # fmt: skip
     assert _ordered_kinds(records, ["one", "half"]) == ["half", "one"]
+
+
+def test_a_timeless_contact_is_the_first_but_not_before_an_earlier_one_at_zero():
+    records = [
+        _run("a", contacts=[{"time": 0.0, "point": [1.0, 1.0, 0]}, {"point": [2.0, 2.0, 0]}]),
+        _run("b", contacts=[{"time": 0.5, "point": [1.0, 1.0, 0]}, {"point": [2.0, 2.0, 0]}]),
+    ]
+    rows = list(csv.DictReader(io.StringIO(report_csv(records))))
+    assert [(r["first_contact_time"], r["first_contact_x"]) for r in rows] == [
+        ("0.0", "1.0"), ("", "2.0")
+    ]  # fmt: skip
+
+
+def test_a_row_without_a_status_counts_as_failed_among_the_worst():
+    records = [_run("a"), _run("b"), {"id": "b#tangent-graph", "method": "tangent-graph"}]
+    assert worst_worlds(records, ALL_WORLDS) == ["b", "a"]
+
+
+def test_a_kind_is_placed_by_its_first_run_that_did_not_error_whatever_its_status():
+    for status in ("timeout", "no_path", "arrived", "collided"):
+        records = [_run("a", "exact", status=status, robot="a", speed=1.0),
+                   _run("b", "exact", robot="z", speed=1.0),
+                   _run("c", "tangent-graph", robot="m", speed=1.0)]  # fmt: skip
+        assert _ordered_kinds(records, ["x", "x", "y"]) == ["x", "y"], status
+
+
+def test_a_run_without_a_metric_version_sorts_before_one_with_any_version():
+    records = [_run("a", "tangent-graph", metric_version=0), _run("a", "exact")]
+    assert _ordered_kinds(records, ["zero", "none"]) == ["none", "zero"]
+    records = [_run("a", metric_version=2022), _run("a")]
+    assert _ordered_kinds(records, ["a", "b"]) == ["b", "a"]
+
+
+def test_the_summary_names_each_kind_s_navigator_by_its_first_run_that_ran():
+    records = [
+        _run("a", status=ERROR, navigator="first-error"),
+        _run("a", status="collided", navigator="dwa"),
+        _run("b", navigator="replan:exact", arrival_time=2.0),
+    ]
+    table = _summary(records, ["k", "k", "k"], {"k": STYLE})
+    rows = table.split("<tr")[1:]
+    assert _cells(rows[2])[:3] == ["k", "dwa", "3"]
+
+
+def test_the_summary_s_headings_put_the_two_names_left():
+    heads = _summary([_run("a", arrival_time=1.0)], ["k"], {"k": STYLE}).split("</tr>")[0]
+    assert heads.count("<th class=l>") == 2
+    assert "<th class=l>kind of run</th><th class=l>navigator</th><th>runs</th>" in heads
+
+
+def test_planning_times_are_in_milliseconds():
+    summary = MethodSummary("exact", 1, {"arrived": 1}, 0, 1.0, 1.0, 1.0,
+                            plan_time_median=0.1, plan_time_p95=0.25)  # fmt: skip
+    cells = _cells(_summary_row(summary, {"method": "exact"}, STYLE))
+    assert cells[13:15] == ["100.0", "250.0"]
