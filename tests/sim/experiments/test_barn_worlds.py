@@ -186,3 +186,11 @@ def test_a_file_that_is_not_a_bundle_is_refused(tmp_path):
     np.savez(tmp_path / "other.npz", index=np.arange(2))
     with pytest.raises(InputFileError, match="not a BARN world bundle"):
         read_bundle(tmp_path / "other.npz")
+
+
+def test_the_test_split_is_every_sixth_of_the_benchmark_s_300_worlds():
+    from sim.experiments.worlds import barn
+
+    assert barn.WORLD_COUNT == 300
+    assert tuple(k for k in range(300) if k % 6 == 0) == barn.TEST_SPLIT
+    assert len(barn.TEST_SPLIT) == 50 and barn.TEST_SPLIT[-1] == 294
