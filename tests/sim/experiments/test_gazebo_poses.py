@@ -264,6 +264,8 @@ def test_a_sphere_is_its_radius_s_disk_as_high_as_its_top(tmp_path, z, radius, d
         (_box(1.0, 1.0, -1.0), "", "box <size> must be > 0"),
         (_box(1.0, 1.0), _pose(pitch=0.1), "a tilted box cannot be covered"),
         ("<mesh><uri>x</uri></mesh>", "", r"a <mesh> is not a cylinder$"),
+        ("<ball><size>1 1 1</size></ball>", "", r"a <ball> is not a cylinder$"),
+        ("<capsule><radius>1</radius></capsule>", "", r"a <capsule> is not a cylinder$"),
     ],
 )
 def test_a_box_that_cannot_be_covered_is_refused(tmp_path, geometry, pose, message):
