@@ -180,3 +180,18 @@ def test_an_update_replaces_the_files_run_keeps_the_others_that_exist(tmp_path):
         ("e.toml", "tangent-graph"): Outcome("no_path", None, 0),
     }
     assert "numpy" in updated.made_with
+
+
+def test_an_ok_run_is_not_counted_improved_and_a_wide_change_stands_flush_right():
+    cases = [_case("a.toml"), _case("d.toml")]
+    rows = compare_with_baseline(cases, [_result(time=10.0), _result(time=16.4)], BASELINE, 1.1)
+    assert [r.verdict for r in rows] == [Verdict.OK, Verdict.OK]
+    assert summary(rows, 1.1) == "OK: 2 runs, no regression (rel-tol 110.0%)"
+    lines = table(rows).splitlines()
+    ends = [line.index(cell) + len(cell) for line, cell in
+            zip(lines, ("change", "+0.00%", "+105.00%"), strict=True)]  # fmt: skip
+    assert ends[0] == ends[1] == ends[2]
+
+
+def test_junit_is_an_xml_document_with_its_declaration(rows):
+    assert junit_xml(rows).startswith(b"<?xml version='1.0' encoding='utf-8'?>\n<testsuites ")
