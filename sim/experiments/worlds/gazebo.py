@@ -161,6 +161,10 @@ def _box_cover(pose: _Pose, size: list[float]) -> list[tuple[tuple[float, float]
     return disks
 
 
+def _upright(pose: _Pose) -> bool:
+    return abs(pose.roll) <= _TILT_TOLERANCE and abs(pose.pitch) <= _TILT_TOLERANCE
+
+
 def _collision_disks(
     model: str, collision: ElementTree.Element, pose: _Pose, cover: bool
 ) -> list[tuple[tuple[float, float], float, float]]:
@@ -173,7 +177,7 @@ def _collision_disks(
     shape = shapes[0]
     if shape.tag == "plane":
         return []
-    upright = abs(pose.roll) <= _TILT_TOLERANCE and abs(pose.pitch) <= _TILT_TOLERANCE
+    upright = _upright(pose)
     if shape.tag == "cylinder":
         radius = _positive(shape, "radius", where, "cylinder")
         height = _positive(shape, "length", where, "cylinder")
@@ -263,7 +267,12 @@ def _cylinders(world: ElementTree.Element, cover: bool) -> list[Cylinder]:
             link_pose = model_pose.then(_pose(link, where))
             for collision in link.findall("collision"):
                 pose = link_pose.then(_pose(collision, where))
-                for center, radius, height in _collision_disks(name, collision, pose, cover):
+                disks = _collision_disks(name, collision, pose, cover)
+                # `_Pose.then` composes upright frames only: under a tilted model or link,
+                # tilts that cancel out would leave a disk upright but misplaced.
+                if disks and not (_upright(model_pose) and _upright(link_pose)):
+                    raise _Refused(where, "a tilted model or link frame is not supported")
+                for center, radius, height in disks:
                     cylinders.append(Cylinder(name, center, radius, height))
     return cylinders
 
@@ -299,7 +308,7 @@ def read_sdf(
         Naming the file and the model: invalid XML (with its line), no ``<world>``, moving
         obstacles (an actor, a model driven by a plugin or not static, as in DynaBARN), a
         shape other than a cylinder (unless `cover`), a cylinder without a radius or length,
-        a tilted one, or a model included by URI.
+        a tilted one (or one under a tilted model or link frame), or a model included by URI.
     sim.errors.LimitError
         If the file holds more than `max_bytes`.
     """

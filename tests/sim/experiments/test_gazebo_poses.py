@@ -271,3 +271,29 @@ def test_a_sphere_is_its_radius_s_disk_as_high_as_its_top(tmp_path, z, radius, d
 def test_a_box_that_cannot_be_covered_is_refused(tmp_path, geometry, pose, message):
     with pytest.raises(SdfError, match=message):
         read_sdf(_world(tmp_path, _model("m", [(pose, geometry)])), cover=True)
+
+
+@pytest.mark.parametrize(
+    ("model_pose", "link_pose", "geometry", "cover"),
+    [
+        # Rolled and rolled back: an upright cylinder whose link sits 1 m up the rolled
+        # model's z axis, so sin(0.5) m off the model's y, not on it.
+        (_pose(roll=0.5), _pose(z=1.0, roll=-0.5), _cylinder(), False),
+        # A half turn between two rolls adds them instead: the cylinder leans 1 rad.
+        (_pose(roll=0.5), _pose(yaw=math.pi, roll=-0.5), _cylinder(), False),
+        (_pose(pitch=0.3), _pose(x=1.0, pitch=-0.3), _box(1.0, 1.0), True),
+        (_pose(roll=0.4), _pose(z=2.0), "<sphere><radius>0.5</radius></sphere>", True),
+    ],
+)
+def test_a_collision_under_a_tilted_frame_is_refused_not_misplaced(
+    tmp_path, model_pose, link_pose, geometry, cover
+):
+    model = _model("m", [("", geometry)], model_pose, link_pose)
+    with pytest.raises(SdfError, match=r"model 'm': .*tilted"):
+        read_sdf(_world(tmp_path, model), cover=cover)
+
+
+def test_a_plane_under_a_tilted_frame_is_still_no_obstacle(tmp_path):
+    plane = "<plane><normal>0 0 1</normal><size>100 100</size></plane>"
+    model = _model("g", [("", plane)], _pose(roll=0.5), _pose(roll=-0.5))
+    assert read_sdf(_world(tmp_path, model)).cylinders == ()
