@@ -9,6 +9,7 @@ from typing import Any
 
 from sim.cli._common import ExitCode
 from sim.core.controller import WHEEL_SPEED_HEADROOM
+from sim.core.drive import DriveModel
 from sim.core.robot import ROBOT_MODELS, load_robot_geometry
 from sim.core.scenario.schema import (
     FIELDS,
@@ -89,20 +90,26 @@ def schema_markdown() -> str:
 
 def robots_markdown() -> str:
     """The bundled robots (`robot.model`) and their limits as a Markdown table, as
-    ``testbed schema --robots`` prints them; every figure is read from the model's URDF."""
+    ``testbed schema --robots`` prints them; every figure is read from the model's URDF, the
+    accelerations as the speed profile takes them (`sim.core.drive.DriveModel`, within its
+    headroom)."""
     lines = [
         "| `robot.model` | Wheel radius [m] | Track [m] | Footprint [m] | Mass [kg] "
         "| Top speed [m/s] | Cruise at most [m/s] | Motor torque [N m] | Stall torque [N m] "
-        "| No-load speed [rad/s] | Acceleration at most [m/s²] |",
-        "| --- |" + " --- |" * 10,
+        "| No-load speed [rad/s] | Acceleration from rest [m/s²] | Lateral acceleration [m/s²] |",
+        "| --- |" + " --- |" * 11,
     ]
     for name in ROBOT_MODEL_NAMES:
         g = load_robot_geometry(ROBOT_MODELS[name])
+        model = DriveModel.of(g)
+        # As the speed profile bounds them: the motors' and the grip's, within the headroom.
+        from_rest = min(model.torque_acceleration(0.0, 0.0), model.traction_acceleration(0.0, 0.0))
         cells = (
             f"`{name}`", f"{g.wheel_radius:.4g}", f"{g.track_width:.4g}",
             f"{g.footprint_radius:.3g}", f"{g.mass:.3g}", f"{g.max_wheel_rim_speed:.3g}",
             f"{WHEEL_SPEED_HEADROOM * g.max_wheel_rim_speed:.3g}", f"{g.motor_force:.3g}",
-            f"{g.stall_torque:.3g}", f"{g.no_load_speed:.3g}", f"{g.max_accel:.3g}",
+            f"{g.stall_torque:.3g}", f"{g.no_load_speed:.3g}", f"{from_rest:.3g}",
+            f"{model.lateral_acceleration:.3g}",
         )  # fmt: skip
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

@@ -34,3 +34,22 @@ def test_every_bundled_robot_is_listed_with_its_urdf_limits(capsys):
         assert cruise == pytest.approx(0.9 * speed, rel=digits)
     # The BARN challenge drives the Jackal at its 2 m/s.
     assert rows["jackal"][5] >= 2.0
+
+
+def test_the_accelerations_are_the_speed_profile_s_and_within_the_grip(capsys):
+    from sim.core.drive import DriveModel
+    from sim.core.robot import GRAVITY, load_robot_geometry
+
+    assert main(["schema", "--robots"]) == 0
+    rows = _rows(capsys.readouterr().out)
+    for name, numbers in rows.items():
+        from_rest, lateral = numbers[-2:]
+        geometry = load_robot_geometry(ROBOT_MODELS[name])
+        model = DriveModel.of(geometry)
+        line = min(model.torque_acceleration(0.0, 0.0), model.traction_acceleration(0.0, 0.0))
+        assert from_rest == pytest.approx(line, rel=5e-3)
+        assert lateral == pytest.approx(model.lateral_acceleration, rel=5e-3)
+        # No wheel pushes harder than its grip with the whole weight on it, within the
+        # profile's 90 %.
+        grip = 0.9 * geometry.wheel_friction * GRAVITY
+        assert 0 < from_rest <= grip * 1.005 and 0 < lateral <= grip * 1.005
