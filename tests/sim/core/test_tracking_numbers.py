@@ -3,6 +3,7 @@ max_overspeed from a reference and positions, wheel_slip from the hubs' arcs on 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -89,3 +90,77 @@ def _circle(radius: float, turn: float, steps: int, slips: tuple[float, float], 
 def test_wheel_slip_is_the_worst_wheel_s_rolled_distance_against_its_hub_s(turning, slips):
     trace, geometry = _circle(0.8, 2.5, 400, slips, turning)
     assert _wheel_slip(trace, geometry) == pytest.approx(max(map(abs, slips)), abs=1e-9)
+
+
+def test_one_reference_gives_its_gap_and_no_outrunning():
+    refs, positions = _line(0.4, [1.0] * 3, [0.07])
+    assert tracking_lag(refs, positions, DT) == (pytest.approx(0.07, abs=1e-12), 0.0)
+
+
+def test_a_robot_that_never_moved_slipped_nothing_and_a_nanometre_is_no_motion():
+    geometry = load_robot_geometry(ROBOT_MODELS["diffbot"])
+    still = Trace(poses=np.zeros((5, 3)), wheel_angles=np.zeros((5, 2)),
+                  references=np.zeros((0, 4)))  # fmt: skip
+    assert _wheel_slip(still, geometry) == 0.0
+    # One step of exactly 1e-9 m with the wheels still: below what tells slip from round-off.
+    crept = Trace(poses=np.array([[0.0, 0.0, 0.0], [1e-9, 0.0, 0.0]]),
+                  wheel_angles=np.zeros((2, 2)), references=np.zeros((0, 4)))  # fmt: skip
+    assert _wheel_slip(crept, geometry) == 0.0
+
+
+def _scenario(obstacles: bool, bounds: bool):
+    from sim.core.scenario import parse_scenario
+
+    data = {"robot": {"start": [0.0, 0.0]}, "goal": {"position": [2.0, 0.0]}}
+    if obstacles:
+        data["obstacles"] = [{"center": [1.0, 1.0], "radius": 0.2}]
+    if bounds:
+        data["field"] = {"bounds": [-1.0, -1.0, 3.0, 2.0]}
+    return parse_scenario(data, "hand.toml")
+
+
+@pytest.mark.parametrize(("obstacles", "bounds"), [(True, False), (False, True), (True, True),
+                                                   (False, False)])  # fmt: skip
+def test_the_motion_metrics_are_the_recorded_times_and_clearances_worked_out(obstacles, bounds):
+    from sim.core.runner import Drive, _motion_metrics
+
+    scenario = _scenario(obstacles, bounds)
+    times = np.array([0.002, 0.001, 0.004, 0.003] * 25 + [0.05])
+    clearance = np.array([0.5, 0.05, 0.2, 0.09, 0.3])  # two of five within 0.1 m
+    poses = np.column_stack([np.array([0.0, 0.0, 0.01, 0.03, 0.03]), np.zeros(5), np.zeros(5)])
+    driven = Drive(loop=None, trace=Trace(poses=poses, wheel_angles=np.zeros((5, 2)),
+                                          references=np.zeros((0, 4))),
+                   contacts=(), arrival_time=None, clearance=clearance,
+                   cycle_times=times)  # fmt: skip
+    metrics = _motion_metrics(scenario, driven)
+    ordered = np.sort(times)
+    # The 99th percentile between the 100th and 101st of 101 values, linearly: rank 99.
+    assert metrics["cycle_time_mean"] == pytest.approx(times.sum() / len(times), rel=1e-12)
+    assert metrics["cycle_time_p99"] == pytest.approx(ordered[99], rel=1e-12)
+    assert metrics["cycle_time_max"] == 0.05
+    assert metrics["near_obstacle_share"] == (0.4 if obstacles or bounds else None)
+    # Speeds 0, a, 2a, 0 with a = 0.01 m a step: |dv| sums to 4a in 3 steps.
+    step = float(scenario.sim.timestep)
+    assert metrics["speed_smoothness"] == pytest.approx(
+        (abs(0.01 / step - 0) + abs(0.02 / step - 0.01 / step) + abs(0 - 0.02 / step))
+        / (3 * step), rel=1e-9)  # fmt: skip
+    none = _motion_metrics(scenario, dataclasses.replace(driven, cycle_times=np.zeros(0)))
+    assert none["cycle_time_mean"] is none["cycle_time_p99"] is none["cycle_time_max"] is None
+
+
+def test_the_time_behind_the_profile_is_the_delay_of_a_robot_driven_late_along_it():
+    import planner
+    from sim.core.limits import scenario_reference
+    from sim.core.runner import _max_lag_time
+
+    scenario = _scenario(False, False)
+    geometry = load_robot_geometry(ROBOT_MODELS["diffbot"])
+    trajectory = planner.Trajectory([planner.Line((0.0, 0.0), (2.0, 0.0))])
+    reference = scenario_reference(scenario, trajectory, geometry)
+    step = float(scenario.sim.timestep)
+    for delay in (0.0, 0.2, 0.5):
+        count = int((reference.duration + delay) / step) + 1
+        samples = [reference.sample(max(0.0, k * step - delay)) for k in range(count)]
+        positions = np.array([(s.x, s.y) for s in samples])
+        lag = _max_lag_time(reference, positions, step, scenario.goal.settle_speed)
+        assert lag == pytest.approx(delay, abs=2 * step)
