@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from sim.core.loop import RobotState
 from sim.core.runner import drive
 from sim.core.scenario import parse_scenario
-from sim.core.sensors import LIDAR, Lidar, cast_exact, lidar_for
+from sim.core.sensors import LIDAR, Lidar, LidarScan, cast_exact, lidar_for
 from sim.core.world import World
 from sim.experiments.challenge import barn_jobs
 from sim.experiments.worlds.barn import bundled_worlds
@@ -211,3 +211,132 @@ def test_a_lidar_needs_the_world_to_cast_with_pybullet():
     assert isinstance(lidar, Lidar)
     with pytest.raises(ValueError, match="needs the world"):
         lidar.true_ranges(None, RobotState(0, 0, 0, 0, 0, 0, (0, 0), (0, 0)))
+
+
+def _spec(**changes):
+    from sim.core.scenario import LidarSpec
+
+    fields = {"beams": 8, "fov": math.pi, "range_min": 0.05, "range_max": 10.0, "rate": 10.0,
+              "noise": 0.0, "seed": 0, "mount": (0.0, 0.0), "mount_yaw": 0.0, "height": 0.2,
+              "caster": "exact"}  # fmt: skip
+    return LidarSpec(**{**fields, **changes})
+
+
+def _ring(count: int, distance: float, radius: float, phase: float = 0.0):
+    bearings = phase + np.arange(count) * 2 * math.pi / count
+    centers = distance * np.column_stack([np.cos(bearings), np.sin(bearings)])
+    return centers, np.full(count, radius)
+
+
+@pytest.mark.parametrize("heading", [-10.0, -math.pi, 0.0, 3.0, math.pi, 10.0, 25.0])
+@pytest.mark.parametrize(
+    ("fov", "beams"), [(2 * math.pi, 360), (math.radians(270), 271), (1.0, 41)]
+)
+def test_a_turned_scan_sees_what_each_of_its_beams_sees(heading, fov, beams):
+    full = fov >= 2 * math.pi - 1e-9
+    directions = heading + np.linspace(-fov / 2, fov / 2, beams, endpoint=not full)
+    # Disks all round, one of them straddling the back of the scan.
+    centers, radii = _ring(12, 3.0, 0.4, heading + 0.05)
+    behind = heading + math.pi - 0.02
+    back = 2.5 * np.array([[math.cos(behind), math.sin(behind)]])
+    centers, radii = np.vstack([centers, back]), np.append(radii, 0.5)
+    got = cast_exact((0.0, 0.0), directions, centers, radii, None, 8.0)
+    want = _brute(np.zeros(2), directions, centers, radii, None, 8.0)
+    assert np.array_equal(np.isinf(got), np.isinf(want))
+    np.testing.assert_allclose(got[np.isfinite(got)], want[np.isfinite(want)], atol=1e-9)
+    # The same scene turned by a quarter gives the same ranges.
+    turn = np.array([[0.0, -1.0], [1.0, 0.0]])
+    turned = cast_exact((0.0, 0.0), directions + math.pi / 2, centers @ turn.T, radii, None, 8.0)
+    np.testing.assert_allclose(turned, got, atol=1e-9)
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_a_beam_tangent_to_a_disk_touches_it_and_one_past_it_misses(side):
+    # The beam along +x grazes the disk of radius 1 at (5, ±1) at (5, 0).
+    directions = np.linspace(-0.5, 0.5, 11)
+    assert directions[5] == 0.0
+    centers, radii = np.array([[5.0, side]]), np.array([1.0])
+    ranges = cast_exact((0.0, 0.0), directions, centers, radii, None, 10.0)
+    assert ranges[5] == 5.0
+    assert np.isinf(ranges[5 - int(side)])  # turned away from the disk
+    # Turned away by 1e-12 rad, within the culling's slack: a miss, not a NaN.
+    away = cast_exact((0.0, 0.0), directions - side * 1e-12, centers, radii, None, 10.0)
+    assert np.isinf(away[5]) and not np.isnan(away).any()
+
+
+def test_a_disk_at_the_range_limit_is_seen_and_one_beyond_it_is_not():
+    directions = np.array([0.0, 0.1])
+    at = cast_exact((0.0, 0.0), directions, np.array([[3.0, 0.0]]), np.array([1.0]), None, 2.0)
+    assert at[0] == 2.0
+    beyond = cast_exact(
+        (0.0, 0.0), directions, np.array([[3.0 + 1e-9, 0.0]]), np.array([1.0]), None, 2.0
+    )
+    assert np.isinf(beyond).all()
+
+
+def test_a_single_beam_casts_along_its_direction():
+    ranges = cast_exact((1.0, 1.0), np.array([math.pi / 2]), np.array([[1.0, 4.0]]),
+                        np.array([0.5]), (-2.0, -2.0, 2.0, 6.0), 10.0)  # fmt: skip
+    assert ranges.tolist() == [2.5]
+    wall = cast_exact((1.0, 1.0), np.array([-math.pi / 2]), np.array([[1.0, 4.0]]),
+                      np.array([0.5]), (-2.0, -2.0, 2.0, 6.0), 10.0)  # fmt: skip
+    assert wall.tolist() == [pytest.approx(3.0)]
+
+
+def test_the_scan_s_points_are_where_its_beams_hit():
+    scan = LidarScan((1.0, -2.0, 0.5), np.array([-0.25, 0.0, 1.0]), np.array([2.0, np.inf, 0.5]))
+    points = scan.points()
+    np.testing.assert_allclose(
+        points,
+        [[1.0 + 2.0 * math.cos(0.25), -2.0 + 2.0 * math.sin(0.25)],
+         [1.0 + 0.5 * math.cos(1.5), -2.0 + 0.5 * math.sin(1.5)]],
+        rtol=1e-12,
+    )  # fmt: skip
+    # A scan of a ring of disks: every point lies on a disk's surface.
+    centers, radii = _ring(6, 3.0, 0.5)
+    lidar = Lidar(_spec(beams=720, fov=2 * math.pi), centers, radii)
+    state = RobotState(0.5, -0.25, 2.0, 0, 0, 0, (0, 0), (0, 0))
+    points = lidar.read(None, state, 0.0).points()
+    assert len(points) > 50
+    gaps = np.hypot(*(points[:, None, :] - centers[None, :, :]).transpose(2, 0, 1)) - radii
+    np.testing.assert_allclose(np.abs(gaps).min(axis=1), 0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("fov", "beams", "angles"),
+    [
+        (math.pi, 5, [-math.pi / 2, -math.pi / 4, 0.0, math.pi / 4, math.pi / 2]),
+        (2 * math.pi, 4, [-math.pi, -math.pi / 2, 0.0, math.pi / 2]),
+        (2 * math.pi - 1e-10, 4, [-math.pi, -math.pi / 2, 0.0, math.pi / 2]),
+        (2 * math.pi - 1e-8, 3, [-math.pi, 0.0, math.pi]),
+        (1.0, 1, [0.0]),
+        (2 * math.pi, 1, [0.0]),
+    ],
+)
+def test_the_beams_spread_over_the_field_of_view(fov, beams, angles):
+    lidar = Lidar(_spec(fov=fov, beams=beams), np.empty((0, 2)), np.empty(0))
+    np.testing.assert_allclose(lidar.angles, angles, atol=1e-8)
+    assert lidar.period == 0.1
+
+
+def test_the_mounted_lidar_looks_from_its_mount_and_drops_short_readings():
+    spec = _spec(beams=1, fov=0.0, mount=(0.25, 0.125), mount_yaw=math.pi / 2, range_min=1.0)
+    # Facing +y, the lidar is at (1 - 0.125, 2 + 0.25), looking along -x at a disk.
+    lidar = Lidar(spec, np.array([[-3.0, 2.25]]), np.array([0.5]))
+    state = RobotState(1.0, 2.0, math.pi / 2, 0, 0, 0, (0, 0), (0, 0))
+    x, y, heading = lidar.origin(state)
+    assert (x, y, heading) == pytest.approx((0.875, 2.25, math.pi))
+    assert lidar.read(None, state, 0.0).ranges.tolist() == [pytest.approx(3.375)]
+    near = Lidar(spec, np.array([[0.0, 2.25]]), np.array([0.5]))
+    assert np.isinf(near.read(None, state, 0.0).ranges).all()  # 0.375 m, below range_min
+
+
+def test_the_scenario_s_lidar_casts_against_its_obstacles_and_walls():
+    data = {"robot": {"start": [0, 0]}, "goal": {"position": [1, 0]},
+            "obstacles": [{"center": [0.0, 2.0], "radius": 0.5}],
+            "field": {"bounds": [-3, -3, 3, 3]},
+            "sensor": {"lidar": {"noise": 0.0, "beams": 4, "fov": 2 * math.pi}}}  # fmt: skip
+    lidar = lidar_for(parse_scenario(data, "s.toml"))
+    ranges = lidar.true_ranges(None, RobotState(0, 0, 0, 0, 0, 0, (0, 0), (0, 0)))
+    np.testing.assert_allclose(ranges, [3.0, 3.0, 3.0, 1.5])  # at -pi, -pi / 2, 0, pi / 2
+    assert lidar_for(parse_scenario({k: v for k, v in data.items() if k != "sensor"}, "s")) is None
