@@ -120,7 +120,10 @@ def _cast_disks(ox, oy, directions, offset, distance, radii, ranges) -> None:
     ux, uy = np.cos(directions[beam]), np.sin(directions[beam])
     cx, cy, r = offset[pair_disk, 0], offset[pair_disk, 1], radii[pair_disk]
     along = ux * cx + uy * cy
-    inside = r * r - (cx * cx + cy * cy - along * along)
+    # The square of half the chord, from the beam's distance to the centre: well conditioned
+    # where the beam grazes the disk, unlike the difference of two squares of the distances.
+    across = ux * cy - uy * cx
+    inside = (r - across) * (r + across)
     hit = (inside >= 0) & (along > 0)
     np.minimum.at(ranges, beam[hit], along[hit] - np.sqrt(inside[hit]))
 

@@ -340,3 +340,13 @@ def test_the_scenario_s_lidar_casts_against_its_obstacles_and_walls():
     ranges = lidar.true_ranges(None, RobotState(0, 0, 0, 0, 0, 0, (0, 0), (0, 0)))
     np.testing.assert_allclose(ranges, [3.0, 3.0, 3.0, 1.5])  # at -pi, -pi / 2, 0, pi / 2
     assert lidar_for(parse_scenario({k: v for k, v in data.items() if k != "sensor"}, "s")) is None
+
+
+@pytest.mark.parametrize("radius", [0.1512167147265983, 0.3, 1 / 3, 0.7071067811865476, 2.5])
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_a_beam_grazing_a_disk_is_a_hit_whatever_the_round_off(radius, side):
+    # The beam along +x touches the disk of `radius` centred `radius` off the axis at x = 4.
+    centers = np.array([[4.0, side * radius]])
+    ranges = cast_exact((0.0, 0.0), np.array([-2.0, 0.0, 2.0]), centers, np.array([radius]),
+                        None, 8.0)  # fmt: skip
+    assert ranges[1] == 4.0
