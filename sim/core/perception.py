@@ -358,6 +358,12 @@ def detect_disks(
     return np.array(found, dtype=float).reshape(-1, 4)
 
 
+def _rows(disks) -> np.ndarray:
+    """`disks` as an array of one row per disk; of no columns when there are none."""
+    disks = np.asarray(disks, dtype=float)
+    return disks.reshape(len(disks), -1) if disks.size else disks.reshape(len(disks), 0)
+
+
 def match_disks(found: np.ndarray, truth: np.ndarray, tolerance) -> tuple[np.ndarray, np.ndarray]:
     """Which of `found` (k, >=2: x, y, ...) lie on a disk of `truth` (n, >=2) and which disks
     of `truth` have one: found and true disks are paired nearest first, one to one, when
@@ -376,8 +382,7 @@ def match_disks(found: np.ndarray, truth: np.ndarray, tolerance) -> tuple[np.nda
     >>> [m.tolist() for m in match_disks(found, truth, 0.05)]
     [[0, -1, -1], [0, -1]]
     """
-    found = np.asarray(found, dtype=float).reshape(len(found), -1)
-    truth = np.asarray(truth, dtype=float).reshape(len(truth), -1)
+    found, truth = _rows(found), _rows(truth)
     of_found = np.full(len(found), -1)
     of_truth = np.full(len(truth), -1)
     if not len(found) or not len(truth):

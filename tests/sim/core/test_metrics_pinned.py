@@ -86,6 +86,11 @@ TRUTH = np.array([[0.0, 0.0, 0.5], [2.0, 0.0, 0.25], [0.0, 3.0, 1.0]])
 
 def test_a_perfect_map_has_no_error():
     assert map_error(TRUTH, TRUTH, [True] * 3) == MapError(3, 3, 3, 0, 0, 0)
+    # A map of nothing yet, a world of nothing: counted, not refused.
+    assert map_error(np.empty((0, 3)), TRUTH, [True, False, True]) == MapError(3, 2, 0, 2, 0, 0)
+    assert map_error([], TRUTH, [False] * 3) == MapError(3, 0, 0, 0, 0, 0)
+    assert map_error(TRUTH, np.empty((0, 3)), []) == MapError(0, 0, 3, 0, 3, 0)
+    assert map_error(np.empty((0, 3)), np.empty(0), []) == MapError(0, 0, 0, 0, 0, 0)
 
 
 @pytest.mark.parametrize("inside", [True, False])

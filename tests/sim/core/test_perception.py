@@ -161,3 +161,12 @@ def test_matching_is_one_to_one_nearest_first():
     found = np.array([[0.05, 0.0], [0.01, 0.0], [0.95, 0.0]])
     of_found, of_truth = match_disks(found, truth, [0.1, 0.1])
     assert of_found.tolist() == [-1, 0, 1] and of_truth.tolist() == [1, 2]
+
+
+@pytest.mark.parametrize(
+    ("found", "truth"),
+    [(np.empty((0, 3)), np.ones((2, 3))), (np.ones((2, 3)), np.empty((0, 3))), ([], [])],
+)
+def test_matching_against_nothing_matches_nothing(found, truth):
+    of_found, of_truth = match_disks(found, truth, 0.1)
+    assert of_found.tolist() == [-1] * len(found) and of_truth.tolist() == [-1] * len(truth)
