@@ -48,7 +48,15 @@ def test_a_speed_limit_names_itself_and_the_speed_it_allows():
 
 
 @pytest.mark.parametrize(
-    ("cruise", "shown"), [(None, False), (2.0, False), (2.0 - 1e-12, True), (1.75, True)]
+    ("cruise", "shown"),
+    [
+        (None, False),
+        (2.5, False),
+        (2.0 + 1e-12, False),
+        (2.0, False),
+        (2.0 - 1e-12, True),
+        (1.75, True),
+    ],
 )
 def test_the_cruise_speed_on_a_line_is_named_only_below_the_request(cruise, shown):
     cut = LimitCut("rim", 3.2, (1.0, 2.5), 1.36, 2.0, 0.4)
@@ -114,6 +122,14 @@ def test_the_first_cut_of_a_limit_keeps_its_length_when_a_worse_one_follows():
     ]
     (warning,) = drive_warnings(SCENARIO, JACKAL, _reference(cuts), 10.0)
     assert warning.endswith("at s = 1.00 m (1.00, 0.00); it sets the speed over 0.75 m of the path")
+
+
+def test_a_cut_of_no_limit_of_the_robot_is_passed_over_wherever_it_comes():
+    regulate = LimitCut("regulate", 0.5, (0.5, 0.0), 0.25, 2.0, 1.0)
+    rim = LimitCut("rim", 1.0, (1.0, 0.0), 1.5, 2.0, 0.25)
+    for cuts in ([regulate, rim], [rim, regulate], [regulate, regulate, rim]):
+        (warning,) = drive_warnings(SCENARIO, JACKAL, _reference(cuts), 10.0)
+        assert warning == _speed_sentence("rim", "the wheels' top speed", rim)
 
 
 def test_the_warnings_come_in_the_order_of_the_limits_not_of_the_path():

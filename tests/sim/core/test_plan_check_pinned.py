@@ -116,3 +116,30 @@ def test_the_obstacles_are_inflated_by_the_footprint_and_the_clearance(margin, r
             checked_corners(case, _plan(*STRAIGHT))
         # Unchecked, the same plan is driven.
         assert checked_corners(case, _plan(*STRAIGHT), check=False) is CornerDriving.NONE
+
+
+def test_the_hint_follows_the_first_problem_only():
+    scenario = _scenario()
+    # A corner, then beyond the goal: the first problem is the miss, no hint.
+    with pytest.raises(PlanRefusedError) as refused:
+        checked_corners(scenario, _plan((0.0, 0.0), (3.0, 0.0), (3.0, 2.0)))
+    assert str(refused.value).endswith(" (and 1 more)")
+    assert str(refused.value).startswith(
+        "checked.toml: plan of method 'exact' refused: ends 3.61 m from the goal"
+    )
+    # A corner, then a gap: the first problem is the corner, hinted at.
+    lines = [Line((0.0, 0.0), (3.0, 0.0)), Line((3.0, 0.0), (3.0, 1.0)),
+             Line((3.0, 1.5), (6.0, 0.0))]  # fmt: skip
+    plan = SimpleNamespace(method="exact", trajectory=Trajectory(lines), options={})
+    with pytest.raises(PlanRefusedError) as refused:
+        checked_corners(scenario, plan)
+    message = str(refused.value)
+    assert "refused: corner of 1.57 rad between segments 0 and 1 (and 2 more) (declare" in message
+
+
+def test_the_scenario_plan_and_corners_may_be_named_and_check_must_be():
+    scenario = _scenario()
+    named = checked_corners(scenario=scenario, plan=_plan(*CORNER), corners="stop-and-turn")
+    assert named is CornerDriving.STOP_AND_TURN
+    with pytest.raises(TypeError):
+        checked_corners(scenario, _plan(*CORNER), None, False)
