@@ -163,3 +163,31 @@ def test_the_messages_list_every_problem_in_order():
     assert problems[5] == f"corner of {math.atan2(0.5, 1.0):.3g} rad between segments 0 and 1"
     assert len(problems) == 6
     assert check_trajectory(problem, Trajectory([]), 0.05) == ["has no segments"]
+
+
+@pytest.mark.parametrize("mirror", [False, True])
+def test_only_the_axis_directions_an_arc_sweeps_over_bound_it(mirror):
+    # A short arc of a circle of radius 2 about (1, -0.5), through angle 0 only: its circle
+    # leaves the tight box on every side, the arc only past xmax, by its point at angle 0.
+    center = (1.0, -0.5)
+    start, sweep = (-math.pi / 4, math.pi / 2) if not mirror else (math.pi / 4, -math.pi / 2)
+    arc = Arc(center, 2.0, start, sweep)
+    reach = 2.0 * math.cos(math.pi / 4)
+    box = (center[0] - 0.5, center[1] - reach - 0.25, center[0] + 1.875, center[1] + reach + 0.25)
+    problem = Problem(arc.start, arc.end, (), bounds=box)
+    assert check_trajectory(problem, Trajectory([arc]), 0.05) == [
+        "segment 0 (arc) leaves the field bounds by 0.125 m"
+    ]
+
+
+@pytest.mark.parametrize("mirror", [False, True])
+def test_an_arc_over_no_axis_is_bounded_by_its_ends(mirror):
+    # From 0.2 to 0.8 rad about (1, -0.5): its highest point is its end at 0.8 rad.
+    center, radius = (1.0, -0.5), 2.0
+    start, sweep = (0.2, 0.6) if not mirror else (0.8, -0.6)
+    arc = Arc(center, radius, start, sweep)
+    top = center[1] + radius * math.sin(0.8)
+    box = (-1.0, -1.0, 3.5, top - 0.0625)
+    problem = Problem(arc.start if not mirror else arc.end, (1.0, 0.0), (), bounds=box)
+    problems = check_trajectory(problem, Trajectory([arc]), 10.0)
+    assert problems[-1] == "segment 0 (arc) leaves the field bounds by 0.0625 m"
