@@ -1,0 +1,117 @@
+"""The robot's figures pinned on a geometry of round numbers: the motor line and its torques,
+the wheel speeds, the skid factor, the top acceleration, and the sums over its links."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+from sim.core.robot import (
+    GRAVITY,
+    LinkFriction,
+    _drive_load_share,
+    _Inertial,
+    _mass_and_centre,
+    _origin_matrix,
+    _yaw_inertia,
+    load_robot_geometry,
+)
+
+ROUND = dataclasses.replace(
+    load_robot_geometry(), wheel_radius=0.05, track_width=0.4, motor_force=2.0, stall_torque=3.0,
+    no_load_speed=20.0, max_wheel_speed=15.0, mass=4.0, drive_load_share=0.75,
+    wheel_links=("l", "r"),
+    friction=(LinkFriction("l", 0.8, 0, 0), LinkFriction("r", 0.6, 0, 0),
+              LinkFriction("c", 0.01, 0, 0)),
+)  # fmt: skip
+
+
+def test_the_motor_line_is_held_between_zero_and_the_force():
+    assert ROUND.line_torque(0.0) == 2.0  # 3 N m at rest, held to 2
+    assert ROUND.line_torque(20 / 3) == pytest.approx(2.0)  # where the line crosses 2 N m
+    assert ROUND.line_torque(10.0) == pytest.approx(1.5)
+    assert ROUND.line_torque(-10.0) == pytest.approx(1.5)
+    assert ROUND.line_torque(20.0) == 0.0 and ROUND.line_torque(-25.0) == 0.0
+
+
+@pytest.mark.parametrize(
+    ("target", "speed", "line"),
+    [(15.0, 10.0, True), (-15.0, -10.0, True), (5.0, 10.0, False), (-15.0, 10.0, False),
+     (10.0, 10.0, False), (15.0, 0.0, True), (0.0, 0.0, False), (-1.0, 0.0, True)],
+)  # fmt: skip
+def test_a_motor_follows_its_line_only_speeding_its_wheel_up(target, speed, line):
+    want = ROUND.line_torque(speed) if line else 2.0
+    assert ROUND.motor_torques((target, 0.0), (speed, 0.0))[0] == want
+    # The same for the other wheel.
+    assert ROUND.motor_torques((0.0, target), (0.0, speed))[1] == want
+
+
+def test_the_wheel_speeds_are_the_rims_over_the_radius():
+    assert ROUND.wheel_speeds(0.5, 0.0) == pytest.approx((10.0, 10.0))
+    assert ROUND.wheel_speeds(0.5, 1.0) == pytest.approx(((0.5 - 0.2) / 0.05, (0.5 + 0.2) / 0.05))
+    assert ROUND.wheel_speeds(0.0, -2.0) == pytest.approx((8.0, -8.0))
+
+
+def test_the_rim_speed_the_friction_and_the_top_acceleration():
+    assert ROUND.max_wheel_rim_speed == pytest.approx(0.75)
+    assert ROUND.wheel_friction == pytest.approx(0.6)  # the slipperier driven wheel
+    motors = 2 * 2.0 / (0.05 * 4.0)  # 20 m/s²
+    assert ROUND.max_accel == pytest.approx(min(motors, 0.6 * GRAVITY * 0.75))
+    weak = dataclasses.replace(ROUND, motor_force=0.1, stall_torque=0.05)
+    assert weak.max_accel == pytest.approx(2 * 0.05 / (0.05 * 4.0))
+    unlisted = dataclasses.replace(ROUND, friction=())
+    assert unlisted.wheel_friction == 1.0
+
+
+def test_the_skid_factor_and_the_wheels_a_side():
+    assert ROUND.skid_factor == 1.0 and ROUND.wheels_per_side == 1
+    skid = dataclasses.replace(ROUND, wheelbase=0.3, left_wheel_joints=("a", "b"))
+    assert skid.skid_factor == pytest.approx(1 + (0.3 / 0.4) ** 2)
+    assert skid.wheels_per_side == 2
+
+
+@pytest.mark.parametrize(
+    ("supports", "offset", "share"),
+    [((), 0.3, 1.0), ((-0.1,), -0.02, 0.8), ((-0.1, -0.3), -0.02, 0.9),
+     ((0.1,), 0.02, 0.8), ((0.1, -0.1), 0.0, 1.0), ((0.5e-9,), 0.0, 1.0),
+     ((-0.1,), -0.2, 0.0), ((-0.1,), 0.05, 1.0)],
+)  # fmt: skip
+def test_the_load_on_the_driven_wheels_follows_the_lever_rule(supports, offset, share):
+    assert _drive_load_share(supports, offset) == pytest.approx(share)
+
+
+def _inertial(mass, x, y, izz):
+    return _Inertial("link", mass, np.array([x, y, 0.0]), np.diag([0.0, 0.0, izz]))
+
+
+def test_the_mass_the_centre_and_the_yaw_inertia_sum_over_the_links():
+    links = [_inertial(2.0, 0.1, 0.0, 0.01), _inertial(1.0, -0.2, 0.3, 0.02)]
+    total, centre = _mass_and_centre(links)
+    assert total == 3.0
+    np.testing.assert_allclose(centre, [0.0, 0.1, 0.0], atol=1e-15)
+    # Parallel axes about the base origin.
+    assert _yaw_inertia(links) == pytest.approx(0.01 + 2.0 * 0.01 + 0.02 + 1.0 * 0.13)
+
+
+def test_an_origin_is_the_rotation_z_y_x_then_the_shift():
+    element = ET.fromstring('<origin xyz="1 2 3" rpy="0.3 -0.4 0.5"/>')
+    transform = _origin_matrix(element)
+
+    def axis(k, angle):
+        c, s = math.cos(angle), math.sin(angle)
+        i, j = [(1, 2), (2, 0), (0, 1)][k]
+        m = np.eye(3)
+        m[i, i], m[i, j], m[j, i], m[j, j] = c, -s, s, c
+        return m
+
+    rotation = axis(2, 0.5) @ axis(1, -0.4) @ axis(0, 0.3)
+    np.testing.assert_allclose(transform[:3, :3], rotation, atol=1e-15)
+    np.testing.assert_allclose(transform[:3, 3], [1, 2, 3])
+    np.testing.assert_array_equal(transform[3], [0, 0, 0, 1])
+    np.testing.assert_array_equal(_origin_matrix(None), np.eye(4))
+    shifted = _origin_matrix(ET.fromstring('<origin xyz="1 0 0"/>'))
+    np.testing.assert_array_equal(shifted[:3, :3], np.eye(3))
