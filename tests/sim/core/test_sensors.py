@@ -308,6 +308,7 @@ def test_the_scan_s_points_are_where_its_beams_hit():
         (math.pi, 5, [-math.pi / 2, -math.pi / 4, 0.0, math.pi / 4, math.pi / 2]),
         (2 * math.pi, 4, [-math.pi, -math.pi / 2, 0.0, math.pi / 2]),
         (2 * math.pi - 1e-10, 4, [-math.pi, -math.pi / 2, 0.0, math.pi / 2]),
+        (2 * math.pi - 1e-9, 4, [-math.pi, -math.pi / 2, 0.0, math.pi / 2]),
         (2 * math.pi - 1e-8, 3, [-math.pi, 0.0, math.pi]),
         (1.0, 1, [0.0]),
         (2 * math.pi, 1, [0.0]),
@@ -329,6 +330,20 @@ def test_the_mounted_lidar_looks_from_its_mount_and_drops_short_readings():
     assert lidar.read(None, state, 0.0).ranges.tolist() == [pytest.approx(3.375)]
     near = Lidar(spec, np.array([[0.0, 2.25]]), np.array([0.5]))
     assert np.isinf(near.read(None, state, 0.0).ranges).all()  # 0.375 m, below range_min
+
+
+@pytest.mark.parametrize("heading", [0.3, 2.0, -2.5])
+def test_the_mount_turns_with_the_robot(heading):
+    spec = _spec(beams=1, fov=0.0, mount=(0.25, 0.125), mount_yaw=0.5)
+    lidar = Lidar(spec, np.empty((0, 2)), np.empty(0))
+    state = RobotState(1.0, -2.0, heading, 0, 0, 0, (0, 0), (0, 0))
+    # The mount offset turned by the heading: its length and its bearing are kept.
+    x, y, yaw = lidar.origin(state)
+    offset = np.array([x - 1.0, y + 2.0])
+    assert np.hypot(*offset) == pytest.approx(math.hypot(0.25, 0.125))
+    bearing = math.atan2(offset[1], offset[0]) - heading
+    assert math.remainder(bearing - math.atan2(0.125, 0.25), 2 * math.pi) == pytest.approx(0.0)
+    assert yaw == pytest.approx(heading + 0.5)
 
 
 def test_the_scenario_s_lidar_casts_against_its_obstacles_and_walls():

@@ -1,0 +1,85 @@
+"""The box OMPL samples in and its validity checker pinned: the box's margin worked out, the
+checker at the edge of touching, with a margin, in a turned copy, and the options refused."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from planner import Disk, Problem
+from planner.errors import PlannerError
+from planner.geometry import CONTACT_TOL
+from planner.ompl_methods import DiskChecker, Options, bounds_of
+
+
+def test_the_box_is_the_ends_and_the_inflated_disks_with_a_tenth_of_its_side():
+    problem = Problem((0.0, 0.0), (4.0, 1.0), (Disk((2.0, 2.0), 0.5),), inflation=0.25)
+    # x spans 0..4 and y 0..2.75: a margin of 0.4 all round.
+    assert bounds_of(problem) == pytest.approx((-0.4, -0.4, 4.4, 3.15))
+    bare = Problem((1.0, -1.0), (-1.0, 2.0), ())
+    assert bounds_of(bare) == pytest.approx((-1.3, -1.3, 1.3, 2.3))
+
+
+@pytest.mark.parametrize("turn", [0.0, math.pi / 2, 2.5])
+def test_a_point_and_a_motion_may_touch_a_disk_but_not_enter_it(turn):
+    c, s = math.cos(turn), math.sin(turn)
+
+    def rotate(x, y):
+        return (c * x - s * y, s * x + c * y)
+
+    disks = [Disk(rotate(2.0, 0.0), 0.5), Disk(rotate(-3.0, 1.0), 0.25)]
+    checker = DiskChecker(disks)
+    for slack, free in ((1e-9, True), (-1e-6, False)):
+        assert checker.point_is_free(*rotate(2.0, 0.5 + slack)) is free
+        assert checker.point_is_free(*rotate(-3.0 - 0.25 - slack, 1.0)) is free
+        assert checker.motion_is_free(rotate(0.0, 0.5 + slack), rotate(4.0, 0.5 + slack)) is free
+        assert checker.motion_is_free(rotate(1.0, -0.5 - slack), rotate(3.0, -0.5 - slack)) is free
+    # A motion ending just short of the disk, and one ending just inside it.
+    assert checker.motion_is_free(rotate(0.0, 0.0), rotate(1.5 - 1e-9, 0.0))
+    assert not checker.motion_is_free(rotate(0.0, 0.0), rotate(1.5 + 1e-6, 0.0))
+    assert not checker.motion_is_free(rotate(2.0, 0.0), rotate(2.0, 0.0))
+    assert checker.motion_is_free(rotate(0.0, 0.0), rotate(0.0, 0.0))
+
+
+def test_the_contact_tolerance_is_given_to_touching():
+    checker = DiskChecker([Disk((0.0, 0.0), 1.0)])
+    assert checker.point_is_free(1.0 - 0.5 * CONTACT_TOL, 0.0)
+    assert not checker.point_is_free(1.0 - 2.0 * CONTACT_TOL, 0.0)
+
+
+def test_a_margin_grows_every_disk():
+    checker = DiskChecker([Disk((0.0, 0.0), 1.0), Disk((5.0, 5.0), 0.5)], margin=0.25)
+    assert not checker.point_is_free(1.2, 0.0) and checker.point_is_free(1.3, 0.0)
+    assert not checker.point_is_free(5.0, 5.7) and checker.point_is_free(5.0, 5.8)
+    assert not checker.motion_is_free((-2.0, 1.2), (2.0, 1.2))
+    assert checker.motion_is_free((-2.0, 1.3), (2.0, 1.3))
+
+
+def test_a_long_motion_meets_a_disk_many_cells_away():
+    disks = [Disk((float(x), 0.0), 0.1) for x in range(0, 40, 4)]
+    checker = DiskChecker(disks)
+    assert not checker.motion_is_free((-1.0, -1.0), (37.0, 0.05))
+    assert checker.motion_is_free((-1.0, 0.5), (37.0, 0.5))
+    assert not checker.motion_is_free((38.0, 0.0), (-1.0, 0.0))  # backwards
+    assert checker.motion_is_free((1.0, -30.0), (1.0, 30.0))
+    assert not checker.motion_is_free((36.0, -30.0), (36.0, 30.0))
+    empty = DiskChecker([])
+    assert empty.point_is_free(0.0, 0.0) and empty.motion_is_free((0, 0), (1, 1))
+
+
+@pytest.mark.parametrize(
+    ("options", "field"),
+    [({"time_limit": 0.0}, "time_limit"), ({"time_limit": -1.0}, "time_limit"),
+     ({"time_limit": math.inf}, "time_limit"), ({"seed": 0}, "seed"),
+     ({"simplify": 1}, "simplify")],
+)  # fmt: skip
+def test_bad_options_are_refused(options, field):
+    with pytest.raises(PlannerError) as refused:
+        Options(**options)
+    assert refused.value.field == field
+
+
+def test_good_options_are_kept():
+    assert Options(time_limit=1e-3, seed=1, simplify=True).time_limit == 1e-3
+    assert Options(time_limit=2).time_limit == 2.0 and isinstance(Options(2).time_limit, float)
