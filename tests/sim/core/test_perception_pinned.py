@@ -1,0 +1,151 @@
+"""Disk perception pinned: scan points and clusters at the jump's edge, circle fits of exact
+and offset points, turned and moved, the map's merging at a radius's edge, and matching."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sim.core.perception import (
+    DetectorSpec,
+    DiskMap,
+    cluster_scan,
+    detect_disks,
+    fit_circle,
+    match_disks,
+    scan_points,
+)
+from sim.core.sensors import cast_exact
+
+
+def test_scan_points_are_the_hits_seen_from_the_origin():
+    ranges = np.array([2.0, np.inf, 0.5, 1.0])
+    angles = np.array([-0.5, 0.0, 0.25, 1.0])
+    points, beams = scan_points(ranges, angles, (1.0, -1.0, 0.5))
+    assert beams.tolist() == [0, 2, 3]
+    want = [[1.0 + r * math.cos(0.5 + a), -1.0 + r * math.sin(0.5 + a)]
+            for r, a in ((2.0, -0.5), (0.5, 0.25), (1.0, 1.0))]  # fmt: skip
+    np.testing.assert_allclose(points, want, rtol=1e-12)
+
+
+def test_a_cluster_breaks_beyond_the_jump_and_at_a_missed_beam():
+    jump = 0.25
+    ranges = np.array([1.0, 1.25, 1.5 + 1e-9, np.inf, 2.0, 1.75, np.inf, np.inf, 3.0])
+    assert [c.tolist() for c in cluster_scan(ranges, jump)] == [[0, 1], [2], [4, 5], [8]]
+    assert cluster_scan(np.full(4, np.inf), jump) == []
+    assert [c.tolist() for c in cluster_scan(np.array([5.0]), jump)] == [[0]]
+
+
+@pytest.mark.parametrize("turn", [0.0, 1.0, 2.5])
+@pytest.mark.parametrize("shift", [(0.0, 0.0), (3.0, -4.0)])
+def test_a_circle_fit_of_points_on_a_circle_is_that_circle(turn, shift):
+    t = turn + np.linspace(0.0, 1.5, 7)
+    centre = np.array([0.5, 0.25]) + shift
+    points = centre + 0.75 * np.column_stack([np.cos(t), np.sin(t)])
+    (cx, cy), radius, rms = fit_circle(points)
+    assert (cx, cy, radius) == pytest.approx((*centre, 0.75), abs=1e-9)
+    assert rms == pytest.approx(0.0, abs=1e-9)
+
+
+def test_the_rms_is_the_points_distance_from_the_fitted_circle():
+    # Points alternately 0.01 m outside and inside a circle of radius 1, evenly round it:
+    # the fit is that circle, and each point is 0.01 m off it.
+    t = np.linspace(0.0, 2 * math.pi, 16, endpoint=False)
+    r = 1.0 + 0.01 * (-1.0) ** np.arange(16)
+    (cx, cy), radius, rms = fit_circle(np.column_stack([2 + r * np.cos(t), r * np.sin(t)]))
+    assert (cx, cy) == pytest.approx((2.0, 0.0), abs=1e-12)
+    assert radius == pytest.approx(math.sqrt(1 + 0.01**2), rel=1e-9)
+    assert rms == pytest.approx(0.01, rel=1e-3)
+
+
+def test_a_circle_fit_needs_three_points_not_in_a_line():
+    with pytest.raises(ValueError, match="at least 3 points, got 2"):
+        fit_circle([[0, 0], [1, 1]])
+    with pytest.raises(ValueError, match="collinear"):
+        fit_circle([[0, 0], [1, 1], [2, 2], [3, 3]])
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [("jump", 0.0), ("min_radius", -1.0), ("fit_tolerance", math.inf), ("corner_angle", 0.0),
+     ("corner_baseline", math.nan), ("max_radius", 0.04), ("min_points", 2),
+     ("min_points", 3.0), ("min_points", True)],
+)  # fmt: skip
+def test_a_detector_of_bad_settings_is_refused(field, value):
+    with pytest.raises(ValueError, match=f"^{field}: must be"):
+        DetectorSpec(**{field: value})
+
+
+def test_a_detector_at_its_edges_is_accepted():
+    assert DetectorSpec(min_radius=0.2, max_radius=0.2, min_points=3).max_radius == 0.2
+
+
+@pytest.mark.parametrize("heading", [0.0, 1.2, -2.0])
+def test_a_disk_is_found_where_it_is_whichever_way_the_scan_faces(heading):
+    angles = np.linspace(-0.6, 0.6, 241)
+    bearing = heading + 0.1
+    centre = np.array([1.0, 2.0]) + 2.5 * np.array([math.cos(bearing), math.sin(bearing)])
+    origin = (1.0, 2.0, heading)
+    ranges = cast_exact(origin[:2], heading + angles, centre[None], np.array([0.4]), None, 30)
+    (found,) = detect_disks(ranges, angles, origin)
+    assert found[:3] == pytest.approx((*centre, 0.4), abs=1e-6)
+    assert found[3] == np.isfinite(ranges).sum()
+
+
+def test_a_lone_beam_is_a_disk_of_the_least_radius_behind_it():
+    ranges = np.array([np.inf, 2.0, np.inf])
+    angles = np.array([-0.1, 0.0, 0.1])
+    found = detect_disks(ranges, angles, (0.0, 0.0, math.pi / 2))
+    assert found.tolist() == [pytest.approx([0.0, 2.05, 0.05, 1.0], abs=1e-12)]
+    wide = detect_disks(ranges, angles, (0.0, 0.0, 0.0), DetectorSpec(min_radius=0.125))
+    assert wide.tolist() == [pytest.approx([2.125, 0.0, 0.125, 1.0], abs=1e-12)]
+    assert detect_disks(np.full(3, np.inf), angles, (0.0, 0.0, 0.0)).shape == (0, 4)
+
+
+@pytest.mark.parametrize(("gap", "same"), [(0.2 - 1e-9, True), (0.2 + 1e-9, False)])
+def test_a_sighting_is_a_mapped_disk_within_either_radius(gap, same):
+    seen = DiskMap()
+    seen.add(np.array([[1.0, 1.0, 0.2, 10]]), 0.0)
+    added = seen.add(np.array([[1.0 + gap, 1.0, 0.1, 10]]), 0.5)
+    assert added.tolist() == ([] if same else [1])
+    assert len(seen) == (1 if same else 2)
+    if same:
+        # Weighted by the points: equal weights, the mean.
+        assert seen.disks.tolist() == [pytest.approx([1.0 + gap / 2, 1.0, 0.15])]
+    else:
+        assert seen.first_seen.tolist() == [0.0, 0.5]
+    # The other way round: the larger radius is the sighting's.
+    other = DiskMap()
+    other.add(np.array([[1.0, 1.0, 0.1, 10]]), 0.0)
+    assert len(other.add(np.array([[1.0 - gap, 1.0, 0.2, 10]]), 0.5)) == (0 if same else 1)
+
+
+def test_glimpses_give_way_to_the_first_fit_and_then_add_nothing():
+    seen = DiskMap(fitted_points=4)
+    seen.add(np.array([[1.0, 0.0, 0.05, 2]]), 0.0)
+    seen.add(np.array([[1.02, 0.0, 0.05, 1]]), 0.1)  # a glimpse averaged with a glimpse
+    assert seen.disks.tolist() == [pytest.approx([1.0 + 0.02 / 3, 0.0, 0.05])]
+    assert seen.fitted.tolist() == [False]
+    seen.add(np.array([[1.05, 0.0, 0.1, 4]]), 0.2)  # the first fit replaces them
+    assert seen.disks.tolist() == [pytest.approx([1.05, 0.0, 0.1])]
+    assert seen.fitted.tolist() == [True]
+    seen.add(np.array([[1.0, 0.0, 0.05, 3]]), 0.3)  # a glimpse of a fitted disk: nothing
+    assert seen.disks.tolist() == [pytest.approx([1.05, 0.0, 0.1])]
+    seen.add(np.array([[1.15, 0.0, 0.2, 12]]), 0.4)  # a fit: weighted 4 to 12
+    assert seen.disks.tolist() == [pytest.approx([1.125, 0.0, 0.175])]
+    assert seen.first_seen.tolist() == [0.0]
+
+
+@pytest.mark.parametrize(
+    ("offset", "matched"), [(0.05 - 1e-9, True), (0.05, True), (0.05 + 1e-9, False)]
+)
+def test_a_found_disk_matches_a_true_one_within_the_tolerance(offset, matched):
+    truth = np.array([[0.0, 0.0, 0.1], [3.0, 4.0, 0.1]])
+    found = np.array([[3.0 - offset * 0.6, 4.0 - offset * 0.8]])
+    of_found, of_truth = match_disks(found, truth, 0.05)
+    assert of_found.tolist() == ([1] if matched else [-1])
+    assert of_truth.tolist() == ([-1, 0] if matched else [-1, -1])
+    per_disk = match_disks(found, truth, [1.0, offset + 1e-9])
+    assert per_disk[0].tolist() == [1]
