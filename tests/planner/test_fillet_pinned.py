@@ -183,3 +183,24 @@ def test_a_gap_a_zero_length_line_or_a_tiny_radius_leaves_the_corner():
     assert all(isinstance(s, Line) for s in fillet_corners([], tiny).segments)
     some = Trajectory([Line((0, 0), (2e-6, 0)), Line((2e-6, 0), (2e-6, 1))])
     assert any(isinstance(s, Arc) for s in fillet_corners([], some).segments)
+
+
+@pytest.mark.parametrize("turn", [math.pi / 2, 2.0])
+@pytest.mark.parametrize("side", [1.0, -1.0])
+@pytest.mark.parametrize("heading", [0.0, 1.0])
+def test_a_disk_near_a_tangent_point_is_not_out_of_reach(turn, side, heading):
+    # The largest arc leaves the incoming line a fifth of the room before the corner by
+    # (room / 5)**2 / (2 r); a small disk there, beyond room * cos(turn / 2) of the corner.
+    room = 1.0
+    incoming, outgoing, _ = _corner(heading, side * turn)
+    vertex = np.array([0.5, 0.5])
+    high = room / math.tan(turn / 2)
+    normal = side * np.array([-incoming[1], incoming[0]])
+    bend = (room / 5) ** 2 / (2 * high)
+    centre = vertex - 0.8 * room * incoming + 0.8 * bend * normal
+    disk = Disk(tuple(centre), 0.5 * bend)
+    assert math.dist(centre, vertex) > room * math.cos(turn / 2) + disk.radius
+    radius = largest_fillet_radius(vertex, incoming, outgoing, room, [disk])
+    assert 0 < radius < high * (1 - 1e-3)
+    assert _clear(vertex, incoming, outgoing, side * turn, radius, [disk], -1e-9)
+    assert not _clear(vertex, incoming, outgoing, side * turn, radius * (1 + 1e-6), [disk], 1e-9)
