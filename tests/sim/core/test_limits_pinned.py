@@ -152,7 +152,9 @@ def test_an_ideal_time_beyond_max_time_is_warned_of(duration, warned):
     assert warnings == ((expected,) if warned else ())
 
 
-@pytest.mark.parametrize(("error", "warned"), [(0.05, False), (0.05 + 1e-12, True), (0.0725, True)])
+@pytest.mark.parametrize(
+    ("error", "warned"), [(0.05, False), (0.05 + 1e-12, True), (0.0725, True), (1.2006, True)]
+)
 def test_a_cross_track_error_beyond_the_clearance_is_warned_of(error, warned):
     track = CrossTrack(error, 3.14159, (1.005, -2.0))
     warnings = drive_warnings(SCENARIO, JACKAL, _reference([]), 10.0, cross_track=track)
