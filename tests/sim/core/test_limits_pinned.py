@@ -43,6 +43,7 @@ def test_a_speed_limit_names_itself_and_the_speed_it_allows():
     cut = LimitCut("yaw", 1.5, (0.25, -3.125), 0.875, 1.25, 0.375)
     cause = "the yaw acceleration the motors and the grip give at a curvature step"
     assert limit_warning(cut) == _speed_sentence("yaw", cause, cut)
+    assert limit_warning(cut=cut) == limit_warning(cut)
     assert "0.875 m/s, 0.38 m/s below robot.speed 1.25 m/s" in limit_warning(cut)
     assert "at s = 1.50 m (0.25, -3.12)" in limit_warning(cut)
 
@@ -281,6 +282,7 @@ def test_the_scenario_reference_drives_the_scenario_s_speed_accel_and_heading():
     straight = 3.0 / 0.5 + 0.5 / 1.0
     assert reference.duration - reference.profile.turn.duration == pytest.approx(straight, 1e-3)
     assert reference.path.step_lengths.max() <= 0.01 + 1e-12
+    assert "regulate" not in {c.limit for c in reference.profile.cuts}
     regulated = scenario_reference(_scenario(0.6, speed=0.5, heading=0.0), line, JACKAL)
     assert "regulate" in {c.limit for c in regulated.profile.cuts}
     split = scenario_reference(scenario, _corners(1), JACKAL, stop_and_turn=True)
