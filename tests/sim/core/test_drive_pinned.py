@@ -30,6 +30,10 @@ SKID = dataclasses.replace(
 )  # fmt: skip
 
 
+#: A robot that tips before it slides: its inner wheel's load reaches 0 within the grip.
+TALL = dataclasses.replace(TWO, com_height=0.3)
+
+
 def _share(model, a=0.0):
     """s(a) by the lever rule, from the docstring."""
     x = model.com_offset - a * model.com_height / (G * model.headroom)
@@ -168,6 +172,18 @@ def test_the_traction_budgets_are_the_friction_circles_left(v, kappa, a, skid):
     assert got == pytest.approx(want, rel=1e-9, abs=1e-12)
     # Mirrored (the other turn), the two wheels swap.
     assert model.traction_budgets(v, -kappa, a) == pytest.approx(got[::-1], rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize("share", [0.5, 0.8, 0.83, 0.84, 0.9, 0.99])
+def test_the_inner_wheel_of_a_tall_robot_has_no_budget_once_unloaded(share):
+    # Lateral acceleration a share of the grip: the inner wheel unloads at b / (z mu) = 0.833.
+    grip = TALL.friction * G * TALL.load_share()
+    kappa = share * grip  # at 1 m/s
+    inner, outer = TALL.traction_budgets(1.0, kappa)
+    assert (inner, outer) == pytest.approx(_budgets(TALL, 1.0, kappa), rel=1e-9, abs=1e-12)
+    tipping = share > 0.2 / (0.3 * 0.8)  # a_y > g s b / z, as a share of mu g s
+    assert (inner == 0.0) == tipping
+    assert TALL.traction_budgets(1.0, -kappa) == pytest.approx((outer, inner), rel=1e-9)
 
 
 def test_the_traction_budgets_at_the_edge_of_the_grip():
