@@ -362,17 +362,29 @@ def test_the_model_takes_its_figures_from_the_geometry_with_the_headroom(name):
         assert (model.skid_factor, model.wheelbase, model.scrub_torque) == (1.0, 0.0, 0.0)
 
 
+def test_a_support_on_the_axle_is_neither_ahead_nor_behind():
+    geometry = dataclasses.replace(load_robot_geometry(), supports=(0.0, 0.1, -0.2, -0.4))
+    model = DriveModel.of(geometry)
+    assert model.front_support == pytest.approx(0.1)
+    assert model.rear_support == pytest.approx(-0.3)
+
+
 def test_a_skid_steer_geometry_gives_its_scrub():
+    from sim.core.robot import LinkFriction
+
+    jackal = load_robot_geometry(ROBOT_MODELS["jackal"])
+    grip = tuple(LinkFriction(link, 0.5, 0.0, 0.0) for link in jackal.wheel_links)
     geometry = dataclasses.replace(
-        load_robot_geometry(ROBOT_MODELS["jackal"]), wheelbase=0.3,
-        left_wheel_joints=("a", "b"), right_wheel_joints=("c", "d"),
+        jackal, wheelbase=0.3, left_wheel_joints=("a", "b"), right_wheel_joints=("c", "d"),
+        friction=grip,
     )  # fmt: skip
     model = DriveModel.of(geometry)
     ratio = 0.3 / 0.37559
     share = ratio / math.sqrt(1 + ratio**2)
     assert model.scrub_share == pytest.approx(share)
     weight = geometry.mass * G * geometry.drive_load_share
-    mu = GROUND_FRICTION
+    mu = GROUND_FRICTION * 0.5
+    assert model.friction == pytest.approx(0.9 * mu)
     assert model.scrub_torque == pytest.approx(share * geometry.wheel_radius * mu * weight / 2)
     assert model.skid_factor == pytest.approx(1 + ratio**2)
     assert model.torque_limit == pytest.approx(0.9 * 2 * geometry.motor_force)
