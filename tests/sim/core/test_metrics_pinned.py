@@ -3,6 +3,7 @@ trace, and the edges of the nearness distance, the seen tolerance and the scan p
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from types import SimpleNamespace
 
@@ -77,6 +78,13 @@ def test_smoothness_reads_the_speed_along_the_heading_and_needs_three_poses():
     # 1 m/s then 3 m/s along +x, each heading read at the step's start.
     poses = [[0, 0, 0], [0.1, 0, 0], [0.4, 0, math.pi]]
     assert speed_smoothness(poses, 0.1) == pytest.approx((3.0 - 1.0) / 0.1)
+    # 1 m/s along heading 0, then 2 m/s along pi / 3, each read along its own heading.
+    turned = [
+        [0, 0, 0],
+        [0.1, 0, math.pi / 3],
+        [0.1 + 0.2 * math.cos(math.pi / 3), 0.2 * math.sin(math.pi / 3), math.pi / 3],
+    ]
+    assert speed_smoothness(turned, 0.1) == pytest.approx((2.0 - 1.0) / 0.1)
     flat = np.array(poses, dtype=float).ravel()
     assert speed_smoothness(flat, 0.1) == pytest.approx(20.0)
 
@@ -107,6 +115,11 @@ def test_a_second_mapped_disk_on_one_true_disk_is_a_duplicate():
     assert error == MapError(true=3, seen=3, mapped=4, missed=1, invented=1, duplicates=1)
     assert error.to_json() == {"true": 3, "seen": 3, "mapped": 4, "missed": 1, "invented": 1,
                                "duplicates": 1}  # fmt: skip
+    # Two more on the disk at (0, 3): one matched, the other a duplicate.
+    more = np.vstack([mapped, [[0.25, 3.25, 0.5], [-0.5, 3.5, 0.5]]])
+    assert map_error(more, TRUTH, [True] * 3) == MapError(3, 3, 6, 1, 1, 3)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        error.invented = 0
     # Mirrored across the y axis: the same counts.
     assert map_error(mapped * (-1, 1, 1), TRUTH * (-1, 1, 1), [True] * 3) == error
 
