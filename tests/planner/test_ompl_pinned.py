@@ -64,6 +64,15 @@ def test_a_long_motion_meets_a_disk_many_cells_away():
     assert not checker.motion_is_free((38.0, 0.0), (-1.0, 0.0))  # backwards
     assert checker.motion_is_free((1.0, -30.0), (1.0, 30.0))
     assert not checker.motion_is_free((36.0, -30.0), (36.0, 30.0))
+    # Disks of cells wider than a metre, a motion far from the grid's origin either way.
+    big = DiskChecker([Disk((0.0, float(y)), 2.0) for y in range(0, 40, 10)])
+    assert not big.motion_is_free((0.0, 25.0), (0.0, 35.0))
+    assert not big.motion_is_free((-5.0, 30.0), (5.0, 30.0))
+    assert not big.motion_is_free((0.0, 35.0), (0.0, 25.0))
+    assert big.motion_is_free((0.0, 24.0), (0.0, 26.0))
+    wide = DiskChecker([Disk((float(x), 0.0), 2.0) for x in range(0, 40, 10)])
+    assert not wide.motion_is_free((25.0, 0.0), (35.0, 0.0))
+    assert not wide.motion_is_free((30.0, -5.0), (30.0, 5.0))
     empty = DiskChecker([])
     assert empty.point_is_free(0.0, 0.0) and empty.motion_is_free((0, 0), (1, 1))
 
