@@ -17,6 +17,9 @@ def test_the_box_is_the_ends_and_the_inflated_disks_with_a_tenth_of_its_side():
     problem = Problem((0.0, 0.0), (4.0, 1.0), (Disk((2.0, 2.0), 0.5),), inflation=0.25)
     # x spans 0..4 and y 0..2.75: a margin of 0.4 all round.
     assert bounds_of(problem) == pytest.approx((-0.4, -0.4, 4.4, 3.15))
+    below = Problem((0.0, 0.0), (4.0, 1.0), (Disk((-1.0, -1.0), 0.5),), inflation=0.25)
+    # x spans -1.75..4 and y -1.75..1: a margin of 0.575.
+    assert bounds_of(below) == pytest.approx((-2.325, -2.325, 4.575, 1.575))
     bare = Problem((1.0, -1.0), (-1.0, 2.0), ())
     assert bounds_of(bare) == pytest.approx((-1.3, -1.3, 1.3, 2.3))
 
@@ -46,6 +49,12 @@ def test_the_contact_tolerance_is_given_to_touching():
     checker = DiskChecker([Disk((0.0, 0.0), 1.0)])
     assert checker.point_is_free(1.0 - 0.5 * CONTACT_TOL, 0.0)
     assert not checker.point_is_free(1.0 - 2.0 * CONTACT_TOL, 0.0)
+
+
+def test_a_disk_thinner_than_the_contact_tolerance_blocks_nothing():
+    checker = DiskChecker([Disk((0.0, 0.0), 0.5e-7), Disk((3.0, 0.0), 0.5e-7)])
+    assert checker.point_is_free(0.0, 0.0) and checker.point_is_free(3.0, 1e-8)
+    assert checker.motion_is_free((-2e-6, 0.0), (2e-6, 0.0))
 
 
 def test_a_margin_grows_every_disk():
