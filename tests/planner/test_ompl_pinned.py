@@ -47,6 +47,8 @@ def test_a_point_and_a_motion_may_touch_a_disk_but_not_enter_it(turn):
 
 def test_the_contact_tolerance_is_given_to_touching():
     checker = DiskChecker([Disk((0.0, 0.0), 1.0)])
+    assert checker.point_is_free(1.0 - CONTACT_TOL, 0.0)  # touching, to the bit
+    assert checker.point_is_free(0.0, -(1.0 - CONTACT_TOL))
     assert checker.point_is_free(1.0 - 0.5 * CONTACT_TOL, 0.0)
     assert not checker.point_is_free(1.0 - 2.0 * CONTACT_TOL, 0.0)
 
