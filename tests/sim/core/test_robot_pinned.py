@@ -115,3 +115,37 @@ def test_an_origin_is_the_rotation_z_y_x_then_the_shift():
     np.testing.assert_array_equal(_origin_matrix(None), np.eye(4))
     shifted = _origin_matrix(ET.fromstring('<origin xyz="1 0 0"/>'))
     np.testing.assert_array_equal(shifted[:3, :3], np.eye(3))
+
+
+def _box_variant(tmp_path, size, xyz, rpy):
+    from sim.core.robot import DEFAULT_URDF
+
+    old = ('<collision>\n      <origin xyz="0 0 0.022" rpy="0 0 0"/>\n      <geometry>\n'
+           '        <cylinder radius="0.1" length="0.09"/>')  # fmt: skip
+    new = (f'<collision>\n      <origin xyz="{xyz}" rpy="{rpy}"/>\n      <geometry>\n'
+           f'        <box size="{size}"/>')  # fmt: skip
+    text = DEFAULT_URDF.read_text()
+    assert text.count(old) == 1
+    path = tmp_path / "box.urdf"
+    path.write_text(text.replace(old, new))
+    return load_robot_geometry(path)
+
+
+@pytest.mark.parametrize(
+    ("xyz", "rpy"), [((0.0, 0.0, 0.02), (0.0, 0.0, 0.0)), ((0.02, -0.01, 0.02), (0.0, 0.5, 0.3)),
+                     ((0.0, 0.0, 0.05), (0.4, 0.0, -1.0))],
+)  # fmt: skip
+def test_a_box_s_footprint_is_its_farthest_corner(tmp_path, xyz, rpy):
+    size = np.array([0.5, 0.3, 0.2])
+    geometry = _box_variant(tmp_path, " ".join(map(str, size)), " ".join(map(str, xyz)),
+                            " ".join(map(str, rpy)))  # fmt: skip
+    roll, pitch, yaw = rpy
+    rx = np.array([[1, 0, 0], [0, math.cos(roll), -math.sin(roll)],
+                   [0, math.sin(roll), math.cos(roll)]])  # fmt: skip
+    ry = np.array([[math.cos(pitch), 0, math.sin(pitch)], [0, 1, 0],
+                   [-math.sin(pitch), 0, math.cos(pitch)]])  # fmt: skip
+    rz = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0],
+                   [0, 0, 1]])  # fmt: skip
+    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * size / 2
+    placed = corners @ (rz @ ry @ rx).T + xyz
+    assert geometry.footprint_radius == pytest.approx(np.hypot(*placed[:, :2].T).max(), rel=1e-12)
