@@ -50,6 +50,14 @@ def test_a_motor_follows_its_line_only_speeding_its_wheel_up(target, speed, line
     assert ROUND.motor_torques((0.0, target), (0.0, speed))[1] == want
 
 
+@pytest.mark.parametrize(("target", "speed"), [(5.0, 0.1), (-1.0, 0.0), (-5.0, -0.1), (0.5, 0.0)])
+def test_a_motor_weaker_at_rest_than_its_limit_follows_its_line_from_rest(target, speed):
+    weak = dataclasses.replace(ROUND, stall_torque=1.5)  # below the 2 N m limit
+    want = 1.5 * (1 - abs(speed) / 20.0)
+    assert weak.motor_torques((target, -target), (speed, -speed)) == pytest.approx((want, want))
+    assert weak.motor_torques((speed, 0.0), (target, 0.0))[0] == 2.0  # slowing: the limit
+
+
 def test_the_wheel_speeds_are_the_rims_over_the_radius():
     assert ROUND.wheel_speeds(0.5, 0.0) == pytest.approx((10.0, 10.0))
     assert ROUND.wheel_speeds(0.5, 1.0) == pytest.approx(((0.5 - 0.2) / 0.05, (0.5 + 0.2) / 0.05))
@@ -133,7 +141,8 @@ def _box_variant(tmp_path, size, xyz, rpy):
 
 @pytest.mark.parametrize(
     ("xyz", "rpy"), [((0.0, 0.0, 0.02), (0.0, 0.0, 0.0)), ((0.02, -0.01, 0.02), (0.0, 0.5, 0.3)),
-                     ((0.0, 0.0, 0.05), (0.4, 0.0, -1.0))],
+                     ((0.0, 0.0, 0.05), (0.4, 0.0, -1.0)), ((-0.03, 0.01, 0.02), (0.0, 0.5, 0.3)),
+                     ((0.01, -0.03, 0.0), (0.6, 0.0, 0.2))],
 )  # fmt: skip
 def test_a_box_s_footprint_is_its_farthest_corner(tmp_path, xyz, rpy):
     size = np.array([0.5, 0.3, 0.2])
@@ -149,3 +158,40 @@ def test_a_box_s_footprint_is_its_farthest_corner(tmp_path, xyz, rpy):
     corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * size / 2
     placed = corners @ (rz @ ry @ rx).T + xyz
     assert geometry.footprint_radius == pytest.approx(np.hypot(*placed[:, :2].T).max(), rel=1e-12)
+
+
+def _rotation(roll, pitch, yaw):
+    rx = np.array([[1, 0, 0], [0, math.cos(roll), -math.sin(roll)],
+                   [0, math.sin(roll), math.cos(roll)]])  # fmt: skip
+    ry = np.array([[math.cos(pitch), 0, math.sin(pitch)], [0, 1, 0],
+                   [-math.sin(pitch), 0, math.cos(pitch)]])  # fmt: skip
+    rz = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0],
+                   [0, 0, 1]])  # fmt: skip
+    return rz @ ry @ rx
+
+
+@pytest.mark.parametrize(("xyz", "rpy"), [((0.0, 0.03, 0.02), (0.5, 0.0, 0.0)),
+                                          ((-0.03, 0.0, 0.02), (0.0, -0.5, 0.0))])  # fmt: skip
+def test_a_tilted_cylinder_s_footprint_reaches_its_lower_rim(tmp_path, xyz, rpy):
+    from sim.core.robot import DEFAULT_URDF
+
+    old = '<collision>\n      <origin xyz="0 0 0.022" rpy="0 0 0"/>'
+    origin = f'xyz="{" ".join(map(str, xyz))}" rpy="{" ".join(map(str, rpy))}"'
+    new = f"<collision>\n      <origin {origin}/>"
+    path = tmp_path / "tilted.urdf"
+    path.write_text(DEFAULT_URDF.read_text().replace(old, new))
+    geometry = load_robot_geometry(path)
+    # The rims of the cylinder of radius 0.1 and length 0.09, sampled finely.
+    angle = np.linspace(0, 2 * math.pi, 20000, endpoint=False)
+    rims = [np.column_stack([0.1 * np.cos(angle), 0.1 * np.sin(angle), np.full(20000, z)])
+            for z in (-0.045, 0.045)]  # fmt: skip
+    placed = np.vstack(rims) @ _rotation(*rpy).T + xyz
+    reach = np.hypot(*placed[:, :2].T).max()
+    assert geometry.footprint_radius == pytest.approx(reach, rel=2e-3)
+
+
+def test_a_box_of_a_bad_size_is_refused(tmp_path):
+    from sim.core.robot import RobotDescriptionError
+
+    with pytest.raises(RobotDescriptionError, match=r"\.box.*size: expected 3 finite numbers"):
+        _box_variant(tmp_path, "0.1 0.2", "0 0 0", "0 0 0")
