@@ -195,3 +195,30 @@ def test_a_box_of_a_bad_size_is_refused(tmp_path):
 
     with pytest.raises(RobotDescriptionError, match=r"\.box.*size: expected 3 finite numbers"):
         _box_variant(tmp_path, "0.1 0.2", "0 0 0", "0 0 0")
+
+
+def _body_origin_variant(tmp_path, origin):
+    from sim.core.robot import DEFAULT_URDF
+
+    old = '<collision>\n      <origin xyz="0 0 0.022" rpy="0 0 0"/>'
+    path = tmp_path / "moved.urdf"
+    path.write_text(DEFAULT_URDF.read_text().replace(old, f"<collision>\n      <origin {origin}/>"))
+    return path
+
+
+def test_a_cylinder_s_rim_is_sampled_every_degree(tmp_path):
+    # The body's cylinder (radius 0.1) moved 0.05 m towards 3.75 degrees: its true reach is
+    # 0.15 m; rim samples a degree apart come within a quarter of a degree of that direction.
+    bearing = math.radians(3.75)
+    xyz = f"{0.05 * math.cos(bearing)!r} {0.05 * math.sin(bearing)!r} 0.022"
+    geometry = load_robot_geometry(_body_origin_variant(tmp_path, f'xyz="{xyz}" rpy="0 0 0"'))
+    worst = 0.05 * 0.1 / 0.15 * (1 - math.cos(math.pi / 360))  # half a degree off
+    assert 0.0 <= 0.15 - geometry.footprint_radius <= worst
+
+
+def test_a_collision_origin_of_bad_numbers_is_refused(tmp_path):
+    from sim.core.robot import RobotDescriptionError
+
+    path = _body_origin_variant(tmp_path, 'xyz="0 0" rpy="0 0 0"')
+    with pytest.raises(RobotDescriptionError, match=r"collision\[0\]\.origin.*expected 3 finite"):
+        load_robot_geometry(path)
