@@ -149,3 +149,56 @@ def test_a_found_disk_matches_a_true_one_within_the_tolerance(offset, matched):
     assert of_truth.tolist() == ([-1, 0] if matched else [-1, -1])
     per_disk = match_disks(found, truth, [1.0, offset + 1e-9])
     assert per_disk[0].tolist() == [1]
+
+
+def _scene(shift):
+    """A scan from `shift` of two disks and the inside of a wider circle, all moved by it."""
+    angles = np.linspace(-1.2, 1.2, 481)
+    sensor = np.asarray(shift, dtype=float)
+    centers = np.array([[2.0, 0.5], [1.5, -1.0]]) + sensor
+    radii = np.array([0.3, 0.2])
+    ranges = cast_exact(tuple(sensor), 0.3 + angles, centers, radii, None, 30)
+    # The concave inner face of a circle of radius 0.85 about a point beside the sensor.
+    inner = sensor + np.array([-0.2, 0.6])
+    for k in np.flatnonzero(~np.isfinite(ranges)):
+        u = np.array([math.cos(0.3 + angles[k]), math.sin(0.3 + angles[k])])
+        w = sensor - inner
+        b = u @ w
+        ranges[k] = -b + math.sqrt(b * b - (w @ w - 0.85**2))
+    return ranges, angles, (float(sensor[0]), float(sensor[1]), 0.3)
+
+
+@pytest.mark.parametrize("shift", [(0.0, 0.0), (0.0, 10.0), (-7.0, 3.0), (25.0, -40.0)])
+def test_the_disks_found_move_with_the_scan(shift):
+    found = detect_disks(*_scene(shift))
+    # Both disks are found where they are, wherever the scan is taken from.
+    for centre, radius in (((2.0, 0.5), 0.3), ((1.5, -1.0), 0.2)):
+        near = [row for row in found if np.hypot(*(row[:2] - shift - centre)) < 1e-6]
+        assert len(near) == 1 and near[0][2] == pytest.approx(radius, abs=1e-6)
+    # The concave face seen from inside is never taken for its own circle.
+    concave = np.hypot(found[:, 0] - shift[0] + 0.2, found[:, 1] - shift[1] - 0.6)
+    assert (concave > 0.5).all()
+
+
+def _ray_to(centre, radius, angle):
+    """Range from the origin along `angle` to the near face of a circle, by the quadratic."""
+    u = np.array([math.cos(angle), math.sin(angle)])
+    w = -np.asarray(centre, dtype=float)
+    b = u @ w
+    return -b - math.sqrt(b * b - (w @ w - radius * radius))
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_a_smooth_cluster_of_two_circles_is_split_where_they_meet(side):
+    # A circle of radius 0.2 inside one of radius 1, touching it at (2, 0): their faces join
+    # without a corner, so only the fit can tell them apart.
+    small, large = (2.2, 0.0), (3.0, 0.0)
+    angles = np.linspace(-0.08, 0.3, 120)[:: int(side)] * side
+    ranges = np.array([_ray_to(small, 0.2, a) if side * a < 0 else _ray_to(large, 1.0, a)
+                       for a in angles])  # fmt: skip
+    order = np.argsort(angles)
+    found = detect_disks(ranges[order], angles[order], (0.0, 0.0, 0.0))
+    rows = sorted(found.tolist(), key=lambda row: row[2])
+    on_small = int((side * angles < 0).sum())
+    assert rows == [pytest.approx([2.2, 0.0, 0.2, on_small], abs=1e-6),
+                    pytest.approx([3.0, 0.0, 1.0, len(angles) - on_small], abs=1e-6)]  # fmt: skip
