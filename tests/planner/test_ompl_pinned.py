@@ -57,6 +57,9 @@ def test_a_disk_thinner_than_the_contact_tolerance_blocks_nothing():
     checker = DiskChecker([Disk((0.0, 0.0), 0.5e-7), Disk((3.0, 0.0), 0.5e-7)])
     assert checker.point_is_free(0.0, 0.0) and checker.point_is_free(3.0, 1e-8)
     assert checker.motion_is_free((-2e-6, 0.0), (2e-6, 0.0))
+    # One in the middle of a cell of the grid: still nothing.
+    mid = DiskChecker([Disk((0.0, 0.0), 0.5e-7), Disk((3.0000005, 2.0000005), 0.5e-7)])
+    assert mid.point_is_free(3.0000005, 2.0000005)
 
 
 def test_a_margin_grows_every_disk():
