@@ -202,3 +202,46 @@ def test_a_smooth_cluster_of_two_circles_is_split_where_they_meet(side):
     on_small = int((side * angles < 0).sum())
     assert rows == [pytest.approx([2.2, 0.0, 0.2, on_small], abs=1e-6),
                     pytest.approx([3.0, 0.0, 1.0, len(angles) - on_small], abs=1e-6)]  # fmt: skip
+
+
+def _arc_scan(count, half_width, noise):
+    """`count` beams over ±`half_width` [rad] at a disk of radius 0.3 centred 2 m ahead, each
+    range moved alternately out and in by `noise` [m]."""
+    angles = np.linspace(-half_width, half_width, count)
+    ranges = np.array([_ray_to((2.0, 0.0), 0.3, a) for a in angles])
+    return ranges + noise * (-1.0) ** np.arange(count), angles
+
+
+def test_points_off_any_circle_by_more_than_the_tolerance_are_not_one_disk():
+    # 6 mm off, one and a half times the fit tolerance of 4 mm.
+    ranges, angles = _arc_scan(8, 0.12, 0.006)
+    found = detect_disks(ranges, angles, (0.0, 0.0, 0.0))
+    assert (found[:, 3] < 8).all()
+    # 1 mm off: one disk, the one they lie on.
+    ranges, angles = _arc_scan(8, 0.12, 0.001)
+    (found,) = detect_disks(ranges, angles, (0.0, 0.0, 0.0))
+    assert found[3] == 8 and np.hypot(*(found[:2] - (2.0, 0.0))) < 0.05
+
+
+def test_a_few_points_no_circle_fits_are_a_disk_of_their_fitted_radius_behind_them():
+    # Six beams at a disk of radius 0.3, bent by up to 4 cm: no circle within the tolerance,
+    # too few to split; the fitted circle faces the sensor and is kept behind the nearest.
+    angles = np.linspace(-0.1, 0.1, 6)
+    ranges = np.array([_ray_to((2.0, 0.0), 0.3, a) for a in angles])
+    ranges += 0.04 * np.linspace(-1.0, 1.0, 6) ** 3
+    points = np.column_stack([ranges * np.cos(angles), ranges * np.sin(angles)])
+    assert fit_circle(points)[2] > DetectorSpec().fit_tolerance
+    (found,) = detect_disks(ranges, angles, (0.0, 0.0, 0.0))
+    x, y, radius, count = found
+    assert count == 6 and radius == pytest.approx(0.3, abs=0.01)
+    assert math.hypot(x, y) == pytest.approx(ranges.min() + radius)
+    assert abs(math.atan2(y, x)) < 0.05
+
+
+def test_a_straight_wall_is_small_disks_behind_it():
+    # A wall 2 m ahead: collinear points no circle fits, halved until they are few.
+    angles = np.linspace(-0.2, 0.2, 12)
+    ranges = 2.0 / np.cos(angles)
+    found = detect_disks(ranges, angles, (0.0, 0.0, 0.0))
+    assert found[:, 3].sum() == 12 and len(found) >= 2
+    assert (found[:, 0] > 2.0).all() and (found[:, 2] <= DetectorSpec().max_radius).all()
