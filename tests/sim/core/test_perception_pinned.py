@@ -245,3 +245,14 @@ def test_a_straight_wall_is_small_disks_behind_it():
     found = detect_disks(ranges, angles, (0.0, 0.0, 0.0))
     assert found[:, 3].sum() == 12 and len(found) >= 2
     assert (found[:, 0] > 2.0).all() and (found[:, 2] <= DetectorSpec().max_radius).all()
+
+
+def test_the_two_circles_are_found_through_a_millimetre_of_smooth_noise():
+    angles = np.linspace(-0.08, 0.3, 120)
+    ranges = np.array([_ray_to((2.2, 0.0), 0.2, a) if a < 0 else _ray_to((3.0, 0.0), 1.0, a)
+                       for a in angles])  # fmt: skip
+    ranges += 0.001 * np.sin(np.arange(120) / 5)
+    found = sorted(detect_disks(ranges, angles, (0.0, 0.0, 0.0)).tolist(), key=lambda r: r[2])
+    assert len(found) == 2 and sum(row[3] for row in found) == 120
+    assert found[0][:3] == pytest.approx([2.2, 0.0, 0.2], abs=0.01)
+    assert found[1][:3] == pytest.approx([3.0, 0.0, 1.0], abs=0.01)
