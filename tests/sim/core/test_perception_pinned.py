@@ -256,3 +256,28 @@ def test_the_two_circles_are_found_through_a_millimetre_of_smooth_noise():
     assert len(found) == 2 and sum(row[3] for row in found) == 120
     assert found[0][:3] == pytest.approx([2.2, 0.0, 0.2], abs=0.01)
     assert found[1][:3] == pytest.approx([3.0, 0.0, 1.0], abs=0.01)
+
+
+def _polyline(turn_at, turn, step=0.01, after=10):
+    """Points `step` apart along +x for `turn_at` steps, then turning left by `turn`."""
+    points = [(k * step, 0.0) for k in range(turn_at + 1)]
+    corner = np.array(points[-1])
+    direction = np.array([math.cos(turn), math.sin(turn)])
+    points += [tuple(corner + k * step * direction) for k in range(1, after + 1)]
+    return np.array(points)
+
+
+@pytest.mark.parametrize("turn_at", [3, 6])
+@pytest.mark.parametrize("turn", [0.8, math.pi / 2, 2.0])
+def test_a_left_turn_beyond_the_angle_is_a_corner_at_its_point(turn_at, turn):
+    from sim.core.perception import _concave_corners
+
+    points = _polyline(turn_at, turn)
+    # Measured 0.03 m back and ahead: the corner's point, turn_at * 0.01 from the start.
+    assert _concave_corners(points, 0.5, 0.03).tolist() == [turn_at]
+    # Turned and moved, the same; turning right, none.
+    c, s = math.cos(1.1), math.sin(1.1)
+    moved = points @ np.array([[c, s], [-s, c]]) + (3.0, -2.0)
+    assert _concave_corners(moved, 0.5, 0.03).tolist() == [turn_at]
+    assert _concave_corners(points * (1.0, -1.0), 0.5, 0.03).tolist() == []
+    assert _concave_corners(points, turn + 0.05, 0.03).tolist() == []
