@@ -59,8 +59,9 @@ DEFAULT_OBSTACLE_HEIGHT = 0.3
 # PyBullet keeps at most 16 shapes of a collision shape array (the rest are silently dropped)
 # and crashes on visual shape arrays of more.
 _SHAPES_PER_BODY = 16
-# pybullet's limit on the rays of one rayTestBatch call.
-_RAYS_PER_BATCH = 16384
+# The most rays one rayTestBatch call answers: it refuses more than 16384 and, given 16384,
+# returns 16383 results, silently dropping the last ray.
+_RAYS_PER_BATCH = 16383
 # Distance [m] the robot may move before the set of obstacles it could touch is rebuilt.
 _NEAR_SET_RADIUS = 0.25
 # Margin [m] added to the footprint before Bullet is asked for contacts: covers the robot
