@@ -241,12 +241,13 @@ class _Grid:
         return self.origin + (cells[..., ::-1] + 0.5) * self.resolution
 
     def mark(self, points: np.ndarray) -> int:
-        """Mark the cells of `points`; returns how many were new."""
+        """Mark the cells of `points`; returns how many were new (a cell counted once, however
+        many of the points fall in it)."""
         cells = self.cell(points)
         cells = cells[cells[:, 0] >= 0]
-        fresh = ~self.marks[cells[:, 0], cells[:, 1]]
+        fresh = cells[~self.marks[cells[:, 0], cells[:, 1]]]
         self.marks[cells[:, 0], cells[:, 1]] = True
-        return int(fresh.sum())
+        return len(np.unique(fresh, axis=0))
 
     def costs(self, window: tuple[slice, slice], inscribed: float, config: DWAConfig) -> np.ndarray:
         """Inflated costs of the cells of `window`, from the marks within reach of it."""
