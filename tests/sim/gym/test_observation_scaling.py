@@ -152,3 +152,19 @@ def test_the_control_period_is_the_rates_reciprocal():
     assert control_period(4) == 0.25
     assert control_period(20.0) == pytest.approx(0.05)
     assert isinstance(control_period(4), float)
+
+
+def test_a_near_goal_is_clipped_to_a_goal_range_under_a_metre():
+    # The goal 0.8 m away along (0.6, 0.8) reads 0.5 m away in its direction.
+    features = ObservationMap(2, 30.0, (0.48, 0.64), 1.0, 4.0, "cartesian", goal_range=0.5)
+    assert features(_seen())["goal"].tolist() == pytest.approx([0.3, 0.4], abs=1e-6)
+    polar = ObservationMap(2, 30.0, (0.48, 0.64), 1.0, 4.0, "polar", goal_range=0.5)
+    assert polar(_seen())["goal"].tolist() == pytest.approx([0.5, math.atan2(0.64, 0.48)])
+
+
+def test_a_mode_read_at_run_time_maps_as_its_literal_does():
+    # A mode read from a file or the command line is an equal string, not the same object.
+    mode = "".join(["whe", "els"])
+    assert mode == "wheels"
+    actions = ActionMap(8.0, 0.25, 0.4, mode=mode)
+    assert actions.wheel_speeds((0.5, -0.25)) == (4.0, -2.0)
