@@ -266,3 +266,146 @@ def test_wheel_speeds_are_the_unicycles_and_scaled_down_whole_past_the_limit():
 
 def test_costmap_constants_are_costmap_2ds():
     assert (LETHAL, INSCRIBED) == (254, 253)
+
+
+def _window_cells(offset, origin, resolution, points):
+    """Window rows and columns (k, 2) of world points (k, 2), and which lie in the window."""
+    columns = np.floor((points[:, 0] - origin[0]) / resolution).astype(int) - offset[1]
+    rows = np.floor((points[:, 1] - origin[1]) / resolution).astype(int) - offset[0]
+    return rows, columns
+
+
+def _trajectory_planner_choice(navigator, samples, pose, costs, offset, path_map, goal_map):
+    """TrajectoryPlanner's choice, one rollout at a time: Euler steps at constant velocity,
+    the padded outline's cells checked at each, cost from the last step's distances and the
+    worst cell; the cheapest forward sample, then a rotation as cheap that looks nearer."""
+    c = navigator.config
+    grid = navigator._grid
+    origin, res = grid.origin, grid.resolution
+    outline = navigator._outline
+    shape = costs.shape
+    scored = []
+    for v, w, rotation in samples:
+        steps = max(round(max(abs(v) * c.sim_time / c.sim_granularity,
+                              abs(w) / c.angular_sim_granularity)), 1)  # fmt: skip
+        dt = c.sim_time / steps
+        poses = []
+        x, y, theta = pose
+        for _ in range(steps):
+            poses.append((x, y, theta))
+            x, y = x + v * math.cos(theta) * dt, y + v * math.sin(theta) * dt
+            theta += w * dt
+        poses = np.array(poses)
+        cos_t, sin_t = np.cos(poses[:, 2:]), np.sin(poses[:, 2:])
+        px = poses[:, :1] + cos_t * outline[:, 0] - sin_t * outline[:, 1]
+        py = poses[:, 1:2] + sin_t * outline[:, 0] + cos_t * outline[:, 1]
+        rows, columns = _window_cells(
+            offset, origin, res, np.column_stack([px.ravel(), py.ravel()])
+        )
+        inside = (rows >= 0) & (rows < shape[0]) & (columns >= 0) & (columns < shape[1])
+        worst = LETHAL if not inside.all() else int(costs[rows, columns].max())
+        rows, columns = _window_cells(offset, origin, res, poses[:, :2])
+        centre_inside = (rows >= 0) & (rows < shape[0]) & (columns >= 0) & (columns < shape[1])
+        valid = worst < LETHAL and bool(centre_inside.all())
+        if valid:
+            valid = bool(np.isfinite(path_map[rows, columns]).all()
+                         and np.isfinite(goal_map[rows, columns]).all())  # fmt: skip
+        total = math.inf
+        if valid:
+            end = (path_map[rows[-1], columns[-1]], goal_map[rows[-1], columns[-1]])
+            total = c.pdist_scale * end[0] + c.gdist_scale * end[1] + c.occdist_scale * res * worst
+        scored.append((v, w, rotation, valid, total, tuple(poses[-1])))
+    best, best_cost = None, math.inf
+    for v, w, rotation, valid, total, _ in scored:
+        if valid and not rotation and total < best_cost:
+            best, best_cost = (v, w), total
+    looking = math.inf
+    for v, w, rotation, valid, total, (x, y, theta) in scored:
+        if not (valid and rotation) or (best is not None and total > best_cost):
+            continue
+        reach = c.heading_lookahead
+        ahead = np.array([[x + reach * math.cos(theta), y + reach * math.sin(theta)]])
+        (row,), (column,) = _window_cells(offset, origin, res, ahead)
+        if not (0 <= row < shape[0] and 0 <= column < shape[1]):
+            continue
+        stuck = navigator._flags["stuck_left" if w < 0 else "stuck_right"]
+        if goal_map[row, column] < looking and not stuck:
+            best, best_cost, looking = (v, w), total, goal_map[row, column]
+    return best
+
+
+def _local_window(navigator, obstacles, path_y, goal):
+    """A 4 m x 3 m window: costmap_2d's costs around `obstacles` (x, y) [m], the distance
+    to the path y = `path_y` and to the local `goal`, each from the cell centre."""
+    grid = navigator._grid
+    offset = np.array([40, 40])
+    rows, columns = np.indices((60, 80))
+    x = grid.origin[0] + (offset[1] + columns + 0.5) * grid.resolution
+    y = grid.origin[1] + (offset[0] + rows + 0.5) * grid.resolution
+    distance = np.full(x.shape, np.inf)
+    for ox, oy in obstacles:
+        distance = np.minimum(distance, np.hypot(x - ox, y - oy))
+    config = navigator.config
+    costs = np.vectorize(lambda d: _costmap_2d(d, navigator._inscribed, config.cost_scaling_factor,
+                                               config.inflation_radius))(distance)  # fmt: skip
+    return costs, offset, np.abs(y - path_y), np.hypot(x - goal[0], y - goal[1])
+
+
+@pytest.mark.parametrize(
+    "scales",
+    [(0.75, 1.0, 0.1), (5.0, 0.1, 0.01), (0.1, 5.0, 0.0), (0.0, 0.0, 1.0), (1.0, 0.2, 0.3)],
+)
+@pytest.mark.parametrize(
+    ("pose", "velocity", "obstacles"),
+    [
+        ((0.2, 0.0, 0.0), (0.3, 0.0), [(1.2, 0.05), (1.2, 0.45)]),
+        ((0.2, 0.1, 0.6), (0.0, 0.0), [(0.9, 0.7), (1.5, -0.4)]),
+        ((0.5, -0.3, -0.4), (0.45, 0.8), [(1.0, -0.55), (1.0, -0.45), (0.3, 0.35)]),
+        ((0.2, 0.0, math.pi / 2), (0.0, 0.0), [(0.2, 0.55), (0.6, 0.5), (-0.2, 0.5)]),
+    ],
+)
+def test_the_chosen_sample_is_trajectory_planners_choice(scales, pose, velocity, obstacles):
+    pdist, gdist, occdist = scales
+    config = dataclasses.replace(DWA, pdist_scale=pdist, gdist_scale=gdist, occdist_scale=occdist)
+    navigator, _ = _navigator(config)
+    costs, offset, path_map, goal_map = _local_window(navigator, obstacles, 0.0, (3.0, 0.0))
+    samples = navigator._samples(*velocity, 10.0)
+    got = navigator._score(samples, pose, costs, offset, path_map, goal_map)
+    want = _trajectory_planner_choice(navigator, samples, pose, costs, offset, path_map, goal_map)
+    assert got == pytest.approx(want, abs=1e-12) if want is not None else got is None
+
+
+def test_a_stuck_flag_rules_out_rotations_that_way_only():
+    navigator, _ = _navigator()
+    costs, offset, path_map, goal_map = _local_window(navigator, [(1.0, 0.6)], 0.0, (3.0, 0.0))
+    # Facing away from the goal, with the in-place rotations only to choose from.
+    pose = (0.2, 0.0, math.pi)
+    samples = navigator._samples(0.0, 0.0, 10.0)
+    samples = samples[samples[:, 2] == 1]
+    for stuck in ({}, {"stuck_left": True}, {"stuck_right": True}, {"stuck_left": True,
+                  "stuck_right": True}):  # fmt: skip
+        navigator._flags.update({"stuck_left": False, "stuck_right": False, **stuck})
+        got = navigator._score(samples, pose, costs, offset, path_map, goal_map)
+        want = _trajectory_planner_choice(navigator, samples, pose, costs, offset, path_map,
+                                          goal_map)  # fmt: skip
+        assert got == pytest.approx(want, abs=1e-12) if want is not None else got is None
+        if stuck.get("stuck_left"):
+            assert got is None or got[1] > 0
+        if stuck.get("stuck_right"):
+            assert got is None or got[1] < 0
+
+
+def test_no_sample_no_choice_and_a_window_without_a_way_none_valid():
+    navigator, _ = _navigator()
+    costs, offset, path_map, goal_map = _local_window(navigator, [], 0.0, (3.0, 0.0))
+    pose = (0.2, 0.0, 0.0)
+    assert navigator._score(np.zeros((0, 3)), pose, costs, offset, path_map, goal_map) is None
+    blocked = np.full(costs.shape, np.inf)
+    samples = navigator._samples(0.0, 0.0, 10.0)
+    assert navigator._score(samples, pose, costs, offset, blocked, goal_map) is None
+    assert navigator._score(samples, pose, costs, offset, path_map, blocked) is None
+    # With a way: down the path's axis, through cell centres, the fastest straight sample
+    # ends on the path and nearest the goal.
+    costs, offset, path_map, goal_map = _local_window(navigator, [], 0.025, (3.0, 0.025))
+    got = navigator._score(samples, (0.2, 0.025, 0.0), costs, offset, path_map, goal_map)
+    assert got == pytest.approx((0.5, 0.0))
