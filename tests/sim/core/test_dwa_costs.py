@@ -109,6 +109,9 @@ def test_a_footprint_costs_its_worst_cell_or_minus_one_if_lethal_or_off_the_grid
     assert footprint_cost(costs, cells).tolist() == [10, 253, 5, -1, -1, -1, -1]
     costs[0, 1] = LETHAL
     assert footprint_cost(costs, cells[:1]).tolist() == [-1]
+    # costmap_2d's NO_INFORMATION (255), above lethal, is refused as lethal is.
+    costs[0, 1] = 255
+    assert footprint_cost(costs, cells[:1]).tolist() == [-1]
 
 
 def test_the_grid_covers_its_box_in_whole_cells():
@@ -334,12 +337,13 @@ def _trajectory_planner_choice(navigator, samples, pose, costs, offset, path_map
     return best
 
 
-def _local_window(navigator, obstacles, path_y, goal):
-    """A 4 m x 3 m window: costmap_2d's costs around `obstacles` (x, y) [m], the distance
-    to the path y = `path_y` and to the local `goal`, each from the cell centre."""
+def _local_window(navigator, obstacles, path_y, goal, shape=(60, 80)):
+    """A window from (-0.5, -1) [m], 4 m x 3 m unless `shape` says otherwise: costmap_2d's
+    costs around `obstacles` (x, y) [m], the distance to the path y = `path_y` and to the
+    local `goal`, each from the cell centre."""
     grid = navigator._grid
     offset = np.array([40, 40])
-    rows, columns = np.indices((60, 80))
+    rows, columns = np.indices(shape)
     x = grid.origin[0] + (offset[1] + columns + 0.5) * grid.resolution
     y = grid.origin[1] + (offset[0] + rows + 0.5) * grid.resolution
     distance = np.full(x.shape, np.inf)
@@ -373,6 +377,50 @@ def test_the_chosen_sample_is_trajectory_planners_choice(scales, pose, velocity,
     got = navigator._score(samples, pose, costs, offset, path_map, goal_map)
     want = _trajectory_planner_choice(navigator, samples, pose, costs, offset, path_map, goal_map)
     assert got == pytest.approx(want, abs=1e-12) if want is not None else got is None
+
+
+@pytest.mark.parametrize("heading", [0.0, math.pi / 2, math.pi, -math.pi / 2])
+def test_rollouts_that_leave_a_small_window_are_refused_on_every_side(heading):
+    # A 1.2 m x 0.8 m window from (-0.5, -1): the footprint fits at (0.11, -0.61), and the
+    # faster samples leave the window, whose outside reads lethal.
+    navigator, _ = _navigator()
+    costs, offset, path_map, goal_map = _local_window(navigator, [], -0.61, (3.0, -0.61), (16, 24))
+    samples = navigator._samples(0.0, 0.0, 10.0)
+    pose = (0.11, -0.61, heading)
+    got = navigator._score(samples, pose, costs, offset, path_map, goal_map)
+    want = _trajectory_planner_choice(navigator, samples, pose, costs, offset, path_map, goal_map)
+    assert got == pytest.approx(want, abs=1e-12) if want is not None else got is None
+    assert got is None or got[0] < 0.5
+
+
+@pytest.mark.parametrize("heading", [0.0, math.pi / 2])
+def test_a_small_footprint_on_the_windows_first_row_or_column_reads_their_distances(heading):
+    # A footprint within one cell, driven along the window's first row (heading 0) or
+    # first column (heading pi/2). The path map pays 10 in that row or column and nothing
+    # elsewhere, so the choice turns off it, towards the window.
+    config = dataclasses.replace(
+        DWA, footprint=((0.004, 0.0), (-0.004, 0.004), (-0.004, -0.004)), footprint_padding=0.0
+    )
+    navigator, _ = _navigator(config)
+    costs, offset, _, _ = _local_window(navigator, [], 0.0, (3.0, 0.0))
+    res = navigator._grid.resolution
+    first = np.zeros(costs.shape, dtype=bool)
+    if heading == 0.0:
+        first[0, :] = True
+        pose, goal = (0.0, -1.0 + 0.5 * res, 0.0), (3.0, -1.0 + 0.5 * res)
+    else:
+        first[:, 0] = True
+        pose, goal = (-0.5 + 0.5 * res, 0.0, math.pi / 2), (-0.5 + 0.5 * res, 2.0)
+    path_map = np.where(first, 10.0, 0.0)
+    rows, columns = np.indices(costs.shape)
+    x = navigator._grid.origin[0] + (offset[1] + columns + 0.5) * res
+    y = navigator._grid.origin[1] + (offset[0] + rows + 0.5) * res
+    goal_map = np.hypot(x - goal[0], y - goal[1])
+    samples = navigator._samples(0.0, 0.0, 10.0)
+    got = navigator._score(samples, pose, costs, offset, path_map, goal_map)
+    want = _trajectory_planner_choice(navigator, samples, pose, costs, offset, path_map, goal_map)
+    assert want is not None and want[1] != 0.0
+    assert got == pytest.approx(want, abs=1e-12)
 
 
 def test_a_stuck_flag_rules_out_rotations_that_way_only():
