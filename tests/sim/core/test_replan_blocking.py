@@ -146,3 +146,18 @@ def test_a_tail_cut_at_a_breakpoint_starts_with_the_next_segment_whole():
     assert trajectory_tail(path, 3.0) is None
     cut = trajectory_tail(path, 2.5)
     assert cut.segments == (Line((1.0, 1.5), (1.0, 2.0)),)
+
+
+def test_a_depth_exactly_at_the_tolerance_does_not_block_and_one_ulp_more_does():
+    # "Depth beyond which the path counts as blocked": at the tolerance itself it is not.
+    tolerance = 0.25
+    navigator = _navigator(options=ReplanOptions(block_tolerance=tolerance))
+    reach = 0.5 + FOOTPRINT + CLEARANCE  # the disk's radius, inflated
+    offset = reach - tolerance
+    assert reach - offset == tolerance  # the depth, exactly, on a path through (3, 0)
+    tail = Trajectory([Line((1.0, 0.0), (6.0, 0.0))])
+    _with_disks(navigator, [(3.0, offset, 0.5)])
+    assert navigator._blocks(tail, (0.0, 0.0)) is False
+    nearer = _with_disks(_navigator(options=ReplanOptions(block_tolerance=tolerance)),
+                         [(3.0, math.nextafter(offset, 0.0), 0.5)])  # fmt: skip
+    assert nearer._blocks(tail, (0.0, 0.0)) is True
