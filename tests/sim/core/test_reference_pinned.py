@@ -71,3 +71,22 @@ def test_the_target_between_commands_is_the_reference_held_back_by_its_wait():
     assert got.arc_length < reference.sample(later).arc_length - 0.1
     np.testing.assert_allclose(controller.target(t).arc_length,
                                reference.sample(t - waited).arc_length, atol=1e-12)  # fmt: skip
+
+
+def test_a_path_of_one_increment_rests_then_arrives_and_time_at_says_when():
+    reference = reference_for(Trajectory([Line((0.0, 0.0), (0.003, 0.0))]), DIFFBOT, 0.6, 1.0,
+                              0.005, 0.0)  # fmt: skip
+    assert len(reference.path.points) == 2  # one DDA increment, both its ends at rest
+    for s in (0.001, 0.0029):
+        assert reference.time_at(s) == pytest.approx(_last_time_within(reference, s), abs=1e-6)
+    assert reference.time_at(0.001) > 0.5 * reference.duration
+
+
+def test_progress_needs_an_arc_length_for_every_point():
+    from sim.core.controller import PathProgress
+
+    points = [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]
+    for arc in ([0.0, 1.0], [0.0, 1.0, 2.0, 3.0]):
+        with pytest.raises(ValueError, match="need as many arc lengths as points"):
+            PathProgress(points, arc)
+    assert PathProgress(points, [0.0, 1.0, 2.0]).locate(1.5, 0.2) == pytest.approx(1.5)
