@@ -132,7 +132,8 @@ def _cast_walls(ox, oy, directions, walls, ranges) -> None:
     """Lower `ranges` to the distance to the inner face of the field's walls."""
     xmin, ymin, xmax, ymax = walls
     ux, uy = np.cos(directions), np.sin(directions)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    # A component too small to divide by gives a wall beyond any range: inf, as it should.
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         tx = np.where(ux > 0, (xmax - ox) / ux, np.where(ux < 0, (xmin - ox) / ux, np.inf))
         ty = np.where(uy > 0, (ymax - oy) / uy, np.where(uy < 0, (ymin - oy) / uy, np.inf))
     np.minimum(ranges, np.minimum(tx, ty), out=ranges)

@@ -38,9 +38,9 @@ def _brute(origin, directions, centers, radii, walls, range_max):
             for component, low, high, at in ((u[0], xmin, xmax, origin[0]),
                                               (u[1], ymin, ymax, origin[1])):  # fmt: skip
                 if component > 0:
-                    out[k] = min(out[k], (high - at) / component)
+                    out[k] = min(out[k], float(high - at) / float(component))
                 elif component < 0:
-                    out[k] = min(out[k], (low - at) / component)
+                    out[k] = min(out[k], float(low - at) / float(component))
     out[out > range_max] = np.inf
     return out
 
