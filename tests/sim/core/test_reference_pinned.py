@@ -90,3 +90,31 @@ def test_progress_needs_an_arc_length_for_every_point():
         with pytest.raises(ValueError, match="need as many arc lengths as points"):
             PathProgress(points, arc)
     assert PathProgress(points, [0.0, 1.0, 2.0]).locate(1.5, 0.2) == pytest.approx(1.5)
+
+
+@pytest.mark.parametrize(
+    ("model", "speed", "capped"),
+    [("jackal", 2.0, True), ("jackal", 0.9, True), ("diffbot", 0.3, False)],
+)
+def test_the_lateral_gain_is_capped_by_the_yaw_acceleration_the_motors_give(model, speed, capped):
+    from sim.core.controller import Gains
+    from sim.core.drive import DriveModel
+
+    geometry = load_robot_geometry(ROBOT_MODELS[model])
+    reference = reference_for(Trajectory([Line((0.0, 0.0), (30.0, 0.0))]), geometry, speed,
+                              1.0, 0.005, 0.0)  # fmt: skip
+    period = 0.02
+    controller = TrackingController(reference, geometry, period)
+    t = 0.5 * reference.duration  # cruising on the line
+    now, later = reference.sample(t), reference.sample(t + period)
+    offset = 0.001  # the robot 1 mm to the right of the reference, on its heading
+    left, right = controller.wheel_speeds(t, now.x, now.y - offset, now.heading)
+    drive = DriveModel.of(geometry)
+    yaw_rate = (right - left) * geometry.wheel_radius / (2 * drive.turn_half_track)
+    v_ref = (later.arc_length - now.arc_length) / period
+    gains = Gains()
+    # Docstring of Gains: the loop's natural frequency v sqrt(k_lateral) at most
+    # sqrt(α / heading_span), α the yaw acceleration at the reference's speed.
+    k_lateral = min(gains.lateral, drive.yaw_acceleration(v_ref) / (gains.heading_span * v_ref**2))
+    assert yaw_rate == pytest.approx(v_ref * k_lateral * offset, rel=1e-9)
+    assert (k_lateral < gains.lateral) == capped
