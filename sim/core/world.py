@@ -346,6 +346,12 @@ class World:
     ) -> RobotBody:
         """Load the robot at `position` (x, y) [m] with `heading` [rad] (see `load_robot`).
 
+        A skid-steer robot's world clamps each of a contact's two friction directions on its
+        own (Bullet's ``enableConeFriction=0``). Under Bullet's friction cone its sliding
+        wheels never settle into a turn: held at the wheel speeds of a curvature of 1.19 /m,
+        the four-wheel Jackal swings between 0.12 and 1.18 /m every 4 s. Clamped apart, its
+        mean turn keeps within 11 % of the effective track (``benchmarks/skid_steer_turns.py``).
+
         Raises
         ------
         RuntimeError
@@ -354,6 +360,8 @@ class World:
         if self._robot is not None:
             raise RuntimeError("this world already has a robot")
         self._robot = load_robot(self._client, geometry, position, heading)
+        if geometry.wheels_per_side > 1:
+            pybullet.setPhysicsEngineParameter(enableConeFriction=0, physicsClientId=self._client)
         offset = self._robot.inertial_offset
         orientation = self._robot.inertial_orientation
         if max(abs(v) for v in orientation[:3]) > 1e-12:
