@@ -204,9 +204,12 @@ class LidarCoverage(RunObserver):
             return None
         self._last = reading.time
         points = reading.value.points()
-        if not len(points) or not len(self.disks):
+        # A disk once seen stays seen: only the others are checked.
+        unseen = np.flatnonzero(~self.seen)
+        if not len(points) or not len(unseen):
             return None
-        offset = points[:, None, :] - self.disks[None, :, :2]
-        gap = np.abs(np.hypot(offset[..., 0], offset[..., 1]) - self.disks[None, :, 2])
-        self.seen |= (gap <= SEEN_TOLERANCE).any(axis=0)
+        disks = self.disks[unseen]
+        offset = points[:, None, :] - disks[None, :, :2]
+        gap = np.abs(np.hypot(offset[..., 0], offset[..., 1]) - disks[None, :, 2])
+        self.seen[unseen] = (gap <= SEEN_TOLERANCE).any(axis=0)
         return None
