@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import ast
 import hashlib
+import importlib.util
 import math
 import os
 import re
@@ -458,6 +459,8 @@ def main(argv: list[str] | None = None) -> int:
         chosen = list(modules.values()) if args.report else []
     if not chosen:
         parser.error("name modules, or pass --stable, --all or --report")
+    if importlib.util.find_spec("cosmic_ray") is None:
+        parser.exit(2, f"{parser.prog}: cosmic-ray is not installed: pip install '.[mutation]'\n")
     if not args.report:
         os.nice(19)
         # SIGTERM unwinds like Ctrl-C, so that the repository copy is removed on the way out.
