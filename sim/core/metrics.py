@@ -131,14 +131,15 @@ class MapError:
     the lidar at least once, `mapped` disks in the map, `missed` seen disks no mapped disk
     matches, `invented` mapped disks whose centre lies in no true disk, and `duplicates`
     mapped disks on a true disk another mapped disk already matches. A mapped disk matches
-    a true disk when its centre lies inside it, one to one, nearest first."""
+    a true disk when its centre lies inside it (its edge included), one to one, nearest
+    first."""
 
     true: int
     seen: int
     mapped: int
     missed: int
     invented: int
-    duplicates: int = 0
+    duplicates: int
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -169,7 +170,7 @@ def map_error(mapped, truth, seen) -> MapError:
         gap = np.hypot(
             unmatched[:, None, 0] - truth[None, :, 0], unmatched[:, None, 1] - truth[None, :, 1]
         )
-        on_some = (gap < truth[None, :, 2]).any(axis=1)
+        on_some = (gap <= truth[None, :, 2]).any(axis=1)
     return MapError(
         true=len(truth), seen=int(seen.sum()), mapped=len(mapped),
         missed=int((seen & (of_truth < 0)).sum()), invented=int((~on_some).sum()),
@@ -199,8 +200,6 @@ class LidarCoverage(RunObserver):
     def observe(self, world: World, observation: Observation) -> Ending | None:
         reading = observation.readings.get(LIDAR)
         if reading is None or reading.time - self._last < self._period - 1e-9:
-            return None
-        if reading.time == self._last:
             return None
         self._last = reading.time
         points = reading.value.points()

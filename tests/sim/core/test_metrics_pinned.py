@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from types import SimpleNamespace
 
 import numpy as np
@@ -12,10 +13,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from sim.core.loop import WheelCommand
 from sim.core.metrics import (
     NEAR_OBSTACLE,
     SEEN_TOLERANCE,
     TIMING_KEYS,
+    CycleTimer,
     LidarCoverage,
     MapError,
     cycle_stats,
@@ -30,6 +33,23 @@ def test_the_timing_keys_and_the_constants():
     assert set(TIMING_KEYS) == {"wall_time", "realtime_factor", "plan_time_s",
                                 "cycle_time_mean", "cycle_time_p99", "cycle_time_max"}  # fmt: skip
     assert (NEAR_OBSTACLE, SEEN_TOLERANCE) == (0.1, 0.01)
+
+
+def test_a_cycle_time_is_the_wall_time_of_the_navigator_s_command():
+    class Sleeper:
+        period = 0.05
+
+        def command(self, observation):
+            time.sleep(0.002)
+            return WheelCommand(1.0, 2.0)
+
+    timer = CycleTimer(Sleeper())
+    started = time.perf_counter()
+    command = timer.command(None)
+    elapsed = time.perf_counter() - started
+    assert command == WheelCommand(1.0, 2.0) and timer.period == 0.05
+    (cycle,) = timer.times
+    assert 0.002 <= cycle <= elapsed
 
 
 def test_cycle_stats_are_the_mean_the_99th_percentile_and_the_largest():
@@ -124,12 +144,33 @@ def test_a_second_mapped_disk_on_one_true_disk_is_a_duplicate():
     assert map_error(mapped * (-1, 1, 1), TRUTH * (-1, 1, 1), [True] * 3) == error
 
 
-def _reading(time, points_at):
-    """A lidar reading at `time` whose beams hit `points_at` from the origin."""
+def test_a_mapped_centre_on_a_true_disk_s_edge_is_on_it_as_it_would_match_it():
+    # The disk at (0, 0) matched by its own copy; a second centre exactly on its edge is a
+    # duplicate, as it would have matched the disk had it been alone; an ulp beyond, invented.
+    on_edge = np.array([[0.0, 0.0, 0.5], [0.5, 0.0, 0.1]])
+    assert map_error(on_edge[1:], TRUTH[:1], [True]) == MapError(1, 1, 1, 0, 0, 0)
+    assert map_error(on_edge, TRUTH[:1], [True]) == MapError(1, 1, 2, 0, 0, 1)
+    beyond = on_edge.copy()
+    beyond[1, 0] = np.nextafter(0.5, 1.0)
+    assert map_error(beyond, TRUTH[:1], [True]) == MapError(1, 1, 2, 0, 1, 0)
+
+
+@pytest.mark.parametrize("shift", [(3.0, -2.0), (-1.5, 4.0)])
+def test_the_map_error_is_the_same_for_the_world_moved(shift):
+    mapped = np.array([[0.1, 0.0, 0.5], [-0.3, 0.0, 0.2], [9.0, 9.0, 0.1], [0.0, 2.5, 0.9],
+                       [0.25, 3.25, 0.5], [-0.5, 3.5, 0.5]])  # fmt: skip
+    moved = np.array([*shift, 0.0])
+    expected = MapError(3, 3, 6, 1, 1, 3)
+    assert map_error(mapped, TRUTH, [True] * 3) == expected
+    assert map_error(mapped + moved, TRUTH + moved, [True] * 3) == expected
+
+
+def _reading(at, points_at):
+    """A lidar reading at time `at` whose beams hit `points_at` from the origin."""
     points = np.asarray(points_at, dtype=float).reshape(-1, 2)
     scan = LidarScan((0.0, 0.0, 0.0), np.arctan2(points[:, 1], points[:, 0]),
                      np.hypot(points[:, 0], points[:, 1]))  # fmt: skip
-    return SimpleNamespace(readings={LIDAR: SimpleNamespace(time=time, value=scan)})
+    return SimpleNamespace(readings={LIDAR: SimpleNamespace(time=at, value=scan)})
 
 
 DISKS = np.array([[2.0, 0.0, 0.5], [0.0, 2.0, 0.5], [-3.0, 0.0, 1.0]])
@@ -155,6 +196,32 @@ def test_scans_are_checked_once_a_period():
     assert coverage.seen.tolist() == [True, True, False]
     coverage.observe(None, _reading(0.2 - 1e-10, [[-2.0, 0.0]]))
     assert coverage.seen.tolist() == [True, True, True]
+
+
+def test_a_point_at_the_centre_of_a_disk_as_small_as_the_tolerance_marks_it_seen():
+    # Its distance from the surface is the radius: exactly the tolerance, or an ulp more.
+    for radius, seen in ((SEEN_TOLERANCE, True), (np.nextafter(SEEN_TOLERANCE, 1.0), False)):
+        coverage = LidarCoverage(np.array([[2.0, 0.0, radius]]))
+        coverage.observe(None, _reading(0.0, [[2.0, 0.0]]))
+        assert coverage.seen.tolist() == [seen]
+
+
+def test_by_default_scans_are_checked_every_tenth_of_a_second():
+    coverage = LidarCoverage(DISKS)
+    coverage.observe(None, _reading(0.0, [[9.0, 9.0]]))
+    coverage.observe(None, _reading(0.05, [[1.5, 0.0]]))  # too soon
+    assert coverage.seen.tolist() == [False, False, False]
+    coverage.observe(None, _reading(0.1, [[0.0, 1.5]]))
+    assert coverage.seen.tolist() == [False, True, False]
+
+
+def test_a_scan_a_period_early_by_the_round_off_allowed_is_checked():
+    # The allowance is 1e-9 s: a scan that early is checked, one an ulp earlier is not.
+    for early, checked in ((0.1 - 1e-9, True), (np.nextafter(0.1 - 1e-9, 0.0), False)):
+        coverage = LidarCoverage(DISKS, period=0.1)
+        coverage.observe(None, _reading(0.0, [[9.0, 9.0]]))
+        coverage.observe(None, _reading(early, [[1.5, 0.0]]))
+        assert coverage.seen.tolist() == [checked, False, False]
 
 
 def test_coverage_without_a_reading_points_or_disks():
