@@ -108,3 +108,6 @@ def test_the_pose_sources():
     )
     with pytest.raises(ValueError, match=r"^pose: must be one of physics, odometry, got 'gps'$"):
         PoseSource("gps", GEOMETRY, (0.0, 0.0, 0.0))
+    # A name read at run time (an option's value) is the source it names.
+    read = PoseSource("".join(["odo", "metry"]), GEOMETRY, (0.5, 0.0, 0.0))
+    assert read.pose(_observation(1.0, 2.0, 3.0, (5.0, 6.0))) == (0.5, 0.0, 0.0)

@@ -100,6 +100,20 @@ def test_disks_are_shrunk_off_the_robot_and_the_goal_once_inflated():
     assert navigator.map.disks[:, 2].tolist() == [0.4, 0.6, 0.2]
 
 
+def test_a_disk_is_shrunk_off_a_robot_that_stands_off_both_axes():
+    navigator = _with_disks(_navigator(), [(1.0, 2.3, 0.4), (-2.0, -1.0, 0.5)])
+    inflation = 0.1
+    got = navigator._effective_disks((1.0, 2.0), inflation)
+    np.testing.assert_allclose(got, [(1.0, 2.3, 0.3 - inflation - 1e-4), (-2.0, -1.0, 0.5)],
+                               atol=1e-12)  # fmt: skip
+
+
+def test_a_disk_of_exactly_a_millimetre_is_dropped_and_one_an_ulp_larger_kept():
+    far = [(3.0, 3.0, 1e-3), (3.0, -3.0, np.nextafter(1e-3, 1.0))]
+    got = _with_disks(_navigator(), far)._effective_disks((0.0, 0.0), 0.1)
+    assert got.tolist() == [list(far[1])]
+
+
 def test_a_disk_shrunk_to_a_millimetre_or_less_is_dropped():
     # One disk near the robot, one near the goal at (6, 0).
     inflation = 0.12
@@ -133,6 +147,18 @@ def test_a_tail_cut_on_a_clockwise_arc_keeps_its_centre_and_turns_the_same_way()
     assert piece.sweep == pytest.approx(-math.pi / 2 + math.pi / 6)
     assert tail.start == pytest.approx((1.0 + math.sin(math.pi / 6), -1.0 + math.cos(math.pi / 6)))
     assert tail.end == pytest.approx((2.0, -1.0))
+
+
+def test_a_tail_cut_on_a_wide_arc_turns_by_the_length_cut_over_the_radius():
+    # Counter-clockwise about (2, 1) with radius 2.5, from angle -pi/2; 1.25 m along it has
+    # turned 0.5 rad.
+    arc = Arc((2.0, 1.0), 2.5, -math.pi / 2, math.pi / 2)
+    tail = trajectory_tail(Trajectory([arc]), 1.25)
+    (piece,) = tail.segments
+    assert piece.start_angle == pytest.approx(-math.pi / 2 + 0.5)
+    assert piece.sweep == pytest.approx(math.pi / 2 - 0.5)
+    assert tail.start == pytest.approx((2.0 + 2.5 * math.sin(0.5), 1.0 - 2.5 * math.cos(0.5)))
+    assert tail.length == pytest.approx(arc.length - 1.25)
 
 
 def test_a_tail_cut_at_a_breakpoint_starts_with_the_next_segment_whole():

@@ -75,6 +75,13 @@ def test_each_finding_is_its_comparison_at_and_beside_equality(graph, modified, 
     assert got == expected and finding.target == 1
 
 
+def test_findings_name_the_first_of_the_paper_s_methods_missing():
+    with pytest.raises(ValueError, match="no 'tangent-graph' rows"):
+        paper_findings(_comparison([_row(method="exact")]))
+    with pytest.raises(ValueError, match="no 'shortest-distance' rows"):
+        paper_findings(_comparison([_row()]))
+
+
 def test_findings_are_per_target_in_order_from_one():
     rows = [
         _row(1), _row(1, "shortest-distance", tree_nodes=9),
@@ -115,6 +122,8 @@ def test_the_markdown_row_rounds_each_column_as_its_unit_says():
     lines = _comparison([row]).to_markdown().splitlines()
     assert lines[0].count("|") == 12 and lines[1] == "|" + " --- |" * 11
     assert lines[2] == "| T2 | 4 | -1.25 | exact | 4.1235 | – | 7.000 | 3 | 17 | 12.35 | planned |"
+    driven = _comparison([dataclasses.replace(row, arrival_time=8.12345, status="arrived")])
+    assert driven.to_markdown().splitlines()[2].split(" | ")[5] == "8.123"
 
 
 def test_the_csv_row_is_every_column_in_full_precision_and_none_empty():

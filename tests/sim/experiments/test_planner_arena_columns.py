@@ -115,6 +115,18 @@ def test_each_experiment_sums_its_times_and_takes_the_largest_limit_and_earliest
     assert setup_b == "world = B\n"
 
 
+@pytest.mark.parametrize(("processor", "cpu"), [("Test CPU 3000", "Test CPU 3000"), ("", "m68k")])
+def test_each_experiment_names_the_host_and_its_processor_or_else_its_machine(
+    tmp_path, monkeypatch, processor, cpu
+):
+    monkeypatch.setattr("platform.node", lambda: "bench-7")
+    monkeypatch.setattr("platform.processor", lambda: processor)
+    monkeypatch.setattr("platform.machine", lambda: "m68k")
+    path = tmp_path / "arena.db"
+    write_planner_arena(_records(), path)
+    assert _query(path, "SELECT hostname, cpuinfo FROM experiments") == [("bench-7", cpu)] * 2
+
+
 def test_versions_name_each_distinct_set_once_in_the_order_met(database):
     (version_a,), (version_b,) = _query(database, "SELECT version FROM experiments ORDER BY id")
     parts = version_a.split("; ")

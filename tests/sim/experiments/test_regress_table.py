@@ -96,6 +96,8 @@ def test_the_table_shows_arrival_times_or_statuses_and_the_change_in_percent(row
     # Numbers flush right under their headings.
     end = lines[0].index("baseline [s]") + len("baseline [s]")
     assert lines[1][:end].endswith(" 10.000") and lines[3][:end].endswith(" collided")
+    end = lines[0].index("new [s]") + len("new [s]")
+    assert lines[1][:end].endswith(" 10.500") and lines[4][:end].endswith(" no_path")
 
 
 def test_an_ok_run_says_ok():
@@ -156,6 +158,22 @@ def test_lengths_and_tolerances_that_cannot_be_compared_are_refused():
         with pytest.raises(ValueError, match="rel_tol: must be finite and >= 0"):
             compare_with_baseline([], [], BASELINE, bad)
     assert compare_with_baseline([], [], BASELINE, 0.0) == []
+
+
+def test_more_results_than_cases_and_an_update_of_unequal_lengths_are_refused(tmp_path):
+    with pytest.raises(ValueError, match="results: 2 for 1 cases"):
+        compare_with_baseline([_case("a.toml")], [_result(), _result()], BASELINE, 0.02)
+    with pytest.raises(ValueError):
+        updated_baseline(BASELINE, [_case("a.toml"), _case("d.toml")], [_result()], tmp_path)
+
+
+def test_hundreds_of_runs_are_compared_one_to_one():
+    # Lengths past the few hundred small integers CPython keeps one copy of.
+    cases = [_case(f"world_{k}.toml") for k in range(300)]
+    rows = compare_with_baseline(cases, [_result(time=float(k)) for k in range(300)], BASELINE, 0)
+    assert [(row.key, row.outcome.arrival_time) for row in rows] == [
+        (f"world_{k}.toml", float(k)) for k in range(300)
+    ]
 
 
 def test_stale_entries_are_methods_no_longer_run_and_files_gone(tmp_path):
