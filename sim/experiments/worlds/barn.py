@@ -216,16 +216,15 @@ def read_world_folder(folder: str | os.PathLike[str]) -> dict[int, BarnWorld]:
         If the folder holds no BARN world, or a world or its path file cannot be read.
     """
     root = Path(folder)
-    files = sorted(root.glob("world_*.world"), key=lambda p: _index_of(p) or -1)
     worlds = {}
-    for file in files:
+    for file in sorted(root.glob("world_*.world")):
         index = _index_of(file)
         if index is None:
             continue
         worlds[index] = _read_world(file, index)
     if not worlds:
         raise InputFileError(os.fspath(folder), None, "holds no BARN world (world_N.world)")
-    return worlds
+    return dict(sorted(worlds.items()))
 
 
 def read_world(folder: str | os.PathLike[str], index: int) -> BarnWorld | None:
@@ -287,10 +286,22 @@ def read_bundle(path: str | os.PathLike[str]) -> dict[int, BarnWorld]:
         with np.load(path, allow_pickle=False) as archive:
             arrays = {key: archive[key] for key in archive.files}
         index, cells, obstacles = arrays["index"], arrays["cells"], arrays["obstacles"]
-        splits = np.cumsum(arrays["obstacle_counts"])[:-1]
-        cell_splits = np.cumsum(arrays["cell_counts"])[:-1]
+        counts, cell_counts = arrays["obstacle_counts"], arrays["cell_counts"]
     except (OSError, ValueError, KeyError) as err:
         raise InputFileError(os.fspath(path), None, f"not a BARN world bundle: {err}") from err
+    shapes = (index.ndim, counts.ndim, cell_counts.ndim, obstacles.ndim, cells.ndim)
+    if (
+        shapes != (1, 1, 1, 2, 2) or obstacles.shape[1] != 4 or cells.shape[1] != 2
+        or not all(np.issubdtype(a.dtype, np.integer) for a in (index, counts, cell_counts))
+        or not len(index) == len(counts) == len(cell_counts)
+        or (counts < 0).any() or (cell_counts < 0).any()
+        or counts.sum() != len(obstacles) or cell_counts.sum() != len(cells)
+    ):  # fmt: skip
+        raise InputFileError(
+            os.fspath(path), None, "not a BARN world bundle: its counts and arrays disagree"
+        )
+    splits = np.cumsum(counts)[:-1]
+    cell_splits = np.cumsum(cell_counts)[:-1]
     return {
         int(k): BarnWorld(int(k), own_obstacles, own_cells)
         for k, own_obstacles, own_cells in zip(

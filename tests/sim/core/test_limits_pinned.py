@@ -3,6 +3,7 @@ by sentences and clearances worked out here."""
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from types import SimpleNamespace
@@ -74,6 +75,9 @@ def test_the_lateral_limit_is_the_tipping_one_when_the_robot_tips_first():
     assert limit_warning(cut, tips_first=True) == _speed_sentence("lateral", tip, cut)
     rim = LimitCut("rim", 0.5, (0.0, 0.0), 0.75, 1.0, 0.25)
     assert limit_warning(rim, tips_first=True) == limit_warning(rim)
+    # A limit named at run time is the limit it names.
+    named = LimitCut("".join(["lat", "eral"]), 0.5, (0.0, 0.0), 0.75, 1.0, 0.25)
+    assert limit_warning(named, tips_first=True) == _speed_sentence("lateral", tip, cut)
 
 
 @pytest.mark.parametrize(("limit", "braking"), [("torque", False), ("traction", True)])
@@ -154,8 +158,10 @@ def test_an_ideal_time_beyond_max_time_is_warned_of(duration, warned):
 
 
 @pytest.mark.parametrize(
-    ("error", "warned"), [(0.05, False), (0.05 + 1e-12, True), (0.0725, True), (1.2006, True)]
-)
+    ("error", "warned"),
+    [(0.0, False), (0.05 - 1e-12, False), (0.05, False), (0.05 + 1e-12, True), (0.0725, True),
+     (1.2006, True)],
+)  # fmt: skip
 def test_a_cross_track_error_beyond_the_clearance_is_warned_of(error, warned):
     track = CrossTrack(error, 3.14159, (1.005, -2.0))
     warnings = drive_warnings(SCENARIO, JACKAL, _reference([]), 10.0, cross_track=track)
@@ -166,6 +172,10 @@ def test_a_cross_track_error_beyond_the_clearance_is_warned_of(error, warned):
     )
     assert warnings == ((expected,) if warned else ())
     assert drive_warnings(SCENARIO, JACKAL, _reference([]), 10.0) == ()
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        track.error = 0.0
+    with pytest.raises(TypeError):
+        drive_warnings(SCENARIO, JACKAL, _reference([]), 10.0, track)
 
 
 def _corners(n: int, side: float = 1.0) -> Trajectory:
@@ -287,6 +297,10 @@ def test_the_scenario_reference_drives_the_scenario_s_speed_accel_and_heading():
     assert "regulate" in {c.limit for c in regulated.profile.cuts}
     split = scenario_reference(scenario, _corners(1), JACKAL, stop_and_turn=True)
     assert isinstance(split, StopAndTurnReference)
+    # Corners are driven through unless asked for, and only by name.
+    assert isinstance(scenario_reference(scenario, _corners(1), JACKAL), Reference)
+    with pytest.raises(TypeError):
+        scenario_reference(scenario, _corners(1), JACKAL, True)
 
 
 def test_the_planned_reference_stops_and_turns_only_at_corners_by_default():

@@ -3,6 +3,7 @@ sum, where path files are looked for, and the bundle read back as it was written
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 
@@ -113,10 +114,10 @@ def test_a_path_file_beside_the_world_wins_over_one_in_path_files(tmp_path):
 
 
 def test_a_folder_s_worlds_are_read_by_number_each_with_its_own_path(tmp_path):
-    _folder(tmp_path, worlds=(10, 2, 1), beside=(10, 2, 1))
+    _folder(tmp_path, worlds=(10, 2, 0, 1), beside=(10, 2, 0, 1))
     (tmp_path / "world_x.world").write_text("not a world")
     worlds = read_world_folder(tmp_path)
-    assert list(worlds) == [1, 2, 10]
+    assert list(worlds) == [0, 1, 2, 10]
     for index, world in worlds.items():
         assert world.index == index
         assert world.cells.tolist() == [[15, index], [15, index + 1]]
@@ -143,6 +144,8 @@ def test_a_folder_without_worlds_is_refused(tmp_path):
         (np.zeros((0, 2)), r"shape \(n, 2\), got \(0, 2\)"),
         (np.zeros((3, 3)), r"shape \(n, 2\), got \(3, 3\)"),
         (np.zeros(4), r"shape \(n, 2\), got \(4,\)"),
+        (np.zeros((3, 1)), r"shape \(n, 2\), got \(3, 1\)"),
+        (np.zeros((2, 2, 2)), r"shape \(n, 2\), got \(2, 2, 2\)"),
         (np.array([[1.0, np.nan]]), "finite numbers"),
         (np.array([["a", "b"]]), "finite numbers"),
     ],
@@ -180,6 +183,47 @@ def test_a_bundle_reads_back_every_world_as_written(tmp_path):
         assert back[index].index == index
         assert np.array_equal(back[index].obstacles, world.obstacles)
         assert np.array_equal(back[index].cells, world.cells)
+
+
+def _bundle_arrays():
+    return {
+        "index": np.array([0, 6]), "obstacle_counts": np.array([1, 2]),
+        "obstacles": np.zeros((3, 4)), "cell_counts": np.array([2, 1]),
+        "cells": np.zeros((3, 2), dtype=np.int64),
+    }  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        {"index": np.array([0, 6, 12])},
+        {"obstacle_counts": np.array([1, 1])},
+        {"cell_counts": np.array([3, 1])},
+        {"obstacle_counts": np.array([4, -1])},
+        {"obstacle_counts": np.array([1.0, 2.0])},
+        {"obstacles": np.zeros((3, 3))},
+        {"cells": np.zeros((3, 2, 1), dtype=np.int64)},
+    ],
+)
+def test_a_bundle_whose_counts_and_arrays_disagree_is_refused(tmp_path, change):
+    np.savez(tmp_path / "bad.npz", **{**_bundle_arrays(), **change})
+    with pytest.raises(InputFileError, match="its counts and arrays disagree"):
+        read_bundle(tmp_path / "bad.npz")
+    np.savez(tmp_path / "good.npz", **_bundle_arrays())
+    assert [len(w.obstacles) for w in read_bundle(tmp_path / "good.npz").values()] == [1, 2]
+
+
+def test_a_bundle_holding_pickled_objects_is_refused_unread(tmp_path):
+    np.savez(tmp_path / "pickled.npz", **{**_bundle_arrays(), "index": np.array([0, 6], object)})
+    with pytest.raises(InputFileError, match="not a BARN world bundle"):
+        read_bundle(tmp_path / "pickled.npz")
+
+
+def test_the_protocol_and_a_world_are_values_not_to_be_changed():
+    world = BarnWorld(0, np.zeros((0, 4)), np.zeros((1, 2)))
+    for value, name in ((BarnProtocol(), "metric_version"), (world, "index")):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(value, name, 1)
 
 
 def test_a_file_that_is_not_a_bundle_is_refused(tmp_path):
