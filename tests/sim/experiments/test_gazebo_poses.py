@@ -154,6 +154,19 @@ def test_a_cylinder_tilted_within_the_tolerance_stands(tmp_path, axis, tilt):
     assert cylinder.center == (1.0, 2.0)
 
 
+@pytest.mark.parametrize("axis", ["roll", "pitch"])
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_tilts_within_the_tolerance_add_up_along_the_frames(tmp_path, axis, sign):
+    # The model, the link and the collision each lean 0.4e-6 rad, within the tolerance;
+    # together, 1.2e-6 rad, beyond it. With the collision leaning back, 0.4e-6 rad.
+    lean, back = _pose(**{axis: sign * 0.4e-6}), _pose(**{axis: -sign * 0.4e-6})
+    with pytest.raises(SdfError, match="model 'm': a tilted cylinder"):
+        read_sdf(_world(tmp_path, _model("m", [(lean, _cylinder())], lean, lean)))
+    model = _model("m", [(back, _cylinder())], lean, lean)
+    (cylinder,) = read_sdf(_world(tmp_path, model)).cylinders
+    assert cylinder.center == (0.0, 0.0)
+
+
 @pytest.mark.parametrize("tilt", [1.0000001e-6, -1.0000001e-6, 0.3])
 @pytest.mark.parametrize("axis", ["roll", "pitch"])
 @pytest.mark.parametrize("part", ["model", "link", "collision"])
@@ -266,6 +279,7 @@ def test_a_sphere_is_its_radius_s_disk_as_high_as_its_top(tmp_path, z, radius, d
         ("<mesh><uri>x</uri></mesh>", "", r"a <mesh> is not a cylinder$"),
         ("<ball><size>1 1 1</size></ball>", "", r"a <ball> is not a cylinder$"),
         ("<capsule><radius>1</radius></capsule>", "", r"a <capsule> is not a cylinder$"),
+        ("<torus><radius>1</radius></torus>", "", r"a <torus> is not a cylinder$"),
     ],
 )
 def test_a_box_that_cannot_be_covered_is_refused(tmp_path, geometry, pose, message):
