@@ -132,6 +132,45 @@ def test_the_goal_tolerance_is_the_one_given(miss, refused):
     assert check_trajectory(problem, path, 0.05) == (expected if refused else [])
 
 
+# A world from (0, 0) to (2, 0) whose frame's scale is exactly 1, so that each tolerance is
+# its constant: distances of exactly the tolerance, and one ulp more, can then be built.
+EXACT = Problem((0.0, 0.0), (2.0, 0.0), ())
+
+
+@pytest.mark.parametrize("ulps", [0, 1])
+def test_a_start_and_a_gap_of_exactly_the_position_tolerance_pass(ulps):
+    off = POSITION_TOL if not ulps else math.nextafter(POSITION_TOL, 1.0)
+    start = check_trajectory(EXACT, Trajectory([Line((0.0, off), (2.0, 0.0))]), 0.05)
+    assert [p.startswith("starts at") for p in start] == ([True] if ulps else [])
+    # The second line starts straight above the first's end, and turns by about 1e-7 rad.
+    gap = Trajectory([Line((0.0, 0.0), (1.0, 0.0)), Line((1.0, off), (2.0, 0.0))])
+    assert [p.startswith("gap of") for p in check_trajectory(EXACT, gap, 0.05)] == (
+        [True] if ulps else []
+    )
+
+
+@pytest.mark.parametrize("ulps", [0, 1])
+def test_an_end_exactly_the_goal_tolerance_away_passes(ulps):
+    miss = 0.25 if not ulps else math.nextafter(0.25, 1.0)
+    problems = check_trajectory(EXACT, Trajectory([Line((0.0, 0.0), (2.0, miss))]), 0.25)
+    assert [p.startswith("ends") for p in problems] == ([True] if ulps else [])
+
+
+@pytest.mark.parametrize("ulps", [0, 1])
+def test_a_line_exactly_the_contact_tolerance_past_the_bounds_passes(ulps):
+    # The field's top edge is y = 0; with its corners the frame's scale is exactly 2.
+    problem = Problem((0.0, 0.0), (2.0, 0.0), (), bounds=(-1.0, -2.0, 3.0, 0.0))
+    beyond = 2 * 2e-8 if not ulps else math.nextafter(2 * 2e-8, 1.0)
+    path = Trajectory([Line((0.0, 0.0), (2.0, beyond))])
+    problems = check_trajectory(problem, path, 1.0)
+    assert [p.startswith("segment 0 (line) leaves") for p in problems] == ([True] if ulps else [])
+
+
+def test_corners_are_allowed_only_by_name():
+    with pytest.raises(TypeError):
+        check_trajectory(EXACT, Trajectory([Line((0.0, 0.0), (2.0, 0.0))]), 0.05, True)
+
+
 def test_the_bounds_shrink_by_the_inflation():
     box = (-1.0, -1.0, 5.0, 1.0)
     path = Trajectory([Line((0.0, 0.0), (4.0, 0.0))])
