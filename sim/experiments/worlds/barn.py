@@ -300,6 +300,8 @@ def read_bundle(path: str | os.PathLike[str]) -> dict[int, BarnWorld]:
         raise InputFileError(
             os.fspath(path), None, "not a BARN world bundle: its counts and arrays disagree"
         )
+    if not cell_counts.all():
+        raise InputFileError(os.fspath(path), None, "not a BARN world bundle: a world has no path")
     splits = np.cumsum(counts)[:-1]
     cell_splits = np.cumsum(cell_counts)[:-1]
     return {

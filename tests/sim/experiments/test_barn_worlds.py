@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -116,6 +117,7 @@ def test_a_path_file_beside_the_world_wins_over_one_in_path_files(tmp_path):
 def test_a_folder_s_worlds_are_read_by_number_each_with_its_own_path(tmp_path):
     _folder(tmp_path, worlds=(10, 2, 0, 1), beside=(10, 2, 0, 1))
     (tmp_path / "world_x.world").write_text("not a world")
+    (tmp_path / "world_-1.world").write_text("no number, and named before the others")
     worlds = read_world_folder(tmp_path)
     assert list(worlds) == [0, 1, 2, 10]
     for index, world in worlds.items():
@@ -201,7 +203,18 @@ def _bundle_arrays():
         {"cell_counts": np.array([3, 1])},
         {"obstacle_counts": np.array([4, -1])},
         {"obstacle_counts": np.array([1.0, 2.0])},
+        {"index": np.array([0])},
+        {"index": np.array([[0, 6]])},
+        {"obstacle_counts": np.array([2, 2])},
+        {"cell_counts": np.array([1, 1])},
+        {"cell_counts": np.array([3])},
+        {"cell_counts": np.array([2, 1, 0])},
+        {"cell_counts": np.array([4, -1])},
         {"obstacles": np.zeros((3, 3))},
+        {"obstacles": np.zeros((3, 5))},
+        {"obstacles": np.zeros(12)},
+        {"cells": np.zeros((3, 1), dtype=np.int64)},
+        {"cells": np.zeros((3, 3), dtype=np.int64)},
         {"cells": np.zeros((3, 2, 1), dtype=np.int64)},
     ],
 )
@@ -213,10 +226,46 @@ def test_a_bundle_whose_counts_and_arrays_disagree_is_refused(tmp_path, change):
     assert [len(w.obstacles) for w in read_bundle(tmp_path / "good.npz").values()] == [1, 2]
 
 
+def _mark(path):
+    """Unpickled, a `_Marker` calls this: the file it makes shows that it was."""
+    Path(path).touch()
+    return 0
+
+
+class _Marker:
+    def __init__(self, path):
+        self.path = str(path)
+
+    def __reduce__(self):
+        return _mark, (self.path,)
+
+
 def test_a_bundle_holding_pickled_objects_is_refused_unread(tmp_path):
-    np.savez(tmp_path / "pickled.npz", **{**_bundle_arrays(), "index": np.array([0, 6], object)})
+    marker = tmp_path / "unpickled"
+    index = np.array([_Marker(marker), 6], dtype=object)
+    np.savez(tmp_path / "pickled.npz", **{**_bundle_arrays(), "index": index})
     with pytest.raises(InputFileError, match="not a BARN world bundle"):
         read_bundle(tmp_path / "pickled.npz")
+    assert not marker.exists()
+
+
+def test_a_bundle_of_a_world_without_a_path_is_refused_and_one_without_obstacles_read(tmp_path):
+    np.savez(tmp_path / "pathless.npz", **{**_bundle_arrays(), "cell_counts": np.array([3, 0])})
+    with pytest.raises(InputFileError, match="a world has no path"):
+        read_bundle(tmp_path / "pathless.npz")
+    bare = {**_bundle_arrays(), "obstacle_counts": np.array([0, 3])}
+    np.savez(tmp_path / "bare.npz", **bare)
+    assert [len(w.obstacles) for w in read_bundle(tmp_path / "bare.npz").values()] == [0, 3]
+
+
+def test_a_bundle_of_all_300_worlds_reads_back(tmp_path):
+    worlds = {k: BarnWorld(k, np.full((k % 3, 4), float(k)), np.full((1 + k % 2, 2), k))
+              for k in range(300)}  # fmt: skip
+    write_bundle(worlds, tmp_path / "all.npz")
+    back = read_bundle(tmp_path / "all.npz")
+    assert list(back) == list(range(300))
+    assert all(np.array_equal(back[k].obstacles, w.obstacles) for k, w in worlds.items())
+    assert all(np.array_equal(back[k].cells, w.cells) for k, w in worlds.items())
 
 
 def test_the_protocol_and_a_world_are_values_not_to_be_changed():
