@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import re
 
 import pytest
@@ -52,6 +53,13 @@ def test_the_worst_worlds_fail_most_then_are_longest_over_exact_then_come_first_
     assert worst_worlds(records, 3) == ["d", "c", "a"]
     assert worst_worlds(records, 0) == [] and worst_worlds(records, -2) == []
     assert worst_worlds(records, 99) == ["d", "c", "a", "e", "b", "f"]
+
+
+def test_a_run_without_a_length_ratio_counts_as_no_longer_than_exact():
+    # Both worlds failed once; b's failed run was 1.5 times exact's length, a's has none.
+    records = [_run("a", status="no_path"), _run("b", planned_length=2.0),
+               _run("b", "tangent-graph", status="timeout", planned_length=3.0)]  # fmt: skip
+    assert worst_worlds(records, ALL_WORLDS) == ["b", "a"]
 
 
 def test_a_ratio_below_one_does_not_hide_a_longer_one():
@@ -158,6 +166,47 @@ def test_the_metric_version_names_the_kind_only_when_runs_hold_several():
     ]  # fmt: skip
     with_error = [*one, _run("d", status=ERROR, metric_version=2022)]
     assert kinds_of(with_error) == ["exact", "tangent-graph", "exact"]
+
+
+def _read_back(records):
+    """`records` as a results file gives them: each string its own object, read from JSON."""
+    return [json.loads(json.dumps(record)) for record in records]
+
+
+def test_the_metric_version_names_the_kind_for_two_versions_among_runs_read_from_a_file():
+    records = _read_back([_run("a", metric_version=2024),
+                          _run("b", status="timeout", metric_version=2022),
+                          _run("c", status=ERROR, metric_version=2030)])  # fmt: skip
+    assert kinds_of(records) == ["exact · metric 2024", "exact · metric 2022",
+                                 "exact · metric 2030"]  # fmt: skip
+    one = _read_back([_run("a", metric_version=2024), _run("c", status=ERROR, metric_version=2022)])
+    assert kinds_of(one) == ["exact", "exact"]
+    only_errors = _read_back([_run("a", status=ERROR, metric_version=2024)])
+    assert kinds_of(only_errors) == ["exact"]
+
+
+def test_a_kind_is_placed_and_summarised_by_a_run_that_ran_when_read_from_a_file():
+    records = _read_back(
+        [
+            _run("a", "exact", status=ERROR, navigator="first-error"),
+            _run("b", "exact", robot="z", speed=1.0, navigator="dwa", arrival_time=2.0),
+            _run("c", "tangent-graph", robot="m", speed=1.0, arrival_time=3.0),
+        ]
+    )
+    assert _ordered_kinds(records, ["x", "x", "y"]) == ["y", "x"]
+    table = _summary(records, ["x", "x", "y"], {"x": STYLE, "y": STYLE})
+    named = {_cells(row)[0]: _cells(row)[1] for row in table.split("<tr")[1:] if "<td" in row}
+    assert named["x"] == "dwa"
+    # A run that timed out is a run that ran.
+    timed_out = _read_back(
+        [
+            _run("a", "exact", status="timeout", navigator="first"),
+            _run("b", "exact", navigator="second", arrival_time=2.0),
+        ]
+    )
+    table = _summary(timed_out, ["x", "x"], {"x": STYLE})
+    named = {_cells(row)[0]: _cells(row)[1] for row in table.split("<tr")[1:] if "<td" in row}
+    assert named["x"] == "first"
 
 
 def test_kinds_are_ordered_by_robot_speed_metric_then_method_then_name():
