@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ import pytest
 from sim.core.robot import (
     GRAVITY,
     LinkFriction,
+    RobotGeometry,
     _drive_load_share,
     _Inertial,
     _mass_and_centre,
@@ -28,6 +30,62 @@ ROUND = dataclasses.replace(
     friction=(LinkFriction("l", 0.8, 0, 0), LinkFriction("r", 0.6, 0, 0),
               LinkFriction("c", 0.01, 0, 0)),
 )  # fmt: skip
+
+
+def test_a_geometry_made_by_hand_is_of_two_wheels_and_no_inertia_unless_told():
+    made = RobotGeometry(Path("r.urdf"), 0.05, 0.4, 0.3, "l", "r", 15.0, 2.0, 3.0, 20.0, 4.0)
+    assert made.drive_load_share == 1.0 and made.wheel_links == ("", "")
+    assert (made.yaw_inertia, made.wheel_inertia, made.com_height, made.com_offset) == (0,) * 4
+    assert made.friction == () and made.supports == () and made.wheelbase == 0.0
+    assert made.wheels_per_side == 1 and made.skid_factor == 1.0
+
+
+def test_a_wheel_turning_against_its_target_is_braked_with_the_full_force():
+    # Target and speed of opposite signs, their product just under zero; the line would
+    # give a weak motor less than its limit.
+    weak = dataclasses.replace(ROUND, stall_torque=1.5)
+    assert weak.motor_torques((0.6, -0.6), (-0.5, 0.5)) == (2.0, 2.0)
+
+
+def _diffbot_variant(tmp_path, *replacements):
+    from sim.core.robot import DEFAULT_URDF
+
+    text = DEFAULT_URDF.read_text()
+    for old, new in replacements:
+        assert text.count(old) == 1, old
+        text = text.replace(old, new)
+    path = tmp_path / "variant.urdf"
+    path.write_text(text)
+    return load_robot_geometry(path)
+
+
+def test_a_caster_is_placed_from_an_axle_off_the_base_origin(tmp_path):
+    moved = _diffbot_variant(
+        tmp_path, ('<origin xyz="0 0.08 0"', '<origin xyz="0.02 0.08 0"'),
+        ('<origin xyz="0 -0.08 0"', '<origin xyz="0.02 -0.08 0"'),
+    )  # fmt: skip
+    assert moved.supports == pytest.approx((-0.075 - 0.02,), abs=1e-12)
+
+
+def test_a_caster_sphere_beyond_the_body_sets_the_footprint_by_its_far_side(tmp_path):
+    far = _diffbot_variant(
+        tmp_path, ('<origin xyz="-0.075 0 -0.021"', '<origin xyz="-0.2 0 -0.021"')
+    )
+    assert far.footprint_radius == pytest.approx(0.2 + 0.012, abs=1e-12)
+
+
+@pytest.mark.parametrize("tag", ["ball", "torus"])
+def test_a_shape_urdf_does_not_know_is_refused_by_name(tmp_path, tag):
+    from sim.core.robot import RobotDescriptionError
+
+    sphere = '<sphere radius="0.012"/>\n      </geometry>\n    </collision>'
+    with pytest.raises(RobotDescriptionError, match=tag):
+        _diffbot_variant(tmp_path, (sphere, sphere.replace('sphere radius="0.012"', tag)))
+
+
+def test_a_caster_a_nanometre_behind_the_axle_still_sets_the_load_by_the_lever():
+    assert _drive_load_share((1e-9,), 0.5e-9) == pytest.approx(0.5)
+    assert _drive_load_share((0.5e-9,), 0.25e-9) == 1.0  # under a nanometre: none
 
 
 def test_the_motor_line_is_held_between_zero_and_the_force():
@@ -171,7 +229,10 @@ def _rotation(roll, pitch, yaw):
 
 
 @pytest.mark.parametrize(("xyz", "rpy"), [((0.0, 0.03, 0.02), (0.5, 0.0, 0.0)),
-                                          ((-0.03, 0.0, 0.02), (0.0, -0.5, 0.0))])  # fmt: skip
+                                          ((-0.03, 0.0, 0.02), (0.0, -0.5, 0.0)),
+                                          ((0.0, -0.03, 0.02), (-0.5, 0.0, 0.0)),
+                                          ((0.03, 0.0, 0.02), (0.0, 0.5, 0.0)),
+                                          ((0.03, 0.0, 0.02), (0.0, -0.5, 0.0))])  # fmt: skip
 def test_a_tilted_cylinder_s_footprint_reaches_its_lower_rim(tmp_path, xyz, rpy):
     from sim.core.robot import DEFAULT_URDF
 
@@ -206,10 +267,12 @@ def _body_origin_variant(tmp_path, origin):
     return path
 
 
-def test_a_cylinder_s_rim_is_sampled_every_degree(tmp_path):
-    # The body's cylinder (radius 0.1) moved 0.05 m towards 3.75 degrees: its true reach is
-    # 0.15 m; rim samples a degree apart come within a quarter of a degree of that direction.
-    bearing = math.radians(3.75)
+@pytest.mark.parametrize("degrees", [3.75, 153.75, 333.75])
+def test_a_cylinder_s_rim_is_sampled_every_degree(tmp_path, degrees):
+    # The body's cylinder (radius 0.1) moved 0.05 m towards 3.75 degrees (and round the
+    # circle): its true reach is 0.15 m; rim samples a degree apart, from 0, come within a
+    # quarter of a degree of that direction.
+    bearing = math.radians(degrees)
     xyz = f"{0.05 * math.cos(bearing)!r} {0.05 * math.sin(bearing)!r} 0.022"
     geometry = load_robot_geometry(_body_origin_variant(tmp_path, f'xyz="{xyz}" rpy="0 0 0"'))
     worst = 0.05 * 0.1 / 0.15 * (1 - math.cos(math.pi / 360))  # half a degree off
