@@ -168,3 +168,21 @@ def test_a_mode_read_at_run_time_maps_as_its_literal_does():
     assert mode == "wheels"
     actions = ActionMap(8.0, 0.25, 0.4, mode=mode)
     assert actions.wheel_speeds((0.5, -0.25)) == (4.0, -2.0)
+
+
+def test_a_control_rate_under_one_hertz_is_a_period_over_a_second():
+    assert control_period(0.5) == 2.0
+
+
+def test_a_scan_of_the_ust10_s_720_beams_is_read_and_one_of_fewer_refused():
+    features = ObservationMap(720, 30.0, (5.0, 0.0), 1.0, 4.0)
+    assert features(_seen(ranges=[2.0] * 720))["scan"].shape == (720,)
+    with pytest.raises(GymInputError, match="720 beams"):
+        features(_seen(ranges=[2.0] * 719))
+
+
+def test_a_goal_frame_named_at_run_time_is_the_frame_it_names():
+    seen = _seen(0.0, 0.0, 0.0)
+    polar = ObservationMap(2, 30.0, (3.0, 4.0), 1.0, 4.0, "".join(["po", "lar"]))
+    assert polar(seen)["goal"] == pytest.approx([5.0, math.atan2(4.0, 3.0)])
+    assert polar.bounds()["goal"][1].tolist() == pytest.approx([polar.goal_range, math.pi])

@@ -80,3 +80,10 @@ def test_an_unknown_weight_is_named_with_the_known_ones():
         GymInputError, match="'speed'; the weights are progress, arrival, collision, time"
     ):
         RewardWeights.of({"progress": 1.0, "speed": 2.0})
+
+
+def test_the_first_unknown_weight_is_named_and_the_terms_are_named_too():
+    with pytest.raises(GymInputError, match="unknown weight 'speed'"):
+        RewardWeights.of({"speed": 1.0, "comfort": 2.0})
+    with pytest.raises(TypeError):
+        RewardWeights().terms(1.0, 0.1, 0, False)
