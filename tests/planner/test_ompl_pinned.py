@@ -10,7 +10,7 @@ import pytest
 from planner import Disk, Problem
 from planner.errors import PlannerError
 from planner.geometry import CONTACT_TOL
-from planner.ompl_methods import DiskChecker, Options, bounds_of
+from planner.ompl_methods import DiskChecker, Options, _disk_arrays, bounds_of
 
 
 def test_the_box_is_the_ends_and_the_inflated_disks_with_a_tenth_of_its_side():
@@ -22,6 +22,15 @@ def test_the_box_is_the_ends_and_the_inflated_disks_with_a_tenth_of_its_side():
     assert bounds_of(below) == pytest.approx((-2.325, -2.325, 4.575, 1.575))
     bare = Problem((1.0, -1.0), (-1.0, 2.0), ())
     assert bounds_of(bare) == pytest.approx((-1.3, -1.3, 1.3, 2.3))
+    # Lowest x and lowest y apart: 0..4 by 1..3, a margin of 0.4.
+    apart = Problem((0.0, 1.0), (4.0, 3.0), ())
+    assert bounds_of(apart) == pytest.approx((-0.4, 0.6, 4.4, 3.4))
+
+
+def test_disks_are_grown_by_no_margin_unless_given():
+    centers, radii = _disk_arrays([Disk((1.0, 2.0), 0.5)])
+    assert centers.tolist() == [[1.0, 2.0]] and radii.tolist() == [0.5]
+    assert _disk_arrays([Disk((1.0, 2.0), 0.5)], 0.25)[1].tolist() == [0.75]
 
 
 @pytest.mark.parametrize("turn", [0.0, math.pi / 2, 2.5])
