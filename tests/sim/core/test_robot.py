@@ -16,6 +16,7 @@ from sim.core.robot import (
     load_robot,
     load_robot_geometry,
 )
+from tests.rotations import rpy_rotation
 
 
 def test_default_urdf_ships_with_the_assets_package():
@@ -47,14 +48,8 @@ def _origin(element):
     if element is None:
         return np.zeros(3), np.eye(3)
     xyz = np.array([float(v) for v in element.get("xyz", "0 0 0").split()])
-    roll, pitch, yaw = (float(v) for v in element.get("rpy", "0 0 0").split())
-    rx = np.array([[1, 0, 0], [0, math.cos(roll), -math.sin(roll)],
-                   [0, math.sin(roll), math.cos(roll)]])  # fmt: skip
-    ry = np.array([[math.cos(pitch), 0, math.sin(pitch)], [0, 1, 0],
-                   [-math.sin(pitch), 0, math.cos(pitch)]])  # fmt: skip
-    rz = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0],
-                   [0, 0, 1]])  # fmt: skip
-    return xyz, rz @ ry @ rx
+    rpy = (float(v) for v in element.get("rpy", "0 0 0").split())
+    return xyz, rpy_rotation(*rpy)
 
 
 def _solid_inertia(shape: ET.Element, mass: float) -> np.ndarray:

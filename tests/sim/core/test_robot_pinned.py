@@ -22,6 +22,7 @@ from sim.core.robot import (
     _yaw_inertia,
     load_robot_geometry,
 )
+from tests.rotations import rpy_rotation
 
 ROUND = dataclasses.replace(
     load_robot_geometry(), wheel_radius=0.05, track_width=0.4, motor_force=2.0, stall_torque=3.0,
@@ -206,26 +207,9 @@ def test_a_box_s_footprint_is_its_farthest_corner(tmp_path, xyz, rpy):
     size = np.array([0.5, 0.3, 0.2])
     geometry = _box_variant(tmp_path, " ".join(map(str, size)), " ".join(map(str, xyz)),
                             " ".join(map(str, rpy)))  # fmt: skip
-    roll, pitch, yaw = rpy
-    rx = np.array([[1, 0, 0], [0, math.cos(roll), -math.sin(roll)],
-                   [0, math.sin(roll), math.cos(roll)]])  # fmt: skip
-    ry = np.array([[math.cos(pitch), 0, math.sin(pitch)], [0, 1, 0],
-                   [-math.sin(pitch), 0, math.cos(pitch)]])  # fmt: skip
-    rz = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0],
-                   [0, 0, 1]])  # fmt: skip
     corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * size / 2
-    placed = corners @ (rz @ ry @ rx).T + xyz
+    placed = corners @ rpy_rotation(*rpy).T + xyz
     assert geometry.footprint_radius == pytest.approx(np.hypot(*placed[:, :2].T).max(), rel=1e-12)
-
-
-def _rotation(roll, pitch, yaw):
-    rx = np.array([[1, 0, 0], [0, math.cos(roll), -math.sin(roll)],
-                   [0, math.sin(roll), math.cos(roll)]])  # fmt: skip
-    ry = np.array([[math.cos(pitch), 0, math.sin(pitch)], [0, 1, 0],
-                   [-math.sin(pitch), 0, math.cos(pitch)]])  # fmt: skip
-    rz = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0],
-                   [0, 0, 1]])  # fmt: skip
-    return rz @ ry @ rx
 
 
 @pytest.mark.parametrize(("xyz", "rpy"), [((0.0, 0.03, 0.02), (0.5, 0.0, 0.0)),
@@ -246,7 +230,7 @@ def test_a_tilted_cylinder_s_footprint_reaches_its_lower_rim(tmp_path, xyz, rpy)
     angle = np.linspace(0, 2 * math.pi, 20000, endpoint=False)
     rims = [np.column_stack([0.1 * np.cos(angle), 0.1 * np.sin(angle), np.full(20000, z)])
             for z in (-0.045, 0.045)]  # fmt: skip
-    placed = np.vstack(rims) @ _rotation(*rpy).T + xyz
+    placed = np.vstack(rims) @ rpy_rotation(*rpy).T + xyz
     reach = np.hypot(*placed[:, :2].T).max()
     assert geometry.footprint_radius == pytest.approx(reach, rel=2e-3)
 
