@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from sim.core.loop import Ending, Navigator, Observation, RunObserver, WheelCommand
-from sim.core.perception import match_disks
+from sim.core.perception import disk_rows, match_disks
 from sim.core.sensors import LIDAR
 
 if TYPE_CHECKING:
@@ -160,8 +160,7 @@ def map_error(mapped, truth, seen) -> MapError:
     MapError(true=3, seen=2, mapped=3, missed=1, invented=1, duplicates=1)
     """
     truth = np.asarray(truth, dtype=float).reshape(-1, 3)
-    mapped = np.asarray(mapped, dtype=float)
-    mapped = mapped.reshape(len(mapped), -1) if mapped.size else mapped.reshape(len(mapped), 0)
+    mapped = disk_rows(mapped)
     seen = np.asarray(seen, dtype=bool).reshape(-1)
     of_mapped, of_truth = match_disks(mapped, truth, truth[:, 2])
     unmatched = mapped[of_mapped < 0]

@@ -20,6 +20,7 @@ __all__ = [
     "DiskMap",
     "cluster_scan",
     "detect_disks",
+    "disk_rows",
     "fit_circle",
     "match_disks",
     "scan_points",
@@ -358,7 +359,7 @@ def detect_disks(
     return np.array(found, dtype=float).reshape(-1, 4)
 
 
-def _rows(disks) -> np.ndarray:
+def disk_rows(disks) -> np.ndarray:
     """`disks` as an array of one row per disk; of no columns when there are none."""
     disks = np.asarray(disks, dtype=float)
     return disks.reshape(len(disks), -1) if disks.size else disks.reshape(len(disks), 0)
@@ -382,7 +383,7 @@ def match_disks(found: np.ndarray, truth: np.ndarray, tolerance) -> tuple[np.nda
     >>> [m.tolist() for m in match_disks(found, truth, 0.05)]
     [[0, -1, -1], [0, -1]]
     """
-    found, truth = _rows(found), _rows(truth)
+    found, truth = disk_rows(found), disk_rows(truth)
     of_found = np.full(len(found), -1)
     of_truth = np.full(len(truth), -1)
     if not len(found) or not len(truth):
