@@ -3,9 +3,10 @@
 Each world is planned with `exact` on the known map and driven at 2 m/s by the bundled
 `jackal` (assets/jackal.urdf: each side's two wheels as one driven wheel at mid-wheelbase)
 and by `jackal_4wd.urdf` beside this script (the 4x4 skid-steer, each side's two wheels
-driven alike, the same masses and motors). The four-wheel robot is driven with its
-effective track (`RobotGeometry.skid_factor`) and its speed profile holds the scrub of its
-sliding wheels (`sim.core.drive`). Per world: both arrival times and their ratio, both
+driven alike, the same masses and motors). The four-wheel robot's wheels slide on Coulomb
+friction (`sim.core.tyres`), it is driven on the rims and heading of its steady turn
+(`sim.core.skid`), and its speed profile holds the scrub of its sliding wheels
+(`sim.core.drive`). Per world: both arrival times and their ratio, both
 largest cross-track errors and their difference; then whether every world keeps within
 2 % in arrival time and 5 mm in cross-track error, the test of the two-wheel model.
 

@@ -1,12 +1,15 @@
-"""How steadily PyBullet turns a four-wheel skid-steer robot: asked curvature against driven.
+"""How PyBullet turns a four-wheel skid-steer robot: asked curvature against driven, under
+the wheels' Coulomb forces and under Bullet's own friction.
 
-The four-wheel Jackal (`jackal_4wd.urdf` beside this script) holds, from rest, the wheel
-speeds that the effective-track model (`RobotGeometry.skid_factor`) gives for a speed and a
-curvature. After a settling time the benchmark samples the body's curvature, yaw rate over
-speed, at every step, and prints its mean and spread under each of Bullet's friction models:
-``cone`` (the default, Coulomb's friction cone) and ``pyramid`` (``enableConeFriction=0``,
-each of a contact's two friction directions clamped on its own). A mean near the asked
-curvature says the model's track is right; the spread says how far the turn swings.
+The four-wheel Jackal (`jackal_4wd.urdf` beside this script) holds, from rest, the rims of
+the steady turn `sim.core.skid` solves for a speed and a curvature. After a settling time the
+benchmark samples, at every step, the body's curvature (yaw rate over speed) and its drift
+(its velocity's angle off its heading, out of the turn), and prints their means and the
+curvature's spread, under three frictions of the wheels on the ground: ``forces`` (Coulomb's
+law applied as forces, `sim.core.tyres`, what the bench uses), and Bullet's own constraint,
+``cone`` (its friction cone) and ``pyramid`` (``enableConeFriction=0``, each of a contact's two
+friction directions clamped on its own). A mean near the asked curvature says the model's
+rims are right; the spread says how far the turn swings.
 
 Usage::
 
@@ -23,33 +26,41 @@ import numpy as np
 import pybullet
 
 from sim.core.robot import load_robot_geometry
+from sim.core.skid import SkidTurn
 from sim.core.world import World
 
 FOUR_WHEELS = Path(__file__).with_name("jackal_4wd.urdf")
-FRICTION_MODELS = {"cone": 1, "pyramid": 0}
+FRICTIONS = ("forces", "cone", "pyramid")
 
 
-def driven_curvatures(
+def driven_turn(
     geometry, speed: float, curvature: float, friction: str, settle: float, seconds: float
-) -> np.ndarray:
-    """The body's curvature [1/m] at each step after `settle` s, over `seconds` s, with the
-    wheels held at the speeds the effective track gives for `speed` [m/s] and `curvature`."""
-    half_track = geometry.skid_factor * geometry.track_width / 2
-    left = speed * (1 - half_track * curvature) / geometry.wheel_radius
-    right = speed * (1 + half_track * curvature) / geometry.wheel_radius
-    samples = []
+) -> tuple[np.ndarray, np.ndarray]:
+    """The body's curvature [1/m] and drift [rad] at each step after `settle` s, over
+    `seconds` s, with the rims of the steady turn at `speed` [m/s] and `curvature`."""
+    track, speed_factor, _ = SkidTurn.of(geometry).at(curvature, speed)
+    half = track * geometry.track_width / 2
+    left = speed * (speed_factor - curvature * half) / geometry.wheel_radius
+    right = speed * (speed_factor + curvature * half) / geometry.wheel_radius
+    curvatures, drifts = [], []
     with World() as world:
         world.add_robot(geometry, (0.0, 0.0), 0.0)
-        pybullet.setPhysicsEngineParameter(
-            enableConeFriction=FRICTION_MODELS[friction], physicsClientId=world.client
-        )
+        if friction != "forces":
+            world.wheel_friction.release()
+            pybullet.setPhysicsEngineParameter(
+                enableConeFriction=int(friction == "cone"), physicsClientId=world.client
+            )
         for step in range(round((settle + seconds) / world.timestep)):
             world.set_wheel_speeds(left, right)
             world.step()
             if step * world.timestep >= settle:
                 vx, vy, yaw_rate = world.robot_velocity()
-                samples.append(yaw_rate / max(math.hypot(vx, vy), 1e-9))
-    return np.array(samples)
+                heading = world.robot_pose()[2]
+                forward = math.cos(heading) * vx + math.sin(heading) * vy
+                sideways = -math.sin(heading) * vx + math.cos(heading) * vy
+                curvatures.append(yaw_rate / max(forward, 1e-9))
+                drifts.append(-math.atan2(sideways, forward))
+    return np.array(curvatures), np.array(drifts)
 
 
 def main(argv=None) -> int:
@@ -58,29 +69,34 @@ def main(argv=None) -> int:
                         help="body speeds [m/s] (default: 0.5 1.0 1.5)")  # fmt: skip
     parser.add_argument("--curvatures", type=float, nargs="+", default=[0.5, 1.0, 2.0, 3.0],
                         help="asked curvatures [1/m] (default: 0.5 1 2 3)")  # fmt: skip
+    parser.add_argument("--frictions", nargs="+", choices=FRICTIONS, default=list(FRICTIONS))
     parser.add_argument("--settle", type=float, default=1.5, help="seconds before sampling")
     parser.add_argument("--seconds", type=float, default=8.0, help="seconds sampled")
     args = parser.parse_args(argv)
     geometry = load_robot_geometry(FOUR_WHEELS)
+    table = SkidTurn.of(geometry)
     print(
         f"{FOUR_WHEELS.name}: skid factor {geometry.skid_factor:.3f}; driven curvature "
-        f"[1/m], mean ± standard deviation over {args.seconds:g} s after {args.settle:g} s"
+        f"[1/m], mean ± standard deviation, and mean drift [rad], over {args.seconds:g} s "
+        f"after {args.settle:g} s"
     )
     print(
-        f"{'speed [m/s]':>11} {'asked':>6} "
-        + " ".join(f"{name:>13} {'/ asked':>7}" for name in FRICTION_MODELS)
+        f"{'speed':>5} {'asked':>5} {'drift':>6} "
+        + " ".join(f"{name:>13} {'/ asked':>7} {'drift':>6}" for name in args.frictions)
     )
     for speed in args.speeds:
         for curvature in args.curvatures:
             cells = []
-            for friction in FRICTION_MODELS:
-                driven = driven_curvatures(
+            for friction in args.frictions:
+                driven, drift = driven_turn(
                     geometry, speed, curvature, friction, args.settle, args.seconds
                 )
                 cells.append(
-                    f"{driven.mean():6.2f} ± {driven.std():4.2f} {driven.mean() / curvature:7.2f}"
+                    f"{driven.mean():6.2f} ± {driven.std():4.2f} {driven.mean() / curvature:7.2f} "
+                    f"{drift.mean():6.3f}"
                 )
-            print(f"{speed:11.2f} {curvature:6.2f} " + " ".join(cells))
+            model_drift = table.at(curvature, speed)[2]
+            print(f"{speed:5.2f} {curvature:5.2f} {model_drift:6.3f} " + " ".join(cells))
     return 0
 
 

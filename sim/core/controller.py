@@ -22,6 +22,7 @@ from planner.geometry import wrap_angle
 from planner.trajectory import G1_HEADING_TOL, G1_POSITION_TOL, Trajectory
 from sim.core.drive import JOIN_DEVIATION, LIMIT_NAMES, WHEEL_SPEED_HEADROOM, DriveModel
 from sim.core.robot import RobotGeometry
+from sim.core.skid import SkidTurn
 
 __all__ = [
     "HEADING_TOLERANCE",
@@ -838,6 +839,7 @@ class TrackingController:
         "_lookahead",
         "_progress",
         "_radius",
+        "_skid",
         "_span",
         "_yaw_acceleration",
         "control_period",
@@ -867,6 +869,7 @@ class TrackingController:
         model = DriveModel.of(geometry)
         self._yaw_acceleration = model.yaw_acceleration
         self._half_track = model.turn_half_track
+        self._skid = SkidTurn.of(geometry) if geometry.wheels_per_side > 1 else None
         self._radius = geometry.wheel_radius
         self._limit = geometry.max_wheel_speed
         self._lookahead = float(lookahead)
@@ -922,7 +925,13 @@ class TrackingController:
         dy = now.y - y
         e_x = cos_h * dx + sin_h * dy
         e_y = -sin_h * dx + cos_h * dy
-        e_h = wrap_angle(now.heading - heading)
+        half_track, speed_factor, drift = self._half_track, 1.0, 0.0
+        if self._skid is not None and v_ref > 0.0:
+            # A skid-steer turn: the rims of its steady turn, and the heading that keeps the
+            # body's velocity, not its nose, on the path.
+            track, speed_factor, drift = self._skid.at(w_ref / v_ref, v_ref)
+            half_track = track * self._skid.half_track
+        e_h = wrap_angle(now.heading + drift - heading)
         sin_e = math.sin(e_h)
         if v_ref > 0.0:
             # (v f)² k_lateral = α / span: the lateral loop within the yaw acceleration.
@@ -933,9 +942,9 @@ class TrackingController:
         v = v_ref * math.cos(e_h) + k_along * e_x
         w = w_ref + v_ref * (k_lateral * e_y + k_heading * sin_e) + k_rate * sin_e
 
-        half = w * self._half_track
-        left = (v - half) / self._radius
-        right = (v + half) / self._radius
+        half = w * half_track
+        left = (speed_factor * v - half) / self._radius
+        right = (speed_factor * v + half) / self._radius
         peak = max(abs(left), abs(right))
         if peak > self._limit:
             scale = self._limit / peak

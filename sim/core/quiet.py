@@ -4,12 +4,13 @@ streams."""
 from __future__ import annotations
 
 import contextlib
+import importlib
 import os
 import sys
 import tempfile
 from collections.abc import Iterator
 
-__all__ = ["captured", "silenced"]
+__all__ = ["captured", "import_pybullet", "silenced"]
 
 
 def _c_flush():
@@ -73,3 +74,12 @@ def captured(*streams: int) -> Iterator[list[str]]:
                 os.close(copy)
         sink.seek(0)
         text.append(sink.read().decode("utf-8", "replace"))
+
+
+def import_pybullet():
+    """Import pybullet without the build-time banner it prints on stderr, so that a
+    command's diagnostics stay one line."""
+    if "pybullet" in sys.modules:
+        return sys.modules["pybullet"]
+    with silenced(2):
+        return importlib.import_module("pybullet")

@@ -6,17 +6,16 @@ Each `World` owns one ``DIRECT`` physics client, so several can live in one proc
 from __future__ import annotations
 
 import contextlib
-import importlib
 import math
-import sys
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 
-from sim.core.quiet import silenced
+from sim.core.quiet import import_pybullet
 from sim.core.robot import GRAVITY, GROUND_FRICTION, RobotBody, RobotGeometry, load_robot
+from sim.core.tyres import WheelFriction
 
 __all__ = [
     "CONTACT_DISTANCE",
@@ -31,16 +30,7 @@ __all__ = [
 ]
 
 
-def _import_pybullet():
-    """Import pybullet without the build-time banner it prints on stderr, so that a
-    command's diagnostics stay one line."""
-    if "pybullet" in sys.modules:
-        return sys.modules["pybullet"]
-    with silenced(2):
-        return importlib.import_module("pybullet")
-
-
-pybullet = _import_pybullet()
+pybullet = import_pybullet()
 
 #: Distance [m] within which a robot-obstacle point is a contact even without force: Bullet
 #: resolves a penetration within the step, so a graze can end a step a little apart.
@@ -226,6 +216,7 @@ class World:
         self._steps = 0
         self._closed = False
         self._robot: RobotBody | None = None
+        self._wheel_friction: WheelFriction | None = None
         self._visuals = False
         self.obstacle_centers = centers
         self.obstacle_radii = radii
@@ -336,6 +327,8 @@ class World:
 
     def step(self) -> None:
         """Advance the physics by one time step."""
+        if self._wheel_friction is not None:
+            self._wheel_friction.apply()
         pybullet.stepSimulation(physicsClientId=self._client)
         self._steps += 1
 
@@ -346,11 +339,9 @@ class World:
     ) -> RobotBody:
         """Load the robot at `position` (x, y) [m] with `heading` [rad] (see `load_robot`).
 
-        A skid-steer robot's world clamps each of a contact's two friction directions on its
-        own (Bullet's ``enableConeFriction=0``). Under Bullet's friction cone its sliding
-        wheels never settle into a turn: held at the wheel speeds of a curvature of 1.19 /m,
-        the four-wheel Jackal swings between 0.12 and 1.18 /m every 4 s. Clamped apart, its
-        mean turn keeps within 11 % of the effective track (``benchmarks/skid_steer_turns.py``).
+        A skid-steer robot's wheels slide on Coulomb friction that this world applies as
+        forces before each step (`sim.core.tyres`), not on Bullet's friction constraint,
+        which cannot turn it.
 
         Raises
         ------
@@ -361,7 +352,10 @@ class World:
             raise RuntimeError("this world already has a robot")
         self._robot = load_robot(self._client, geometry, position, heading)
         if geometry.wheels_per_side > 1:
-            pybullet.setPhysicsEngineParameter(enableConeFriction=0, physicsClientId=self._client)
+            self._wheel_friction = WheelFriction(
+                self._client, self._robot.body, self._robot.driven_joints,
+                geometry.wheel_friction * GROUND_FRICTION,
+            )  # fmt: skip
         offset = self._robot.inertial_offset
         orientation = self._robot.inertial_orientation
         if max(abs(v) for v in orientation[:3]) > 1e-12:
@@ -373,6 +367,11 @@ class World:
         self._per_side = len(self._driven) // 2
         self._reach = geometry.footprint_radius + _CONTACT_MARGIN
         return self._robot
+
+    @property
+    def wheel_friction(self) -> WheelFriction | None:
+        """The Coulomb friction forces of a skid-steer robot's wheels; None for others."""
+        return self._wheel_friction
 
     @property
     def robot(self) -> RobotBody:

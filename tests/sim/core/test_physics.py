@@ -16,7 +16,7 @@ from planner import Arc, Line, Plan, PlanStatus, SearchTree, Trajectory
 from sim.core.robot import DEFAULT_URDF, ROBOT_MODELS, load_robot_geometry
 from sim.core.runner import RunStatus, run
 from sim.core.scenario import load_scenario, parse_scenario
-from tests import PAPER, StepLog
+from tests import PAPER, ROOT, StepLog
 
 HERE = Path(__file__).parent
 FOOTPRINT = load_robot_geometry().footprint_radius
@@ -222,12 +222,17 @@ def _s_curve(radius: float, straight: float = 2.0) -> Trajectory:
     return Trajectory([first, left, right, Line(end, (end[0] + straight, end[1]))])
 
 
-def test_the_jackal_drives_an_s_curve_at_its_top_speed_on_its_path():
+@pytest.mark.parametrize("urdf", [None, "jackal_4wd.urdf"], ids=["two-wheel", "four-wheel"])
+def test_the_jackal_drives_an_s_curve_at_its_top_speed_on_its_path(urdf):
+    # The four-wheel Jackal skid-steers, on the rims and the heading of its steady turn.
     trajectory = _s_curve(0.5)
     assert trajectory.is_g1()
+    robot = {"start": [0.0, 0.0], "heading": 0.0, "speed": 2.0, "model": "jackal"}
+    if urdf is not None:
+        robot["urdf"] = str(ROOT / "benchmarks" / urdf)
     data = {
         "name": "s-curve",
-        "robot": {"start": [0.0, 0.0], "heading": 0.0, "speed": 2.0, "model": "jackal"},
+        "robot": robot,
         "goal": {"position": list(trajectory.end), "tolerance": 0.05},
         "sim": {"max_time": 30.0},
     }

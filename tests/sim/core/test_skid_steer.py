@@ -11,6 +11,7 @@ import pytest
 
 from sim.core.drive import DriveModel
 from sim.core.robot import GRAVITY, ROBOT_MODELS, RobotDescriptionError, load_robot_geometry
+from sim.core.skid import SkidTurn
 from sim.core.world import World
 from tests import ROOT
 
@@ -74,30 +75,64 @@ def test_both_wheels_of_a_side_are_driven_alike(geometry):
         assert abs(yaw_rate) < 1e-3
 
 
-def test_driving_on_a_turn_it_turns_about_its_effective_track(geometry):
-    # Rims at 0.49 and 0.98 m/s: the mean yaw rate the physics gives, over two of the turn's
-    # swings, is their difference over the skid factor times the track (measured: 10 %
-    # tighter), and each wheel works against its sliding at about
-    # r μ (m g / 4) (l / w) / sqrt(1 + (l / w)²) (measured: 15 % more). Under Bullet's
-    # friction cone the mean turn would be half as tight (`World.add_robot`).
-    yaw_rates, torques = [], []
+def _steady_turn(world, geometry, speed: float, curvature: float, seconds: float = 4.0):
+    """Hold the rims of the model's steady turn at `speed` and `curvature` from rest; after
+    2 s, the body's curvature, speed and drift (its velocity's angle off its heading, out
+    of the turn) at each step, and the motors' mean torque."""
+    track, speed_factor, _ = SkidTurn.of(geometry).at(curvature, speed)
+    half = track * geometry.track_width / 2
+    left = speed * (speed_factor - curvature * half) / geometry.wheel_radius
+    right = speed * (speed_factor + curvature * half) / geometry.wheel_radius
+    _hold(world, left, right, seconds=2.0)
+    rows, torques = [], []
+    for _ in range(round(seconds / world.timestep)):
+        world.set_wheel_speeds(left, right)
+        world.step()
+        vx, vy, yaw_rate = world.robot_velocity()
+        heading = world.robot_pose()[2]
+        forward = math.cos(heading) * vx + math.sin(heading) * vy
+        sideways = -math.sin(heading) * vx + math.cos(heading) * vy
+        rows.append((yaw_rate / forward, forward, -math.atan2(sideways, forward)))
+        joints = pybullet.getJointStates(
+            world.robot.body, world.robot.driven_joints, physicsClientId=world.client
+        )
+        torques.append([abs(state[3]) for state in joints])
+    return np.array(rows), float(np.mean(torques))
+
+
+def test_driving_on_a_turn_it_turns_as_its_sliding_wheels_balance(geometry):
+    # Rims of the steady turn of 2 /m at 0.5 m/s on Coulomb friction (`sim.core.skid`):
+    # the physics turns the robot as tight, without a swing, and each wheel works against
+    # its sliding with r μ (m g / 4) (l / w) / sqrt(1 + (l / w)²). Under Bullet's own
+    # friction the turn swung by ±15 % about a mean 10 % off (`sim.core.tyres`).
     with World() as world:
         world.add_robot(geometry, (0.0, 0.0), 0.0)
-        _hold(world, 5.0, 10.0, seconds=1.5)
-        for _ in range(round(8.0 / world.timestep)):
-            world.set_wheel_speeds(5.0, 10.0)
-            world.step()
-            yaw_rates.append(world.robot_velocity()[2])
-            joints = pybullet.getJointStates(
-                world.robot.body, world.robot.driven_joints, physicsClientId=world.client
-            )
-            torques.append([abs(state[3]) for state in joints])
+        rows, torque = _steady_turn(world, geometry, 0.5, 2.0)
+    curvature, speed, drift = rows.T
+    assert curvature.mean() == pytest.approx(2.0, rel=0.01)
+    assert curvature.std() < 1e-3 * curvature.mean()
+    assert speed.mean() == pytest.approx(0.5, rel=0.01)
+    # It slides out of the turn, as the model says (measured: 12 % less).
+    model_drift = SkidTurn.of(geometry).at(2.0, 0.5)[2]
+    assert 0 < drift.mean() == pytest.approx(model_drift, rel=0.15)
     r, w, base = geometry.wheel_radius, geometry.track_width, geometry.wheelbase
-    measured = (10.0 - 5.0) * r / (np.mean(yaw_rates) * w)
-    assert measured == pytest.approx(geometry.skid_factor, rel=0.12)
     scrub = r * 1.0 * geometry.mass * GRAVITY / 4 * (base / w) / math.sqrt(1 + (base / w) ** 2)
-    assert np.mean(torques) == pytest.approx(scrub, rel=0.2)
+    assert torque == pytest.approx(scrub, rel=0.03)
     assert DriveModel.of(geometry).scrub_torque == pytest.approx(2 * scrub, rel=1e-9)
+
+
+def test_a_turn_the_other_way_is_its_mirror_image(geometry):
+    with World() as world:
+        world.add_robot(geometry, (0.0, 0.0), 0.0)
+        left_turn, torque = _steady_turn(world, geometry, 0.5, 2.0, seconds=1.0)
+    with World() as world:
+        world.add_robot(geometry, (0.0, 0.0), 0.0)
+        right_turn, mirrored = _steady_turn(world, geometry, 0.5, -2.0, seconds=1.0)
+    # Bullet's contacts on the mirrored wheels differ a little (measured: 0.4 %).
+    assert right_turn[:, 0] == pytest.approx(-left_turn[:, 0], rel=5e-3)
+    assert right_turn[:, 1] == pytest.approx(left_turn[:, 1], rel=5e-3)
+    assert right_turn[:, 2] == pytest.approx(-left_turn[:, 2], rel=5e-3)
+    assert mirrored == pytest.approx(torque, rel=1e-3)
 
 
 def test_the_profile_of_a_skid_steer_robot_keeps_its_turns_within_the_scrub(geometry):
