@@ -38,10 +38,8 @@ def driven_turn(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The body's curvature [1/m] and drift [rad] at each step after `settle` s, over
     `seconds` s, with the rims of the steady turn at `speed` [m/s] and `curvature`."""
-    track, speed_factor, _ = SkidTurn.of(geometry).at(curvature, speed)
-    half = track * geometry.track_width / 2
-    left = speed * (speed_factor - curvature * half) / geometry.wheel_radius
-    right = speed * (speed_factor + curvature * half) / geometry.wheel_radius
+    rims = SkidTurn.of(geometry).rim_speeds(curvature, speed)
+    left, right = (rim / geometry.wheel_radius for rim in rims)
     curvatures, drifts = [], []
     with World() as world:
         world.add_robot(geometry, (0.0, 0.0), 0.0)

@@ -86,6 +86,7 @@ def turn_forces(
 
 
 def _residual(l2: float, b: float, kappa, q, z, lift: float) -> np.ndarray:
+    """The steady turn's force and moment imbalance at `z`, with `lift` = ``μ z / b``."""
     forces = turn_forces(l2, b, kappa, z[..., :2], z[..., 2], q * lift)
     forces[..., 0] -= q * kappa * z[..., 2]
     forces[..., 1] -= q
@@ -143,18 +144,18 @@ class SkidTurn:
     def of(cls, geometry: RobotGeometry) -> SkidTurn:
         """The steady turn of the skid-steer robot `geometry` describes, on its wheels'
         friction times the ground's (solved once per wheelbase, track and friction)."""
-        mu = geometry.wheel_friction * GROUND_FRICTION
         return _skid_turn(
-            0.5 * geometry.wheelbase, 0.5 * geometry.track_width, mu * GRAVITY,
-            mu * geometry.com_height,
+            0.5 * geometry.wheelbase, 0.5 * geometry.track_width,
+            geometry.wheel_friction * GROUND_FRICTION, geometry.com_height,
         )  # fmt: skip
 
     @classmethod
     def solve(
-        cls, half_wheelbase: float, half_track: float, grip: float, lift: float = 0.0
+        cls, half_wheelbase: float, half_track: float, friction: float, com_height: float = 0.0
     ) -> SkidTurn:
-        """The steady turn of wheels at ``(±half_wheelbase, ±half_track)`` [m] on a grip
-        ``μ g`` of `grip` [m/s²], with the centre of mass `lift` / μ [m] above the ground."""
+        """The steady turn of wheels at ``(±half_wheelbase, ±half_track)`` [m] on the
+        friction ``μ`` `friction` [-], with the centre of mass `com_height` [m] above the
+        ground."""
         l2, b = half_wheelbase, half_track
         kappa = np.linspace(0.0, _MAX_TURN, _TURNS) / b
         chi = 1.0 + (l2 / b) ** 2
@@ -165,7 +166,7 @@ class SkidTurn:
         steady = np.ones((_TURNS, _GRIPS), dtype=bool)
         held = np.ones(len(turning), dtype=bool)
         for j, q in enumerate(np.linspace(0.0, _MAX_GRIP, _GRIPS)):
-            z, solved = _solve(l2, b, turning, float(q), z, lift / b)
+            z, solved = _solve(l2, b, turning, float(q), z, friction * com_height / b)
             # Past the grip that holds the circle (the centre reaches an axle), a turn
             # keeps the last steady one's numbers.
             held &= solved
@@ -179,12 +180,19 @@ class SkidTurn:
             array.setflags(write=False)
         return cls(
             half_track=b,
-            grip=grip,
+            grip=friction * GRAVITY,
             track_factor=track,
             speed_factor=0.5 * (table[..., 0] + table[..., 1]),
             drift=drift,
             steady=steady,
         )
+
+    def rim_speeds(self, curvature: float, speed: float) -> tuple[float, float]:
+        """The left and right rims' speeds [m/s] of the steady turn of `curvature` [1/m] at
+        `speed` [m/s]: ``v (s ∓ κ χ_q b)``, with ``s`` the speed factor."""
+        track, speed_factor, _ = self.at(curvature, speed)
+        half = curvature * track * self.half_track
+        return speed * (speed_factor - half), speed * (speed_factor + half)
 
     def at(self, curvature: float, speed: float) -> tuple[float, float, float]:
         """``χ_q``, the speed factor and ``δ`` [rad] of a steady turn of `curvature` [1/m]
@@ -205,5 +213,7 @@ class SkidTurn:
 
 
 @functools.lru_cache(maxsize=8)
-def _skid_turn(half_wheelbase: float, half_track: float, grip: float, lift: float) -> SkidTurn:
-    return SkidTurn.solve(half_wheelbase, half_track, grip, lift)
+def _skid_turn(
+    half_wheelbase: float, half_track: float, friction: float, com_height: float
+) -> SkidTurn:
+    return SkidTurn.solve(half_wheelbase, half_track, friction, com_height)

@@ -79,10 +79,8 @@ def _steady_turn(world, geometry, speed: float, curvature: float, seconds: float
     """Hold the rims of the model's steady turn at `speed` and `curvature` from rest; after
     2 s, the body's curvature, speed and drift (its velocity's angle off its heading, out
     of the turn) at each step, and the motors' mean torque."""
-    track, speed_factor, _ = SkidTurn.of(geometry).at(curvature, speed)
-    half = track * geometry.track_width / 2
-    left = speed * (speed_factor - curvature * half) / geometry.wheel_radius
-    right = speed * (speed_factor + curvature * half) / geometry.wheel_radius
+    rims = SkidTurn.of(geometry).rim_speeds(curvature, speed)
+    left, right = (rim / geometry.wheel_radius for rim in rims)
     _hold(world, left, right, seconds=2.0)
     rows, torques = [], []
     for _ in range(round(seconds / world.timestep)):

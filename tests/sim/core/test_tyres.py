@@ -137,7 +137,7 @@ def test_a_gentle_turn_is_the_skid_factor_s():
     # No grip spent on the circle: the centre of the turn is the middle, the rims run χ
     # times a two-wheeled robot's, and their mean is the body's speed.
     l2, b = 0.131, 0.1878
-    table = SkidTurn.solve(l2, b, GRAVITY)
+    table = SkidTurn.solve(l2, b, 1.0)
     chi = 1 + (l2 / b) ** 2
     assert table.track_factor[:, 0] == pytest.approx(chi, rel=1e-9)
     assert table.speed_factor[:, 0] == pytest.approx(1.0, abs=1e-9)
