@@ -1,14 +1,14 @@
-"""The bundled two-wheel Jackal against a four-wheel skid-steer one, over BARN worlds.
+"""The bundled four-wheel Jackal against its two-wheel model, over BARN worlds.
 
 Each world is planned with `exact` on the known map and driven at 2 m/s by the bundled
-`jackal` (assets/jackal.urdf: each side's two wheels as one driven wheel at mid-wheelbase)
-and by `jackal_4wd.urdf` beside this script (the 4x4 skid-steer, each side's two wheels
-driven alike, the same masses and motors). The four-wheel robot's wheels slide on Coulomb
+`jackal` (assets/jackal.urdf: the 4x4 skid-steer, each side's two wheels driven alike) and
+by `jackal_2wd.urdf` beside this script (each side's two wheels as one driven wheel at
+mid-wheelbase, the same masses and motors). The four-wheel robot's wheels slide on Coulomb
 friction (`sim.core.tyres`), it is driven on the rims and heading of its steady turn
-(`sim.core.skid`), and its speed profile holds the scrub of its sliding wheels
-(`sim.core.drive`). Per world: both arrival times and their ratio, both
+(`sim.core.skid`), and its speed profile holds the scrub of its sliding wheels and the drift
+of its turns (`sim.core.drive`). Per world: both arrival times and their ratio, both
 largest cross-track errors and their difference; then whether every world keeps within
-2 % in arrival time and 5 mm in cross-track error, the test of the two-wheel model.
+2 % in arrival time and 5 mm in cross-track error: whether the two-wheel model would do.
 
 Usage::
 
@@ -25,15 +25,15 @@ from barn_drive import scenario_of, world_files
 
 from sim.core.runner import run
 
-FOUR_WHEELS = Path(__file__).with_name("jackal_4wd.urdf")
+TWO_WHEELS = Path(__file__).with_name("jackal_2wd.urdf")
 TIME_TOLERANCE = 0.02  # relative
 CROSS_TRACK_TOLERANCE = 0.005  # [m]
 
 
 def compare(path: Path) -> dict:
     """Both Jackals over world `path`."""
-    two = scenario_of(path, "jackal")
-    four = dataclasses.replace(two, robot=dataclasses.replace(two.robot, urdf=FOUR_WHEELS))
+    four = scenario_of(path, "jackal")
+    two = dataclasses.replace(four, robot=dataclasses.replace(four.robot, urdf=TWO_WHEELS))
     results = {"world": path.stem}
     for name, scenario in (("two", two), ("four", four)):
         result = run(scenario, "exact")

@@ -1,7 +1,7 @@
 """How PyBullet turns a four-wheel skid-steer robot: asked curvature against driven, under
 the wheels' Coulomb forces and under Bullet's own friction.
 
-The four-wheel Jackal (`jackal_4wd.urdf` beside this script) holds, from rest, the rims of
+The bundled four-wheel Jackal (assets/jackal.urdf) holds, from rest, the rims of
 the steady turn `sim.core.skid` solves for a speed and a curvature. After a settling time the
 benchmark samples, at every step, the body's curvature (yaw rate over speed) and its drift
 (its velocity's angle off its heading, out of the turn), and prints their means and the
@@ -20,16 +20,15 @@ from __future__ import annotations
 
 import argparse
 import math
-from pathlib import Path
 
 import numpy as np
 import pybullet
 
-from sim.core.robot import load_robot_geometry
+from sim.core.robot import ROBOT_MODELS, load_robot_geometry
 from sim.core.skid import SkidTurn
 from sim.core.world import World
 
-FOUR_WHEELS = Path(__file__).with_name("jackal_4wd.urdf")
+FOUR_WHEELS = ROBOT_MODELS["jackal"]
 FRICTIONS = ("forces", "cone", "pyramid")
 
 

@@ -106,9 +106,9 @@ class LimitCut:
     Attributes
     ----------
     limit : str
-        Which: ``rim``, ``lateral`` or ``yaw`` hold the speed below the requested one;
-        ``torque`` or ``traction`` the acceleration below the requested one (see
-        `sim.core.drive`); ``regulate`` is the scenario's own slowing near obstacles.
+        Which: ``rim``, ``scrub``, ``lateral``, ``yaw`` or ``drift`` hold the speed below
+        the requested one; ``torque`` or ``traction`` the acceleration below the requested
+        one (see `sim.core.drive`); ``regulate`` is the scenario's own slowing near obstacles.
     arc_length : float
         Distance [m] along the DDA points where it cut most.
     position : tuple of float
@@ -266,7 +266,11 @@ def speed_profile(
     ``v² |κ| ≤ min(μ g s, g s b / z)``, nor, for a skid-steer robot, the speed at which its
     outer side's torque-speed line still gives the scrub; within ``±ℓ / 2`` of a curvature
     step, the speed at which the motors can turn into the new curvature over
-    ``ℓ = sqrt(24 e / |Δκ|)`` (`DriveModel.join_limit`). A forward pass then limits the
+    ``ℓ = sqrt(24 e / |Δκ|)`` (`DriveModel.join_limit`). A skid-steer robot's body drifts
+    out of its turns: at each point the drift of its steady turn is bounded
+    (`sim.core.skid.SkidTurn.drift_limit`), and within ``±ℓ / 2`` of a step the speed is one
+    at which its heading turns the step in the drift within a deviation budget
+    (`sim.core.skid.SkidTurn.step_limit`). A forward pass then limits the
     speed-up from rest, increment by increment, to
     ``v_{i+1}² ≤ v_i² + 2 min(accel, a_torque, a_traction) Δs``, with the torque the motors'
     torque-speed lines leave at the new speed (it only falls as the wheels speed up) and
@@ -329,14 +333,25 @@ def speed_profile(
     steepest = np.abs(curvature)
     steepest = np.maximum(np.append(steepest, steepest[-1]), np.insert(steepest, 0, steepest[0]))
     yaw = np.full(count + 1, np.inf)
+    drift = np.full(count + 1, np.inf)
+    skid = SkidTurn.of(geometry) if geometry.wheels_per_side > 1 else None
     for join, (k, lo, hi) in zip(joins, spans, strict=True):
         before, after = float(curvature[k - 1]), float(curvature[k])
         steepest[lo:hi] = np.maximum(steepest[lo:hi], max(abs(before), abs(after)))
         np.minimum(yaw[lo:hi], model.join_limit(before, after, join.ramp), out=yaw[lo:hi])
+        if skid is not None:
+            limit = skid.step_limit(before, after, model.yaw_acceleration, model.rim_speed)
+            np.minimum(drift[lo:hi], limit, out=drift[lo:hi])
+    if skid is not None:
+        for kappa in np.unique(steepest[steepest > 0]):
+            turning = steepest == kappa
+            limit = skid.drift_limit(float(kappa), model.rim_speed)
+            drift[turning] = np.minimum(drift[turning], limit)
     bounds = {
         "rim": model.rim_limit(steepest),
         "lateral": model.lateral_limit(steepest),
         "yaw": yaw,
+        "drift": drift,
         "scrub": model.scrub_limit(steepest),
     }
     if ceiling is not None:

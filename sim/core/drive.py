@@ -54,7 +54,10 @@ of curvature ``κ`` at speed ``v`` and acceleration ``a``; wheel ``j`` is the le
   side pushes it, the inner side holds it back), at any yaw rate. The outer side's
   torque-speed line must give it: ``v (1 + χ b |κ|) ≤ r ω_0 (1 - τ_scrub / τ_stall)``
   (``scrub``), and it comes off the torque left for speeding up and for the yaw at a
-  curvature step; the grip left for pushing shrinks by ``f``.
+  curvature step; the grip left for pushing shrinks by ``f``. Where the curvature steps,
+  the body's sideways slide steps with it, and its heading must turn that in: within
+  ``±ℓ / 2`` of the step the speed keeps the slide off the path within a budget
+  (``drift``, `sim.core.skid.SkidTurn.step_limit`).
 
 Every bound is taken at a `headroom` fraction of its limit (rim speed, torques, friction,
 tip-over), so that the tracking feedback has wheel speed and torque left to correct what
@@ -65,13 +68,20 @@ time the body takes to pitch onto a support, and slip (the wheels roll).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from sim.core.robot import GRAVITY, RobotGeometry
 
-__all__ = ["JOIN_DEVIATION", "LIMIT_NAMES", "WHEEL_SPEED_HEADROOM", "DriveModel"]
+__all__ = [
+    "JOIN_DEVIATION",
+    "LIMIT_NAMES",
+    "WHEEL_SPEED_HEADROOM",
+    "DriveModel",
+    "largest_feasible",
+]
 
 #: Fraction of each limit (wheel speed, torque, friction, tip-over) the speed profile may
 #: use; the rest is left to the feedback, which could not correct a robot already driving
@@ -81,10 +91,23 @@ WHEEL_SPEED_HEADROOM = 0.9
 #: length ``ℓ`` over which the robot turns into a new curvature.
 JOIN_DEVIATION = 0.002
 #: The bounds of the speed profile, by the names warnings give them.
-LIMIT_NAMES = ("rim", "scrub", "lateral", "yaw", "torque", "traction")
+LIMIT_NAMES = ("rim", "scrub", "lateral", "yaw", "drift", "torque", "traction")
 
-# Halvings of the traction-limited acceleration: 2**-30 of the requested one.
-_BISECTIONS = 30
+
+def largest_feasible(feasible: Callable[[float], bool], top: float, halvings: int = 30) -> float:
+    """The largest value in ``[0, top]`` that is `feasible`, for a `feasible` that holds from
+    zero up to some value and not beyond it: `top` if it holds there, else that value found
+    by bisection to within ``top / 2**halvings``."""
+    if feasible(top):
+        return top
+    low, high = 0.0, top
+    for _ in range(halvings):
+        middle = 0.5 * (low + high)
+        if feasible(middle):
+            low = middle
+        else:
+            high = middle
+    return low
 
 
 @dataclass(frozen=True, slots=True)
@@ -366,17 +389,9 @@ class DriveModel:
             budgets = self.traction_budgets(speed, curvature, sign * a)
             return all(a * f <= budget for f, budget in zip(forces, budgets, strict=True))
 
-        high = cap if math.isfinite(cap) else self.friction * GRAVITY
-        if grips(high):
-            return math.inf if math.isfinite(cap) else high
-        low = 0.0
-        for _ in range(_BISECTIONS):
-            middle = 0.5 * (low + high)
-            if grips(middle):
-                low = middle
-            else:
-                high = middle
-        return low
+        if math.isfinite(cap) and grips(cap):
+            return math.inf
+        return largest_feasible(grips, cap if math.isfinite(cap) else self.friction * GRAVITY)
 
     def join_limit(self, before: float, after: float, ramp: float | None = None) -> float:
         """The speed [m/s] at which the step from curvature `before` to `after` [1/m] can be
@@ -387,7 +402,7 @@ class DriveModel:
         >>> from sim.core.robot import ROBOT_MODELS, load_robot_geometry
         >>> jackal = DriveModel.of(load_robot_geometry(ROBOT_MODELS["jackal"]))
         >>> round(jackal.join_limit(0.0, 2.5), 2), round(jackal.join_limit(2.5, -2.5), 2)
-        (1.23, 0.86)
+        (0.87, 0.58)
         """
         step = abs(after - before)
         if step == 0.0:
@@ -411,16 +426,7 @@ class DriveModel:
             grip = min(self.traction_budgets(v, steepest))
             return turn * lever <= torque and turn * force <= grip
 
-        low, high = 0.0, self.rim_speed
-        if feasible(high):
-            return high
-        for _ in range(50):
-            middle = 0.5 * (low + high)
-            if feasible(middle):
-                low = middle
-            else:
-                high = middle
-        return low
+        return largest_feasible(feasible, self.rim_speed, halvings=50)
 
     @staticmethod
     def join_ramp(before: float, after: float, deviation: float = JOIN_DEVIATION) -> float:

@@ -90,6 +90,8 @@ _CAUSES = {
     "lateral": "the lateral acceleration the driven wheels' grip holds",
     "tip": "the lateral acceleration that keeps the inner wheel on the ground",
     "yaw": "the yaw acceleration the motors and the grip give at a curvature step",
+    "drift": "the drift of a skid-steer body out of its turn, which its heading must lead "
+    "the path by,",
     "torque": "the motors' torque-speed lines",
     "traction": "the driven wheels' grip",
 }

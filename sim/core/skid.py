@@ -22,19 +22,36 @@ solution is a function of ``(κ, q)``:
 
 `SkidTurn.of` solves it by Newton's method on a grid of ``κ b`` and ``q``, continued from
 ``q = 0``; `SkidTurn.at` interpolates it.
+
+Where the path's curvature steps, so does the drift, by ``Δδ``: the body starts or stops
+sliding at once, while its heading can only turn the new drift in with the yaw acceleration
+``α`` the motors give. Turned as fast as it can be (``α`` one way, then the other), that
+takes ``2 sqrt(Δδ / α)``, over which the velocity points off the path by ``Δδ / 2`` on
+average: the body leaves the path by ``e = v |Δδ|^(3/2) / sqrt(α)``. `SkidTurn.step_limit`
+is the speed that keeps ``e`` within a budget.
 """
 
 from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+from sim.core.drive import largest_feasible
 from sim.core.robot import GRAVITY, GROUND_FRICTION, RobotGeometry
 
-__all__ = ["SkidTurn", "turn_forces"]
+__all__ = ["DRIFT_DEVIATION", "MAX_DRIFT", "SkidTurn", "turn_forces"]
+
+#: Deviation budget [m] of the drift's step at a curvature step (`SkidTurn.step_limit`): how
+#: far the body may slide off the path while its heading turns to the new turn's drift.
+DRIFT_DEVIATION = 0.008
+#: The largest drift [rad] of a steady turn the speed profile allows (`SkidTurn.drift_limit`):
+#: beyond it the physics' drift falls short of the model's by more than the tracking
+#: feedback takes up at speed.
+MAX_DRIFT = 0.15
 
 #: The grid: ``κ b`` from 0 to this, and ``q`` from 0 to `_MAX_GRIP`.
 _MAX_TURN = 2.0
@@ -193,6 +210,32 @@ class SkidTurn:
         track, speed_factor, _ = self.at(curvature, speed)
         half = curvature * track * self.half_track
         return speed * (speed_factor - half), speed * (speed_factor + half)
+
+    def step_limit(
+        self,
+        before: float,
+        after: float,
+        yaw_acceleration: Callable[[float], float],
+        top: float,
+        deviation: float = DRIFT_DEVIATION,
+    ) -> float:
+        """The speed [m/s], at most `top`, at which the step from curvature `before` to
+        `after` [1/m] leaves the path by at most `deviation` [m] while the heading turns by
+        the drift's step ``Δδ``: ``v |Δδ|^(3/2) ≤ e sqrt(α(v))``, with ``α`` the yaw
+        acceleration [rad/s²] `yaw_acceleration` gives at ``v`` (see the module's
+        docstring). The drift grows with the speed and ``α`` does not, so the speeds that
+        keep it form one interval from rest."""
+
+        def feasible(v: float) -> bool:
+            step = abs(self.at(after, v)[2] - self.at(before, v)[2])
+            return v * step**1.5 <= deviation * math.sqrt(max(yaw_acceleration(v), 0.0))
+
+        return largest_feasible(feasible, top)
+
+    def drift_limit(self, curvature: float, top: float, max_drift: float = MAX_DRIFT) -> float:
+        """The speed [m/s], at most `top`, at which the steady turn of `curvature` [1/m]
+        drifts by at most `max_drift` [rad]."""
+        return largest_feasible(lambda v: abs(self.at(curvature, v)[2]) <= max_drift, top)
 
     def at(self, curvature: float, speed: float) -> tuple[float, float, float]:
         """``χ_q``, the speed factor and ``δ`` [rad] of a steady turn of `curvature` [1/m]

@@ -25,8 +25,12 @@ from sim.core.controller import (
 )
 from sim.core.drive import JOIN_DEVIATION, DriveModel
 from sim.core.robot import GRAVITY, ROBOT_MODELS, load_robot_geometry
+from tests import ROOT
 
-JACKAL = load_robot_geometry(ROBOT_MODELS["jackal"])
+# The two-wheel model of the Jackal, whose closed forms these tests take; the bundled
+# skid-steer one's are in test_skid_steer.py.
+JACKAL_URDF = ROOT / "benchmarks" / "jackal_2wd.urdf"
+JACKAL = load_robot_geometry(JACKAL_URDF)
 H = WHEEL_SPEED_HEADROOM
 
 
@@ -54,9 +58,7 @@ def _variant(tmp_path, source, name: str, replace: dict[str, str]):
 def test_speeding_up_follows_the_torque_speed_line(tmp_path):
     # A Jackal whose motors give 3 N m at stall: on a line each wheel needs
     # τ = a (r m / 2 + J / r), and the line gives less the faster the wheels turn.
-    weak = _variant(
-        tmp_path, ROBOT_MODELS["jackal"], "weak", {'stall_torque="20.0"': 'stall_torque="3.0"'}
-    )
+    weak = _variant(tmp_path, JACKAL_URDF, "weak", {'stall_torque="20.0"': 'stall_torque="3.0"'})
     line = Trajectory([Line((0, 0), (12, 0))])
     path = dda(line)
     profile = speed_profile(line, path, weak, speed=2.0, accel=5.0)
@@ -118,7 +120,7 @@ def test_traction_holds_the_acceleration_to_the_grip_on_the_loaded_wheels(tmp_pa
 def test_an_arc_is_driven_within_the_lateral_acceleration_the_grip_holds(tmp_path):
     slippery = _variant(
         tmp_path,
-        ROBOT_MODELS["jackal"],
+        JACKAL_URDF,
         "slippery",
         {'<lateral_friction value="1.0"/>': '<lateral_friction value="0.1"/>'},
     )

@@ -340,12 +340,14 @@ def test_the_model_takes_its_figures_from_the_geometry_with_the_headroom(name):
         assert model.rim_speed == pytest.approx(
             h * geometry.max_wheel_speed * geometry.wheel_radius
         )
-        assert model.torque_limit == pytest.approx(h * geometry.motor_force)
-        assert model.stall_torque == pytest.approx(h * geometry.stall_torque)
+        # A skid-steer robot's side drives its two wheels.
+        wheels = geometry.wheels_per_side
+        assert model.torque_limit == pytest.approx(h * wheels * geometry.motor_force)
+        assert model.stall_torque == pytest.approx(h * wheels * geometry.stall_torque)
         assert model.friction == pytest.approx(h * GROUND_FRICTION)
         assert model.half_track == geometry.track_width / 2
         assert model.no_load_speed == geometry.no_load_speed
-        assert model.wheel_inertia == geometry.wheel_inertia
+        assert model.wheel_inertia == wheels * geometry.wheel_inertia
         assert (model.com_height, model.com_offset) == (geometry.com_height, geometry.com_offset)
         front = [x for x in geometry.supports if x > 0]
         rear = [x for x in geometry.supports if x < 0]
@@ -359,7 +361,8 @@ def test_the_model_takes_its_figures_from_the_geometry_with_the_headroom(name):
             if rear
             else (math.isnan(model.rear_support))
         )
-        assert (model.skid_factor, model.wheelbase, model.scrub_torque) == (1.0, 0.0, 0.0)
+        assert (model.skid_factor, model.wheelbase) == (geometry.skid_factor, geometry.wheelbase)
+        assert (model.skid_factor == 1.0) == (model.scrub_torque == 0.0) == (wheels == 1)
 
 
 def test_a_support_on_the_axle_is_neither_ahead_nor_behind():

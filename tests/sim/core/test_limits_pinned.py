@@ -129,6 +129,15 @@ def test_the_first_cut_of_a_limit_keeps_its_length_when_a_worse_one_follows():
     assert warning.endswith("at s = 1.00 m (1.00, 0.00); it sets the speed over 0.75 m of the path")
 
 
+def test_a_skid_steer_robot_s_drift_is_named_with_what_it_is():
+    cut = LimitCut("drift", 2.5, (1.0, 3.0), 0.73, 2.0, 0.3)
+    (warning,) = drive_warnings(SCENARIO, JACKAL, _reference([cut]), 10.0)
+    cause = (
+        "the drift of a skid-steer body out of its turn, which its heading must lead the path by,"
+    )
+    assert warning == _speed_sentence("drift", cause, cut)
+
+
 def test_a_cut_of_no_limit_of_the_robot_is_passed_over_wherever_it_comes():
     regulate = LimitCut("regulate", 0.5, (0.5, 0.0), 0.25, 2.0, 1.0)
     rim = LimitCut("rim", 1.0, (1.0, 0.0), 1.5, 2.0, 0.25)
@@ -138,7 +147,7 @@ def test_a_cut_of_no_limit_of_the_robot_is_passed_over_wherever_it_comes():
 
 
 def test_the_warnings_come_in_the_order_of_the_limits_not_of_the_path():
-    order = ("rim", "scrub", "lateral", "yaw", "torque", "traction")
+    order = ("rim", "scrub", "lateral", "yaw", "drift", "torque", "traction")
     cuts = [LimitCut(name, 1.0, (0.0, 0.0), 0.5, 1.0, 0.25) for name in reversed(order)]
     warnings = drive_warnings(SCENARIO, JACKAL, _reference(cuts), 10.0)
     assert [w.split(":")[0] for w in warnings] == list(order)

@@ -13,6 +13,7 @@ import networkx as nx
 import pytest
 
 from planner import Arc, Line, Plan, PlanStatus, SearchTree, Trajectory
+from sim.core.drive import LIMIT_NAMES
 from sim.core.robot import DEFAULT_URDF, ROBOT_MODELS, load_robot_geometry
 from sim.core.runner import RunStatus, run
 from sim.core.scenario import load_scenario, parse_scenario
@@ -209,7 +210,7 @@ def test_the_jackal_drives_a_barn_world_at_two_metres_per_second():
     assert result.max_cross_track_error < scenario.planner.clearance
     # Slower than 2 m/s only where a named limit of the robot holds it back.
     limits = {warning.split(":")[0] for warning in result.warnings}
-    assert limits and limits <= {"rim", "lateral", "yaw", "torque", "traction"}
+    assert limits and limits <= set(LIMIT_NAMES)
 
 
 def _s_curve(radius: float, straight: float = 2.0) -> Trajectory:
@@ -222,9 +223,10 @@ def _s_curve(radius: float, straight: float = 2.0) -> Trajectory:
     return Trajectory([first, left, right, Line(end, (end[0] + straight, end[1]))])
 
 
-@pytest.mark.parametrize("urdf", [None, "jackal_4wd.urdf"], ids=["two-wheel", "four-wheel"])
+@pytest.mark.parametrize("urdf", ["jackal_2wd.urdf", None], ids=["two-wheel", "four-wheel"])
 def test_the_jackal_drives_an_s_curve_at_its_top_speed_on_its_path(urdf):
-    # The four-wheel Jackal skid-steers, on the rims and the heading of its steady turn.
+    # The bundled Jackal skid-steers on four wheels, on the rims and the heading of its
+    # steady turn; the two-wheel one is its model at mid-wheelbase.
     trajectory = _s_curve(0.5)
     assert trajectory.is_g1()
     robot = {"start": [0.0, 0.0], "heading": 0.0, "speed": 2.0, "model": "jackal"}
@@ -239,8 +241,10 @@ def test_the_jackal_drives_an_s_curve_at_its_top_speed_on_its_path(urdf):
     scenario = parse_scenario(data, "s-curve.toml")
     result = run(scenario, plan=trajectory)
     assert result.status == "arrived", result.to_json()
-    # The cross-track error, from the robot's own poses against the planned arcs.
+    # The cross-track error, from the robot's own poses against the planned arcs: within
+    # the 30 mm asked for, and within the planner's clearance, which warns beyond it.
     assert result.max_cross_track_error < 0.03
+    assert not any(warning.startswith("cross-track") for warning in result.warnings)
     assert result.arrival_time <= 1.03 * result.ideal_time
     assert result.driven_length == pytest.approx(trajectory.length, rel=0.01)
 

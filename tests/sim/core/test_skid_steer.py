@@ -9,13 +9,16 @@ import numpy as np
 import pybullet
 import pytest
 
+from planner import Arc, Line, Trajectory
+from planner.dda import dda
+from sim.core.controller import speed_profile
 from sim.core.drive import DriveModel
 from sim.core.robot import GRAVITY, ROBOT_MODELS, RobotDescriptionError, load_robot_geometry
-from sim.core.skid import SkidTurn
+from sim.core.skid import DRIFT_DEVIATION, MAX_DRIFT, SkidTurn
 from sim.core.world import World
 from tests import ROOT
 
-FOUR_WHEELS = ROOT / "benchmarks" / "jackal_4wd.urdf"
+FOUR_WHEELS = ROBOT_MODELS["jackal"]
 
 
 @pytest.fixture(scope="module")
@@ -30,8 +33,8 @@ def test_four_wheels_are_two_sides_of_two(geometry):
     assert geometry.wheels_per_side == 2 and len(geometry.wheel_links) == 4
     assert geometry.wheelbase == pytest.approx(0.262) and geometry.track_width == 0.37559
     assert geometry.skid_factor == pytest.approx(1 + (0.262 / 0.37559) ** 2)
-    # The same Jackal as the bundled one, seen from above and on the scales.
-    two = load_robot_geometry(ROBOT_MODELS["jackal"])
+    # The same Jackal as its two-wheel model, seen from above and on the scales.
+    two = load_robot_geometry(ROOT / "benchmarks" / "jackal_2wd.urdf")
     assert geometry.mass == pytest.approx(two.mass) and geometry.supports == ()
     assert geometry.footprint_radius == pytest.approx(two.footprint_radius)
     assert two.wheels_per_side == 1 and two.skid_factor == 1.0 and two.wheelbase == 0.0
@@ -145,3 +148,83 @@ def test_the_profile_of_a_skid_steer_robot_keeps_its_turns_within_the_scrub(geom
     assert float(model.scrub_limit(0.0)) == math.inf
     assert model.torque_acceleration(0.99 * rim / (1 + chi_b * kappa), kappa) > 0
     assert model.torque_acceleration(1.01 * rim / (1 + chi_b * kappa), kappa) == 0.0
+
+
+def _largest_speed_that_keeps_the_drift(turn, before, after, alpha, top, deviation):
+    # The deviation of the drift's step, scanned over a grid of speeds from rest.
+    speeds = np.linspace(0.0, top, 20001)
+    steps = np.array([abs(turn.at(after, v)[2] - turn.at(before, v)[2]) for v in speeds])
+    kept = speeds * steps**1.5 <= deviation * np.sqrt([alpha(v) for v in speeds])
+    return float(speeds[np.argmin(kept)] if not kept.all() else top), speeds[1]
+
+
+@pytest.mark.parametrize(("before", "after"), [(0.0, 2.33), (0.0, -2.33), (2.33, 0.0),
+                                                (1.0, -1.0), (0.5, 4.0)])  # fmt: skip
+def test_a_curvature_step_slows_a_skid_steer_robot_to_turn_its_drift_within_the_budget(
+    geometry, before, after
+):
+    turn = SkidTurn.of(geometry)
+    model = DriveModel.of(geometry)
+    found = turn.step_limit(before, after, model.yaw_acceleration, model.rim_speed)
+    scanned, spacing = _largest_speed_that_keeps_the_drift(
+        turn, before, after, model.yaw_acceleration, model.rim_speed, DRIFT_DEVIATION
+    )
+    assert 0.0 < found < model.rim_speed
+    assert found == pytest.approx(scanned, abs=spacing)
+    # The step's two sides, and its mirror image, slide alike.
+    assert turn.step_limit(after, before, model.yaw_acceleration, model.rim_speed) == found
+    assert turn.step_limit(-before, -after, model.yaw_acceleration, model.rim_speed) == (
+        pytest.approx(found, rel=1e-9)
+    )
+
+
+@pytest.mark.parametrize("curvature", [0.5, 1.0, 2.33, -2.33, 5.0])
+def test_a_steady_skid_turn_is_held_to_the_speed_at_which_it_drifts_by_max_drift(
+    geometry, curvature
+):
+    turn = SkidTurn.of(geometry)
+    found = turn.drift_limit(curvature, 2.0)
+    speeds = np.linspace(0.0, 2.0, 20001)
+    kept = np.array([abs(turn.at(curvature, v)[2]) <= MAX_DRIFT for v in speeds])
+    scanned = float(speeds[np.argmin(kept)]) if not kept.all() else 2.0
+    assert found == pytest.approx(scanned, abs=speeds[1])
+    if found < 2.0:
+        assert abs(turn.at(curvature, found)[2]) == pytest.approx(MAX_DRIFT, rel=1e-6)
+
+
+def test_a_budget_four_times_as_large_allows_the_drift_of_a_gentle_step_at_a_higher_speed(
+    geometry,
+):
+    # For a drift that grows as v² (a gentle turn, far below the grip that holds it), the
+    # budget v |Δδ|^(3/2) ∝ v⁴ at a constant yaw acceleration: 4 times the budget, 4^(1/4)
+    # times the speed.
+    turn = SkidTurn.of(geometry)
+    alpha = lambda speed: 10.0  # noqa: E731
+    low = turn.step_limit(0.0, 0.3, alpha, 10.0, deviation=1e-5)
+    high = turn.step_limit(0.0, 0.3, alpha, 10.0, deviation=4e-5)
+    assert turn.at(0.3, high)[2] < 0.02
+    assert high / low == pytest.approx(4.0**0.25, rel=0.02)
+
+
+def test_the_skid_steer_jackal_slows_for_the_drift_where_a_line_meets_a_tight_arc(geometry):
+    arc = Arc((2.0, 0.43), 0.43, -math.pi / 2, math.pi / 2)
+    trajectory = Trajectory([Line((0.0, 0.0), (2.0, 0.0)), arc, Line(arc.end, (0.0, 0.86))])
+    path = dda(trajectory, 0.01)
+    profile = speed_profile(trajectory, path, geometry, speed=2.0, accel=2.0)
+    model = DriveModel.of(geometry)
+    turn = SkidTurn.of(geometry)
+    step = turn.step_limit(0.0, 1 / 0.43, model.yaw_acceleration, 2.0)
+    steady = turn.drift_limit(1 / 0.43, 2.0)
+    assert step < steady < 2.0
+    cut = next(cut for cut in profile.cuts if cut.limit == "drift")
+    assert cut.allowed == pytest.approx(step, rel=1e-9)
+    # At the steps, the step's limit; along the arc, the steady turn's.
+    for join in profile.joins:
+        at_step = np.interp(join.arc_length, profile.arc_length, profile.speed)
+        assert at_step <= step + 1e-9
+    on_arc = path.segment_index == 1
+    assert profile.speed[1:][on_arc].max() == pytest.approx(steady, rel=1e-6)
+    # The two-wheel model has no drift, and no such bound.
+    two_wheels = load_robot_geometry(ROOT / "benchmarks" / "jackal_2wd.urdf")
+    assert "drift" not in {cut.limit for cut in speed_profile(
+        trajectory, path, two_wheels, speed=2.0, accel=2.0).cuts}  # fmt: skip

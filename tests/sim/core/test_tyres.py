@@ -10,13 +10,12 @@ import numpy as np
 import pybullet
 import pytest
 
-from sim.core.robot import GRAVITY, load_robot_geometry
+from sim.core.robot import GRAVITY, ROBOT_MODELS, load_robot_geometry
 from sim.core.skid import SkidTurn, turn_forces
 from sim.core.tyres import SLIP_SPEED, WheelFriction
 from sim.core.world import World
-from tests import ROOT
 
-FOUR_WHEELS = ROOT / "benchmarks" / "jackal_4wd.urdf"
+FOUR_WHEELS = ROBOT_MODELS["jackal"]
 
 
 @pytest.fixture(scope="module")
