@@ -315,7 +315,7 @@ class DWANavigator:
         self.config = config
         geometry = scenario.robot.geometry
         self._radius = geometry.wheel_radius
-        self._half_track = 0.5 * geometry.track_width
+        self._half_track = 0.5 * geometry.turning_track
         self._wheel_limit = geometry.max_wheel_speed
         self._lidar = scenario.lidar
         self._goal = np.array(scenario.goal.position, dtype=float)

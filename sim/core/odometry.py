@@ -1,7 +1,8 @@
 """Where a navigator believes the robot is: the physics' pose, or wheel odometry with its drift.
 
 Wheel odometry integrates the wheel joint angles of `sim.core.loop.RobotState.wheel_angles`
-with the URDF's wheel radius and track, as a robot's own encoders would: each call moves the
+with the URDF's wheel radius and the track the rims turn the robot about
+(`RobotGeometry.turning_track`), as a robot's own encoders would: each call moves the
 pose by the distance the two wheel rims rolled since the last call, along the arc they
 describe. Wheel slip, which the physics produces, is what makes it drift.
 """
@@ -25,7 +26,7 @@ class WheelOdometry:
     Parameters
     ----------
     geometry : RobotGeometry
-        Wheel radius and track.
+        Wheel radius and turning track.
     start : tuple of float
         The start pose: x [m], y [m], heading [rad].
 
@@ -45,7 +46,7 @@ class WheelOdometry:
 
     def __init__(self, geometry: RobotGeometry, start: tuple[float, float, float]) -> None:
         self._radius = float(geometry.wheel_radius)
-        self._half_track = 0.5 * float(geometry.track_width)
+        self._half_track = 0.5 * float(geometry.turning_track)
         self._pose = (float(start[0]), float(start[1]), float(start[2]))
         self._last: tuple[float, float] | None = None
 

@@ -179,6 +179,14 @@ class RobotGeometry:
         return 1.0 + (self.wheelbase / self.track_width) ** 2
 
     @property
+    def turning_track(self) -> float:
+        """The track [m] the rims turn the robot about, ``χ w`` (`skid_factor`): what turns
+        a yaw rate into wheel speeds and back, as ROS's diff_drive_controller takes its
+        ``wheel_separation_multiplier`` (1.5 for the Jackal); the track itself with one
+        wheel a side."""
+        return self.skid_factor * self.track_width
+
+    @property
     def max_wheel_rim_speed(self) -> float:
         """Ground speed [m/s] of a wheel turning at `max_wheel_speed`."""
         return self.max_wheel_speed * self.wheel_radius

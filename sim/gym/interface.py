@@ -90,7 +90,8 @@ class ActionMap:
 
     In ``unicycle`` mode the action is (v, ω): body speed over `max_speed` [m/s], the rim
     speed of a wheel at its speed limit, and yaw rate over `max_yaw_rate` [rad/s], the yaw
-    rate of the wheels at their limit turning opposite ways (``2 max_speed / track``). A
+    rate of the wheels at their limit turning opposite ways (``2 max_speed / track``, the
+    track the rims turn the robot about, `RobotGeometry.turning_track`). A
     pair that asks one wheel for more than its limit is scaled down as a whole, so that the
     curvature asked for is kept. In ``wheels`` mode the action is the left and right wheel
     speed over their limit. Components outside [-1, 1] are clipped.
@@ -102,7 +103,8 @@ class ActionMap:
     wheel_radius : float
         Radius [m] of the driven wheels.
     track_width : float
-        Distance [m] between the wheels' contact points.
+        The track [m] the rims turn the robot about: the distance between the wheels'
+        contact points, times a skid-steer robot's `RobotGeometry.skid_factor`.
     mode : str
         One of `ACTION_MODES`.
 
@@ -135,7 +137,7 @@ class ActionMap:
     @classmethod
     def for_robot(cls, geometry: RobotGeometry, mode: str = "unicycle") -> ActionMap:
         """The action map of the robot `geometry` describes (its URDF's limits)."""
-        return cls(geometry.max_wheel_speed, geometry.wheel_radius, geometry.track_width, mode)
+        return cls(geometry.max_wheel_speed, geometry.wheel_radius, geometry.turning_track, mode)
 
     @property
     def max_speed(self) -> float:

@@ -253,7 +253,11 @@ def test_while_escaping_only_rotations_are_sampled():
 
 def test_wheel_speeds_are_the_unicycles_and_scaled_down_whole_past_the_limit():
     navigator, geometry = _navigator()
-    r, half = geometry.wheel_radius, 0.5 * geometry.track_width
+    # The skid-steer Jackal's rims turn it about the track (1 + (l / w)²) w, as
+    # jackal_control's wheel_separation_multiplier of 1.5 has it.
+    wheelbase, w = geometry.wheelbase, geometry.track_width
+    r, half = geometry.wheel_radius, 0.5 * (1 + (wheelbase / w) ** 2) * w
+    assert 2 * half / w == pytest.approx(1.5, abs=0.02)
     limit = geometry.max_wheel_speed
     command = navigator._wheels(0.4, 0.5)
     assert (command.left, command.right) == pytest.approx(((0.4 - 0.5 * half) / r,

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from sim.core.odometry import POSE_SOURCES, PoseSource, WheelOdometry
 
-GEOMETRY = SimpleNamespace(wheel_radius=0.05, track_width=0.4)
+GEOMETRY = SimpleNamespace(wheel_radius=0.05, track_width=0.4, turning_track=0.4)
 
 
 def _about_centre(pose, left, right):

@@ -51,7 +51,7 @@ def test_a_pair_beyond_the_limit_keeps_the_curvature_asked_for(geometry):
     a, b = 0.9, 0.5
     v, omega = a * actions.max_speed, b * actions.max_yaw_rate
     left, right = actions.wheel_speeds((a, b))
-    r, track = geometry.wheel_radius, geometry.track_width
+    r, track = geometry.wheel_radius, geometry.skid_factor * geometry.track_width
     driven_v, driven_omega = 0.5 * r * (left + right), r * (right - left) / track
     assert max(abs(left), abs(right)) == pytest.approx(geometry.max_wheel_speed)
     assert driven_v < v and driven_omega / driven_v == pytest.approx(omega / v)

@@ -21,10 +21,14 @@ def _seen(x=0.0, y=0.0, heading=0.0, vx=0.0, vy=0.0, yaw_rate=0.0, ranges=(1.0, 
 
 
 def test_the_jackals_full_scale_is_the_documented_one():
-    # docs/gym.md: 2.22 m/s and 11.8 rad/s for the Jackal.
+    # docs/gym.md: 2.22 m/s and 7.97 rad/s for the Jackal, whose rims turn it about
+    # (1 + (0.262 / 0.37559)²) times its track.
     actions = ActionMap.for_robot(load_robot_geometry(ROBOT_MODELS["jackal"]))
     assert actions.max_speed == pytest.approx(2.22, abs=0.005)
-    assert actions.max_yaw_rate == pytest.approx(11.8, abs=0.05)
+    assert actions.max_yaw_rate == pytest.approx(7.97, abs=0.005)
+    assert actions.max_yaw_rate == pytest.approx(
+        2 * actions.max_speed / ((1 + (0.262 / 0.37559) ** 2) * 0.37559)
+    )
 
 
 def test_full_scale_is_the_rim_speed_and_the_wheels_turning_opposite():
