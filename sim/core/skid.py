@@ -28,7 +28,8 @@ sliding at once, while its heading can only turn the new drift in with the yaw a
 ``α`` the motors give. Turned as fast as it can be (``α`` one way, then the other), that
 takes ``2 sqrt(Δδ / α)``, over which the velocity points off the path by ``Δδ / 2`` on
 average: the body leaves the path by ``e = v |Δδ|^(3/2) / sqrt(α)``. `SkidTurn.step_limit`
-is the speed that keeps ``e`` within a budget.
+is the speed that keeps ``e`` within a budget, and `SkidTurn.drift_limit` the one that keeps
+a steady turn's drift within `MAX_DRIFT`.
 """
 
 from __future__ import annotations
@@ -223,8 +224,8 @@ class SkidTurn:
         `after` [1/m] leaves the path by at most `deviation` [m] while the heading turns by
         the drift's step ``Δδ``: ``v |Δδ|^(3/2) ≤ e sqrt(α(v))``, with ``α`` the yaw
         acceleration [rad/s²] `yaw_acceleration` gives at ``v`` (see the module's
-        docstring). The drift grows with the speed and ``α`` does not, so the speeds that
-        keep it form one interval from rest."""
+        docstring). The drift grows with the speed and ``α`` only falls, so the speeds
+        that keep it form one interval from rest."""
 
         def feasible(v: float) -> bool:
             step = abs(self.at(after, v)[2] - self.at(before, v)[2])
