@@ -54,10 +54,12 @@ of curvature ``κ`` at speed ``v`` and acceleration ``a``; wheel ``j`` is the le
   side pushes it, the inner side holds it back), at any yaw rate. The outer side's
   torque-speed line must give it: ``v (1 + χ b |κ|) ≤ r ω_0 (1 - τ_scrub / τ_stall)``
   (``scrub``), and it comes off the torque left for speeding up and for the yaw at a
-  curvature step; the grip left for pushing shrinks by ``f``. Where the curvature steps,
-  the body's sideways slide steps with it, and its heading must turn that in: within
-  ``±ℓ / 2`` of the step the speed keeps the slide off the path within a budget
-  (``drift``, `sim.core.skid.SkidTurn.step_limit`).
+  curvature step; the grip left for pushing shrinks by ``f``. On a turn its body drifts
+  out of the turn, which its heading must lead the path by: the steady turn's drift is
+  held within a bound (``drift``, `sim.core.skid.SkidTurn.drift_limit`); where the
+  curvature steps the drift steps with it, and within ``±ℓ / 2`` of the step the speed
+  keeps the slide off the path, while the heading turns it in, within a budget (``drift``,
+  `sim.core.skid.SkidTurn.step_limit`).
 
 Every bound is taken at a `headroom` fraction of its limit (rim speed, torques, friction,
 tip-over), so that the tracking feedback has wheel speed and torque left to correct what
@@ -94,13 +96,26 @@ JOIN_DEVIATION = 0.002
 LIMIT_NAMES = ("rim", "scrub", "lateral", "yaw", "drift", "torque", "traction")
 
 
-def largest_feasible(feasible: Callable[[float], bool], top: float, halvings: int = 30) -> float:
-    """The largest value in ``[0, top]`` that is `feasible`, for a `feasible` that holds from
-    zero up to some value and not beyond it: `top` if it holds there, else that value found
-    by bisection to within ``top / 2**halvings``."""
+def largest_feasible(
+    feasible: Callable[[float], bool], top: float, halvings: int = 30, cells: int = 1
+) -> float:
+    """The end of the interval from zero over which `feasible` holds, within ``[0, top]``.
+
+    With one cell, `feasible` must hold from zero up to some value and not beyond it: `top`
+    if it holds there, else that value by bisection to within ``top / 2**halvings``. With
+    `cells` equal steps, the first step whose end fails is found first and bisected, so that
+    a `feasible` that fails and then holds again further on is cut where it first fails (to
+    within a step's resolution). 0.0 when `feasible` fails everywhere past zero."""
+    step = top / cells
+    low = 0.0
+    for k in range(1, cells):
+        if not feasible(k * step):
+            top = k * step
+            break
+        low = k * step
     if feasible(top):
         return top
-    low, high = 0.0, top
+    high = top
     for _ in range(halvings):
         middle = 0.5 * (low + high)
         if feasible(middle):

@@ -36,6 +36,7 @@ __all__ = [
     "RobotGeometry",
     "load_robot",
     "load_robot_geometry",
+    "turning_factor",
 ]
 
 #: The bundled robots by `robot.model` name, in the package's data folder `assets`.
@@ -59,6 +60,12 @@ class RobotDescriptionError(BadInputError):
 
     The message names the file and the element at fault.
     """
+
+
+def turning_factor(wheelbase: float, track_width: float) -> float:
+    """``χ = 1 + (l / w)²`` [-] for wheels ``l`` apart along the robot and ``w`` across
+    (`RobotGeometry.skid_factor`); 1 with no wheelbase."""
+    return 1.0 + (wheelbase / track_width) ** 2 if wheelbase else 1.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -174,9 +181,7 @@ class RobotGeometry:
         ``ω ((χ - 1) w / 2, ±l / 2)`` balances the moments ``(χ - 1) (w / 2)²`` and
         ``(l / 2)²``): the effective track is ``χ w``.
         """
-        if not self.wheelbase:
-            return 1.0
-        return 1.0 + (self.wheelbase / self.track_width) ** 2
+        return turning_factor(self.wheelbase, self.track_width)
 
     @property
     def turning_track(self) -> float:
@@ -246,7 +251,7 @@ class RobotGeometry:
 
     def wheel_speeds(self, v: float, omega: float) -> tuple[float, float]:
         """Left and right wheel speeds [rad/s] for body speed `v` [m/s] and yaw rate `omega`
-        [rad/s]: ``(v ∓ ω·track/2) / r_wheel``.
+        [rad/s]: ``(v ∓ ω·turning_track/2) / r_wheel``.
 
         Examples
         --------
@@ -254,7 +259,7 @@ class RobotGeometry:
         >>> [round(w, 3) for w in g.wheel_speeds(0.33, 0.0)]
         [10.0, 10.0]
         """
-        half = 0.5 * omega * self.track_width
+        half = 0.5 * omega * self.turning_track
         return ((v - half) / self.wheel_radius, (v + half) / self.wheel_radius)
 
 

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sim.core.drive import largest_feasible
-from sim.core.robot import GRAVITY, GROUND_FRICTION, RobotGeometry
+from sim.core.robot import GRAVITY, RobotGeometry, turning_factor
 
 __all__ = ["DRIFT_DEVIATION", "MAX_DRIFT", "SkidTurn", "turn_forces"]
 
@@ -60,6 +60,9 @@ _MAX_GRIP = 0.9
 _TURNS = 81
 _GRIPS = 46
 _NEWTON_STEPS = 40
+#: Steps from rest over which `SkidTurn.step_limit` looks for the first speed that breaks
+#: its budget.
+_SPEED_CELLS = 64
 _TOLERANCE = 1e-10
 
 
@@ -161,10 +164,10 @@ class SkidTurn:
     @classmethod
     def of(cls, geometry: RobotGeometry) -> SkidTurn:
         """The steady turn of the skid-steer robot `geometry` describes, on its wheels'
-        friction times the ground's (solved once per wheelbase, track and friction)."""
+        friction on the ground (solved once per wheelbase, track and friction)."""
         return _skid_turn(
             0.5 * geometry.wheelbase, 0.5 * geometry.track_width,
-            geometry.wheel_friction * GROUND_FRICTION, geometry.com_height,
+            geometry.wheel_friction, geometry.com_height,
         )  # fmt: skip
 
     @classmethod
@@ -176,7 +179,7 @@ class SkidTurn:
         ground."""
         l2, b = half_wheelbase, half_track
         kappa = np.linspace(0.0, _MAX_TURN, _TURNS) / b
-        chi = 1.0 + (l2 / b) ** 2
+        chi = turning_factor(2.0 * l2, 2.0 * b)
         turning = kappa[1:]
         z = np.stack([1.0 - chi * b * turning, 1.0 + chi * b * turning, 0.0 * turning], -1)
         table = np.empty((_TURNS, _GRIPS, 3))
@@ -224,14 +227,15 @@ class SkidTurn:
         `after` [1/m] leaves the path by at most `deviation` [m] while the heading turns by
         the drift's step ``Δδ``: ``v |Δδ|^(3/2) ≤ e sqrt(α(v))``, with ``α`` the yaw
         acceleration [rad/s²] `yaw_acceleration` gives at ``v`` (see the module's
-        docstring). The drift grows with the speed and ``α`` only falls, so the speeds
-        that keep it form one interval from rest."""
+        docstring). Where both sides turn the same way the step in drift can shrink again
+        at speeds at which the tighter turn's stops growing, so the speed is where the
+        budget is first broken, searched over `_SPEED_CELLS` steps from rest."""
 
         def feasible(v: float) -> bool:
             step = abs(self.at(after, v)[2] - self.at(before, v)[2])
             return v * step**1.5 <= deviation * math.sqrt(max(yaw_acceleration(v), 0.0))
 
-        return largest_feasible(feasible, top)
+        return largest_feasible(feasible, top, cells=_SPEED_CELLS)
 
     def drift_limit(self, curvature: float, top: float, max_drift: float = MAX_DRIFT) -> float:
         """The speed [m/s], at most `top`, at which the steady turn of `curvature` [1/m]

@@ -354,7 +354,7 @@ class World:
         if geometry.wheels_per_side > 1:
             self._wheel_friction = WheelFriction(
                 self._client, self._robot.body, self._robot.driven_joints,
-                geometry.wheel_friction * GROUND_FRICTION,
+                geometry.wheel_friction,
             )  # fmt: skip
         offset = self._robot.inertial_offset
         orientation = self._robot.inertial_orientation

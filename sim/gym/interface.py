@@ -102,9 +102,10 @@ class ActionMap:
         Wheel speed limit [rad/s].
     wheel_radius : float
         Radius [m] of the driven wheels.
-    track_width : float
-        The track [m] the rims turn the robot about: the distance between the wheels'
-        contact points, times a skid-steer robot's `RobotGeometry.skid_factor`.
+    turning_track : float
+        The track [m] the rims turn the robot about (`RobotGeometry.turning_track`): the
+        distance between the wheels' contact points, times a skid-steer robot's
+        `RobotGeometry.skid_factor`.
     mode : str
         One of `ACTION_MODES`.
 
@@ -121,7 +122,7 @@ class ActionMap:
 
     max_wheel_speed: float
     wheel_radius: float
-    track_width: float
+    turning_track: float
     mode: str = "unicycle"
 
     def __post_init__(self) -> None:
@@ -129,7 +130,7 @@ class ActionMap:
             raise GymInputError(
                 f"action_mode: must be one of {', '.join(ACTION_MODES)}, got {self.mode!r}"
             )
-        for name in ("max_wheel_speed", "wheel_radius", "track_width"):
+        for name in ("max_wheel_speed", "wheel_radius", "turning_track"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise GymInputError(f"{name}: must be finite and > 0, got {value!r}")
@@ -147,7 +148,7 @@ class ActionMap:
     @property
     def max_yaw_rate(self) -> float:
         """Yaw rate [rad/s] of a full turning action: the wheels at their limit, opposite."""
-        return 2.0 * self.max_speed / self.track_width
+        return 2.0 * self.max_speed / self.turning_track
 
     def wheel_speeds(self, action) -> tuple[float, float]:
         """Left and right wheel speeds [rad/s] for `action`, a pair in [-1, 1].
@@ -168,7 +169,7 @@ class ActionMap:
         if self.mode == "wheels":
             return (a * limit, b * limit)
         v, omega = a * self.max_speed, b * self.max_yaw_rate
-        half = 0.5 * omega * self.track_width
+        half = 0.5 * omega * self.turning_track
         left, right = (v - half) / self.wheel_radius, (v + half) / self.wheel_radius
         largest = max(abs(left), abs(right))
         if largest > limit:

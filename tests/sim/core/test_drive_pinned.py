@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sim.core.drive import JOIN_DEVIATION, WHEEL_SPEED_HEADROOM, DriveModel
+from sim.core.drive import JOIN_DEVIATION, WHEEL_SPEED_HEADROOM, DriveModel, largest_feasible
 from sim.core.robot import GRAVITY, GROUND_FRICTION, ROBOT_MODELS, load_robot_geometry
 
 G = GRAVITY
@@ -399,3 +399,18 @@ def test_a_skid_steer_geometry_gives_its_scrub():
 def test_a_headroom_outside_zero_to_one_is_refused(headroom):
     with pytest.raises(ValueError, match=r"headroom: must be in \(0, 1\]"):
         DriveModel.of(load_robot_geometry(), headroom)
+
+
+def test_the_largest_feasible_value_is_where_it_first_fails():
+    def below(limit):
+        return lambda value: value <= limit
+
+    assert largest_feasible(below(0.3), 1.0) == pytest.approx(0.3, abs=2**-30)
+    assert largest_feasible(below(2.0), 1.0) == 1.0
+    assert largest_feasible(below(-1.0), 1.0) == 0.0
+    # Failing between 0.3 and 0.7 and holding again beyond: one cell takes the top, which
+    # holds; ten cells find the first failure.
+    gap = lambda value: value <= 0.3 or value >= 0.7  # noqa: E731
+    assert largest_feasible(gap, 1.0) == 1.0
+    assert largest_feasible(gap, 1.0, cells=10) == pytest.approx(0.3, abs=1e-8)
+    assert largest_feasible(below(0.35), 1.0, cells=10) == pytest.approx(0.35, abs=1e-8)

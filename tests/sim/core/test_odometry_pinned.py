@@ -12,7 +12,9 @@ from hypothesis import strategies as st
 
 from sim.core.odometry import POSE_SOURCES, PoseSource, WheelOdometry
 
-GEOMETRY = SimpleNamespace(wheel_radius=0.05, track_width=0.4, turning_track=0.4)
+# The rims turn the robot about a track wider than the wheels' own, as a skid-steer robot's
+# do: every number below is worked out on the turning track of 0.4 m.
+GEOMETRY = SimpleNamespace(wheel_radius=0.05, track_width=0.3, turning_track=0.4)
 
 
 def _about_centre(pose, left, right):

@@ -158,8 +158,11 @@ def _largest_speed_that_keeps_the_drift(turn, before, after, alpha, top, deviati
     return float(speeds[np.argmin(kept)] if not kept.all() else top), speeds[1]
 
 
+# (3.4, 4.05) and (5.78, 6.9): both sides turn the same way, and the step in drift shrinks
+# again at speeds at which the tighter turn's has stopped growing.
 @pytest.mark.parametrize(("before", "after"), [(0.0, 2.33), (0.0, -2.33), (2.33, 0.0),
-                                                (1.0, -1.0), (0.5, 4.0)])  # fmt: skip
+                                                (1.0, -1.0), (0.5, 4.0), (3.4, 4.05),
+                                                (5.78, 6.9)])  # fmt: skip
 def test_a_curvature_step_slows_a_skid_steer_robot_to_turn_its_drift_within_the_budget(
     geometry, before, after
 ):

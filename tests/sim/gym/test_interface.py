@@ -32,7 +32,7 @@ def geometry(request):
 def test_an_action_within_the_limits_is_the_robots_own_kinematics(geometry, action):
     actions = ActionMap.for_robot(geometry)
     rim = geometry.max_wheel_speed * geometry.wheel_radius
-    v, omega = action[0] * rim, action[1] * 2.0 * rim / geometry.track_width
+    v, omega = action[0] * rim, action[1] * 2.0 * rim / geometry.turning_track
     assert actions.wheel_speeds(action) == pytest.approx(geometry.wheel_speeds(v, omega))
 
 

@@ -61,10 +61,10 @@ def test_components_beyond_one_are_clipped_before_the_map():
     assert wheels.wheel_speeds([[0.25], [-0.5]]) == (2.0, -4.0)
 
 
-@pytest.mark.parametrize("name", ["max_wheel_speed", "wheel_radius", "track_width"])
+@pytest.mark.parametrize("name", ["max_wheel_speed", "wheel_radius", "turning_track"])
 @pytest.mark.parametrize("value", [0.0, -1.0, math.inf, math.nan])
 def test_every_robot_number_of_the_action_map_is_checked(name, value):
-    numbers = {"max_wheel_speed": 8.0, "wheel_radius": 0.25, "track_width": 0.4} | {name: value}
+    numbers = {"max_wheel_speed": 8.0, "wheel_radius": 0.25, "turning_track": 0.4} | {name: value}
     with pytest.raises(GymInputError, match=f"{name}: must be finite and > 0"):
         ActionMap(**numbers)
 
