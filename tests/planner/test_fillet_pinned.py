@@ -124,7 +124,7 @@ def _line_distance(p, a, b):
     side=st.sampled_from([1.0, -1.0]),
     room=st.floats(0.2, 2.0),
     disks=st.lists(
-        st.tuples(st.floats(0.0, 2.5), st.floats(-math.pi, math.pi), st.floats(0.01, 0.5)),
+        st.tuples(st.floats(0.0, 2.5), st.floats(-math.pi, math.pi), st.floats(0.02, 1.0)),
         min_size=1,
         max_size=6,
     ),
@@ -132,10 +132,16 @@ def _line_distance(p, a, b):
 def test_the_radius_is_the_largest_whose_region_is_clear(heading, turn, side, room, disks):
     vertex = np.array([0.25, -0.5])
     incoming, outgoing, _ = _corner(heading, side * turn)
-    placed = [Disk(tuple(vertex + d * _unit(a)), r) for d, a, r in disks]
     a, b = vertex - room * incoming, vertex + room * outgoing
-    assume(all(min(_line_distance(d.center, a, vertex), _line_distance(d.center, vertex, b))
-               > d.radius + 1e-6 for d in placed))  # fmt: skip
+    # Each disk keeps off both lines by construction: its radius (at most 0.5 m) is a share
+    # of its centre's distance from them. One within a millimetre of a line is left out.
+    placed = []
+    for distance, angle, share in disks:
+        center = vertex + distance * _unit(angle)
+        gap = min(_line_distance(center, a, vertex), _line_distance(center, vertex, b)) - 1e-6
+        if gap > 1e-3:
+            placed.append(Disk(tuple(center), min(0.5, share * gap)))
+    assume(placed)
     radius = largest_fillet_radius(vertex, incoming, outgoing, room, placed)
     high = room / math.tan(turn / 2)
     assert 0.0 <= radius <= high * (1 + 1e-12)
