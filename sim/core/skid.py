@@ -197,13 +197,14 @@ class SkidTurn:
         track = np.full((_TURNS, _GRIPS), chi)
         track[1:] = (table[1:, :, 1] - table[1:, :, 0]) / (2.0 * b * turning[:, None])
         drift = kappa[:, None] * table[..., 2]
-        for array in (track, table, drift, steady):
+        speed_factor = 0.5 * (table[..., 0] + table[..., 1])
+        for array in (track, speed_factor, drift, steady):
             array.setflags(write=False)
         return cls(
             half_track=b,
             grip=friction * GRAVITY,
             track_factor=track,
-            speed_factor=0.5 * (table[..., 0] + table[..., 1]),
+            speed_factor=speed_factor,
             drift=drift,
             steady=steady,
         )

@@ -195,6 +195,12 @@ def test_a_steady_skid_turn_is_held_to_the_speed_at_which_it_drifts_by_max_drift
         assert abs(turn.at(curvature, found)[2]) == pytest.approx(MAX_DRIFT, rel=1e-6)
 
 
+def test_without_yaw_acceleration_no_speed_turns_the_drift_in(geometry):
+    turn = SkidTurn.of(geometry)
+    assert turn.step_limit(0.0, 2.33, lambda speed: 0.0, 2.0) == 0.0
+    assert turn.step_limit(0.0, 2.33, lambda speed: -1.0, 2.0) == 0.0
+
+
 def test_a_budget_four_times_as_large_allows_the_drift_of_a_gentle_step_at_a_higher_speed(
     geometry,
 ):

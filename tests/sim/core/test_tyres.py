@@ -152,3 +152,41 @@ def test_a_tighter_grip_on_the_circle_slides_the_body_further_out(geometry):
     assert all(a < b for a, b in itertools.pairwise(drifts))
     assert all(a > b for a, b in itertools.pairwise(tracks))
     assert drifts[0] > 0 and tracks[0] < geometry.skid_factor
+
+
+def test_every_steady_turn_has_its_centre_between_the_axles_and_the_rest_are_held(geometry):
+    table = SkidTurn.of(geometry)
+    b = geometry.track_width / 2
+    kappa = np.linspace(0.0, 2.0, table.drift.shape[0])[1:, None] / b
+    offsets = table.drift[1:] / kappa  # d = δ / κ
+    steady = table.steady[1:]
+    assert np.all(np.abs(offsets[steady]) < geometry.wheelbase / 2)
+    # Past q ≈ 0.3 a tight turn has no steady solution: the grid's right edge is held.
+    assert not steady[-1].all()
+    # The table is a value: none of its arrays can be written to.
+    for array in (table.track_factor, table.speed_factor, table.drift, table.steady):
+        with pytest.raises(ValueError, match="read-only"):
+            array[0, 0] = array[0, 0]
+
+
+def test_the_wheels_forces_take_one_turn_for_many_rims_and_none_without_slip():
+    l2, b = 0.131, 0.1878
+    rims = np.array([[1.0, 1.0], [0.9, 1.1], [0.5, 1.5]])
+    # One curvature and one offset for every pair of rims: one row of sums per pair.
+    many = turn_forces(l2, b, 1.0, rims, 0.0)
+    assert many.shape == (3, 3)
+    for row, pair in zip(many, rims, strict=True):
+        assert row == pytest.approx(turn_forces(l2, b, 1.0, pair, 0.0), abs=1e-15)
+    # Straight ahead on rims at the body's speed no wheel slips, and none is pushed.
+    with np.errstate(all="raise"):
+        still = turn_forces(l2, b, 0.0, [1.0, 1.0], 0.0)
+    assert still.tolist() == [0.0, 0.0, 0.0]
+
+
+@pytest.mark.parametrize("curvature", [0.3, 2.0, 12.0])
+def test_a_turn_beyond_the_grid_is_held_at_its_edge(geometry, curvature):
+    table = SkidTurn.of(geometry)
+    edge = math.sqrt(0.9 * table.grip / curvature)  # q = v² κ / (μ g) = 0.9, the last column
+    assert table.at(curvature, 3.0 * edge) == table.at(curvature, edge)
+    wide = 2.0 / table.half_track  # κ b = 2, the last row
+    assert table.at(2.0 * wide, 0.5) == table.at(wide, 0.5)
