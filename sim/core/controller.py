@@ -335,13 +335,17 @@ def speed_profile(
     yaw = np.full(count + 1, np.inf)
     drift = np.full(count + 1, np.inf)
     skid = SkidTurn.of(geometry) if geometry.wheels_per_side > 1 else None
+    step_limits: dict[tuple[float, float], float] = {}  # a path repeats its steps
     for join, (k, lo, hi) in zip(joins, spans, strict=True):
         before, after = float(curvature[k - 1]), float(curvature[k])
         steepest[lo:hi] = np.maximum(steepest[lo:hi], max(abs(before), abs(after)))
         np.minimum(yaw[lo:hi], model.join_limit(before, after, join.ramp), out=yaw[lo:hi])
         if skid is not None:
-            limit = skid.step_limit(before, after, model.yaw_acceleration, model.rim_speed)
-            np.minimum(drift[lo:hi], limit, out=drift[lo:hi])
+            if (before, after) not in step_limits:
+                step_limits[before, after] = skid.step_limit(
+                    before, after, model.yaw_acceleration, model.rim_speed
+                )
+            np.minimum(drift[lo:hi], step_limits[before, after], out=drift[lo:hi])
     if skid is not None:
         for kappa in np.unique(steepest[steepest > 0]):
             turning = steepest == kappa

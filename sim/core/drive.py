@@ -404,9 +404,9 @@ class DriveModel:
             budgets = self.traction_budgets(speed, curvature, sign * a)
             return all(a * f <= budget for f, budget in zip(forces, budgets, strict=True))
 
-        if math.isfinite(cap) and grips(cap):
-            return math.inf
-        return largest_feasible(grips, cap if math.isfinite(cap) else self.friction * GRAVITY)
+        high = cap if math.isfinite(cap) else self.friction * GRAVITY
+        found = largest_feasible(grips, high)  # `high` itself only where it grips
+        return math.inf if math.isfinite(cap) and found == high else found
 
     def join_limit(self, before: float, after: float, ramp: float | None = None) -> float:
         """The speed [m/s] at which the step from curvature `before` to `after` [1/m] can be
